@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.20)
+project(grainhodge VERSION 0.1.0 LANGUAGES CXX)
+
+# The pipeline is the architecture: each stage below is a small static library with its own
+# CMakeLists.txt, and `grainhodge::grainhodge` bundles them all for programs and tests.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GH_NATIVE "Optimise for this machine's CPU (-march=native); off gives a portable binary" OFF)
+option(GH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GH_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED CONFIG)
+
+# Flags for our own code only (third-party headers are included as SYSTEM by their targets).
+add_library(gh_flags INTERFACE)
+target_compile_options(gh_flags INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(gh_flags INTERFACE $<$<CONFIG:Release>:-O3>)
+if(GH_NATIVE)
+  target_compile_options(gh_flags INTERFACE -march=native)
+endif()
+if(GH_SANITIZE)
+  target_compile_options(gh_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(gh_flags INTERFACE -fsanitize=address,undefined)
+endif()
+target_compile_definitions(gh_flags INTERFACE GH_VERSION="${PROJECT_VERSION}")
+target_include_directories(gh_flags INTERFACE ${PROJECT_SOURCE_DIR}/src)
+
+# gh_module(NAME SOURCES... DEPS ...): one pipeline stage as a static library gh_NAME.
+function(gh_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(gh_${name} STATIC ${M_SOURCES})
+  target_link_libraries(gh_${name} PUBLIC gh_flags ${M_DEPS})
+  set_property(GLOBAL APPEND PROPERTY GH_MODULES gh_${name})
+endfunction()
+
+add_subdirectory(src/core)
+add_subdirectory(src/dem)
+add_subdirectory(src/specimen)
+add_subdirectory(src/scenario)
+add_subdirectory(src/mesh)
+add_subdirectory(src/hhd)
+add_subdirectory(src/vortices)
+add_subdirectory(src/analysis)
+
+get_property(gh_all_modules GLOBAL PROPERTY GH_MODULES)
+add_library(grainhodge INTERFACE)
+target_link_libraries(grainhodge INTERFACE ${gh_all_modules})
+add_library(grainhodge::grainhodge ALIAS grainhodge)
+
+add_subdirectory(apps/grainhodge)
+
+if(GH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

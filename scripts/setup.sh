@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# One command sets up a fresh Debian 12 machine (as root) and builds grainhodge:
+#   sudo bash scripts/setup.sh            # Debian packages + Release build in ./build
+#   sudo bash scripts/setup.sh --compare  # also YADE and LAMMPS, for the side-by-side benchmarks
+# Only Debian packages are installed; nothing is downloaded from anywhere else.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev          # linear algebra, sparse matrices
+  libcgal-dev            # Delaunay triangulations (2D/3D, regular)
+  libsuitesparse-dev     # CHOLMOD sparse Cholesky
+  libhypre-dev           # BoomerAMG preconditioner for large HHD solves
+  libtomlplusplus-dev    # scenario files
+  libcli11-dev           # command line
+  libfmt-dev             # formatting
+  nlohmann-json3-dev     # JSON summaries
+  libhdf5-dev            # HDF5 for ParaView (XDMF) output
+  libgtest-dev libgmock-dev  # tests
+  libbenchmark-dev       # micro-benchmarks
+  python3 python3-numpy python3-matplotlib  # figures (grainhodge report)
+)
+compare=0
+for a in "$@"; do
+  case "$a" in
+    --compare) compare=1 ;;
+    *) echo "setup.sh: unknown option $a" >&2; exit 2 ;;
+  esac
+done
+if [ "$compare" = 1 ]; then packages+=(yade lammps openmpi-bin); fi
+
+export DEBIAN_FRONTEND=noninteractive
+if [ "$(id -u)" = 0 ]; then
+  apt-get update -q
+  apt-get install -y -q --no-install-recommends "${packages[@]}"
+else
+  echo "setup.sh: not root; assuming these Debian packages are installed: ${packages[*]}" >&2
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
+echo "setup.sh: built build/apps/grainhodge/grainhodge"

@@ -1,0 +1,1 @@
+# (module not written yet)

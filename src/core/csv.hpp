@@ -1,0 +1,53 @@
+#pragma once
+// Numeric CSV tables: the exchange format of every stage (packings, snapshots, HHD fields).
+//
+// Format: an optional run of comment lines starting with '#', one header line of column names,
+// then rows of finite numbers separated by commas. Readers are strict: a missing column, a
+// non-numeric field, NaN/Inf, a short or long row or an empty file is an InputError naming the
+// file and line. Writers go through AtomicFile, so an existing file is never half-overwritten.
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gh {
+
+struct CsvTable {
+  std::string source;                 // file name, for error messages
+  std::vector<std::string> comments;  // comment lines, without the leading '#', trimmed
+  std::vector<std::string> columns;   // header names
+  Eigen::MatrixXd rows;               // rows × columns
+  std::vector<long> line_of_row;      // 1-based line number of each row in the file
+
+  // Index of a column, or -1.
+  int find(std::string_view name) const;
+  // The column's values; InputError naming the file if it is missing.
+  Eigen::VectorXd column(std::string_view name) const;
+};
+
+// Parses CSV text; `source` names it in errors. Columns in `required` must be present.
+CsvTable parse_csv(std::string_view text, const std::string& source,
+                   const std::vector<std::string>& required = {});
+// Reads and parses a CSV file (InputError if it cannot be read).
+CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required = {});
+
+// Appends the shortest decimal text that reads back as exactly `v`.
+void append_number(std::string& out, double v);
+
+// Builds CSV text row by row; `write` commits it atomically.
+class CsvWriter {
+ public:
+  explicit CsvWriter(const std::vector<std::string>& columns, const std::vector<std::string>& comments = {});
+  // Appends one row; its length must match the header.
+  void row(std::initializer_list<double> values);
+  void row(const double* values, std::size_t n);
+  const std::string& text() const { return text_; }
+  void write(const std::filesystem::path& path) const;
+
+ private:
+  std::size_t ncols_;
+  std::string text_;
+};
+
+}  // namespace gh

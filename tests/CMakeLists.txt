@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per file tests/<stage>/test_<name>.cpp, so a stage's tests build and run alone
+# (`ctest -R <stage>`). Each links the whole library.
+file(GLOB_RECURSE gh_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+foreach(src ${gh_test_sources})
+  get_filename_component(stage ${src} DIRECTORY)
+  get_filename_component(stage ${stage} NAME)
+  get_filename_component(name ${src} NAME_WE)
+  set(target ${stage}_${name})
+  add_executable(${target} ${src})
+  target_link_libraries(${target} PRIVATE grainhodge GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE
+    GH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GH_CLI_PATH="$<TARGET_FILE:grainhodge_cli>")
+  gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS ${stage})
+endforeach()
