@@ -1,6 +1,7 @@
 #pragma once
 // Small geometric value types shared by all stages. Units: metres.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace gh {
 

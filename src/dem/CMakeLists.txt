@@ -1,1 +1,3 @@
-# (module not written yet)
+gh_module(dem
+  SOURCES spheres.cpp neighbours.cpp engine.cpp
+  DEPS gh_core Eigen3::Eigen OpenMP::OpenMP_CXX)

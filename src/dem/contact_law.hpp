@@ -1,0 +1,119 @@
+#pragma once
+// The paper's contact law for one sphere pair, in three steps named as YADE names them:
+//   geometry (where and how deep the spheres touch) → physics (stiffnesses and limits of the
+//   pair, eqs. 3, 6, 7) → law (the force and moment increments, eqs. 1, 2, 4, 5).
+// Conventions (docs/physics.md): the normal n points from sphere A to sphere B; the stored
+// shear force F_s and moment M are those acting ON B (A receives −F_s, −M); the contact point
+// lies at x_A + (R_A − U/2)·n, so the branch vectors are c_A = (R_A − U/2)·n, c_B = −(R_B − U/2)·n.
+// Everything is inline: this runs once per contact per time step.
+#include <cmath>
+
+#include "core/geometry.hpp"
+#include "dem/material.hpp"
+
+namespace gh::dem {
+
+struct ContactGeometry {
+  Vec3 normal;      // unit, A → B
+  double overlap;   // U = R_A + R_B − |x_B − x_A| > 0
+  double branch_a;  // |c_A| = R_A − U/2
+  double branch_b;  // |c_B| = R_B − U/2
+};
+
+// Returns false if the spheres do not overlap.
+inline bool sphere_sphere_geometry(const Vec3& xa, const Vec3& xb, double ra, double rb, ContactGeometry& g) {
+  const Vec3 d = xb - xa;
+  const double dist2 = d.squaredNorm();
+  const double rsum = ra + rb;
+  if (dist2 >= rsum * rsum) return false;
+  const double dist = std::sqrt(dist2);
+  g.normal = d / dist;
+  g.overlap = rsum - dist;
+  g.branch_a = ra - 0.5 * g.overlap;
+  g.branch_b = rb - 0.5 * g.overlap;
+  return true;
+}
+
+struct ContactPhysics {
+  double kn;            // eq. 3
+  double ks;            // eq. 3: ν_c·K_n
+  double kr;            // eq. 6: β·K_s·R_A·R_B
+  double tan_friction;  // eq. 4
+  double moment_arm;    // eq. 7: η·(R_A + R_B)/2, so |M| ≤ moment_arm·|F_n|
+};
+
+inline ContactPhysics sphere_sphere_physics(const Material& m, double ra, double rb) {
+  ContactPhysics p;
+  p.kn = normal_stiffness(m.young, ra, rb);
+  p.ks = m.stiffness_ratio * p.kn;
+  p.kr = m.rolling_stiffness * p.ks * ra * rb;
+  p.tan_friction = std::tan(m.friction_angle);
+  p.moment_arm = m.rolling_limit * 0.5 * (ra + rb);
+  return p;
+}
+
+// Rotates a vector by the unnormalised quaternion (w, u) whose squared norm is q2:
+// v' = v + 2·(w·(u×v) + u×(u×v))/q2 — an exact rotation, no trigonometry.
+inline Vec3 rotate_by(double w, const Vec3& u, double q2, const Vec3& v) {
+  const Vec3 uv = u.cross(v);
+  return v + (2.0 / q2) * (w * uv + u.cross(uv));
+}
+
+// Carries the stored shear force and moment with the contact frame (objectivity): the exact
+// rotation taking the old normal onto the new one, followed by the pair's mean spin about the
+// normal over the step, twist = ½·dt·(ω_A + ω_B)·n. A rotation keeps |F_s| and |M| exactly and
+// keeps F_s in the new tangent plane.
+inline void rotate_with_contact(const Vec3& n_old, const Vec3& n, double twist, Vec3& shear, Vec3& moment) {
+  // Tilt quaternion (1 + n_old·n, n_old × n) rotates n_old onto n by their angle; |q|² = 2(1 + c).
+  const double wt = 1.0 + n_old.dot(n);
+  const Vec3 ut = n_old.cross(n);
+  // Twist quaternion (1, ½·twist·n); composed as twist ∘ tilt.
+  const double h = 0.5 * twist;
+  const double w = wt - h * n.dot(ut);
+  const Vec3 u = ut + h * (wt * n + n.cross(ut));
+  const double q2 = 2.0 * wt * (1.0 + h * h);
+  shear = rotate_by(w, u, q2, shear);
+  moment = rotate_by(w, u, q2, moment);
+}
+
+// Dissipation of one law evaluation, for the energy balance.
+struct LawDissipation {
+  double friction = 0.0;  // Coulomb slip: |F_s,limit|·(|F_s,trial| − |F_s,limit|)/K_s [J]
+  double rolling = 0.0;   // moment limit: |M_limit|·(|M_trial| − |M_limit|)/K_r [J]
+};
+
+// Eqs. 1, 2, 4, 5, 7. `rel_velocity` is the velocity of B's contact point relative to A's,
+// `rel_spin` = ω_B − ω_A (both at t − dt/2, so ·dt they are exactly the last step's increments).
+// Updates shear and moment (on B) and returns the normal force magnitude K_n·U.
+inline double apply_contact_law(const ContactPhysics& p, const ContactGeometry& g, const Vec3& rel_velocity,
+                                const Vec3& rel_spin, double dt, bool twisting, Vec3& shear, Vec3& moment,
+                                LawDissipation& diss) {
+  const Vec3& n = g.normal;
+  const double fn = p.kn * g.overlap;  // eq. 1; no tension: fn > 0 whenever spheres overlap
+  // Eq. 2: ΔF_s = K_s·ΔX_s, ΔX_s the tangential relative displacement of B, opposed by the force on B.
+  const Vec3 dxs = (rel_velocity - rel_velocity.dot(n) * n) * dt;
+  shear -= p.ks * dxs;
+  // Eq. 4: Coulomb limit, trial force scaled back onto the cone.
+  const double fs_max = fn * p.tan_friction;
+  const double fs2 = shear.squaredNorm();
+  if (fs2 > fs_max * fs_max) {
+    const double fs = std::sqrt(fs2);
+    diss.friction += fs_max * (fs - fs_max) / p.ks;
+    shear *= fs_max / fs;
+  }
+  // Eq. 5: ΔM = K_r·Δω, resisting B's rotation relative to A.
+  Vec3 dtheta = rel_spin * dt;
+  if (!twisting) dtheta -= dtheta.dot(n) * n;
+  moment -= p.kr * dtheta;
+  // Eq. 7: moment limit.
+  const double m_max = p.moment_arm * fn;
+  const double m2 = moment.squaredNorm();
+  if (m2 > m_max * m_max) {
+    const double mm = std::sqrt(m2);
+    diss.rolling += m_max * (mm - m_max) / p.kr;
+    moment *= m_max / mm;
+  }
+  return fn;
+}
+
+}  // namespace gh::dem

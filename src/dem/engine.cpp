@@ -1,0 +1,459 @@
+#include "dem/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace gh::dem {
+
+namespace {
+
+// Per-thread accumulators, padded to a cache line so threads do not share one.
+struct alignas(64) ThreadSums {
+  double friction = 0, rolling = 0, opening = 0;
+  double elastic_normal = 0, elastic_shear = 0, elastic_rolling = 0;
+  double kinetic_t = 0, kinetic_r = 0, damping = 0, gravity = 0, driven = 0;
+  double move2 = 0;
+};
+
+inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
+
+// Eq. 8 on one 3-vector: f_k − α·sgn(v_k)·|f_k| with v the velocity predicted at time t.
+// Returns the damped force; adds α·|f_k|·sgn(v_k)·v̄_k·dt to `dissipated` via the caller.
+inline Vec3 cundall_damp(const Vec3& f, const Vec3& v_predicted, double alpha) {
+  Vec3 out;
+  for (int k = 0; k < 3; ++k) out[k] = f[k] - alpha * sign(v_predicted[k]) * std::abs(f[k]);
+  return out;
+}
+
+}  // namespace
+
+double p_wave_time_step(const Spheres& s, const Material& m) {
+  if (s.size() == 0) throw std::invalid_argument("p_wave_time_step: no spheres");
+  return s.radius.minCoeff() * std::sqrt(m.density / m.young);
+}
+
+Engine::Engine(Spheres spheres, Material material, std::vector<Wall> walls, EngineParams params)
+    : s_(std::move(spheres)), mat_(material), walls_(std::move(walls)), p_(params) {
+  if (s_.size() == 0) throw std::invalid_argument("Engine: no spheres");
+  if (!(p_.damping >= 0.0 && p_.damping < 1.0)) throw std::invalid_argument("Engine: damping must be in [0, 1)");
+  if (p_.dt <= 0.0) p_.dt = 0.5 * p_wave_time_step(s_, mat_);
+  if (p_.skin <= 0.0) p_.skin = 0.1 * s_.radius.minCoeff();
+  threads_ = p_.threads > 0 ? p_.threads : omp_get_max_threads();
+  for (int t = 1; t < threads_; ++t) {
+    thread_force_.emplace_back(Vec3Array::Zero(3, static_cast<Eigen::Index>(s_.size())));
+    thread_torque_.emplace_back(Vec3Array::Zero(3, static_cast<Eigen::Index>(s_.size())));
+  }
+  rebuild_neighbours();
+  reset_energy();
+}
+
+void Engine::set_time_step(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("Engine: time step must be positive");
+  p_.dt = dt;
+}
+
+void Engine::reset_energy() {
+  energy_ = Energy{};
+  // Stored energy now: kinetic from the current velocities, elastic from the stored springs and
+  // the current overlaps.
+  energy_.kinetic_translational = 0.5 * (s_.mass.transpose().array() * s_.velocity.colwise().squaredNorm().array()).sum();
+  energy_.kinetic_rotational =
+      0.5 * (s_.inertia.transpose().array() * s_.angular_velocity.colwise().squaredNorm().array()).sum();
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    if (!pairs_.touching[k]) continue;
+    const auto [a, b] = pairs_.pair[k];
+    ContactGeometry g;
+    if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
+    const ContactPhysics ph = sphere_sphere_physics(mat_, s_.radius[a], s_.radius[b]);
+    energy_.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
+    energy_.elastic_shear += pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
+    energy_.elastic_rolling += pairs_.moment.col(k).squaredNorm() / (2.0 * ph.kr);
+  }
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+    const auto [i, w] = wall_pairs_.pair[k];
+    const Wall& wall = walls_[w];
+    const double overlap = s_.radius[i] - wall.side * (s_.position(wall.axis, i) - wall.position);
+    if (overlap <= 0) continue;
+    const double kn = wall_normal_stiffness(wall.material.young, s_.radius[i]);
+    energy_.elastic_normal += 0.5 * kn * overlap * overlap;
+    if (wall.material.stiffness_ratio > 0)
+      energy_.elastic_shear += wall_pairs_.shear_force.col(k).squaredNorm() / (2.0 * wall.material.stiffness_ratio * kn);
+  }
+  energy_.initial = energy_.kinetic() + energy_.elastic();
+  for (auto& w : walls_) w.work = 0.0;
+}
+
+void Engine::rebuild_neighbours() {
+  // New candidate lists; contact history is carried over by merging the two sorted lists.
+  const auto new_pairs = find_sphere_pairs(s_.position, s_.radius, p_.skin);
+  PairContacts next;
+  next.pair = new_pairs;
+  const Eigen::Index np = static_cast<Eigen::Index>(new_pairs.size());
+  next.shear_force = Vec3Array::Zero(3, np);
+  next.moment = Vec3Array::Zero(3, np);
+  next.normal = Vec3Array::Zero(3, np);
+  next.touching.assign(new_pairs.size(), 0);
+  for (std::size_t i = 0, j = 0; i < pairs_.size() && j < next.size();) {
+    if (pairs_.pair[i] < next.pair[j]) {
+      ++i;  // a pair that left the list had to be apart by more than the skin: no history
+    } else if (next.pair[j] < pairs_.pair[i]) {
+      ++j;
+    } else {
+      const auto ci = static_cast<Eigen::Index>(i), cj = static_cast<Eigen::Index>(j);
+      next.shear_force.col(cj) = pairs_.shear_force.col(ci);
+      next.moment.col(cj) = pairs_.moment.col(ci);
+      next.normal.col(cj) = pairs_.normal.col(ci);
+      next.touching[j] = pairs_.touching[i];
+      ++i, ++j;
+    }
+  }
+  pairs_ = std::move(next);
+
+  const auto new_wall_pairs = find_wall_pairs(s_.position, s_.radius, walls_, p_.skin);
+  WallContacts wnext;
+  wnext.pair = new_wall_pairs;
+  wnext.shear_force = Vec3Array::Zero(3, static_cast<Eigen::Index>(new_wall_pairs.size()));
+  wnext.touching.assign(new_wall_pairs.size(), 0);
+  for (std::size_t i = 0, j = 0; i < wall_pairs_.size() && j < wnext.size();) {
+    if (wall_pairs_.pair[i] < wnext.pair[j]) {
+      ++i;
+    } else if (wnext.pair[j] < wall_pairs_.pair[i]) {
+      ++j;
+    } else {
+      wnext.shear_force.col(static_cast<Eigen::Index>(j)) = wall_pairs_.shear_force.col(static_cast<Eigen::Index>(i));
+      wnext.touching[j] = wall_pairs_.touching[i];
+      ++i, ++j;
+    }
+  }
+  wall_pairs_ = std::move(wnext);
+
+  built_at_ = s_.position;
+  wall_built_at_.resize(walls_.size());
+  for (std::size_t w = 0; w < walls_.size(); ++w) wall_built_at_[w] = walls_[w].position;
+  max_move2_ = 0.0;
+  ++rebuilds_;
+}
+
+void Engine::step() {
+  if (p_.track_energy)
+    step_impl<true>();
+  else
+    step_impl<false>();
+}
+
+template <bool TrackEnergy>
+void Engine::step_impl() {
+  const double dt = p_.dt;
+  const double alpha = p_.damping;
+  const Vec3 gravity = p_.gravity;
+  const bool twisting = mat_.twisting;
+  const Eigen::Index n = static_cast<Eigen::Index>(s_.size());
+  const std::size_t np = pairs_.size();
+  const std::size_t nwp = wall_pairs_.size();
+  const std::size_t nw = walls_.size();
+  const int nthreads = threads_;
+
+  std::vector<ThreadSums> sums(static_cast<std::size_t>(nthreads));
+  std::vector<Vec3> wall_force(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero());
+  std::vector<double> wall_stiffness(static_cast<std::size_t>(nthreads) * nw, 0.0);
+
+  const Vec3Array& x = s_.position;
+  const Vec3Array& v = s_.velocity;
+  const Vec3Array& w = s_.angular_velocity;
+  const Eigen::VectorXd& r = s_.radius;
+  const Material mat = mat_;
+
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num();
+    Vec3Array& F = t == 0 ? s_.force : thread_force_[static_cast<std::size_t>(t - 1)];
+    Vec3Array& T = t == 0 ? s_.torque : thread_torque_[static_cast<std::size_t>(t - 1)];
+    F.setZero();
+    T.setZero();
+    ThreadSums acc;
+    LawDissipation diss;
+
+    // --- sphere–sphere contacts ---
+#pragma omp for schedule(static) nowait
+    for (std::size_t k = 0; k < np; ++k) {
+      const std::int32_t a = pairs_.pair[k].a, b = pairs_.pair[k].b;
+      const auto ck = static_cast<Eigen::Index>(k);
+      ContactGeometry g;
+      if (!sphere_sphere_geometry(x.col(a), x.col(b), r[a], r[b], g)) {
+        if (pairs_.touching[k]) {
+          // Opening: whatever the springs still hold is released (it is tiny, since the limits
+          // shrink with F_n to zero before the spheres separate).
+          if constexpr (TrackEnergy) {
+            const ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+            acc.opening += pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
+                           pairs_.moment.col(ck).squaredNorm() / (2.0 * ph.kr);
+          }
+          pairs_.shear_force.col(ck).setZero();
+          pairs_.moment.col(ck).setZero();
+          pairs_.touching[k] = 0;
+        }
+        continue;
+      }
+      const ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+      const Vec3& nrm = g.normal;
+      const Vec3 wa = w.col(a), wb = w.col(b);
+      Vec3 fs, mom;
+      if (pairs_.touching[k]) {
+        fs = pairs_.shear_force.col(ck);
+        mom = pairs_.moment.col(ck);
+        rotate_with_contact(pairs_.normal.col(ck), nrm, 0.5 * dt * (wa + wb).dot(nrm), fs, mom);
+      } else {
+        fs.setZero();
+        mom.setZero();
+        pairs_.touching[k] = 1;
+      }
+      // Velocity of B's contact point relative to A's: v_B + ω_B×c_B − v_A − ω_A×c_A.
+      const Vec3 rel_v = v.col(b) - v.col(a) - (g.branch_b * wb + g.branch_a * wa).cross(nrm);
+      const double fn = apply_contact_law(ph, g, rel_v, wb - wa, dt, twisting, fs, mom, diss);
+      pairs_.shear_force.col(ck) = fs;
+      pairs_.moment.col(ck) = mom;
+      pairs_.normal.col(ck) = nrm;
+      const Vec3 f_on_b = fn * nrm + fs;
+      const Vec3 n_x_fs = nrm.cross(fs);
+      F.col(b) += f_on_b;
+      F.col(a) -= f_on_b;
+      T.col(b) += mom - g.branch_b * n_x_fs;  // c_B × F_s = −(R_B − U/2)·n × F_s
+      T.col(a) -= mom + g.branch_a * n_x_fs;  // c_A × (−F_s) − M
+      if constexpr (TrackEnergy) {
+        acc.elastic_normal += 0.5 * fn * g.overlap;
+        acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
+        acc.elastic_rolling += mom.squaredNorm() / (2.0 * ph.kr);
+      }
+    }
+
+    // --- sphere–wall contacts (no moment: eq. 6 diverges as R_wall → ∞) ---
+#pragma omp for schedule(static) nowait
+    for (std::size_t k = 0; k < nwp; ++k) {
+      const std::int32_t i = wall_pairs_.pair[k].sphere, wi = wall_pairs_.pair[k].wall;
+      const auto ck = static_cast<Eigen::Index>(k);
+      const Wall& wall = walls_[static_cast<std::size_t>(wi)];
+      const double overlap = r[i] - wall.side * (x(wall.axis, i) - wall.position);
+      const double ks_ratio = wall.material.stiffness_ratio;
+      if (overlap <= 0.0) {
+        if (wall_pairs_.touching[k]) {
+          if constexpr (TrackEnergy) {
+            const double ks = ks_ratio * wall_normal_stiffness(wall.material.young, r[i]);
+            if (ks > 0) acc.opening += wall_pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ks);
+          }
+          wall_pairs_.shear_force.col(ck).setZero();
+          wall_pairs_.touching[k] = 0;
+        }
+        continue;
+      }
+      const Vec3 nrm = wall.normal();  // wall → sphere
+      const double kn = wall_normal_stiffness(wall.material.young, r[i]);
+      const double fn = kn * overlap;
+      Vec3 f = fn * nrm;
+      const bool was_touching = wall_pairs_.touching[k];
+      wall_pairs_.touching[k] = 1;
+      if (wall.material.friction_angle > 0.0) {
+        // Incremental shear spring as for pairs; the wall is body A (fixed orientation, moving
+        // with its velocity), the sphere body B with branch c = −(R − U/2)·n.
+        const double ks = ks_ratio * kn;
+        Vec3 fs = was_touching ? Vec3(wall_pairs_.shear_force.col(ck)) : Vec3::Zero();
+        Vec3 unused = Vec3::Zero();
+        if (was_touching) rotate_with_contact(nrm, nrm, 0.5 * dt * w.col(i).dot(nrm), fs, unused);
+        const double branch = r[i] - 0.5 * overlap;
+        Vec3 wall_v = Vec3::Zero();
+        wall_v[wall.axis] = wall.velocity;
+        const Vec3 rel_v = v.col(i) - branch * w.col(i).cross(nrm) - wall_v;
+        fs -= ks * (rel_v - rel_v.dot(nrm) * nrm) * dt;
+        const double fs_max = fn * std::tan(wall.material.friction_angle);
+        const double fs2 = fs.squaredNorm();
+        if (fs2 > fs_max * fs_max) {
+          const double fsn = std::sqrt(fs2);
+          diss.friction += fs_max * (fsn - fs_max) / ks;
+          fs *= fs_max / fsn;
+        }
+        wall_pairs_.shear_force.col(ck) = fs;
+        f += fs;
+        T.col(i) -= branch * nrm.cross(fs);
+        if constexpr (TrackEnergy) acc.elastic_shear += fs.squaredNorm() / (2.0 * ks);
+      }
+      F.col(i) += f;
+      const std::size_t slot = static_cast<std::size_t>(t) * nw + static_cast<std::size_t>(wi);
+      wall_force[slot] -= f;
+      wall_stiffness[slot] += kn;
+      if constexpr (TrackEnergy) acc.elastic_normal += 0.5 * fn * overlap;
+    }
+#pragma omp barrier
+
+    // --- damping and leapfrog integration ---
+#pragma omp for schedule(static)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Vec3 f = s_.force.col(i);
+      Vec3 tq = s_.torque.col(i);
+      for (int o = 1; o < nthreads; ++o) {
+        f += thread_force_[static_cast<std::size_t>(o - 1)].col(i);
+        tq += thread_torque_[static_cast<std::size_t>(o - 1)].col(i);
+      }
+      s_.force.col(i) = f;
+      s_.torque.col(i) = tq;
+      const double m = s_.mass[i], inertia = s_.inertia[i];
+      const Vec3 v_old = s_.velocity.col(i), w_old = s_.angular_velocity.col(i);
+      Vec3 v_new = v_old, w_new = w_old;
+      if (s_.driven[static_cast<std::size_t>(i)]) {
+        if constexpr (TrackEnergy) acc.driven += -(f.dot(v_old) + tq.dot(w_old)) * dt;  // work of the driver
+      } else {
+        const Vec3 f_total = f + m * gravity + s_.external_force.col(i);
+        const Vec3 t_total = tq + s_.external_torque.col(i);
+        const Vec3 f_damped = cundall_damp(f_total, v_old + (0.5 * dt / m) * f_total, alpha);
+        const Vec3 t_damped = cundall_damp(t_total, w_old + (0.5 * dt / inertia) * t_total, alpha);
+        v_new += (dt / m) * f_damped;
+        w_new += (dt / inertia) * t_damped;
+        if constexpr (TrackEnergy) {
+          // Leapfrog's exact kinetic energy change over the step is F·v̄·dt with v̄ the mean of
+          // the two half-step velocities, so every force's work is taken with v̄.
+          const Vec3 vbar = 0.5 * (v_old + v_new), wbar = 0.5 * (w_old + w_new);
+          acc.kinetic_t += 0.5 * m * vbar.squaredNorm();
+          acc.kinetic_r += 0.5 * inertia * wbar.squaredNorm();
+          acc.damping += ((f_total - f_damped).dot(vbar) + (t_total - t_damped).dot(wbar)) * dt;
+          acc.gravity += m * gravity.dot(vbar) * dt;
+          acc.driven += (s_.external_force.col(i).dot(vbar) + s_.external_torque.col(i).dot(wbar)) * dt;
+        }
+      }
+      s_.velocity.col(i) = v_new;
+      s_.angular_velocity.col(i) = w_new;
+      s_.position.col(i) += dt * v_new;
+      const Vec3 dphi = dt * w_new;
+      s_.rotation.col(i) += dphi;
+      // Orientation: q ← (1, ½·dφ) ⊗ q, renormalised (ω is in the world frame).
+      const Eigen::Vector4d q = s_.orientation.col(i);
+      const Vec3 h = 0.5 * dphi;
+      Eigen::Vector4d qn;
+      qn[0] = q[0] - h.dot(q.tail<3>());
+      qn.tail<3>() = q[0] * h + q.tail<3>() + h.cross(Vec3(q.tail<3>()));
+      s_.orientation.col(i) = qn / qn.norm();
+      acc.move2 = std::max(acc.move2, (s_.position.col(i) - built_at_.col(i)).squaredNorm());
+    }
+    sums[static_cast<std::size_t>(t)] = acc;
+    sums[static_cast<std::size_t>(t)].friction = diss.friction;
+    sums[static_cast<std::size_t>(t)].rolling = diss.rolling;
+  }
+
+  // Reductions in thread order (deterministic for a given thread count).
+  ThreadSums total;
+  for (const auto& a : sums) {
+    total.friction += a.friction;
+    total.rolling += a.rolling;
+    total.opening += a.opening;
+    total.elastic_normal += a.elastic_normal;
+    total.elastic_shear += a.elastic_shear;
+    total.elastic_rolling += a.elastic_rolling;
+    total.kinetic_t += a.kinetic_t;
+    total.kinetic_r += a.kinetic_r;
+    total.damping += a.damping;
+    total.gravity += a.gravity;
+    total.driven += a.driven;
+    total.move2 = std::max(total.move2, a.move2);
+  }
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    Wall& wall = walls_[wi];
+    wall.force.setZero();
+    wall.stiffness = 0.0;
+    for (int t = 0; t < nthreads; ++t) {
+      wall.force += wall_force[static_cast<std::size_t>(t) * nw + wi];
+      wall.stiffness += wall_stiffness[static_cast<std::size_t>(t) * nw + wi];
+    }
+    wall.normal_force = -wall.side * wall.force[wall.axis];
+  }
+  if constexpr (TrackEnergy) {
+    energy_.kinetic_translational = total.kinetic_t;
+    energy_.kinetic_rotational = total.kinetic_r;
+    energy_.elastic_normal = total.elastic_normal;
+    energy_.elastic_shear = total.elastic_shear;
+    energy_.elastic_rolling = total.elastic_rolling;
+    energy_.friction_dissipation += total.friction;
+    energy_.rolling_dissipation += total.rolling;
+    energy_.damping_dissipation += total.damping;
+    energy_.opening_loss += total.opening;
+    energy_.gravity_work += total.gravity;
+    energy_.boundary_work += total.driven;
+  }
+  update_walls();
+  time_ += dt;
+  ++steps_;
+
+  // Verlet criterion: a pair outside the list (gap > skin) can touch only after the two spheres
+  // moved 2·max_move > skin; a sphere and a wall after max_move + wall_move > skin.
+  max_move2_ = total.move2;
+  const double max_move = std::sqrt(max_move2_);
+  double wall_move = 0.0;
+  for (std::size_t wi = 0; wi < nw; ++wi)
+    wall_move = std::max(wall_move, std::abs(walls_[wi].position - wall_built_at_[wi]));
+  if (2.0 * max_move > p_.skin || max_move + wall_move > p_.skin) rebuild_neighbours();
+}
+
+void Engine::update_walls() {
+  const double dt = p_.dt;
+  for (Wall& wall : walls_) {
+    if (wall.control == Wall::Control::Force) {
+      // Move outward (−side) when pushed harder than the target, inward when less.
+      double step_move = 0.0;
+      if (wall.stiffness > 0.0)
+        step_move = -wall.side * wall.servo_gain * (wall.normal_force - wall.target_force) / wall.stiffness;
+      else
+        step_move = wall.side * wall.max_speed * dt;  // not touching: approach the specimen
+      double speed = step_move / dt;
+      if (wall.max_speed > 0.0) speed = std::clamp(speed, -wall.max_speed, wall.max_speed);
+      wall.velocity = speed;
+    }
+    // Work done on the spheres: the wall pushes them with −force.
+    const double dw = -wall.force[wall.axis] * wall.velocity * dt;
+    wall.work += dw;
+    if (p_.track_energy) energy_.boundary_work += dw;
+    wall.position += wall.velocity * dt;
+  }
+}
+
+std::size_t Engine::touching_pairs() const {
+  return static_cast<std::size_t>(std::count(pairs_.touching.begin(), pairs_.touching.end(), 1));
+}
+
+std::vector<int> Engine::contacts_per_sphere() const {
+  std::vector<int> c(s_.size(), 0);
+  for (std::size_t k = 0; k < pairs_.size(); ++k)
+    if (pairs_.touching[k]) {
+      ++c[static_cast<std::size_t>(pairs_.pair[k].a)];
+      ++c[static_cast<std::size_t>(pairs_.pair[k].b)];
+    }
+  return c;
+}
+
+double Engine::unbalanced_force_ratio() const {
+  double contact_sum = 0.0;
+  std::size_t contacts = 0;
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    if (!pairs_.touching[k]) continue;
+    const auto [a, b] = pairs_.pair[k];
+    ContactGeometry g;
+    if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
+    const ContactPhysics ph = sphere_sphere_physics(mat_, s_.radius[a], s_.radius[b]);
+    contact_sum += (ph.kn * g.overlap * g.normal + pairs_.shear_force.col(static_cast<Eigen::Index>(k))).norm();
+    ++contacts;
+  }
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+    if (!wall_pairs_.touching[k]) continue;
+    const auto [i, wi] = wall_pairs_.pair[k];
+    const Wall& wall = walls_[static_cast<std::size_t>(wi)];
+    const double overlap = s_.radius[i] - wall.side * (s_.position(wall.axis, i) - wall.position);
+    if (overlap <= 0) continue;
+    contact_sum += wall_normal_stiffness(wall.material.young, s_.radius[i]) * overlap;
+    ++contacts;
+  }
+  if (contacts == 0 || contact_sum == 0.0) return 0.0;
+  Vec3Array net = s_.force;
+  for (Eigen::Index i = 0; i < net.cols(); ++i) net.col(i) += s_.mass[i] * p_.gravity;
+  const double mean_net = net.colwise().norm().sum() / static_cast<double>(net.cols());
+  return mean_net / (contact_sum / static_cast<double>(contacts));
+}
+
+}  // namespace gh::dem

@@ -1,0 +1,132 @@
+#pragma once
+// The DEM engine: spheres with contact moments (paper eqs. 1–8), rigid walls, Cundall local
+// damping, leapfrog time integration, Verlet-list neighbour search, energy bookkeeping.
+//
+// One time step (step()):
+//   1. forces at x(t) from every touching pair and sphere–wall contact, using the velocities
+//      v(t − dt/2) for the tangential and rotational increments over the last step;
+//   2. Cundall local damping per component (eq. 8);
+//   3. v(t + dt/2) = v(t − dt/2) + dt·F/m,  x(t + dt) = x(t) + dt·v(t + dt/2) (same for rotation);
+//   4. walls move (prescribed velocity or servo);
+//   5. the candidate lists are rebuilt if anything moved more than allowed by the skin.
+// Threads: pairs are split statically between OpenMP threads, each summing into its own force
+// buffer, reduced in thread order, so a run is bitwise reproducible for a given thread count
+// (not across different thread counts: the summation order of a sphere's forces changes).
+#include <cstdint>
+#include <vector>
+
+#include "dem/contact_law.hpp"
+#include "dem/material.hpp"
+#include "dem/neighbours.hpp"
+#include "dem/spheres.hpp"
+#include "dem/wall.hpp"
+
+namespace gh::dem {
+
+struct EngineParams {
+  double dt = 0.0;           // time step [s]; 0: 0.5 · p_wave_time_step()
+  double damping = 0.08;     // α of eq. 8, 0 ≤ α < 1
+  Vec3 gravity = Vec3::Zero();  // [m/s²]
+  double skin = 0.0;         // Verlet skin [m]; 0: 0.1 · smallest radius
+  bool track_energy = true;  // accumulate the energy balance every step (costs a few % of speed)
+  int threads = 0;           // 0: omp_get_max_threads()
+};
+
+// Energy bookkeeping [J]. Kinetic and elastic energies are the state at the last step's time t;
+// the others are accumulated since the engine started (or since reset_energy()).
+struct Energy {
+  double kinetic_translational = 0, kinetic_rotational = 0;
+  double elastic_normal = 0, elastic_shear = 0, elastic_rolling = 0;
+  double friction_dissipation = 0, rolling_dissipation = 0, damping_dissipation = 0;
+  double opening_loss = 0;    // spring energy left in a contact at the step it opened
+  double boundary_work = 0;   // work done on the spheres by walls, external loads and drivers
+  double gravity_work = 0;
+  double initial = 0;         // kinetic + elastic at the start of the bookkeeping
+
+  double kinetic() const { return kinetic_translational + kinetic_rotational; }
+  double elastic() const { return elastic_normal + elastic_shear + elastic_rolling; }
+  double dissipated() const { return friction_dissipation + rolling_dissipation + damping_dissipation + opening_loss; }
+  // (stored + dissipated) − (initial + work in); 0 for a closed balance.
+  double balance_error() const { return kinetic() + elastic() + dissipated() - initial - boundary_work - gravity_work; }
+};
+
+// Candidate sphere pairs and their contact history (structure of arrays, sorted by (a, b)).
+struct PairContacts {
+  std::vector<SpherePair> pair;
+  Vec3Array shear_force;   // F_s acting on b [N]
+  Vec3Array moment;        // M acting on b [N m]
+  Vec3Array normal;        // contact normal a → b at the last evaluation
+  std::vector<std::uint8_t> touching;
+  std::size_t size() const { return pair.size(); }
+};
+
+struct WallContacts {
+  std::vector<SphereWallPair> pair;
+  Vec3Array shear_force;  // on the sphere [N]
+  std::vector<std::uint8_t> touching;
+  std::size_t size() const { return pair.size(); }
+};
+
+// YADE's PWaveTimeStep: R_min·sqrt(ρ/E_c), the time a P-wave needs to cross the smallest sphere.
+double p_wave_time_step(const Spheres& s, const Material& m);
+
+class Engine {
+ public:
+  Engine(Spheres spheres, Material material, std::vector<Wall> walls, EngineParams params = {});
+
+  void step();
+  void run(long steps) {
+    for (long i = 0; i < steps; ++i) step();
+  }
+
+  const Spheres& spheres() const { return s_; }
+  Spheres& spheres_mutable() { return s_; }  // callers that move spheres must call invalidate_neighbours()
+  std::vector<Wall>& walls() { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const Material& material() const { return mat_; }
+  void set_material(const Material& m) { mat_ = m; }
+  const EngineParams& params() const { return p_; }
+  void set_time_step(double dt);
+
+  double time() const { return time_; }
+  std::int64_t step_count() const { return steps_; }
+  const Energy& energy() const { return energy_; }
+  void reset_energy();  // starts the bookkeeping afresh from the current state
+
+  const PairContacts& pair_contacts() const { return pairs_; }
+  const WallContacts& wall_contacts() const { return wall_pairs_; }
+  std::int64_t neighbour_rebuilds() const { return rebuilds_; }
+  void invalidate_neighbours() { rebuild_neighbours(); }
+
+  // Sphere–sphere contacts currently touching, and each sphere's count of them.
+  std::size_t touching_pairs() const;
+  std::vector<int> contacts_per_sphere() const;
+  // Mean |net force| on spheres over the mean |contact force| (YADE's unbalancedForce).
+  double unbalanced_force_ratio() const;
+
+ private:
+  template <bool TrackEnergy>
+  void step_impl();
+  void rebuild_neighbours();
+  void update_walls();
+
+  Spheres s_;
+  Material mat_;
+  std::vector<Wall> walls_;
+  EngineParams p_;
+  int threads_ = 1;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  std::int64_t rebuilds_ = 0;
+  Energy energy_;
+  PairContacts pairs_;
+  WallContacts wall_pairs_;
+  // Positions at the last neighbour build, to decide when to rebuild.
+  Vec3Array built_at_;
+  std::vector<double> wall_built_at_;
+  double max_move2_ = 0.0;  // largest squared sphere displacement since the build
+  // Force and torque buffers of threads 1..T−1 (thread 0 writes straight into s_.force/torque).
+  std::vector<Vec3Array> thread_force_, thread_torque_;
+};
+
+}  // namespace gh::dem

@@ -1,0 +1,32 @@
+#pragma once
+// Material constants of the paper's contact law (Kozicki & Tejchman, eqs. 1–8) and the pair
+// stiffness rules derived from them. SI units; angles in radians.
+#include <cmath>
+
+namespace gh::dem {
+
+struct Material {
+  double young = 0.3e9;             // E_c: modulus of elasticity of the grain contact [Pa]
+  double stiffness_ratio = 0.3;     // ν_c = K_s / K_n (eq. 3) [-]
+  double friction_angle = 18.0 * M_PI / 180.0;  // μ: inter-particle friction angle [rad] (eq. 4)
+  double rolling_stiffness = 0.7;   // β: K_r = β·K_s·R_A·R_B (eq. 6) [-]
+  double rolling_limit = 0.4;       // η: |M| ≤ η·(R_A+R_B)/2·|F_n| (eq. 7) [-]
+  double density = 2550.0;          // ρ [kg/m³]
+  // Eq. 5 acts on the whole relative rotation increment Δω (the paper). With `twisting` off only
+  // the bending part (Δω minus its component along the contact normal) loads the moment spring.
+  bool twisting = true;
+};
+
+// Wall material: a rigid plane. Its stiffness is the R_wall → ∞ limit of eq. 3.
+struct WallMaterial {
+  double young = 0.3e9;          // E_c used with the sphere's radius: K_n = 2·E_c·R
+  double stiffness_ratio = 0.3;  // K_s = ν_c·K_n
+  double friction_angle = 0.0;   // the paper's plates, walls and membrane are frictionless
+};
+
+// Eq. 3 for two spheres: K_n = E_c·2·R_A·R_B/(R_A+R_B).
+inline double normal_stiffness(double young, double ra, double rb) { return young * 2.0 * ra * rb / (ra + rb); }
+// Eq. 3, R_B → ∞: K_n = 2·E_c·R_A.
+inline double wall_normal_stiffness(double young, double r) { return 2.0 * young * r; }
+
+}  // namespace gh::dem

@@ -1,0 +1,239 @@
+// Analytic two-sphere checks of the contact law (paper eqs. 1–7).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "dem/engine.hpp"
+
+using namespace gh;
+using namespace gh::dem;
+
+namespace {
+
+Material frictionless() {
+  Material m;
+  m.friction_angle = 0.0;
+  m.rolling_limit = 0.0;
+  return m;
+}
+
+Spheres two_spheres(double ra, double rb, double gap, const Material& m) {
+  Vec3Array x(3, 2);
+  x.col(0) = Vec3(0, 0, 0);
+  x.col(1) = Vec3(ra + rb + gap, 0, 0);
+  Eigen::VectorXd r(2);
+  r << ra, rb;
+  return make_spheres(x, r, m.density);
+}
+
+EngineParams no_damping(double dt) {
+  EngineParams p;
+  p.dt = dt;
+  p.damping = 0.0;
+  p.threads = 1;
+  return p;
+}
+
+}  // namespace
+
+// Head-on collision of two unequal spheres: the linear spring gives a half period
+// π·sqrt(m*/K_n) of contact and, undamped, restitution exactly 1.
+TEST(TwoSpheres, HeadOnCollisionDurationAndRestitution) {
+  const Material mat = frictionless();
+  const double ra = 1e-3, rb = 1.6e-3, v0 = 0.05;
+  Spheres s = two_spheres(ra, rb, 1e-6, mat);
+  s.velocity.col(0) = Vec3(v0, 0, 0);
+  s.velocity.col(1) = Vec3(-v0, 0, 0);
+  const double ma = s.mass[0], mb = s.mass[1];
+  const double mstar = ma * mb / (ma + mb);
+  const double kn = normal_stiffness(mat.young, ra, rb);
+  const double duration = M_PI * std::sqrt(mstar / kn);
+  const double dt = duration / 2000.0;
+  Engine e(s, mat, {}, no_damping(dt));
+  double t_start = -1, t_end = -1;
+  for (int i = 0; i < 20000 && t_end < 0; ++i) {
+    e.step();
+    const bool touching = e.touching_pairs() > 0;
+    if (touching && t_start < 0) t_start = e.time() - dt;  // forces first acted at the step's start
+    if (!touching && t_start >= 0) t_end = e.time() - dt;
+  }
+  ASSERT_GT(t_end, 0) << "spheres never separated";
+  EXPECT_NEAR(t_end - t_start, duration, 2.0 * dt);
+  // Momentum is conserved; each sphere's normal velocity is reversed.
+  const double va = e.spheres().velocity(0, 0), vb = e.spheres().velocity(0, 1);
+  EXPECT_NEAR(ma * va + mb * vb, ma * v0 - mb * v0, 1e-12 * ma * v0);
+  const double restitution = (va - vb) / (2 * v0) * -1.0;
+  EXPECT_NEAR(restitution, 1.0, 1e-4);
+  EXPECT_NEAR(e.energy().balance_error(), 0.0, 1e-6 * e.energy().initial);
+}
+
+// Normal force K_n·U on a static overlap, acting along the centre line, no tension.
+TEST(TwoSpheres, NormalForceIsKnTimesOverlapAndNeverTensile) {
+  const Material mat = frictionless();
+  const double ra = 1e-3, rb = 2e-3, overlap = 1e-6;
+  Spheres s = two_spheres(ra, rb, -overlap, mat);
+  s.driven.assign(2, 1);
+  Engine e(s, mat, {}, no_damping(1e-7));
+  e.step();
+  const double kn = mat.young * 2 * ra * rb / (ra + rb);
+  EXPECT_NEAR(e.spheres().force(0, 1), kn * overlap, 1e-9 * kn * overlap);
+  EXPECT_NEAR(e.spheres().force(0, 0), -kn * overlap, 1e-9 * kn * overlap);
+  // Pull apart: nothing is transmitted once separated.
+  e.spheres_mutable().velocity.col(1) = Vec3(1.0, 0, 0);
+  e.run(100);
+  EXPECT_EQ(e.touching_pairs(), 0u);
+  EXPECT_EQ(e.spheres().force.norm(), 0.0);
+}
+
+// Gross sliding throughout an oblique impact on a fixed sphere: the tangential impulse is
+// tan μ times the normal impulse 2·m·v_n (e = 1), and the spin it gives is impulse·R/I.
+TEST(TwoSpheres, ObliqueImpactSlidingFollowsCoulomb) {
+  Material mat;
+  mat.friction_angle = std::atan(0.05);
+  mat.rolling_limit = 0.0;
+  const double r = 1e-3, vn = 0.05, vt = 0.05;  // vt ≫ 7·tan μ·vn: sliding all through
+  Spheres s = two_spheres(r, r, 1e-7, mat);
+  s.driven[0] = 1;  // A fixed
+  s.velocity.col(1) = Vec3(-vn, vt, 0);
+  const double m = s.mass[1], inertia = s.inertia[1];
+  const double duration = M_PI * std::sqrt(m / normal_stiffness(mat.young, r, r));
+  Engine e(s, mat, {}, no_damping(duration / 4000.0));
+  bool touched = false;
+  int sliding_steps = 0, contact_steps = 0;
+  for (int i = 0; i < 20000; ++i) {
+    e.step();
+    const auto& c = e.pair_contacts();
+    if (c.size() == 1 && c.touching[0]) {
+      touched = true;
+      ++contact_steps;
+      // Sliding: the stored shear force sits on the Coulomb cone, |F_s| = tan μ·F_n, where F_n is
+      // the normal force of this step (recovered from the net force along the normal).
+      const double fn = e.spheres().force.col(1).dot(c.normal.col(0));
+      if (std::abs(c.shear_force.col(0).norm() - 0.05 * fn) <= 1e-9 * 0.05 * fn) ++sliding_steps;
+    }
+    if (touched && e.touching_pairs() == 0) break;
+  }
+  ASSERT_TRUE(touched);
+  EXPECT_GE(sliding_steps, contact_steps - 2);
+  const Vec3 v = e.spheres().velocity.col(1);
+  EXPECT_NEAR(v.x(), vn, 1e-3 * vn);
+  // Tangential impulse 2·tanμ·m·vn opposing the slip; the normal tilts by ~v_t·T_c/(2R) during
+  // the contact, which shifts the tangential velocity change by a few 0.1 %.
+  EXPECT_NEAR(v.y(), vt - 2 * 0.05 * vn, 1e-2 * 2 * 0.05 * vn);
+  // Spin about +z: the friction force −y acts at the contact point −R·x̂ of B.
+  EXPECT_NEAR(e.spheres().angular_velocity(2, 1), 2 * 0.05 * m * vn * r / inertia, 2e-3 * 2 * 0.05 * m * vn * r / inertia);
+  EXPECT_GT(e.energy().friction_dissipation, 0);
+}
+
+// Sticking: at small tangential velocity the contact-point slip of a sphere on a fixed sphere is
+// a spring–mass oscillation with effective mass m_t = m/(1 + m·R_b²/I); while it sticks,
+// F_s(t) = −K_s·v_c0·sin(ω_t·t)/ω_t with ω_t = sqrt(K_s/m_t).
+TEST(TwoSpheres, ObliqueImpactStickingFollowsTangentialSpring) {
+  Material mat;
+  mat.friction_angle = std::atan(0.5);
+  mat.rolling_limit = 0.0;
+  const double r = 1e-3, vn = 0.05, vc0 = 0.002;
+  Spheres s = two_spheres(r, r, -1e-12, mat);
+  s.driven[0] = 1;
+  s.velocity.col(1) = Vec3(-vn, vc0, 0);
+  const double m = s.mass[1], inertia = s.inertia[1];
+  const double kn = normal_stiffness(mat.young, r, r), ks = 0.3 * kn;
+  const double wn = std::sqrt(kn / m), mt = m / (1 + m * r * r / inertia), wt = std::sqrt(ks / mt);
+  const double dt = (M_PI / wn) / 4000.0;
+  Engine e(s, mat, {}, no_damping(dt));
+  e.step();  // first step brings the spheres into contact
+  ASSERT_EQ(e.touching_pairs(), 1u);
+  const double t0 = e.time() - dt;
+  const int quarter = static_cast<int>(0.25 * M_PI / wn / dt);
+  e.run(quarter);
+  const double t = e.time() - dt - t0;
+  const double expected = ks * vc0 * std::sin(wt * t) / wt;
+  EXPECT_NEAR(-e.pair_contacts().shear_force(1, 0), expected, 1e-2 * expected);
+  // Only the first steps slide, while F_n (and so the Coulomb limit) is still ~0.
+  EXPECT_LT(e.energy().friction_dissipation, 1e-6 * 0.5 * m * vc0 * vc0);
+}
+
+// A stuck, loaded pair rotated rigidly: the stored shear force and moment turn with it, keep
+// their magnitudes and F_s stays in the tangent plane.
+TEST(TwoSpheres, StoredSpringsRotateWithARigidlyRotatingPair) {
+  Material mat;
+  mat.friction_angle = std::atan(10.0);
+  mat.rolling_limit = 100.0;
+  const double r = 1e-3, overlap = 2e-6;
+  Spheres s = two_spheres(r, r, -overlap, mat);
+  s.driven.assign(2, 1);
+  // Load the springs: slide B along y and spin it about z, then stop.
+  s.velocity.col(1) = Vec3(0, 1e-3, 0);
+  s.angular_velocity.col(1) = Vec3(0.3, 0, 1.0);
+  const double dt = 1e-7;
+  Engine e(s, mat, {}, no_damping(dt));
+  e.run(20);
+  const Vec3 centre = 0.5 * (e.spheres().position.col(0) + e.spheres().position.col(1));
+  const Vec3 fs0 = e.pair_contacts().shear_force.col(0);
+  const Vec3 m0 = e.pair_contacts().moment.col(0);
+  ASSERT_GT(fs0.norm(), 0);
+  ASSERT_GT(m0.norm(), 0);
+  // Rigid rotation Ω about an axis with components along and across the normal.
+  const Vec3 omega = Vec3(0.4, 0.7, -0.5).normalized() * 200.0;
+  const int steps = static_cast<int>(0.5 * M_PI / omega.norm() / dt);
+  for (int i = 0; i < steps; ++i) {
+    Spheres& sm = e.spheres_mutable();
+    for (int k = 0; k < 2; ++k) {
+      // Rigid motion: v = Ω × (x − centre), ω = Ω.
+      sm.velocity.col(k) = omega.cross(Vec3(sm.position.col(k) - centre));
+      sm.angular_velocity.col(k) = omega;
+    }
+    e.step();
+  }
+  const double angle = steps * dt * omega.norm();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, omega.normalized()).toRotationMatrix();
+  const Vec3 fs = e.pair_contacts().shear_force.col(0), mom = e.pair_contacts().moment.col(0);
+  const Vec3 n = e.pair_contacts().normal.col(0);
+  EXPECT_NEAR(fs.norm(), fs0.norm(), 1e-9 * fs0.norm());
+  EXPECT_NEAR(mom.norm(), m0.norm(), 1e-9 * m0.norm());
+  EXPECT_NEAR(fs.dot(n), 0.0, 1e-9 * fs0.norm());
+  EXPECT_LT((fs - R * fs0).norm(), 1e-4 * fs0.norm());
+  EXPECT_LT((mom - R * m0).norm(), 1e-4 * m0.norm());
+}
+
+// Rolling resistance (eqs. 5–7): a sphere pressed onto a fixed sphere by a force P under a slowly
+// growing torque τ stays put, its rotation growing as τ/K_r, until τ reaches η·(R_A+R_B)/2·P;
+// beyond, it rolls away.
+TEST(TwoSpheres, RollingResistanceSlopeAndLimit) {
+  Material mat;
+  mat.friction_angle = std::atan(10.0);  // no sliding: only the moment spring can yield
+  const double r = 1e-3, load = 1.0;
+  const double kn = normal_stiffness(mat.young, r, r);
+  Spheres s = two_spheres(r, r, -load / kn, mat);
+  s.driven[0] = 1;
+  s.external_force.col(1) = Vec3(-load, 0, 0);
+  const double kr = mat.rolling_stiffness * mat.stiffness_ratio * kn * r * r;
+  const double limit = mat.rolling_limit * r * load;  // η·(R_A+R_B)/2·P
+  EngineParams p = no_damping(0.2 * p_wave_time_step(s, mat));
+  p.damping = 0.7;  // quasi-static loading
+  Engine e(s, mat, {}, p);
+  e.run(2000);  // settle under P
+  const long ramp = 200000;
+  double max_moment = 0, rotation_past_limit = 0;
+  for (long i = 0; i <= ramp && e.touching_pairs() == 1; ++i) {
+    const double tau = 1.2 * limit * static_cast<double>(i) / ramp;
+    e.spheres_mutable().external_torque.col(1) = Vec3(0, 0, tau);
+    e.step();
+    max_moment = std::max(max_moment, e.pair_contacts().moment.col(0).norm());
+    if (i == ramp / 2) {  // τ = 0.6·limit: elastic; in equilibrium M = −τ and θ ≈ τ/K_r
+      EXPECT_NEAR(-e.pair_contacts().moment(2, 0), tau, 2e-2 * tau);
+      EXPECT_NEAR(e.spheres().rotation(2, 1), tau / kr, 3e-2 * tau / kr);
+    }
+    if (tau < 0.9 * limit) {
+      // Stays put: no more than elastic rotation (plus ~1 % geometric softening: P tilts with the
+      // rolling sphere, an inverted pendulum of stiffness −R·P/2 against K_r).
+      EXPECT_LT(e.spheres().rotation(2, 1), 1.05 * tau / kr + 1e-12);
+    }
+    rotation_past_limit = e.spheres().rotation(2, 1);
+  }
+  EXPECT_NEAR(max_moment, limit, 1e-2 * limit);
+  EXPECT_GT(rotation_past_limit, 20 * limit / kr);  // rolled away past the limit
+  EXPECT_GT(e.energy().rolling_dissipation, 0);
+}
