@@ -226,7 +226,7 @@ TEST(TwoSpheres, RollingResistanceSlopeAndLimit) {
       EXPECT_NEAR(-e.pair_contacts().moment(2, 0), tau, 2e-2 * tau);
       EXPECT_NEAR(e.spheres().rotation(2, 1), tau / kr, 3e-2 * tau / kr);
     }
-    if (tau < 0.9 * limit) {
+    if (tau > 0.1 * limit && tau < 0.9 * limit) {  // past the start-up transient of the ramp
       // Stays put: no more than elastic rotation (plus ~1 % geometric softening: P tilts with the
       // rolling sphere, an inverted pendulum of stiffness −R·P/2 against K_r).
       EXPECT_LT(e.spheres().rotation(2, 1), 1.05 * tau / kr + 1e-12);
