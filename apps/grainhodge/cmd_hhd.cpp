@@ -1,0 +1,127 @@
+// `grainhodge hhd`: Helmholtz–Hodge decomposition of a nodal displacement field (issue 5).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "command.hpp"
+#include "core/csv.hpp"
+#include "core/error.hpp"
+#include "core/json.hpp"
+#include "hhd/decompose.hpp"
+#include "hhd/output.hpp"
+
+namespace {
+
+struct HhdArgs {
+  std::string input, out;
+  int dim = 3;
+  bool no_virtual = false;
+  gh::hhd::Options options;
+  std::string mesh = "delaunay", solver = "auto";
+  bool all_cells = false, no_vtu = false;
+};
+
+// Reads x,y(,z),dx,dy(,dz) (and r when present) from a node CSV or a DEM snapshot; other columns
+// are ignored.
+gh::hhd::Input read_input(const std::string& path, int dim, bool need_radii) {
+  const std::vector<std::string> required = dim == 3 ? std::vector<std::string>{"x", "y", "z", "dx", "dy", "dz"}
+                                                     : std::vector<std::string>{"x", "y", "dx", "dy"};
+  gh::CsvTable t = gh::read_csv(path, required);
+  if (t.rows.rows() == 0) throw gh::InputError(path + ": no data rows");
+  gh::hhd::Input in;
+  const char* pos[3] = {"x", "y", "z"};
+  const char* disp[3] = {"dx", "dy", "dz"};
+  in.points.resize(dim, t.rows.rows());
+  in.displacement.resize(dim, t.rows.rows());
+  for (int a = 0; a < dim; ++a) {
+    in.points.row(a) = t.column(pos[a]).transpose();
+    in.displacement.row(a) = t.column(disp[a]).transpose();
+  }
+  if (need_radii) {
+    if (t.find("r") < 0) throw gh::InputError(path + ": --mesh regular needs a column 'r' (radius)");
+    in.radii = t.column("r");
+    for (Eigen::Index i = 0; i < in.radii.size(); ++i)
+      if (!(in.radii(i) > 0))
+        throw gh::InputError(path + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(i)]) + ": radius must be positive");
+  }
+  return in;
+}
+
+void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto progress = [&](const std::string& what) {
+    if (!global.quiet) std::fprintf(stderr, "hhd: %7.2f s  %s\n", elapsed(), what.c_str());
+  };
+  gh::hhd::Options options = args.options;
+  options.virtual_nodes.enabled = !args.no_virtual;
+  options.mesh.kind = args.mesh == "regular" ? gh::mesh::Kind::regular : gh::mesh::Kind::delaunay;
+  options.solver.kind = args.solver == "direct" ? gh::hhd::SolverKind::direct
+                        : args.solver == "amg"  ? gh::hhd::SolverKind::amg
+                                                : gh::hhd::SolverKind::automatic;
+  const gh::hhd::Input input = read_input(args.input, args.dim, options.mesh.kind == gh::mesh::Kind::regular);
+  progress("read " + std::to_string(input.points.cols()) + " nodes from " + args.input);
+  const gh::hhd::Result result = gh::hhd::decompose(input, options);
+  progress("decomposed: " + std::to_string(result.mesh.node_count()) + " nodes, " +
+           std::to_string(result.mesh.cell_count()) + " cells");
+  const double compute_seconds = elapsed();
+
+  const std::filesystem::path out(args.out);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw gh::InputError("cannot create output directory " + args.out + ": " + ec.message());
+  gh::hhd::write_nodes_csv(out / "nodes.csv", result);
+  gh::hhd::write_cells_csv(out / "cells.csv", result, args.all_cells);
+  if (!args.no_vtu) gh::hhd::write_vtu(out / "mesh.vtu", result, args.all_cells);
+  gh::Json summary = gh::hhd::summary_json(result);
+  summary["input"] = args.input;
+  summary["options"] = {{"virtual_nodes", options.virtual_nodes.enabled},
+                        {"virtual_distance_m", options.virtual_nodes.distance},
+                        {"virtual_spacing_m", options.virtual_nodes.spacing},
+                        {"virtual_radius_m", options.virtual_nodes.radius},
+                        {"mesh", args.mesh},
+                        {"hull_sliver_quality", options.mesh.hull_sliver_quality},
+                        {"subtract_affine", options.subtract_affine},
+                        {"solver", args.solver},
+                        {"tolerance", options.solver.tolerance},
+                        {"boundary_conditions", args.dim == 3 ? "u=0; v per component on box faces (n x v = 0)" : "u=0, psi=0"}};
+  summary["seconds"]["compute_total"] = compute_seconds;
+  summary["seconds"]["command_total"] = elapsed();  // all but writing summary.json itself
+  gh::write_json(out / "summary.json", summary);
+  const auto& d = result.hhd.diagnostics;
+  progress("wrote " + args.out + "; energy gap " + std::to_string(d.energy_gap_all) + ", cos(grad u, curl v) " +
+           std::to_string(d.cos_all.gradu_curlv));
+}
+
+void add_hhd(CLI::App& app, gh::cli::Global& global) {
+  auto args = std::make_shared<HhdArgs>();
+  CLI::App* cmd = app.add_subcommand("hhd", "Helmholtz-Hodge decomposition of a displacement field on the Delaunay mesh");
+  cmd->add_option("--input", args->input, "CSV with x,y,z,dx,dy,dz (2D: x,y,dx,dy), or a DEM snapshot")->required();
+  cmd->add_option("--out", args->out, "output directory (nodes.csv, cells.csv, summary.json, mesh.vtu)")->required();
+  cmd->add_option("--dim", args->dim, "2 or 3")->check(CLI::IsMember({2, 3}));
+  auto* nv = cmd->add_flag("--no-virtual", args->no_virtual, "no virtual nodes around the specimen");
+  auto& vo = args->options.virtual_nodes;
+  auto* vd = cmd->add_option("--virtual-distance", vo.distance, "padding distance D [m]")->check(CLI::PositiveNumber)->capture_default_str();
+  auto* vs = cmd->add_option("--virtual-spacing", vo.spacing, "padding grid spacing s [m]")->check(CLI::PositiveNumber)->capture_default_str();
+  auto* vr = cmd->add_option("--virtual-radius", vo.radius, "Gaussian averaging radius R [m]")->check(CLI::PositiveNumber)->capture_default_str();
+  nv->excludes(vd)->excludes(vs)->excludes(vr);
+  cmd->add_option("--mesh", args->mesh, "delaunay (the paper's) or regular (weighted by r^2)")
+      ->check(CLI::IsMember({"delaunay", "regular"}))->capture_default_str();
+  cmd->add_option("--hull-sliver-quality", args->options.mesh.hull_sliver_quality,
+                  "peel boundary cells with volume-length quality below this (0: keep the full hull)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_flag("--subtract-affine", args->options.subtract_affine, "remove the best-fit affine displacement first");
+  cmd->add_option("--solver", args->solver, "auto, direct (CHOLMOD) or amg (hypre BoomerAMG-PCG)")
+      ->check(CLI::IsMember({"auto", "direct", "amg"}))->capture_default_str();
+  cmd->add_option("--tolerance", args->options.solver.tolerance, "AMG-PCG relative residual")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_flag("--all-cells", args->all_cells, "also write cells that touch virtual nodes");
+  cmd->add_flag("--no-vtu", args->no_vtu, "do not write mesh.vtu");
+  cmd->callback([args, &global] { run_hhd(*args, global); });
+}
+
+const gh::cli::Register reg(40, add_hhd);
+
+}  // namespace

@@ -1,0 +1,204 @@
+#include "hhd/decompose.hpp"
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace gh::hhd {
+
+namespace {
+
+using Mask = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+Mask nodes_in_no_cell(const mesh::SimplexMesh& mesh) {
+  Mask lonely = Mask::Ones(mesh.node_count());
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+    for (int k = 0; k <= mesh.dim; ++k) lonely(mesh.cells(k, t)) = 0;
+  return lonely;
+}
+
+double cosine(const Eigen::VectorXd& vol, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Mask& m) {
+  const double na = mass_inner(vol, a, a, m), nb = mass_inner(vol, b, b, m);
+  return na > 0 && nb > 0 ? mass_inner(vol, a, b, m) / std::sqrt(na * nb) : 0.0;
+}
+
+void fill_diagnostics(Decomposition& r, const Mask& mask, PartNorms& norms, Orthogonality& cos, double& gap) {
+  const Eigen::VectorXd& vol = r.volume;
+  const double xx = mass_inner(vol, r.xi, r.xi, mask), uu = mass_inner(vol, r.grad_u, r.grad_u, mask),
+               vv = mass_inner(vol, r.curl_v, r.curl_v, mask), hh = mass_inner(vol, r.harmonic, r.harmonic, mask);
+  norms = {std::sqrt(xx), std::sqrt(uu), std::sqrt(vv), std::sqrt(hh)};
+  gap = xx > 0 ? (xx - uu - vv - hh) / xx : 0.0;
+  cos.gradu_curlv = cosine(vol, r.grad_u, r.curl_v, mask);
+  cos.gradu_h = cosine(vol, r.grad_u, r.harmonic, mask);
+  cos.curlv_h = cosine(vol, r.curl_v, r.harmonic, mask);
+}
+
+// Nodes hidden by the regular triangulation get their potentials by linear interpolation in the
+// cell that contains them (they are not mesh vertices, so no equation holds them).
+void interpolate_hidden(const mesh::SimplexMesh& mesh, Eigen::VectorXd& u, Eigen::MatrixXd& v) {
+  const int d = mesh.dim;
+  for (Eigen::Index i = 0; i < mesh.node_count(); ++i) {
+    const int t = mesh.host_cell(i);
+    if (t < 0) continue;
+    Eigen::MatrixXd e(d, d);
+    for (int k = 0; k < d; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
+    const Eigen::VectorXd lam = e.partialPivLu().solve(mesh.points.col(i) - mesh.points.col(mesh.cells(0, t)));
+    const double lam0 = 1 - lam.sum();
+    u(i) = lam0 * u(mesh.cells(0, t));
+    v.col(i) = lam0 * v.col(mesh.cells(0, t));
+    for (int k = 0; k < d; ++k) {
+      u(i) += lam(k) * u(mesh.cells(k + 1, t));
+      v.col(i) += lam(k) * v.col(mesh.cells(k + 1, t));
+    }
+  }
+}
+
+}  // namespace
+
+BoxBoundary classify_box_boundary(const mesh::SimplexMesh& mesh) {
+  const int d = mesh.dim;
+  BoxBoundary box;
+  box.face_axes = Mask::Zero(mesh.node_count());
+  const Eigen::MatrixXi facets = mesh::boundary_facets(mesh);
+  double weighted = 0, area_sum = 0;
+  for (Eigen::Index f = 0; f < facets.cols(); ++f) {
+    Eigen::Vector3d normal;
+    if (d == 3) {
+      const Eigen::Vector3d p0 = mesh.points.col(facets(0, f));
+      normal = (Eigen::Vector3d(mesh.points.col(facets(1, f))) - p0).cross(Eigen::Vector3d(mesh.points.col(facets(2, f))) - p0);
+    } else {
+      const Eigen::Vector2d e = mesh.points.col(facets(1, f)) - mesh.points.col(facets(0, f));
+      normal << e.y(), -e.x(), 0.0;
+    }
+    const double area = normal.norm();
+    if (!(area > 0)) continue;
+    int axis = 0;
+    normal.cwiseAbs().maxCoeff(&axis);
+    const double c = std::min(1.0, std::abs(normal(axis)) / area);
+    const double angle = std::acos(c) * 180.0 / M_PI;
+    weighted += area * angle * angle;
+    area_sum += area;
+    for (int k = 0; k < d; ++k) box.face_axes(facets(k, f)) |= static_cast<std::uint8_t>(1u << axis);
+  }
+  box.rms_normal_angle_deg = area_sum > 0 ? std::sqrt(weighted / area_sum) : 0.0;
+  return box;
+}
+
+Mask dirichlet_scalar(const mesh::SimplexMesh& mesh) { return mesh.is_boundary; }
+
+Mask dirichlet_vector_component(const mesh::SimplexMesh& mesh, const BoxBoundary& box, int axis) {
+  const Mask lonely = nodes_in_no_cell(mesh);
+  const auto own = static_cast<std::uint8_t>(1u << axis);
+  Mask fixed = Mask::Zero(mesh.node_count());
+  for (Eigen::Index i = 0; i < mesh.node_count(); ++i)
+    fixed(i) = lonely(i) || (box.face_axes(i) & static_cast<std::uint8_t>(~own)) ? 1 : 0;
+  return fixed;
+}
+
+Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& xi, const SolverOptions& solver) {
+  const int d = mesh.dim;
+  if (xi.rows() != d || xi.cols() != mesh.cell_count()) throw InputError("decompose_field: ξ must be dim × cells");
+  if (!xi.allFinite()) throw InputError("decompose_field: ξ has non-finite values");
+  Decomposition r;
+  auto t0 = Clock::now();
+  const P1Geometry geo = p1_geometry(mesh);
+  r.seconds["geometry"] = since(t0);
+  t0 = Clock::now();
+  const SparseMatrix L = stiffness(mesh, geo);
+  r.seconds["assembly"] = since(t0);
+  t0 = Clock::now();
+  const Eigen::VectorXd div = weak_divergence(mesh, geo, xi);
+  const Eigen::MatrixXd curl = weak_curl_rhs(mesh, geo, xi);
+  r.seconds["rhs"] = since(t0);
+
+  t0 = Clock::now();
+  r.v.resize(d == 3 ? 3 : 1, mesh.node_count());
+  {
+    // u (and ψ in 2D) share the all-boundary Dirichlet set: one factorisation / AMG hierarchy.
+    DirichletSolver scalar(L, dirichlet_scalar(mesh), d, solver);
+    r.solves.emplace_back();
+    r.u = scalar.solve(div, "u", &r.solves.back());
+    if (d == 2) {
+      r.solves.emplace_back();
+      r.v.row(0) = scalar.solve(curl.row(0).transpose(), "psi", &r.solves.back()).transpose();
+    }
+  }
+  if (d == 3) {
+    const BoxBoundary box = classify_box_boundary(mesh);
+    r.diagnostics.box_rms_normal_angle_deg = box.rms_normal_angle_deg;
+    const char* names[3] = {"v_x", "v_y", "v_z"};
+    for (int a = 0; a < 3; ++a) {
+      DirichletSolver component(L, dirichlet_vector_component(mesh, box, a), d, solver);
+      r.solves.emplace_back();
+      r.v.row(a) = component.solve(curl.row(a).transpose(), names[a], &r.solves.back()).transpose();
+    }
+  }
+  interpolate_hidden(mesh, r.u, r.v);
+  r.seconds["solve"] = since(t0);
+
+  t0 = Clock::now();
+  r.xi = xi;
+  r.volume = geo.volume;
+  r.grad_u = cell_gradient(mesh, geo, r.u);
+  r.curl_v = cell_curl(mesh, geo, r.v);
+  r.harmonic = xi - r.grad_u - r.curl_v;
+  r.true_cell = Mask::Ones(mesh.cell_count());
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+    for (int k = 0; k <= d; ++k)
+      if (mesh.is_virtual(mesh.cells(k, t))) r.true_cell(t) = 0;
+  fill_diagnostics(r, Mask(), r.diagnostics.norms_all, r.diagnostics.cos_all, r.diagnostics.energy_gap_all);
+  fill_diagnostics(r, r.true_cell, r.diagnostics.norms_true, r.diagnostics.cos_true, r.diagnostics.energy_gap_true);
+  r.diagnostics.stiffness = stiffness_signs(L);
+  r.diagnostics.quality = mesh::quality_stats(mesh);
+  r.seconds["fields"] = since(t0);
+  return r;
+}
+
+Result decompose(const Input& input, const Options& options) {
+  const Eigen::Index d = input.points.rows();
+  if (d != 2 && d != 3) throw InputError("decompose: points must have 2 or 3 rows");
+  if (input.displacement.rows() != d || input.displacement.cols() != input.points.cols())
+    throw InputError("decompose: displacement must have the same shape as points");
+  if (!input.points.allFinite() || !input.displacement.allFinite()) throw InputError("decompose: non-finite input value");
+  if (input.points.cols() < d + 1)
+    throw InputError("decompose: " + std::to_string(input.points.cols()) + " points; need at least " + std::to_string(d + 1));
+  Result out;
+  Eigen::MatrixXd displacement = input.displacement;
+  if (options.subtract_affine) {
+    out.affine = fit_affine(input.points, displacement);
+    displacement = subtract_affine(input.points, displacement, out.affine);
+    out.affine_subtracted = true;
+  }
+  auto t0 = Clock::now();
+  Padded padded = pad_with_virtual_nodes(input.points, displacement, options.virtual_nodes);
+  const double pad_seconds = since(t0);
+  Eigen::VectorXd radii;
+  if (options.mesh.kind == mesh::Kind::regular) {
+    if (input.radii.size() != input.points.cols()) throw InputError("the regular triangulation needs a radius per node (column r)");
+    // Virtual nodes get weight 0: they are only a scaffold for the boundary conditions.
+    radii = Eigen::VectorXd::Zero(padded.points.cols());
+    radii.head(input.points.cols()) = input.radii;
+  }
+  t0 = Clock::now();
+  out.mesh = mesh::triangulate(padded.points, radii, padded.is_virtual, options.mesh, &out.mesh_report);
+  const double mesh_seconds = since(t0);
+  out.nodal_displacement = std::move(padded.displacement);
+  padded.points.resize(0, 0);
+  out.padding_info = std::move(padded);
+  t0 = Clock::now();
+  const Eigen::MatrixXd xi = cell_means(out.mesh, out.nodal_displacement);
+  const double xi_seconds = since(t0);
+  out.hhd = decompose_field(out.mesh, xi, options.solver);
+  out.hhd.seconds["virtual_nodes"] = pad_seconds;
+  out.hhd.seconds["mesh"] = mesh_seconds;
+  out.hhd.seconds["cell_field"] = xi_seconds;
+  return out;
+}
+
+}  // namespace gh::hhd

@@ -1,0 +1,238 @@
+#include "hhd/operators.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+
+namespace gh::hhd {
+
+namespace {
+
+// Node → incident cells in CSR form (offsets N+1, cells).
+struct Incidence {
+  std::vector<Eigen::Index> offset;
+  std::vector<int> cell;
+};
+
+Incidence node_cells(const mesh::SimplexMesh& mesh) {
+  const int d = mesh.dim;
+  Incidence inc;
+  inc.offset.assign(static_cast<std::size_t>(mesh.node_count()) + 1, 0);
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+    for (int k = 0; k <= d; ++k) ++inc.offset[static_cast<std::size_t>(mesh.cells(k, t)) + 1];
+  for (std::size_t i = 1; i < inc.offset.size(); ++i) inc.offset[i] += inc.offset[i - 1];
+  inc.cell.resize(static_cast<std::size_t>(inc.offset.back()));
+  std::vector<Eigen::Index> fill(inc.offset.begin(), inc.offset.end() - 1);
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+    for (int k = 0; k <= d; ++k) inc.cell[static_cast<std::size_t>(fill[static_cast<std::size_t>(mesh.cells(k, t))]++)] = static_cast<int>(t);
+  return inc;
+}
+
+// Local index of node i within cell t.
+inline int local_index(const mesh::SimplexMesh& mesh, int t, int i) {
+  for (int k = 0; k <= mesh.dim; ++k)
+    if (mesh.cells(k, t) == i) return k;
+  return -1;
+}
+
+}  // namespace
+
+P1Geometry p1_geometry(const mesh::SimplexMesh& mesh) {
+  const int d = mesh.dim;
+  const Eigen::Index nt = mesh.cell_count();
+  P1Geometry geo;
+  geo.dim = d;
+  geo.volume.resize(nt);
+  geo.grad.resize(d * (d + 1), nt);
+  Eigen::Index bad = -1;
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    // E = [x1−x0, …, x_d−x0]; the gradients of φ_1..φ_d are the rows of E⁻¹, and φ_0 = 1 − Σφ_k.
+    if (d == 3) {
+      Eigen::Matrix3d e;
+      for (int k = 0; k < 3; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
+      const double det = e.determinant();
+      if (!(det > 0)) {
+#pragma omp critical
+        bad = t;
+        continue;
+      }
+      const Eigen::Matrix3d inv = e.inverse();
+      geo.volume(t) = det / 6.0;
+      for (int k = 0; k < 3; ++k) geo.grad.col(t).segment<3>(3 * (k + 1)) = inv.row(k).transpose();
+      geo.grad.col(t).segment<3>(0) = -(inv.row(0) + inv.row(1) + inv.row(2)).transpose();
+    } else {
+      Eigen::Matrix2d e;
+      for (int k = 0; k < 2; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
+      const double det = e.determinant();
+      if (!(det > 0)) {
+#pragma omp critical
+        bad = t;
+        continue;
+      }
+      const Eigen::Matrix2d inv = e.inverse();
+      geo.volume(t) = det / 2.0;
+      for (int k = 0; k < 2; ++k) geo.grad.col(t).segment<2>(2 * (k + 1)) = inv.row(k).transpose();
+      geo.grad.col(t).segment<2>(0) = -(inv.row(0) + inv.row(1)).transpose();
+    }
+  }
+  if (bad >= 0) throw RuntimeFailure("mesh cell " + std::to_string(bad) + " has non-positive volume");
+  return geo;
+}
+
+SparseMatrix stiffness(const mesh::SimplexMesh& mesh, const P1Geometry& geo) {
+  const int d = mesh.dim;
+  const Eigen::Index n = mesh.node_count();
+  const Incidence inc = node_cells(mesh);
+  // Row i's columns are the nodes of its incident cells; two passes (count, then fill) so rows can
+  // be built in parallel without a global triplet list (which would need ~16 entries per cell).
+  std::vector<int> row_nnz(static_cast<std::size_t>(n), 0);
+  auto row_columns = [&](Eigen::Index i, std::vector<int>& cols) {
+    cols.clear();
+    for (auto p = inc.offset[static_cast<std::size_t>(i)]; p < inc.offset[static_cast<std::size_t>(i) + 1]; ++p)
+      for (int k = 0; k <= d; ++k) cols.push_back(mesh.cells(k, inc.cell[static_cast<std::size_t>(p)]));
+    if (cols.empty()) cols.push_back(static_cast<int>(i));  // a node in no cell keeps a (zero) diagonal
+    std::sort(cols.begin(), cols.end());
+    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+  };
+#pragma omp parallel
+  {
+    std::vector<int> cols;
+#pragma omp for schedule(dynamic, 4096)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      row_columns(i, cols);
+      row_nnz[static_cast<std::size_t>(i)] = static_cast<int>(cols.size());
+    }
+  }
+  SparseMatrix L(n, n);
+  Eigen::Index nnz = 0;
+  for (auto c : row_nnz) nnz += c;
+  L.resizeNonZeros(nnz);
+  int* outer = L.outerIndexPtr();
+  outer[0] = 0;
+  for (Eigen::Index i = 0; i < n; ++i) outer[i + 1] = outer[i] + row_nnz[static_cast<std::size_t>(i)];
+  int* inner = L.innerIndexPtr();
+  double* value = L.valuePtr();
+#pragma omp parallel
+  {
+    std::vector<int> cols;
+#pragma omp for schedule(dynamic, 4096)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      row_columns(i, cols);
+      int* row_inner = inner + outer[i];
+      double* row_value = value + outer[i];
+      std::copy(cols.begin(), cols.end(), row_inner);
+      std::fill(row_value, row_value + cols.size(), 0.0);
+      for (auto p = inc.offset[static_cast<std::size_t>(i)]; p < inc.offset[static_cast<std::size_t>(i) + 1]; ++p) {
+        const int t = inc.cell[static_cast<std::size_t>(p)];
+        const int a = local_index(mesh, t, static_cast<int>(i));
+        for (int b = 0; b <= d; ++b) {
+          const double lab = geo.volume(t) * geo.grad.col(t).segment(a * d, d).dot(geo.grad.col(t).segment(b * d, d));
+          const int j = mesh.cells(b, t);
+          const auto pos = std::lower_bound(row_inner, row_inner + cols.size(), j) - row_inner;
+          row_value[pos] += lab;
+        }
+      }
+    }
+  }
+  return L;
+}
+
+StiffnessSigns stiffness_signs(const SparseMatrix& L) {
+  StiffnessSigns s;
+  Eigen::Index offdiag = 0, positive = 0;
+  double diag_sum = 0, max_positive = 0;
+  for (Eigen::Index i = 0; i < L.outerSize(); ++i)
+    for (SparseMatrix::InnerIterator it(L, i); it; ++it) {
+      if (it.col() == i) {
+        diag_sum += it.value();
+        continue;
+      }
+      ++offdiag;
+      // Entries that are round-off zeros (right-angled cells of a grid) are not violations.
+      if (it.value() > 1e-12 * std::abs(L.coeff(i, i))) {
+        ++positive;
+        max_positive = std::max(max_positive, it.value());
+      }
+    }
+  if (offdiag) s.positive_offdiag_fraction = static_cast<double>(positive) / static_cast<double>(offdiag);
+  if (diag_sum > 0) s.max_positive_over_mean_diag = max_positive / (diag_sum / static_cast<double>(L.rows()));
+  return s;
+}
+
+Eigen::VectorXd weak_divergence(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& xi) {
+  const int d = mesh.dim;
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(mesh.node_count());
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+    for (int k = 0; k <= d; ++k)
+      b(mesh.cells(k, t)) += geo.volume(t) * geo.grad.col(t).segment(k * d, d).dot(xi.col(t));
+  return b;
+}
+
+Eigen::MatrixXd weak_curl_rhs(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& xi) {
+  const int d = mesh.dim;
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(d == 3 ? 3 : 1, mesh.node_count());
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+    for (int k = 0; k <= d; ++k) {
+      const int i = mesh.cells(k, t);
+      if (d == 3) {
+        const Eigen::Vector3d g = geo.grad.col(t).segment<3>(3 * k);
+        b.col(i) += geo.volume(t) * Eigen::Vector3d(xi.col(t)).cross(g);
+      } else {
+        const double gx = geo.grad(2 * k, t), gy = geo.grad(2 * k + 1, t);
+        b(0, i) += geo.volume(t) * (xi(0, t) * gy - xi(1, t) * gx);
+      }
+    }
+  return b;
+}
+
+Eigen::MatrixXd cell_gradient(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::VectorXd& u) {
+  const int d = mesh.dim;
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(d, mesh.cell_count());
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+    for (int k = 0; k <= d; ++k) g.col(t) += u(mesh.cells(k, t)) * geo.grad.col(t).segment(k * d, d);
+  return g;
+}
+
+Eigen::MatrixXd cell_curl(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& v) {
+  const int d = mesh.dim;
+  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(d, mesh.cell_count());
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+    for (int k = 0; k <= d; ++k) {
+      const int i = mesh.cells(k, t);
+      if (d == 3) {
+        const Eigen::Vector3d g = geo.grad.col(t).segment<3>(3 * k);
+        r.col(t) += g.cross(Eigen::Vector3d(v.col(i)));  // ∇×(φ_i v_i) = ∇φ_i × v_i
+      } else {
+        r(0, t) += v(0, i) * geo.grad(2 * k + 1, t);
+        r(1, t) -= v(0, i) * geo.grad(2 * k, t);
+      }
+    }
+  return r;
+}
+
+Eigen::MatrixXd cell_means(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& nodal) {
+  const int d = mesh.dim;
+  Eigen::MatrixXd xi = Eigen::MatrixXd::Zero(nodal.rows(), mesh.cell_count());
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t) {
+    for (int k = 0; k <= d; ++k) xi.col(t) += nodal.col(mesh.cells(k, t));
+    xi.col(t) /= d + 1;
+  }
+  return xi;
+}
+
+double mass_inner(const Eigen::VectorXd& volume, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                  const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& cell_mask) {
+  double s = 0;
+  for (Eigen::Index t = 0; t < volume.size(); ++t)
+    if (cell_mask.size() == 0 || cell_mask(t)) s += volume(t) * a.col(t).dot(b.col(t));
+  return s;
+}
+
+}  // namespace gh::hhd

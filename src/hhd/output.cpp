@@ -1,0 +1,196 @@
+#include "hhd/output.hpp"
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "core/atomic_file.hpp"
+#include "core/csv.hpp"
+
+namespace gh::hhd {
+
+namespace {
+
+std::vector<Eigen::Index> written_cells(const Result& r, bool all_cells) {
+  std::vector<Eigen::Index> cells;
+  for (Eigen::Index t = 0; t < r.mesh.cell_count(); ++t)
+    if (all_cells || r.hhd.true_cell(t)) cells.push_back(t);
+  return cells;
+}
+
+// Raw appended VTK data: each array is a UInt64 byte count followed by its bytes.
+struct Appended {
+  std::string bytes;
+  template <class T>
+  std::size_t add(const std::vector<T>& data) {
+    const std::size_t offset = bytes.size();
+    const std::uint64_t size = data.size() * sizeof(T);
+    bytes.append(reinterpret_cast<const char*>(&size), sizeof size);
+    bytes.append(reinterpret_cast<const char*>(data.data()), size);
+    return offset;
+  }
+};
+
+std::string data_array(const char* type, const char* name, int components, std::size_t offset) {
+  return std::string("<DataArray type=\"") + type + "\" Name=\"" + name + "\" NumberOfComponents=\"" +
+         std::to_string(components) + "\" format=\"appended\" offset=\"" + std::to_string(offset) + "\"/>\n";
+}
+
+// Cell field as 3-component vectors (2D padded with z = 0, as ParaView expects).
+std::vector<double> cell_vectors(const Eigen::MatrixXd& f, const std::vector<Eigen::Index>& cells) {
+  std::vector<double> out;
+  out.reserve(cells.size() * 3);
+  for (auto t : cells)
+    for (int a = 0; a < 3; ++a) out.push_back(a < f.rows() ? f(a, t) : 0.0);
+  return out;
+}
+
+}  // namespace
+
+void write_nodes_csv(const std::filesystem::path& path, const Result& r) {
+  const auto& m = r.mesh;
+  const bool three = m.dim == 3;
+  CsvWriter csv(three ? std::vector<std::string>{"x", "y", "z", "u", "vx", "vy", "vz", "virtual"}
+                      : std::vector<std::string>{"x", "y", "u", "v", "virtual"});
+  double row[8];
+  for (Eigen::Index i = 0; i < m.node_count(); ++i) {
+    int c = 0;
+    for (int a = 0; a < m.dim; ++a) row[c++] = m.points(a, i);
+    row[c++] = r.hhd.u(i);
+    for (Eigen::Index a = 0; a < r.hhd.v.rows(); ++a) row[c++] = r.hhd.v(a, i);
+    row[c++] = m.is_virtual(i);
+    csv.row(row, static_cast<std::size_t>(c));
+  }
+  csv.write(path);
+}
+
+void write_cells_csv(const std::filesystem::path& path, const Result& r, bool all_cells) {
+  const auto& m = r.mesh;
+  const auto& h = r.hhd;
+  std::vector<std::string> cols;
+  const char* axes = "xyz";
+  for (int k = 0; k <= m.dim; ++k) cols.push_back(std::string(1, 'n').append(std::to_string(k)));
+  cols.push_back(m.dim == 3 ? "volume" : "area");
+  for (const char* part : {"xi", "gradu", "curlv", "h"})
+    for (int a = 0; a < m.dim; ++a) {
+      std::string name = part;
+      name += '_';
+      name += axes[a];
+      cols.push_back(std::move(name));
+    }
+  CsvWriter csv(cols);
+  std::vector<double> row(cols.size());
+  for (auto t : written_cells(r, all_cells)) {
+    std::size_t c = 0;
+    for (int k = 0; k <= m.dim; ++k) row[c++] = m.cells(k, t);
+    row[c++] = h.volume(t);
+    for (const Eigen::MatrixXd* f : {&h.xi, &h.grad_u, &h.curl_v, &h.harmonic})
+      for (int a = 0; a < m.dim; ++a) row[c++] = (*f)(a, t);
+    csv.row(row.data(), c);
+  }
+  csv.write(path);
+}
+
+void write_vtu(const std::filesystem::path& path, const Result& r, bool all_cells) {
+  const auto& m = r.mesh;
+  const auto& h = r.hhd;
+  const auto cells = written_cells(r, all_cells);
+  const std::size_t n = static_cast<std::size_t>(m.node_count());
+  Appended app;
+  std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n";
+  xml += "<Piece NumberOfPoints=\"" + std::to_string(n) + "\" NumberOfCells=\"" + std::to_string(cells.size()) + "\">\n";
+
+  std::vector<double> pts(3 * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < m.dim; ++a) pts[3 * i + static_cast<std::size_t>(a)] = m.points(a, static_cast<Eigen::Index>(i));
+  xml += "<Points>\n" + data_array("Float64", "Points", 3, app.add(pts)) + "</Points>\n";
+
+  std::vector<std::int64_t> conn, offsets;
+  std::vector<std::uint8_t> types;
+  for (auto t : cells) {
+    for (int k = 0; k <= m.dim; ++k) conn.push_back(m.cells(k, t));
+    offsets.push_back(static_cast<std::int64_t>(conn.size()));
+    types.push_back(m.dim == 3 ? 10 : 5);  // VTK_TETRA, VTK_TRIANGLE
+  }
+  xml += "<Cells>\n" + data_array("Int64", "connectivity", 1, app.add(conn)) +
+         data_array("Int64", "offsets", 1, app.add(offsets)) + data_array("UInt8", "types", 1, app.add(types)) + "</Cells>\n";
+
+  std::vector<double> u(h.u.data(), h.u.data() + n);
+  std::vector<double> v;
+  for (std::size_t i = 0; i < n; ++i)
+    for (Eigen::Index a = 0; a < h.v.rows(); ++a) v.push_back(h.v(a, static_cast<Eigen::Index>(i)));
+  std::vector<std::uint8_t> virt(m.is_virtual.data(), m.is_virtual.data() + n);
+  xml += "<PointData Scalars=\"u\">\n" + data_array("Float64", "u", 1, app.add(u)) +
+         data_array("Float64", m.dim == 3 ? "v" : "psi", static_cast<int>(h.v.rows()), app.add(v)) +
+         data_array("UInt8", "virtual", 1, app.add(virt)) + "</PointData>\n";
+
+  std::vector<double> vol;
+  for (auto t : cells) vol.push_back(h.volume(t));
+  xml += "<CellData Vectors=\"xi\">\n" + data_array("Float64", "xi", 3, app.add(cell_vectors(h.xi, cells))) +
+         data_array("Float64", "grad_u", 3, app.add(cell_vectors(h.grad_u, cells))) +
+         data_array("Float64", "curl_v", 3, app.add(cell_vectors(h.curl_v, cells))) +
+         data_array("Float64", "h", 3, app.add(cell_vectors(h.harmonic, cells))) +
+         data_array("Float64", m.dim == 3 ? "volume" : "area", 1, app.add(vol)) + "</CellData>\n";
+  xml += "</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
+  xml += app.bytes;
+  xml += "\n</AppendedData>\n</VTKFile>\n";
+  write_file_atomic(path, xml);
+}
+
+Json summary_json(const Result& r) {
+  const auto& m = r.mesh;
+  const auto& h = r.hhd;
+  const auto& dg = h.diagnostics;
+  Eigen::Index true_cells = 0;
+  for (Eigen::Index t = 0; t < h.true_cell.size(); ++t) true_cells += h.true_cell(t);
+  Json j;
+  j["dim"] = m.dim;
+  j["counts"] = {{"true_nodes", m.node_count() - r.padding_info.virtual_count},
+                 {"virtual_nodes", r.padding_info.virtual_count},
+                 {"virtual_nodes_without_weight", r.padding_info.virtual_without_weight},
+                 {"cells", m.cell_count()},
+                 {"true_cells", true_cells},
+                 {"hidden_nodes", r.mesh_report.hidden_nodes},
+                 {"peeled_hull_slivers", r.mesh_report.peeled_cells},
+                 {"nodes_in_no_cell", r.mesh_report.orphan_nodes}};
+  auto norms = [](const PartNorms& n) {
+    return Json{{"xi", n.xi}, {"grad_u", n.gradu}, {"curl_v", n.curlv}, {"h", n.h}};
+  };
+  auto cosines = [](const Orthogonality& c) {
+    return Json{{"grad_u.curl_v", c.gradu_curlv}, {"grad_u.h", c.gradu_h}, {"curl_v.h", c.curlv_h}};
+  };
+  j["l2_norms"] = {{"true_cells", norms(dg.norms_true)}, {"all_cells", norms(dg.norms_all)}};
+  j["orthogonality"] = {{"true_cells", cosines(dg.cos_true)}, {"all_cells", cosines(dg.cos_all)}};
+  j["energy_gap"] = {{"true_cells", dg.energy_gap_true}, {"all_cells", dg.energy_gap_all}};
+  j["mesh_quality"] = {{"min_quality", dg.quality.min_quality},
+                       {"median_quality", dg.quality.median_quality},
+                       {"fraction_quality_below_0.1", dg.quality.fraction_below_0_1},
+                       {"fraction_quality_below_0.01", dg.quality.fraction_below_0_01},
+                       {"boundary_nodes", dg.quality.boundary_nodes},
+                       {"stiffness_positive_offdiag_fraction", dg.stiffness.positive_offdiag_fraction},
+                       {"stiffness_max_positive_over_mean_diag", dg.stiffness.max_positive_over_mean_diag}};
+  if (m.dim == 3) j["mesh_quality"]["box_rms_normal_angle_deg"] = dg.box_rms_normal_angle_deg;
+  Json solves = Json::array();
+  for (const auto& s : h.solves)
+    solves.push_back({{"name", s.name}, {"method", s.method}, {"unknowns", s.unknowns}, {"iterations", s.iterations},
+                      {"relative_residual", s.relative_residual}, {"setup_s", s.setup_seconds}, {"solve_s", s.solve_seconds}});
+  j["solves"] = solves;
+  Json times;
+  for (const auto& [k, v] : h.seconds) times[k] = v;
+  j["seconds"] = times;
+  if (r.affine_subtracted) {
+    Json g = Json::array();
+    for (Eigen::Index a = 0; a < r.affine.gradient.rows(); ++a) {
+      Json row = Json::array();
+      for (Eigen::Index b = 0; b < r.affine.gradient.cols(); ++b) row.push_back(r.affine.gradient(a, b));
+      g.push_back(row);
+    }
+    Json c = Json::array();
+    for (Eigen::Index a = 0; a < r.affine.translation.size(); ++a) c.push_back(r.affine.translation(a));
+    j["affine_subtracted"] = {{"gradient", g}, {"translation", c}};
+  }
+  return j;
+}
+
+}  // namespace gh::hhd

@@ -1,0 +1,259 @@
+#include "hhd/solve.hpp"
+
+#include <HYPRE.h>
+#include <HYPRE_krylov.h>
+#include <HYPRE_parcsr_ls.h>
+#include <mpi.h>
+
+#include <Eigen/CholmodSupport>
+#include <chrono>
+#include <cstdlib>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+
+namespace gh::hhd {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Debian's hypre is built against OpenMPI; a serial program runs as an MPI singleton (one rank,
+// MPI_COMM_WORLD), initialised on first use and finalised at exit.
+void ensure_mpi() {
+  static const bool done = [] {
+    int initialised = 0;
+    MPI_Initialized(&initialised);
+    if (!initialised) {
+      int provided = 0;
+      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+      std::atexit([] {
+        int finalised = 0;
+        MPI_Finalized(&finalised);
+        if (!finalised) MPI_Finalize();
+      });
+    }
+    return true;
+  }();
+  (void)done;
+}
+
+void check_hypre(HYPRE_Int code, const char* what) {
+  if (code != 0 && !HYPRE_CheckError(code, HYPRE_ERROR_CONV)) {
+    char msg[256];
+    HYPRE_DescribeError(code, msg);
+    HYPRE_ClearAllErrors();
+    throw RuntimeFailure(std::string("hypre ") + what + ": " + msg);
+  }
+  if (code != 0) HYPRE_ClearAllErrors();  // "did not converge" is judged from the residual below
+}
+
+}  // namespace
+
+struct DirichletSolver::Backend {
+  virtual ~Backend() = default;
+  virtual Eigen::VectorXd solve(const Eigen::VectorXd& b, int& iterations) = 0;
+};
+
+namespace {
+
+struct CholmodBackend final : DirichletSolver::Backend {
+  Eigen::SparseMatrix<double> matrix;  // column major copy (the matrix is symmetric)
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt;
+  explicit CholmodBackend(const SparseMatrix& a) : matrix(a) {
+    llt.compute(matrix);
+    if (llt.info() != Eigen::Success) throw RuntimeFailure("CHOLMOD: the stiffness matrix is not positive definite");
+  }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b, int& iterations) override {
+    iterations = 0;
+    Eigen::VectorXd x = llt.solve(b);
+    if (llt.info() != Eigen::Success) throw RuntimeFailure("CHOLMOD: solve failed");
+    return x;
+  }
+};
+
+struct HypreBackend final : DirichletSolver::Backend {
+  HYPRE_IJMatrix ij = nullptr;
+  HYPRE_ParCSRMatrix parcsr = nullptr;
+  HYPRE_IJVector ij_b = nullptr, ij_x = nullptr;
+  HYPRE_ParVector par_b = nullptr, par_x = nullptr;
+  HYPRE_Solver amg = nullptr, pcg = nullptr;
+  std::vector<HYPRE_BigInt> rows;
+  bool set_up = false;
+
+  HypreBackend(const SparseMatrix& a, int dim, const SolverOptions& opt) {
+    ensure_mpi();
+    const auto n = static_cast<HYPRE_BigInt>(a.rows());
+    check_hypre(HYPRE_IJMatrixCreate(MPI_COMM_WORLD, 0, n - 1, 0, n - 1, &ij), "IJMatrixCreate");
+    check_hypre(HYPRE_IJMatrixSetObjectType(ij, HYPRE_PARCSR), "IJMatrixSetObjectType");
+    std::vector<HYPRE_Int> row_sizes(static_cast<std::size_t>(n));
+    for (HYPRE_BigInt i = 0; i < n; ++i) row_sizes[static_cast<std::size_t>(i)] = a.outerIndexPtr()[i + 1] - a.outerIndexPtr()[i];
+    check_hypre(HYPRE_IJMatrixSetRowSizes(ij, row_sizes.data()), "IJMatrixSetRowSizes");
+    check_hypre(HYPRE_IJMatrixInitialize(ij), "IJMatrixInitialize");
+    rows.resize(static_cast<std::size_t>(n));
+    std::iota(rows.begin(), rows.end(), HYPRE_BigInt{0});
+    // One call with all rows: the CSR arrays go in as they are (HYPRE_BigInt and HYPRE_Int are int here).
+    static_assert(sizeof(HYPRE_BigInt) == sizeof(int) && sizeof(HYPRE_Int) == sizeof(int) && sizeof(HYPRE_Real) == sizeof(double));
+    check_hypre(HYPRE_IJMatrixSetValues(ij, static_cast<HYPRE_Int>(n), row_sizes.data(), rows.data(),
+                                        reinterpret_cast<const HYPRE_BigInt*>(a.innerIndexPtr()), a.valuePtr()),
+                "IJMatrixSetValues");
+    check_hypre(HYPRE_IJMatrixAssemble(ij), "IJMatrixAssemble");
+    void* object = nullptr;
+    check_hypre(HYPRE_IJMatrixGetObject(ij, &object), "IJMatrixGetObject");
+    parcsr = static_cast<HYPRE_ParCSRMatrix>(object);
+    make_vector(ij_b, par_b, n);
+    make_vector(ij_x, par_x, n);
+
+    // BoomerAMG as a one-V-cycle preconditioner: HMIS coarsening with extended+i interpolation
+    // truncated to 4 entries (hypre's recommended setting for 2D/3D diffusion), l1 symmetric
+    // Gauss–Seidel smoothing; strong threshold 0.25 in 2D, 0.5 in 3D (hypre's advice for 3D).
+    check_hypre(HYPRE_BoomerAMGCreate(&amg), "BoomerAMGCreate");
+    HYPRE_BoomerAMGSetCoarsenType(amg, 10);
+    HYPRE_BoomerAMGSetInterpType(amg, 6);
+    HYPRE_BoomerAMGSetPMaxElmts(amg, 4);
+    HYPRE_BoomerAMGSetStrongThreshold(amg, dim == 3 ? 0.5 : 0.25);
+    HYPRE_BoomerAMGSetRelaxType(amg, 8);
+    HYPRE_BoomerAMGSetNumSweeps(amg, 1);
+    HYPRE_BoomerAMGSetAggNumLevels(amg, dim == 3 ? 1 : 0);
+    HYPRE_BoomerAMGSetMaxIter(amg, 1);
+    HYPRE_BoomerAMGSetTol(amg, 0.0);
+    HYPRE_BoomerAMGSetPrintLevel(amg, 0);
+    check_hypre(HYPRE_ParCSRPCGCreate(MPI_COMM_WORLD, &pcg), "PCGCreate");
+    HYPRE_PCGSetTol(pcg, opt.tolerance);
+    HYPRE_PCGSetAbsoluteTol(pcg, 0.0);
+    HYPRE_PCGSetMaxIter(pcg, opt.max_iterations);
+    HYPRE_PCGSetTwoNorm(pcg, 1);
+    HYPRE_PCGSetPrintLevel(pcg, 0);
+    HYPRE_PCGSetPrecond(pcg, reinterpret_cast<HYPRE_PtrToSolverFcn>(HYPRE_BoomerAMGSolve),
+                        reinterpret_cast<HYPRE_PtrToSolverFcn>(HYPRE_BoomerAMGSetup), amg);
+    // The AMG hierarchy is built here, once, and reused for every right-hand side.
+    set_values(ij_b, std::vector<double>(static_cast<std::size_t>(n), 0.0).data());
+    set_values(ij_x, std::vector<double>(static_cast<std::size_t>(n), 0.0).data());
+    check_hypre(HYPRE_ParCSRPCGSetup(pcg, parcsr, par_b, par_x), "PCGSetup");
+  }
+  void make_vector(HYPRE_IJVector& v, HYPRE_ParVector& par, HYPRE_BigInt n) {
+    check_hypre(HYPRE_IJVectorCreate(MPI_COMM_WORLD, 0, n - 1, &v), "IJVectorCreate");
+    check_hypre(HYPRE_IJVectorSetObjectType(v, HYPRE_PARCSR), "IJVectorSetObjectType");
+    check_hypre(HYPRE_IJVectorInitialize(v), "IJVectorInitialize");
+    check_hypre(HYPRE_IJVectorAssemble(v), "IJVectorAssemble");
+    void* object = nullptr;
+    check_hypre(HYPRE_IJVectorGetObject(v, &object), "IJVectorGetObject");
+    par = static_cast<HYPRE_ParVector>(object);
+  }
+  void set_values(HYPRE_IJVector v, const double* values) {
+    check_hypre(HYPRE_IJVectorSetValues(v, static_cast<HYPRE_Int>(rows.size()), rows.data(), values), "IJVectorSetValues");
+  }
+  ~HypreBackend() override {
+    if (pcg) HYPRE_ParCSRPCGDestroy(pcg);
+    if (amg) HYPRE_BoomerAMGDestroy(amg);
+    if (ij_b) HYPRE_IJVectorDestroy(ij_b);
+    if (ij_x) HYPRE_IJVectorDestroy(ij_x);
+    if (ij) HYPRE_IJMatrixDestroy(ij);
+  }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b, int& iterations) override {
+    set_values(ij_b, b.data());
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size());
+    set_values(ij_x, x.data());
+    check_hypre(HYPRE_ParCSRPCGSolve(pcg, parcsr, par_b, par_x), "PCGSolve");
+    HYPRE_Int its = 0;
+    HYPRE_PCGGetNumIterations(pcg, &its);
+    iterations = static_cast<int>(its);
+    check_hypre(HYPRE_IJVectorGetValues(ij_x, static_cast<HYPRE_Int>(rows.size()), rows.data(), x.data()), "IJVectorGetValues");
+    return x;
+  }
+};
+
+}  // namespace
+
+SparseMatrix reduce(const SparseMatrix& L, const Eigen::VectorXi& free_index, Eigen::Index free_count) {
+  std::vector<int> rows_of(static_cast<std::size_t>(free_count));
+  for (Eigen::Index i = 0; i < L.rows(); ++i)
+    if (free_index(i) >= 0) rows_of[static_cast<std::size_t>(free_index(i))] = static_cast<int>(i);
+  SparseMatrix a(free_count, free_count);
+  std::vector<int> nnz(static_cast<std::size_t>(free_count) + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index r = 0; r < free_count; ++r) {
+    int c = 0;
+    for (SparseMatrix::InnerIterator it(L, rows_of[static_cast<std::size_t>(r)]); it; ++it) c += free_index(it.col()) >= 0;
+    nnz[static_cast<std::size_t>(r) + 1] = c;
+  }
+  for (std::size_t r = 1; r < nnz.size(); ++r) nnz[r] += nnz[r - 1];
+  a.resizeNonZeros(nnz.back());
+  std::copy(nnz.begin(), nnz.end(), a.outerIndexPtr());
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index r = 0; r < free_count; ++r) {
+    int p = nnz[static_cast<std::size_t>(r)];
+    // Columns stay sorted: free_index is increasing in the node index.
+    for (SparseMatrix::InnerIterator it(L, rows_of[static_cast<std::size_t>(r)]); it; ++it) {
+      const int c = free_index(it.col());
+      if (c < 0) continue;
+      a.innerIndexPtr()[p] = c;
+      a.valuePtr()[p] = it.value();
+      ++p;
+    }
+  }
+  return a;
+}
+
+DirichletSolver::DirichletSolver(const SparseMatrix& L, const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& fixed,
+                                 int dim, const SolverOptions& options)
+    : options_(options) {
+  const auto start = std::chrono::steady_clock::now();
+  free_index_ = Eigen::VectorXi::Constant(L.rows(), -1);
+  for (Eigen::Index i = 0; i < L.rows(); ++i)
+    if (!fixed(i)) free_index_(i) = static_cast<int>(free_count_++);
+  if (free_count_ == 0) {
+    method_ = "none";
+    return;
+  }
+  reduced_ = reduce(L, free_index_, free_count_);
+  const Eigen::Index limit = dim == 3 ? options.direct_limit_3d : options.direct_limit_2d;
+  const bool direct = options.kind == SolverKind::direct || (options.kind == SolverKind::automatic && free_count_ <= limit);
+  if (direct) {
+    backend_ = std::make_unique<CholmodBackend>(reduced_);
+    method_ = "cholmod";
+  } else {
+    backend_ = std::make_unique<HypreBackend>(reduced_, dim, options);
+    method_ = "boomeramg-pcg";
+  }
+  setup_seconds_ = seconds_since(start);
+}
+
+DirichletSolver::~DirichletSolver() = default;
+
+Eigen::VectorXd DirichletSolver::solve(const Eigen::VectorXd& b, const std::string& name, SolveReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size());
+  int iterations = 0;
+  double residual = 0;
+  if (free_count_ > 0) {
+    Eigen::VectorXd bf(free_count_);
+    for (Eigen::Index i = 0; i < b.size(); ++i)
+      if (free_index_(i) >= 0) bf(free_index_(i)) = b(i);
+    const Eigen::VectorXd xf = backend_->solve(bf, iterations);
+    const double bnorm = bf.norm();
+    residual = bnorm > 0 ? (bf - reduced_ * xf).norm() / bnorm : (reduced_ * xf).norm();
+    for (Eigen::Index i = 0; i < b.size(); ++i)
+      if (free_index_(i) >= 0) x(i) = xf(free_index_(i));
+    if (method_ != "cholmod" && !(residual <= 100 * options_.tolerance))
+      throw RuntimeFailure("AMG-PCG for " + name + " did not converge: relative residual " + std::to_string(residual) +
+                           " after " + std::to_string(iterations) + " iterations");
+  }
+  if (report) {
+    report->name = name;
+    report->method = method_;
+    report->unknowns = free_count_;
+    report->iterations = iterations;
+    report->relative_residual = residual;
+    report->setup_seconds = setup_reported_ ? 0.0 : setup_seconds_;
+    report->solve_seconds = seconds_since(start);
+  }
+  setup_reported_ = true;
+  return x;
+}
+
+}  // namespace gh::hhd

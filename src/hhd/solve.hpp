@@ -1,0 +1,69 @@
+#pragma once
+// Homogeneous-Dirichlet solves of the P1 stiffness matrix: L_FF x_F = b_F with x = 0 on the fixed
+// nodes. One Solver is set up per Dirichlet set and reused for every right-hand side that shares it
+// (2D: u and ψ; 3D: only u, since each vector-potential component has its own set on a box).
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "hhd/operators.hpp"
+
+namespace gh::hhd {
+
+enum class SolverKind {
+  automatic,  // direct up to direct_limit free unknowns, AMG-PCG above
+  direct,     // CHOLMOD supernodal Cholesky
+  amg,        // hypre BoomerAMG-preconditioned CG
+};
+
+struct SolverOptions {
+  SolverKind kind = SolverKind::automatic;
+  Eigen::Index direct_limit_3d = 30000;   // CHOLMOD fill grows like N^{4/3} in 3D (docs/performance-hhd.md)
+  Eigen::Index direct_limit_2d = 400000;  // and like N log N in 2D
+  double tolerance = 1e-10;               // AMG-PCG: ‖b − Ax‖₂ ≤ tolerance ‖b‖₂
+  int max_iterations = 1000;
+};
+
+// What one solve did (reported in summary.json).
+struct SolveReport {
+  std::string name;      // "u", "psi", "v_x", ...
+  std::string method;    // "cholmod" or "boomeramg-pcg"
+  Eigen::Index unknowns = 0;
+  int iterations = 0;    // 0 for the direct solver
+  double relative_residual = 0;  // ‖b − Ax‖₂ / ‖b‖₂, recomputed here for both methods
+  double setup_seconds = 0;      // factorisation or AMG setup (0 when reused)
+  double solve_seconds = 0;
+};
+
+class DirichletSolver {
+ public:
+  // `fixed` (size N): 1 where x is held at 0. Nodes whose row in L is empty must be fixed.
+  DirichletSolver(const SparseMatrix& L, const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& fixed,
+                  int dim, const SolverOptions& options);
+  ~DirichletSolver();
+  DirichletSolver(const DirichletSolver&) = delete;
+  DirichletSolver& operator=(const DirichletSolver&) = delete;
+
+  // Solves for the full-length x (zeros on fixed nodes). Throws RuntimeFailure if the iterative
+  // solver does not reach 100 × tolerance.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b, const std::string& name, SolveReport* report);
+
+  Eigen::Index unknowns() const { return free_count_; }
+
+  struct Backend;  // CHOLMOD or hypre, defined in solve.cpp
+
+ private:
+  std::unique_ptr<Backend> backend_;
+  Eigen::VectorXi free_index_;  // N → reduced index or −1
+  Eigen::Index free_count_ = 0;
+  SparseMatrix reduced_;
+  double setup_seconds_ = 0;
+  bool setup_reported_ = false;
+  std::string method_;
+  SolverOptions options_;
+};
+
+// Extracts L_FF for the nodes with free_index ≥ 0 (renumbered by free_index).
+SparseMatrix reduce(const SparseMatrix& L, const Eigen::VectorXi& free_index, Eigen::Index free_count);
+
+}  // namespace gh::hhd
