@@ -1,0 +1,63 @@
+// `grainhodge analyze RUN_DIR`: microstructure maps, shear zone and precursor table of a whole run.
+#include <cstdio>
+#include <memory>
+#include <numbers>
+
+#include "analysis/run_analysis.hpp"
+#include "command.hpp"
+#include "core/error.hpp"
+
+namespace {
+
+struct AnalyzeArgs {
+  std::string run_dir;
+  std::string out_dir;  // empty: RUN_DIR/analysis
+  double cell_size = 0, cell_step = 0, slice_thickness = 0, d50 = 0;  // 0: default
+  std::string vortex_kinds = "both";
+  double max_angle_deg = 10.0;
+  double min_contrast = 2.0;
+};
+
+void add_analyze(CLI::App& app, gh::cli::Global& global) {
+  auto args = std::make_shared<AnalyzeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "analyze", "rotation, void-ratio and coordination maps, shear zone and precursor table of a run (docs/analysis.md)");
+  cmd->add_option("RUN_DIR", args->run_dir, "run directory (snapshots/eps_*.csv, optional vortices/)")->required();
+  cmd->add_option("--out", args->out_dir, "output folder (default RUN_DIR/analysis)");
+  cmd->add_option("--cell-size", args->cell_size, "edge of the averaging cell in m (default 5*d50)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--cell-step", args->cell_step, "step between cells in x and y in m (default d50)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--slice-thickness", args->slice_thickness, "thickness of the mid-depth slice in m (default 5*d50)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--d50", args->d50, "mean grain diameter in m (default: mass median of the first snapshot)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--vortex-kind", args->vortex_kinds, "vortex centres used by the precursor: both, right or left")
+      ->check(CLI::IsMember({"both", "right", "left"}));
+  cmd->add_option("--max-angle", args->max_angle_deg,
+                  "largest angle in degrees between a detected band and the final one that still matches")
+      ->check(CLI::Range(0.0, 90.0));
+  cmd->add_option("--min-contrast", args->min_contrast,
+                  "smallest (peak - background)/noise of a detected band that counts as identified")
+      ->check(CLI::NonNegativeNumber);
+  cmd->callback([args, &global] {
+    gh::analysis::AnalysisOptions o;
+    if (args->d50 > 0) o.d50 = args->d50;
+    if (args->cell_size > 0) o.cell_size = args->cell_size;
+    if (args->cell_step > 0) o.cell_step = args->cell_step;
+    if (args->slice_thickness > 0) o.slice_thickness = args->slice_thickness;
+    o.right_vortices = args->vortex_kinds != "left";
+    o.left_vortices = args->vortex_kinds != "right";
+    o.match.max_angle_difference = args->max_angle_deg * std::numbers::pi / 180.0;
+    o.match.min_contrast = args->min_contrast;
+    if (!global.quiet) o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+    const std::filesystem::path run_dir(args->run_dir);
+    const std::filesystem::path out = args->out_dir.empty() ? run_dir / "analysis" : std::filesystem::path(args->out_dir);
+    gh::analysis::analyze_run(run_dir, out, o);
+    if (!global.quiet) std::fprintf(stderr, "analyze: wrote %s\n", out.c_str());
+  });
+}
+
+gh::cli::Register reg(60, add_analyze);
+
+}  // namespace

@@ -1,0 +1,58 @@
+#pragma once
+// Averaging-cell maps of a snapshot (paper, section 3): cells a × a × t (default a = t = 5·d50) moved by
+// a step s (default d50) in x and y inside a slice of thickness t normal to z, giving 2D grids.
+#include <Eigen/Core>
+#include <optional>
+
+#include "analysis/snapshot.hpp"
+#include "core/geometry.hpp"
+
+namespace gh::analysis {
+
+// A sphere with fewer than this many contacts is a rattler (carries no load). The usual definition for
+// frictional spheres; with per-sphere counts only, removal is not iterated.
+inline constexpr int kMinContactsNonRattler = 2;
+
+// Regular grid of cell centres: value (i, j) belongs to the point (x0 + i·dx, y0 + j·dy).
+struct Grid2D {
+  double x0 = 0.0, y0 = 0.0;  // m
+  double dx = 0.0, dy = 0.0;  // m
+  int nx = 0, ny = 0;
+  double x(int i) const { return x0 + i * dx; }
+  double y(int j) const { return y0 + j * dy; }
+};
+
+struct CellMapOptions {
+  double cell_size = 0.0;              // a, m (> 0)
+  double cell_step = 0.0;              // s, m (> 0)
+  double slice_thickness = 0.0;        // t, m (> 0)
+  std::optional<double> slice_centre;  // z of the slice's mid-plane, m; default: the box's mid-depth
+  static CellMapOptions paper(double d50) { return {5.0 * d50, d50, 5.0 * d50, std::nullopt}; }
+};
+
+// Arrays are nx × ny; NaN marks a cell where the quantity is undefined (no solid, no centre, ...).
+struct CellMaps {
+  Grid2D grid;
+  double slice_z0 = 0.0, slice_z1 = 0.0;  // m
+  double cell_size = 0.0;                 // m
+  Eigen::ArrayXXd void_ratio;             // e = (V_cell - V_solid) / V_solid, exact solid volume
+  Eigen::ArrayXXd rotation;               // mean |rot| in rad, weighted by each sphere's volume in the cell
+  Eigen::ArrayXXd coordination;           // mean contacts of spheres whose centre lies in the cell
+  Eigen::ArrayXXd coordination_no_rattlers;  // the same over spheres with >= kMinContactsNonRattler contacts
+};
+
+// The cells lie wholly inside the box (the cell grid is centred in it). InputError if the options are
+// not positive, the slice leaves the box, or not even one cell fits.
+CellMaps compute_cell_maps(const Snapshot& snapshot, const CellMapOptions& options);
+
+struct Coordination {
+  long spheres = 0;
+  long rattlers = 0;                // spheres with fewer than kMinContactsNonRattler contacts
+  double mean = 0.0;                // sum of contacts / spheres
+  double mean_no_rattlers = 0.0;    // sum of contacts of non-rattlers / non-rattlers (NaN if none)
+};
+
+// Whole-specimen coordination number from per-sphere contact counts.
+Coordination coordination(const Eigen::VectorXi& contacts);
+
+}  // namespace gh::analysis

@@ -1,0 +1,253 @@
+#include "analysis/run_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "analysis/cell_maps.hpp"
+#include "analysis/snapshot.hpp"
+#include "analysis/vortex_extrema.hpp"
+#include "core/csv.hpp"
+#include "core/error.hpp"
+
+namespace gh::analysis {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Eigen::Vector2d;
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// What later steps need of one snapshot once its spheres are gone.
+struct SnapshotResult {
+  std::string label;
+  double eps1 = 0;
+  Rect2d section;
+  CellMaps maps;
+  Coordination coordination;
+  ShearZone rotation_zone, void_zone;
+  std::optional<std::vector<Vector2d>> vortices;  // absent: no extrema.csv for this snapshot
+};
+
+// x,y,value rows of the defined cells; `scale` converts SI to the file's unit.
+void write_map(const fs::path& path, const Grid2D& g, const Eigen::ArrayXXd& v, double scale,
+               const std::vector<std::string>& comments) {
+  CsvWriter w({"x", "y", "value"}, comments);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      if (std::isfinite(v(i, j))) w.row({g.x(i), g.y(j), v(i, j) * scale});
+  w.write(path);
+}
+
+void write_maps(const fs::path& dir, const SnapshotResult& r) {
+  const CellMaps& m = r.maps;
+  auto comments = [&](const std::string& what) {
+    return std::vector<std::string>{
+        what, "eps1 " + std::to_string(r.eps1),
+        "cell " + std::to_string(m.cell_size) + " m, step " + std::to_string(m.grid.dx) + " m, slice z " +
+            std::to_string(m.slice_z0) + " .. " + std::to_string(m.slice_z1) + " m"};
+  };
+  write_map(dir / (r.label + "_rotation.csv"), m.grid, m.rotation, kDeg,
+            comments("mean resultant cumulative rotation omega [deg], volume-weighted"));
+  write_map(dir / (r.label + "_void_ratio.csv"), m.grid, m.void_ratio, 1.0,
+            comments("void ratio e [-], exact solid volume in each cell"));
+  write_map(dir / (r.label + "_coordination.csv"), m.grid, m.coordination, 1.0,
+            comments("mean contacts per sphere (centre in cell) [-]"));
+  write_map(dir / (r.label + "_coordination_no_rattlers.csv"), m.grid, m.coordination_no_rattlers, 1.0,
+            comments("mean contacts per sphere with >= 2 contacts (centre in cell) [-]"));
+}
+
+std::optional<std::vector<Vector2d>> read_vortex_centres(const fs::path& run_dir, const std::string& label,
+                                                         const AnalysisOptions& o) {
+  const fs::path path = run_dir / "vortices" / label / "extrema.csv";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return std::nullopt;
+  std::vector<Vector2d> points;
+  for (const auto& e : read_extrema(path))
+    if ((e.kind == Handedness::right && o.right_vortices) || (e.kind == Handedness::left && o.left_vortices))
+      points.emplace_back(e.x, e.y);
+  return points;
+}
+
+CellMapOptions cell_options(const AnalysisOptions& o, double d50) {
+  CellMapOptions c = CellMapOptions::paper(d50);
+  if (o.cell_size) c.cell_size = *o.cell_size;
+  if (o.cell_step) c.cell_step = *o.cell_step;
+  if (o.slice_thickness) c.slice_thickness = *o.slice_thickness;
+  c.slice_centre = o.slice_centre;
+  return c;
+}
+
+SnapshotResult analyse_snapshot(const fs::path& path, const fs::path& run_dir, const CellMapOptions& cells,
+                                const AnalysisOptions& o) {
+  const Snapshot snap = read_snapshot(path);
+  SnapshotResult r;
+  r.label = snap.label;
+  r.eps1 = snap.eps1;
+  r.section = xy_section(snap.box);
+  r.maps = compute_cell_maps(snap, cells);
+  r.coordination = coordination(snap.contacts);
+  r.rotation_zone = detect_shear_zone(r.maps.grid, r.maps.rotation, o.zone);
+  r.void_zone = detect_shear_zone(r.maps.grid, r.maps.void_ratio, o.zone);
+  r.vortices = read_vortex_centres(run_dir, snap.label, o);
+  return r;
+}
+
+void write_shear_zones(const fs::path& path, const std::vector<SnapshotResult>& results) {
+  CsvWriter w({"eps1", "found", "centre_x", "centre_y", "angle_deg", "inclination_deg", "thickness",
+               "thickness_truncated", "peak_rotation_deg", "background_rotation_deg", "contrast", "x_start",
+               "y_start", "x_end", "y_end", "rotation_inside_deg", "rotation_outside_deg", "void_ratio_inside",
+               "void_ratio_outside"},
+              {"shear zone from the rotation map of each snapshot; lengths in m; geometry columns are 0 where found = 0"});
+  for (const auto& r : results) {
+    const ShearZone& z = r.rotation_zone;
+    const auto rot = zone_means(z, r.maps.grid, r.maps.rotation);
+    const auto e = zone_means(z, r.maps.grid, r.maps.void_ratio);
+    auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
+    if (!z.found) {
+      w.row({r.eps1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, finite(rot.outside) * kDeg, 0, finite(e.outside)});
+      continue;
+    }
+    w.row({r.eps1, 1, z.centre.x(), z.centre.y(), z.angle * kDeg, std::abs(z.angle) * kDeg, z.thickness,
+           z.thickness_truncated ? 1.0 : 0.0, z.peak * kDeg, z.background * kDeg, z.contrast, z.start.x(),
+           z.start.y(), z.end.x(), z.end.y(), finite(rot.inside) * kDeg, finite(rot.outside) * kDeg,
+           finite(e.inside), finite(e.outside)});
+  }
+  w.write(path);
+}
+
+void write_coordination(const fs::path& path, const std::vector<SnapshotResult>& results) {
+  CsvWriter w({"eps1", "spheres", "rattlers", "coordination", "coordination_no_rattlers"},
+              {"whole specimen; rattler = sphere with fewer than 2 contacts"});
+  for (const auto& r : results) {
+    const auto& c = r.coordination;
+    w.row({r.eps1, static_cast<double>(c.spheres), static_cast<double>(c.rattlers), c.mean,
+           std::isfinite(c.mean_no_rattlers) ? c.mean_no_rattlers : 0.0});
+  }
+  w.write(path);
+}
+
+Json zone_json(const ShearZone& z, double eps1) {
+  if (!z.found) return Json{{"eps1", eps1}, {"found", false}};
+  return Json{{"eps1", eps1},
+              {"found", true},
+              {"centre_m", {z.centre.x(), z.centre.y()}},
+              {"angle_deg", z.angle * kDeg},
+              {"thickness_m", z.thickness},
+              {"thickness_truncated", z.thickness_truncated},
+              {"contrast", z.contrast}};
+}
+
+Json eps_or_null(const std::vector<SnapshotResult>& results, std::optional<std::size_t> k) {
+  return k ? Json(results[*k].eps1) : Json(nullptr);
+}
+
+// One row per snapshot comparing each indicator's band with the final one; returns the summary part.
+Json write_precursor(const fs::path& path, const std::vector<SnapshotResult>& results, const AnalysisOptions& o) {
+  const SnapshotResult& last = results.back();
+  const ShearZone& final_zone = last.rotation_zone;
+  CsvWriter w({"eps1", "rotation_match", "rotation_angle_diff_deg", "rotation_offset", "void_ratio_match",
+               "void_ratio_angle_diff_deg", "void_ratio_offset", "has_vortices", "vortices", "vortices_inside",
+               "fraction_inside", "area_share", "enrichment", "p_value", "vortex_match", "vortex_angle_diff_deg",
+               "vortex_offset"},
+              {"final shear zone: rotation map at eps1 " + std::to_string(last.eps1) +
+               "; *_match = band detected from that indicator matches the final zone (docs/analysis.md)"});
+  std::vector<std::optional<bool>> by_rotation, by_void, by_vortex;
+  for (const auto& r : results) {
+    const auto rot = compare_to_final(r.rotation_zone, r.section, final_zone, last.section, o.match);
+    const auto e = compare_to_final(r.void_zone, r.section, final_zone, last.section, o.match);
+    by_rotation.push_back(rot.matches);
+    by_void.push_back(e.matches);
+    VortexShare share;
+    share.area_share = zone_area_in(final_zone, last.section) / last.section.area();
+    BandComparison vortex;
+    if (r.vortices) {
+      share = vortex_share(*r.vortices, r.section, final_zone, last.section);
+      const auto density = point_density(r.maps.grid, *r.vortices, o.vortex_kernel_cells * r.maps.cell_size);
+      vortex = compare_to_final(detect_shear_zone(r.maps.grid, density, o.zone), r.section, final_zone, last.section,
+                                o.match);
+      by_vortex.push_back(vortex.matches);
+    } else {
+      by_vortex.push_back(std::nullopt);
+    }
+    w.row({r.eps1, rot.matches ? 1.0 : 0.0, rot.angle_difference * kDeg, rot.offset, e.matches ? 1.0 : 0.0,
+           e.angle_difference * kDeg, e.offset, r.vortices ? 1.0 : 0.0, static_cast<double>(share.total),
+           static_cast<double>(share.inside), share.fraction, share.area_share, share.enrichment, share.p_value,
+           vortex.matches ? 1.0 : 0.0, vortex.angle_difference * kDeg, vortex.offset});
+  }
+  w.write(path);
+  const bool any_vortices = std::any_of(by_vortex.begin(), by_vortex.end(), [](auto v) { return v.has_value(); });
+  return Json{{"final_zone", zone_json(final_zone, last.eps1)},
+              {"zone_area_share", zone_area_in(final_zone, last.section) / last.section.area()},
+              {"earliest_identification_eps1",
+               {{"vortices", any_vortices ? eps_or_null(results, earliest_persistent(by_vortex)) : Json(nullptr)},
+                {"rotation", eps_or_null(results, earliest_persistent(by_rotation))},
+                {"void_ratio", eps_or_null(results, earliest_persistent(by_void))}}},
+              {"vortex_data", any_vortices},
+              {"criteria",
+               {{"max_angle_difference_deg", o.match.max_angle_difference * kDeg},
+                {"min_contrast", o.match.min_contrast},
+                {"max_offset", "half the final thickness"},
+                {"persistence", "matches at that snapshot and at every later one with data"}}}};
+}
+
+}  // namespace
+
+Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const AnalysisOptions& o) {
+  const auto paths = list_snapshots(run_dir);
+  double d50 = 0;
+  if (o.d50) {
+    if (!(*o.d50 > 0)) throw InputError("--d50 must be positive");
+    d50 = *o.d50;
+  } else {
+    d50 = mass_median_diameter(read_snapshot(paths.front()).radius);
+  }
+  const CellMapOptions cells = cell_options(o, d50);
+  std::error_code ec;
+  fs::create_directories(out_dir / "maps", ec);
+  if (ec) throw RuntimeFailure("cannot create " + (out_dir / "maps").string() + ": " + ec.message());
+
+  std::vector<SnapshotResult> results;
+  for (const auto& path : paths) {
+    results.push_back(analyse_snapshot(path, run_dir, cells, o));
+    SnapshotResult& r = results.back();
+    write_maps(out_dir / "maps", r);
+    if (o.progress)
+      o.progress("analyze: " + r.label + ": band " +
+                 (r.rotation_zone.found ? std::to_string(r.rotation_zone.angle * kDeg) + " deg, " +
+                                              std::to_string(r.rotation_zone.thickness * 1e3) + " mm"
+                                        : std::string("not found")) +
+                 (r.vortices ? ", " + std::to_string(r.vortices->size()) + " vortex centres" : ""));
+  }
+  write_shear_zones(out_dir / "shear_zone.csv", results);
+  write_coordination(out_dir / "coordination.csv", results);
+
+  Json summary{{"run_dir", run_dir.string()},
+               {"snapshots", results.size()},
+               {"d50_m", d50},
+               {"cells",
+                {{"size_m", cells.cell_size},
+                 {"step_m", cells.cell_step},
+                 {"slice_thickness_m", cells.slice_thickness},
+                 {"slice_centre_m", cells.slice_centre ? Json(*cells.slice_centre) : Json("mid-depth")},
+                 {"rotation_average", "volume-weighted"},
+                 {"rattler", "fewer than 2 contacts"}}},
+               {"vortex_kinds", {{"right", o.right_vortices}, {"left", o.left_vortices}}}};
+  Json zones = Json::array();
+  for (const auto& r : results) zones.push_back(zone_json(r.rotation_zone, r.eps1));
+  summary["shear_zones"] = zones;
+  summary["coordination"] = {{"first", results.front().coordination.mean},
+                             {"last", results.back().coordination.mean}};
+  if (results.back().rotation_zone.found) {
+    summary["precursor"] = write_precursor(out_dir / "precursor.csv", results, o);
+  } else {
+    summary["precursor"] = nullptr;
+    summary["precursor_note"] = "no shear zone found in the last snapshot's rotation map";
+  }
+  write_json(out_dir / "summary.json", summary);
+  return summary;
+}
+
+}  // namespace gh::analysis

@@ -1,0 +1,39 @@
+#pragma once
+// The analysis stage for a whole run directory (`grainhodge analyze`): cell maps of every snapshot,
+// the shear zone at every snapshot, coordination numbers and the precursor table.
+//
+// Inputs: RUN_DIR/snapshots/eps_*.csv (required), RUN_DIR/vortices/<label>/extrema.csv (optional per
+// snapshot). Outputs under out_dir: maps/<label>_{rotation,void_ratio,coordination,
+// coordination_no_rattlers}.csv (x,y,value; rotation in degrees), shear_zone.csv, coordination.csv,
+// precursor.csv and summary.json (formats in docs/analysis.md).
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "analysis/precursor.hpp"
+#include "analysis/shear_zone.hpp"
+#include "core/json.hpp"
+
+namespace gh::analysis {
+
+struct AnalysisOptions {
+  std::optional<double> d50;              // m; default: mass-median diameter of the first snapshot
+  std::optional<double> cell_size;        // m; default 5·d50
+  std::optional<double> cell_step;        // m; default d50
+  std::optional<double> slice_thickness;  // m; default 5·d50
+  std::optional<double> slice_centre;     // m; default mid-depth of each snapshot's box
+  bool right_vortices = true;             // which extrema count as vortex centres in the precursor
+  bool left_vortices = true;
+  double vortex_kernel_cells = 0.5;       // density kernel σ in cell sizes
+  ShearZoneOptions zone;
+  MatchCriteria match;
+  std::function<void(const std::string&)> progress;  // one line per snapshot; may be empty
+};
+
+// Runs the stage and returns the summary that is also written to out_dir/summary.json.
+// InputError naming the file for missing or corrupt inputs.
+Json analyze_run(const std::filesystem::path& run_dir, const std::filesystem::path& out_dir,
+                 const AnalysisOptions& options);
+
+}  // namespace gh::analysis

@@ -1,0 +1,108 @@
+#include "analysis/sphere_box.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+namespace gh::analysis {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double clamp_unit(double v) { return std::clamp(v, -1.0, 1.0); }
+
+// Antiderivative in z of (1 - z²)·asin(k / sqrt(1 - z²)) for the unit ball, 0 <= k < 1, valid while
+// z² <= 1 - k². Obtained by parts; the remaining integral splits into elementary pieces (docs/analysis.md).
+double asin_term(double k, double z) {
+  if (k == 0.0) return 0.0;
+  const double m2 = 1.0 - k * k;
+  const double m = std::sqrt(m2);
+  const double rho = std::sqrt(std::max(1.0 - z * z, 0.0));
+  const double q = std::sqrt(std::max(m2 - z * z, 0.0));
+  const double by_parts = (z - z * z * z / 3.0) * std::asin(clamp_unit(k / rho));
+  const double rest = k * ((m2 / 6.0 - 2.0 / 3.0) * std::asin(clamp_unit(z / m)) - z / 6.0 * q) +
+                      2.0 / 3.0 * std::atan2(k * z, q);
+  return by_parts - rest;
+}
+
+// Antiderivative in z of sqrt(1 - k² - z²) (area under a circle of radius sqrt(1 - k²)).
+double chord_term(double k, double z) {
+  const double m2 = 1.0 - k * k;
+  const double q = std::sqrt(std::max(m2 - z * z, 0.0));
+  return 0.5 * (z * q + m2 * std::asin(clamp_unit(z / std::sqrt(m2))));
+}
+
+// Antiderivative in z of the area of the disc section {x >= a, y >= b, x² + y² <= 1 - z²}, a, b >= 0.
+// That area is ½ρ²(π/2 - asin(a/ρ) - asin(b/ρ)) - ½(a·sqrt(ρ²-a²) + b·sqrt(ρ²-b²)) + a·b.
+double corner_antiderivative(double a, double b, double z) {
+  return kPi / 4.0 * (z - z * z * z / 3.0) - 0.5 * (asin_term(a, z) + asin_term(b, z)) -
+         0.5 * (a * chord_term(a, z) + b * chord_term(b, z)) + a * b * z;
+}
+
+// Unit ball ∩ {x >= a, y >= b, z >= c} with a, b, c >= 0: integrate the disc section over z from c to
+// the height where the section vanishes.
+double positive_corner(double a, double b, double c) {
+  if (a * a + b * b + c * c >= 1.0) return 0.0;
+  const double z_top = std::sqrt(1.0 - a * a - b * b);
+  return corner_antiderivative(a, b, z_top) - corner_antiderivative(a, b, c);
+}
+
+// Reduces any bounds to non-negative ones with the ball's mirror symmetries:
+//   a <= -1: no bound, and the region is twice its half with a = 0;
+//   -1 < a < 0: {x >= a} = everything minus the mirror image of {x >= -a}.
+double corner_region(std::array<double, 3> t) {
+  for (double v : t)
+    if (v >= 1.0) return 0.0;
+  for (int i = 0; i < 3; ++i) {
+    if (t[i] <= -1.0) {
+      auto half = t;
+      half[i] = 0.0;
+      return 2.0 * corner_region(half);
+    }
+    if (t[i] < 0.0) {
+      auto unbounded = t;
+      unbounded[i] = -1.0;
+      auto mirrored = t;
+      mirrored[i] = -t[i];
+      return corner_region(unbounded) - corner_region(mirrored);
+    }
+  }
+  return positive_corner(t[0], t[1], t[2]);
+}
+
+}  // namespace
+
+double unit_ball_corner_region(double a, double b, double c) { return corner_region({a, b, c}); }
+
+double sphere_box_volume(const Vec3& centre, double radius, const Box& box) {
+  if (!(radius > 0.0) || !box.valid()) return 0.0;
+  const Vec3 lo = (box.lo - centre) / radius;  // box in units of the radius, sphere at the origin
+  const Vec3 hi = (box.hi - centre) / radius;
+  if ((hi.array() <= -1.0).any() || (lo.array() >= 1.0).any()) return 0.0;  // no overlap along an axis
+  const double r3 = radius * radius * radius;
+  if ((lo.array() <= -1.0).all() && (hi.array() >= 1.0).all()) return 4.0 / 3.0 * kPi * r3;  // inside
+  // The indicator of [lo, hi] along each axis is H(x - lo) - H(x - hi); an upper face beyond the ball
+  // contributes nothing, so only faces that cut the ball produce terms.
+  double sum = 0.0;
+  for (int mask = 0; mask < 8; ++mask) {
+    std::array<double, 3> t{};
+    int sign = 1;
+    bool skip = false;
+    for (int axis = 0; axis < 3; ++axis) {
+      const bool upper = (mask >> axis) & 1;
+      if (upper) {
+        if (hi(axis) >= 1.0) { skip = true; break; }
+        t[axis] = hi(axis);
+        sign = -sign;
+      } else {
+        t[axis] = std::max(lo(axis), -1.0);
+      }
+    }
+    if (!skip) sum += sign * corner_region(t);
+  }
+  return std::max(sum, 0.0) * r3;
+}
+
+}  // namespace gh::analysis

@@ -1,0 +1,89 @@
+#include "analysis/vortex_extrema.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+
+namespace gh::analysis {
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t p = 0;
+  while (true) {
+    const std::size_t q = line.find(',', p);
+    fields.push_back(trim(line.substr(p, q == std::string_view::npos ? std::string_view::npos : q - p)));
+    if (q == std::string_view::npos) return fields;
+    p = q + 1;
+  }
+}
+
+}  // namespace
+
+std::vector<VortexExtremum> parse_extrema(std::string_view text, const std::string& source) {
+  static const std::array<std::string_view, 6> names = {"section_z", "x", "y", "value", "kind", "persistence"};
+  std::array<std::size_t, 6> col{};
+  std::size_t ncols = 0;
+  bool have_header = false;
+  std::vector<VortexExtremum> out;
+  std::size_t pos = 0;
+  long line_no = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view line = trim(text.substr(pos, end - pos));
+    pos = end + 1;
+    ++line_no;
+    if (line.empty() || line.front() == '#') continue;
+    const auto fields = split_fields(line);
+    const std::string where = source + ":" + std::to_string(line_no) + ": ";
+    if (!have_header) {
+      for (std::size_t k = 0; k < names.size(); ++k) {
+        std::size_t c = 0;
+        while (c < fields.size() && fields[c] != names[k]) ++c;
+        if (c == fields.size()) throw InputError(where + "missing column '" + std::string(names[k]) + "'");
+        col[k] = c;
+      }
+      ncols = fields.size();
+      have_header = true;
+      continue;
+    }
+    if (fields.size() != ncols)
+      throw InputError(where + "row has " + std::to_string(fields.size()) + " fields, header has " + std::to_string(ncols));
+    double v[6] = {};
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (k == 4) continue;  // kind is text
+      const std::string_view f = fields[col[k]];
+      const char* b = f.data();
+      const char* e = f.data() + f.size();
+      if (b != e && *b == '+') ++b;
+      auto [ptr, ec] = std::from_chars(b, e, v[k]);
+      if (f.empty() || ec != std::errc() || ptr != e || !std::isfinite(v[k]))
+        throw InputError(where + "column '" + std::string(names[k]) + "': '" + std::string(f) + "' is not a finite number");
+    }
+    VortexExtremum x{v[0], v[1], v[2], v[3], Handedness::right, v[5]};
+    const std::string_view kind = fields[col[4]];
+    if (kind == "right") x.kind = Handedness::right;
+    else if (kind == "left") x.kind = Handedness::left;
+    else throw InputError(where + "column 'kind': '" + std::string(kind) + "' is neither 'right' nor 'left'");
+    out.push_back(x);
+  }
+  if (!have_header) throw InputError(source + ": empty file (no header line)");
+  return out;
+}
+
+std::vector<VortexExtremum> read_extrema(const std::filesystem::path& path) {
+  return parse_extrema(read_file(path), path.string());
+}
+
+}  // namespace gh::analysis
