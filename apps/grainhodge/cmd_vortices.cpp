@@ -1,0 +1,98 @@
+// grainhodge vortices: vortex-structures (extrema of the HHD's potential on cross-sections, and 3D
+// vortex lines) from an HHD output directory. See docs/vortices.md.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "core/error.hpp"
+#include "vortices/pipeline.hpp"
+
+namespace {
+
+struct VorticesArgs {
+  std::string hhd_dir;
+  std::string out_dir;
+  std::vector<std::string> sections;  // "front,mid,rear" or one count N
+  std::vector<double> depths;
+  double spacing = 0;
+  double persistence = gh::vortices::kDefaultPersistenceFraction;
+  double face_inset = -1;
+  int line_sections = 0;
+  double link_distance = 0;
+};
+
+// --sections accepts the paper's names (all three, in any order) or a single positive count.
+void apply_sections(const std::vector<std::string>& words, gh::vortices::VortexOptions& options) {
+  if (words.empty()) return;
+  if (words.size() == 1 && !words[0].empty() && words[0].size() < 7 &&
+      words[0].find_first_not_of("0123456789") == std::string::npos) {
+    options.section_count = std::stoi(words[0]);
+    if (options.section_count < 1) throw gh::InputError("--sections N needs N ≥ 1");
+    return;
+  }
+  std::vector<std::string> sorted = words;
+  std::sort(sorted.begin(), sorted.end());
+  if (sorted != std::vector<std::string>{"front", "mid", "rear"})
+    throw gh::InputError("--sections must be 'front,mid,rear' or a number of sections, not '" + words[0] + (words.size() > 1 ? ",…'" : "'"));
+}
+
+void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
+  gh::vortices::VortexOptions options;
+  apply_sections(args.sections, options);
+  options.depths = args.depths;
+  options.spacing = args.spacing;
+  options.persistence = args.persistence;
+  options.face_inset = args.face_inset;
+  options.line_sections = args.line_sections;
+  options.link_distance = args.link_distance;
+  const gh::vortices::PotentialField field = gh::vortices::read_hhd_potential(args.hhd_dir);
+  const gh::vortices::VortexAnalysis analysis = gh::vortices::analyse_vortices(field, options);
+  gh::Json extra = {{"hhd_dir", args.hhd_dir}};
+  gh::vortices::write_vortex_outputs(args.out_dir, analysis, extra);
+  if (!global.quiet) {
+    for (const auto& s : analysis.sections) {
+      int right = 0, left = 0;
+      for (const auto& e : s.extrema) (e.kind == gh::vortices::Handedness::right ? right : left) += 1;
+      std::printf("vortices: section z = %.6g m: %d right-handed, %d left-handed\n", s.z, right, left);
+    }
+    if (analysis.dim == 3)
+      std::printf("vortices: %zu vortex lines from %zu sections\n", analysis.lines.size(), analysis.line_depths.size());
+    std::printf("vortices: wrote %s\n", args.out_dir.c_str());
+  }
+}
+
+void add_vortices(CLI::App& app, gh::cli::Global& global) {
+  auto args = std::make_shared<VorticesArgs>();
+  CLI::App* cmd = app.add_subcommand("vortices", "vortex-structures: extrema of the HHD potential on sections, 3D vortex lines");
+  cmd->add_option("--hhd", args->hhd_dir, "HHD output directory (nodes.csv, cells.csv)")->required();
+  cmd->add_option("--out", args->out_dir, "output directory")->required();
+  auto* sections = cmd->add_option("--sections", args->sections,
+                                   "front,mid,rear (default) or N evenly spaced sections through the depth")
+                       ->delimiter(',');
+  cmd->add_option("--depths", args->depths, "explicit section depths z1,z2,... in m")
+      ->delimiter(',')
+      ->excludes(sections);
+  cmd->add_option("--spacing", args->spacing, "grid spacing in m (default: median nearest-neighbour distance / 2 ≈ d50/2)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--persistence", args->persistence,
+                  "persistence threshold as a fraction of each section's value range (default 0.05)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--face-inset", args->face_inset,
+                  "distance of the front/rear sections from the outermost grain centres in m (default: one spacing)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--line-sections", args->line_sections,
+                  "sections through the depth for 3D vortex lines (default: one per 2 spacings)")
+      ->check(CLI::Range(2, 1000000));
+  cmd->add_option("--link-distance", args->link_distance,
+                  "largest in-plane distance in m between linked extrema (default: section spacing + 2 spacings)")
+      ->check(CLI::PositiveNumber);
+  cmd->callback([args, &global] { run_vortices(*args, global); });
+}
+
+gh::cli::Register reg(50, add_vortices);
+
+}  // namespace

@@ -1,0 +1,62 @@
+#pragma once
+// Files of the vortex stage: the HHD's output that it reads, and the tables and ParaView files that it
+// writes (formats in docs/vortices.md).
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "vortices/lines.hpp"
+#include "vortices/sampling.hpp"
+
+namespace gh::vortices {
+
+// The potential whose extrema are vortex centres, on the HHD's mesh.
+//   3D: points 3 × N, cells 4 × T (tetrahedra), potential = v_z (nodes.csv column `vz`).
+//   2D: points 2 × N, cells 3 × T (triangles),  potential = v (the scalar stream function).
+struct PotentialField {
+  int dim = 3;
+  Eigen::MatrixXd points;
+  Eigen::MatrixXi cells;
+  Eigen::VectorXd potential;
+  NodeFlags is_virtual;
+};
+
+// Reads HHD_DIR/nodes.csv (3D header x,y,z,u,vx,vy,vz,virtual; 2D x,y,u,v,virtual) and HHD_DIR/cells.csv
+// (3D n0,n1,n2,n3,volume,…; 2D n0,n1,n2,area,…). The dimension comes from nodes.csv (`vz` → 3D,
+// `v` → 2D). InputError naming the file (and line) for a missing file or column, node indices that are
+// not integers or out of range, `virtual` not 0/1, or a file without rows.
+PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir);
+
+// One row of extrema.csv.
+struct ExtremumRecord {
+  double section_z = 0;
+  Extremum extremum;  // only x, y, value, kind and persistence are stored
+};
+
+// extrema.csv: header `section_z,x,y,value,kind,persistence`, kind = `right` | `left`.
+std::string extrema_csv(const std::vector<SectionExtrema>& sections);
+// Strict reader for extrema.csv text (comment lines '#' and blank lines skipped; columns in this
+// order; numbers finite); InputError naming `source` and the line.
+std::vector<ExtremumRecord> parse_extrema_csv(std::string_view text, const std::string& source);
+
+// lines.csv: header `line_id,kind,x,y,z`, one row per point, points of a line consecutive in
+// increasing z, line_id counting from 0.
+std::string lines_csv(const std::vector<VortexLine>& lines);
+
+// maps/section_<z>.csv: header `x,y,<value_name>`, the valid (unmasked) grid points only.
+std::string map_csv(const GridMap& map, std::string_view value_name);
+
+// ParaView (VTK XML ImageData, ASCII) of a map: the values as point data `<value_name>`, masked points
+// written as 0 and hidden through vtkGhostType (and a `valid` 0/1 array for thresholding).
+std::string map_vti(const GridMap& map, std::string_view value_name);
+
+// ParaView (legacy VTK PolyData, ASCII): lines as polylines with cell data line_id and handedness
+// (+1 right, −1 left); extrema as vertices with point data value, persistence, handedness.
+std::string lines_vtk(const std::vector<VortexLine>& lines);
+std::string extrema_vtk(const std::vector<SectionExtrema>& sections);
+
+// File name of a section's map without extension: "section_<z>", z in metres, shortest exact text.
+std::string section_file_stem(double z);
+
+}  // namespace gh::vortices

@@ -1,0 +1,154 @@
+#include "vortices/pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/atomic_file.hpp"
+#include "core/csv.hpp"
+#include "core/error.hpp"
+
+namespace gh::vortices {
+
+namespace {
+
+std::string format_number(double v) {
+  std::string s;
+  append_number(s, v);
+  return s;
+}
+
+SectionExtrema extract(const GridMap& map, double persistence) { return {map.z, persistent_extrema(map, persistence)}; }
+
+}  // namespace
+
+VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions& options) {
+  if (field.dim != 2 && field.dim != 3) throw InputError("vortices: the field must be 2D or 3D");
+  if (field.points.rows() != field.dim || field.cells.rows() != field.dim + 1)
+    throw InputError("vortices: points or cells do not match the dimension");
+  if (!(options.persistence >= 0)) throw InputError("vortices: --persistence must be ≥ 0");
+  if (options.spacing < 0 || !std::isfinite(options.spacing)) throw InputError("vortices: --spacing must be > 0 (0: the default)");
+  if (options.link_distance < 0) throw InputError("vortices: --link-distance must be > 0 (0: the default)");
+  if (options.section_count < 0) throw InputError("vortices: the number of sections must be ≥ 1");
+  if (options.line_sections < 0 || options.line_sections == 1)
+    throw InputError("vortices: --line-sections must be at least 2");
+
+  VortexAnalysis a;
+  a.dim = field.dim;
+  a.persistence = options.persistence;
+  if (options.spacing > 0) {
+    a.spacing = options.spacing;
+    a.spacing_source = "given";
+  } else {
+    a.spacing = 0.5 * median_nearest_true_neighbour(field.points, field.cells, field.is_virtual);
+    a.spacing_source = "median nearest neighbour / 2";
+  }
+  const GridSpec grid = grid_covering_true_nodes(field.points, field.is_virtual, a.spacing);
+
+  if (field.dim == 2) {
+    a.maps.push_back(sample_plane(field.points, field.cells, field.potential, field.is_virtual, grid));
+    a.sections.push_back(extract(a.maps.back(), a.persistence));
+    a.plain_counts.push_back(static_cast<Eigen::Index>(persistent_extrema(a.maps.back(), 0).size()));
+    return a;
+  }
+
+  const Eigen::Matrix3Xd points = field.points;
+  const Tets tets = field.cells;
+  const auto [z_min, z_max] = true_depth_range(points, field.is_virtual);
+  a.face_inset = options.face_inset >= 0 ? options.face_inset : a.spacing;
+  if (2 * a.face_inset > z_max - z_min) a.face_inset = 0;  // a specimen thinner than two grid spacings
+  std::vector<double> depths = options.depths;
+  for (const double z : depths)
+    if (!(z >= z_min && z <= z_max))
+      throw InputError("vortices: section depth " + format_number(z) + " m is outside the specimen's z-range [" +
+                       format_number(z_min) + ", " + format_number(z_max) + "] m");
+  if (depths.empty())
+    depths = options.section_count > 0 ? even_sections(z_min, z_max, options.section_count, a.face_inset)
+                                       : paper_sections(z_min, z_max, a.face_inset);
+
+  const int n_lines = options.line_sections > 0
+                          ? options.line_sections
+                          : std::max(2, static_cast<int>(std::floor((z_max - z_min - 2 * a.face_inset) / (2 * a.spacing))) + 1);
+  a.line_depths = even_sections(z_min, z_max, n_lines, a.face_inset);
+  const double dz = (a.line_depths.back() - a.line_depths.front()) / (n_lines - 1);
+  a.link_distance = options.link_distance > 0 ? options.link_distance : dz + 2 * a.spacing;
+
+  // One pass over the tetrahedra for the reported and the line sections together.
+  std::vector<double> all = depths;
+  all.insert(all.end(), a.line_depths.begin(), a.line_depths.end());
+  std::vector<GridMap> maps = sample_sections(points, tets, field.potential, field.is_virtual, all, grid);
+  std::vector<SectionExtrema> line_sections;
+  for (std::size_t k = 0; k < maps.size(); ++k) {
+    if (k < depths.size()) {
+      a.sections.push_back(extract(maps[k], a.persistence));
+      a.plain_counts.push_back(static_cast<Eigen::Index>(persistent_extrema(maps[k], 0).size()));
+      a.maps.push_back(std::move(maps[k]));
+    } else {
+      line_sections.push_back(extract(maps[k], a.persistence));
+    }
+  }
+  a.lines = link_vortex_lines(line_sections, a.link_distance);
+  return a;
+}
+
+Json vortex_summary(const VortexAnalysis& a) {
+  Json j;
+  j["dim"] = a.dim;
+  j["parameters"] = {{"spacing_m", a.spacing},
+                     {"spacing_source", a.spacing_source},
+                     {"persistence_fraction", a.persistence},
+                     {"face_inset_m", a.face_inset},
+                     {"link_distance_m", a.link_distance},
+                     {"line_sections", a.line_depths.size()}};
+  if (!a.maps.empty()) {
+    const GridSpec& g = a.maps.front().grid;
+    j["grid"] = {{"x0", g.x0}, {"y0", g.y0}, {"nx", g.nx}, {"ny", g.ny}};
+  }
+  Json sections = Json::array();
+  for (std::size_t k = 0; k < a.sections.size(); ++k) {
+    int right = 0, left = 0;
+    for (const auto& e : a.sections[k].extrema) (e.kind == Handedness::right ? right : left) += 1;
+    const GridMap& m = a.maps[k];
+    Json s = {{"z", a.sections[k].z},
+              {"map", section_file_stem(m.z) + ".csv"},
+              {"valid_points", m.valid_count()},
+              {"right", right},
+              {"left", left},
+              {"plain_extrema", a.plain_counts[k]}};
+    if (m.valid_count() > 0) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (Eigen::Index p = 0; p < m.values.size(); ++p)
+        if (std::isfinite(m.values(p))) lo = std::min(lo, m.values(p)), hi = std::max(hi, m.values(p));
+      s["min"] = lo;
+      s["max"] = hi;
+    }
+    sections.push_back(s);
+  }
+  j["sections"] = sections;
+  int right = 0, left = 0;
+  for (const auto& l : a.lines) (l.kind == Handedness::right ? right : left) += 1;
+  j["lines"] = {{"right", right}, {"left", left}};
+  return j;
+}
+
+void write_vortex_outputs(const std::filesystem::path& out_dir, const VortexAnalysis& a, const Json& extra) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir / "maps", ec);
+  if (ec) throw RuntimeFailure("cannot create " + (out_dir / "maps").string() + ": " + ec.message());
+  const std::string value_name = a.dim == 3 ? "vz" : "v";
+  for (const GridMap& m : a.maps) {
+    const std::string stem = section_file_stem(m.z);
+    write_file_atomic(out_dir / "maps" / (stem + ".csv"), map_csv(m, value_name));
+    write_file_atomic(out_dir / "maps" / (stem + ".vti"), map_vti(m, value_name));
+  }
+  write_file_atomic(out_dir / "extrema.csv", extrema_csv(a.sections));
+  write_file_atomic(out_dir / "extrema.vtk", extrema_vtk(a.sections));
+  write_file_atomic(out_dir / "lines.csv", lines_csv(a.lines));
+  write_file_atomic(out_dir / "lines.vtk", lines_vtk(a.lines));
+  Json summary = vortex_summary(a);
+  if (extra.is_object())
+    for (const auto& [key, value] : extra.items()) summary[key] = value;
+  write_json(out_dir / "summary.json", summary);
+}
+
+}  // namespace gh::vortices

@@ -1,0 +1,57 @@
+#pragma once
+// The `vortices` stage as one call: sections → maps → persistent extrema → lines → counts, and the
+// writing of its output directory. `grainhodge vortices` is a thin wrapper around these two functions.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/json.hpp"
+#include "vortices/io.hpp"
+
+namespace gh::vortices {
+
+struct VortexOptions {
+  // Which sections get maps and extrema: `depths` if not empty, else `section_count` evenly spaced
+  // ones if > 0, else the paper's three (front side, mid-depth, rear side). Ignored in 2D.
+  std::vector<double> depths;
+  int section_count = 0;
+  // Grid spacing in metres; 0: half the median nearest-neighbour distance of the true nodes (≈ d50/2
+  // for a packing of touching grains).
+  double spacing = 0;
+  // Distance of the front and rear sections (and of the first and last line section) from the true
+  // nodes' extreme z; < 0: one grid spacing. Ignored for explicit depths.
+  double face_inset = -1;
+  // Persistence threshold as a fraction of each section's value range.
+  double persistence = kDefaultPersistenceFraction;
+  // Sections used to trace 3D vortex lines (evenly spaced through the depth); 0: one per 2·spacing
+  // (≈ one per grain diameter), at least 2; 1 or less than 0 is an InputError. Ignored in 2D.
+  int line_sections = 0;
+  // Largest in-plane distance between linked extrema on consecutive line sections; 0: the line
+  // sections' spacing plus 2·spacing (≈ Δz + d50).
+  double link_distance = 0;
+};
+
+struct VortexAnalysis {
+  int dim = 3;
+  // Parameters actually used (defaults resolved).
+  double spacing = 0, face_inset = 0, link_distance = 0, persistence = 0;
+  std::string spacing_source;  // "given" or "median nearest neighbour / 2"
+  std::vector<GridMap> maps;               // the reported sections (2D: the one plane)
+  std::vector<SectionExtrema> sections;    // their persistent extrema, same order as maps
+  std::vector<Eigen::Index> plain_counts;  // their count of all strict neighbourhood extrema
+  std::vector<double> line_depths;         // 3D only
+  std::vector<VortexLine> lines;           // 3D only
+};
+
+// Runs the analysis on a potential field. InputError for inconsistent options (non-positive spacing,
+// persistence < 0, fewer than 2 line sections, an explicit depth outside the true nodes' z-range).
+VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions& options);
+
+// Counts per section and kind and the resolved parameters, as written to summary.json.
+Json vortex_summary(const VortexAnalysis& analysis);
+
+// Writes extrema.csv, lines.csv, maps/section_<z>.csv and .vti, lines.vtk, extrema.vtk and
+// summary.json (with `extra` merged in at the top level) into `out_dir`, creating it if needed.
+void write_vortex_outputs(const std::filesystem::path& out_dir, const VortexAnalysis& analysis, const Json& extra = {});
+
+}  // namespace gh::vortices
