@@ -11,42 +11,41 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-double clamp_unit(double v) { return std::clamp(v, -1.0, 1.0); }
+// The antiderivatives below are written with q_k = sqrt(1 - k² - z²) passed in, and every arcsine as
+// an atan2 of (opposite, adjacent): asin(k/ρ) = atan2(k, q_k) and asin(z/m_k) = atan2(z, q_k). At the
+// top of the integration q_k is known exactly (q_a = b, q_b = a), which avoids the sqrt(ε) loss that
+// asin(1 - ε) would cause when the section shrinks to a point.
 
 // Antiderivative in z of (1 - z²)·asin(k / sqrt(1 - z²)) for the unit ball, 0 <= k < 1, valid while
 // z² <= 1 - k². Obtained by parts; the remaining integral splits into elementary pieces (docs/analysis.md).
-double asin_term(double k, double z) {
+double asin_term(double k, double z, double q) {
   if (k == 0.0) return 0.0;
   const double m2 = 1.0 - k * k;
-  const double m = std::sqrt(m2);
-  const double rho = std::sqrt(std::max(1.0 - z * z, 0.0));
-  const double q = std::sqrt(std::max(m2 - z * z, 0.0));
-  const double by_parts = (z - z * z * z / 3.0) * std::asin(clamp_unit(k / rho));
-  const double rest = k * ((m2 / 6.0 - 2.0 / 3.0) * std::asin(clamp_unit(z / m)) - z / 6.0 * q) +
-                      2.0 / 3.0 * std::atan2(k * z, q);
+  const double by_parts = (z - z * z * z / 3.0) * std::atan2(k, q);
+  const double rest = k * ((m2 / 6.0 - 2.0 / 3.0) * std::atan2(z, q) - z / 6.0 * q) + 2.0 / 3.0 * std::atan2(k * z, q);
   return by_parts - rest;
 }
 
 // Antiderivative in z of sqrt(1 - k² - z²) (area under a circle of radius sqrt(1 - k²)).
-double chord_term(double k, double z) {
-  const double m2 = 1.0 - k * k;
-  const double q = std::sqrt(std::max(m2 - z * z, 0.0));
-  return 0.5 * (z * q + m2 * std::asin(clamp_unit(z / std::sqrt(m2))));
-}
+double chord_term(double k, double z, double q) { return 0.5 * (z * q + (1.0 - k * k) * std::atan2(z, q)); }
 
 // Antiderivative in z of the area of the disc section {x >= a, y >= b, x² + y² <= 1 - z²}, a, b >= 0.
 // That area is ½ρ²(π/2 - asin(a/ρ) - asin(b/ρ)) - ½(a·sqrt(ρ²-a²) + b·sqrt(ρ²-b²)) + a·b.
-double corner_antiderivative(double a, double b, double z) {
-  return kPi / 4.0 * (z - z * z * z / 3.0) - 0.5 * (asin_term(a, z) + asin_term(b, z)) -
-         0.5 * (a * chord_term(a, z) + b * chord_term(b, z)) + a * b * z;
+double corner_antiderivative(double a, double b, double z, double qa, double qb) {
+  return kPi / 4.0 * (z - z * z * z / 3.0) - 0.5 * (asin_term(a, z, qa) + asin_term(b, z, qb)) -
+         0.5 * (a * chord_term(a, z, qa) + b * chord_term(b, z, qb)) + a * b * z;
 }
+
+// sqrt(1 - k² - z²), with 1 - k² formed as (1 - k)(1 + k) to keep the digits of a near-unit k.
+double circle_height(double k, double z) { return std::sqrt(std::max(std::fma(-z, z, (1.0 - k) * (1.0 + k)), 0.0)); }
 
 // Unit ball ∩ {x >= a, y >= b, z >= c} with a, b, c >= 0: integrate the disc section over z from c to
 // the height where the section vanishes.
 double positive_corner(double a, double b, double c) {
   if (a * a + b * b + c * c >= 1.0) return 0.0;
-  const double z_top = std::sqrt(1.0 - a * a - b * b);
-  return corner_antiderivative(a, b, z_top) - corner_antiderivative(a, b, c);
+  const double z_top = circle_height(a, b);
+  return corner_antiderivative(a, b, z_top, b, a) -
+         corner_antiderivative(a, b, c, circle_height(a, c), circle_height(b, c));
 }
 
 // Reduces any bounds to non-negative ones with the ball's mirror symmetries:
