@@ -13,17 +13,6 @@ namespace {
 using Eigen::Vector2d;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Bilinear interpolation between cell centres; NaN if a neighbour is undefined or p is outside.
-double interpolate(const Grid2D& g, const Eigen::ArrayXXd& v, const Vector2d& p) {
-  const double fx = (p.x() - g.x0) / g.dx, fy = (p.y() - g.y0) / g.dy;
-  const double tol = 1e-9;
-  if (fx < -tol || fy < -tol || fx > g.nx - 1 + tol || fy > g.ny - 1 + tol) return kNaN;
-  const int i = std::clamp(static_cast<int>(std::floor(fx)), 0, g.nx - 2);
-  const int j = std::clamp(static_cast<int>(std::floor(fy)), 0, g.ny - 2);
-  const double u = std::clamp(fx - i, 0.0, 1.0), w = std::clamp(fy - j, 0.0, 1.0);
-  return (1 - u) * (1 - w) * v(i, j) + u * (1 - w) * v(i + 1, j) + (1 - u) * w * v(i, j + 1) + u * w * v(i + 1, j + 1);
-}
-
 // Parameter range [t0, t1] of p + t·d inside the rectangle (slab method); false if it misses.
 bool clip_line(const Vector2d& p, const Vector2d& d, const Rect2d& r, double& t0, double& t1) {
   t0 = -std::numeric_limits<double>::infinity();
@@ -41,65 +30,69 @@ bool clip_line(const Vector2d& p, const Vector2d& d, const Rect2d& r, double& t0
   return t1 > t0;
 }
 
-struct Line {
-  double angle;  // direction (cos, sin)
-  double u;      // signed distance of the line from the map centre along the normal
-  Vector2d direction() const { return {std::cos(angle), std::sin(angle)}; }
-  Vector2d normal() const { return {-std::sin(angle), std::cos(angle)}; }
+// Best top-hat band for one direction of the normal: cells are binned by their signed distance
+// d = n·(p - c) and every contiguous run of bins is tried as the inside of the band. The score is the
+// between-class sum of squares n_in·n_out/N·(mean_in - mean_out)², i.e. the least-squares fit of a
+// two-level step model; only runs whose mean exceeds the rest count (a band is a maximum).
+struct StripFit {
+  double score = -1.0;
+  double angle = 0.0;     // direction of the band, rad
+  double d_low = 0.0, d_high = 0.0;  // edges of the fitted strip, signed distance from the map centre
 };
 
-class LineScorer {
- public:
-  LineScorer(const Grid2D& g, const Eigen::ArrayXXd& v, const ShearZoneOptions& o)
-      : g_(g), v_(v), rect_(grid_extent(g)), centre_(rect_.centre()),
-        step_(o.sample_step_cells * std::min(g.dx, g.dy)),
-        min_length_(o.min_length > 0 ? o.min_length : (rect_.hi - rect_.lo).minCoeff()) {}
-
-  // Mean of the map along the line's part inside the map; NaN when that part is too short or mostly undefined.
-  double mean_along(const Line& line) const {
-    const Vector2d d = line.direction();
-    const Vector2d p = centre_ + line.u * line.normal();
-    double t0, t1;
-    if (!clip_line(p, d, rect_, t0, t1) || t1 - t0 < min_length_ - 1e-12) return kNaN;
-    const int n = static_cast<int>(std::ceil((t1 - t0) / step_)) + 1;
-    double sum = 0;
-    int used = 0;
-    for (int k = 0; k < n; ++k) {
-      const double value = interpolate(g_, v_, p + (t0 + (t1 - t0) * k / (n - 1)) * d);
-      if (std::isfinite(value)) {
-        sum += value;
-        ++used;
+StripFit fit_strip(const std::vector<Vector2d>& points, const std::vector<double>& values, const Vector2d& centre,
+                   double angle, double bin) {
+  const Vector2d n(-std::sin(angle), std::cos(angle));
+  double d_min = std::numeric_limits<double>::infinity();
+  std::vector<double> d(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    d[k] = n.dot(points[k] - centre);
+    d_min = std::min(d_min, d[k]);
+  }
+  std::vector<double> count, sum;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const auto b = static_cast<std::size_t>((d[k] - d_min) / bin);
+    if (b >= count.size()) {
+      count.resize(b + 1, 0.0);
+      sum.resize(b + 1, 0.0);
+    }
+    count[b] += 1;
+    sum[b] += values[k];
+  }
+  const std::size_t nb = count.size();
+  std::vector<double> c_prefix(nb + 1, 0.0), s_prefix(nb + 1, 0.0);
+  for (std::size_t b = 0; b < nb; ++b) {
+    c_prefix[b + 1] = c_prefix[b] + count[b];
+    s_prefix[b + 1] = s_prefix[b] + sum[b];
+  }
+  const double n_all = c_prefix[nb], s_all = s_prefix[nb];
+  StripFit best;
+  best.angle = angle;
+  for (std::size_t b0 = 0; b0 < nb; ++b0) {
+    if (count[b0] == 0) continue;
+    for (std::size_t b1 = b0; b1 < nb; ++b1) {
+      if (count[b1] == 0) continue;
+      const double n_in = c_prefix[b1 + 1] - c_prefix[b0], n_out = n_all - n_in;
+      if (n_out <= 0) break;
+      const double s_in = s_prefix[b1 + 1] - s_prefix[b0];
+      const double contrast = s_in / n_in - (s_all - s_in) / n_out;
+      if (contrast <= 0) continue;
+      const double score = n_in * n_out / n_all * contrast * contrast;
+      if (score > best.score) {
+        best.score = score;
+        best.d_low = d_min + b0 * bin;
+        best.d_high = d_min + (b1 + 1) * bin;
       }
     }
-    return 2 * used >= n ? sum / used : kNaN;
   }
+  return best;
+}
 
-  // Best line over angle ∈ [a0, a1) and offset ∈ [u0, u1] with the given steps.
-  Line search(double a0, double a1, double da, double u0, double u1, double du, double& best) const {
-    Line winner{0, 0};
-    best = -std::numeric_limits<double>::infinity();
-    for (double a = a0; a < a1 - 1e-12; a += da) {
-      for (double u = u0; u <= u1 + 1e-12; u += du) {
-        const double m = mean_along({a, u});
-        if (std::isfinite(m) && m > best) {
-          best = m;
-          winner = {a, u};
-        }
-      }
-    }
-    return winner;
-  }
-
-  const Rect2d& rect() const { return rect_; }
-  const Vector2d& centre() const { return centre_; }
-
- private:
-  const Grid2D& g_;
-  const Eigen::ArrayXXd& v_;
-  Rect2d rect_;
-  Vector2d centre_;
-  double step_, min_length_;
-};
+double mean(const std::vector<double>& x) {
+  double s = 0;
+  for (double v : x) s += v;
+  return s / x.size();
+}
 
 double median(std::vector<double> x) {
   const std::size_t h = x.size() / 2;
@@ -107,6 +100,19 @@ double median(std::vector<double> x) {
   const double upper = x[h];
   if (x.size() % 2) return upper;
   return 0.5 * (upper + *std::max_element(x.begin(), x.begin() + h));
+}
+
+// 1.4826 × median absolute deviation (the standard deviation for normal noise), or the standard
+// deviation where more than half the values are equal.
+double robust_spread(const std::vector<double>& x) {
+  const double m = median(x);
+  std::vector<double> deviation;
+  for (double v : x) deviation.push_back(std::abs(v - m));
+  const double mad = 1.4826 * median(deviation);
+  if (mad > 0) return mad;
+  double ss = 0;
+  for (double v : x) ss += (v - m) * (v - m);
+  return std::sqrt(ss / x.size());
 }
 
 // Profile across the line: (distance, mean value) of the non-empty distance bins, ordered by distance.
@@ -167,41 +173,58 @@ Rect2d grid_extent(const Grid2D& g) {
 ShearZone detect_shear_zone(const Grid2D& g, const Eigen::ArrayXXd& v, const ShearZoneOptions& o) {
   ShearZone zone;
   if (g.nx < 3 || g.ny < 3) return zone;
-  std::vector<double> valid;
-  for (Eigen::Index k = 0; k < v.size(); ++k)
-    if (std::isfinite(v.data()[k])) valid.push_back(v.data()[k]);
-  if (valid.size() < 9) return zone;
-  zone.background = median(valid);
-  std::vector<double> deviation;
-  for (double x : valid) deviation.push_back(std::abs(x - zone.background));
-  zone.noise = 1.4826 * median(deviation);
-  if (zone.noise == 0) {
-    double ss = 0;
-    for (double x : valid) ss += (x - zone.background) * (x - zone.background);
-    zone.noise = std::sqrt(ss / valid.size());
-  }
-  if (zone.noise == 0) return zone;  // a constant map has no band
-
-  const LineScorer scorer(g, v, o);
+  std::vector<Vector2d> points;
+  std::vector<double> values;
+  for (int i = 0; i < g.nx; ++i)
+    for (int j = 0; j < g.ny; ++j)
+      if (std::isfinite(v(i, j))) {
+        points.emplace_back(g.x(i), g.y(j));
+        values.push_back(v(i, j));
+      }
+  if (points.size() < 9) return zone;
+  const auto [lowest, highest] = std::minmax_element(values.begin(), values.end());
+  if (*highest - *lowest <= 1e-12 * (std::abs(*highest) + std::abs(*lowest))) return zone;  // constant map
+  const Rect2d rect = grid_extent(g);
+  const Vector2d c = rect.centre();
   const double pi = std::numbers::pi;
-  const double du = o.offset_step_cells * std::min(g.dx, g.dy);
-  const double reach = 0.5 * (scorer.rect().hi - scorer.rect().lo).norm();
-  double best = 0;
-  Line line = scorer.search(-0.5 * pi, 0.5 * pi, o.angle_step, -reach, reach, du, best);
-  line = scorer.search(line.angle - o.angle_step, line.angle + o.angle_step + 1e-12, o.angle_step / 10, line.u - du,
-                       line.u + du, du / 10, best);
-  if (!std::isfinite(best)) return zone;
+  const double bin = o.bin_width_cells * std::min(g.dx, g.dy);
+  StripFit best;
+  auto scan = [&](double a0, double a1, double da) {
+    for (double a = a0; a < a1 - 1e-12; a += da) {
+      const StripFit f = fit_strip(points, values, c, a, bin);
+      if (f.score > best.score) best = f;
+    }
+  };
+  scan(-0.5 * pi, 0.5 * pi, o.angle_step);
+  if (best.score <= 0) return zone;
+  scan(best.angle - o.angle_step, best.angle + o.angle_step, o.angle_step / 10);
+  double angle = best.angle;
+  double u = 0.5 * (best.d_low + best.d_high);
   // Keep the angle in (-π/2, π/2]; flipping the direction flips the normal and the offset's sign.
-  if (line.angle <= -0.5 * pi) line = {line.angle + pi, -line.u};
-  if (line.angle > 0.5 * pi) line = {line.angle - pi, -line.u};
+  if (angle <= -0.5 * pi) {
+    angle += pi;
+    u = -u;
+  } else if (angle > 0.5 * pi) {
+    angle -= pi;
+    u = -u;
+  }
 
-  const Vector2d n = line.normal();
-  double offset = n.dot(scorer.centre()) + line.u;
+  const Vector2d n(-std::sin(angle), std::cos(angle));
+  double offset = n.dot(c) + u;
+  // Background and noise from the cells outside the fitted strip (the median of the whole map would
+  // be pulled up by a band that covers a large share of it).
+  std::vector<double> outside;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    if (std::abs(n.dot(points[k]) - offset) > 0.5 * (best.d_high - best.d_low)) outside.push_back(values[k]);
+  if (outside.size() < 3) return zone;
+  zone.background = mean(outside);
+  zone.noise = robust_spread(outside);
+  if (zone.noise == 0) zone.noise = std::numeric_limits<double>::min();  // noise-free synthetic map
   const auto profile = cross_profile(g, v, n, offset, o.bin_width_cells * std::min(g.dx, g.dy));
-  // The peak is sought within one grid step of the line: the Radon maximum sits on the ridge.
+  // The peak is sought inside the fitted strip (widened by a grid step).
   std::size_t k_peak = 0;
   double peak = -std::numeric_limits<double>::infinity();
-  const double near = std::max(g.dx, g.dy);
+  const double near = 0.5 * (best.d_high - best.d_low) + std::max(g.dx, g.dy);
   for (std::size_t k = 0; k < profile.size(); ++k)
     if (std::abs(profile[k].first) <= near && profile[k].second > peak) {
       peak = profile[k].second;
@@ -217,15 +240,14 @@ ShearZone detect_shear_zone(const Grid2D& g, const Eigen::ArrayXXd& v, const She
   zone.found = true;
   zone.normal = n;
   zone.offset = offset;
-  zone.angle = line.angle;
+  zone.angle = angle;
   zone.thickness = d_high - d_low;
   zone.thickness_truncated = truncated;
   zone.peak = peak;
   zone.contrast = (peak - zone.background) / zone.noise;
-  const Vector2d c = scorer.centre();
   zone.centre = c - zone.signed_distance(c) * n;
   double t0 = 0, t1 = 0;
-  if (clip_line(zone.centre, zone.direction(), scorer.rect(), t0, t1)) {
+  if (clip_line(zone.centre, zone.direction(), rect, t0, t1)) {
     zone.start = zone.centre + t0 * zone.direction();
     zone.end = zone.centre + t1 * zone.direction();
   } else {

@@ -2,11 +2,13 @@
 // Shear zone of a 2D map (rotation, void ratio, vortex density): the straight band along which the
 // field is highest, its inclination and its thickness across the band.
 //
-// Criterion (docs/analysis.md): the centre line is the straight line whose mean value along its part
-// inside the map is largest (a discrete Radon transform over angle and offset; lines shorter than
-// `min_length` inside the map are not candidates, so a corner cannot win). The thickness is the full
+// Criterion (docs/analysis.md): the direction and position come from the least-squares fit of a
+// straight top-hat band (two levels, inside and outside a strip) over all directions, offsets and
+// widths; a line or ridge criterion is fooled by the long diagonal of a band clipped by the sides of
+// a narrow specimen, the strip fit is not. The thickness is the full
 // width at half maximum of the profile across that line: cells are binned by signed distance to the
-// line, the half level is background + (peak - background)/2 with the background the median of the map,
+// line, the half level is background + (peak - background)/2 with the background the mean of the map
+// outside the fitted strip,
 // and the two crossings are interpolated linearly. The centre line is then moved to the middle of them.
 #include <Eigen/Core>
 
@@ -35,8 +37,8 @@ struct ShearZone {
   double thickness = 0.0;           // full width at half maximum across the band, m
   bool thickness_truncated = false; // the profile did not fall to half level on some side (map edge)
   double peak = 0.0;                // profile maximum
-  double background = 0.0;          // median of the map
-  double noise = 0.0;               // 1.4826 × median absolute deviation (standard deviation if that is 0)
+  double background = 0.0;          // mean of the map outside the fitted strip
+  double noise = 0.0;               // spread there: 1.4826 × median absolute deviation (std. dev. if 0)
   double contrast = 0.0;            // (peak - background) / noise
 
   Eigen::Vector2d direction() const { return {normal.y(), -normal.x()}; }
@@ -45,11 +47,8 @@ struct ShearZone {
 };
 
 struct ShearZoneOptions {
-  double angle_step = 0.5 * 3.14159265358979323846 / 180.0;  // coarse search step, rad (refined ×10)
-  double offset_step_cells = 0.25;   // coarse offset step in grid steps (refined ×10)
-  double sample_step_cells = 0.5;    // sampling step along a line in grid steps
-  double bin_width_cells = 0.5;      // width of the distance bins of the profile, in grid steps
-  double min_length = 0.0;           // m; 0: the shorter side of the map
+  double angle_step = 0.5 * 3.14159265358979323846 / 180.0;  // direction search step, rad (refined ×10)
+  double bin_width_cells = 0.5;  // width of the distance bins (strip fit and profile), in grid steps
 };
 
 // `values` is grid.nx × grid.ny; NaN cells are ignored.
