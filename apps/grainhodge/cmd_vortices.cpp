@@ -88,7 +88,7 @@ void add_vortices(CLI::App& app, gh::cli::Global& global) {
                   "sections through the depth for 3D vortex lines (default: one per 2 spacings)")
       ->check(CLI::Range(2, 1000000));
   cmd->add_option("--link-distance", args->link_distance,
-                  "largest in-plane distance in m between linked extrema (default: section spacing + 2 spacings)")
+                  "largest in-plane distance in m between linked extrema (default: line-section spacing + 4 grid spacings)")
       ->check(CLI::PositiveNumber);
   cmd->callback([args, &global] { run_vortices(*args, global); });
 }

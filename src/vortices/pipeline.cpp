@@ -56,7 +56,7 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
   const Tets tets = field.cells;
   const auto [z_min, z_max] = true_depth_range(points, field.is_virtual);
   a.face_inset = options.face_inset >= 0 ? options.face_inset : a.spacing;
-  if (2 * a.face_inset > z_max - z_min) a.face_inset = 0;  // a specimen thinner than two grid spacings
+  if (2 * a.face_inset >= z_max - z_min) a.face_inset = 0;  // a specimen thinner than two grid spacings
   std::vector<double> depths = options.depths;
   for (const double z : depths)
     if (!(z >= z_min && z <= z_max))
@@ -66,12 +66,16 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
     depths = options.section_count > 0 ? even_sections(z_min, z_max, options.section_count, a.face_inset)
                                        : paper_sections(z_min, z_max, a.face_inset);
 
-  const int n_lines = options.line_sections > 0
-                          ? options.line_sections
-                          : std::max(2, static_cast<int>(std::floor((z_max - z_min - 2 * a.face_inset) / (2 * a.spacing))) + 1);
-  a.line_depths = even_sections(z_min, z_max, n_lines, a.face_inset);
-  const double dz = (a.line_depths.back() - a.line_depths.front()) / (n_lines - 1);
-  a.link_distance = options.link_distance > 0 ? options.link_distance : dz + 2 * a.spacing;
+  // Line sections need a depth to spread over; a specimen one node thick has no vortex lines.
+  const double line_depth = z_max - z_min - 2 * a.face_inset;
+  if (line_depth > 0) {
+    const int n_lines = options.line_sections > 0
+                            ? options.line_sections
+                            : std::max(2, static_cast<int>(std::floor(line_depth / (2 * a.spacing))) + 1);
+    a.line_depths = even_sections(z_min, z_max, n_lines, a.face_inset);
+    const double dz = line_depth / (n_lines - 1);
+    a.link_distance = options.link_distance > 0 ? options.link_distance : dz + 4 * a.spacing;
+  }
 
   // One pass over the tetrahedra for the reported and the line sections together.
   std::vector<double> all = depths;

@@ -27,7 +27,8 @@ struct VortexOptions {
   // (≈ one per grain diameter), at least 2; 1 or less than 0 is an InputError. Ignored in 2D.
   int line_sections = 0;
   // Largest in-plane distance between linked extrema on consecutive line sections; 0: the line
-  // sections' spacing plus 2·spacing (≈ Δz + d50).
+  // sections' spacing plus 4·spacing (≈ Δz + 2·d50: the P1 extremum of a straight tube jitters by
+  // about one mesh spacing ≈ d50 from section to section, so two ends can be up to ~2·d50 apart).
   double link_distance = 0;
 };
 

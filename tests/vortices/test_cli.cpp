@@ -1,0 +1,252 @@
+// `grainhodge vortices` end to end on HHD-format directories written here: files, formats, options,
+// and bad input (exit code 2 with a message naming the file).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/csv.hpp"
+#include "core/error.hpp"
+#include "core/json.hpp"
+#include "planted.hpp"
+#include "vortices/io.hpp"
+
+namespace fs = std::filesystem;
+using namespace gh::vortices;
+
+namespace {
+
+// Specimen 40 × 60 × 20 mm inside a padded box; nodes outside the specimen are virtual.
+const Eigen::Vector3d kLo(0, 0, 0), kHi(0.04, 0.06, 0.02), kPad(0.004, 0.004, 0.004);
+const Eigen::Vector2d kRightCentre(0.0153, 0.0231), kLeftCentre(0.0262, 0.0418);
+
+double planted_vz(const Eigen::Vector3d& x) {
+  const double s = 0.005;
+  return -1e-6 * std::exp(-(x.head<2>() - kRightCentre).squaredNorm() / (2 * s * s)) +
+         0.8e-6 * std::exp(-(x.head<2>() - kLeftCentre).squaredNorm() / (2 * s * s));
+}
+
+struct CliResult {
+  int code = -1;
+  std::string output;
+};
+
+CliResult run_cli(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("gh_vortices_cli_" + std::to_string(::getpid()) + ".log");
+  const std::string cmd = std::string(GH_CLI_PATH) + " --quiet vortices " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = gh::read_file(log);
+  fs::remove(log);
+  return r;
+}
+
+class VorticesCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("gh_vortices_cli_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "hhd3");
+    const Eigen::Matrix3Xd p = planted::random_cloud(3, 12000, 5, kLo - kPad, kHi + kPad);
+    const Tets tets = planted::delaunay_3d(p);
+    gh::CsvWriter nodes({"x", "y", "z", "u", "vx", "vy", "vz", "virtual"});
+    for (Eigen::Index i = 0; i < p.cols(); ++i) {
+      const bool outside = (p.col(i).array() < kLo.array()).any() || (p.col(i).array() > kHi.array()).any();
+      nodes.row({p(0, i), p(1, i), p(2, i), 0.0, 0.0, 0.0, planted_vz(p.col(i)), outside ? 1.0 : 0.0});
+    }
+    nodes.write(root_ / "hhd3" / "nodes.csv");
+    gh::CsvWriter cells({"n0", "n1", "n2", "n3", "volume", "xi_x"});
+    for (Eigen::Index t = 0; t < tets.cols(); ++t)
+      cells.row({double(tets(0, t)), double(tets(1, t)), double(tets(2, t)), double(tets(3, t)), 1.0, 0.0});
+    cells.write(root_ / "hhd3" / "cells.csv");
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  static fs::path root_;
+};
+fs::path VorticesCli::root_;
+
+std::vector<std::string> lines_of(const fs::path& p) {
+  std::istringstream in(gh::read_file(p));
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+}  // namespace
+
+TEST_F(VorticesCli, DefaultSectionsFilesAndFormats) {
+  const fs::path out = root_ / "out_default";
+  const CliResult r = run_cli("--hhd " + (root_ / "hhd3").string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+
+  // extrema.csv: three sections (front, mid, rear of the TRUE nodes, inset by one spacing), each with
+  // the right- and the left-handed vortex near its planted axis.
+  const auto records = parse_extrema_csv(gh::read_file(out / "extrema.csv"), "extrema.csv");
+  EXPECT_EQ(lines_of(out / "extrema.csv").front(), "section_z,x,y,value,kind,persistence");
+  ASSERT_EQ(records.size(), 6u);
+  std::set<double> depths;
+  for (const auto& rec : records) {
+    depths.insert(rec.section_z);
+    const Eigen::Vector2d c = rec.extremum.kind == Handedness::right ? kRightCentre : kLeftCentre;
+    EXPECT_LE((Eigen::Vector2d(rec.extremum.x, rec.extremum.y) - c).norm(), 0.0025);  // ≈ the mesh spacing
+    EXPECT_EQ(rec.extremum.value < 0, rec.extremum.kind == Handedness::right);
+    EXPECT_GT(rec.extremum.persistence, 0.5e-6);
+  }
+  ASSERT_EQ(depths.size(), 3u);
+  EXPECT_GT(*depths.begin(), 0.0);
+  EXPECT_LT(*depths.begin(), 0.002);
+  EXPECT_NEAR(*std::next(depths.begin()), 0.01, 0.001);
+  EXPECT_GT(*depths.rbegin(), 0.018);
+
+  // One map per section, only valid points, all inside the specimen's xy box (the grid's).
+  for (const double z : depths) {
+    const gh::CsvTable m = gh::read_csv(out / "maps" / (section_file_stem(z) + ".csv"), {"x", "y", "vz"});
+    EXPECT_EQ(m.columns, (std::vector<std::string>{"x", "y", "vz"}));
+    EXPECT_GT(m.rows.rows(), 1000);
+    EXPECT_GE(m.column("x").minCoeff(), 0.0);
+    EXPECT_LE(m.column("x").maxCoeff(), 0.04 + 0.002);
+    // The map reproduces the planted field up to P1 interpolation error (1 % of its amplitude).
+    for (Eigen::Index k = 0; k < m.rows.rows(); k += 97)
+      EXPECT_NEAR(m.rows(k, 2), planted_vz(Eigen::Vector3d(m.rows(k, 0), m.rows(k, 1), z)), 0.05e-6);
+    const std::string vti = gh::read_file(out / "maps" / (section_file_stem(z) + ".vti"));
+    EXPECT_NE(vti.find("<ImageData"), std::string::npos);
+    EXPECT_NE(vti.find("Name=\"vz\""), std::string::npos);
+  }
+
+  // lines.csv: exactly two lines, one of each kind, running through the whole depth.
+  const auto lines = lines_of(out / "lines.csv");
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.front(), "line_id,kind,x,y,z");
+  std::map<std::string, std::string> kind_of_line;
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    const auto a = lines[k].find(','), b = lines[k].find(',', a + 1);
+    kind_of_line[lines[k].substr(0, a)] = lines[k].substr(a + 1, b - a - 1);
+  }
+  ASSERT_EQ(kind_of_line.size(), 2u);
+  EXPECT_NE(kind_of_line["0"], kind_of_line["1"]);
+
+  EXPECT_EQ(lines_of(out / "lines.vtk").front(), "# vtk DataFile Version 3.0");
+  EXPECT_EQ(lines_of(out / "extrema.vtk").front(), "# vtk DataFile Version 3.0");
+
+  const gh::Json s = gh::read_json(out / "summary.json");
+  EXPECT_EQ(s["dim"], 3);
+  EXPECT_EQ(s["parameters"]["spacing_source"], "median nearest neighbour / 2");
+  EXPECT_DOUBLE_EQ(s["parameters"]["persistence_fraction"].get<double>(), 0.05);
+  ASSERT_EQ(s["sections"].size(), 3u);
+  for (const auto& sec : s["sections"]) {
+    EXPECT_EQ(sec["right"], 1);
+    EXPECT_EQ(sec["left"], 1);
+  }
+  EXPECT_EQ(s["lines"]["right"], 1);
+  EXPECT_EQ(s["lines"]["left"], 1);
+}
+
+TEST_F(VorticesCli, SectionCountsDepthsAndSpacing) {
+  const std::string hhd = "--hhd " + (root_ / "hhd3").string();
+  const fs::path out = root_ / "out_opts";
+  CliResult r = run_cli(hhd + " --out " + out.string() + " --sections 5 --spacing 0.001 --line-sections 4");
+  ASSERT_EQ(r.code, 0) << r.output;
+  gh::Json s = gh::read_json(out / "summary.json");
+  EXPECT_EQ(s["sections"].size(), 5u);
+  EXPECT_DOUBLE_EQ(s["parameters"]["spacing_m"].get<double>(), 0.001);
+  EXPECT_EQ(s["parameters"]["line_sections"], 4);
+
+  r = run_cli(hhd + " --out " + out.string() + " --depths 0.005,0.0125 --persistence 0.9");
+  ASSERT_EQ(r.code, 0) << r.output;
+  s = gh::read_json(out / "summary.json");
+  ASSERT_EQ(s["sections"].size(), 2u);
+  EXPECT_DOUBLE_EQ(s["sections"][0]["z"].get<double>(), 0.005);
+  EXPECT_DOUBLE_EQ(s["sections"][1]["z"].get<double>(), 0.0125);
+  // 90 % of the range exceeds both vortices' persistence (each about half the range).
+  EXPECT_EQ(s["sections"][0]["right"], 0);
+  EXPECT_TRUE(fs::exists(out / "maps" / "section_0.0125.csv"));
+
+  r = run_cli(hhd + " --out " + out.string() + " --sections rear,front,mid");
+  EXPECT_EQ(r.code, 0) << r.output;
+}
+
+TEST_F(VorticesCli, TwoDimensionalHhd) {
+  fs::create_directories(root_ / "hhd2");
+  const Eigen::Matrix2Xd p = planted::random_cloud(2, 5000, 8, Eigen::Vector2d::Zero(), Eigen::Vector2d(0.04, 0.06));
+  const Triangles tris = planted::delaunay_2d(p);
+  gh::CsvWriter nodes({"x", "y", "u", "v", "virtual"});
+  for (Eigen::Index i = 0; i < p.cols(); ++i)
+    nodes.row({p(0, i), p(1, i), 0.0, planted_vz(Eigen::Vector3d(p(0, i), p(1, i), 0)), 0.0});
+  nodes.write(root_ / "hhd2" / "nodes.csv");
+  gh::CsvWriter cells({"n0", "n1", "n2", "area"});
+  for (Eigen::Index t = 0; t < tris.cols(); ++t) cells.row({double(tris(0, t)), double(tris(1, t)), double(tris(2, t)), 1.0});
+  cells.write(root_ / "hhd2" / "cells.csv");
+  const fs::path out = root_ / "out2";
+  const CliResult r = run_cli("--hhd " + (root_ / "hhd2").string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto records = parse_extrema_csv(gh::read_file(out / "extrema.csv"), "extrema.csv");
+  ASSERT_EQ(records.size(), 2u);
+  for (const auto& rec : records) {
+    EXPECT_EQ(rec.section_z, 0.0);
+    const Eigen::Vector2d c = rec.extremum.kind == Handedness::right ? kRightCentre : kLeftCentre;
+    EXPECT_LE((Eigen::Vector2d(rec.extremum.x, rec.extremum.y) - c).norm(), 0.0015);
+  }
+  EXPECT_EQ(gh::read_csv(out / "maps" / "section_0.csv").columns, (std::vector<std::string>{"x", "y", "v"}));
+  EXPECT_EQ(lines_of(out / "lines.csv").size(), 1u);  // header only: no lines in 2D
+}
+
+TEST_F(VorticesCli, BadInputExitsWithCode2NamingTheFile) {
+  const fs::path bad = root_ / "bad";
+  fs::create_directories(bad);
+  const std::string args = "--hhd " + bad.string() + " --out " + (root_ / "out_bad").string();
+  auto expect_input_error = [&](const std::string& extra, const std::string& fragment) {
+    const CliResult r = run_cli(args + extra);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << r.output;
+  };
+  expect_input_error("", "nodes.csv");  // missing file
+  gh::write_file_atomic(bad / "nodes.csv", "x,y,z,u,vx,vy,vz,virtual\n0,0,0,0,0,0,1,0\n1,0,0,0,0,0,1,0\n0,1,0,0,0,0,1,0\n0,0,1,0,0,0,1,0\n");
+  expect_input_error("", "cells.csv");  // missing file
+  gh::write_file_atomic(bad / "cells.csv", "n0,n1,n2,n3,volume\n0,1,2,4,1\n");
+  expect_input_error("", "cells.csv:2");  // node 4 does not exist
+  gh::write_file_atomic(bad / "cells.csv", "n0,n1,n2,n3,volume\n0,1,2,2.5,1\n");
+  expect_input_error("", "not an integer");
+  gh::write_file_atomic(bad / "cells.csv", "n0,n1,n2,volume\n0,1,2,1\n");
+  expect_input_error("", "n3");
+  gh::write_file_atomic(bad / "cells.csv", "n0,n1,n2,n3,volume\n0,1,2,3,1\n");
+  gh::write_file_atomic(bad / "nodes.csv", "x,y,z,u,vx,vy,vz,virtual\n0,0,0,0,0,0,1,2\n1,0,0,0,0,0,1,0\n0,1,0,0,0,0,1,0\n0,0,1,0,0,0,1,0\n");
+  expect_input_error("", "nodes.csv:2");  // virtual = 2
+  gh::write_file_atomic(bad / "nodes.csv", "x,y,z,u,vx,vy,virtual\n0,0,0,0,0,0,0\n");
+  expect_input_error("", "'vz'");
+  gh::write_file_atomic(bad / "nodes.csv", "x,y,z,u,vx,vy,vz,virtual\n0,0,0,0,0,0,1,0\n1,0,0,0,0,0,1,0\n0,1,0,0,0,0,1,0\n0,0,1,0,0,0,1,0\n");
+  expect_input_error(" --depths 2", "outside the specimen");
+  expect_input_error(" --sections sideways", "--sections");
+  EXPECT_EQ(run_cli(args + " --sections 3").code, 0);  // the valid one-tetrahedron field runs
+}
+
+TEST(VorticesExtremaCsv, RoundTripAndStrictReader) {
+  SectionExtrema s{0.0125, {}};
+  Extremum e;
+  e.x = 0.1;
+  e.y = -2e-3;
+  e.value = -1.5e-7;
+  e.kind = Handedness::left;
+  e.persistence = 3.25e-8;
+  s.extrema.push_back(e);
+  const auto back = parse_extrema_csv(extrema_csv({s}), "mem");
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].section_z, 0.0125);
+  EXPECT_EQ(back[0].extremum.x, 0.1);
+  EXPECT_EQ(back[0].extremum.y, -2e-3);
+  EXPECT_EQ(back[0].extremum.value, -1.5e-7);
+  EXPECT_EQ(back[0].extremum.kind, Handedness::left);
+  EXPECT_EQ(back[0].extremum.persistence, 3.25e-8);
+  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind\n", "f"), gh::InputError);
+  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence\n0,0,0,0,up,1\n", "f"), gh::InputError);
+  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence\n0,0,nan,0,left,1\n", "f"), gh::InputError);
+  EXPECT_THROW(parse_extrema_csv("", "f"), gh::InputError);
+}
