@@ -73,8 +73,13 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   std::filesystem::create_directories(out, ec);
   if (ec) throw gh::InputError("cannot create output directory " + args.out + ": " + ec.message());
   gh::hhd::write_nodes_csv(out / "nodes.csv", result);
+  progress("wrote nodes.csv");
   gh::hhd::write_cells_csv(out / "cells.csv", result, args.all_cells);
-  if (!args.no_vtu) gh::hhd::write_vtu(out / "mesh.vtu", result, args.all_cells);
+  progress("wrote cells.csv");
+  if (!args.no_vtu) {
+    gh::hhd::write_vtu(out / "mesh.vtu", result, args.all_cells);
+    progress("wrote mesh.vtu");
+  }
   gh::Json summary = gh::hhd::summary_json(result);
   summary["input"] = args.input;
   summary["options"] = {{"virtual_nodes", options.virtual_nodes.enabled},

@@ -1,5 +1,6 @@
 #include "hhd/output.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -46,23 +47,57 @@ std::vector<double> cell_vectors(const Eigen::MatrixXd& f, const std::vector<Eig
   return out;
 }
 
+// Same text as gh::CsvWriter (header line, shortest round-trip decimals), formatted in parallel
+// chunks: at 10⁵–10⁷ rows the number formatting dominates the command's output time.
+template <class Fill>
+void write_csv_parallel(const std::filesystem::path& path, const std::vector<std::string>& columns, Eigen::Index rows,
+                        Fill fill) {
+  std::string text;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (c) text += ',';
+    text += columns[c];
+  }
+  text += '\n';
+  const Eigen::Index chunk = 16384;
+  const Eigen::Index chunks = (rows + chunk - 1) / chunk;
+  std::vector<std::string> parts(static_cast<std::size_t>(chunks));
+#pragma omp parallel for schedule(dynamic, 1)
+  for (Eigen::Index c = 0; c < chunks; ++c) {
+    std::string& part = parts[static_cast<std::size_t>(c)];
+    std::vector<double> values(columns.size());
+    for (Eigen::Index r = c * chunk; r < std::min(rows, (c + 1) * chunk); ++r) {
+      fill(r, values.data());
+      for (std::size_t j = 0; j < values.size(); ++j) {
+        if (j) part += ',';
+        append_number(part, values[j]);
+      }
+      part += '\n';
+    }
+  }
+  std::size_t total = text.size();
+  for (const auto& p : parts) total += p.size();
+  text.reserve(total);
+  for (auto& p : parts) {
+    text += p;
+    std::string().swap(p);
+  }
+  write_file_atomic(path, text);
+}
+
 }  // namespace
 
 void write_nodes_csv(const std::filesystem::path& path, const Result& r) {
   const auto& m = r.mesh;
   const bool three = m.dim == 3;
-  CsvWriter csv(three ? std::vector<std::string>{"x", "y", "z", "u", "vx", "vy", "vz", "virtual"}
-                      : std::vector<std::string>{"x", "y", "u", "v", "virtual"});
-  double row[8];
-  for (Eigen::Index i = 0; i < m.node_count(); ++i) {
+  const auto columns = three ? std::vector<std::string>{"x", "y", "z", "u", "vx", "vy", "vz", "virtual"}
+                             : std::vector<std::string>{"x", "y", "u", "v", "virtual"};
+  write_csv_parallel(path, columns, m.node_count(), [&](Eigen::Index i, double* row) {
     int c = 0;
     for (int a = 0; a < m.dim; ++a) row[c++] = m.points(a, i);
     row[c++] = r.hhd.u(i);
     for (Eigen::Index a = 0; a < r.hhd.v.rows(); ++a) row[c++] = r.hhd.v(a, i);
     row[c++] = m.is_virtual(i);
-    csv.row(row, static_cast<std::size_t>(c));
-  }
-  csv.write(path);
+  });
 }
 
 void write_cells_csv(const std::filesystem::path& path, const Result& r, bool all_cells) {
@@ -79,17 +114,15 @@ void write_cells_csv(const std::filesystem::path& path, const Result& r, bool al
       name += axes[a];
       cols.push_back(std::move(name));
     }
-  CsvWriter csv(cols);
-  std::vector<double> row(cols.size());
-  for (auto t : written_cells(r, all_cells)) {
+  const auto cells = written_cells(r, all_cells);
+  write_csv_parallel(path, cols, static_cast<Eigen::Index>(cells.size()), [&](Eigen::Index i, double* row) {
+    const Eigen::Index t = cells[static_cast<std::size_t>(i)];
     std::size_t c = 0;
     for (int k = 0; k <= m.dim; ++k) row[c++] = m.cells(k, t);
     row[c++] = h.volume(t);
     for (const Eigen::MatrixXd* f : {&h.xi, &h.grad_u, &h.curl_v, &h.harmonic})
       for (int a = 0; a < m.dim; ++a) row[c++] = (*f)(a, t);
-    csv.row(row.data(), c);
-  }
-  csv.write(path);
+  });
 }
 
 void write_vtu(const std::filesystem::path& path, const Result& r, bool all_cells) {

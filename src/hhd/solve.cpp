@@ -23,12 +23,20 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }
 
 // Debian's hypre is built against OpenMPI; a serial program runs as an MPI singleton (one rank,
-// MPI_COMM_WORLD), initialised on first use and finalised at exit.
+// MPI_COMM_WORLD), initialised on first use and finalised at exit. Outside mpirun, OpenMPI's
+// singleton start spawns a runtime daemon and probes network transports (≈0.4–0.7 s here); an
+// isolated singleton with only the self transport starts in ≈0.15 s. Settings already in the
+// environment win (setenv without overwrite).
 void ensure_mpi() {
   static const bool done = [] {
     int initialised = 0;
     MPI_Initialized(&initialised);
     if (!initialised) {
+      if (!std::getenv("OMPI_COMM_WORLD_SIZE")) {  // not launched by mpirun
+        setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
+        setenv("OMPI_MCA_btl", "self", 0);
+        setenv("OMPI_MCA_pml", "ob1", 0);
+      }
       int provided = 0;
       MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
       std::atexit([] {

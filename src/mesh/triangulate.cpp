@@ -146,7 +146,6 @@ Eigen::Index peel_hull_slivers(SimplexMesh& mesh, double min_quality, double max
   if (min_quality <= 0) return 0;
   const int d = mesh.dim;
   const Eigen::Index ncells = mesh.cell_count();
-  const auto budget = static_cast<Eigen::Index>(max_fraction * static_cast<double>(ncells));
   std::vector<std::uint8_t> removed(static_cast<std::size_t>(ncells), 0);
   std::vector<Eigen::Index> queue;
   for (Eigen::Index t = 0; t < ncells; ++t)
@@ -155,6 +154,10 @@ Eigen::Index peel_hull_slivers(SimplexMesh& mesh, double min_quality, double max
         queue.push_back(t);
         break;
       }
+  // Every hull cell may be a sliver (e.g. nodes on a flat wall, rotated off the axes so that they
+  // are no longer exactly coplanar); beyond that only a small fraction may go.
+  const auto budget = static_cast<Eigen::Index>(queue.size()) +
+                      static_cast<Eigen::Index>(max_fraction * static_cast<double>(ncells));
   Eigen::Index count = 0;
   // Each removal exposes the neighbours, which are then examined in turn (a sliver can hide
   // behind another one on a rough hull).

@@ -19,7 +19,8 @@ struct TriangulateOptions {
   // Boundary cells whose volume–length quality (cell_quality) is below this are peeled off the hull
   // repeatedly; 0 keeps the full convex hull. See docs/hhd.md "Mesh".
   double hull_sliver_quality = 0.02;
-  // Peeling never removes more than this fraction of the cells (a safety net for odd clouds).
+  // Peeling never removes more than the initial hull cells plus this fraction of all cells (a
+  // safety net for odd clouds).
   double max_peeled_fraction = 0.05;
 };
 
