@@ -1,0 +1,115 @@
+// `grainhodge analyze` end to end on a synthetic run with a planted shear band.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "core/csv.hpp"
+#include "core/json.hpp"
+#include "synthetic_run.hpp"
+
+using namespace gh::analysis::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kRun = fs::temp_directory_path() / "gh_analysis_cli_run";
+
+class AnalyzeCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    make_synthetic_run(kRun, PlantedBand{});
+    std::string out;
+    status_ = run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + kRun.string(), out);
+    output_ = out;
+  }
+  static inline int status_ = -1;
+  static inline std::string output_;
+};
+
+}  // namespace
+
+TEST_F(AnalyzeCli, WritesAllTables) {
+  ASSERT_EQ(status_, 0) << output_;
+  for (const char* f : {"shear_zone.csv", "precursor.csv", "coordination.csv", "summary.json",
+                        "maps/eps_0.0150_rotation.csv", "maps/eps_0.2000_void_ratio.csv",
+                        "maps/eps_0.0500_coordination.csv", "maps/eps_0.0500_coordination_no_rattlers.csv"})
+    EXPECT_TRUE(fs::is_regular_file(kRun / "analysis" / f)) << f;
+}
+
+TEST_F(AnalyzeCli, VoidRatioOfTheSimpleCubicPackingIsExact) {
+  ASSERT_EQ(status_, 0) << output_;
+  const auto t = gh::read_csv(kRun / "analysis" / "maps" / "eps_0.2000_void_ratio.csv", {"x", "y", "value"});
+  ASSERT_EQ(t.rows.rows(), 12 * 52);  // (40 - 12.5)/2.5 + 1 by (140 - 12.5)/2.5 + 1 cells
+  const double e = 6.0 / std::numbers::pi - 1.0;
+  EXPECT_LT((t.column("value").array() - e).abs().maxCoeff(), 1e-6);
+}
+
+TEST_F(AnalyzeCli, FindsThePlantedBandInTheLastSnapshot) {
+  ASSERT_EQ(status_, 0) << output_;
+  const auto t = gh::read_csv(kRun / "analysis" / "shear_zone.csv");
+  ASSERT_EQ(t.rows.rows(), 3);
+  const Eigen::Index last = 2;
+  EXPECT_EQ(t.column("found")(last), 1.0);
+  EXPECT_NEAR(t.column("angle_deg")(last), 60.0, 2.0);
+  // The 25 mm band seen through 12.5 mm cells keeps its full width at half maximum.
+  EXPECT_NEAR(t.column("thickness")(last), 0.025, 0.004);
+  // Its centre line passes through the planted centre (20, 70) mm.
+  const double a = t.column("angle_deg")(last) * std::numbers::pi / 180.0;
+  const double dist = -std::sin(a) * (t.column("centre_x")(last) - 0.02) + std::cos(a) * (t.column("centre_y")(last) - 0.07);
+  EXPECT_LT(std::abs(dist), 1.5e-3);
+  EXPECT_GT(t.column("rotation_inside_deg")(last), 25.0);  // the paper's ω > 25° in the zone
+  EXPECT_LT(t.column("rotation_outside_deg")(last), 10.0);
+  // At 1.5 % the (mirrored) band leans the other way.
+  EXPECT_NEAR(t.column("angle_deg")(0), -60.0, 3.0);
+}
+
+TEST_F(AnalyzeCli, PrecursorTableAndEarliestIdentification) {
+  ASSERT_EQ(status_, 0) << output_;
+  const auto p = gh::read_csv(kRun / "analysis" / "precursor.csv");
+  ASSERT_EQ(p.rows.rows(), 3);
+  EXPECT_EQ(p.column("has_vortices")(0), 1.0);
+  EXPECT_EQ(p.column("has_vortices")(2), 0.0);
+  EXPECT_EQ(p.column("vortices")(0), 7.0);
+  EXPECT_EQ(p.column("vortices_inside")(0), 6.0);
+  EXPECT_NEAR(p.column("fraction_inside")(0), 6.0 / 7.0, 1e-12);
+  EXPECT_EQ(p.column("rotation_match")(0), 0.0);  // the early band is elsewhere
+  EXPECT_EQ(p.column("rotation_match")(1), 1.0);
+  EXPECT_EQ(p.column("vortex_match")(0), 1.0);
+  const auto s = gh::read_json(kRun / "analysis" / "summary.json");
+  const auto& first = s["precursor"]["earliest_identification_eps1"];
+  EXPECT_DOUBLE_EQ(first["vortices"].get<double>(), 0.015);
+  EXPECT_DOUBLE_EQ(first["rotation"].get<double>(), 0.05);
+  EXPECT_TRUE(first["void_ratio"].is_null());  // the packing never dilates
+  EXPECT_DOUBLE_EQ(s["d50_m"].get<double>(), 2.5e-3);
+}
+
+TEST_F(AnalyzeCli, CoordinationWithAndWithoutRattlers) {
+  ASSERT_EQ(status_, 0) << output_;
+  const auto c = gh::read_csv(kRun / "analysis" / "coordination.csv");
+  const double n = c.column("spheres")(0), rattlers = c.column("rattlers")(0);
+  EXPECT_EQ(rattlers, std::ceil(n / 10));  // ids 0, 10, 20, ...
+  EXPECT_NEAR(c.column("coordination")(0), (5 * (n - rattlers) + rattlers) / n, 1e-12);
+  EXPECT_DOUBLE_EQ(c.column("coordination_no_rattlers")(0), 5.0);
+}
+
+TEST_F(AnalyzeCli, BadInputExitsWithCodeTwoNamingTheFile) {
+  const fs::path bad = fs::temp_directory_path() / "gh_analysis_cli_bad";
+  fs::remove_all(bad);
+  fs::create_directories(bad / "snapshots");
+  fs::copy_file(kRun / "snapshots" / "eps_0.0150.csv", bad / "snapshots" / "eps_0.0150.csv");
+  write_text(bad / "snapshots" / "eps_0.0300.csv", "# box 0 0 0 1 1 1\nid,x\n1,oops\n");
+  std::string out;
+  EXPECT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + bad.string(), out), 2);
+  EXPECT_NE(out.find("eps_0.0300.csv"), std::string::npos) << out;
+  write_text(bad / "snapshots" / "eps_0.0300.csv", snapshot_text(lattice_snapshot(Lattice::simple_cubic, 2.5e-3,
+                                                                  make_box(gh::Vec3(0, 0, 0), gh::Vec3(0.04, 0.14, 0.02)))));
+  write_text(bad / "vortices" / "eps_0.0150" / "extrema.csv", "section_z,x,y,value,kind,persistence\n0,0,0,0,up,0\n");
+  EXPECT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + bad.string(), out), 2);
+  EXPECT_NE(out.find("extrema.csv:2"), std::string::npos) << out;
+  EXPECT_EQ(run_command(std::string(GH_CLI_PATH) + " analyze " + (bad / "missing").string(), out), 2);
+  EXPECT_NE(out.find("snapshots"), std::string::npos) << out;
+  fs::remove_all(bad);
+}
