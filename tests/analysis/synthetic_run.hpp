@@ -76,8 +76,9 @@ inline void make_synthetic_run(const std::filesystem::path& dir, const PlantedBa
     for (int i = 0; i <= 16; ++i)
       for (int j = 0; j <= 56; ++j) {
         const double x = i * d50, y = j * d50;
-        section += std::to_string(x) + "," + std::to_string(y) + "," +
-                   std::to_string(1e-9 * std::sin(x / 0.01) * std::cos(y / 0.02)) + "\n";
+        section += std::to_string(x) + "," + std::to_string(y) + ",";
+        append_number(section, 1e-9 * std::sin(x / 0.01) * std::cos(y / 0.02));
+        section += "\n";
       }
     write_text(dir / "vortices" / name / "maps" / "section_0.0100.csv", section);
     write_text(dir / "vortices" / name / "lines.csv",

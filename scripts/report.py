@@ -1,0 +1,307 @@
+#!/usr/bin/python3
+"""Figures of a grainhodge run (PNG and PDF), in the manner of the paper's Figs. 2-5.
+
+usage: report.py RUN_DIR [--analysis DIR] [--out DIR] [--formats png,pdf] [--quiet]
+
+Reads (each figure is skipped with a notice when its input is missing):
+  RUN_DIR/timeseries.csv                        Fig. 2: phi and eps_v against eps1
+  ANALYSIS/maps/<label>_{rotation,void_ratio}.csv, ANALYSIS/shear_zone.csv
+                                                Fig. 3: rotation and void-ratio maps with the shear zone
+  RUN_DIR/vortices/<label>/maps/section_*.csv, .../extrema.csv
+                                                Fig. 5: v_z maps with the vortex centres
+  RUN_DIR/vortices/<label>/lines.csv            Fig. 4: 3D vortex lines
+  ANALYSIS/precursor.csv, ANALYSIS/summary.json the precursor: vortex centres in the final zone
+  ANALYSIS/shear_zone.csv                       inclination and thickness of the zone against eps1
+ANALYSIS defaults to RUN_DIR/analysis (written by `grainhodge analyze`), the figures go to
+RUN_DIR/figures. Exit status 2 when RUN_DIR does not exist. Needs python3, numpy, matplotlib
+(Debian: python3-numpy python3-matplotlib).
+"""
+import argparse
+import glob
+import json
+import os
+import re
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+QUIET = False
+MM = 1e3  # m -> mm for the axes
+
+
+def say(message):
+    if not QUIET:
+        print("report: " + message, file=sys.stderr)
+
+
+def read_table(path, text_columns=()):
+    """A CSV with '#' comments and a header, as a dict of column arrays; None if missing or empty.
+
+    Columns named in text_columns stay strings, the others are floats."""
+    if not os.path.isfile(path):
+        say("skipping %s: missing" % path)
+        return None
+    header, rows = None, []
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            fields = [x.strip() for x in line.split(",")]
+            if header is None:
+                header = fields
+            elif len(fields) == len(header):
+                rows.append(fields)
+            else:
+                say("skipping %s: a row has %d fields, the header %d" % (path, len(fields), len(header)))
+                return None
+    if header is None or not rows:
+        say("skipping %s: no rows" % path)
+        return None
+    table = {}
+    for k, name in enumerate(header):
+        column = [r[k] for r in rows]
+        table[name] = np.array(column) if name in text_columns else np.array(column, dtype=float)
+    return table
+
+
+def save(fig, out_dir, name, formats):
+    os.makedirs(out_dir, exist_ok=True)
+    for ext in formats:
+        fig.savefig(os.path.join(out_dir, name + "." + ext), dpi=150, bbox_inches="tight")
+    plt.close(fig)
+    say("wrote %s.{%s}" % (os.path.join(out_dir, name), ",".join(formats)))
+
+
+def eps_of_label(label):
+    m = re.match(r"eps_([-+0-9.eE]+)$", label)
+    return float(m.group(1)) if m else None
+
+
+def grid_of(x, y, v):
+    """Scattered x, y, value rows on a regular grid -> (x centres, y centres, 2D array [y, x])."""
+    xs, ys = np.unique(np.round(x, 12)), np.unique(np.round(y, 12))
+    grid = np.full((ys.size, xs.size), np.nan)
+    grid[np.searchsorted(ys, np.round(y, 12)), np.searchsorted(xs, np.round(x, 12))] = v
+    return xs, ys, grid
+
+
+def draw_map(ax, table, label, cmap):
+    xs, ys, grid = grid_of(table["x"], table["y"], table["value"])
+    mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap=cmap)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    plt.colorbar(mesh, ax=ax, label=label)
+
+
+def zone_row(zones, eps):
+    if zones is None:
+        return None
+    k = np.argmin(np.abs(zones["eps1"] - eps))
+    if abs(zones["eps1"][k] - eps) > 5e-5 or zones["found"][k] != 1:
+        return None
+    return {name: zones[name][k] for name in zones}
+
+
+def draw_zone(ax, z):
+    """Centre line and the two edges of the shear zone (thickness measured across the band)."""
+    start = np.array([z["x_start"], z["y_start"]])
+    end = np.array([z["x_end"], z["y_end"]])
+    d = end - start
+    if np.linalg.norm(d) == 0:
+        return
+    n = np.array([-d[1], d[0]]) / np.linalg.norm(d)
+    ax.plot([start[0] * MM, end[0] * MM], [start[1] * MM, end[1] * MM], "w-", lw=1.2)
+    for s in (-0.5, 0.5):
+        a, b = start + s * z["thickness"] * n, end + s * z["thickness"] * n
+        ax.plot([a[0] * MM, b[0] * MM], [a[1] * MM, b[1] * MM], "w--", lw=0.8)
+
+
+def figure_2(run_dir, out_dir, formats):
+    t = read_table(os.path.join(run_dir, "timeseries.csv"))
+    if t is None:
+        return
+    if "eps1" not in t or "phi_deg" not in t or "epsv" not in t:
+        say("skipping Fig. 2: timeseries.csv lacks eps1, phi_deg or epsv")
+        return
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    a.plot(t["eps1"] * 100, t["phi_deg"], "k-")
+    a.set_xlabel(r"vertical strain $\varepsilon_1$ [%]")
+    a.set_ylabel(r"mobilised friction angle $\phi$ [deg]")
+    b.plot(t["eps1"] * 100, t["epsv"] * 100, "k-")
+    b.set_xlabel(r"vertical strain $\varepsilon_1$ [%]")
+    b.set_ylabel(r"volumetric strain $\varepsilon_v$ [%]")
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+    save(fig, out_dir, "fig2_friction_volumetric", formats)
+
+
+def figure_3(analysis, out_dir, formats):
+    maps = sorted(glob.glob(os.path.join(analysis, "maps", "*_rotation.csv")))
+    if not maps:
+        say("skipping Fig. 3: no maps in %s (run `grainhodge analyze` first)" % analysis)
+        return
+    zones = read_table(os.path.join(analysis, "shear_zone.csv"))
+    for path in maps:
+        label = os.path.basename(path)[: -len("_rotation.csv")]
+        rotation = read_table(path)
+        void = read_table(os.path.join(analysis, "maps", label + "_void_ratio.csv"))
+        if rotation is None or void is None:
+            continue
+        eps = eps_of_label(label)
+        fig, (a, b) = plt.subplots(1, 2, figsize=(9, 7), constrained_layout=True)
+        draw_map(a, rotation, r"mean cumulative rotation $\omega$ [deg]", "viridis")
+        draw_map(b, void, "void ratio e [-]", "magma")
+        z = zone_row(zones, eps) if eps is not None else None
+        if z is not None:
+            draw_zone(a, z)
+            draw_zone(b, z)
+        title = label if eps is None else r"$\varepsilon_1$ = %.1f %%" % (eps * 100)
+        fig.suptitle(title)
+        save(fig, out_dir, "fig3_maps_" + label, formats)
+
+
+def figure_5(run_dir, out_dir, formats):
+    sections = sorted(glob.glob(os.path.join(run_dir, "vortices", "eps_*", "maps", "section_*.csv")))
+    if not sections:
+        say("skipping Fig. 5: no vortices/eps_*/maps/section_*.csv (run `grainhodge vortices` first)")
+        return
+    for path in sections:
+        label = os.path.basename(os.path.dirname(os.path.dirname(path)))
+        name = os.path.splitext(os.path.basename(path))[0]
+        table = read_table(path)
+        if table is None or "vz" not in table:
+            say("skipping %s: no vz column" % path)
+            continue
+        xs, ys, grid = grid_of(table["x"], table["y"], table["vz"])
+        fig, ax = plt.subplots(figsize=(4, 8))
+        vmax = np.nanmax(np.abs(grid)) or 1.0  # symmetric scale: the sign of v_z is the handedness
+        mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap="coolwarm", vmin=-vmax, vmax=vmax)
+        plt.colorbar(mesh, ax=ax, label=r"vector potential $v_z$ [m$^2$]")
+        extrema = read_table(os.path.join(run_dir, "vortices", label, "extrema.csv"), text_columns=("kind",))
+        try:
+            z_section = float(name[len("section_"):])
+        except ValueError:
+            z_section = None
+        if extrema is not None and z_section is not None:
+            depths = np.unique(extrema["section_z"].astype(float))
+            nearest = depths[np.argmin(np.abs(depths - z_section))] if depths.size else None
+            if nearest is not None and abs(nearest - z_section) <= 1e-4:
+                on = np.abs(extrema["section_z"].astype(float) - nearest) <= 1e-9
+                for kind, colour in (("right", "limegreen"), ("left", "magenta")):
+                    sel = on & (extrema["kind"] == kind)
+                    ax.scatter(extrema["x"][sel].astype(float) * MM, extrema["y"][sel].astype(float) * MM, s=60,
+                               facecolors="none", edgecolors=colour, linewidths=1.5,
+                               label="%s-handed (%d)" % (kind, sel.sum()))
+                ax.legend(loc="upper right", fontsize=7)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        eps = eps_of_label(label)
+        ax.set_title(r"$\varepsilon_1$ = %.1f %%, z = %s mm" % (eps * 100 if eps is not None else float("nan"),
+                                                                 "?" if z_section is None else "%.1f" % (z_section * MM)))
+        save(fig, out_dir, "fig5_vz_%s_%s" % (label, name), formats)
+
+
+def figure_4(run_dir, out_dir, formats):
+    files = sorted(glob.glob(os.path.join(run_dir, "vortices", "eps_*", "lines.csv")))
+    if not files:
+        say("skipping Fig. 4: no vortices/eps_*/lines.csv")
+        return
+    for path in files:
+        label = os.path.basename(os.path.dirname(path))
+        lines = read_table(path, text_columns=("kind",))
+        if lines is None:
+            continue
+        fig = plt.figure(figsize=(5, 7))
+        ax = fig.add_subplot(projection="3d")
+        ids = lines["line_id"].astype(float)
+        for line_id in np.unique(ids):
+            sel = ids == line_id
+            kind = lines["kind"][sel][0]
+            ax.plot(lines["x"][sel].astype(float) * MM, lines["z"][sel].astype(float) * MM,
+                    lines["y"][sel].astype(float) * MM, color="limegreen" if kind == "right" else "magenta", lw=2)
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("z (depth) [mm]")
+        ax.set_zlabel("y (height) [mm]")
+        eps = eps_of_label(label)
+        ax.set_title(r"vortex lines, $\varepsilon_1$ = %.1f %% (green: right-, magenta: left-handed)"
+                     % (eps * 100 if eps is not None else float("nan")), fontsize=8)
+        save(fig, out_dir, "fig4_lines_" + label, formats)
+
+
+def figure_precursor(analysis, out_dir, formats):
+    p = read_table(os.path.join(analysis, "precursor.csv"))
+    if p is None:
+        return
+    summary_path = os.path.join(analysis, "summary.json")
+    earliest = {}
+    if os.path.isfile(summary_path):
+        with open(summary_path) as f:
+            summary = json.load(f)
+        earliest = (summary.get("precursor") or {}).get("earliest_identification_eps1", {})
+    fig, ax = plt.subplots(figsize=(7, 4))
+    has = p["has_vortices"] == 1
+    ax.plot(p["eps1"][has] * 100, p["fraction_inside"][has], "go-", label="vortex centres inside the final zone")
+    ax.plot(p["eps1"] * 100, p["area_share"], "k--", label="zone's share of the section area")
+    styles = {"vortices": "g", "rotation": "b", "void_ratio": "r"}
+    for key, colour in styles.items():
+        value = earliest.get(key)
+        if value is not None:
+            ax.axvline(value * 100, color=colour, ls=":", label="identified from %s: %.1f %%" % (key.replace("_", " "), value * 100))
+    ax.set_xlabel(r"vertical strain $\varepsilon_1$ [%]")
+    ax.set_ylabel("fraction [-]")
+    ax.set_ylim(0, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    save(fig, out_dir, "precursor", formats)
+
+
+def figure_zone(analysis, out_dir, formats):
+    z = read_table(os.path.join(analysis, "shear_zone.csv"))
+    if z is None:
+        return
+    found = z["found"] == 1
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    a.plot(z["eps1"][found] * 100, z["inclination_deg"][found], "ko-")
+    a.set_ylabel("inclination to the horizontal [deg]")
+    b.plot(z["eps1"][found] * 100, z["thickness"][found] * MM, "ko-")
+    b.set_ylabel("thickness (FWHM of the rotation profile) [mm]")
+    for ax in (a, b):
+        ax.set_xlabel(r"vertical strain $\varepsilon_1$ [%]")
+        ax.grid(alpha=0.3)
+    save(fig, out_dir, "shear_zone", formats)
+
+
+def main():
+    global QUIET
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir")
+    parser.add_argument("--analysis", help="output of `grainhodge analyze` (default RUN_DIR/analysis)")
+    parser.add_argument("--out", help="folder for the figures (default RUN_DIR/figures)")
+    parser.add_argument("--formats", default="png,pdf", help="comma-separated matplotlib formats")
+    parser.add_argument("--quiet", action="store_true")
+    args = parser.parse_args()
+    QUIET = args.quiet
+    if not os.path.isdir(args.run_dir):
+        print("report: error: %s: no such run directory" % args.run_dir, file=sys.stderr)
+        return 2
+    analysis = args.analysis or os.path.join(args.run_dir, "analysis")
+    out_dir = args.out or os.path.join(args.run_dir, "figures")
+    formats = [f for f in args.formats.split(",") if f]
+    figure_2(args.run_dir, out_dir, formats)
+    figure_3(analysis, out_dir, formats)
+    figure_4(args.run_dir, out_dir, formats)
+    figure_5(args.run_dir, out_dir, formats)
+    figure_precursor(analysis, out_dir, formats)
+    figure_zone(analysis, out_dir, formats)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
