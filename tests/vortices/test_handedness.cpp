@@ -61,8 +61,11 @@ void expect_single_vortex(const std::vector<Extremum>& found, Handedness kind, d
   // The physical meaning of the label: a right-handed centre has negative counter-clockwise
   // circulation (the grains turn clockwise seen from +z), a left-handed one positive.
   const double gamma = circulation(Eigen::Vector2d(found[0].x, found[0].y), 0.5 * kCore, omega);
-  if (kind == Handedness::right) EXPECT_LT(gamma, 0);
-  else EXPECT_GT(gamma, 0);
+  if (kind == Handedness::right) {
+    EXPECT_LT(gamma, 0);
+  } else {
+    EXPECT_GT(gamma, 0);
+  }
 }
 
 }  // namespace
