@@ -12,10 +12,12 @@ namespace gh::hhd {
 
 namespace {
 
+// g(t) of padding.hpp: a Gaussian with σ = R/3, shifted down by its value at R so that it reaches 0
+// continuously there (a jump at the cut-off would make the grid evaluation only first-order accurate).
 inline double kernel(double t, double radius) {
-  if (std::abs(t) > radius) return 0.0;
-  const double sigma = radius / 3.0;
-  return std::exp(-t * t / (2 * sigma * sigma));
+  if (std::abs(t) >= radius) return 0.0;
+  const double two_sigma_sq = 2 * (radius / 3.0) * (radius / 3.0);
+  return std::exp(-t * t / two_sigma_sq) - std::exp(-radius * radius / two_sigma_sq);
 }
 
 // Convolves each line of the dense grid along `axis` with the sampled kernel. The grid stores

@@ -29,8 +29,9 @@ struct Padded {
 
 // The Gaussian average at x of the true nodes' vectors d_j:
 //   ξ(x) = Σ_j w(x − x_j) d_j / Σ_j w(x − x_j),  w(r) = Π_a g(r_a),
-//   g(t) = exp(−t² / (2σ²)) for |t| ≤ R, else 0, σ = R/3.
-// (A Gaussian is separable, so the box cut-off |r_a| ≤ R per axis keeps it separable.)
+//   g(t) = exp(−t²/(2σ²)) − exp(−R²/(2σ²)) for |t| < R, else 0, σ = R/3.
+// (A Gaussian is separable; cutting it off per axis at |r_a| = R keeps it separable, and the shift
+// by g's value at R, e^{−4.5} ≈ 0.011, makes it continuous there.)
 // pad_with_virtual_nodes evaluates it on the grid by depositing each true node on its 2^dim grid
 // neighbours with (bi)linear weights and convolving the grid with g along each axis; the
 // deposit changes w by a relative O((s/σ)²) ≈ 1e-3 for the defaults.

@@ -1,0 +1,130 @@
+// `grainhodge hhd` end to end: the files it writes, and its exit code 2 on bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "../mesh/clouds.hpp"
+#include "core/csv.hpp"
+#include "core/json.hpp"
+
+namespace gh::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("gh_hhd_cli_" + std::to_string(::getpid())) / name;
+  fs::create_directories(dir);
+  return dir;
+}
+
+int run(const std::string& args) {
+  const std::string cmd = std::string(GH_CLI_PATH) + " --quiet " + args + " 2>/dev/null";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+// A DEM snapshot (full header, dx,dy,dz the increment) of a jittered 0.02 m cube whose increment is
+// a rigid rotation about z plus a uniform translation.
+std::string snapshot_csv(int n) {
+  const Eigen::MatrixXd p = jittered_box(3, n, 0.25, 4) * 0.02;
+  std::string s = "id,x,y,z,r,vx,vy,vz,wx,wy,wz,rotx,roty,rotz,ux,uy,uz,dx,dy,dz,contacts\n";
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    const double x = p(0, i) - 0.01, y = p(1, i) - 0.01;
+    const double d[3] = {-1e-3 * y + 2e-6, 1e-3 * x, 1e-6};
+    s += std::to_string(i);
+    for (double v : {p(0, i), p(1, i), p(2, i), 5e-4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, d[0], d[1], d[2], 4.0}) {
+      s += ',';
+      append_number(s, v);
+    }
+    s += '\n';
+  }
+  return s;
+}
+
+TEST(HhdCli, SnapshotWithoutPaddingWritesAllFiles) {
+  const fs::path dir = scratch("snapshot");
+  write(dir / "snap.csv", snapshot_csv(9));
+  ASSERT_EQ(run("hhd --input " + (dir / "snap.csv").string() + " --out " + (dir / "out").string() + " --no-virtual"), 0);
+  const CsvTable nodes = read_csv(dir / "out" / "nodes.csv", {"x", "y", "z", "u", "vx", "vy", "vz", "virtual"});
+  EXPECT_EQ(nodes.columns.size(), 8u);
+  EXPECT_EQ(nodes.rows.rows(), 9 * 9 * 9);
+  EXPECT_EQ(nodes.column("virtual").sum(), 0.0);
+  const CsvTable cells = read_csv(dir / "out" / "cells.csv");
+  const std::vector<std::string> expected = {"n0", "n1", "n2", "n3", "volume", "xi_x", "xi_y", "xi_z", "gradu_x",
+                                             "gradu_y", "gradu_z", "curlv_x", "curlv_y", "curlv_z", "h_x", "h_y", "h_z"};
+  EXPECT_EQ(cells.columns, expected);
+  // The cells tile the 0.02 m cube (all boundary nodes lie on its faces).
+  EXPECT_NEAR(cells.column("volume").sum(), 8e-6, 1e-15);
+  // Rows add up: ξ = ∇u + ∇×v + h in every cell.
+  for (int a = 0; a < 3; ++a) {
+    const std::string ax(1, "xyz"[a]);
+    const Eigen::VectorXd r = cells.column("xi_" + ax) - cells.column("gradu_" + ax) - cells.column("curlv_" + ax) - cells.column("h_" + ax);
+    EXPECT_LT(r.cwiseAbs().maxCoeff(), 1e-15);
+  }
+  const Json summary = read_json(dir / "out" / "summary.json");
+  EXPECT_EQ(summary["counts"]["true_nodes"], 729);
+  EXPECT_LT(std::abs(summary["orthogonality"]["all_cells"]["grad_u.curl_v"].get<double>()), 1e-9);
+  EXPECT_EQ(summary["solves"].size(), 4u);
+  // A rigid rotation is divergence-free with tangential walls... not quite (the box corners), but
+  // its curl part must dominate its gradient part.
+  EXPECT_GT(summary["l2_norms"]["true_cells"]["curl_v"].get<double>(), 3 * summary["l2_norms"]["true_cells"]["grad_u"].get<double>());
+  EXPECT_TRUE(fs::exists(dir / "out" / "mesh.vtu"));
+}
+
+TEST(HhdCli, TwoDimensionalWithPaddingAndRegularMesh) {
+  const fs::path dir = scratch("twod");
+  const Eigen::MatrixXd p = jittered_box(2, 15, 0.25, 8) * 0.02;
+  std::string s = "x,y,r,dx,dy\n";
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    for (double v : {p(0, i), p(1, i), 4e-4, std::sin(300 * p(1, i)) * 1e-5, 0.0}) {
+      append_number(s, v);
+      s += ',';
+    }
+    s.back() = '\n';
+  }
+  write(dir / "in.csv", s);
+  ASSERT_EQ(run("hhd --dim 2 --input " + (dir / "in.csv").string() + " --out " + (dir / "out").string() +
+                " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.01 --mesh regular --subtract-affine"),
+            0);
+  const CsvTable nodes = read_csv(dir / "out" / "nodes.csv", {"x", "y", "u", "v", "virtual"});
+  const Eigen::VectorXd virt = nodes.column("virtual");
+  EXPECT_EQ(virt.head(p.cols()).sum(), 0.0);  // true nodes first, in input order
+  EXPECT_TRUE(nodes.rows.topLeftCorner(p.cols(), 2).isApprox(p.transpose()));
+  EXPECT_GT(virt.sum(), 0.0);
+  EXPECT_EQ(virt.tail(nodes.rows.rows() - p.cols()).minCoeff(), 1.0);
+  const CsvTable cells = read_csv(dir / "out" / "cells.csv", {"n0", "n1", "n2", "area", "xi_x", "xi_y", "h_x", "h_y"});
+  EXPECT_LT(cells.column("n0").maxCoeff(), p.cols());  // only true cells by default
+  const Json summary = read_json(dir / "out" / "summary.json");
+  EXPECT_TRUE(summary.contains("affine_subtracted"));
+  EXPECT_EQ(summary["options"]["mesh"], "regular");
+}
+
+TEST(HhdCli, BadInputExitsWithCode2) {
+  const fs::path dir = scratch("bad");
+  const std::string out = " --out " + (dir / "out").string();
+  auto input = [&](const std::string& name, const std::string& text) {
+    write(dir / name, text);
+    return " --input " + (dir / name).string();
+  };
+  EXPECT_EQ(run("hhd" + input("empty.csv", "") + out), 2);
+  EXPECT_EQ(run("hhd" + input("header_only.csv", "x,y,z,dx,dy,dz\n") + out), 2);
+  EXPECT_EQ(run("hhd" + input("columns.csv", "x,y,z,ux,uy,uz\n0,0,0,0,0,0\n") + out), 2);
+  EXPECT_EQ(run("hhd" + input("nan.csv", "x,y,z,dx,dy,dz\n0,0,0,nan,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n0,0,1,0,0,0\n") + out), 2);
+  EXPECT_EQ(run("hhd --no-virtual" + input("three.csv", "x,y,z,dx,dy,dz\n0,0,0,0,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n") + out), 2);
+  EXPECT_EQ(run("hhd --no-virtual" + input("coplanar.csv", "x,y,z,dx,dy,dz\n0,0,0,0,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n1,1,0,0,0,0\n2,3,0,0,0,0\n") + out), 2);
+  EXPECT_EQ(run("hhd --no-virtual" + input("dup.csv", "x,y,z,dx,dy,dz\n0,0,0,0,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n0,0,1,0,0,0\n1,0,0,1,0,0\n") + out), 2);
+  EXPECT_EQ(run("hhd --mesh regular --no-virtual" + input("nor.csv", "x,y,z,dx,dy,dz\n0,0,0,0,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n0,0,1,0,0,0\n") + out), 2);
+  EXPECT_EQ(run("hhd --no-virtual --virtual-spacing 0.1" + input("ok.csv", "x,y,z,dx,dy,dz\n0,0,0,0,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n0,0,1,0,0,0\n") + out), 2);
+  EXPECT_EQ(run("hhd --input " + (dir / "missing.csv").string() + out), 2);
+}
+
+}  // namespace
+}  // namespace gh::test
