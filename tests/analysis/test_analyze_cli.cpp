@@ -1,6 +1,7 @@
 // `grainhodge analyze` end to end on a synthetic run with a planted shear band.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -15,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kRun = fs::temp_directory_path() / "gh_analysis_cli_run";
+// Per process: ctest may run the tests of this file in parallel, each in its own process.
+const fs::path kRun = fs::temp_directory_path() / ("gh_analysis_cli_run_" + std::to_string(getpid()));
 
 class AnalyzeCli : public ::testing::Test {
  protected:
@@ -25,6 +27,7 @@ class AnalyzeCli : public ::testing::Test {
     status_ = run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + kRun.string(), out);
     output_ = out;
   }
+  static void TearDownTestSuite() { fs::remove_all(kRun); }
   static inline int status_ = -1;
   static inline std::string output_;
 };
@@ -96,7 +99,7 @@ TEST_F(AnalyzeCli, CoordinationWithAndWithoutRattlers) {
 }
 
 TEST_F(AnalyzeCli, BadInputExitsWithCodeTwoNamingTheFile) {
-  const fs::path bad = fs::temp_directory_path() / "gh_analysis_cli_bad";
+  const fs::path bad = fs::temp_directory_path() / ("gh_analysis_cli_bad_" + std::to_string(getpid()));
   fs::remove_all(bad);
   fs::create_directories(bad / "snapshots");
   fs::copy_file(kRun / "snapshots" / "eps_0.0150.csv", bad / "snapshots" / "eps_0.0150.csv");

@@ -1,6 +1,8 @@
 // Readers of the stage's inputs: snapshots (with their box/strain comments) and vortex extrema.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <functional>
 
@@ -60,7 +62,7 @@ TEST(SnapshotReader, RejectsMalformedFilesNamingThem) {
 }
 
 TEST(SnapshotReader, ListsSnapshotsByStrain) {
-  const auto dir = std::filesystem::temp_directory_path() / "gh_analysis_list_test";
+  const auto dir = std::filesystem::temp_directory_path() / ("gh_analysis_list_test_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir / "snapshots");
   for (const char* name : {"eps_0.1000.csv", "eps_0.0150.csv", "eps_0.0300.csv", "notes.txt"})

@@ -2,6 +2,7 @@
 // missing inputs are skipped with a notice, a missing run directory is an input error.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -27,7 +28,7 @@ std::uintmax_t size_of(const fs::path& p) {
 
 TEST(ReportCli, DrawsEveryFigureOfASyntheticRun) {
   if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 lacks numpy or matplotlib";
-  const fs::path run = fs::temp_directory_path() / "gh_analysis_report_run";
+  const fs::path run = fs::temp_directory_path() / ("gh_analysis_report_run_" + std::to_string(getpid()));
   make_synthetic_run(run, PlantedBand{});
   std::string out;
   ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + run.string(), out), 0) << out;
@@ -42,7 +43,7 @@ TEST(ReportCli, DrawsEveryFigureOfASyntheticRun) {
 
 TEST(ReportCli, SkipsMissingInputsWithANotice) {
   if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 lacks numpy or matplotlib";
-  const fs::path run = fs::temp_directory_path() / "gh_analysis_report_empty";
+  const fs::path run = fs::temp_directory_path() / ("gh_analysis_report_empty_" + std::to_string(getpid()));
   fs::remove_all(run);
   fs::create_directories(run);
   std::string out;
