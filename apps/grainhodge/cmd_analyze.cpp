@@ -1,6 +1,7 @@
 // `grainhodge analyze RUN_DIR`: microstructure maps, shear zone and precursor table of a whole run.
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <numbers>
 
 #include "analysis/run_analysis.hpp"
@@ -13,6 +14,7 @@ struct AnalyzeArgs {
   std::string run_dir;
   std::string out_dir;  // empty: RUN_DIR/analysis
   double cell_size = 0, cell_step = 0, slice_thickness = 0, d50 = 0;  // 0: default
+  std::optional<double> slice_centre;                                 // absent: mid-depth
   std::string vortex_kinds = "both";
   double max_angle_deg = 10.0;
   double min_contrast = 2.0;
@@ -30,6 +32,7 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--slice-thickness", args->slice_thickness, "thickness of the mid-depth slice in m (default 5*d50)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--slice-centre", args->slice_centre, "depth z of the slice's mid-plane in m (default: mid-depth)");
   cmd->add_option("--d50", args->d50, "mean grain diameter in m (default: mass median of the first snapshot)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--vortex-kind", args->vortex_kinds, "vortex centres used by the precursor: both, right or left")
@@ -46,6 +49,7 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
     if (args->cell_size > 0) o.cell_size = args->cell_size;
     if (args->cell_step > 0) o.cell_step = args->cell_step;
     if (args->slice_thickness > 0) o.slice_thickness = args->slice_thickness;
+    o.slice_centre = args->slice_centre;
     o.right_vortices = args->vortex_kinds != "left";
     o.left_vortices = args->vortex_kinds != "right";
     o.match.max_angle_difference = args->max_angle_deg * std::numbers::pi / 180.0;

@@ -120,6 +120,26 @@ TEST(SphereBox, EightOctantBoxesAroundAnOffCentrePointSumToTheBall) {
   }
 }
 
+TEST(SphereBox, RandomBoxesSplitByAPlaneAreAdditive) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> corner(-1.4, 1.0), size(0.01, 2.0), unit(0.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    const Vec3 lo(corner(rng), corner(rng), corner(rng));
+    const Vec3 hi = lo + Vec3(size(rng), size(rng), size(rng));
+    const int axis = trial % 3;
+    const double cut = lo(axis) + unit(rng) * (hi(axis) - lo(axis));
+    Vec3 mid_hi = hi, mid_lo = lo;
+    mid_hi(axis) = cut;
+    mid_lo(axis) = cut;
+    const double whole = sphere_box_volume(Vec3::Zero(), 1.0, make_box(lo, hi));
+    const double parts = sphere_box_volume(Vec3::Zero(), 1.0, make_box(lo, mid_hi)) +
+                         sphere_box_volume(Vec3::Zero(), 1.0, make_box(mid_lo, hi));
+    EXPECT_NEAR(whole, parts, 1e-12) << lo.transpose() << " / " << hi.transpose() << " cut " << cut;
+    EXPECT_GE(whole, 0.0);
+    EXPECT_LE(whole, std::min(ball(1.0), make_box(lo, hi).volume()) + 1e-12);
+  }
+}
+
 TEST(SphereBox, RandomBoxesMatchQuadratureOfTheExactChord) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> corner(-1.3, 0.9), size(0.05, 1.6);
