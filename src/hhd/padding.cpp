@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -129,15 +130,37 @@ Padded pad_with_virtual_nodes(const Eigen::MatrixXd& points, const Eigen::Matrix
   out.displacement.leftCols(n) = displacement;
   out.is_virtual = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(n + out.virtual_count);
   out.is_virtual.tail(out.virtual_count).setOnes();
+  std::mt19937_64 rng(20031);  // fixed: the same input gives the same mesh
+  std::uniform_real_distribution<double> offset(-options.jitter, options.jitter);
   for (Eigen::Index v = 0; v < out.virtual_count; ++v) {
     const Eigen::Index idx = keep[static_cast<std::size_t>(v)];
     const Eigen::Index ijk[3] = {idx % size.x(), (idx / size.x()) % size.y(), idx / stride[2]};
-    const double* g = &grid[static_cast<std::size_t>(idx * fields)];
     for (int a = 0; a < d; ++a) {
-      out.points(a, n + v) = origin(a) + static_cast<double>(ijk[a]) * s;
-      out.displacement(a, n + v) = g[0] > 0 ? g[1 + a] / g[0] : 0.0;
+      const bool outer_face = ijk[a] == 0 || ijk[a] == size(a) - 1;
+      const double shift = options.jitter > 0 && !outer_face ? offset(rng) : 0.0;
+      out.points(a, n + v) = origin(a) + (static_cast<double>(ijk[a]) + shift) * s;
     }
-    out.virtual_without_weight += !(g[0] > 0);
+    // Multilinear interpolation of the convolved numerator and weight at the node.
+    double acc[4] = {0, 0, 0, 0};
+    int i0[3] = {0, 0, 0};
+    double frac[3] = {0, 0, 0};
+    for (int a = 0; a < d; ++a) {
+      const double f = (out.points(a, n + v) - origin(a)) / s;
+      i0[a] = std::clamp(static_cast<int>(std::floor(f)), 0, size(a) - 2);
+      frac[a] = f - i0[a];
+    }
+    for (int corner = 0; corner < (1 << d); ++corner) {
+      double w = 1;
+      Eigen::Index cidx = 0;
+      for (int a = 0; a < d; ++a) {
+        const int bit = (corner >> a) & 1;
+        w *= bit ? frac[a] : 1 - frac[a];
+        cidx += (i0[a] + bit) * stride[a];
+      }
+      for (int f = 0; f < fields; ++f) acc[f] += w * grid[static_cast<std::size_t>(cidx * fields + f)];
+    }
+    for (int a = 0; a < d; ++a) out.displacement(a, n + v) = acc[0] > 0 ? acc[1 + a] / acc[0] : 0.0;
+    out.virtual_without_weight += !(acc[0] > 0);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

@@ -15,6 +15,12 @@ struct VirtualOptions {
   // Grid nodes closer than this to the true nodes' bounding box are left out (negative: = spacing),
   // so no virtual node lands on top of a grain centre.
   double margin = -1;
+  // Each virtual node is moved by a uniform random offset of up to ±jitter·s per axis (fixed seed;
+  // coordinates on the padded box's outer faces stay, so the mesh boundary is still that box).
+  // A perfectly regular grid is the worst case for Delaunay: every insphere test is degenerate and
+  // falls back to exact arithmetic (a 5.7 M-node padding did not finish meshing in 7 CPU minutes).
+  // 0 keeps the exact grid.
+  double jitter = 0.25;
 };
 
 struct Padded {
@@ -33,8 +39,9 @@ struct Padded {
 // (A Gaussian is separable; cutting it off per axis at |r_a| = R keeps it separable, and the shift
 // by g's value at R, e^{−4.5} ≈ 0.011, makes it continuous there.)
 // pad_with_virtual_nodes evaluates it on the grid by depositing each true node on its 2^dim grid
-// neighbours with (bi)linear weights and convolving the grid with g along each axis; the
-// deposit changes w by a relative O((s/σ)²) ≈ 1e-3 for the defaults.
+// neighbours with (bi)linear weights and convolving the grid with g along each axis, then
+// interpolates numerator and denominator multilinearly at the (jittered) virtual node; both steps
+// change the result by a relative O((s/σ)²).
 Padded pad_with_virtual_nodes(const Eigen::MatrixXd& points, const Eigen::MatrixXd& displacement, const VirtualOptions& options);
 
 // The same average evaluated directly (O(N) per query), for checks and small inputs.

@@ -28,6 +28,7 @@ TEST(Padding, GridCountsAndPlacement) {
   opt.distance = 0.5;
   opt.spacing = 0.25;
   opt.radius = 1.0;
+  opt.jitter = 0;  // the exact grid
   const hhd::Padded pad = hhd::pad_with_virtual_nodes(p, d, opt);
   // Grid [−0.5, 1.5] × [−0.5, 2.5] at 0.25: 9 × 13 nodes; left out: those strictly inside the box
   // enlarged by the margin (= spacing), (−0.25, 1.25) × (−0.25, 2.25) → 5 × 9 grid nodes.
@@ -40,7 +41,24 @@ TEST(Padding, GridCountsAndPlacement) {
     EXPECT_EQ(pad.is_virtual(i), 1);
     const double x = pad.points(0, i), y = pad.points(1, i);
     EXPECT_TRUE(x <= -0.25 + 1e-12 || x >= 1.25 - 1e-12 || y <= -0.25 + 1e-12 || y >= 2.25 - 1e-12);
+    // On the exact grid: coordinates are multiples of the spacing from the origin (−0.5, −0.5).
+    EXPECT_NEAR(std::remainder(x + 0.5, 0.25), 0.0, 1e-12);
+    EXPECT_NEAR(std::remainder(y + 0.5, 0.25), 0.0, 1e-12);
   }
+  // With jitter: same nodes, each within ±jitter·s of its grid position, and the outer faces of the
+  // padded box keep their coordinate (the mesh boundary stays the box).
+  opt.jitter = 0.3;
+  const hhd::Padded jit = hhd::pad_with_virtual_nodes(p, d, opt);
+  ASSERT_EQ(jit.virtual_count, pad.virtual_count);
+  EXPECT_LE((jit.points - pad.points).cwiseAbs().maxCoeff(), 0.3 * 0.25 + 1e-12);
+  EXPECT_GT((jit.points - pad.points).cwiseAbs().maxCoeff(), 0.0);
+  for (Eigen::Index i = 4; i < jit.points.cols(); ++i)
+    for (int a = 0; a < 2; ++a) {
+      const double lo = -0.5, hi = a == 0 ? 1.5 : 2.5;
+      if (std::abs(pad.points(a, i) - lo) < 1e-12 || std::abs(pad.points(a, i) - hi) < 1e-12) {
+        EXPECT_EQ(jit.points(a, i), pad.points(a, i));
+      }
+    }
 }
 
 // A normalised average reproduces a constant exactly, wherever the weights fall.
@@ -57,8 +75,8 @@ TEST(Padding, ConstantFieldIsReproduced) {
 }
 
 // The grid evaluation (multilinear deposit + separable convolution) against the direct sum of the
-// defining formula, at every virtual node: relative error O((s/σ)²); measured 7e-4 (2D, s/σ = 0.1)
-// and 3e-3 (3D, s/σ = 0.2).
+// defining formula, at every (jittered) virtual node: relative error O((s/σ)²); measured 1.4e-3
+// (2D, s/σ = 0.1) and 6.6e-3 (3D, s/σ = 0.2).
 TEST(Padding, GridAverageMatchesTheDefinition) {
   for (int dim : {2, 3}) {
     const Eigen::MatrixXd p = cloud(dim, 400, 2, 0.04);
@@ -74,7 +92,7 @@ TEST(Padding, GridAverageMatchesTheDefinition) {
     const Eigen::MatrixXd direct = hhd::gaussian_average_direct(p, d, virt, opt.radius);
     const double err = (pad.displacement.rightCols(pad.virtual_count) - direct).cwiseAbs().maxCoeff();
     std::printf("dim %d: max |grid - direct| / max |d| = %.2e\n", dim, err / d.cwiseAbs().maxCoeff());
-    EXPECT_LT(err, 5e-3 * d.cwiseAbs().maxCoeff()) << "dim " << dim;
+    EXPECT_LT(err, 1e-2 * d.cwiseAbs().maxCoeff()) << "dim " << dim;
     EXPECT_EQ(pad.virtual_without_weight, 0);
   }
 }
