@@ -40,6 +40,23 @@ void apply_sections(const std::vector<std::string>& words, gh::vortices::VortexO
     throw gh::InputError("--sections must be 'front,mid,rear' or a number of sections, not '" + words[0] + (words.size() > 1 ? ",…'" : "'"));
 }
 
+// Sections that lie mostly outside the mesh lose vortices on the ragged hull of the grain centres.
+// The usual cause: `grainhodge hhd` writes only the cells without virtual nodes unless --all-cells.
+void warn_about_coverage(const gh::vortices::PotentialField& field, const gh::vortices::VortexAnalysis& analysis) {
+  bool any_virtual_cell = false;
+  for (Eigen::Index t = 0; t < field.cells.cols() && !any_virtual_cell; ++t)
+    for (Eigen::Index k = 0; k < field.cells.rows(); ++k) any_virtual_cell |= field.is_virtual(field.cells(k, t));
+  const bool true_cells_only = field.is_virtual.any() && !any_virtual_cell;
+  for (const auto& m : analysis.maps) {
+    const double covered = static_cast<double>(m.valid_count()) / static_cast<double>(m.grid.nx * m.grid.ny);
+    if (covered >= 0.75) continue;
+    std::fprintf(stderr, "vortices: warning: section z = %.6g m: only %.0f %% of its grid lies in the mesh%s\n", m.z,
+                 100 * covered,
+                 true_cells_only ? " (cells.csv has no cell touching a virtual node: run `grainhodge hhd --all-cells`)"
+                                 : " (raise --face-inset to move the front/rear sections inwards)");
+  }
+}
+
 void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
   gh::vortices::VortexOptions options;
   apply_sections(args.sections, options);
@@ -53,6 +70,7 @@ void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
   const gh::vortices::VortexAnalysis analysis = gh::vortices::analyse_vortices(field, options);
   gh::Json extra = {{"hhd_dir", args.hhd_dir}};
   gh::vortices::write_vortex_outputs(args.out_dir, analysis, extra);
+  warn_about_coverage(field, analysis);
   if (!global.quiet) {
     for (const auto& s : analysis.sections) {
       int right = 0, left = 0;
