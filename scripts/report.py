@@ -7,7 +7,7 @@ Reads (each figure is skipped with a notice when its input is missing):
   RUN_DIR/timeseries.csv                        Fig. 2: phi and eps_v against eps1
   ANALYSIS/maps/<label>_{rotation,void_ratio}.csv, ANALYSIS/shear_zone.csv
                                                 Fig. 3: rotation and void-ratio maps with the shear zone
-  RUN_DIR/vortices/<label>/maps/section_*.csv, .../extrema.csv
+  RUN_DIR/vortices/<label>/maps/section_<z>.csv (x,y,vz; 2D: x,y,v), .../extrema.csv
                                                 Fig. 5: v_z maps with the vortex centres
   RUN_DIR/vortices/<label>/lines.csv            Fig. 4: 3D vortex lines
   ANALYSIS/precursor.csv, ANALYSIS/summary.json the precursor: vortex centres in the final zone
@@ -175,19 +175,21 @@ def figure_5(run_dir, out_dir, formats):
         label = os.path.basename(os.path.dirname(os.path.dirname(path)))
         name = os.path.splitext(os.path.basename(path))[0]
         table = read_table(path)
-        if table is None or "vz" not in table:
-            say("skipping %s: no vz column" % path)
+        column = "vz" if table is not None and "vz" in table else "v"  # 3D: v_z; 2D snapshots: scalar v
+        if table is None or column not in table:
+            say("skipping %s: no vz (or v) column" % path)
             continue
-        xs, ys, grid = grid_of(table["x"], table["y"], table["vz"])
+        xs, ys, grid = grid_of(table["x"], table["y"], table[column])
         fig, ax = plt.subplots(figsize=(4, 8))
         vmax = np.nanmax(np.abs(grid)) or 1.0  # symmetric scale: the sign of v_z is the handedness
         mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap="coolwarm", vmin=-vmax, vmax=vmax)
-        plt.colorbar(mesh, ax=ax, label=r"vector potential $v_z$ [m$^2$]")
+        plt.colorbar(mesh, ax=ax, label=r"vector potential $v_z$ [m$^2$]" if column == "vz" else r"potential $v$ [m$^2$]")
         extrema = read_table(os.path.join(run_dir, "vortices", label, "extrema.csv"), text_columns=("kind",))
         try:
             z_section = float(name[len("section_"):])
         except ValueError:
             z_section = None
+            say("%s: no depth in the file name, extrema not drawn" % path)
         if extrema is not None and z_section is not None:
             depths = np.unique(extrema["section_z"].astype(float))
             nearest = depths[np.argmin(np.abs(depths - z_section))] if depths.size else None

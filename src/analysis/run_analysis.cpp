@@ -80,9 +80,8 @@ CellMapOptions cell_options(const AnalysisOptions& o, double d50) {
   return c;
 }
 
-SnapshotResult analyse_snapshot(const fs::path& path, const fs::path& run_dir, const CellMapOptions& cells,
+SnapshotResult analyse_snapshot(const Snapshot& snap, const fs::path& run_dir, const CellMapOptions& cells,
                                 const AnalysisOptions& o) {
-  const Snapshot snap = read_snapshot(path);
   SnapshotResult r;
   r.label = snap.label;
   r.eps1 = snap.eps1;
@@ -197,13 +196,9 @@ Json write_precursor(const fs::path& path, const std::vector<SnapshotResult>& re
 
 Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const AnalysisOptions& o) {
   const auto paths = list_snapshots(run_dir);
-  double d50 = 0;
-  if (o.d50) {
-    if (!(*o.d50 > 0)) throw InputError("--d50 must be positive");
-    d50 = *o.d50;
-  } else {
-    d50 = mass_median_diameter(read_snapshot(paths.front()).radius);
-  }
+  std::optional<Snapshot> first = read_snapshot(paths.front());  // kept: it also gives the default d50
+  if (o.d50 && !(*o.d50 > 0)) throw InputError("--d50 must be positive");
+  const double d50 = o.d50 ? *o.d50 : mass_median_diameter(first->radius);
   const CellMapOptions cells = cell_options(o, d50);
   std::error_code ec;
   fs::create_directories(out_dir / "maps", ec);
@@ -211,7 +206,9 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
 
   std::vector<SnapshotResult> results;
   for (const auto& path : paths) {
-    results.push_back(analyse_snapshot(path, run_dir, cells, o));
+    const Snapshot snap = first ? std::move(*first) : read_snapshot(path);
+    first.reset();
+    results.push_back(analyse_snapshot(snap, run_dir, cells, o));
     SnapshotResult& r = results.back();
     write_maps(out_dir / "maps", r);
     if (o.progress)

@@ -98,6 +98,25 @@ TEST_F(AnalyzeCli, CoordinationWithAndWithoutRattlers) {
   EXPECT_DOUBLE_EQ(c.column("coordination_no_rattlers")(0), 5.0);
 }
 
+TEST_F(AnalyzeCli, CellOptionsAndOutputFolder) {
+  ASSERT_EQ(status_, 0) << output_;
+  const fs::path out = kRun / "custom";
+  std::string log;
+  ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " analyze " + kRun.string() + " --out " + out.string() +
+                            " --cell-size 0.01 --cell-step 0.005 --slice-thickness 0.005 --slice-centre 0.0075",
+                        log),
+            0)
+      << log;
+  const auto t = gh::read_csv(out / "maps" / "eps_0.0500_void_ratio.csv");
+  EXPECT_EQ(t.rows.rows(), 7 * 27);  // (40 - 10)/5 + 1 by (140 - 10)/5 + 1
+  // 10 × 10 × 5 mm cells hold whole periods of the 2.5 mm lattice: still exact.
+  EXPECT_LT((t.column("value").array() - (6.0 / std::numbers::pi - 1.0)).abs().maxCoeff(), 1e-6);
+  const auto s = gh::read_json(out / "summary.json");
+  EXPECT_DOUBLE_EQ(s["cells"]["size_m"].get<double>(), 0.01);
+  EXPECT_DOUBLE_EQ(s["cells"]["slice_centre_m"].get<double>(), 0.0075);
+  EXPECT_NE(log.find("analyze: eps_0.0150"), std::string::npos) << log;  // progress lines without --quiet
+}
+
 TEST_F(AnalyzeCli, BadInputExitsWithCodeTwoNamingTheFile) {
   const fs::path bad = fs::temp_directory_path() / ("gh_analysis_cli_bad_" + std::to_string(getpid()));
   fs::remove_all(bad);
