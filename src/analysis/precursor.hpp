@@ -6,6 +6,7 @@
 // snapshot, is carried back to the section of every earlier snapshot this way. Area ratios are
 // invariant under that map, so the zone's share of the section area is the same at every strain.
 #include <Eigen/Core>
+#include <numbers>
 #include <optional>
 #include <vector>
 
@@ -17,7 +18,7 @@ namespace gh::analysis {
 Eigen::Vector2d map_between(const Rect2d& from, const Rect2d& to, const Eigen::Vector2d& p);
 
 struct MatchCriteria {
-  double max_angle_difference = 10.0 * 3.14159265358979323846 / 180.0;  // rad
+  double max_angle_difference = 10.0 * std::numbers::pi / 180.0;  // rad
   double min_contrast = 2.0;  // (peak - background) / noise of the detection
   // The offset criterion is fixed: the final zone's centre point must lie within half the final
   // thickness of the (mapped) detected centre line.

@@ -11,6 +11,8 @@
 // outside the fitted strip,
 // and the two crossings are interpolated linearly. The centre line is then moved to the middle of them.
 #include <Eigen/Core>
+#include <cmath>
+#include <numbers>
 
 #include "analysis/cell_maps.hpp"
 
@@ -47,7 +49,7 @@ struct ShearZone {
 };
 
 struct ShearZoneOptions {
-  double angle_step = 0.5 * 3.14159265358979323846 / 180.0;  // direction search step, rad (refined ×10)
+  double angle_step = 0.5 * std::numbers::pi / 180.0;  // direction search step, rad (refined ×10)
   double bin_width_cells = 0.5;  // width of the distance bins (strip fit and profile), in grid steps
 };
 
