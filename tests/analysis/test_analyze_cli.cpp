@@ -117,6 +117,22 @@ TEST_F(AnalyzeCli, CellOptionsAndOutputFolder) {
   EXPECT_NE(log.find("analyze: eps_0.0150"), std::string::npos) << log;  // progress lines without --quiet
 }
 
+TEST_F(AnalyzeCli, VortexKindSelectsTheExtrema) {
+  ASSERT_EQ(status_, 0) << output_;
+  // The synthetic extrema: along the band 4 right- and 2 left-handed, 1 right-handed far away.
+  const fs::path out = kRun / "right_only";
+  std::string log;
+  ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + kRun.string() + " --out " + out.string() +
+                            " --vortex-kind right",
+                        log),
+            0)
+      << log;
+  const auto p = gh::read_csv(out / "precursor.csv");
+  EXPECT_EQ(p.column("vortices")(0), 5.0);
+  EXPECT_EQ(p.column("vortices_inside")(0), 4.0);
+  EXPECT_NE(run_command(std::string(GH_CLI_PATH) + " analyze " + kRun.string() + " --vortex-kind clockwise", log), 0);
+}
+
 TEST_F(AnalyzeCli, BadInputExitsWithCodeTwoNamingTheFile) {
   const fs::path bad = fs::temp_directory_path() / ("gh_analysis_cli_bad_" + std::to_string(getpid()));
   fs::remove_all(bad);

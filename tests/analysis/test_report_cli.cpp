@@ -54,6 +54,22 @@ TEST(ReportCli, SkipsMissingInputsWithANotice) {
   fs::remove_all(run);
 }
 
+TEST(ReportCli, ScriptFromTheEnvironmentComesFirst) {
+  // A stand-in script records its arguments: GH_REPORT_SCRIPT wins over the source tree's report.py.
+  const fs::path dir = fs::temp_directory_path() / ("gh_analysis_report_env_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write_text(dir / "fake.py", "import sys\nopen(sys.argv[0] + '.args', 'w').write(' '.join(sys.argv[1:]))\n");
+  std::string out;
+  ASSERT_EQ(run_command("GH_REPORT_SCRIPT=" + (dir / "fake.py").string() + " " + GH_CLI_PATH + " report " + dir.string() +
+                            " --out " + (dir / "figs").string(),
+                        out),
+            0)
+      << out;
+  EXPECT_EQ(gh::read_file(dir / "fake.py.args"), dir.string() + " --out " + (dir / "figs").string());
+  fs::remove_all(dir);
+}
+
 TEST(ReportCli, MissingRunDirectoryIsAnInputError) {
   std::string out;
   EXPECT_EQ(run_command(std::string(GH_CLI_PATH) + " report /nonexistent/run", out), 2);
