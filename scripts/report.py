@@ -92,7 +92,7 @@ def grid_of(x, y, v):
 
 def draw_map(ax, table, label, cmap):
     xs, ys, grid = grid_of(table["x"], table["y"], table["value"])
-    mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap=cmap)
+    mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap=cmap, rasterized=True)
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
@@ -108,18 +108,36 @@ def zone_row(zones, eps):
     return {name: zones[name][k] for name in zones}
 
 
-def draw_zone(ax, z):
-    """Centre line and the two edges of the shear zone (thickness measured across the band)."""
+def clip_line(p, d, lo, hi):
+    """Segment of the line p + t d inside the rectangle [lo, hi] (None if it misses)."""
+    t0, t1 = -np.inf, np.inf
+    for k in range(2):
+        if abs(d[k]) < 1e-15:
+            if p[k] < lo[k] or p[k] > hi[k]:
+                return None
+            continue
+        a, b = sorted(((lo[k] - p[k]) / d[k], (hi[k] - p[k]) / d[k]))
+        t0, t1 = max(t0, a), min(t1, b)
+    return (p + t0 * d, p + t1 * d) if t1 > t0 else None
+
+
+def draw_zone(ax, z, table):
+    """Centre line and the two edges of the shear zone (thickness measured across the band), clipped
+    to the map."""
     start = np.array([z["x_start"], z["y_start"]])
     end = np.array([z["x_end"], z["y_end"]])
     d = end - start
     if np.linalg.norm(d) == 0:
         return
-    n = np.array([-d[1], d[0]]) / np.linalg.norm(d)
-    ax.plot([start[0] * MM, end[0] * MM], [start[1] * MM, end[1] * MM], "w-", lw=1.2)
-    for s in (-0.5, 0.5):
-        a, b = start + s * z["thickness"] * n, end + s * z["thickness"] * n
-        ax.plot([a[0] * MM, b[0] * MM], [a[1] * MM, b[1] * MM], "w--", lw=0.8)
+    d = d / np.linalg.norm(d)
+    n = np.array([-d[1], d[0]])
+    lo = np.array([table["x"].min(), table["y"].min()])
+    hi = np.array([table["x"].max(), table["y"].max()])
+    for shift, style in ((0.0, "w-"), (-0.5, "w--"), (0.5, "w--")):
+        seg = clip_line(start + shift * z["thickness"] * n, d, lo, hi)
+        if seg is not None:
+            ax.plot([seg[0][0] * MM, seg[1][0] * MM], [seg[0][1] * MM, seg[1][1] * MM], style,
+                    lw=1.2 if shift == 0 else 0.8)
 
 
 def figure_2(run_dir, out_dir, formats):
@@ -154,13 +172,14 @@ def figure_3(analysis, out_dir, formats):
         if rotation is None or void is None:
             continue
         eps = eps_of_label(label)
-        fig, (a, b) = plt.subplots(1, 2, figsize=(9, 7), constrained_layout=True)
+        fig, (a, b) = plt.subplots(1, 2, figsize=(7, 7))
+        fig.subplots_adjust(wspace=0.6)  # room for the left colour bar label
         draw_map(a, rotation, r"mean cumulative rotation $\omega$ [deg]", "viridis")
         draw_map(b, void, "void ratio e [-]", "magma")
         z = zone_row(zones, eps) if eps is not None else None
         if z is not None:
-            draw_zone(a, z)
-            draw_zone(b, z)
+            draw_zone(a, z, rotation)
+            draw_zone(b, z, void)
         title = label if eps is None else r"$\varepsilon_1$ = %.1f %%" % (eps * 100)
         fig.suptitle(title)
         save(fig, out_dir, "fig3_maps_" + label, formats)
@@ -182,7 +201,8 @@ def figure_5(run_dir, out_dir, formats):
         xs, ys, grid = grid_of(table["x"], table["y"], table[column])
         fig, ax = plt.subplots(figsize=(4, 8))
         vmax = np.nanmax(np.abs(grid)) or 1.0  # symmetric scale: the sign of v_z is the handedness
-        mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap="coolwarm", vmin=-vmax, vmax=vmax)
+        mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap="coolwarm", vmin=-vmax, vmax=vmax,
+                             rasterized=True)  # a raster in the PDF: small and fast
         plt.colorbar(mesh, ax=ax, label=r"vector potential $v_z$ [m$^2$]" if column == "vz" else r"potential $v$ [m$^2$]")
         extrema = read_table(os.path.join(run_dir, "vortices", label, "extrema.csv"), text_columns=("kind",))
         try:
