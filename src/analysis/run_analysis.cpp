@@ -143,43 +143,65 @@ Json eps_or_null(const std::vector<SnapshotResult>& results, std::optional<std::
   return k ? Json(results[*k].eps1) : Json(nullptr);
 }
 
-// One row per snapshot comparing each indicator's band with the final one; returns the summary part.
-Json write_precursor(const fs::path& path, const std::vector<SnapshotResult>& results, const AnalysisOptions& o) {
-  const SnapshotResult& last = results.back();
+// How each indicator at one snapshot relates to the final zone.
+struct PrecursorRow {
+  BandComparison rotation, void_ratio, vortex;
+  VortexShare share;
+  bool has_vortices = false;
+};
+
+PrecursorRow precursor_row(const SnapshotResult& r, const SnapshotResult& last, const AnalysisOptions& o) {
   const ShearZone& final_zone = last.rotation_zone;
+  PrecursorRow row;
+  row.rotation = compare_to_final(r.rotation_zone, r.section, final_zone, last.section, o.match);
+  row.void_ratio = compare_to_final(r.void_zone, r.section, final_zone, last.section, o.match);
+  row.share.area_share = zone_area_in(final_zone, last.section) / last.section.area();
+  row.has_vortices = r.vortices.has_value();
+  if (row.has_vortices) {
+    row.share = vortex_share(*r.vortices, r.section, final_zone, last.section);
+    // Vortices are located like the other indicators: the zone detector on their density map.
+    const auto density = point_density(r.maps.grid, *r.vortices, o.vortex_kernel_cells * r.maps.cell_size);
+    row.vortex = compare_to_final(detect_shear_zone(r.maps.grid, density, o.zone), r.section, final_zone,
+                                  last.section, o.match);
+  }
+  return row;
+}
+
+void write_precursor_table(const fs::path& path, const std::vector<SnapshotResult>& results,
+                           const std::vector<PrecursorRow>& rows) {
   CsvWriter w({"eps1", "rotation_match", "rotation_angle_diff_deg", "rotation_offset", "void_ratio_match",
                "void_ratio_angle_diff_deg", "void_ratio_offset", "has_vortices", "vortices", "vortices_inside",
                "fraction_inside", "area_share", "enrichment", "p_value", "vortex_match", "vortex_angle_diff_deg",
                "vortex_offset"},
-              {"final shear zone: rotation map at eps1 " + std::to_string(last.eps1) +
+              {"final shear zone: rotation map at eps1 " + std::to_string(results.back().eps1) +
                "; *_match = band detected from that indicator matches the final zone (docs/analysis.md)"});
-  std::vector<std::optional<bool>> by_rotation, by_void, by_vortex;
-  for (const auto& r : results) {
-    const auto rot = compare_to_final(r.rotation_zone, r.section, final_zone, last.section, o.match);
-    const auto e = compare_to_final(r.void_zone, r.section, final_zone, last.section, o.match);
-    by_rotation.push_back(rot.matches);
-    by_void.push_back(e.matches);
-    VortexShare share;
-    share.area_share = zone_area_in(final_zone, last.section) / last.section.area();
-    BandComparison vortex;
-    if (r.vortices) {
-      share = vortex_share(*r.vortices, r.section, final_zone, last.section);
-      const auto density = point_density(r.maps.grid, *r.vortices, o.vortex_kernel_cells * r.maps.cell_size);
-      vortex = compare_to_final(detect_shear_zone(r.maps.grid, density, o.zone), r.section, final_zone, last.section,
-                                o.match);
-      by_vortex.push_back(vortex.matches);
-    } else {
-      by_vortex.push_back(std::nullopt);
-    }
-    w.row({r.eps1, rot.matches ? 1.0 : 0.0, rot.angle_difference * kDeg, rot.offset, e.matches ? 1.0 : 0.0,
-           e.angle_difference * kDeg, e.offset, r.vortices ? 1.0 : 0.0, static_cast<double>(share.total),
-           static_cast<double>(share.inside), share.fraction, share.area_share, share.enrichment, share.p_value,
-           vortex.matches ? 1.0 : 0.0, vortex.angle_difference * kDeg, vortex.offset});
+  auto flag = [](bool b) { return b ? 1.0 : 0.0; };
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const PrecursorRow& p = rows[k];
+    w.row({results[k].eps1, flag(p.rotation.matches), p.rotation.angle_difference * kDeg, p.rotation.offset,
+           flag(p.void_ratio.matches), p.void_ratio.angle_difference * kDeg, p.void_ratio.offset,
+           flag(p.has_vortices), static_cast<double>(p.share.total), static_cast<double>(p.share.inside),
+           p.share.fraction, p.share.area_share, p.share.enrichment, p.share.p_value, flag(p.vortex.matches),
+           p.vortex.angle_difference * kDeg, p.vortex.offset});
   }
   w.write(path);
-  const bool any_vortices = std::any_of(by_vortex.begin(), by_vortex.end(), [](auto v) { return v.has_value(); });
-  return Json{{"final_zone", zone_json(final_zone, last.eps1)},
-              {"zone_area_share", zone_area_in(final_zone, last.section) / last.section.area()},
+}
+
+// Writes precursor.csv and returns the summary's "precursor" part.
+Json precursor(const fs::path& path, const std::vector<SnapshotResult>& results, const AnalysisOptions& o) {
+  std::vector<PrecursorRow> rows;
+  for (const auto& r : results) rows.push_back(precursor_row(r, results.back(), o));
+  write_precursor_table(path, results, rows);
+  std::vector<std::optional<bool>> by_rotation, by_void, by_vortex;
+  for (const auto& p : rows) {
+    by_rotation.push_back(p.rotation.matches);
+    by_void.push_back(p.void_ratio.matches);
+    by_vortex.push_back(p.has_vortices ? std::optional<bool>(p.vortex.matches) : std::nullopt);
+  }
+  const bool any_vortices = std::any_of(rows.begin(), rows.end(), [](const auto& p) { return p.has_vortices; });
+  const SnapshotResult& last = results.back();
+  return Json{{"final_zone", zone_json(last.rotation_zone, last.eps1)},
+              {"zone_area_share", rows.back().share.area_share},
               {"earliest_identification_eps1",
                {{"vortices", any_vortices ? eps_or_null(results, earliest_persistent(by_vortex)) : Json(nullptr)},
                 {"rotation", eps_or_null(results, earliest_persistent(by_rotation))},
@@ -238,7 +260,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   summary["coordination"] = {{"first", results.front().coordination.mean},
                              {"last", results.back().coordination.mean}};
   if (results.back().rotation_zone.found) {
-    summary["precursor"] = write_precursor(out_dir / "precursor.csv", results, o);
+    summary["precursor"] = precursor(out_dir / "precursor.csv", results, o);
   } else {
     summary["precursor"] = nullptr;
     summary["precursor_note"] = "no shear zone found in the last snapshot's rotation map";
