@@ -21,7 +21,7 @@ struct ContactGeometry {
 };
 
 // Returns false if the spheres do not overlap.
-inline bool sphere_sphere_geometry(const Vec3& xa, const Vec3& xb, double ra, double rb, ContactGeometry& g) {
+[[gnu::always_inline]] inline bool sphere_sphere_geometry(const Vec3& xa, const Vec3& xb, double ra, double rb, ContactGeometry& g) {
   const Vec3 d = xb - xa;
   const double dist2 = d.squaredNorm();
   const double rsum = ra + rb;
@@ -42,19 +42,30 @@ struct ContactPhysics {
   double moment_arm;    // eq. 7: η·(R_A + R_B)/2, so |M| ≤ moment_arm·|F_n|
 };
 
-inline ContactPhysics sphere_sphere_physics(const Material& m, double ra, double rb) {
+// The material constants the per-contact rules need, with tan μ evaluated once.
+struct PairMaterial {
+  double young, stiffness_ratio, rolling_stiffness, rolling_limit, tan_friction;
+  explicit PairMaterial(const Material& m)
+      : young(m.young),
+        stiffness_ratio(m.stiffness_ratio),
+        rolling_stiffness(m.rolling_stiffness),
+        rolling_limit(m.rolling_limit),
+        tan_friction(std::tan(m.friction_angle)) {}
+};
+
+inline ContactPhysics sphere_sphere_physics(const PairMaterial& m, double ra, double rb) {
   ContactPhysics p;
   p.kn = normal_stiffness(m.young, ra, rb);
   p.ks = m.stiffness_ratio * p.kn;
   p.kr = m.rolling_stiffness * p.ks * ra * rb;
-  p.tan_friction = std::tan(m.friction_angle);
+  p.tan_friction = m.tan_friction;
   p.moment_arm = m.rolling_limit * 0.5 * (ra + rb);
   return p;
 }
 
 // Rotates a vector by the unnormalised quaternion (w, u) whose squared norm is q2:
 // v' = v + 2·(w·(u×v) + u×(u×v))/q2 — an exact rotation, no trigonometry.
-inline Vec3 rotate_by(double w, const Vec3& u, double q2, const Vec3& v) {
+[[gnu::always_inline]] inline Vec3 rotate_by(double w, const Vec3& u, double q2, const Vec3& v) {
   const Vec3 uv = u.cross(v);
   return v + (2.0 / q2) * (w * uv + u.cross(uv));
 }
@@ -63,7 +74,7 @@ inline Vec3 rotate_by(double w, const Vec3& u, double q2, const Vec3& v) {
 // rotation taking the old normal onto the new one, followed by the pair's mean spin about the
 // normal over the step, twist = ½·dt·(ω_A + ω_B)·n. A rotation keeps |F_s| and |M| exactly and
 // keeps F_s in the new tangent plane.
-inline void rotate_with_contact(const Vec3& n_old, const Vec3& n, double twist, Vec3& shear, Vec3& moment) {
+[[gnu::always_inline]] inline void rotate_with_contact(const Vec3& n_old, const Vec3& n, double twist, Vec3& shear, Vec3& moment) {
   // Tilt quaternion (1 + n_old·n, n_old × n) rotates n_old onto n by their angle; |q|² = 2(1 + c).
   const double wt = 1.0 + n_old.dot(n);
   const Vec3 ut = n_old.cross(n);
@@ -85,7 +96,7 @@ struct LawDissipation {
 // Eqs. 1, 2, 4, 5, 7. `rel_velocity` is the velocity of B's contact point relative to A's,
 // `rel_spin` = ω_B − ω_A (both at t − dt/2, so ·dt they are exactly the last step's increments).
 // Updates shear and moment (on B) and returns the normal force magnitude K_n·U.
-inline double apply_contact_law(const ContactPhysics& p, const ContactGeometry& g, const Vec3& rel_velocity,
+[[gnu::always_inline]] inline double apply_contact_law(const ContactPhysics& p, const ContactGeometry& g, const Vec3& rel_velocity,
                                 const Vec3& rel_spin, double dt, bool twisting, Vec3& shear, Vec3& moment,
                                 LawDissipation& diss) {
   const Vec3& n = g.normal;

@@ -67,7 +67,7 @@ void Engine::reset_energy() {
     const auto [a, b] = pairs_.pair[k];
     ContactGeometry g;
     if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
-    const ContactPhysics ph = sphere_sphere_physics(mat_, s_.radius[a], s_.radius[b]);
+    const ContactPhysics ph = sphere_sphere_physics(PairMaterial(mat_), s_.radius[a], s_.radius[b]);
     energy_.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
     energy_.elastic_shear += pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
     energy_.elastic_rolling += pairs_.moment.col(k).squaredNorm() / (2.0 * ph.kr);
@@ -164,7 +164,7 @@ void Engine::step_impl() {
   const Vec3Array& v = s_.velocity;
   const Vec3Array& w = s_.angular_velocity;
   const Eigen::VectorXd& r = s_.radius;
-  const Material mat = mat_;
+  const PairMaterial mat(mat_);
 
 #pragma omp parallel num_threads(nthreads)
   {
@@ -436,7 +436,7 @@ double Engine::unbalanced_force_ratio() const {
     const auto [a, b] = pairs_.pair[k];
     ContactGeometry g;
     if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
-    const ContactPhysics ph = sphere_sphere_physics(mat_, s_.radius[a], s_.radius[b]);
+    const ContactPhysics ph = sphere_sphere_physics(PairMaterial(mat_), s_.radius[a], s_.radius[b]);
     contact_sum += (ph.kn * g.overlap * g.normal + pairs_.shear_force.col(static_cast<Eigen::Index>(k))).norm();
     ++contacts;
   }

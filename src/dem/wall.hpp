@@ -39,3 +39,13 @@ struct Wall {
 };
 
 }  // namespace gh::dem
+
+#include <vector>
+
+namespace gh::dem {
+
+// The six walls of a box, in the order x−, x+, y−, y+, z−, z+ (index 2·axis + (0 low, 1 high)),
+// all fixed, facing inwards.
+std::vector<Wall> box_walls(const Box& box, const WallMaterial& material);
+
+}  // namespace gh::dem

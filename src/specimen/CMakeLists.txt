@@ -1,1 +1,3 @@
-# (module not written yet)
+gh_module(specimen
+  SOURCES packing.cpp
+  DEPS gh_core gh_dem)

@@ -1,0 +1,78 @@
+#include "specimen/packing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/csv.hpp"
+#include "core/error.hpp"
+
+namespace gh::specimen {
+
+Box Packing::walls() const {
+  if (box) return *box;
+  Box b;
+  b.lo = (centres - radii.transpose().replicate(3, 1)).rowwise().minCoeff();
+  b.hi = (centres + radii.transpose().replicate(3, 1)).rowwise().maxCoeff();
+  return b;
+}
+
+double Packing::solid_volume() const { return 4.0 / 3.0 * M_PI * radii.array().cube().sum(); }
+
+Packing parse_packing(const std::string& text, const std::string& source) {
+  const CsvTable t = parse_csv(text, source, {"x", "y", "z", "r"});
+  Packing p;
+  const Eigen::Index n = t.rows.rows();
+  if (n == 0) throw InputError(source + ": no spheres");
+  p.centres.resize(3, n);
+  p.centres.row(0) = t.column("x").transpose();
+  p.centres.row(1) = t.column("y").transpose();
+  p.centres.row(2) = t.column("z").transpose();
+  p.radii = t.column("r");
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!(p.radii[i] > 0))
+      throw InputError(source + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(i)]) + ": radius must be positive");
+  for (const auto& c : t.comments) {
+    std::istringstream in(c);
+    std::string word;
+    in >> word;
+    if (word != "box") continue;
+    Box b;
+    if (!(in >> b.lo[0] >> b.lo[1] >> b.lo[2] >> b.hi[0] >> b.hi[1] >> b.hi[2]) || !b.lo.allFinite() || !b.hi.allFinite())
+      throw InputError(source + ": malformed '# box x0 y0 z0 x1 y1 z1' line: '" + c + "'");
+    if (!b.valid()) throw InputError(source + ": box has non-positive extent: '" + c + "'");
+    p.box = b;
+  }
+  // Duplicate centres make contacts undefined (zero normal): refuse them.
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&](Eigen::Index i) { return std::tuple(p.centres(0, i), p.centres(1, i), p.centres(2, i)); };
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return key(a) < key(b); });
+  for (std::size_t k = 1; k < order.size(); ++k)
+    if (key(order[k]) == key(order[k - 1]))
+      throw InputError(source + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(order[k])]) +
+                       ": duplicate sphere centre (same as line " +
+                       std::to_string(t.line_of_row[static_cast<std::size_t>(order[k - 1])]) + ")");
+  return p;
+}
+
+Packing read_packing(const std::filesystem::path& path) { return parse_packing(read_file(path), path.string()); }
+
+void write_packing(const std::filesystem::path& path, const Packing& p, const std::vector<std::string>& comments) {
+  std::vector<std::string> head;
+  if (p.box) {
+    std::string line = "box";
+    for (int k = 0; k < 3; ++k) line += " ", append_number(line, p.box->lo[k]);
+    for (int k = 0; k < 3; ++k) line += " ", append_number(line, p.box->hi[k]);
+    head.push_back(line);
+  }
+  head.insert(head.end(), comments.begin(), comments.end());
+  CsvWriter w({"x", "y", "z", "r"}, head);
+  for (Eigen::Index i = 0; i < p.radii.size(); ++i)
+    w.row({p.centres(0, i), p.centres(1, i), p.centres(2, i), p.radii[i]});
+  w.write(path);
+}
+
+}  // namespace gh::specimen

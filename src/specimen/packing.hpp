@@ -1,0 +1,34 @@
+#pragma once
+// Packing files: the `x,y,z,r` CSV (metres) every scenario loads and other DEM codes exchange.
+// An optional comment line `# box x0 y0 z0 x1 y1 z1` gives the walls' positions.
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geometry.hpp"
+
+namespace gh::specimen {
+
+struct Packing {
+  Vec3Array centres;         // [m]
+  Eigen::VectorXd radii;     // [m]
+  std::optional<Box> box;    // the walls, if the file names them
+
+  std::size_t size() const { return static_cast<std::size_t>(radii.size()); }
+  // The box if given, else the spheres' bounding box.
+  Box walls() const;
+  // Solid volume Σ 4/3·π·R³.
+  double solid_volume() const;
+};
+
+// Reads a packing CSV. Throws InputError naming file and line for missing columns, non-numeric or
+// non-finite fields, non-positive radii, duplicate centres, an invalid box line, or no spheres.
+Packing read_packing(const std::filesystem::path& path);
+Packing parse_packing(const std::string& text, const std::string& source);
+
+// Writes it atomically, with the box line when present; `comments` follow as further '#' lines.
+void write_packing(const std::filesystem::path& path, const Packing& p, const std::vector<std::string>& comments = {});
+
+}  // namespace gh::specimen
