@@ -86,6 +86,7 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
                         {"virtual_distance_m", options.virtual_nodes.distance},
                         {"virtual_spacing_m", options.virtual_nodes.spacing},
                         {"virtual_radius_m", options.virtual_nodes.radius},
+                        {"virtual_jitter", options.virtual_nodes.jitter},
                         {"mesh", args.mesh},
                         {"hull_sliver_quality", options.mesh.hull_sliver_quality},
                         {"subtract_affine", options.subtract_affine},
@@ -111,7 +112,9 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   auto* vd = cmd->add_option("--virtual-distance", vo.distance, "padding distance D [m]")->check(CLI::PositiveNumber)->capture_default_str();
   auto* vs = cmd->add_option("--virtual-spacing", vo.spacing, "padding grid spacing s [m]")->check(CLI::PositiveNumber)->capture_default_str();
   auto* vr = cmd->add_option("--virtual-radius", vo.radius, "Gaussian averaging radius R [m]")->check(CLI::PositiveNumber)->capture_default_str();
-  nv->excludes(vd)->excludes(vs)->excludes(vr);
+  auto* vj = cmd->add_option("--virtual-jitter", vo.jitter, "random offset of virtual nodes, in grid spacings (0: exact grid)")
+                 ->check(CLI::Range(0.0, 0.45))->capture_default_str();
+  nv->excludes(vd)->excludes(vs)->excludes(vr)->excludes(vj);
   cmd->add_option("--mesh", args->mesh, "delaunay (the paper's) or regular (weighted by r^2)")
       ->check(CLI::IsMember({"delaunay", "regular"}))->capture_default_str();
   cmd->add_option("--hull-sliver-quality", args->options.mesh.hull_sliver_quality,
