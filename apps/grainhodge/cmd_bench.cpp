@@ -23,7 +23,7 @@ void run_bench(const BenchOptions& o, const gh::cli::Global&) {
   if (o.steps <= 0) throw gh::InputError("--steps must be positive");
   const auto packing = gh::specimen::read_packing(o.packing);
   gh::dem::Material mat;  // the paper's constants
-  auto spheres = gh::dem::make_spheres(packing.centres, packing.radii, mat.density);
+  auto spheres = gh::dem::sort_spatially(gh::dem::make_spheres(packing.centres, packing.radii, mat.density));
   gh::dem::EngineParams params;
   params.dt = 0.5 * gh::dem::p_wave_time_step(spheres, mat);
   params.damping = 0.08;

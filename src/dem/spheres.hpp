@@ -38,6 +38,11 @@ struct Spheres {
   void reset_reference();
 };
 
+// The same spheres reordered along a space-filling (Morton) curve of cells about one largest
+// diameter wide, so that spheres close in space are close in memory: the contact loop then reads
+// neighbours from cache instead of memory. `id` keeps each sphere's identity.
+Spheres sort_spatially(const Spheres& s);
+
 // Spheres at rest at the given centres, mass and inertia from the density.
 Spheres make_spheres(const Vec3Array& centres, const Eigen::VectorXd& radii, double density);
 
