@@ -18,8 +18,8 @@ struct VirtualOptions {
   // Each virtual node is moved by a uniform random offset of up to ±jitter·s per axis (fixed seed;
   // coordinates on the padded box's outer faces stay, so the mesh boundary is still that box).
   // A perfectly regular grid is the worst case for Delaunay: every insphere test is degenerate and
-  // falls back to exact arithmetic (a 5.7 M-node padding did not finish meshing in 7 CPU minutes).
-  // 0 keeps the exact grid.
+  // falls back to exact arithmetic (2× slower meshing at 85 000 virtual nodes); the offsets make
+  // slightly worse cells, though (≈30 % more AMG iterations). 0 keeps the exact grid.
   double jitter = 0.25;
 };
 
