@@ -27,6 +27,8 @@ find_package(CLI11 REQUIRED CONFIG)
 # Flags for our own code only (third-party headers are included as SYSTEM by their targets).
 add_library(gh_flags INTERFACE)
 target_compile_options(gh_flags INTERFACE -Wall -Wextra -Wpedantic)
+# No errno from sqrt: lets the compiler emit a bare sqrtsd (results are unchanged).
+target_compile_options(gh_flags INTERFACE -fno-math-errno)
 target_compile_options(gh_flags INTERFACE $<$<CONFIG:Release>:-O3>)
 if(GH_NATIVE)
   target_compile_options(gh_flags INTERFACE -march=native)
