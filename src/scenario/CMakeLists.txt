@@ -1,1 +1,3 @@
-# (module not written yet)
+gh_module(scenario
+  SOURCES scenario.cpp lateral_boundary.cpp output.cpp compression_test.cpp
+  DEPS gh_core gh_dem gh_specimen)

@@ -8,6 +8,9 @@
 #include <random>
 #include <string>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "../mesh/clouds.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
@@ -73,8 +76,8 @@ TEST(HhdCli, SnapshotWithoutPaddingWritesAllFiles) {
   EXPECT_EQ(summary["counts"]["true_nodes"], 729);
   EXPECT_LT(std::abs(summary["orthogonality"]["all_cells"]["grad_u.curl_v"].get<double>()), 1e-9);
   EXPECT_EQ(summary["solves"].size(), 4u);
-  // A rigid rotation is divergence-free with tangential walls... not quite (the box corners), but
-  // its curl part must dominate its gradient part.
+  // A rigid rotation about z is divergence-free, so its curl part must dominate its gradient part
+  // (it is not tangential on the cube's walls, so part of it is harmonic).
   EXPECT_GT(summary["l2_norms"]["true_cells"]["curl_v"].get<double>(), 3 * summary["l2_norms"]["true_cells"]["grad_u"].get<double>());
   EXPECT_TRUE(fs::exists(dir / "out" / "mesh.vtu"));
 }
