@@ -1,0 +1,49 @@
+// grainhodge run SCENARIO.toml --out DIR [--force]: a plane strain or triaxial compression test
+// (docs/scenario.md). The scenario is validated completely before anything is created.
+#include <cstdio>
+#include <filesystem>
+
+#include "command.hpp"
+#include "core/error.hpp"
+#include "scenario/compression_test.hpp"
+
+namespace {
+
+struct RunCliOptions {
+  std::string scenario;
+  std::string out;
+  bool force = false;
+};
+
+void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
+  namespace fs = std::filesystem;
+  const gh::scenario::Scenario sc = gh::scenario::load_scenario(o.scenario);
+  const fs::path out(o.out);
+  if (fs::exists(out)) {
+    if (!fs::is_directory(out)) throw gh::InputError("--out '" + o.out + "' exists and is not a folder");
+    if (!fs::is_empty(out) && !o.force)
+      throw gh::InputError("--out '" + o.out + "' is not empty (use --force to write into it anyway)");
+  }
+  gh::scenario::RunOptions ro;
+  ro.quiet = global.quiet;
+  ro.threads = global.threads;
+  const auto s = gh::scenario::run_compression(sc, out, ro);
+  std::printf("%s: %zu spheres, eps1 = %.4f after %lld steps (+%lld consolidation), peak phi = %.2f deg at eps1 = %.4f, "
+              "max |sigma_lateral/sigma_c - 1| = %.3f %% after eps1 = 0.1 %%, I = %.3g, %.1f s\n",
+              o.out.c_str(), s.spheres, s.final_strain, static_cast<long long>(s.shear_steps),
+              static_cast<long long>(s.consolidation_steps), s.peak_phi_deg, s.peak_eps1, 100 * s.max_lateral_error,
+              s.inertial_number, s.wall_seconds);
+}
+
+void add_run(CLI::App& app, gh::cli::Global& global) {
+  auto opts = std::make_shared<RunCliOptions>();
+  auto* cmd = app.add_subcommand("run", "run a compression test (plane strain or triaxial) from a scenario TOML file");
+  cmd->add_option("scenario", opts->scenario, "scenario file (TOML, docs/scenario.md)")->required();
+  cmd->add_option("--out", opts->out, "run folder: timeseries.csv, summary.json, snapshots/")->required();
+  cmd->add_flag("--force", opts->force, "write into a non-empty --out folder");
+  cmd->callback([opts, &global] { run_cmd(*opts, global); });
+}
+
+static const gh::cli::Register reg(20, add_run);
+
+}  // namespace

@@ -1,0 +1,455 @@
+#include "scenario/compression_test.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <numeric>
+
+#include "core/csv.hpp"
+#include "core/error.hpp"
+#include "core/json.hpp"
+#include "dem/engine.hpp"
+#include "scenario/lateral_boundary.hpp"
+#include "scenario/output.hpp"
+#include "specimen/packing.hpp"
+
+namespace gh::scenario {
+
+double mass_median_diameter(const Eigen::VectorXd& radius) {
+  std::vector<double> r(radius.data(), radius.data() + radius.size());
+  std::sort(r.begin(), r.end());
+  double total = 0;
+  for (double x : r) total += x * x * x;
+  double acc = 0;
+  for (double x : r) {
+    acc += x * x * x;
+    if (acc >= 0.5 * total) return 2.0 * x;
+  }
+  return 2.0 * r.back();
+}
+
+double loading_strain_rate(const LoadingSpec& l, double d50, double density) {
+  if (l.strain_rate) return *l.strain_rate;
+  const double inertial = l.inertial_number ? *l.inertial_number : 1e-3;
+  return inertial / (d50 * std::sqrt(density / l.confining_stress));
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kRad2Deg = 180.0 / std::numbers::pi;
+
+// The spheres lying wholly inside `box`.
+specimen::Packing cut(const specimen::Packing& p, const Box& box) {
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(p.size()); ++i) {
+    const double r = p.radii[i];
+    const Vec3 c = p.centres.col(i);
+    if (((c.array() - r) >= box.lo.array()).all() && ((c.array() + r) <= box.hi.array()).all()) keep.push_back(i);
+  }
+  specimen::Packing out;
+  out.centres.resize(3, static_cast<Eigen::Index>(keep.size()));
+  out.radii.resize(static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    out.centres.col(static_cast<Eigen::Index>(k)) = p.centres.col(keep[k]);
+    out.radii[static_cast<Eigen::Index>(k)] = p.radii[keep[k]];
+  }
+  out.box = box;
+  return out;
+}
+
+dem::Wall plate(int axis, bool high, const Box& box) {
+  dem::Wall w;
+  w.axis = axis;
+  w.side = high ? -1 : +1;
+  w.position = high ? box.hi[axis] : box.lo[axis];
+  w.material = dem::WallMaterial{};  // frictionless (the paper)
+  return w;
+}
+
+// A snapshot requested at strain `eps`, with its increment window starting at `start`.
+struct SnapshotTarget {
+  double eps, start;
+  std::string label;
+  bool started = false, written = false;
+  Vec3Array start_position;
+};
+
+// Mean sphere–sphere contacts per sphere, with and without rattlers (spheres with < 2
+// sphere–sphere contacts; contacts of non-rattlers with rattlers are not counted either).
+struct Coordination {
+  double all = 0, no_rattlers = 0, rattler_fraction = 0;
+};
+
+Coordination coordination(const dem::Engine& e, const std::vector<int>& per_sphere) {
+  Coordination c;
+  const auto n = static_cast<double>(per_sphere.size());
+  const long total = std::accumulate(per_sphere.begin(), per_sphere.end(), 0L);
+  c.all = static_cast<double>(total) / n;
+  std::size_t rattlers = 0;
+  for (int k : per_sphere) rattlers += k < 2;
+  const auto& pc = e.pair_contacts();
+  long inner = 0;
+  for (std::size_t k = 0; k < pc.size(); ++k)
+    if (pc.touching[k] && per_sphere[static_cast<std::size_t>(pc.pair[k].a)] >= 2 &&
+        per_sphere[static_cast<std::size_t>(pc.pair[k].b)] >= 2)
+      ++inner;
+  const double active = n - static_cast<double>(rattlers);
+  c.no_rattlers = active > 0 ? 2.0 * static_cast<double>(inner) / active : 0.0;
+  c.rattler_fraction = static_cast<double>(rattlers) / n;
+  return c;
+}
+
+const std::vector<std::string> kTimeseriesColumns = {
+    "step", "time", "eps1", "sigma1", "sigma2", "sigma3", "phi_deg", "epsv", "void_ratio", "coordination",
+    "coordination_no_rattlers", "rattler_fraction", "unbalanced", "inertial_number", "kinetic_energy",
+    "boundary_work", "elastic_energy", "friction_dissipation", "rolling_dissipation", "damping_dissipation",
+    "opening_loss", "energy_balance_error", "width", "height", "depth"};
+
+class Driver {
+ public:
+  Driver(const Scenario& sc, const std::filesystem::path& out, const RunOptions& opt) : sc_(sc), out_(out), opt_(opt) {}
+
+  RunSummary run();
+
+ private:
+  void log(const char* fmt, auto... args) {
+    if (opt_.quiet) return;
+    std::fprintf(stderr, fmt, args...);
+    std::fflush(stderr);
+  }
+  Box current_box() const;
+  void consolidate();
+  void shear();
+  void set_plate_targets(bool all_servo);
+  void output_row();
+  void handle_snapshots();
+  void write_snapshot(SnapshotTarget& t);
+  double eps1() const { return (h0_ - current_box().size()[1]) / h0_; }
+  double stress(int axis) const;  // mean normal stress on the faces normal to axis [Pa]
+
+  const Scenario& sc_;
+  std::filesystem::path out_;
+  RunOptions opt_;
+  RunSummary sum_;
+  std::unique_ptr<dem::Engine> engine_;
+  std::unique_ptr<LateralBoundary> boundary_;
+  int wall_y_[2] = {-1, -1}, wall_z_[2] = {-1, -1};  // driver-owned walls (z only in plane strain)
+  double solid_volume_ = 0, h0_ = 0, v0_ = 0;
+  double t0_ = 0;
+  std::int64_t step0_ = 0;
+  std::vector<std::size_t> id_order_;
+  std::vector<SnapshotTarget> targets_;
+  std::vector<PvdEntry> pvd_;
+  std::unique_ptr<CsvWriter> series_;
+  double next_row_eps_ = 0;
+  Clock::time_point start_time_, last_progress_;
+};
+
+Box Driver::current_box() const {
+  Box b;
+  const auto& w = engine_->walls();
+  b.lo[1] = w[static_cast<std::size_t>(wall_y_[0])].position;
+  b.hi[1] = w[static_cast<std::size_t>(wall_y_[1])].position;
+  if (wall_z_[0] >= 0) {
+    b.lo[2] = w[static_cast<std::size_t>(wall_z_[0])].position;
+    b.hi[2] = w[static_cast<std::size_t>(wall_z_[1])].position;
+  }
+  boundary_->extents(*engine_, b);
+  return b;
+}
+
+double Driver::stress(int axis) const {
+  const Box b = current_box();
+  const auto& w = engine_->walls();
+  if (axis == 1)  // σ1: the top plate, the one that is driven
+    return w[static_cast<std::size_t>(wall_y_[1])].normal_force / face_area(b, 1);
+  if (axis == 2 && wall_z_[0] >= 0)
+    return 0.5 * (w[static_cast<std::size_t>(wall_z_[0])].normal_force + w[static_cast<std::size_t>(wall_z_[1])].normal_force) /
+           face_area(b, 2);
+  return boundary_->stress(*engine_, axis, b);
+}
+
+// During consolidation the plates and z walls are servo walls at σc like the lateral boundary.
+void Driver::set_plate_targets(bool all_servo) {
+  if (!all_servo) return;
+  const Box b = current_box();
+  auto& w = engine_->walls();
+  for (int k : wall_y_) w[static_cast<std::size_t>(k)].target_force = sc_.loading.confining_stress * face_area(b, 1);
+  if (wall_z_[0] >= 0)
+    for (int k : wall_z_) w[static_cast<std::size_t>(k)].target_force = sc_.loading.confining_stress * face_area(b, 2);
+}
+
+RunSummary Driver::run() {
+  start_time_ = last_progress_ = Clock::now();
+  // --- specimen (read before anything is written, so a bad packing leaves no trace) ---
+  specimen::Packing packing = specimen::read_packing(sc_.specimen.packing);
+  if (sc_.specimen.sub_box) packing = cut(packing, *sc_.specimen.sub_box);
+  if (packing.size() < 10)
+    throw InputError(sc_.source + ": the specimen has " + std::to_string(packing.size()) +
+                     " spheres (at least 10 needed; check specimen.sub_box)");
+  const Box box0 = packing.walls();
+  if (!box0.valid()) throw InputError(sc_.specimen.packing.string() + ": the box is empty");
+  const dem::Material& mat = sc_.material;
+  auto spheres = dem::sort_spatially(dem::make_spheres(packing.centres, packing.radii, mat.density));
+  solid_volume_ = packing.solid_volume();
+  sum_.spheres = packing.size();
+  sum_.d50 = mass_median_diameter(packing.radii);
+  sum_.strain_rate = loading_strain_rate(sc_.loading, sum_.d50, mat.density);
+  const double sqrt_rho_p = std::sqrt(mat.density / sc_.loading.confining_stress);
+  sum_.inertial_number = sum_.strain_rate * sum_.d50 * sqrt_rho_p;
+
+  // --- walls ---
+  std::vector<dem::Wall> walls;
+  wall_y_[0] = static_cast<int>(walls.size()), walls.push_back(plate(1, false, box0));
+  wall_y_[1] = static_cast<int>(walls.size()), walls.push_back(plate(1, true, box0));
+  if (sc_.type == TestType::PlaneStrain) {
+    wall_z_[0] = static_cast<int>(walls.size()), walls.push_back(plate(2, false, box0));
+    wall_z_[1] = static_cast<int>(walls.size()), walls.push_back(plate(2, true, box0));
+  }
+  // Quasi-static bound of every servo wall: it may strain the specimen no faster than the
+  // strain rate of the inertial number max_inertial_number, or twice the loading rate if that is
+  // larger (dilatancy can make the lateral strain rate approach the axial one). A wall moving
+  // by v changes its axis' strain by v/(L/2) for the two walls together.
+  const double rate_max = std::max(sc_.servo.max_inertial_number / (sum_.d50 * sqrt_rho_p), 2.0 * sum_.strain_rate);
+  const Vec3 max_speed = 0.5 * rate_max * box0.size();
+  std::vector<int> lateral_axes = {0};
+  if (sc_.type == TestType::Triaxial) lateral_axes.push_back(2);
+  if (sc_.lateral_boundary != LateralBoundaryType::ServoWalls)
+    throw InputError("lateral boundary '" + to_string(sc_.lateral_boundary) + "' is not implemented yet");
+  boundary_ = std::make_unique<ServoWalls>(lateral_axes, sc_.loading.confining_stress, sc_.servo.gain, max_speed);
+  boundary_->add_walls(box0, walls);
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    if (walls[k].control == dem::Wall::Control::Force) continue;
+    walls[k].control = dem::Wall::Control::Force;  // consolidation: every wall at σc
+    walls[k].servo_gain = sc_.servo.gain;
+    walls[k].max_speed = max_speed[walls[k].axis];
+  }
+
+  dem::EngineParams params;
+  params.dt = sc_.engine.time_step_factor * dem::p_wave_time_step(spheres, mat);
+  params.damping = sc_.engine.damping;
+  params.track_energy = true;
+  params.threads = opt_.threads;
+  sum_.time_step = params.dt;
+  engine_ = std::make_unique<dem::Engine>(std::move(spheres), mat, std::move(walls), params);
+  const auto& s = engine_->spheres();
+  id_order_.resize(s.size());
+  std::iota(id_order_.begin(), id_order_.end(), std::size_t{0});
+  std::sort(id_order_.begin(), id_order_.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
+
+  std::filesystem::create_directories(out_ / "snapshots");
+  log("grainhodge run: %s, %s, %zu spheres, d50 = %.3g mm, dt = %.3g s, strain rate %.4g 1/s (I = %.3g)\n",
+      to_string(sc_.type).c_str(), boundary_->name().c_str(), sum_.spheres, sum_.d50 * 1e3, sum_.time_step,
+      sum_.strain_rate, sum_.inertial_number);
+
+  consolidate();
+  shear();
+  sum_.wall_seconds = std::chrono::duration<double>(Clock::now() - start_time_).count();
+
+  Json j;
+  j["scenario"] = sc_.source;
+  j["test"] = to_string(sc_.type);
+  j["lateral_boundary"] = boundary_->name();
+  j["spheres"] = sum_.spheres;
+  j["d50_m"] = sum_.d50;
+  j["time_step_s"] = sum_.time_step;
+  j["strain_rate_per_s"] = sum_.strain_rate;
+  j["inertial_number"] = sum_.inertial_number;
+  j["plate_speed_m_per_s"] = sum_.plate_speed;
+  j["servo_gain"] = sc_.servo.gain;
+  j["servo_max_speed_m_per_s"] = {max_speed[0], max_speed[1], max_speed[2]};
+  j["confining_stress_pa"] = sc_.loading.confining_stress;
+  j["initial_height_m"] = h0_;
+  j["consolidation_steps"] = sum_.consolidation_steps;
+  j["shear_steps"] = sum_.shear_steps;
+  j["final_strain"] = sum_.final_strain;
+  j["peak_phi_deg"] = sum_.peak_phi_deg;
+  j["peak_eps1"] = sum_.peak_eps1;
+  j["max_lateral_stress_error"] = sum_.max_lateral_error;
+  j["snapshots"] = sum_.snapshots;
+  j["wall_seconds"] = sum_.wall_seconds;
+  write_json(out_ / "summary.json", j);
+  return sum_;
+}
+
+void Driver::consolidate() {
+  const ConsolidationSpec& c = sc_.consolidation;
+  const double sc = sc_.loading.confining_stress;
+  for (std::int64_t k = 1; k <= c.max_steps; ++k) {
+    set_plate_targets(true);
+    boundary_->before_step(*engine_, current_box());
+    engine_->step();
+    if (k % 50 != 0) continue;
+    // Every face at σc (the plates each on its own), and the grains at rest.
+    const Box b = current_box();
+    const auto& w = engine_->walls();
+    double worst = 0;
+    for (int wy : wall_y_) worst = std::max(worst, std::abs(w[static_cast<std::size_t>(wy)].normal_force / face_area(b, 1) / sc - 1));
+    for (int axis : {0, 2}) worst = std::max(worst, std::abs(stress(axis) / sc - 1));
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds) {
+      last_progress_ = now;
+      log("consolidation: step %lld, worst wall stress error %.2f %%, unbalanced %.3g\n", static_cast<long long>(k), 100 * worst,
+          engine_->unbalanced_force_ratio());
+    }
+    if (worst < c.stress_tolerance && engine_->unbalanced_force_ratio() < c.unbalanced) {
+      sum_.consolidation_steps = k;
+      log("consolidation: done after %lld steps (worst wall stress error %.2f %%)\n", static_cast<long long>(k), 100 * worst);
+      return;
+    }
+  }
+  throw RuntimeFailure("consolidation to " + std::to_string(sc / 1e3) + " kPa did not converge in " + std::to_string(c.max_steps) +
+                       " steps (raise consolidation.max_steps or loosen consolidation.stress_tolerance / unbalanced)");
+}
+
+void Driver::shear() {
+  // Loading: bottom fixed, top down at constant speed; z walls fixed in plane strain.
+  auto& w = engine_->walls();
+  const Box b0 = current_box();
+  h0_ = b0.size()[1];
+  v0_ = b0.volume();
+  sum_.plate_speed = sum_.strain_rate * h0_;
+  for (int k : wall_y_) w[static_cast<std::size_t>(k)].control = dem::Wall::Control::Velocity;
+  w[static_cast<std::size_t>(wall_y_[0])].velocity = 0.0;
+  w[static_cast<std::size_t>(wall_y_[1])].velocity = -sum_.plate_speed;
+  if (wall_z_[0] >= 0)
+    for (int k : wall_z_) {
+      w[static_cast<std::size_t>(k)].control = dem::Wall::Control::Velocity;
+      w[static_cast<std::size_t>(k)].velocity = 0.0;
+    }
+  // ε1 = 0: displacements, rotations, time and energies count from here.
+  engine_->spheres_mutable().reset_reference();
+  engine_->reset_energy();
+  t0_ = engine_->time();
+  step0_ = engine_->step_count();
+
+  // Snapshot targets: the requested strains and the regular ones, merged by their label.
+  const OutputSpec& o = sc_.output;
+  std::vector<double> eps = o.snapshot_strains;
+  if (o.snapshot_interval > 0)
+    for (long k = 0; k * o.snapshot_interval <= sc_.loading.final_strain + 1e-12; ++k) eps.push_back(static_cast<double>(k) * o.snapshot_interval);
+  std::sort(eps.begin(), eps.end());
+  for (double e : eps) {
+    e = std::min(e, sc_.loading.final_strain);
+    if (!targets_.empty() && strain_label(e) == targets_.back().label) continue;
+    targets_.push_back({e, std::max(0.0, e - o.increment_window), strain_label(e), false, false, {}});
+  }
+
+  series_ = std::make_unique<CsvWriter>(kTimeseriesColumns);
+  next_row_eps_ = 0;
+  const double final_strain = sc_.loading.final_strain;
+  handle_snapshots();
+  output_row();
+  const auto shear_start = Clock::now();
+  while (eps1() < final_strain) {
+    if (opt_.max_steps > 0 && engine_->step_count() - step0_ >= opt_.max_steps) break;
+    boundary_->before_step(*engine_, current_box());
+    engine_->step();
+    const double e = eps1();
+    handle_snapshots();
+    if (e >= next_row_eps_ || e >= final_strain) output_row();
+    const auto now = Clock::now();
+    if (!opt_.quiet && std::chrono::duration<double>(now - last_progress_).count() > o.progress_seconds) {
+      last_progress_ = now;
+      const double secs = std::chrono::duration<double>(now - shear_start).count();
+      const double steps = static_cast<double>(engine_->step_count() - step0_);
+      const double rate = steps / secs;
+      const double remaining = (final_strain - e) / (sum_.strain_rate * engine_->params().dt) / rate;
+      log("step %lld  eps1 %.4f  sigma1 %.1f kPa  sigma3 %.1f kPa  %.0f steps/s  ETA %.0f s\n",
+          static_cast<long long>(steps), e, stress(1) / 1e3, stress(0) / 1e3, rate, remaining);
+    }
+  }
+  sum_.shear_steps = engine_->step_count() - step0_;
+  sum_.final_strain = eps1();
+  if (!targets_.empty() && eps1() >= final_strain) {
+    // Rounding can leave the final target a hair above the last strain reached.
+    for (auto& t : targets_)
+      if (!t.written && t.started) write_snapshot(t);
+  }
+}
+
+void Driver::handle_snapshots() {
+  const double e = eps1();
+  const auto& s = engine_->spheres();
+  for (auto& t : targets_) {
+    if (!t.started && e >= t.start - 1e-12) {
+      t.started = true;
+      t.start_position = s.position;
+    }
+    if (t.started && !t.written && e >= t.eps - 1e-12) write_snapshot(t);
+  }
+}
+
+void Driver::write_snapshot(SnapshotTarget& t) {
+  const std::vector<int> contacts = engine_->contacts_per_sphere();
+  SnapshotView v;
+  v.eps1 = eps1();
+  v.step = engine_->step_count() - step0_;
+  v.time = engine_->time() - t0_;
+  v.box = current_box();
+  v.spheres = &engine_->spheres();
+  v.contacts = &contacts;
+  v.window_start = &t.start_position;
+  v.id_order = &id_order_;
+  const std::string stem = "eps_" + t.label;
+  write_snapshot_csv(out_ / "snapshots" / (stem + ".csv"), v);
+  if (sc_.output.vtk) {
+    write_snapshot_vtk(out_ / "snapshots" / (stem + ".vtk"), v);
+    pvd_.push_back({v.eps1, stem + ".vtk"});
+    write_pvd(out_ / "snapshots" / "particles.pvd", pvd_);
+  }
+  t.written = true;
+  t.start_position.resize(3, 0);  // the window is no longer needed
+  ++sum_.snapshots;
+}
+
+void Driver::output_row() {
+  const double e = eps1();
+  while (next_row_eps_ <= e + 1e-12) next_row_eps_ += sc_.output.interval_strain;
+  const Box b = current_box();
+  const auto& s = engine_->spheres();
+  // No sphere may leave the specimen (a servo wall running away, an unstable step).
+  const double rmax = s.radius.maxCoeff();
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+    if (((s.position.col(i).array() < b.lo.array() - rmax) || (s.position.col(i).array() > b.hi.array() + rmax)).any())
+      throw RuntimeFailure("sphere " + std::to_string(s.id[static_cast<std::size_t>(i)]) + " left the specimen at eps1 = " +
+                           std::to_string(e) + " (unstable run: lower engine.time_step_factor or servo.gain)");
+  const double s1 = stress(1), s2 = stress(2), s3 = stress(0);
+  const double phi = std::asin(std::clamp((s1 - s3) / (s1 + s3), -1.0, 1.0)) * kRad2Deg;
+  const double volume = b.volume();
+  const double epsv = (volume - v0_) / v0_;  // > 0: dilation
+  const double void_ratio = (volume - solid_volume_) / solid_volume_;
+  const auto per_sphere = engine_->contacts_per_sphere();
+  const Coordination c = coordination(*engine_, per_sphere);
+  // Inertial number of the actual deformation: current axial strain rate v/h, mean stress p.
+  const double p = (s1 + s2 + s3) / 3.0;
+  const double rate = sum_.plate_speed / b.size()[1];
+  const double inertial = p > 0 ? rate * sum_.d50 * std::sqrt(sc_.material.density / p) : 0.0;
+  const dem::Energy& en = engine_->energy();
+  series_->row({static_cast<double>(engine_->step_count() - step0_), engine_->time() - t0_, e, s1, s2, s3, phi, epsv,
+                void_ratio, c.all, c.no_rattlers, c.rattler_fraction, engine_->unbalanced_force_ratio(), inertial,
+                en.kinetic(), en.boundary_work, en.elastic(), en.friction_dissipation, en.rolling_dissipation,
+                en.damping_dissipation, en.opening_loss, en.balance_error(), b.size()[0], b.size()[1], b.size()[2]});
+  series_->write(out_ / "timeseries.csv");
+  if (phi > sum_.peak_phi_deg) sum_.peak_phi_deg = phi, sum_.peak_eps1 = e;
+  if (e >= 0.001) {
+    const double sc = sc_.loading.confining_stress;
+    sum_.max_lateral_error = std::max(sum_.max_lateral_error, std::abs(s3 / sc - 1));
+    if (sc_.type == TestType::Triaxial) sum_.max_lateral_error = std::max(sum_.max_lateral_error, std::abs(s2 / sc - 1));
+  }
+}
+
+}  // namespace
+
+RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options) {
+  validate(scenario);
+  Driver d(scenario, out, options);
+  return d.run();
+}
+
+}  // namespace gh::scenario

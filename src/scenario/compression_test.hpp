@@ -1,0 +1,54 @@
+#pragma once
+// The compression test driver (docs/scenario.md):
+//   1. specimen from a packing; walls at its '# box' (or the sub-box cut);
+//   2. isotropic consolidation: every wall servo-controlled to σc until all wall stresses are
+//      within the tolerance and the unbalanced force ratio is small;
+//   3. shearing: bottom plate fixed, top plate down at v = ε̇·h0, z walls fixed (plane strain) or
+//      kept at σc (triaxial), lateral boundary at σc; displacements, rotations, energies and time
+//      counted from the start of shearing (ε1 = 0);
+//   4. outputs at every interval: timeseries.csv, snapshots/eps_<ε1>.csv, snapshots/particles.pvd.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "scenario/scenario.hpp"
+
+namespace gh::scenario {
+
+struct RunOptions {
+  bool quiet = false;  // no progress lines on stderr
+  int threads = 0;     // OpenMP threads of the engine (0: OpenMP's default)
+  // Stops the run early after this many shearing steps (0: run to the final strain); for tests.
+  std::int64_t max_steps = 0;
+};
+
+struct RunSummary {
+  std::size_t spheres = 0;
+  double d50 = 0.0;              // mass-median diameter [m]
+  double time_step = 0.0;        // [s]
+  double strain_rate = 0.0;      // ε̇ of the top plate [1/s]
+  double inertial_number = 0.0;  // nominal I = ε̇·d50·sqrt(ρ/σc)
+  double plate_speed = 0.0;      // [m/s]
+  std::int64_t consolidation_steps = 0, shear_steps = 0;
+  double final_strain = 0.0;
+  double peak_phi_deg = 0.0, peak_eps1 = 0.0;
+  // Largest |σ3/σc − 1| over the timeseries rows after ε1 = 0.1 % (and σ2 in triaxial).
+  double max_lateral_error = 0.0;
+  double wall_seconds = 0.0;
+  std::size_t snapshots = 0;
+};
+
+// Runs the test, writing into `out` (created if needed; existing files are overwritten).
+// InputError for an invalid scenario or packing (before anything is written), RuntimeFailure if
+// consolidation does not converge or a sphere leaves the specimen.
+RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options = {});
+
+// Mass-median diameter: the diameter below which half of the solid volume lies [m].
+double mass_median_diameter(const Eigen::VectorXd& radius);
+
+// Loading strain rate from the scenario: the given ε̇, or the one of the given (or default 1e-3)
+// inertial number I: ε̇ = I / (d50·sqrt(ρ/σc)).
+double loading_strain_rate(const LoadingSpec& l, double d50, double density);
+
+}  // namespace gh::scenario

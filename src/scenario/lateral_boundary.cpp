@@ -1,0 +1,54 @@
+#include "scenario/lateral_boundary.hpp"
+
+#include <stdexcept>
+
+namespace gh::scenario {
+
+ServoWalls::ServoWalls(std::vector<int> axes, double confining_stress, double gain, Vec3 max_speed)
+    : axes_(std::move(axes)), sigma_c_(confining_stress), gain_(gain), max_speed_(max_speed) {
+  for (int a : axes_)
+    if (a < 0 || a > 2 || a == 1) throw std::invalid_argument("ServoWalls: lateral axes are x (0) and z (2)");
+}
+
+void ServoWalls::add_walls(const Box& box, std::vector<dem::Wall>& walls) {
+  for (int a : axes_)
+    for (int high = 0; high < 2; ++high) {
+      dem::Wall w;
+      w.axis = a;
+      w.side = high ? -1 : +1;
+      w.position = high ? box.hi[a] : box.lo[a];
+      w.material = dem::WallMaterial{};  // frictionless (the paper)
+      w.control = dem::Wall::Control::Force;
+      w.servo_gain = gain_;
+      w.max_speed = max_speed_[a];
+      w.target_force = sigma_c_ * face_area(box, a);
+      (high ? high_[a] : low_[a]) = static_cast<int>(walls.size());
+      walls.push_back(w);
+    }
+}
+
+void ServoWalls::before_step(dem::Engine& engine, const Box& current) {
+  auto& walls = engine.walls();
+  for (int a : axes_) {
+    const double target = sigma_c_ * face_area(current, a);
+    walls[static_cast<std::size_t>(low_[a])].target_force = target;
+    walls[static_cast<std::size_t>(high_[a])].target_force = target;
+  }
+}
+
+void ServoWalls::extents(const dem::Engine& engine, Box& box) const {
+  const auto& walls = engine.walls();
+  for (int a : axes_) {
+    box.lo[a] = walls[static_cast<std::size_t>(low_[a])].position;
+    box.hi[a] = walls[static_cast<std::size_t>(high_[a])].position;
+  }
+}
+
+double ServoWalls::stress(const dem::Engine& engine, int axis, const Box& current) const {
+  if (low_[axis] < 0) throw std::invalid_argument("ServoWalls::stress: axis not controlled by these walls");
+  const auto& walls = engine.walls();
+  const double f = 0.5 * (walls[static_cast<std::size_t>(low_[axis])].normal_force + walls[static_cast<std::size_t>(high_[axis])].normal_force);
+  return f / face_area(current, axis);
+}
+
+}  // namespace gh::scenario

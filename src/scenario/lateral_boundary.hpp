@@ -1,0 +1,61 @@
+#pragma once
+// The lateral boundary of a compression test: whatever keeps the confining stress σc on the faces
+// that are not loaded (plane strain: the two x faces; triaxial: the x and z faces). The driver owns
+// the plates (y) and, in plane strain, the fixed z walls; a boundary owns its faces. Rigid servo
+// walls implement it now; a flexible membrane (external forces on the outermost grains) will be a
+// second implementation of the same interface.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/geometry.hpp"
+#include "dem/engine.hpp"
+
+namespace gh::scenario {
+
+class LateralBoundary {
+ public:
+  virtual ~LateralBoundary() = default;
+  virtual std::string name() const = 0;
+  // Adds the boundary's walls (if it has any) for the initial box, before the engine is built.
+  virtual void add_walls(const Box& box, std::vector<dem::Wall>& walls) = 0;
+  // Called before every time step with the specimen's current extents: refreshes the loads
+  // (targets, pressures) so that σc acts on the current face areas.
+  virtual void before_step(dem::Engine& engine, const Box& current) = 0;
+  // The boundary's current extents along its axes, written into `box` (other axes untouched).
+  virtual void extents(const dem::Engine& engine, Box& box) const = 0;
+  // Measured normal stress on the faces normal to `axis` (mean of both faces, compressive
+  // positive) [Pa], from the forces the boundary exerts, over the current face area.
+  virtual double stress(const dem::Engine& engine, int axis, const Box& current) const = 0;
+  // The lateral axes it controls.
+  virtual const std::vector<int>& axes() const = 0;
+};
+
+// Face area normal to `axis` of a box [m²].
+inline double face_area(const Box& b, int axis) {
+  const Vec3 s = b.size();
+  return s[(axis + 1) % 3] * s[(axis + 2) % 3];
+}
+
+// Rigid frictionless walls, servo-controlled (dem::Wall::Control::Force) so that each pushes with
+// σc × its current face area. Each step the engine moves a wall by gain·(F − F_target)/K, K the
+// summed normal stiffness of its contacts, at most `max_speed[axis]`·dt.
+class ServoWalls : public LateralBoundary {
+ public:
+  ServoWalls(std::vector<int> axes, double confining_stress, double gain, Vec3 max_speed);
+  std::string name() const override { return "servo_walls"; }
+  void add_walls(const Box& box, std::vector<dem::Wall>& walls) override;
+  void before_step(dem::Engine& engine, const Box& current) override;
+  void extents(const dem::Engine& engine, Box& box) const override;
+  double stress(const dem::Engine& engine, int axis, const Box& current) const override;
+  const std::vector<int>& axes() const override { return axes_; }
+
+ private:
+  std::vector<int> axes_;
+  double sigma_c_, gain_;
+  Vec3 max_speed_;
+  // Index in the engine's wall list of the low and high wall of each axis (−1: not ours).
+  int low_[3] = {-1, -1, -1}, high_[3] = {-1, -1, -1};
+};
+
+}  // namespace gh::scenario

@@ -1,0 +1,161 @@
+#include "scenario/scenario.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "core/atomic_file.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+
+namespace gh::scenario {
+
+std::string to_string(TestType t) { return t == TestType::PlaneStrain ? "plane_strain" : "triaxial"; }
+std::string to_string(LateralBoundaryType t) { return t == LateralBoundaryType::ServoWalls ? "servo_walls" : "membrane"; }
+
+std::string strain_label(double eps) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4f", eps);
+  return buf;
+}
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The checks that do not depend on how the scenario was written down; messages go to `problem`.
+template <class Problem>
+void check(const Scenario& s, Problem&& problem) {
+  if (s.specimen.packing.empty())
+    problem("specimen.packing is required (an x,y,z,r CSV with a '# box' line)");
+  else if (!std::filesystem::is_regular_file(s.specimen.packing))
+    problem("specimen.packing: no such file '" + s.specimen.packing.string() + "'");
+  if (s.specimen.sub_box && !s.specimen.sub_box->valid())
+    problem("specimen.sub_box: each upper bound must exceed the lower (x0 y0 z0 x1 y1 z1)");
+  if (s.lateral_boundary == LateralBoundaryType::Membrane)
+    problem("test.lateral_boundary = 'membrane' is not implemented yet (issue 4); use 'servo_walls'");
+  const LoadingSpec& l = s.loading;
+  if (!(l.confining_stress > 0)) problem("test.confining_stress must be > 0 Pa");
+  if (l.strain_rate && l.inertial_number)
+    problem("test: give either strain_rate or inertial_number, not both (they set the same plate speed)");
+  if (l.strain_rate && !(*l.strain_rate > 0)) problem("test.strain_rate must be > 0 1/s (the top plate moves down)");
+  if (l.inertial_number && !(*l.inertial_number > 0)) problem("test.inertial_number must be > 0");
+  if (!(l.final_strain > 0 && l.final_strain < 0.9)) problem("test.final_strain must lie in (0, 0.9)");
+  const OutputSpec& o = s.output;
+  if (!(o.interval_strain > 0)) problem("output.interval_strain must be > 0");
+  if (!(o.increment_window > 0)) problem("output.increment_window must be > 0");
+  if (!(o.snapshot_interval >= 0)) problem("output.snapshot_interval must be ≥ 0 (0: none)");
+  for (std::size_t i = 0; i < o.snapshot_strains.size(); ++i) {
+    const double e = o.snapshot_strains[i];
+    if (e < 0) problem("output.snapshot_strains: " + strain_label(e) + " is negative");
+    if (e > l.final_strain + 1e-12)
+      problem("output.snapshot_strains: " + strain_label(e) + " lies beyond test.final_strain = " + strain_label(l.final_strain));
+    if (i > 0 && !(e > o.snapshot_strains[i - 1]))
+      problem("output.snapshot_strains must be strictly increasing (" + strain_label(o.snapshot_strains[i - 1]) +
+              " is followed by " + strain_label(e) + ")");
+  }
+  if (!(s.engine.time_step_factor > 0 && s.engine.time_step_factor <= 1))
+    problem("engine.time_step_factor must lie in (0, 1]");
+  if (!(s.engine.damping >= 0 && s.engine.damping < 1)) problem("engine.damping must lie in [0, 1)");
+  if (!(s.servo.gain > 0 && s.servo.gain <= 1)) problem("servo.gain must lie in (0, 1]");
+  if (!(s.servo.max_inertial_number > 0)) problem("servo.max_inertial_number must be > 0");
+  if (!(s.consolidation.stress_tolerance > 0)) problem("consolidation.stress_tolerance must be > 0");
+  if (!(s.consolidation.unbalanced > 0)) problem("consolidation.unbalanced must be > 0");
+  if (s.consolidation.max_steps <= 0) problem("consolidation.max_steps must be > 0");
+}
+
+}  // namespace
+
+void validate(const Scenario& s) {
+  std::vector<std::string> problems;
+  check(s, [&](const std::string& p) { problems.push_back(p); });
+  if (problems.empty()) return;
+  std::string text = problems.size() == 1 ? problems[0] : std::to_string(problems.size()) + " problems in the scenario:";
+  if (problems.size() > 1)
+    for (const auto& p : problems) text += "\n  " + p;
+  throw InputError(text);
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
+  Config cfg = Config::parse(text, source);
+  Scenario s;
+  s.source = source;
+
+  auto sp = cfg.section("specimen");
+  const std::string packing = sp.string("packing", "");
+  if (!packing.empty()) {
+    std::filesystem::path p(packing);
+    s.specimen.packing = p.is_absolute() ? p : base_dir / p;
+  }
+  if (sp.has("sub_box")) {
+    const auto b = sp.numbers("sub_box", {});
+    if (b.size() != 6)
+      cfg.problem(source + ": 'specimen.sub_box' needs 6 numbers [x0, y0, z0, x1, y1, z1] in m");
+    else
+      s.specimen.sub_box = Box{Vec3(b[0], b[1], b[2]), Vec3(b[3], b[4], b[5])};
+  }
+
+  auto mat = cfg.section("material");
+  dem::Material& m = s.material;
+  m.young = mat.number("young", m.young, Range::positive());
+  m.stiffness_ratio = mat.number("stiffness_ratio", m.stiffness_ratio, Range::positive());
+  m.friction_angle = mat.number("friction_angle_deg", m.friction_angle / kDeg, Range::half_open(0.0, 90.0)) * kDeg;
+  m.rolling_stiffness = mat.number("rolling_stiffness", m.rolling_stiffness, Range::non_negative());
+  m.rolling_limit = mat.number("rolling_limit", m.rolling_limit, Range::non_negative());
+  m.density = mat.number("density", m.density, Range::positive());
+  m.twisting = mat.boolean("twisting", m.twisting);
+
+  auto test = cfg.section("test");
+  const std::string type = test.string("type", "plane_strain", {"plane_strain", "triaxial"});
+  s.type = type == "triaxial" ? TestType::Triaxial : TestType::PlaneStrain;
+  const std::string lb = test.string("lateral_boundary", "servo_walls", {"servo_walls", "membrane"});
+  s.lateral_boundary = lb == "membrane" ? LateralBoundaryType::Membrane : LateralBoundaryType::ServoWalls;
+  LoadingSpec& l = s.loading;
+  l.confining_stress = test.number("confining_stress", l.confining_stress, Range::positive());
+  // Read without a range so that a negative speed gets the specific message of check().
+  if (test.has("strain_rate")) l.strain_rate = test.number("strain_rate", 0.0);
+  if (test.has("inertial_number")) l.inertial_number = test.number("inertial_number", 0.0);
+  l.final_strain = test.number("final_strain", l.final_strain);
+
+  auto con = cfg.section("consolidation");
+  s.consolidation.stress_tolerance = con.number("stress_tolerance", s.consolidation.stress_tolerance, Range::positive());
+  s.consolidation.unbalanced = con.number("unbalanced", s.consolidation.unbalanced, Range::positive());
+  s.consolidation.max_steps = con.integer("max_steps", s.consolidation.max_steps, 1);
+
+  auto servo = cfg.section("servo");
+  s.servo.gain = servo.number("gain", s.servo.gain, {0.0, 1.0, true, false});
+  s.servo.max_inertial_number = servo.number("max_inertial_number", s.servo.max_inertial_number, Range::positive());
+
+  auto eng = cfg.section("engine");
+  s.engine.time_step_factor = eng.number("time_step_factor", s.engine.time_step_factor, {0.0, 1.0, true, false});
+  s.engine.damping = eng.number("damping", s.engine.damping, Range::half_open(0.0, 1.0));
+
+  auto out = cfg.section("output");
+  OutputSpec& o = s.output;
+  o.interval_strain = out.number("interval_strain", o.interval_strain, Range::positive());
+  if (out.has("snapshot_strains")) {
+    o.snapshot_strains = out.numbers("snapshot_strains", {});
+  } else {
+    // The default list, capped by the final strain, which then gets its own snapshot.
+    std::vector<double> capped;
+    for (double e : o.snapshot_strains)
+      if (e < l.final_strain - 1e-12) capped.push_back(e);
+    capped.push_back(l.final_strain);
+    o.snapshot_strains = capped;
+  }
+  o.snapshot_interval = out.number("snapshot_interval", o.snapshot_interval, Range::non_negative());
+  o.increment_window = out.number("increment_window", o.increment_window, Range::positive());
+  o.vtk = out.boolean("vtk", o.vtk);
+  o.progress_seconds = out.number("progress_seconds", o.progress_seconds, Range::positive());
+
+  check(s, [&](const std::string& p) { cfg.problem(source + ": " + p); });
+  cfg.finish();
+  return s;
+}
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  if (!std::filesystem::is_regular_file(file)) throw InputError("scenario file '" + file.string() + "' not found");
+  return parse_scenario(read_file(file), file.string(), file.parent_path());
+}
+
+}  // namespace gh::scenario

@@ -1,0 +1,95 @@
+#pragma once
+// A compression test described by a scenario file (docs/scenario.md lists every key).
+//
+// Two tests share one driver: plane strain (the paper's section 3: front/rear walls fixed in z)
+// and triaxial (σ2 = σ3 = σc on the four lateral faces). The lateral boundary that keeps σc is a
+// separate choice: rigid servo walls now, a flexible membrane later (issue 4).
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geometry.hpp"
+#include "dem/material.hpp"
+
+namespace gh::scenario {
+
+enum class TestType { PlaneStrain, Triaxial };
+enum class LateralBoundaryType { ServoWalls, Membrane };
+
+std::string to_string(TestType t);
+std::string to_string(LateralBoundaryType t);
+
+struct SpecimenSpec {
+  std::filesystem::path packing;  // x,y,z,r CSV; its '# box' line gives the initial walls
+  // Optional cut: keep only the spheres lying wholly inside this box and use it as the walls
+  // (a smaller specimen from a big packing, e.g. for quick tests).
+  std::optional<Box> sub_box;
+};
+
+struct LoadingSpec {
+  double confining_stress = 200e3;  // σc [Pa]
+  // Exactly one of the two sets the top plate's speed v = ε̇·h0; with neither, I = 1e-3.
+  std::optional<double> strain_rate;      // ε̇ [1/s]
+  std::optional<double> inertial_number;  // I = ε̇·d50·sqrt(ρ/σc) [-]
+  double final_strain = 0.30;             // ε1 at which the test stops [-]
+};
+
+struct ConsolidationSpec {
+  // Isotropic consolidation to σc before shearing: every wall servo-controlled until every wall
+  // stress is within `stress_tolerance` of σc and the unbalanced force ratio below `unbalanced`.
+  double stress_tolerance = 0.005;  // relative [-]
+  double unbalanced = 0.01;         // [-]
+  long max_steps = 400000;
+};
+
+struct ServoSpec {
+  double gain = 0.5;  // fraction of the stiffness-predicted wall correction applied per step
+  // Quasi-static speed bound of a servo wall: it may not strain the specimen faster than the
+  // strain rate of inertial number `max_inertial_number` (and never slower than twice the
+  // loading rate, which dilatancy may demand).
+  double max_inertial_number = 1e-3;
+};
+
+struct EngineSpec {
+  double time_step_factor = 0.5;  // dt = factor · R_min·sqrt(ρ/E_c)
+  double damping = 0.08;          // α of eq. 8
+};
+
+struct OutputSpec {
+  double interval_strain = 0.001;  // a timeseries row every Δε1 [-]
+  std::vector<double> snapshot_strains = {0.0, 0.015, 0.03, 0.05, 0.10, 0.20, 0.30};
+  double snapshot_interval = 0.01;  // regular snapshots every Δε1 (0: none) [-]
+  double increment_window = 0.005;  // Δε1 of the snapshot displacement increments d [-]
+  bool vtk = true;                  // ParaView series next to the CSV snapshots
+  double progress_seconds = 5.0;    // a progress line every this many seconds
+};
+
+struct Scenario {
+  std::string source;  // file it came from, for messages
+  TestType type = TestType::PlaneStrain;
+  LateralBoundaryType lateral_boundary = LateralBoundaryType::ServoWalls;
+  SpecimenSpec specimen;
+  dem::Material material;  // the paper's constants unless overridden
+  LoadingSpec loading;
+  ConsolidationSpec consolidation;
+  ServoSpec servo;
+  EngineSpec engine;
+  OutputSpec output;
+};
+
+// Reads and validates a scenario file: unknown keys, wrong types, out-of-range values, a missing
+// specimen file, both a strain rate and an inertial number, strain targets out of order or beyond
+// the final strain, an unimplemented boundary: InputError listing every problem. Relative paths
+// are taken relative to the file's folder. When `snapshot_strains` is absent, the default list is
+// capped at the final strain (and the final strain added).
+Scenario load_scenario(const std::filesystem::path& file);
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir);
+
+// Checks a scenario built in code the same way (InputError listing every problem).
+void validate(const Scenario& s);
+
+// Strings like "0.0150": ε1 with 4 decimals, as in snapshot file names.
+std::string strain_label(double eps);
+
+}  // namespace gh::scenario

@@ -1,0 +1,211 @@
+// Plane strain compression with servo walls on a small dense specimen cut from the 10k packing
+// (the spheres wholly inside 22.5 × 40 × 9 mm, about 800 of them), run once to ε1 = 8 % and
+// checked against what the set-up and the physics of a dense sand demand. A short triaxial run
+// checks σ2 = σ3 = σc.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+#include "core/atomic_file.hpp"
+#include "core/csv.hpp"
+#include "core/json.hpp"
+#include "scenario/compression_test.hpp"
+#include "scenario/output.hpp"
+
+namespace fs = std::filesystem;
+using namespace gh::scenario;
+
+namespace {
+
+const fs::path kPacking = fs::path(GH_SOURCE_DIR) / ".." / "shared" / "bench" / "packing_10k.csv";
+constexpr double kSigmaC = 200e3;
+
+Scenario small_plane_strain() {
+  Scenario s;
+  s.source = "test_compression";
+  s.specimen.packing = kPacking;
+  s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0225, 0.040, 0.009)};
+  s.loading.confining_stress = kSigmaC;
+  s.loading.strain_rate = 10.0;  // I ≈ 2e-3: quasi-static enough for the trends, fast enough for CI
+  s.loading.final_strain = 0.08;
+  s.output.interval_strain = 0.001;
+  s.output.snapshot_strains = {0.0, 0.010, 0.015, 0.03, 0.05, 0.08};
+  s.output.snapshot_interval = 0.0;
+  s.output.increment_window = 0.005;
+  return s;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("gh_scen_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+class PlaneStrainRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = temp_dir("ps");
+    summary_ = run_compression(small_plane_strain(), dir_, {.quiet = true});
+    series_ = gh::read_csv(dir_ / "timeseries.csv");
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static Eigen::VectorXd col(const char* name) { return series_.column(name); }
+
+  static inline fs::path dir_;
+  static inline RunSummary summary_;
+  static inline gh::CsvTable series_;
+};
+
+}  // namespace
+
+TEST_F(PlaneStrainRun, ReachesTheFinalStrain) {
+  EXPECT_GE(summary_.final_strain, 0.08);
+  EXPECT_GT(summary_.spheres, 500u);
+  const Eigen::VectorXd eps = col("eps1");
+  EXPECT_EQ(eps[0], 0.0);
+  for (Eigen::Index i = 1; i < eps.size(); ++i) EXPECT_GT(eps[i], eps[i - 1]);
+  // One row per 0.1 % of strain (plus the first).
+  EXPECT_NEAR(static_cast<double>(eps.size()), 81.0, 1.0);
+  const gh::Json j = gh::read_json(dir_ / "summary.json");
+  EXPECT_NEAR(j["inertial_number"].get<double>(), summary_.inertial_number, 1e-15);
+}
+
+TEST_F(PlaneStrainRun, Sigma3HeldAtTheConfiningStressByTheServoWalls) {
+  const Eigen::VectorXd eps = col("eps1"), s3 = col("sigma3");
+  double worst = 0;
+  for (Eigen::Index i = 0; i < eps.size(); ++i)
+    if (eps[i] >= 0.001) worst = std::max(worst, std::abs(s3[i] / kSigmaC - 1));
+  EXPECT_LT(worst, 0.01);
+  EXPECT_NEAR(summary_.max_lateral_error, worst, 1e-12);
+}
+
+TEST_F(PlaneStrainRun, Sigma1EqualsSigmaCAtTheStart) {
+  EXPECT_NEAR(col("sigma1")[0] / kSigmaC, 1.0, 0.02);
+  EXPECT_NEAR(col("sigma2")[0] / kSigmaC, 1.0, 0.02);
+  EXPECT_NEAR(col("phi_deg")[0], 0.0, 1.0);
+}
+
+TEST_F(PlaneStrainRun, FrontAndRearWallsStayFixed) {
+  const Eigen::VectorXd depth = col("depth");
+  for (Eigen::Index i = 1; i < depth.size(); ++i) EXPECT_EQ(depth[i], depth[0]);
+  // The loaded height follows the plate: h = h0·(1 − ε1).
+  const Eigen::VectorXd h = col("height"), eps = col("eps1");
+  for (Eigen::Index i = 0; i < h.size(); ++i) EXPECT_NEAR(h[i], h[0] * (1 - eps[i]), 1e-12);
+}
+
+TEST_F(PlaneStrainRun, DenseSandHardensToAPeakThenSoftens) {
+  const Eigen::VectorXd eps = col("eps1"), phi = col("phi_deg");
+  Eigen::Index peak = 0;
+  phi.maxCoeff(&peak);
+  // A peak inside the run, well above the residual friction of the model, then a clear drop.
+  EXPECT_GT(eps[peak], 0.005);
+  EXPECT_LT(eps[peak], 0.07);
+  EXPECT_GT(phi[peak], 25.0);
+  EXPECT_LT(phi[phi.size() - 1], phi[peak] - 1.5);
+}
+
+TEST_F(PlaneStrainRun, DenseSandContractsThenDilates) {
+  // epsv = ΔV/V0, > 0 for dilation: first negative (contraction), then rising well above its minimum.
+  const Eigen::VectorXd eps = col("eps1"), ev = col("epsv");
+  Eigen::Index low = 0;
+  ev.minCoeff(&low);
+  EXPECT_LT(ev[low], 0.0);
+  EXPECT_LT(eps[low], 0.03);
+  EXPECT_GT(ev[ev.size() - 1], ev[low] + 0.01);
+  EXPECT_GT(ev[ev.size() - 1], 0.0);
+}
+
+TEST_F(PlaneStrainRun, EnergyBalanceCloses) {
+  const Eigen::VectorXd work = col("boundary_work"), err = col("energy_balance_error");
+  const double w = work[work.size() - 1];
+  EXPECT_GT(w, 0.0);
+  EXPECT_LT(std::abs(err[err.size() - 1]), 0.01 * w);
+}
+
+TEST_F(PlaneStrainRun, CoordinationAndVoidRatioAreSensible) {
+  const Eigen::VectorXd z = col("coordination"), z2 = col("coordination_no_rattlers"), e = col("void_ratio");
+  EXPECT_GT(z[0], 3.0);
+  EXPECT_GE(z2[0], z[0]);
+  EXPECT_GT(e[0], 0.4);
+  EXPECT_LT(e[0], 0.9);
+  EXPECT_LT(z[z.size() - 1], z[0]);  // dilatancy opens contacts
+}
+
+TEST_F(PlaneStrainRun, SnapshotFilesHaveTheExactFormat) {
+  for (const char* label : {"0.0000", "0.0100", "0.0150", "0.0300", "0.0500", "0.0800"}) {
+    const fs::path p = dir_ / "snapshots" / ("eps_" + std::string(label) + ".csv");
+    ASSERT_TRUE(fs::exists(p)) << p;
+    const std::string text = gh::read_file(p);
+    const auto l1 = text.find('\n'), l2 = text.find('\n', l1 + 1), l3 = text.find('\n', l2 + 1);
+    EXPECT_EQ(text.substr(0, 6), "# box ");
+    EXPECT_EQ(text.substr(l1 + 1, 7), "# eps1 ");
+    EXPECT_NE(text.substr(l1 + 1, l2 - l1 - 1).find(" step "), std::string::npos);
+    EXPECT_NE(text.substr(l1 + 1, l2 - l1 - 1).find(" time "), std::string::npos);
+    EXPECT_EQ(text.substr(l2 + 1, l3 - l2 - 1), kSnapshotHeader);
+    const gh::CsvTable t = gh::read_csv(p);
+    EXPECT_EQ(t.rows.rows(), static_cast<Eigen::Index>(summary_.spheres));
+    const Eigen::VectorXd id = t.column("id");
+    for (Eigen::Index i = 1; i < id.size(); ++i) ASSERT_GT(id[i], id[i - 1]);
+    // The box line: 6 numbers, z extents those of the fixed walls.
+    double b[6];
+    ASSERT_EQ(std::sscanf(text.c_str(), "# box %lf %lf %lf %lf %lf %lf", b, b + 1, b + 2, b + 3, b + 4, b + 5), 6);
+    EXPECT_NEAR(b[5] - b[2], col("depth")[0], 1e-15);
+    double e = -1;
+    ASSERT_EQ(std::sscanf(text.c_str() + l1 + 1, "# eps1 %lf", &e), 1);
+    EXPECT_NEAR(e, std::stod(label), 5e-5);
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "snapshots" / "particles.pvd"));
+  EXPECT_TRUE(fs::exists(dir_ / "snapshots" / "eps_0.0150.vtk"));
+  const std::string pvd = gh::read_file(dir_ / "snapshots" / "particles.pvd");
+  EXPECT_NE(pvd.find("file=\"eps_0.0150.vtk\""), std::string::npos);
+}
+
+TEST_F(PlaneStrainRun, IncrementIsTheDisplacementDifferenceOverTheWindow) {
+  // d(1.5 %) over Δε1 = 0.5 % must equal u(1.5 %) − u(1.0 %) read from the two snapshots.
+  const gh::CsvTable a = gh::read_csv(dir_ / "snapshots" / "eps_0.0100.csv");
+  const gh::CsvTable b = gh::read_csv(dir_ / "snapshots" / "eps_0.0150.csv");
+  double biggest = 0;
+  for (const char* k : {"x", "y", "z"}) {
+    const std::string c(k);
+    const Eigen::VectorXd d = b.column("d" + c), du = b.column("u" + c) - a.column("u" + c);
+    const Eigen::VectorXd dx = b.column(c) - a.column(c);
+    EXPECT_LT((d - du).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((d - dx).cwiseAbs().maxCoeff(), 1e-15);
+    biggest = std::max(biggest, d.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(biggest, 1e-6);  // the grains did move
+  // At ε1 = 0 the window is empty and every displacement zero.
+  const gh::CsvTable z = gh::read_csv(dir_ / "snapshots" / "eps_0.0000.csv");
+  EXPECT_EQ(z.column("dy").cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(z.column("uy").cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(z.column("roty").cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStress) {
+  Scenario s = small_plane_strain();
+  s.type = TestType::Triaxial;
+  s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0225, 0.040, 0.0125)};
+  s.loading.final_strain = 0.01;
+  s.output.snapshot_strains = {0.0, 0.01};
+  s.output.vtk = false;
+  const fs::path dir = temp_dir("tx");
+  const RunSummary r = run_compression(s, dir, {.quiet = true});
+  const gh::CsvTable t = gh::read_csv(dir / "timeseries.csv");
+  const Eigen::VectorXd eps = t.column("eps1"), s2 = t.column("sigma2"), s3 = t.column("sigma3"), s1 = t.column("sigma1");
+  for (Eigen::Index i = 0; i < eps.size(); ++i) {
+    if (eps[i] < 0.001) continue;
+    EXPECT_NEAR(s2[i] / kSigmaC, 1.0, 0.01) << "eps1 = " << eps[i];
+    EXPECT_NEAR(s3[i] / kSigmaC, 1.0, 0.01) << "eps1 = " << eps[i];
+  }
+  EXPECT_NEAR(s1[0] / kSigmaC, 1.0, 0.02);
+  EXPECT_GT(s1[s1.size() - 1], 1.5 * kSigmaC);  // loaded axially
+  EXPECT_LT(r.max_lateral_error, 0.01);
+  // Both lateral sizes move (no fixed wall in triaxial).
+  const Eigen::VectorXd depth = t.column("depth");
+  EXPECT_NE(depth[depth.size() - 1], depth[0]);
+  fs::remove_all(dir);
+}

@@ -1,0 +1,152 @@
+// Scenario files: defaults, relative paths, and every refusal the issue asks for (unknown key,
+// missing specimen, negative speed, strain targets out of order or beyond the final strain,
+// the membrane not implemented yet), each with a message that names the problem.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <unistd.h>
+
+#include "core/error.hpp"
+#include "scenario/compression_test.hpp"
+#include "scenario/scenario.hpp"
+
+namespace fs = std::filesystem;
+using namespace gh::scenario;
+
+namespace {
+
+const fs::path kSharedBench = fs::path(GH_SOURCE_DIR) / ".." / "shared" / "bench";
+const std::string kPackingLine = "[specimen]\npacking = \"packing_10k.csv\"\n";
+
+Scenario parse(const std::string& text) { return parse_scenario(text, "test.toml", kSharedBench); }
+
+// The InputError message of parsing `text` ("" if it parsed).
+std::string refusal(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const gh::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(ScenarioConfig, DefaultsAreThePapersTest) {
+  const Scenario s = parse(kPackingLine);
+  EXPECT_EQ(s.type, TestType::PlaneStrain);
+  EXPECT_EQ(s.lateral_boundary, LateralBoundaryType::ServoWalls);
+  EXPECT_EQ(s.specimen.packing, kSharedBench / "packing_10k.csv");
+  EXPECT_DOUBLE_EQ(s.loading.confining_stress, 200e3);
+  EXPECT_FALSE(s.loading.strain_rate);
+  EXPECT_FALSE(s.loading.inertial_number);
+  EXPECT_NEAR(s.material.friction_angle, 18.0 * std::numbers::pi / 180.0, 1e-15);
+  EXPECT_DOUBLE_EQ(s.material.rolling_stiffness, 0.7);
+  EXPECT_DOUBLE_EQ(s.material.rolling_limit, 0.4);
+  EXPECT_DOUBLE_EQ(s.material.density, 2550.0);
+  EXPECT_DOUBLE_EQ(s.engine.damping, 0.08);
+  const std::vector<double> expected = {0.0, 0.015, 0.03, 0.05, 0.10, 0.20, 0.30};
+  EXPECT_EQ(s.output.snapshot_strains, expected);
+}
+
+TEST(ScenarioConfig, DefaultSnapshotStrainsAreCappedByTheFinalStrain) {
+  const Scenario s = parse(kPackingLine + "[test]\nfinal_strain = 0.07\n");
+  const std::vector<double> expected = {0.0, 0.015, 0.03, 0.05, 0.07};
+  EXPECT_EQ(s.output.snapshot_strains, expected);
+}
+
+TEST(ScenarioConfig, OverridesAreRead) {
+  const Scenario s = parse(kPackingLine +
+                           "[material]\nfriction_angle_deg = 30\ndensity = 2650\n"
+                           "[test]\ntype = \"triaxial\"\nconfining_stress = 100e3\nstrain_rate = 2.0\nfinal_strain = 0.15\n"
+                           "[output]\nsnapshot_strains = [0.0, 0.1]\nincrement_window = 0.01\n");
+  EXPECT_EQ(s.type, TestType::Triaxial);
+  EXPECT_NEAR(s.material.friction_angle, std::numbers::pi / 6.0, 1e-15);
+  EXPECT_DOUBLE_EQ(s.material.density, 2650.0);
+  EXPECT_DOUBLE_EQ(*s.loading.strain_rate, 2.0);
+  EXPECT_DOUBLE_EQ(s.output.increment_window, 0.01);
+}
+
+TEST(ScenarioConfig, LoadingRateFromTheInertialNumber) {
+  // I = ε̇·d50·sqrt(ρ/σc) ⇒ ε̇ = I/(d50·sqrt(ρ/σc)); by hand for d50 = 2 mm, ρ = 2500, σc = 1e5:
+  // sqrt(0.025) = 0.158113883, ε̇ = 1e-3/(2e-3·0.158113883) = 3.16227766 1/s.
+  LoadingSpec l;
+  l.confining_stress = 1e5;
+  l.inertial_number = 1e-3;
+  EXPECT_NEAR(loading_strain_rate(l, 2e-3, 2500.0), 3.16227766, 1e-8);
+  l.inertial_number.reset();  // the default I = 1e-3
+  EXPECT_NEAR(loading_strain_rate(l, 2e-3, 2500.0), 3.16227766, 1e-8);
+  l.strain_rate = 7.0;
+  EXPECT_DOUBLE_EQ(loading_strain_rate(l, 2e-3, 2500.0), 7.0);
+}
+
+TEST(ScenarioConfig, MassMedianDiameter) {
+  // Volumes 1, 8, 27 (radii 1, 2, 3): half of 36 is reached at radius 3 → d50 = 6.
+  Eigen::VectorXd r(3);
+  r << 2.0, 3.0, 1.0;
+  EXPECT_DOUBLE_EQ(mass_median_diameter(r), 6.0);
+}
+
+TEST(ScenarioConfig, UnknownKeyWithSuggestion) {
+  const std::string m = refusal(kPackingLine + "[test]\nconfining_stres = 1e5\n");
+  EXPECT_TRUE(contains(m, "unknown key 'test.confining_stres'")) << m;
+  EXPECT_TRUE(contains(m, "did you mean 'test.confining_stress'")) << m;
+}
+
+TEST(ScenarioConfig, MissingSpecimen) {
+  EXPECT_TRUE(contains(refusal("[test]\nstrain_rate = 1.0\n"), "specimen.packing is required"));
+  const std::string m = refusal("[specimen]\npacking = \"no_such_file.csv\"\n");
+  EXPECT_TRUE(contains(m, "no such file")) << m;
+}
+
+TEST(ScenarioConfig, NegativeSpeed) {
+  const std::string m = refusal(kPackingLine + "[test]\nstrain_rate = -1.0\n");
+  EXPECT_TRUE(contains(m, "strain_rate must be > 0")) << m;
+  EXPECT_TRUE(contains(refusal(kPackingLine + "[test]\ninertial_number = -1e-3\n"), "inertial_number must be > 0"));
+  EXPECT_TRUE(contains(refusal(kPackingLine + "[test]\ninertial_number = 1e-3\nstrain_rate = 1.0\n"), "not both"));
+}
+
+TEST(ScenarioConfig, StrainTargetsOutOfOrderOrBeyondTheEnd) {
+  std::string m = refusal(kPackingLine + "[test]\nfinal_strain = 0.1\n[output]\nsnapshot_strains = [0.0, 0.05, 0.03]\n");
+  EXPECT_TRUE(contains(m, "strictly increasing")) << m;
+  m = refusal(kPackingLine + "[test]\nfinal_strain = 0.1\n[output]\nsnapshot_strains = [0.0, 0.2]\n");
+  EXPECT_TRUE(contains(m, "beyond test.final_strain")) << m;
+}
+
+TEST(ScenarioConfig, MembraneNotImplementedYet) {
+  const std::string m = refusal(kPackingLine + "[test]\nlateral_boundary = \"membrane\"\n");
+  EXPECT_TRUE(contains(m, "not implemented yet")) << m;
+  EXPECT_TRUE(contains(refusal(kPackingLine + "[test]\nlateral_boundary = \"rubber\"\n"), "is not one of"));
+}
+
+TEST(ScenarioConfig, AllProblemsAtOnce) {
+  const std::string m = refusal("[test]\nstrain_rate = -1.0\nbogus = 1\n");
+  EXPECT_TRUE(contains(m, "3 problems")) << m;
+}
+
+TEST(ScenarioConfig, ExamplesParse) {
+  for (const char* name : {"plane_strain_small.toml", "plane_strain_servo_10k.toml", "triaxial_small.toml"}) {
+    const fs::path p = fs::path(GH_SOURCE_DIR) / "examples" / name;
+    EXPECT_NO_THROW(load_scenario(p)) << p;
+  }
+  const Scenario s = load_scenario(fs::path(GH_SOURCE_DIR) / "examples" / "plane_strain_servo_10k.toml");
+  EXPECT_DOUBLE_EQ(*s.loading.strain_rate, 2.0);
+  EXPECT_DOUBLE_EQ(s.loading.final_strain, 0.15);
+  EXPECT_TRUE(fs::equivalent(s.specimen.packing, kSharedBench / "packing_10k.csv"));
+}
+
+TEST(ScenarioConfig, RunRefusesAnInvalidScenarioBeforeWritingAnything) {
+  Scenario s;
+  s.specimen.packing = kSharedBench / "packing_10k.csv";
+  s.loading.strain_rate = -2.0;
+  const fs::path out = fs::temp_directory_path() / ("gh_scen_refuse_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  EXPECT_THROW(run_compression(s, out, {.quiet = true}), gh::InputError);
+  EXPECT_FALSE(fs::exists(out));
+}
