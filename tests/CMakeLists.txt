@@ -20,5 +20,8 @@ foreach(src ${gh_test_sources})
     GH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GH_CLI_PATH="$<TARGET_FILE:grainhodge_cli>")
   gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS ${stage})
+                       PROPERTIES LABELS ${stage}
+                       # ctest -j2 already fills the 2 cores: one OpenMP thread per test unless a
+                       # test asks for more, else spinning threads oversubscribe the CPU.
+                       ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
 endforeach()

@@ -40,6 +40,7 @@ void run_bench(const BenchOptions& o, const gh::cli::Global&) {
               2.0 * static_cast<double>(engine.touching_pairs()) / n,
               static_cast<double>(engine.pair_contacts().size()) / n,
               static_cast<long long>(engine.neighbour_rebuilds() - rebuilds0));
+  std::printf("engine memory: %.0f bytes per sphere\n", static_cast<double>(engine.memory_bytes()) / n);
   std::printf("particle-steps/s: %.4e\n", n * static_cast<double>(o.steps) / seconds);
 }
 

@@ -414,6 +414,29 @@ void Engine::update_walls() {
   }
 }
 
+namespace {
+template <class M>
+std::size_t bytes(const M& m) {
+  return static_cast<std::size_t>(m.size()) * sizeof(typename M::Scalar);
+}
+template <class T>
+std::size_t bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+}  // namespace
+
+std::size_t Engine::memory_bytes() const {
+  std::size_t b = bytes(s_.id) + bytes(s_.radius) + bytes(s_.mass) + bytes(s_.inertia) + bytes(s_.position) +
+                  bytes(s_.velocity) + bytes(s_.angular_velocity) + bytes(s_.orientation) + bytes(s_.rotation) +
+                  bytes(s_.reference_position) + bytes(s_.force) + bytes(s_.torque) + bytes(s_.external_force) +
+                  bytes(s_.external_torque) + bytes(s_.driven) + bytes(built_at_);
+  b += bytes(pairs_.pair) + bytes(pairs_.shear_force) + bytes(pairs_.moment) + bytes(pairs_.normal) + bytes(pairs_.touching);
+  b += bytes(wall_pairs_.pair) + bytes(wall_pairs_.shear_force) + bytes(wall_pairs_.touching);
+  for (const auto& f : thread_force_) b += bytes(f);
+  for (const auto& t : thread_torque_) b += bytes(t);
+  return b;
+}
+
 std::size_t Engine::touching_pairs() const {
   return static_cast<std::size_t>(std::count(pairs_.touching.begin(), pairs_.touching.end(), 1));
 }

@@ -96,6 +96,8 @@ class Engine {
   const PairContacts& pair_contacts() const { return pairs_; }
   const WallContacts& wall_contacts() const { return wall_pairs_; }
   std::int64_t neighbour_rebuilds() const { return rebuilds_; }
+  // Bytes held by the engine's state (spheres, contact lists, thread buffers), for the memory target.
+  std::size_t memory_bytes() const;
   void invalidate_neighbours() { rebuild_neighbours(); }
 
   // Sphere–sphere contacts currently touching, and each sphere's count of them.
