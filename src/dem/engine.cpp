@@ -325,13 +325,14 @@ void Engine::step_impl() {
       s_.position.col(i) += dt * v_new;
       const Vec3 dphi = dt * w_new;
       s_.rotation.col(i) += dphi;
-      // Orientation: q ← (1, ½·dφ) ⊗ q, renormalised (ω is in the world frame).
+      // Orientation: q ← (1, ½·dφ) ⊗ q (ω is in the world frame), renormalised by one Newton step
+      // for 1/|q| about 1: |q|² − 1 = |½·dφ|² ≈ 1e-12, so the error left is of order 1e-24.
       const Eigen::Vector4d q = s_.orientation.col(i);
       const Vec3 h = 0.5 * dphi;
       Eigen::Vector4d qn;
       qn[0] = q[0] - h.dot(q.tail<3>());
       qn.tail<3>() = q[0] * h + q.tail<3>() + h.cross(Vec3(q.tail<3>()));
-      s_.orientation.col(i) = qn / qn.norm();
+      s_.orientation.col(i) = qn * (1.5 - 0.5 * qn.squaredNorm());
       acc.move2 = std::max(acc.move2, (s_.position.col(i) - built_at_.col(i)).squaredNorm());
     }
     sums[static_cast<std::size_t>(t)] = acc;

@@ -196,6 +196,12 @@ TEST(TwoSpheres, StoredSpringsRotateWithARigidlyRotatingPair) {
   EXPECT_NEAR(fs.dot(n), 0.0, 1e-9 * fs0.norm());
   EXPECT_LT((fs - R * fs0).norm(), 1e-4 * fs0.norm());
   EXPECT_LT((mom - R * m0).norm(), 1e-4 * m0.norm());
+  // The spheres' orientations turned by the same rotation, and stayed unit quaternions.
+  const Eigen::Vector4d q = e.spheres().orientation.col(1);
+  EXPECT_NEAR(q.norm(), 1.0, 1e-12);
+  const Eigen::Quaterniond expected(Eigen::AngleAxisd(angle, omega.normalized()) *
+                                    Eigen::AngleAxisd(20 * dt * Vec3(0.3, 0, 1.0).norm(), Vec3(0.3, 0, 1.0).normalized()));
+  EXPECT_NEAR(std::abs(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).dot(expected)), 1.0, 1e-9);
 }
 
 // Rolling resistance (eqs. 5–7): a sphere pressed onto a fixed sphere by a force P under a slowly
