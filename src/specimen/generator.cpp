@@ -1,0 +1,327 @@
+#include "specimen/generator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/csv.hpp"
+#include "core/error.hpp"
+#include "dem/engine.hpp"
+
+namespace gh::specimen {
+
+double lowest_reachable_e0(const GradingCurve& g) {
+  const double ratio = g.d_max() / g.d_min();
+  if (ratio <= 3.0) return 0.50;
+  const double t = std::min(1.0, std::log(ratio / 3.0) / std::log(10.0 / 3.0));
+  return 0.50 - 0.10 * t;
+}
+
+void validate(const SpecimenParams& p) {
+  std::vector<std::string> problems;
+  auto num = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  const char* axis_name[3] = {"width_x", "height_y", "depth_z"};
+  for (int a = 0; a < 3; ++a) {
+    if (!(p.box_size[a] > 0.0)) problems.push_back(std::string("box ") + axis_name[a] + " = " + num(p.box_size[a]) + " m must be positive");
+    else if (p.box_size[a] < p.grading.d_max())
+      problems.push_back(std::string("box ") + axis_name[a] + " = " + num(p.box_size[a]) + " m is smaller than the largest grain d_max = " + num(p.grading.d_max()) + " m");
+  }
+  if (!(p.confining_stress > 0.0)) problems.push_back("confining_stress = " + num(p.confining_stress) + " Pa must be positive");
+  if (!(p.material.density > 0.0)) problems.push_back("material density = " + num(p.material.density) + " kg/m³ must be positive");
+  if (!(p.material.young > 0.0)) problems.push_back("material young = " + num(p.material.young) + " Pa must be positive");
+  if (!(p.wall_material.young > 0.0)) problems.push_back("wall young = " + num(p.wall_material.young) + " Pa must be positive");
+  const auto& c = p.compaction;
+  if (!(c.loose_solid_fraction > 0.0 && c.loose_solid_fraction <= 0.4))
+    problems.push_back("compaction loose_solid_fraction = " + num(c.loose_solid_fraction) + " must lie in (0, 0.4] (random placement jams above)");
+  const double lowest = lowest_reachable_e0(p.grading);
+  if (!(p.e0 >= lowest))
+    problems.push_back("e0 = " + num(p.e0) + " is below " + num(lowest) + ", the lowest void ratio reduced-friction compaction can reach for d_max/d_min = " +
+                       num(p.grading.d_max() / p.grading.d_min()));
+  else if (c.loose_solid_fraction > 0.0 && !(p.e0 < 1.0 / c.loose_solid_fraction - 1.0))
+    problems.push_back("e0 = " + num(p.e0) + " is not denser than the loose cloud (e = " + num(1.0 / c.loose_solid_fraction - 1.0) + ")");
+  if (!(c.friction_factor > 0.0 && c.friction_factor < 1.0)) problems.push_back("compaction friction_factor must lie in (0, 1)");
+  if (!(c.initial_friction >= 0.0 && c.initial_friction < M_PI / 2)) problems.push_back("compaction initial friction must lie in [0°, 90°)");
+  if (!(c.strain_rate > 0.0)) problems.push_back("compaction strain_rate must be positive");
+  if (!(c.damping >= 0.0 && c.damping < 1.0)) problems.push_back("compaction damping must lie in [0, 1)");
+  if (!(c.servo_gain > 0.0 && c.servo_gain <= 1.0)) problems.push_back("compaction servo_gain must lie in (0, 1]");
+  if (!(c.time_step_factor > 0.0 && c.time_step_factor <= 1.0)) problems.push_back("compaction time_step_factor must lie in (0, 1]");
+  if (!(c.e0_tolerance > 0.0)) problems.push_back("compaction e0_tolerance must be positive");
+  if (!(c.stress_tolerance > 0.0)) problems.push_back("compaction stress_tolerance must be positive");
+  if (!(c.unbalanced_tolerance > 0.0) || !(c.stage_unbalanced > 0.0)) problems.push_back("compaction unbalanced tolerances must be positive");
+  if (c.max_steps <= 0 || c.check_interval <= 0 || c.progress_interval <= 0) problems.push_back("compaction step counts must be positive");
+  if (!problems.empty()) {
+    std::string msg = "specimen: ";
+    for (std::size_t k = 0; k < problems.size(); ++k) msg += (k ? "; " : "") + problems[k];
+    throw InputError(msg);
+  }
+}
+
+Vec3Array place_randomly(const Eigen::VectorXd& radii, const Box& box, std::uint64_t seed) {
+  const auto n = static_cast<std::size_t>(radii.size());
+  std::mt19937_64 rng(seed);
+  auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const double r_max = radii.maxCoeff();
+  const double cell = 2.0 * r_max;  // two spheres in non-adjacent cells cannot overlap
+  Eigen::Vector3i cells;
+  for (int a = 0; a < 3; ++a) cells[a] = std::max(1, static_cast<int>(box.size()[a] / cell));
+  const Vec3 cell_size = box.size().array() / cells.cast<double>().array();
+  std::vector<std::vector<int>> grid(static_cast<std::size_t>(cells.prod()));
+  auto cell_of = [&](const Vec3& x) {
+    Eigen::Vector3i c;
+    for (int a = 0; a < 3; ++a) c[a] = std::clamp(static_cast<int>((x[a] - box.lo[a]) / cell_size[a]), 0, cells[a] - 1);
+    return c;
+  };
+  auto index = [&](const Eigen::Vector3i& c) { return static_cast<std::size_t>((c[2] * cells[1] + c[1]) * cells[0] + c[0]); };
+
+  // Largest first: big grains find room while the box is empty, small ones fill the gaps.
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return radii[a] > radii[b]; });
+  Vec3Array x(3, static_cast<Eigen::Index>(n));
+  for (int i : order) {
+    const double r = radii[i];
+    bool placed = false;
+    for (int attempt = 0; attempt < 10000 && !placed; ++attempt) {
+      Vec3 p;
+      for (int a = 0; a < 3; ++a) p[a] = box.lo[a] + r + uniform() * (box.size()[a] - 2.0 * r);
+      const Eigen::Vector3i c = cell_of(p);
+      bool free = true;
+      for (int dz = -1; dz <= 1 && free; ++dz)
+        for (int dy = -1; dy <= 1 && free; ++dy)
+          for (int dx = -1; dx <= 1 && free; ++dx) {
+            const Eigen::Vector3i q = c + Eigen::Vector3i(dx, dy, dz);
+            if ((q.array() < 0).any() || (q.array() >= cells.array()).any()) continue;
+            for (int j : grid[index(q)]) {
+              const double reach = r + radii[j];
+              if ((x.col(j) - p).squaredNorm() < reach * reach) {
+                free = false;
+                break;
+              }
+            }
+          }
+      if (free) {
+        x.col(i) = p;
+        grid[index(c)].push_back(i);
+        placed = true;
+      }
+    }
+    if (!placed)
+      throw RuntimeFailure("specimen: random placement found no room for a sphere of radius " + std::to_string(r) +
+                           " m after 10000 tries; lower compaction.loose_solid_fraction");
+  }
+  return x;
+}
+
+double void_ratio(const Packing& p) {
+  if (!p.box) throw InputError("void ratio: the packing has no box");
+  const double vs = p.solid_volume();
+  return (p.box->volume() - vs) / vs;
+}
+
+void write_vtk(const std::filesystem::path& path, const Packing& p) {
+  std::string out = "# vtk DataFile Version 3.0\ngrainhodge specimen (spheres: centre + radius, m)\nASCII\nDATASET POLYDATA\n";
+  const std::size_t n = p.size();
+  out += "POINTS " + std::to_string(n) + " double\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      append_number(out, p.centres(a, static_cast<Eigen::Index>(i)));
+      out += a < 2 ? ' ' : '\n';
+    }
+  }
+  out += "VERTICES " + std::to_string(n) + " " + std::to_string(2 * n) + "\n";
+  for (std::size_t i = 0; i < n; ++i) out += "1 " + std::to_string(i) + "\n";
+  out += "POINT_DATA " + std::to_string(n) + "\nSCALARS radius double 1\nLOOKUP_TABLE default\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    append_number(out, p.radii[static_cast<Eigen::Index>(i)]);
+    out += '\n';
+  }
+  write_file_atomic(path, out);
+}
+
+namespace {
+
+// The walls' box: lengths between opposite walls (order x−, x+, y−, y+, z−, z+).
+Box wall_box(const std::vector<dem::Wall>& w) {
+  Box b;
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = w[static_cast<std::size_t>(2 * a)].position;
+    b.hi[a] = w[static_cast<std::size_t>(2 * a + 1)].position;
+  }
+  return b;
+}
+
+struct State {
+  double e = 0.0;
+  double stress[6] = {};
+  double worst_stress = 0.0;  // max |σ − σc|/σc
+  double unbalanced = 0.0;
+};
+
+}  // namespace
+
+SpecimenResult generate(const SpecimenParams& p) {
+  validate(p);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& c = p.compaction;
+  const double sc = p.confining_stress;
+
+  // Grain sizes: the solid volume the target box holds at e0.
+  const double target_solid = p.box_size.prod() / (1.0 + p.e0);
+  const GradingSample sample = draw_grading(p.grading, target_solid, p.seed);
+  const Eigen::VectorXd radii = sample.diameters / 2.0;
+
+  // Loose cloud in the box enlarged about the target's centre so its solid fraction is the loose one.
+  const double scale = std::cbrt(sample.solid_volume / c.loose_solid_fraction / p.box_size.prod());
+  Box loose;
+  loose.lo = 0.5 * p.box_size * (1.0 - scale);
+  loose.hi = 0.5 * p.box_size * (1.0 + scale);
+  // A separate stream for placement, so that changing the placement does not change the grading.
+  const Vec3Array centres = place_randomly(radii, loose, p.seed ^ 0x9E3779B97F4A7C15ull);
+
+  dem::Material compaction_mat = p.material;
+  double friction = std::min(c.initial_friction, p.material.friction_angle);
+  compaction_mat.friction_angle = friction;
+  auto spheres = dem::sort_spatially(dem::make_spheres(centres, radii, p.material.density));
+  dem::EngineParams ep;
+  ep.dt = c.time_step_factor * dem::p_wave_time_step(spheres, p.material);
+  ep.damping = c.damping;
+  ep.track_energy = false;
+  auto walls = dem::box_walls(loose, p.wall_material);
+  for (auto& w : walls) {
+    w.control = dem::Wall::Control::Force;
+    w.servo_gain = c.servo_gain;
+  }
+  dem::Engine engine(std::move(spheres), compaction_mat, std::move(walls), ep);
+  const double solid = sample.solid_volume;
+
+  auto update_targets = [&] {
+    const Box b = wall_box(engine.walls());
+    const Vec3 len = b.size();
+    for (auto& w : engine.walls()) {
+      const int a = w.axis;
+      const double area = len[(a + 1) % 3] * len[(a + 2) % 3];
+      w.target_force = sc * area;
+      // Closing speed proportional to the half length: all walls arrive together (isotropic strain).
+      w.max_speed = c.strain_rate * 0.5 * len[a];
+    }
+  };
+  auto measure = [&](bool with_unbalanced) {
+    State s;
+    const Box b = wall_box(engine.walls());
+    const Vec3 len = b.size();
+    s.e = (b.volume() - solid) / solid;
+    for (std::size_t k = 0; k < 6; ++k) {
+      const auto& w = engine.walls()[k];
+      const double area = len[(w.axis + 1) % 3] * len[(w.axis + 2) % 3];
+      s.stress[k] = w.normal_force / area;
+      s.worst_stress = std::max(s.worst_stress, std::abs(s.stress[k] - sc) / sc);
+    }
+    if (with_unbalanced) s.unbalanced = engine.unbalanced_force_ratio();
+    return s;
+  };
+  auto progress = [&](const char* phase, const State& s) {
+    if (p.quiet) return;
+    std::fprintf(stderr, "specimen %-8s step %8lld  e=%.4f  sigma[kPa] %.1f %.1f %.1f %.1f %.1f %.1f  unbalanced=%.2e  friction=%.3f deg\n", phase,
+                 static_cast<long long>(engine.step_count()), s.e, s.stress[0] / 1e3, s.stress[1] / 1e3, s.stress[2] / 1e3, s.stress[3] / 1e3,
+                 s.stress[4] / 1e3, s.stress[5] / 1e3, s.unbalanced, friction * 180.0 / M_PI);
+  };
+  auto check_budget = [&] {
+    if (engine.step_count() >= c.max_steps)
+      throw RuntimeFailure("specimen: no equilibrium within compaction.max_steps = " + std::to_string(c.max_steps) + " steps (e = " +
+                           std::to_string(measure(false).e) + ")");
+  };
+
+  // Densification stages: compact to equilibrium at σc, lower the friction while e is too high.
+  int stages = 1;
+  for (;;) {
+    update_targets();
+    engine.step();
+    check_budget();
+    const long k = static_cast<long>(engine.step_count());
+    if (k % c.check_interval != 0) continue;
+    State s = measure(false);
+    const bool stresses_ok = s.worst_stress <= c.stress_tolerance;
+    if (stresses_ok) s.unbalanced = engine.unbalanced_force_ratio();
+    if (k % c.progress_interval == 0) progress("compact", s);
+    if (!stresses_ok || s.unbalanced >= c.stage_unbalanced) continue;
+    if (s.e <= p.e0 + c.e0_tolerance) break;
+    if (friction == 0.0)
+      throw RuntimeFailure("specimen: frictionless compaction under " + std::to_string(sc) + " Pa stops at e = " + std::to_string(s.e) +
+                           ", above the target e0 = " + std::to_string(p.e0) + "; the method cannot reach it for this grading and box");
+    friction *= c.friction_factor;
+    if (friction < c.min_friction) friction = 0.0;
+    compaction_mat.friction_angle = friction;
+    engine.set_material(compaction_mat);
+    ++stages;
+    if (!p.quiet) std::fprintf(stderr, "specimen stage %d: e = %.4f > %.4f, friction lowered to %.3f deg\n", stages, s.e, p.e0 + c.e0_tolerance, friction * 180.0 / M_PI);
+  }
+  const double compaction_friction = friction;
+
+  // The paper's friction back, relaxed to the final equilibrium criterion.
+  engine.set_material(p.material);
+  friction = p.material.friction_angle;
+  State s;
+  for (;;) {
+    update_targets();
+    engine.step();
+    check_budget();
+    const long k = static_cast<long>(engine.step_count());
+    if (k % c.check_interval != 0) continue;
+    s = measure(false);
+    const bool stresses_ok = s.worst_stress <= c.stress_tolerance;
+    if (stresses_ok || k % c.progress_interval == 0) s.unbalanced = engine.unbalanced_force_ratio();
+    if (k % c.progress_interval == 0) progress("relax", s);
+    if (stresses_ok && s.unbalanced < c.unbalanced_tolerance) break;
+  }
+  progress("done", s);
+
+  SpecimenResult r;
+  const auto& sp = engine.spheres();
+  r.packing.centres = sp.position;
+  r.packing.radii = sp.radius;
+  r.packing.box = wall_box(engine.walls());
+  r.e0 = s.e;
+  const double n = static_cast<double>(sp.size());
+  r.coordination = 2.0 * static_cast<double>(engine.touching_pairs()) / n;
+  for (int k = 0; k < 6; ++k) r.wall_stress[k] = s.stress[k];
+  r.grading_deviation = grading_deviation(p.grading, sample.diameters);
+  r.unbalanced = s.unbalanced;
+  r.compaction_friction = compaction_friction;
+  r.stages = stages;
+  // Overlaps of every sphere pair in the candidate list (which holds all touching pairs).
+  const auto& pc = engine.pair_contacts();
+  double sum = 0.0;
+  long touching = 0;
+  for (std::size_t k = 0; k < pc.size(); ++k) {
+    const auto [a, b] = pc.pair[k];
+    const double ov = sp.radius[a] + sp.radius[b] - (sp.position.col(a) - sp.position.col(b)).norm();
+    if (ov <= 0.0) continue;
+    const double rel = ov / std::min(sp.radius[a], sp.radius[b]);
+    sum += rel;
+    r.max_overlap = std::max(r.max_overlap, rel);
+    ++touching;
+  }
+  r.mean_overlap = touching ? sum / static_cast<double>(touching) : 0.0;
+  for (const auto& w : engine.walls())
+    for (Eigen::Index i = 0; i < sp.position.cols(); ++i) {
+      const double pen = sp.radius[i] - w.side * (sp.position(w.axis, i) - w.position);
+      if (pen > 0.0) r.max_wall_overlap = std::max(r.max_wall_overlap, pen / sp.radius[i]);
+    }
+  r.steps = static_cast<long>(engine.step_count());
+  r.dt = ep.dt;
+  r.e0_met = std::abs(r.e0 - p.e0) <= c.e0_tolerance;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace gh::specimen
