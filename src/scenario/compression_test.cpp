@@ -124,6 +124,7 @@ class Driver {
   }
   Box current_box() const;
   void consolidate();
+  std::int64_t consolidate_stage(const char* what);
   void shear();
   void set_plate_targets(bool all_servo);
   void output_row();
@@ -147,6 +148,8 @@ class Driver {
   std::vector<PvdEntry> pvd_;
   std::unique_ptr<CsvWriter> series_;
   double next_row_eps_ = 0;
+  Vec3 stress_sum_ = Vec3::Zero();  // Σ over steps since the last row of the stress on x, y, z faces [Pa]
+  long stress_count_ = 0;
   Clock::time_point start_time_, last_progress_;
 };
 
@@ -212,23 +215,25 @@ RunSummary Driver::run() {
     wall_z_[1] = static_cast<int>(walls.size()), walls.push_back(plate(2, true, box0));
   }
   // Quasi-static bound of every servo wall: it may strain the specimen no faster than the
-  // strain rate of the inertial number max_inertial_number, or twice the loading rate if that is
-  // larger (dilatancy can make the lateral strain rate approach the axial one). A wall moving
-  // by v changes its axis' strain by v/(L/2) for the two walls together.
-  const double rate_max = std::max(sc_.servo.max_inertial_number / (sum_.d50 * sqrt_rho_p), 2.0 * sum_.strain_rate);
+  // strain rate of the inertial number max_inertial_number, or four times the loading rate if
+  // that is larger: in plane strain the lateral rate is ε̇3 = ε̇1 + ε̇v, and a dense sand dilating
+  // at dεv/dε1 ≈ 1–1.5 after the peak needs up to 2.5·ε̇1 (a bound of 2·ε̇1 was measured to let
+  // σ3 lag by 10 %). The two walls of an axis moving at v strain it at 2v/L.
+  const double rate_max = std::max(sc_.servo.max_inertial_number / (sum_.d50 * sqrt_rho_p), 4.0 * sum_.strain_rate);
   const Vec3 max_speed = 0.5 * rate_max * box0.size();
   std::vector<int> lateral_axes = {0};
   if (sc_.type == TestType::Triaxial) lateral_axes.push_back(2);
   if (sc_.lateral_boundary != LateralBoundaryType::ServoWalls)
     throw InputError("lateral boundary '" + to_string(sc_.lateral_boundary) + "' is not implemented yet");
-  boundary_ = std::make_unique<ServoWalls>(lateral_axes, sc_.loading.confining_stress, sc_.servo.gain, max_speed);
-  boundary_->add_walls(box0, walls);
-  for (std::size_t k = 0; k < walls.size(); ++k) {
-    if (walls[k].control == dem::Wall::Control::Force) continue;
-    walls[k].control = dem::Wall::Control::Force;  // consolidation: every wall at σc
-    walls[k].servo_gain = sc_.servo.gain;
-    walls[k].max_speed = max_speed[walls[k].axis];
+  boundary_ = std::make_unique<ServoWalls>(lateral_axes, sc_.loading.confining_stress, sc_.servo.gain, sc_.servo.integral_steps, max_speed);
+  // Consolidation: the driver's walls (plates, plane strain z walls) are the engine's
+  // proportional servo walls at σc; they need not track a steady motion, so no integral term.
+  for (dem::Wall& w : walls) {
+    w.control = dem::Wall::Control::Force;
+    w.servo_gain = sc_.servo.gain;
+    w.max_speed = max_speed[w.axis];
   }
+  boundary_->add_walls(box0, walls);
 
   dem::EngineParams params;
   params.dt = sc_.engine.time_step_factor * dem::p_wave_time_step(spheres, mat);
@@ -262,6 +267,7 @@ RunSummary Driver::run() {
   j["inertial_number"] = sum_.inertial_number;
   j["plate_speed_m_per_s"] = sum_.plate_speed;
   j["servo_gain"] = sc_.servo.gain;
+  j["servo_integral_steps"] = sc_.servo.integral_steps;
   j["servo_max_speed_m_per_s"] = {max_speed[0], max_speed[1], max_speed[2]};
   j["confining_stress_pa"] = sc_.loading.confining_stress;
   j["initial_height_m"] = h0_;
@@ -279,6 +285,22 @@ RunSummary Driver::run() {
 
 void Driver::consolidate() {
   const ConsolidationSpec& c = sc_.consolidation;
+  if (c.frictionless) {
+    // Stage 1 as the packing was made: no friction and no rolling resistance, so the grains
+    // slide into a dense arrangement instead of arching behind the walls (a cut specimen starts
+    // with gaps at its faces).
+    dem::Material smooth = sc_.material;
+    smooth.friction_angle = 0.0;
+    smooth.rolling_limit = 0.0;
+    engine_->set_material(smooth);
+    sum_.consolidation_steps += consolidate_stage("frictionless");
+    engine_->set_material(sc_.material);
+  }
+  sum_.consolidation_steps += consolidate_stage("with friction");
+}
+
+std::int64_t Driver::consolidate_stage(const char* what) {
+  const ConsolidationSpec& c = sc_.consolidation;
   const double sc = sc_.loading.confining_stress;
   for (std::int64_t k = 1; k <= c.max_steps; ++k) {
     set_plate_targets(true);
@@ -294,16 +316,18 @@ void Driver::consolidate() {
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds) {
       last_progress_ = now;
-      log("consolidation: step %lld, worst wall stress error %.2f %%, unbalanced %.3g\n", static_cast<long long>(k), 100 * worst,
-          engine_->unbalanced_force_ratio());
+      log("consolidation (%s): step %lld, worst wall stress error %.2f %%, unbalanced %.3g\n", what, static_cast<long long>(k),
+          100 * worst, engine_->unbalanced_force_ratio());
     }
     if (worst < c.stress_tolerance && engine_->unbalanced_force_ratio() < c.unbalanced) {
-      sum_.consolidation_steps = k;
-      log("consolidation: done after %lld steps (worst wall stress error %.2f %%)\n", static_cast<long long>(k), 100 * worst);
-      return;
+      const double e = (b.volume() - solid_volume_) / solid_volume_;
+      log("consolidation (%s): done after %lld steps (worst wall stress error %.2f %%, void ratio %.4f)\n", what,
+          static_cast<long long>(k), 100 * worst, e);
+      return k;
     }
   }
-  throw RuntimeFailure("consolidation to " + std::to_string(sc / 1e3) + " kPa did not converge in " + std::to_string(c.max_steps) +
+  throw RuntimeFailure("consolidation (" + std::string(what) + ") to " + std::to_string(sc / 1e3) + " kPa did not converge in " +
+                       std::to_string(c.max_steps) +
                        " steps (raise consolidation.max_steps or loosen consolidation.stress_tolerance / unbalanced)");
 }
 
@@ -350,6 +374,8 @@ void Driver::shear() {
     if (opt_.max_steps > 0 && engine_->step_count() - step0_ >= opt_.max_steps) break;
     boundary_->before_step(*engine_, current_box());
     engine_->step();
+    for (int a = 0; a < 3; ++a) stress_sum_[a] += stress(a);
+    ++stress_count_;
     const double e = eps1();
     handle_snapshots();
     if (e >= next_row_eps_ || e >= final_strain) output_row();
@@ -419,7 +445,14 @@ void Driver::output_row() {
     if (((s.position.col(i).array() < b.lo.array() - rmax) || (s.position.col(i).array() > b.hi.array() + rmax)).any())
       throw RuntimeFailure("sphere " + std::to_string(s.id[static_cast<std::size_t>(i)]) + " left the specimen at eps1 = " +
                            std::to_string(e) + " (unstable run: lower engine.time_step_factor or servo.gain)");
-  const double s1 = stress(1), s2 = stress(2), s3 = stress(0);
+  // Stresses averaged over the steps since the previous row (a few hundred): the force on a rigid
+  // wall touched by a few dozen grains fluctuates step by step; the mean is what a load cell
+  // with a finite bandwidth records. Row 0 (no steps yet) takes the instantaneous values.
+  Vec3 mean;
+  for (int a = 0; a < 3; ++a) mean[a] = stress_count_ > 0 ? stress_sum_[a] / static_cast<double>(stress_count_) : stress(a);
+  stress_sum_ = Vec3::Zero();
+  stress_count_ = 0;
+  const double s1 = mean[1], s2 = mean[2], s3 = mean[0];
   const double phi = std::asin(std::clamp((s1 - s3) / (s1 + s3), -1.0, 1.0)) * kRad2Deg;
   const double volume = b.volume();
   const double epsv = (volume - v0_) / v0_;  // > 0: dilation

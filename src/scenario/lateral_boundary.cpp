@@ -1,11 +1,12 @@
 #include "scenario/lateral_boundary.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace gh::scenario {
 
-ServoWalls::ServoWalls(std::vector<int> axes, double confining_stress, double gain, Vec3 max_speed)
-    : axes_(std::move(axes)), sigma_c_(confining_stress), gain_(gain), max_speed_(max_speed) {
+ServoWalls::ServoWalls(std::vector<int> axes, double confining_stress, double gain, double integral_steps, Vec3 max_speed)
+    : axes_(std::move(axes)), sigma_c_(confining_stress), gain_(gain), integral_steps_(integral_steps), max_speed_(max_speed) {
   for (int a : axes_)
     if (a < 0 || a > 2 || a == 1) throw std::invalid_argument("ServoWalls: lateral axes are x (0) and z (2)");
 }
@@ -18,9 +19,7 @@ void ServoWalls::add_walls(const Box& box, std::vector<dem::Wall>& walls) {
       w.side = high ? -1 : +1;
       w.position = high ? box.hi[a] : box.lo[a];
       w.material = dem::WallMaterial{};  // frictionless (the paper)
-      w.control = dem::Wall::Control::Force;
-      w.servo_gain = gain_;
-      w.max_speed = max_speed_[a];
+      w.control = dem::Wall::Control::Velocity;  // speed set by before_step()
       w.target_force = sigma_c_ * face_area(box, a);
       (high ? high_[a] : low_[a]) = static_cast<int>(walls.size());
       walls.push_back(w);
@@ -29,10 +28,26 @@ void ServoWalls::add_walls(const Box& box, std::vector<dem::Wall>& walls) {
 
 void ServoWalls::before_step(dem::Engine& engine, const Box& current) {
   auto& walls = engine.walls();
+  const double dt = engine.params().dt;
   for (int a : axes_) {
     const double target = sigma_c_ * face_area(current, a);
-    walls[static_cast<std::size_t>(low_[a])].target_force = target;
-    walls[static_cast<std::size_t>(high_[a])].target_force = target;
+    const double max_step = max_speed_[a] * dt;
+    for (int high = 0; high < 2; ++high) {
+      dem::Wall& w = walls[static_cast<std::size_t>(high ? high_[a] : low_[a])];
+      w.target_force = target;
+      double& drift = drift_[2 * a + high];
+      double out;  // outward displacement this step [m]
+      if (w.stiffness > 0.0) {
+        const double e = (w.normal_force - target) / w.stiffness;
+        drift = std::clamp(drift + gain_ * e / integral_steps_, -max_step, max_step);
+        out = gain_ * e + drift;
+      } else {
+        drift = 0.0;
+        out = -max_step;  // not touching: approach the specimen
+      }
+      out = std::clamp(out, -max_step, max_step);
+      w.velocity = -w.side * out / dt;
+    }
   }
 }
 

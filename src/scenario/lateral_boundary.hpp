@@ -37,12 +37,17 @@ inline double face_area(const Box& b, int axis) {
   return s[(axis + 1) % 3] * s[(axis + 2) % 3];
 }
 
-// Rigid frictionless walls, servo-controlled (dem::Wall::Control::Force) so that each pushes with
-// σc × its current face area. Each step the engine moves a wall by gain·(F − F_target)/K, K the
-// summed normal stiffness of its contacts, at most `max_speed[axis]`·dt.
+// Rigid frictionless walls that push with σc × their current face area. The controller is a PI
+// controller on the stiffness-predicted correction e = (F − F_target)/K (K: summed normal
+// stiffness of the wall's contacts, so K·e is the force change if the grains stood still):
+//   outward speed = (gain·e + drift)/dt,  drift += gain·e/integral_steps,
+// clamped to ±max_speed[axis] (drift too, against wind-up). The proportional part alone (the
+// engine's Control::Force servo) lags a wall that must keep moving — a dilating specimen — by
+// F − F_target = K·v·dt/gain, several % of σc at ε̇ = 10 1/s on a small specimen; the drift term
+// learns that speed and removes the lag. The walls are driven as Control::Velocity walls.
 class ServoWalls : public LateralBoundary {
  public:
-  ServoWalls(std::vector<int> axes, double confining_stress, double gain, Vec3 max_speed);
+  ServoWalls(std::vector<int> axes, double confining_stress, double gain, double integral_steps, Vec3 max_speed);
   std::string name() const override { return "servo_walls"; }
   void add_walls(const Box& box, std::vector<dem::Wall>& walls) override;
   void before_step(dem::Engine& engine, const Box& current) override;
@@ -52,8 +57,9 @@ class ServoWalls : public LateralBoundary {
 
  private:
   std::vector<int> axes_;
-  double sigma_c_, gain_;
+  double sigma_c_, gain_, integral_steps_;
   Vec3 max_speed_;
+  double drift_[6] = {0, 0, 0, 0, 0, 0};  // per wall (2·axis + high), outward displacement per step [m]
   // Index in the engine's wall list of the low and high wall of each axis (−1: not ours).
   int low_[3] = {-1, -1, -1}, high_[3] = {-1, -1, -1};
 };

@@ -58,6 +58,7 @@ void check(const Scenario& s, Problem&& problem) {
     problem("engine.time_step_factor must lie in (0, 1]");
   if (!(s.engine.damping >= 0 && s.engine.damping < 1)) problem("engine.damping must lie in [0, 1)");
   if (!(s.servo.gain > 0 && s.servo.gain <= 1)) problem("servo.gain must lie in (0, 1]");
+  if (!(s.servo.integral_steps >= 1)) problem("servo.integral_steps must be ≥ 1");
   if (!(s.servo.max_inertial_number > 0)) problem("servo.max_inertial_number must be > 0");
   if (!(s.consolidation.stress_tolerance > 0)) problem("consolidation.stress_tolerance must be > 0");
   if (!(s.consolidation.unbalanced > 0)) problem("consolidation.unbalanced must be > 0");
@@ -121,9 +122,11 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   s.consolidation.stress_tolerance = con.number("stress_tolerance", s.consolidation.stress_tolerance, Range::positive());
   s.consolidation.unbalanced = con.number("unbalanced", s.consolidation.unbalanced, Range::positive());
   s.consolidation.max_steps = con.integer("max_steps", s.consolidation.max_steps, 1);
+  s.consolidation.frictionless = con.boolean("frictionless", s.consolidation.frictionless);
 
   auto servo = cfg.section("servo");
   s.servo.gain = servo.number("gain", s.servo.gain, {0.0, 1.0, true, false});
+  s.servo.integral_steps = servo.number("integral_steps", s.servo.integral_steps, Range::closed(1.0, 1e7));
   s.servo.max_inertial_number = servo.number("max_inertial_number", s.servo.max_inertial_number, Range::positive());
 
   auto eng = cfg.section("engine");

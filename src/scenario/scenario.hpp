@@ -40,13 +40,17 @@ struct ConsolidationSpec {
   // stress is within `stress_tolerance` of σc and the unbalanced force ratio below `unbalanced`.
   double stress_tolerance = 0.005;  // relative [-]
   double unbalanced = 0.01;         // [-]
-  long max_steps = 400000;
+  long max_steps = 400000;  // per stage
+  // First consolidate without friction and rolling resistance (as the packing was made), then
+  // with the test's material: a dense specimen even when cut from a bigger packing.
+  bool frictionless = true;
 };
 
 struct ServoSpec {
   double gain = 0.5;  // fraction of the stiffness-predicted wall correction applied per step
+  double integral_steps = 25.0;  // time constant of the servo's integral (drift) term [steps]
   // Quasi-static speed bound of a servo wall: it may not strain the specimen faster than the
-  // strain rate of inertial number `max_inertial_number` (and never slower than twice the
+  // strain rate of inertial number `max_inertial_number` (and never slower than four times the
   // loading rate, which dilatancy may demand).
   double max_inertial_number = 1e-3;
 };

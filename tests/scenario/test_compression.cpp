@@ -1,11 +1,12 @@
 // Plane strain compression with servo walls on a small dense specimen cut from the 10k packing
-// (the spheres wholly inside 22.5 × 40 × 9 mm, about 800 of them), run once to ε1 = 8 % and
+// (the spheres wholly inside 22.5 × 45 × 13.5 mm, about 1200 of them), run once to ε1 = 10 % and
 // checked against what the set-up and the physics of a dense sand demand. A short triaxial run
 // checks σ2 = σ3 = σc.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <numeric>
@@ -28,12 +29,12 @@ Scenario small_plane_strain() {
   Scenario s;
   s.source = "test_compression";
   s.specimen.packing = kPacking;
-  s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0225, 0.040, 0.009)};
+  s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0225, 0.045, 0.0135)};
   s.loading.confining_stress = kSigmaC;
-  s.loading.strain_rate = 10.0;  // I ≈ 2e-3: quasi-static enough for the trends, fast enough for CI
-  s.loading.final_strain = 0.08;
+  s.loading.strain_rate = 10.0;  // I ≈ 2.5e-3: quasi-static enough for the trends, fast enough for CI
+  s.loading.final_strain = 0.10;
   s.output.interval_strain = 0.001;
-  s.output.snapshot_strains = {0.0, 0.010, 0.015, 0.03, 0.05, 0.08};
+  s.output.snapshot_strains = {0.0, 0.010, 0.015, 0.03, 0.05, 0.10};
   s.output.snapshot_interval = 0.0;
   s.output.increment_window = 0.005;
   return s;
@@ -49,10 +50,13 @@ class PlaneStrainRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = temp_dir("ps");
-    summary_ = run_compression(small_plane_strain(), dir_, {.quiet = true});
+    summary_ = run_compression(small_plane_strain(), dir_, {.quiet = !std::getenv("GH_SCENARIO_VERBOSE"), .threads = 1});
     series_ = gh::read_csv(dir_ / "timeseries.csv");
   }
-  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  // GH_SCENARIO_KEEP=1 keeps the run folder for inspection.
+  static void TearDownTestSuite() {
+    if (!std::getenv("GH_SCENARIO_KEEP")) fs::remove_all(dir_);
+  }
   static Eigen::VectorXd col(const char* name) { return series_.column(name); }
 
   static inline fs::path dir_;
@@ -63,13 +67,13 @@ class PlaneStrainRun : public ::testing::Test {
 }  // namespace
 
 TEST_F(PlaneStrainRun, ReachesTheFinalStrain) {
-  EXPECT_GE(summary_.final_strain, 0.08);
+  EXPECT_GE(summary_.final_strain, 0.10);
   EXPECT_GT(summary_.spheres, 500u);
   const Eigen::VectorXd eps = col("eps1");
   EXPECT_EQ(eps[0], 0.0);
   for (Eigen::Index i = 1; i < eps.size(); ++i) EXPECT_GT(eps[i], eps[i - 1]);
   // One row per 0.1 % of strain (plus the first).
-  EXPECT_NEAR(static_cast<double>(eps.size()), 81.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(eps.size()), 101.0, 1.0);
   const gh::Json j = gh::read_json(dir_ / "summary.json");
   EXPECT_NEAR(j["inertial_number"].get<double>(), summary_.inertial_number, 1e-15);
 }
@@ -103,7 +107,7 @@ TEST_F(PlaneStrainRun, DenseSandHardensToAPeakThenSoftens) {
   phi.maxCoeff(&peak);
   // A peak inside the run, well above the residual friction of the model, then a clear drop.
   EXPECT_GT(eps[peak], 0.005);
-  EXPECT_LT(eps[peak], 0.07);
+  EXPECT_LT(eps[peak], 0.085);
   EXPECT_GT(phi[peak], 25.0);
   EXPECT_LT(phi[phi.size() - 1], phi[peak] - 1.5);
 }
@@ -136,7 +140,7 @@ TEST_F(PlaneStrainRun, CoordinationAndVoidRatioAreSensible) {
 }
 
 TEST_F(PlaneStrainRun, SnapshotFilesHaveTheExactFormat) {
-  for (const char* label : {"0.0000", "0.0100", "0.0150", "0.0300", "0.0500", "0.0800"}) {
+  for (const char* label : {"0.0000", "0.0100", "0.0150", "0.0300", "0.0500", "0.1000"}) {
     const fs::path p = dir_ / "snapshots" / ("eps_" + std::string(label) + ".csv");
     ASSERT_TRUE(fs::exists(p)) << p;
     const std::string text = gh::read_file(p);
@@ -193,7 +197,7 @@ TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStress) {
   s.output.snapshot_strains = {0.0, 0.01};
   s.output.vtk = false;
   const fs::path dir = temp_dir("tx");
-  const RunSummary r = run_compression(s, dir, {.quiet = true});
+  const RunSummary r = run_compression(s, dir, {.quiet = true, .threads = 1});
   const gh::CsvTable t = gh::read_csv(dir / "timeseries.csv");
   const Eigen::VectorXd eps = t.column("eps1"), s2 = t.column("sigma2"), s3 = t.column("sigma3"), s1 = t.column("sigma1");
   for (Eigen::Index i = 0; i < eps.size(); ++i) {
