@@ -89,6 +89,7 @@ void run_specimen(const SpecimenOptions& o, const gh::cli::Global& global) {
   auto cfg = gh::Config::load(o.config);
   auto p = read_params(cfg);
   p.quiet = global.quiet;
+  p.threads = global.threads;
   gh::specimen::validate(p);
   const std::filesystem::path dir(o.out);
   const auto csv = dir / "specimen.csv";
@@ -129,6 +130,7 @@ void run_specimen(const SpecimenOptions& o, const gh::cli::Global& global) {
   j["steps"] = r.steps;
   j["dt_s"] = r.dt;
   j["seconds"] = r.seconds;
+  j["threads"] = p.threads;
   j["config"] = o.config;
   gh::write_json(dir / "specimen.json", j);
   if (!global.quiet)

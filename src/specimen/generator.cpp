@@ -196,6 +196,7 @@ SpecimenResult generate(const SpecimenParams& p) {
   ep.dt = c.time_step_factor * dem::p_wave_time_step(spheres, p.material);
   ep.damping = c.damping;
   ep.track_energy = false;
+  ep.threads = p.threads;
   auto walls = dem::box_walls(loose, p.wall_material);
   for (auto& w : walls) {
     w.control = dem::Wall::Control::Force;

@@ -59,6 +59,8 @@ struct SpecimenParams {
   dem::WallMaterial wall_material;         // frictionless walls
   CompactionParams compaction;
   bool quiet = false;                      // no progress lines on stderr
+  int threads = 0;                         // OpenMP threads of the engine (0: OpenMP's default);
+                                           // a packing is bitwise reproducible for a given count
 };
 
 // Lowest e0 the method is accepted to aim at. Frictionless random close packings of spheres with

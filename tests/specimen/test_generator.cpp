@@ -1,0 +1,130 @@
+// Void ratio on lattices with known e, random placement, validation, one small compaction.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "specimen/generator.hpp"
+
+namespace sp = gh::specimen;
+
+namespace {
+
+// n³ cells of side `cell`, each holding the sphere centres `basis` (in cell units), radius r.
+sp::Packing lattice(int n, double cell, double r, const std::vector<gh::Vec3>& basis) {
+  sp::Packing p;
+  const auto count = static_cast<Eigen::Index>(n * n * n * static_cast<int>(basis.size()));
+  p.centres.resize(3, count);
+  p.radii = Eigen::VectorXd::Constant(count, r);
+  Eigen::Index k = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < n; ++l)
+        for (const auto& q : basis) p.centres.col(k++) = cell * (gh::Vec3(i, j, l) + q);
+  gh::Box box;
+  box.hi = gh::Vec3::Constant(n * cell);
+  p.box = box;
+  return p;
+}
+
+}  // namespace
+
+TEST(VoidRatio, SimpleCubic) {
+  // Spheres of radius r touching their neighbours and the walls: φ = π/6, e = 6/π − 1.
+  const double r = 1e-3;
+  const auto p = lattice(5, 2 * r, r, {{0.5, 0.5, 0.5}});
+  EXPECT_NEAR(sp::void_ratio(p), 6.0 / std::numbers::pi - 1.0, 1e-12);
+}
+
+TEST(VoidRatio, BodyCentredAndFaceCentredCubic) {
+  // One lattice period per cell (spheres cut by the box counted once): BCC φ = π√3/8,
+  // FCC φ = π/(3√2).
+  const double a = 1e-3;
+  const auto bcc = lattice(4, a, std::sqrt(3.0) * a / 4, {{0.25, 0.25, 0.25}, {0.75, 0.75, 0.75}});
+  EXPECT_NEAR(sp::void_ratio(bcc), 8.0 / (std::numbers::pi * std::sqrt(3.0)) - 1.0, 1e-12);
+  const auto fcc = lattice(4, a, a / (2 * std::sqrt(2.0)), {{0.25, 0.25, 0.25}, {0.75, 0.75, 0.25}, {0.75, 0.25, 0.75}, {0.25, 0.75, 0.75}});
+  EXPECT_NEAR(sp::void_ratio(fcc), 3.0 * std::sqrt(2.0) / std::numbers::pi - 1.0, 1e-12);
+  EXPECT_NEAR(sp::void_ratio(fcc), 0.3505, 1e-4);
+}
+
+TEST(Placement, NoOverlapInsideBoxReproducible) {
+  const auto g = sp::GradingCurve::linear(1e-3, 2e-3);
+  gh::Box box;
+  box.hi = gh::Vec3(0.02, 0.02, 0.02);
+  const auto s = sp::draw_grading(g, 0.3 * box.volume(), 11);
+  const Eigen::VectorXd r = s.diameters / 2;
+  const auto x = sp::place_randomly(r, box, 11);
+  const auto x2 = sp::place_randomly(r, box, 11);
+  EXPECT_TRUE(x == x2);
+  EXPECT_FALSE(x == sp::place_randomly(r, box, 12));
+  for (Eigen::Index i = 0; i < r.size(); ++i) {
+    for (int ax = 0; ax < 3; ++ax) {
+      EXPECT_GE(x(ax, i) - r[i], box.lo[ax]);
+      EXPECT_LE(x(ax, i) + r[i], box.hi[ax]);
+    }
+    for (Eigen::Index j = 0; j < i; ++j) ASSERT_GE((x.col(i) - x.col(j)).norm(), r[i] + r[j]) << i << " " << j;
+  }
+}
+
+TEST(Validation, ProblemsRefusedBeforeWork) {
+  auto ok = [] {
+    sp::SpecimenParams p;
+    p.box_size = gh::Vec3(0.01, 0.01, 0.01);
+    p.grading = sp::GradingCurve::linear(1e-3, 2e-3);
+    p.e0 = 0.7;
+    return p;
+  };
+  EXPECT_NO_THROW(sp::validate(ok()));
+  auto p = ok();
+  p.confining_stress = 0;
+  EXPECT_THROW(sp::validate(p), gh::InputError);
+  p = ok();
+  p.confining_stress = -1e5;
+  EXPECT_THROW(sp::validate(p), gh::InputError);
+  p = ok();
+  p.material.density = 0;
+  EXPECT_THROW(sp::validate(p), gh::InputError);
+  p = ok();
+  p.box_size[1] = 1.5e-3;  // below d_max
+  EXPECT_THROW(sp::validate(p), gh::InputError);
+  p = ok();
+  p.e0 = 0.45;  // below the 0.50 bound for d_max/d_min ≤ 3
+  EXPECT_THROW(sp::validate(p), gh::InputError);
+  p = ok();
+  p.e0 = 3.0;  // looser than the loose cloud (e = 1/0.3 − 1 = 2.33)
+  EXPECT_THROW(sp::validate(p), gh::InputError);
+  // generate() validates first: nothing runs.
+  p = ok();
+  p.e0 = 0.3;
+  EXPECT_THROW(sp::generate(p), gh::InputError);
+  EXPECT_DOUBLE_EQ(sp::lowest_reachable_e0(sp::GradingCurve::linear(1.25e-3, 3.75e-3)), 0.50);
+}
+
+TEST(Compaction, SmallSpecimenReachesTargetAtConfiningStress) {
+  // ≈ 450 spheres, 0.8–1.6 mm, in an 8 mm cube: the walls make this box loose (frictionless
+  // compaction stops near e = 0.72, friction 10° near 0.87), so the target is 0.79, reached by lowering the friction.
+  sp::SpecimenParams p;
+  p.box_size = gh::Vec3(0.008, 0.008, 0.008);
+  p.grading = sp::GradingCurve::linear(0.8e-3, 1.6e-3);
+  p.e0 = 0.79;
+  p.seed = 3;
+  p.quiet = true;
+  p.threads = 1;  // bitwise reproducible for a fixed thread count
+  p.compaction.e0_tolerance = 0.01;
+  const auto r = sp::generate(p);
+  EXPECT_GT(r.packing.size(), 350u);
+  EXPECT_LT(r.packing.size(), 550u);
+  EXPECT_TRUE(r.e0_met);
+  EXPECT_NEAR(sp::void_ratio(r.packing), p.e0, 0.01);  // independent of the generator's own figure
+  for (double s : r.wall_stress) EXPECT_NEAR(s, 200e3, 0.02 * 200e3);
+  EXPECT_LT(r.unbalanced, 1e-3);
+  EXPECT_GT(r.coordination, 3.0);
+  EXPECT_LT(r.max_overlap, 0.05);
+  EXPECT_LT(r.mean_overlap, 0.005);
+  EXPECT_LT(r.compaction_friction, p.material.friction_angle);
+  // Reproducible by seed: same seed, same packing bit for bit.
+  const auto r2 = sp::generate(p);
+  EXPECT_TRUE(r.packing.centres == r2.packing.centres);
+  EXPECT_TRUE(r.packing.radii == r2.packing.radii);
+}
