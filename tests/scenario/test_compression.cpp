@@ -1,7 +1,7 @@
 // Plane strain compression with servo walls on a small dense specimen cut from the 10k packing
 // (the spheres wholly inside 22.5 × 45 × 13.5 mm, about 1200 of them), run once to ε1 = 10 % and
-// checked against what the set-up and the physics of a dense sand demand. A short triaxial run
-// checks σ2 = σ3 = σc.
+// checked against what the set-up and the physics of a dense sand demand. A triaxial run (18 × 40 ×
+// 18 mm cut) checks σ2 = σ3 = σc and the dense response.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -189,15 +189,15 @@ TEST_F(PlaneStrainRun, IncrementIsTheDisplacementDifferenceOverTheWindow) {
   EXPECT_EQ(z.column("roty").cwiseAbs().maxCoeff(), 0.0);
 }
 
-TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStress) {
+TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStressAndDenseResponse) {
   Scenario s = small_plane_strain();
   s.type = TestType::Triaxial;
-  s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0225, 0.040, 0.0125)};
-  s.loading.final_strain = 0.01;
-  s.output.snapshot_strains = {0.0, 0.01};
+  s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0180, 0.040, 0.0180)};
+  s.loading.final_strain = 0.10;
+  s.output.snapshot_strains = {0.0, 0.10};
   s.output.vtk = false;
   const fs::path dir = temp_dir("tx");
-  const RunSummary r = run_compression(s, dir, {.quiet = true, .threads = 1});
+  const RunSummary r = run_compression(s, dir, {.quiet = !std::getenv("GH_SCENARIO_VERBOSE"), .threads = 1});
   const gh::CsvTable t = gh::read_csv(dir / "timeseries.csv");
   const Eigen::VectorXd eps = t.column("eps1"), s2 = t.column("sigma2"), s3 = t.column("sigma3"), s1 = t.column("sigma1");
   for (Eigen::Index i = 0; i < eps.size(); ++i) {
@@ -206,10 +206,21 @@ TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStress) {
     EXPECT_NEAR(s3[i] / kSigmaC, 1.0, 0.01) << "eps1 = " << eps[i];
   }
   EXPECT_NEAR(s1[0] / kSigmaC, 1.0, 0.02);
-  EXPECT_GT(s1[s1.size() - 1], 1.5 * kSigmaC);  // loaded axially
   EXPECT_LT(r.max_lateral_error, 0.01);
   // Both lateral sizes move (no fixed wall in triaxial).
   const Eigen::VectorXd depth = t.column("depth");
   EXPECT_NE(depth[depth.size() - 1], depth[0]);
-  fs::remove_all(dir);
+  // Dense sand: a peak inside the run, then softening; contraction, then dilation.
+  const Eigen::VectorXd phi = t.column("phi_deg"), ev = t.column("epsv");
+  Eigen::Index peak = 0, low = 0;
+  phi.maxCoeff(&peak);
+  ev.minCoeff(&low);
+  EXPECT_GT(eps[peak], 0.005);
+  EXPECT_LT(eps[peak], 0.085);
+  // Rigid walls on all four sides leave a small triaxial specimen little room to soften (measured:
+  // 41.2° at 4.2 %, 40.3° at 6.6 %); ask for a clear minimum after the peak.
+  EXPECT_LT(phi.tail(phi.size() - peak).minCoeff(), phi[peak] - 0.5);
+  EXPECT_LT(ev[low], 0.0);
+  EXPECT_GT(ev[ev.size() - 1], 0.0);
+  if (!std::getenv("GH_SCENARIO_KEEP")) fs::remove_all(dir);
 }
