@@ -59,6 +59,16 @@ class PlaneStrainRun : public ::testing::Test {
   }
   static Eigen::VectorXd col(const char* name) { return series_.column(name); }
 
+  static void ReachesTheFinalStrain();
+  static void Sigma3HeldAtTheConfiningStressByTheServoWalls();
+  static void Sigma1EqualsSigmaCAtTheStart();
+  static void FrontAndRearWallsStayFixed();
+  static void DenseSandHardensToAPeakThenSoftens();
+  static void DenseSandContractsThenDilates();
+  static void EnergyBalanceCloses();
+  static void CoordinationAndVoidRatioAreSensible();
+  static void SnapshotFilesHaveTheExactFormat();
+  static void IncrementIsTheDisplacementDifferenceOverTheWindow();
   static inline fs::path dir_;
   static inline RunSummary summary_;
   static inline gh::CsvTable series_;
@@ -66,7 +76,7 @@ class PlaneStrainRun : public ::testing::Test {
 
 }  // namespace
 
-TEST_F(PlaneStrainRun, ReachesTheFinalStrain) {
+void PlaneStrainRun::ReachesTheFinalStrain() {
   EXPECT_GE(summary_.final_strain, 0.10);
   EXPECT_GT(summary_.spheres, 500u);
   const Eigen::VectorXd eps = col("eps1");
@@ -78,7 +88,7 @@ TEST_F(PlaneStrainRun, ReachesTheFinalStrain) {
   EXPECT_NEAR(j["inertial_number"].get<double>(), summary_.inertial_number, 1e-15);
 }
 
-TEST_F(PlaneStrainRun, Sigma3HeldAtTheConfiningStressByTheServoWalls) {
+void PlaneStrainRun::Sigma3HeldAtTheConfiningStressByTheServoWalls() {
   const Eigen::VectorXd eps = col("eps1"), s3 = col("sigma3");
   double worst = 0;
   for (Eigen::Index i = 0; i < eps.size(); ++i)
@@ -87,13 +97,13 @@ TEST_F(PlaneStrainRun, Sigma3HeldAtTheConfiningStressByTheServoWalls) {
   EXPECT_NEAR(summary_.max_lateral_error, worst, 1e-12);
 }
 
-TEST_F(PlaneStrainRun, Sigma1EqualsSigmaCAtTheStart) {
+void PlaneStrainRun::Sigma1EqualsSigmaCAtTheStart() {
   EXPECT_NEAR(col("sigma1")[0] / kSigmaC, 1.0, 0.02);
   EXPECT_NEAR(col("sigma2")[0] / kSigmaC, 1.0, 0.02);
   EXPECT_NEAR(col("phi_deg")[0], 0.0, 1.0);
 }
 
-TEST_F(PlaneStrainRun, FrontAndRearWallsStayFixed) {
+void PlaneStrainRun::FrontAndRearWallsStayFixed() {
   const Eigen::VectorXd depth = col("depth");
   for (Eigen::Index i = 1; i < depth.size(); ++i) EXPECT_EQ(depth[i], depth[0]);
   // The loaded height follows the plate: h = h0·(1 − ε1).
@@ -101,7 +111,7 @@ TEST_F(PlaneStrainRun, FrontAndRearWallsStayFixed) {
   for (Eigen::Index i = 0; i < h.size(); ++i) EXPECT_NEAR(h[i], h[0] * (1 - eps[i]), 1e-12);
 }
 
-TEST_F(PlaneStrainRun, DenseSandHardensToAPeakThenSoftens) {
+void PlaneStrainRun::DenseSandHardensToAPeakThenSoftens() {
   const Eigen::VectorXd eps = col("eps1"), phi = col("phi_deg");
   Eigen::Index peak = 0;
   phi.maxCoeff(&peak);
@@ -112,7 +122,7 @@ TEST_F(PlaneStrainRun, DenseSandHardensToAPeakThenSoftens) {
   EXPECT_LT(phi[phi.size() - 1], phi[peak] - 1.5);
 }
 
-TEST_F(PlaneStrainRun, DenseSandContractsThenDilates) {
+void PlaneStrainRun::DenseSandContractsThenDilates() {
   // epsv = ΔV/V0, > 0 for dilation: first negative (contraction), then rising well above its minimum.
   const Eigen::VectorXd eps = col("eps1"), ev = col("epsv");
   Eigen::Index low = 0;
@@ -123,14 +133,14 @@ TEST_F(PlaneStrainRun, DenseSandContractsThenDilates) {
   EXPECT_GT(ev[ev.size() - 1], 0.0);
 }
 
-TEST_F(PlaneStrainRun, EnergyBalanceCloses) {
+void PlaneStrainRun::EnergyBalanceCloses() {
   const Eigen::VectorXd work = col("boundary_work"), err = col("energy_balance_error");
   const double w = work[work.size() - 1];
   EXPECT_GT(w, 0.0);
   EXPECT_LT(std::abs(err[err.size() - 1]), 0.01 * w);
 }
 
-TEST_F(PlaneStrainRun, CoordinationAndVoidRatioAreSensible) {
+void PlaneStrainRun::CoordinationAndVoidRatioAreSensible() {
   const Eigen::VectorXd z = col("coordination"), z2 = col("coordination_no_rattlers"), e = col("void_ratio");
   EXPECT_GT(z[0], 3.0);
   EXPECT_GE(z2[0], z[0]);
@@ -139,7 +149,7 @@ TEST_F(PlaneStrainRun, CoordinationAndVoidRatioAreSensible) {
   EXPECT_LT(z[z.size() - 1], z[0]);  // dilatancy opens contacts
 }
 
-TEST_F(PlaneStrainRun, SnapshotFilesHaveTheExactFormat) {
+void PlaneStrainRun::SnapshotFilesHaveTheExactFormat() {
   for (const char* label : {"0.0000", "0.0100", "0.0150", "0.0300", "0.0500", "0.1000"}) {
     const fs::path p = dir_ / "snapshots" / ("eps_" + std::string(label) + ".csv");
     ASSERT_TRUE(fs::exists(p)) << p;
@@ -168,7 +178,7 @@ TEST_F(PlaneStrainRun, SnapshotFilesHaveTheExactFormat) {
   EXPECT_NE(pvd.find("file=\"eps_0.0150.vtk\""), std::string::npos);
 }
 
-TEST_F(PlaneStrainRun, IncrementIsTheDisplacementDifferenceOverTheWindow) {
+void PlaneStrainRun::IncrementIsTheDisplacementDifferenceOverTheWindow() {
   // d(1.5 %) over Δε1 = 0.5 % must equal u(1.5 %) − u(1.0 %) read from the two snapshots.
   const gh::CsvTable a = gh::read_csv(dir_ / "snapshots" / "eps_0.0100.csv");
   const gh::CsvTable b = gh::read_csv(dir_ / "snapshots" / "eps_0.0150.csv");
@@ -187,6 +197,51 @@ TEST_F(PlaneStrainRun, IncrementIsTheDisplacementDifferenceOverTheWindow) {
   EXPECT_EQ(z.column("dy").cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(z.column("uy").cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(z.column("roty").cwiseAbs().maxCoeff(), 0.0);
+}
+
+// One test case for all plane strain checks: ctest runs every test case in its own process, so
+// separate cases would repeat the simulation once each.
+TEST_F(PlaneStrainRun, AllChecks) {
+  {
+    SCOPED_TRACE("ReachesTheFinalStrain");
+    ReachesTheFinalStrain();
+  }
+  {
+    SCOPED_TRACE("Sigma3HeldAtTheConfiningStressByTheServoWalls");
+    Sigma3HeldAtTheConfiningStressByTheServoWalls();
+  }
+  {
+    SCOPED_TRACE("Sigma1EqualsSigmaCAtTheStart");
+    Sigma1EqualsSigmaCAtTheStart();
+  }
+  {
+    SCOPED_TRACE("FrontAndRearWallsStayFixed");
+    FrontAndRearWallsStayFixed();
+  }
+  {
+    SCOPED_TRACE("DenseSandHardensToAPeakThenSoftens");
+    DenseSandHardensToAPeakThenSoftens();
+  }
+  {
+    SCOPED_TRACE("DenseSandContractsThenDilates");
+    DenseSandContractsThenDilates();
+  }
+  {
+    SCOPED_TRACE("EnergyBalanceCloses");
+    EnergyBalanceCloses();
+  }
+  {
+    SCOPED_TRACE("CoordinationAndVoidRatioAreSensible");
+    CoordinationAndVoidRatioAreSensible();
+  }
+  {
+    SCOPED_TRACE("SnapshotFilesHaveTheExactFormat");
+    SnapshotFilesHaveTheExactFormat();
+  }
+  {
+    SCOPED_TRACE("IncrementIsTheDisplacementDifferenceOverTheWindow");
+    IncrementIsTheDisplacementDifferenceOverTheWindow();
+  }
 }
 
 TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStressAndDenseResponse) {
