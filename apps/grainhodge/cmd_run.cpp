@@ -1,8 +1,10 @@
 // grainhodge run SCENARIO.toml --out DIR [--force]: a plane strain or triaxial compression test
 // (docs/scenario.md). The scenario is validated completely before anything is created.
+// Without SCENARIO: the built-in small example, end to end (builtin_example.hpp).
 #include <cstdio>
 #include <filesystem>
 
+#include "builtin_example.hpp"
 #include "command.hpp"
 #include "core/error.hpp"
 #include "scenario/compression_test.hpp"
@@ -17,6 +19,10 @@ struct RunCliOptions {
 
 void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
   namespace fs = std::filesystem;
+  if (o.scenario.empty()) {
+    gh::cli::run_builtin_example(o.out, o.force, global);
+    return;
+  }
   const gh::scenario::Scenario sc = gh::scenario::load_scenario(o.scenario);
   const fs::path out(o.out);
   if (fs::exists(out)) {
@@ -37,8 +43,10 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
 
 void add_run(CLI::App& app, gh::cli::Global& global) {
   auto opts = std::make_shared<RunCliOptions>();
-  auto* cmd = app.add_subcommand("run", "run a compression test (plane strain or triaxial) from a scenario TOML file");
-  cmd->add_option("scenario", opts->scenario, "scenario file (TOML, docs/scenario.md)")->required();
+  auto* cmd = app.add_subcommand("run",
+                                 "run a compression test (plane strain or triaxial) from a scenario TOML file; without one, "
+                                 "the built-in small example end to end (specimen, test, HHD, vortices, analysis, figures)");
+  cmd->add_option("scenario", opts->scenario, "scenario file (TOML, docs/scenario.md); omit for the built-in example");
   cmd->add_option("--out", opts->out, "run folder: timeseries.csv, summary.json, snapshots/")->required();
   cmd->add_flag("--force", opts->force, "write into a non-empty --out folder");
   cmd->callback([opts, &global] { run_cmd(*opts, global); });

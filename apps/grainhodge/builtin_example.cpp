@@ -1,0 +1,93 @@
+#include "builtin_example.hpp"
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "analysis/report_script.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+
+namespace gh::cli {
+
+namespace {
+
+// A few thousand spheres with the paper's grading, material and σc (e0 = 0.53 is out of reach in
+// a box only 8 grains wide: see docs/specimen.md).
+constexpr const char* kSpecimen = R"(# Built-in example specimen (grainhodge run --out DIR)
+e0 = 0.62
+confining_stress = 200e3
+seed = 1
+
+[box]
+width_x = 0.02
+height_y = 0.05
+depth_z = 0.02
+
+[grading]
+d_min = 1.25e-3
+d_max = 3.75e-3
+)";
+
+constexpr const char* kScenario = R"(# Built-in example: plane strain compression with rigid servo walls
+[specimen]
+packing = "specimen/specimen.csv"
+
+[test]
+type = "plane_strain"
+lateral_boundary = "servo_walls"
+confining_stress = 200e3
+strain_rate = 5.0
+final_strain = 0.10
+
+[output]
+interval_strain = 0.001
+snapshot_strains = [0.0, 0.015, 0.03, 0.05, 0.10]
+snapshot_interval = 0.05
+increment_window = 0.005
+)";
+
+// HHD padding for a 2 cm wide specimen: the paper's 50 mm at 1 mm would be millions of nodes.
+const std::vector<std::string> kHhdPadding = {"--virtual-distance", "0.01", "--virtual-spacing", "0.002",
+                                              "--virtual-radius", "0.04", "--all-cells"};
+
+void step(const std::filesystem::path& self, const Global& global, std::vector<std::string> args) {
+  std::vector<std::string> full;
+  if (global.threads > 0) full.insert(full.end(), {"--threads", std::to_string(global.threads)});
+  if (global.quiet) full.push_back("--quiet");
+  full.insert(full.end(), args.begin(), args.end());
+  std::string line = "grainhodge";
+  for (const auto& a : full) line += " " + a;
+  if (!global.quiet) std::fprintf(stderr, "==> %s\n", line.c_str());
+  const int status = analysis::run_program(self.string(), full);
+  if (status != 0) throw RuntimeFailure("built-in example: step failed with status " + std::to_string(status) + ": " + line);
+}
+
+}  // namespace
+
+void run_builtin_example(const std::filesystem::path& dir, bool force, const Global& global) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir) && !fs::is_empty(dir, ec) && !force)
+    throw InputError(dir.string() + " exists and is not empty (use --force to write into it)");
+  fs::create_directories(dir);
+  const fs::path self = fs::read_symlink("/proc/self/exe");
+  write_file_atomic(dir / "specimen.toml", kSpecimen);
+  write_file_atomic(dir / "scenario.toml", kScenario);
+  step(self, global, {"specimen", (dir / "specimen.toml").string(), "--out", (dir / "specimen").string(), "--force"});
+  step(self, global, {"run", (dir / "scenario.toml").string(), "--out", dir.string(), "--force"});
+  for (const auto& entry : fs::directory_iterator(dir / "snapshots")) {
+    const fs::path snap = entry.path();
+    if (snap.extension() != ".csv" || snap.stem() == "eps_0.0000") continue;  // ε1 = 0: no increment yet
+    const std::string label = snap.stem().string();
+    std::vector<std::string> hhd = {"hhd", "--input", snap.string(), "--out", (dir / "hhd" / label).string()};
+    hhd.insert(hhd.end(), kHhdPadding.begin(), kHhdPadding.end());
+    step(self, global, hhd);
+    step(self, global, {"vortices", "--hhd", (dir / "hhd" / label).string(), "--out", (dir / "vortices" / label).string()});
+  }
+  step(self, global, {"analyze", dir.string()});
+  step(self, global, {"report", dir.string()});
+  std::printf("grainhodge: built-in example done; figures in %s\n", (dir / "figures").string().c_str());
+}
+
+}  // namespace gh::cli
