@@ -18,7 +18,7 @@ enum class SolverKind {
 
 struct SolverOptions {
   SolverKind kind = SolverKind::automatic;
-  Eigen::Index direct_limit_3d = 30000;   // CHOLMOD fill grows like N^{4/3} in 3D (docs/performance-hhd.md)
+  Eigen::Index direct_limit_3d = 30000;   // CHOLMOD fill grows like N^{4/3} in 3D (docs/performance.md, HHD section)
   Eigen::Index direct_limit_2d = 400000;  // and like N log N in 2D
   double tolerance = 1e-10;               // AMG-PCG: ‖b − Ax‖₂ ≤ tolerance ‖b‖₂
   int max_iterations = 1000;
