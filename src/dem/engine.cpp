@@ -55,6 +55,25 @@ void Engine::set_time_step(double dt) {
   p_.dt = dt;
 }
 
+template <class PairFn, class WallFn>
+void Engine::for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const {
+  const PairMaterial mat(mat_);
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    if (!pairs_.touching[k]) continue;
+    const auto [a, b] = pairs_.pair[k];
+    ContactGeometry g;
+    if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
+    on_pair(static_cast<Eigen::Index>(k), g, sphere_sphere_physics(mat, s_.radius[a], s_.radius[b]));
+  }
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+    const auto [i, wi] = wall_pairs_.pair[k];
+    const Wall& wall = walls_[static_cast<std::size_t>(wi)];
+    const double overlap = s_.radius[i] - wall.side * (s_.position(wall.axis, i) - wall.position);
+    if (overlap <= 0) continue;
+    on_wall(static_cast<Eigen::Index>(k), wall, overlap, wall_normal_stiffness(wall.material.young, s_.radius[i]));
+  }
+}
+
 void Engine::reset_energy() {
   energy_ = Energy{};
   // Stored energy now: kinetic from the current velocities, elastic from the stored springs and
@@ -62,26 +81,17 @@ void Engine::reset_energy() {
   energy_.kinetic_translational = 0.5 * (s_.mass.transpose().array() * s_.velocity.colwise().squaredNorm().array()).sum();
   energy_.kinetic_rotational =
       0.5 * (s_.inertia.transpose().array() * s_.angular_velocity.colwise().squaredNorm().array()).sum();
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    if (!pairs_.touching[k]) continue;
-    const auto [a, b] = pairs_.pair[k];
-    ContactGeometry g;
-    if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
-    const ContactPhysics ph = sphere_sphere_physics(PairMaterial(mat_), s_.radius[a], s_.radius[b]);
-    energy_.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
-    energy_.elastic_shear += pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
-    energy_.elastic_rolling += pairs_.moment.col(k).squaredNorm() / (2.0 * ph.kr);
-  }
-  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-    const auto [i, w] = wall_pairs_.pair[k];
-    const Wall& wall = walls_[w];
-    const double overlap = s_.radius[i] - wall.side * (s_.position(wall.axis, i) - wall.position);
-    if (overlap <= 0) continue;
-    const double kn = wall_normal_stiffness(wall.material.young, s_.radius[i]);
-    energy_.elastic_normal += 0.5 * kn * overlap * overlap;
-    if (wall.material.stiffness_ratio > 0)
-      energy_.elastic_shear += wall_pairs_.shear_force.col(k).squaredNorm() / (2.0 * wall.material.stiffness_ratio * kn);
-  }
+  for_each_contact(
+      [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
+        energy_.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
+        energy_.elastic_shear += pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
+        energy_.elastic_rolling += pairs_.moment.col(k).squaredNorm() / (2.0 * ph.kr);
+      },
+      [&](Eigen::Index k, const Wall& wall, double overlap, double kn) {
+        energy_.elastic_normal += 0.5 * kn * overlap * overlap;
+        if (wall.material.stiffness_ratio > 0)
+          energy_.elastic_shear += wall_pairs_.shear_force.col(k).squaredNorm() / (2.0 * wall.material.stiffness_ratio * kn);
+      });
   energy_.initial = energy_.kinetic() + energy_.elastic();
   for (auto& w : walls_) w.work = 0.0;
 }
@@ -455,24 +465,15 @@ std::vector<int> Engine::contacts_per_sphere() const {
 double Engine::unbalanced_force_ratio() const {
   double contact_sum = 0.0;
   std::size_t contacts = 0;
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    if (!pairs_.touching[k]) continue;
-    const auto [a, b] = pairs_.pair[k];
-    ContactGeometry g;
-    if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
-    const ContactPhysics ph = sphere_sphere_physics(PairMaterial(mat_), s_.radius[a], s_.radius[b]);
-    contact_sum += (ph.kn * g.overlap * g.normal + pairs_.shear_force.col(static_cast<Eigen::Index>(k))).norm();
-    ++contacts;
-  }
-  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-    if (!wall_pairs_.touching[k]) continue;
-    const auto [i, wi] = wall_pairs_.pair[k];
-    const Wall& wall = walls_[static_cast<std::size_t>(wi)];
-    const double overlap = s_.radius[i] - wall.side * (s_.position(wall.axis, i) - wall.position);
-    if (overlap <= 0) continue;
-    contact_sum += wall_normal_stiffness(wall.material.young, s_.radius[i]) * overlap;
-    ++contacts;
-  }
+  for_each_contact(
+      [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
+        contact_sum += (ph.kn * g.overlap * g.normal + pairs_.shear_force.col(k)).norm();
+        ++contacts;
+      },
+      [&](Eigen::Index, const Wall&, double overlap, double kn) {
+        contact_sum += kn * overlap;
+        ++contacts;
+      });
   if (contacts == 0 || contact_sum == 0.0) return 0.0;
   Vec3Array net = s_.force;
   for (Eigen::Index i = 0; i < net.cols(); ++i) net.col(i) += s_.mass[i] * p_.gravity;

@@ -111,6 +111,10 @@ class Engine {
   void step_impl();
   void rebuild_neighbours();
   void update_walls();
+  // Visits every overlapping sphere pair (index, geometry, physics) and sphere–wall contact
+  // (index, wall, overlap, K_n) at the current positions; for the on-demand diagnostics.
+  template <class PairFn, class WallFn>
+  void for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const;
 
   Spheres s_;
   Material mat_;
