@@ -169,6 +169,7 @@ void Engine::step_impl() {
   std::vector<ThreadSums> sums(static_cast<std::size_t>(nthreads));
   std::vector<Vec3> wall_force(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero());
   std::vector<double> wall_stiffness(static_cast<std::size_t>(nthreads) * nw, 0.0);
+  std::vector<Vec3> wall_moment(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero());
 
   const Vec3Array& x = s_.position;
   const Vec3Array& v = s_.velocity;
@@ -292,6 +293,7 @@ void Engine::step_impl() {
       const std::size_t slot = static_cast<std::size_t>(t) * nw + static_cast<std::size_t>(wi);
       wall_force[slot] -= f;
       wall_stiffness[slot] += kn;
+      wall_moment[slot] -= (x.col(i) - (r[i] - 0.5 * overlap) * nrm).cross(f);  // at the contact point
       if constexpr (TrackEnergy) acc.elastic_normal += 0.5 * fn * overlap;
     }
 #pragma omp barrier
@@ -369,9 +371,11 @@ void Engine::step_impl() {
   for (std::size_t wi = 0; wi < nw; ++wi) {
     Wall& wall = walls_[wi];
     wall.force.setZero();
+    wall.moment.setZero();
     wall.stiffness = 0.0;
     for (int t = 0; t < nthreads; ++t) {
       wall.force += wall_force[static_cast<std::size_t>(t) * nw + wi];
+      wall.moment += wall_moment[static_cast<std::size_t>(t) * nw + wi];
       wall.stiffness += wall_stiffness[static_cast<std::size_t>(t) * nw + wi];
     }
     wall.normal_force = -wall.side * wall.force[wall.axis];

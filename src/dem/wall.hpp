@@ -27,6 +27,7 @@ struct Wall {
 
   // Recorded by the engine at each step.
   Vec3 force = Vec3::Zero();  // force the spheres exert on the wall [N]
+  Vec3 moment = Vec3::Zero(); // their moment about the origin, Σ x_contact × f [N m]
   double normal_force = 0.0;  // its compressive normal component (≥ 0 unless spheres pull) [N]
   double stiffness = 0.0;     // Σ K_n of the touching spheres [N/m]
   double work = 0.0;          // work done by the wall on the spheres since the start [J]

@@ -60,6 +60,31 @@ TEST(Neighbours, WallPairsWithinMargin) {
   EXPECT_TRUE(std::is_sorted(found.begin(), found.end()));
 }
 
+// A sphere resting on a wall off the origin: the wall receives the sphere's weight and its moment
+// about the origin, x_contact × F.
+TEST(Walls, RecordForceAndMomentReceived) {
+  Vec3Array x(3, 1);
+  const double r = 1e-3;
+  x.col(0) = Vec3(0.01, r, 0.02);
+  Spheres s = make_spheres(x, Eigen::VectorXd::Constant(1, r), 2550.0);
+  Box box;
+  box.lo = Vec3(-1, 0, -1);
+  box.hi = Vec3(1, 1, 1);
+  EngineParams p;
+  p.threads = 1;
+  p.damping = 0.7;
+  p.gravity = Vec3(0, -9.81, 0);
+  Engine e(s, Material{}, {box_walls(box, WallMaterial{})[2]}, p);  // the floor y = 0
+  e.run(20000);
+  const double weight = s.mass[0] * 9.81;
+  const Wall& floor = e.walls()[0];
+  EXPECT_NEAR(floor.force.y(), -weight, 1e-6 * weight);  // pushed down by the sphere
+  EXPECT_NEAR(floor.normal_force, weight, 1e-6 * weight);
+  const Vec3 contact(0.01, 0.0, 0.02);
+  const Vec3 expected = contact.cross(Vec3(0, -weight, 0));
+  EXPECT_LT((floor.moment - expected).norm(), 1e-3 * expected.norm());
+}
+
 // Sliding a loaded contact far enough to force many list rebuilds must not lose its history:
 // the shear force keeps growing as K_s·(tangential displacement) up to the Coulomb limit.
 TEST(Neighbours, ContactHistorySurvivesRebuilds) {
