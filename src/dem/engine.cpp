@@ -58,8 +58,9 @@ void Engine::set_time_step(double dt) {
 template <class PairFn, class WallFn>
 void Engine::for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const {
   const PairMaterial mat(mat_);
+  // By overlap, not by the `touching` flag of the last step: a packing loaded from a file overlaps
+  // before any step, and its normal springs hold energy already (their shear springs are still 0).
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    if (!pairs_.touching[k]) continue;
     const auto [a, b] = pairs_.pair[k];
     ContactGeometry g;
     if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;

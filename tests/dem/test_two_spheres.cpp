@@ -80,6 +80,8 @@ TEST(TwoSpheres, NormalForceIsKnTimesOverlapAndNeverTensile) {
   const double kn = mat.young * 2 * ra * rb / (ra + rb);
   EXPECT_NEAR(e.spheres().force(0, 1), kn * overlap, 1e-9 * kn * overlap);
   EXPECT_NEAR(e.spheres().force(0, 0), -kn * overlap, 1e-9 * kn * overlap);
+  // The overlap present before the first step counts in the initial energy: K_n·U²/2.
+  EXPECT_NEAR(e.energy().initial, 0.5 * kn * overlap * overlap, 1e-12 * kn * overlap * overlap);
   // Pull apart: nothing is transmitted once separated.
   e.spheres_mutable().velocity.col(1) = Vec3(1.0, 0, 0);
   e.run(100);
