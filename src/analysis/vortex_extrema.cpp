@@ -5,30 +5,10 @@
 #include <cmath>
 
 #include "core/atomic_file.hpp"
+#include "core/csv.hpp"
 #include "core/error.hpp"
 
 namespace gh::analysis {
-
-namespace {
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> split_fields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t p = 0;
-  while (true) {
-    const std::size_t q = line.find(',', p);
-    fields.push_back(trim(line.substr(p, q == std::string_view::npos ? std::string_view::npos : q - p)));
-    if (q == std::string_view::npos) return fields;
-    p = q + 1;
-  }
-}
-
-}  // namespace
 
 std::vector<VortexExtremum> parse_extrema(std::string_view text, const std::string& source) {
   static const std::array<std::string_view, 6> names = {"section_z", "x", "y", "value", "kind", "persistence"};

@@ -10,12 +10,6 @@ namespace gh {
 
 namespace {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
 [[noreturn]] void fail(const std::string& source, long line, const std::string& what) {
   throw InputError(source + ":" + std::to_string(line) + ": " + what);
 }
@@ -104,6 +98,29 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const std::
 
 CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required) {
   return parse_csv(read_file(path), path.string(), required);
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t p = 0;
+  while (true) {
+    const std::size_t q = line.find(',', p);
+    fields.push_back(trim(line.substr(p, q == std::string_view::npos ? std::string_view::npos : q - p)));
+    if (q == std::string_view::npos) return fields;
+    p = q + 1;
+  }
+}
+
+std::string format_number(double v) {
+  std::string s;
+  append_number(s, v);
+  return s;
 }
 
 void append_number(std::string& out, double v) {

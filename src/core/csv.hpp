@@ -34,6 +34,13 @@ CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::stri
 
 // Appends the shortest decimal text that reads back as exactly `v`.
 void append_number(std::string& out, double v);
+// The same as a new string.
+std::string format_number(double v);
+
+// Text without leading and trailing blanks (space, tab, CR).
+std::string_view trim(std::string_view s);
+// The comma-separated fields of one line, each trimmed; for tables with text columns.
+std::vector<std::string_view> split_fields(std::string_view line);
 
 // Builds CSV text row by row; `write` commits it atomically.
 class CsvWriter {

@@ -13,11 +13,6 @@ namespace gh::vortices {
 
 namespace {
 
-std::string number(double v) {
-  std::string s;
-  append_number(s, v);
-  return s;
-}
 
 [[noreturn]] void fail_at(const CsvTable& t, Eigen::Index row, const std::string& what) {
   throw InputError(t.source + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(row)]) + ": " + what);
@@ -30,28 +25,11 @@ Eigen::VectorXi index_column(const CsvTable& t, const std::string& name, Eigen::
   for (Eigen::Index r = 0; r < c.size(); ++r) {
     if (c(r) != std::floor(c(r))) fail_at(t, r, "column '" + name + "': node index is not an integer");
     if (c(r) < 0 || c(r) >= static_cast<double>(n_nodes))
-      fail_at(t, r, "column '" + name + "': node index " + number(c(r)) + " is not in [0, " +
+      fail_at(t, r, "column '" + name + "': node index " + format_number(c(r)) + " is not in [0, " +
                         std::to_string(n_nodes) + ") (nodes.csv has " + std::to_string(n_nodes) + " rows)");
     out(r) = static_cast<int>(c(r));
   }
   return out;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> split_fields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t p = 0;
-  while (true) {
-    const std::size_t q = line.find(',', p);
-    fields.push_back(trim(line.substr(p, q == std::string_view::npos ? std::string_view::npos : q - p)));
-    if (q == std::string_view::npos) return fields;
-    p = q + 1;
-  }
 }
 
 int handedness_sign(Handedness h) { return h == Handedness::right ? 1 : -1; }
@@ -252,6 +230,6 @@ std::string extrema_vtk(const std::vector<SectionExtrema>& sections) {
   return s;
 }
 
-std::string section_file_stem(double z) { return "section_" + number(z); }
+std::string section_file_stem(double z) { return "section_" + format_number(z); }
 
 }  // namespace gh::vortices

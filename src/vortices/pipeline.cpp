@@ -12,11 +12,6 @@ namespace gh::vortices {
 
 namespace {
 
-std::string format_number(double v) {
-  std::string s;
-  append_number(s, v);
-  return s;
-}
 
 SectionExtrema extract(const GridMap& map, double persistence) { return {map.z, persistent_extrema(map, persistence)}; }
 
