@@ -16,6 +16,14 @@ struct alignas(64) ThreadSums {
   double elastic_normal = 0, elastic_shear = 0, elastic_rolling = 0;
   double kinetic_t = 0, kinetic_r = 0, damping = 0, gravity = 0, driven = 0;
   double move2 = 0;
+
+  ThreadSums& operator+=(const ThreadSums& o) {
+    friction += o.friction, rolling += o.rolling, opening += o.opening;
+    elastic_normal += o.elastic_normal, elastic_shear += o.elastic_shear, elastic_rolling += o.elastic_rolling;
+    kinetic_t += o.kinetic_t, kinetic_r += o.kinetic_r, damping += o.damping, gravity += o.gravity, driven += o.driven;
+    move2 = std::max(move2, o.move2);
+    return *this;
+  }
 };
 
 inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
@@ -355,20 +363,7 @@ void Engine::step_impl() {
 
   // Reductions in thread order (deterministic for a given thread count).
   ThreadSums total;
-  for (const auto& a : sums) {
-    total.friction += a.friction;
-    total.rolling += a.rolling;
-    total.opening += a.opening;
-    total.elastic_normal += a.elastic_normal;
-    total.elastic_shear += a.elastic_shear;
-    total.elastic_rolling += a.elastic_rolling;
-    total.kinetic_t += a.kinetic_t;
-    total.kinetic_r += a.kinetic_r;
-    total.damping += a.damping;
-    total.gravity += a.gravity;
-    total.driven += a.driven;
-    total.move2 = std::max(total.move2, a.move2);
-  }
+  for (const auto& a : sums) total += a;
   for (std::size_t wi = 0; wi < nw; ++wi) {
     Wall& wall = walls_[wi];
     wall.force.setZero();
