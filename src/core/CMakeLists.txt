@@ -1,3 +1,3 @@
 gh_module(core
-  SOURCES csv.cpp atomic_file.cpp json.cpp config.cpp
+  SOURCES csv.cpp atomic_file.cpp json.cpp config.cpp archive.cpp
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt tomlplusplus::tomlplusplus)
