@@ -67,6 +67,8 @@ struct WallContacts {
   std::size_t size() const { return pair.size(); }
 };
 
+struct CheckpointAccess;  // dem/checkpoint.cpp: saves and restores the private state
+
 // YADE's PWaveTimeStep: R_min·sqrt(ρ/E_c), the time a P-wave needs to cross the smallest sphere.
 double p_wave_time_step(const Spheres& s, const Material& m);
 
@@ -107,6 +109,8 @@ class Engine {
   double unbalanced_force_ratio() const;
 
  private:
+  friend struct CheckpointAccess;
+  Engine() = default;  // for load_engine (dem/checkpoint.hpp), which fills in every member
   template <bool TrackEnergy>
   void step_impl();
   void rebuild_neighbours();

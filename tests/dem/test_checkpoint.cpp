@@ -1,0 +1,257 @@
+// Checkpoints (issue 8): a run of 2N steps and a run of N steps saved, loaded into a fresh engine
+// and continued for N steps give the same time series and the same final state, to the last bit,
+// at the same thread count.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "core/archive.hpp"
+#include "core/error.hpp"
+#include "dem/checkpoint.hpp"
+
+using namespace gh;
+using namespace gh::dem;
+
+namespace {
+
+constexpr int kSide = 7;         // 7³ = 343 spheres
+constexpr double kSpacing = 1e-3;  // lattice spacing [m]
+
+// A dense, rattling packing in which every kind of state matters: spheres on a lattice, slightly
+// overlapping, with random velocities and spins (so contacts open, close and slip); friction and
+// rolling resistance (shear and moment histories); rough walls (wall shear histories); the two x
+// walls servo-controlled, the top plate driven down; gravity, a driven sphere and an external load.
+Engine make_engine(int threads) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = kSide * kSide * kSide;
+  Vec3Array x(3, n);
+  Eigen::VectorXd r(n);
+  int k = 0;
+  for (int i = 0; i < kSide; ++i)
+    for (int j = 0; j < kSide; ++j)
+      for (int l = 0; l < kSide; ++l, ++k) {
+        x.col(k) = kSpacing * Vec3(i + 0.5, j + 0.5, l + 0.5);
+        r[k] = 0.5 * kSpacing * (1.003 + 0.003 * u(rng));
+      }
+  Spheres s = make_spheres(x, r, 2550.0);
+  for (int i = 0; i < n; ++i) {
+    s.velocity.col(i) = 0.15 * Vec3(u(rng), u(rng), u(rng));
+    s.angular_velocity.col(i) = (0.15 / r[i]) * Vec3(u(rng), u(rng), u(rng));
+  }
+  s.driven[0] = 1;
+  s.velocity.col(0) = Vec3(0.05, 0.02, 0.0);
+  s.external_force.col(100) = Vec3(0.0, -0.05, 0.01);
+  s.external_torque.col(100) = Vec3(1e-6, 0.0, 0.0);
+
+  Box box;
+  box.hi = Vec3::Constant(kSide * kSpacing);
+  auto walls = box_walls(box, WallMaterial{0.3e9, 0.3, 0.25});
+  for (int w : {0, 1}) {
+    walls[w].control = Wall::Control::Force;
+    walls[w].target_force = 2.0;
+    walls[w].servo_gain = 0.3;
+    walls[w].max_speed = 0.05;
+  }
+  walls[3].velocity = -0.2;  // fast enough to force a rebuild every ~70 steps
+
+  EngineParams p;
+  p.threads = threads;
+  p.gravity = Vec3(0, -9.81, 0);
+  p.skin = 0.02 * 0.5 * kSpacing;  // thin, so that the lists are rebuilt every few dozen steps
+  return Engine(s, Material{}, walls, p);
+}
+
+std::string state_bytes(const Engine& e) {
+  ArchiveWriter w;
+  save_engine(e, w);
+  return w.bytes();
+}
+
+ArchiveReader reader_of(const Engine& e) { return ArchiveReader(state_bytes(e), "memory"); }
+
+// What a scenario writes to its time series each step, and more: energies, walls, counters.
+std::vector<double> run_recording(Engine& e, long steps) {
+  std::vector<double> series;
+  for (long i = 0; i < steps; ++i) {
+    e.step();
+    const Energy& en = e.energy();
+    series.insert(series.end(), {e.time(), static_cast<double>(e.step_count()), static_cast<double>(e.neighbour_rebuilds()),
+                                 en.kinetic(), en.elastic(), en.dissipated(), en.boundary_work, en.balance_error(),
+                                 static_cast<double>(e.touching_pairs()), e.spheres().position.sum()});
+    for (const Wall& w : e.walls()) series.insert(series.end(), {w.position, w.velocity, w.normal_force, w.work});
+  }
+  return series;
+}
+
+// Bitwise equality of everything observable, field by field (for readable failures), then of the
+// whole saved state (which also covers what the engine does not expose).
+void expect_identical(const Engine& a, const Engine& b) {
+  const Spheres &s = a.spheres(), &t = b.spheres();
+  EXPECT_TRUE(s.position == t.position);
+  EXPECT_TRUE(s.velocity == t.velocity);
+  EXPECT_TRUE(s.angular_velocity == t.angular_velocity);
+  EXPECT_TRUE(s.orientation == t.orientation);
+  EXPECT_TRUE(s.rotation == t.rotation);
+  EXPECT_TRUE(s.force == t.force);
+  EXPECT_TRUE(s.torque == t.torque);
+  const PairContacts &p = a.pair_contacts(), &q = b.pair_contacts();
+  EXPECT_TRUE(p.pair == q.pair);
+  ASSERT_EQ(p.size(), q.size());
+  EXPECT_TRUE(p.shear_force == q.shear_force);
+  EXPECT_TRUE(p.moment == q.moment);
+  EXPECT_TRUE(p.normal == q.normal);
+  EXPECT_TRUE(p.touching == q.touching);
+  EXPECT_TRUE(a.wall_contacts().pair == b.wall_contacts().pair);
+  ASSERT_EQ(a.wall_contacts().size(), b.wall_contacts().size());
+  EXPECT_TRUE(a.wall_contacts().shear_force == b.wall_contacts().shear_force);
+  EXPECT_TRUE(a.wall_contacts().touching == b.wall_contacts().touching);
+  ASSERT_EQ(a.walls().size(), b.walls().size());
+  for (std::size_t w = 0; w < a.walls().size(); ++w) {
+    const Wall &v = a.walls()[w], &x = b.walls()[w];
+    EXPECT_EQ(v.position, x.position) << "wall " << w;
+    EXPECT_EQ(v.velocity, x.velocity) << "wall " << w;
+    EXPECT_TRUE(v.force == x.force) << "wall " << w;
+    EXPECT_TRUE(v.moment == x.moment) << "wall " << w;
+    EXPECT_EQ(v.stiffness, x.stiffness) << "wall " << w;
+    EXPECT_EQ(v.work, x.work) << "wall " << w;
+  }
+  EXPECT_EQ(std::memcmp(&a.energy(), &b.energy(), sizeof(Energy)), 0);
+  EXPECT_EQ(a.time(), b.time());
+  EXPECT_EQ(a.step_count(), b.step_count());
+  EXPECT_EQ(a.neighbour_rebuilds(), b.neighbour_rebuilds());
+  EXPECT_TRUE(state_bytes(a) == state_bytes(b)) << "saved states differ";
+}
+
+// Continues `a` (saved in `saved`) and a fresh engine loaded from `saved` for n steps each.
+void expect_resume_identical(Engine& a, ArchiveReader saved, long n) {
+  Engine b = load_engine(saved);
+  saved.expect_end();
+  expect_identical(a, b);  // the copy starts identical...
+  const auto rebuilds = a.neighbour_rebuilds();
+  const auto sa = run_recording(a, n);
+  const auto sb = run_recording(b, n);
+  EXPECT_GT(a.neighbour_rebuilds(), rebuilds + 2) << "the continuation should cross neighbour rebuilds";
+  EXPECT_TRUE(sa == sb) << "time series differ";
+  expect_identical(a, b);  // ...and ends identical
+}
+
+}  // namespace
+
+class CheckpointThreads : public ::testing::TestWithParam<int> {};
+
+TEST_P(CheckpointThreads, RunOfNStepsResumedEqualsRunOf2NSteps) {
+  constexpr long kN = 300;
+  Engine a = make_engine(GetParam());
+  a.run(kN);
+  // The test exercises histories: contacts slip, roll, touch the rough walls, servos move.
+  EXPECT_GT(a.touching_pairs(), 300u);
+  EXPECT_GT(a.pair_contacts().moment.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(a.wall_contacts().shear_force.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT(a.energy().friction_dissipation, 0.0);
+  EXPECT_NE(a.walls()[0].velocity, 0.0);
+  expect_resume_identical(a, reader_of(a), kN);
+}
+
+TEST_P(CheckpointThreads, ThroughAFile) {
+  Engine a = make_engine(GetParam());
+  a.run(200);
+  const auto dir = std::filesystem::temp_directory_path() / ("gh_test_checkpoint_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  ArchiveWriter w;
+  save_engine(a, w);
+  w.put_tag("caller");  // a caller's own state after the engine's
+  w.put(std::int64_t{12345});
+  write_archive_file(dir / "run.ckpt", "grainhodge-checkpoint", 1, w);
+  ArchiveReader r = read_archive_file(dir / "run.ckpt", "grainhodge-checkpoint", 1);
+  Engine b = load_engine(r);
+  r.expect_tag("caller");
+  EXPECT_EQ(r.get_int64(), 12345);
+  r.expect_end();
+  std::filesystem::remove_all(dir);
+  const auto sa = run_recording(a, 300);
+  const auto sb = run_recording(b, 300);
+  EXPECT_TRUE(sa == sb) << "time series differ";
+  expect_identical(a, b);
+}
+
+// The two phases of the Verlet scheme: a checkpoint at the step that rebuilt the lists (the
+// positions at the build are the current ones) and one in between (they are not, and decide when
+// the next rebuild comes).
+TEST_P(CheckpointThreads, RightAfterARebuildAndMidSkin) {
+  Engine a = make_engine(GetParam());
+  const auto r0 = a.neighbour_rebuilds();
+  while (a.neighbour_rebuilds() == r0) a.step();
+  expect_resume_identical(a, reader_of(a), 300);
+
+  const auto r1 = a.neighbour_rebuilds();
+  long since = 0;
+  while (since < 5) {
+    a.step();
+    since = a.neighbour_rebuilds() == r1 ? since + 1 : 0;
+  }
+  expect_resume_identical(a, reader_of(a), 300);
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, CheckpointThreads, ::testing::Values(1, 2),
+                         [](const auto& info) { return std::to_string(info.param) + "_threads"; });
+
+// Saving what was loaded gives the same bytes: nothing is lost or altered on the way.
+TEST(Checkpoint, SaveLoadSaveIsTheSameBytes) {
+  Engine a = make_engine(1);
+  a.run(50);
+  const std::string once = state_bytes(a);
+  ArchiveReader r(once, "memory");
+  EXPECT_TRUE(state_bytes(load_engine(r)) == once);
+}
+
+// The thread count is stored; another one may be asked for (correct, not bitwise identical).
+TEST(Checkpoint, ThreadCountIsStoredAndMayBeOverridden) {
+  Engine a = make_engine(2);
+  a.run(20);
+  ArchiveReader r1 = reader_of(a);
+  EXPECT_EQ(load_engine(r1).params().threads, 2);
+  ArchiveReader r2 = reader_of(a);
+  Engine b = load_engine(r2, 1);
+  EXPECT_EQ(b.params().threads, 1);
+  b.run(20);
+  EXPECT_EQ(b.step_count(), 40);
+}
+
+TEST(Checkpoint, DamagedStateIsAnInputError) {
+  Engine a = make_engine(1);
+  a.run(20);
+  const std::string bytes = state_bytes(a);
+  auto expect_error = [](const std::string& b, const char* fragment) {
+    ArchiveReader r(b, "ck");
+    try {
+      load_engine(r);
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  // Cut short anywhere (a sample of offsets: every one would be slow on ~100 kB).
+  for (std::size_t cut = 0; cut < bytes.size(); cut += cut < 400 ? 1 : 997) expect_error(bytes.substr(0, cut), "ck: ");
+  // Something else than an engine's state.
+  ArchiveWriter other;
+  other.put_tag("membrane");
+  expect_error(other.bytes(), "expected section 'dem-engine', found section 'membrane'");
+  // Another layout version.
+  ArchiveWriter future;
+  future.put_tag("dem-engine");
+  future.put(kEngineStateVersion + 1);
+  expect_error(future.bytes(), "layout version 2, this build reads version 1");
+  // A contact naming a sphere that does not exist: the first pair's b (after the vector's type
+  // code, count and element size, and a) set to n + 5.
+  const std::string tag = "dem-pair-contacts";
+  const std::size_t at = bytes.find(tag);
+  ASSERT_NE(at, std::string::npos);
+  std::string bad = bytes;
+  const std::int32_t b = static_cast<std::int32_t>(a.spheres().size()) + 5;
+  std::memcpy(bad.data() + at + tag.size() + 1 + 8 + 8 + 4, &b, 4);
+  expect_error(bad, "out of range");
+}
