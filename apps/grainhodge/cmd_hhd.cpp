@@ -19,7 +19,7 @@ struct HhdArgs {
   int dim = 3;
   bool no_virtual = false;
   gh::hhd::Options options;
-  std::string mesh = "delaunay", solver = "auto";
+  std::string mesh = "delaunay", solver = "auto", padding_mesh = "structured";
   bool all_cells = false, no_vtu = false;
 };
 
@@ -58,6 +58,7 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   gh::hhd::Options options = args.options;
   options.virtual_nodes.enabled = !args.no_virtual;
   options.mesh.kind = args.mesh == "regular" ? gh::mesh::Kind::regular : gh::mesh::Kind::delaunay;
+  options.padding_mesh = args.padding_mesh == "delaunay" ? gh::hhd::PaddingMesh::delaunay : gh::hhd::PaddingMesh::structured;
   options.solver.kind = args.solver == "direct" ? gh::hhd::SolverKind::direct
                         : args.solver == "amg"  ? gh::hhd::SolverKind::amg
                                                 : gh::hhd::SolverKind::automatic;
@@ -87,6 +88,7 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
                         {"virtual_spacing_m", options.virtual_nodes.spacing},
                         {"virtual_radius_m", options.virtual_nodes.radius},
                         {"virtual_jitter", options.virtual_nodes.jitter},
+                        {"padding_mesh", args.padding_mesh},
                         {"mesh", args.mesh},
                         {"hull_sliver_quality", options.mesh.hull_sliver_quality},
                         {"subtract_affine", options.subtract_affine},
@@ -112,9 +114,14 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   auto* vd = cmd->add_option("--virtual-distance", vo.distance, "padding distance D [m]")->check(CLI::PositiveNumber)->capture_default_str();
   auto* vs = cmd->add_option("--virtual-spacing", vo.spacing, "padding grid spacing s [m]")->check(CLI::PositiveNumber)->capture_default_str();
   auto* vr = cmd->add_option("--virtual-radius", vo.radius, "Gaussian averaging radius R [m]")->check(CLI::PositiveNumber)->capture_default_str();
-  auto* vj = cmd->add_option("--virtual-jitter", vo.jitter, "random offset of virtual nodes, in grid spacings (0: exact grid)")
+  auto* pm = cmd->add_option("--padding-mesh", args->padding_mesh,
+                             "3D padding: structured (Kuhn tets of the exact grid, Delaunay only around the grains) or "
+                             "delaunay (one Delaunay of all nodes, jittered grid)")
+                 ->check(CLI::IsMember({"structured", "delaunay"}))->capture_default_str();
+  auto* vj = cmd->add_option("--virtual-jitter", vo.jitter,
+                             "random offset of virtual nodes, in grid spacings (0: exact grid; --padding-mesh delaunay only)")
                  ->check(CLI::Range(0.0, 0.45))->capture_default_str();
-  nv->excludes(vd)->excludes(vs)->excludes(vr)->excludes(vj);
+  nv->excludes(vd)->excludes(vs)->excludes(vr)->excludes(vj)->excludes(pm);
   cmd->add_option("--mesh", args->mesh, "delaunay (the paper's) or regular (weighted by r^2)")
       ->check(CLI::IsMember({"delaunay", "regular"}))->capture_default_str();
   cmd->add_option("--hull-sliver-quality", args->options.mesh.hull_sliver_quality,

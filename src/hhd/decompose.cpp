@@ -3,6 +3,10 @@
 #include <Eigen/Dense>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
 #include <string>
 
 #include "core/error.hpp"
@@ -15,6 +19,18 @@ using Mask = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>;
 using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The process's peak resident set so far (Linux VmHWM), in GB; 0 where /proc is not available.
+double peak_rss_gb() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0;
+  char line[256];
+  double kb = 0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::strncmp(line, "VmHWM:", 6) == 0) kb = std::atof(line + 6);
+  std::fclose(f);
+  return kb / 1e6;
+}
 
 Mask nodes_in_no_cell(const mesh::SimplexMesh& mesh) {
   Mask lonely = Mask::Ones(mesh.node_count());
@@ -109,9 +125,11 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::Matrix
   auto t0 = Clock::now();
   const P1Geometry geo = p1_geometry(mesh);
   r.seconds["geometry"] = since(t0);
+  r.peak_rss_gb["geometry"] = peak_rss_gb();
   t0 = Clock::now();
   const SparseMatrix L = stiffness(mesh, geo);
   r.seconds["assembly"] = since(t0);
+  r.peak_rss_gb["assembly"] = peak_rss_gb();
   t0 = Clock::now();
   const Eigen::VectorXd div = weak_divergence(mesh, geo, xi);
   const Eigen::MatrixXd curl = weak_curl_rhs(mesh, geo, xi);
@@ -141,6 +159,7 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::Matrix
   }
   interpolate_hidden(mesh, r.u, r.v);
   r.seconds["solve"] = since(t0);
+  r.peak_rss_gb["solve"] = peak_rss_gb();
 
   t0 = Clock::now();
   r.xi = xi;
@@ -157,6 +176,7 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::Matrix
   r.diagnostics.stiffness = stiffness_signs(L);
   r.diagnostics.quality = mesh::quality_stats(mesh);
   r.seconds["fields"] = since(t0);
+  r.peak_rss_gb["fields"] = peak_rss_gb();
   return r;
 }
 
@@ -176,8 +196,12 @@ Result decompose(const Input& input, const Options& options) {
     out.affine_subtracted = true;
   }
   auto t0 = Clock::now();
-  Padded padded = pad_with_virtual_nodes(input.points, displacement, options.virtual_nodes);
+  const bool structured = options.virtual_nodes.enabled && d == 3 && options.padding_mesh == PaddingMesh::structured;
+  VirtualOptions virtual_options = options.virtual_nodes;
+  if (structured) virtual_options.jitter = 0;  // the Kuhn cells need the exact grid
+  Padded padded = pad_with_virtual_nodes(input.points, displacement, virtual_options);
   const double pad_seconds = since(t0);
+  const double pad_rss = peak_rss_gb();
   Eigen::VectorXd radii;
   if (options.mesh.kind == mesh::Kind::regular) {
     if (input.radii.size() != input.points.cols()) throw InputError("the regular triangulation needs a radius per node (column r)");
@@ -186,8 +210,21 @@ Result decompose(const Input& input, const Options& options) {
     radii.head(input.points.cols()) = input.radii;
   }
   t0 = Clock::now();
-  out.mesh = mesh::triangulate(padded.points, radii, padded.is_virtual, options.mesh, &out.mesh_report);
+  std::optional<mesh::SimplexMesh> glued;
+  std::string why;
+  if (structured)
+    glued = mesh::triangulate_padded(padded.points, radii, padded.is_virtual, padded.grid, options.mesh, &out.mesh_report,
+                                     &out.padded_mesh_report, &why);
+  if (glued) {
+    out.mesh = std::move(*glued);
+    out.padding_mesh = "structured";
+  } else {
+    out.mesh = mesh::triangulate(padded.points, radii, padded.is_virtual, options.mesh, &out.mesh_report);
+    if (options.virtual_nodes.enabled) out.padding_mesh = structured ? "delaunay (fallback: " + why + ")" : "delaunay";
+  }
+  padded.grid = {};
   const double mesh_seconds = since(t0);
+  const double mesh_rss = peak_rss_gb();
   out.nodal_displacement = std::move(padded.displacement);
   padded.points.resize(0, 0);
   out.padding_info = std::move(padded);
@@ -198,6 +235,8 @@ Result decompose(const Input& input, const Options& options) {
   out.hhd.seconds["virtual_nodes"] = pad_seconds;
   out.hhd.seconds["mesh"] = mesh_seconds;
   out.hhd.seconds["cell_field"] = xi_seconds;
+  out.hhd.peak_rss_gb["virtual_nodes"] = pad_rss;
+  out.hhd.peak_rss_gb["mesh"] = mesh_rss;
   return out;
 }
 

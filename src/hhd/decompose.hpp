@@ -64,6 +64,7 @@ struct Decomposition {
   Diagnostics diagnostics;
   std::vector<SolveReport> solves;
   std::map<std::string, double> seconds;  // stage timings
+  std::map<std::string, double> peak_rss_gb;  // process peak RSS (VmHWM) at the end of each stage, GB
 };
 
 // Decomposes a given per-cell field ξ (dim × T) on a given mesh.
@@ -75,8 +76,14 @@ struct Input {
   Eigen::MatrixXd displacement;  // dim × N, metres (the increment to decompose)
   Eigen::VectorXd radii;         // N, metres; needed for the regular triangulation only
 };
+// How the padding (3D) is meshed. structured: Delaunay of the true nodes and the grid nodes around
+// them only, Kuhn tetrahedra of the exact grid elsewhere (mesh::triangulate_padded; the jitter is
+// not applied). delaunay: one Delaunay triangulation of all nodes, jittered grid (the former mesh).
+enum class PaddingMesh { structured, delaunay };
+
 struct Options {
   VirtualOptions virtual_nodes;
+  PaddingMesh padding_mesh = PaddingMesh::structured;
   mesh::TriangulateOptions mesh;
   SolverOptions solver;
   bool subtract_affine = false;  // off by default: the paper decomposes the raw increments
@@ -85,6 +92,8 @@ struct Result {
   mesh::SimplexMesh mesh;              // true nodes first (input order), then virtual nodes
   Eigen::MatrixXd nodal_displacement;  // dim × N_all: the decomposed nodal field (after affine removal)
   mesh::TriangulateReport mesh_report;
+  std::string padding_mesh = "none";   // "structured", "delaunay", or "delaunay (fallback: …)"
+  mesh::PaddedMeshReport padded_mesh_report;
   Padded padding_info;                 // counts and grid size (points/displacement moved into mesh)
   bool affine_subtracted = false;
   AffineFit affine;

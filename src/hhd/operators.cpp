@@ -7,6 +7,10 @@
 
 #include "core/error.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace gh::hhd {
 
 namespace {
@@ -87,24 +91,59 @@ SparseMatrix stiffness(const mesh::SimplexMesh& mesh, const P1Geometry& geo) {
   const int d = mesh.dim;
   const Eigen::Index n = mesh.node_count();
   const Incidence inc = node_cells(mesh);
-  // Row i's columns are the nodes of its incident cells; two passes (count, then fill) so rows can
-  // be built in parallel without a global triplet list (which would need ~16 entries per cell).
+  // One pass over the rows, in contiguous blocks per thread: row i gathers the local stiffness rows
+  // of its incident cells into a dense scratch (position of column j in the row, −1 if absent), then
+  // sorts its few (≈15) columns. Each entry sums its cells in incidence order, as before.
+  int threads = 1;
+#ifdef _OPENMP
+  threads = omp_get_max_threads();
+#endif
+  std::vector<std::vector<int>> block_cols(static_cast<std::size_t>(threads));
+  std::vector<std::vector<double>> block_vals(static_cast<std::size_t>(threads));
   std::vector<int> row_nnz(static_cast<std::size_t>(n), 0);
-  auto row_columns = [&](Eigen::Index i, std::vector<int>& cols) {
-    cols.clear();
-    for (auto p = inc.offset[static_cast<std::size_t>(i)]; p < inc.offset[static_cast<std::size_t>(i) + 1]; ++p)
-      for (int k = 0; k <= d; ++k) cols.push_back(mesh.cells(k, inc.cell[static_cast<std::size_t>(p)]));
-    if (cols.empty()) cols.push_back(static_cast<int>(i));  // a node in no cell keeps a (zero) diagonal
-    std::sort(cols.begin(), cols.end());
-    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
-  };
-#pragma omp parallel
+#pragma omp parallel num_threads(threads)
   {
-    std::vector<int> cols;
-#pragma omp for schedule(dynamic, 4096)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      row_columns(i, cols);
-      row_nnz[static_cast<std::size_t>(i)] = static_cast<int>(cols.size());
+    int tid = 0, nt = 1;
+#ifdef _OPENMP
+    tid = omp_get_thread_num();
+    nt = omp_get_num_threads();
+#endif
+    const Eigen::Index lo = n * tid / nt, hi = n * (tid + 1) / nt;
+    std::vector<int>& cols_out = block_cols[static_cast<std::size_t>(tid)];
+    std::vector<double>& vals_out = block_vals[static_cast<std::size_t>(tid)];
+    cols_out.reserve(static_cast<std::size_t>((hi - lo) * 16));
+    vals_out.reserve(static_cast<std::size_t>((hi - lo) * 16));
+    std::vector<int> pos(static_cast<std::size_t>(n), -1);
+    std::vector<std::pair<int, double>> row;
+    for (Eigen::Index i = lo; i < hi; ++i) {
+      row.clear();
+      for (auto p = inc.offset[static_cast<std::size_t>(i)]; p < inc.offset[static_cast<std::size_t>(i) + 1]; ++p) {
+        const int t = inc.cell[static_cast<std::size_t>(p)];
+        const int a = local_index(mesh, t, static_cast<int>(i));
+        const double* g = geo.grad.col(t).data();
+        const double vol = geo.volume(t);
+        for (int b = 0; b <= d; ++b) {
+          double dot = 0;
+          for (int c = 0; c < d; ++c) dot += g[a * d + c] * g[b * d + c];
+          const int j = mesh.cells(b, t);
+          int& slot = pos[static_cast<std::size_t>(j)];
+          if (slot < 0) {
+            slot = static_cast<int>(row.size());
+            row.emplace_back(j, 0.0);
+          }
+          row[static_cast<std::size_t>(slot)].second += vol * dot;
+        }
+      }
+      if (row.empty()) row.emplace_back(static_cast<int>(i), 0.0);  // a node in no cell keeps a (zero) diagonal
+      for (const auto& e : row) pos[static_cast<std::size_t>(e.first)] = -1;
+      // Insertion sort: rows are short.
+      for (std::size_t x = 1; x < row.size(); ++x)
+        for (std::size_t y = x; y > 0 && row[y - 1].first > row[y].first; --y) std::swap(row[y - 1], row[y]);
+      row_nnz[static_cast<std::size_t>(i)] = static_cast<int>(row.size());
+      for (const auto& e : row) {
+        cols_out.push_back(e.first);
+        vals_out.push_back(e.second);
+      }
     }
   }
   SparseMatrix L(n, n);
@@ -114,29 +153,15 @@ SparseMatrix stiffness(const mesh::SimplexMesh& mesh, const P1Geometry& geo) {
   int* outer = L.outerIndexPtr();
   outer[0] = 0;
   for (Eigen::Index i = 0; i < n; ++i) outer[i + 1] = outer[i] + row_nnz[static_cast<std::size_t>(i)];
-  int* inner = L.innerIndexPtr();
-  double* value = L.valuePtr();
-#pragma omp parallel
-  {
-    std::vector<int> cols;
-#pragma omp for schedule(dynamic, 4096)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      row_columns(i, cols);
-      int* row_inner = inner + outer[i];
-      double* row_value = value + outer[i];
-      std::copy(cols.begin(), cols.end(), row_inner);
-      std::fill(row_value, row_value + cols.size(), 0.0);
-      for (auto p = inc.offset[static_cast<std::size_t>(i)]; p < inc.offset[static_cast<std::size_t>(i) + 1]; ++p) {
-        const int t = inc.cell[static_cast<std::size_t>(p)];
-        const int a = local_index(mesh, t, static_cast<int>(i));
-        for (int b = 0; b <= d; ++b) {
-          const double lab = geo.volume(t) * geo.grad.col(t).segment(a * d, d).dot(geo.grad.col(t).segment(b * d, d));
-          const int j = mesh.cells(b, t);
-          const auto pos = std::lower_bound(row_inner, row_inner + cols.size(), j) - row_inner;
-          row_value[pos] += lab;
-        }
-      }
-    }
+  std::size_t offset = 0;
+  for (int t = 0; t < threads; ++t) {
+    auto& c = block_cols[static_cast<std::size_t>(t)];
+    auto& v = block_vals[static_cast<std::size_t>(t)];
+    std::copy(c.begin(), c.end(), L.innerIndexPtr() + offset);
+    std::copy(v.begin(), v.end(), L.valuePtr() + offset);
+    offset += c.size();
+    std::vector<int>().swap(c);
+    std::vector<double>().swap(v);
   }
   return L;
 }
@@ -145,7 +170,11 @@ StiffnessSigns stiffness_signs(const SparseMatrix& L) {
   StiffnessSigns s;
   Eigen::Index offdiag = 0, positive = 0;
   double diag_sum = 0, max_positive = 0;
-  for (Eigen::Index i = 0; i < L.outerSize(); ++i)
+#pragma omp parallel for schedule(static) reduction(+ : offdiag, positive, diag_sum) reduction(max : max_positive)
+  for (Eigen::Index i = 0; i < L.outerSize(); ++i) {
+    double diag = 0;
+    for (SparseMatrix::InnerIterator it(L, i); it; ++it)
+      if (it.col() == i) diag = it.value();
     for (SparseMatrix::InnerIterator it(L, i); it; ++it) {
       if (it.col() == i) {
         diag_sum += it.value();
@@ -153,11 +182,12 @@ StiffnessSigns stiffness_signs(const SparseMatrix& L) {
       }
       ++offdiag;
       // Entries that are round-off zeros (right-angled cells of a grid) are not violations.
-      if (it.value() > 1e-12 * std::abs(L.coeff(i, i))) {
+      if (it.value() > 1e-12 * std::abs(diag)) {
         ++positive;
         max_positive = std::max(max_positive, it.value());
       }
     }
+  }
   if (offdiag) s.positive_offdiag_fraction = static_cast<double>(positive) / static_cast<double>(offdiag);
   if (diag_sum > 0) s.max_positive_over_mean_diag = max_positive / (diag_sum / static_cast<double>(L.rows()));
   return s;

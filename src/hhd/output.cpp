@@ -187,6 +187,12 @@ Json summary_json(const Result& r) {
                  {"hidden_nodes", r.mesh_report.hidden_nodes},
                  {"peeled_hull_slivers", r.mesh_report.peeled_cells},
                  {"nodes_in_no_cell", r.mesh_report.orphan_nodes}};
+  j["padding_mesh"] = r.padding_mesh;
+  if (r.padding_mesh == "structured")
+    j["padded_mesh"] = {{"delaunay_nodes", r.padded_mesh_report.delaunay_nodes},
+                        {"delaunay_cells", r.padded_mesh_report.delaunay_cells},
+                        {"structured_cells", r.padded_mesh_report.structured_cells},
+                        {"flipped_interface_cubes", r.padded_mesh_report.flipped_cubes}};
   auto norms = [](const PartNorms& n) {
     return Json{{"xi", n.xi}, {"grad_u", n.gradu}, {"curl_v", n.curlv}, {"h", n.h}};
   };
@@ -212,6 +218,9 @@ Json summary_json(const Result& r) {
   Json times;
   for (const auto& [k, v] : h.seconds) times[k] = v;
   j["seconds"] = times;
+  Json rss;
+  for (const auto& [k, v] : h.peak_rss_gb) rss[k] = v;
+  j["peak_rss_gb_after"] = rss;
   if (r.affine_subtracted) {
     Json g = Json::array();
     for (Eigen::Index a = 0; a < r.affine.gradient.rows(); ++a) {

@@ -130,6 +130,14 @@ Padded pad_with_virtual_nodes(const Eigen::MatrixXd& points, const Eigen::Matrix
   out.displacement.leftCols(n) = displacement;
   out.is_virtual = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(n + out.virtual_count);
   out.is_virtual.tail(out.virtual_count).setOnes();
+  if (d == 3) {
+    out.grid.origin = origin;
+    out.grid.spacing = s;
+    out.grid.size = size;
+    out.grid.node.assign(static_cast<std::size_t>(cells), -1);
+    for (Eigen::Index v = 0; v < out.virtual_count; ++v)
+      out.grid.node[static_cast<std::size_t>(keep[static_cast<std::size_t>(v)])] = static_cast<int>(n + v);
+  }
   std::mt19937_64 rng(20031);  // fixed: the same input gives the same mesh
   std::uniform_real_distribution<double> offset(-options.jitter, options.jitter);
   for (Eigen::Index v = 0; v < out.virtual_count; ++v) {

@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "mesh/structured.hpp"
+
 namespace gh::hhd {
 
 struct VirtualOptions {
@@ -30,6 +32,9 @@ struct Padded {
   Eigen::Index virtual_count = 0;
   Eigen::Index virtual_without_weight = 0;  // virtual nodes with no true node in reach (vector set to 0)
   Eigen::Vector3i grid_size = Eigen::Vector3i::Ones();
+  // 3D: the grid and which node sits at each grid index (−1 in the hole), for the structured
+  // padding mesh (mesh::triangulate_padded); empty in 2D or without padding.
+  mesh::PaddingGrid grid;
   double seconds = 0;
 };
 
