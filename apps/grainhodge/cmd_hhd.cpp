@@ -20,7 +20,7 @@ struct HhdArgs {
   bool no_virtual = false;
   gh::hhd::Options options;
   std::string mesh = "delaunay", solver = "auto", padding_mesh = "structured";
-  bool all_cells = false, no_vtu = false;
+  bool all_cells = false, no_paraview = false;
 };
 
 // Reads x,y(,z),dx,dy(,dz) (and r when present) from a node CSV or a DEM snapshot; other columns
@@ -77,9 +77,9 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   progress("wrote nodes.csv");
   gh::hhd::write_cells_csv(out / "cells.csv", result, args.all_cells);
   progress("wrote cells.csv");
-  if (!args.no_vtu) {
-    gh::hhd::write_vtu(out / "mesh.vtu", result, args.all_cells);
-    progress("wrote mesh.vtu");
+  if (!args.no_paraview) {
+    gh::hhd::write_paraview(out / "mesh.xdmf", result, args.all_cells);
+    progress("wrote mesh.xdmf + mesh.h5");
   }
   gh::Json summary = gh::hhd::summary_json(result);
   summary["input"] = args.input;
@@ -107,7 +107,7 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   auto args = std::make_shared<HhdArgs>();
   CLI::App* cmd = app.add_subcommand("hhd", "Helmholtz-Hodge decomposition of a displacement field on the Delaunay mesh");
   cmd->add_option("--input", args->input, "CSV with x,y,z,dx,dy,dz (2D: x,y,dx,dy), or a DEM snapshot")->required();
-  cmd->add_option("--out", args->out, "output directory (nodes.csv, cells.csv, summary.json, mesh.vtu)")->required();
+  cmd->add_option("--out", args->out, "output directory (nodes.csv, cells.csv, summary.json, mesh.xdmf + mesh.h5)")->required();
   cmd->add_option("--dim", args->dim, "2 or 3")->check(CLI::IsMember({2, 3}));
   auto* nv = cmd->add_flag("--no-virtual", args->no_virtual, "no virtual nodes around the specimen");
   auto& vo = args->options.virtual_nodes;
@@ -133,7 +133,7 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--tolerance", args->options.solver.tolerance, "AMG-PCG relative residual")
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_flag("--all-cells", args->all_cells, "also write cells that touch virtual nodes");
-  cmd->add_flag("--no-vtu", args->no_vtu, "do not write mesh.vtu");
+  cmd->add_flag("--no-paraview", args->no_paraview, "do not write the ParaView files mesh.xdmf + mesh.h5");
   cmd->callback([args, &global] { run_hhd(*args, global); });
 }
 

@@ -1,5 +1,5 @@
 // grainhodge specimen CONFIG.toml --out DIR [--force]: generates a compacted specimen
-// (docs/specimen.md) and writes DIR/specimen.csv, DIR/specimen.json and DIR/specimen.vtk.
+// (docs/specimen.md) and writes DIR/specimen.csv, DIR/specimen.json and DIR/specimen.xdmf + specimen.h5 (ParaView).
 // Every input problem is reported before any work (exit 2) and nothing is written then.
 #include <cmath>
 #include <cstdio>
@@ -103,7 +103,7 @@ void run_specimen(const SpecimenOptions& o, const gh::cli::Global& global) {
   std::snprintf(line, sizeof line, "e0 %.6f, sigma_c %.6g Pa, seed %llu, grainhodge specimen", r.e0, p.confining_stress,
                 static_cast<unsigned long long>(p.seed));
   gh::specimen::write_packing(csv, r.packing, {line});
-  gh::specimen::write_vtk(dir / "specimen.vtk", r.packing);
+  gh::specimen::write_paraview(dir / "specimen.xdmf", r.packing);
 
   const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
   gh::Json j;

@@ -1,13 +1,12 @@
 #include "hhd/output.hpp"
 
 #include <algorithm>
-#include <cstdint>
-#include <cstring>
 #include <string>
 #include <vector>
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
+#include "core/xdmf.hpp"
 
 namespace gh::hhd {
 
@@ -20,30 +19,11 @@ std::vector<Eigen::Index> written_cells(const Result& r, bool all_cells) {
   return cells;
 }
 
-// Raw appended VTK data: each array is a UInt64 byte count followed by its bytes.
-struct Appended {
-  std::string bytes;
-  template <class T>
-  std::size_t add(const std::vector<T>& data) {
-    const std::size_t offset = bytes.size();
-    const std::uint64_t size = data.size() * sizeof(T);
-    bytes.append(reinterpret_cast<const char*>(&size), sizeof size);
-    bytes.append(reinterpret_cast<const char*>(data.data()), size);
-    return offset;
-  }
-};
-
-std::string data_array(const char* type, const char* name, int components, std::size_t offset) {
-  return std::string("<DataArray type=\"") + type + "\" Name=\"" + name + "\" NumberOfComponents=\"" +
-         std::to_string(components) + "\" format=\"appended\" offset=\"" + std::to_string(offset) + "\"/>\n";
-}
-
 // Cell field as 3-component vectors (2D padded with z = 0, as ParaView expects).
-std::vector<double> cell_vectors(const Eigen::MatrixXd& f, const std::vector<Eigen::Index>& cells) {
-  std::vector<double> out;
-  out.reserve(cells.size() * 3);
-  for (auto t : cells)
-    for (int a = 0; a < 3; ++a) out.push_back(a < f.rows() ? f(a, t) : 0.0);
+Eigen::MatrixXd cell_vectors(const Eigen::MatrixXd& f, const std::vector<Eigen::Index>& cells) {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(3, static_cast<Eigen::Index>(cells.size()));
+  for (std::size_t k = 0; k < cells.size(); ++k)
+    out.col(static_cast<Eigen::Index>(k)).head(f.rows()) = f.col(cells[k]);
   return out;
 }
 
@@ -125,50 +105,30 @@ void write_cells_csv(const std::filesystem::path& path, const Result& r, bool al
   });
 }
 
-void write_vtu(const std::filesystem::path& path, const Result& r, bool all_cells) {
+void write_paraview(const std::filesystem::path& xdmf, const Result& r, bool all_cells) {
   const auto& m = r.mesh;
   const auto& h = r.hhd;
   const auto cells = written_cells(r, all_cells);
-  const std::size_t n = static_cast<std::size_t>(m.node_count());
-  Appended app;
-  std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n";
-  xml += "<Piece NumberOfPoints=\"" + std::to_string(n) + "\" NumberOfCells=\"" + std::to_string(cells.size()) + "\">\n";
-
-  std::vector<double> pts(3 * n, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int a = 0; a < m.dim; ++a) pts[3 * i + static_cast<std::size_t>(a)] = m.points(a, static_cast<Eigen::Index>(i));
-  xml += "<Points>\n" + data_array("Float64", "Points", 3, app.add(pts)) + "</Points>\n";
-
-  std::vector<std::int64_t> conn, offsets;
-  std::vector<std::uint8_t> types;
-  for (auto t : cells) {
-    for (int k = 0; k <= m.dim; ++k) conn.push_back(m.cells(k, t));
-    offsets.push_back(static_cast<std::int64_t>(conn.size()));
-    types.push_back(m.dim == 3 ? 10 : 5);  // VTK_TETRA, VTK_TRIANGLE
+  const auto n_cells = static_cast<Eigen::Index>(cells.size());
+  Eigen::MatrixXi conn(m.dim + 1, n_cells), true_cell(1, n_cells);
+  Eigen::RowVectorXd volume(n_cells);
+  for (Eigen::Index k = 0; k < n_cells; ++k) {
+    const Eigen::Index t = cells[static_cast<std::size_t>(k)];
+    conn.col(k) = m.cells.col(t);
+    volume[k] = h.volume(t);
+    true_cell(0, k) = h.true_cell(t);
   }
-  xml += "<Cells>\n" + data_array("Int64", "connectivity", 1, app.add(conn)) +
-         data_array("Int64", "offsets", 1, app.add(offsets)) + data_array("UInt8", "types", 1, app.add(types)) + "</Cells>\n";
-
-  std::vector<double> u(h.u.data(), h.u.data() + n);
-  std::vector<double> v;
-  for (std::size_t i = 0; i < n; ++i)
-    for (Eigen::Index a = 0; a < h.v.rows(); ++a) v.push_back(h.v(a, static_cast<Eigen::Index>(i)));
-  std::vector<std::uint8_t> virt(m.is_virtual.data(), m.is_virtual.data() + n);
-  xml += "<PointData Scalars=\"u\">\n" + data_array("Float64", "u", 1, app.add(u)) +
-         data_array("Float64", m.dim == 3 ? "v" : "psi", static_cast<int>(h.v.rows()), app.add(v)) +
-         data_array("UInt8", "virtual", 1, app.add(virt)) + "</PointData>\n";
-
-  std::vector<double> vol;
-  for (auto t : cells) vol.push_back(h.volume(t));
-  xml += "<CellData Vectors=\"xi\">\n" + data_array("Float64", "xi", 3, app.add(cell_vectors(h.xi, cells))) +
-         data_array("Float64", "grad_u", 3, app.add(cell_vectors(h.grad_u, cells))) +
-         data_array("Float64", "curl_v", 3, app.add(cell_vectors(h.curl_v, cells))) +
-         data_array("Float64", "h", 3, app.add(cell_vectors(h.harmonic, cells))) +
-         data_array("Float64", m.dim == 3 ? "volume" : "area", 1, app.add(vol)) + "</CellData>\n";
-  xml += "</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
-  xml += app.bytes;
-  xml += "\n</AppendedData>\n</VTKFile>\n";
-  write_file_atomic(path, xml);
+  xdmf::Grid g = xdmf::Grid::cells(m.dim == 3 ? xdmf::CellType::tetrahedron : xdmf::CellType::triangle, m.points, conn);
+  g.point_field("u", h.u.transpose())
+      .point_field(m.dim == 3 ? "v" : "psi", h.v)
+      .point_field("virtual", m.is_virtual.transpose())
+      .cell_field("xi", cell_vectors(h.xi, cells))
+      .cell_field("grad_u", cell_vectors(h.grad_u, cells))
+      .cell_field("curl_v", cell_vectors(h.curl_v, cells))
+      .cell_field("h", cell_vectors(h.harmonic, cells))
+      .cell_field(m.dim == 3 ? "volume" : "area", volume)
+      .cell_field("true_cell", true_cell);
+  xdmf::write(xdmf, g, "mesh");
 }
 
 Json summary_json(const Result& r) {

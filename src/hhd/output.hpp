@@ -1,6 +1,6 @@
 #pragma once
-// Files written by `grainhodge hhd`: nodes.csv, cells.csv, summary.json and a ParaView mesh file
-// (VTK XML unstructured grid, raw appended binary).
+// Files written by `grainhodge hhd`: nodes.csv, cells.csv, summary.json and the ParaView pair
+// mesh.xdmf + mesh.h5 (core/xdmf.hpp).
 #include <filesystem>
 
 #include "core/json.hpp"
@@ -15,9 +15,10 @@ void write_nodes_csv(const std::filesystem::path& path, const Result& r);
 // all_cells (cells touching a virtual node are padding, not specimen).
 void write_cells_csv(const std::filesystem::path& path, const Result& r, bool all_cells);
 
-// mesh.vtu with the same cells as cells.csv and all nodes; point data u, v, virtual; cell data
-// xi, grad_u, curl_v, h, volume.
-void write_vtu(const std::filesystem::path& path, const Result& r, bool all_cells);
+// ParaView pair `xdmf` + the .h5 next to it (grid "mesh"): the same cells as cells.csv
+// (tetrahedra; 2D: triangles at z = 0) on all nodes. Point arrays u, v (2D: psi), virtual (0/1);
+// cell arrays xi, grad_u, curl_v, h (3-vectors, z = 0 in 2D), volume (2D: area), true_cell (0/1).
+void write_paraview(const std::filesystem::path& xdmf, const Result& r, bool all_cells);
 
 // Counts, norms, orthogonality, energy gap, mesh quality, solver reports and timings.
 Json summary_json(const Result& r);

@@ -145,7 +145,7 @@ class Driver {
   std::int64_t step0_ = 0;
   std::vector<std::size_t> id_order_;
   std::vector<SnapshotTarget> targets_;
-  std::vector<PvdEntry> pvd_;
+  std::optional<ParaviewSeries> paraview_;  // snapshots/*.xdmf, from the first snapshot on
   std::unique_ptr<CsvWriter> series_;
   double next_row_eps_ = 0;
   Vec3 stress_sum_ = Vec3::Zero();  // Σ over steps since the last row of the stress on x, y, z faces [Pa]
@@ -424,10 +424,9 @@ void Driver::write_snapshot(SnapshotTarget& t) {
   v.id_order = &id_order_;
   const std::string stem = "eps_" + t.label;
   write_snapshot_csv(out_ / "snapshots" / (stem + ".csv"), v);
-  if (sc_.output.vtk) {
-    write_snapshot_vtk(out_ / "snapshots" / (stem + ".vtk"), v);
-    pvd_.push_back({v.eps1, stem + ".vtk"});
-    write_pvd(out_ / "snapshots" / "particles.pvd", pvd_);
+  if (sc_.output.paraview) {
+    if (!paraview_) paraview_.emplace(out_ / "snapshots");
+    paraview_->add(stem, v);
   }
   t.written = true;
   t.start_position.resize(3, 0);  // the window is no longer needed

@@ -6,7 +6,8 @@
 //   3. shearing: bottom plate fixed, top plate down at v = ε̇·h0, z walls fixed (plane strain) or
 //      kept at σc (triaxial), lateral boundary at σc; displacements, rotations, energies and time
 //      counted from the start of shearing (ε1 = 0);
-//   4. outputs at every interval: timeseries.csv, snapshots/eps_<ε1>.csv, snapshots/particles.pvd.
+//   4. outputs at every interval: timeseries.csv, snapshots/eps_<ε1>.csv, and the ParaView series
+//      snapshots/particles.xdmf, walls.xdmf (+ eps_<ε1>.h5).
 #include <cstdint>
 #include <filesystem>
 #include <functional>

@@ -1,7 +1,5 @@
 #include "scenario/output.hpp"
 
-#include <cstdio>
-
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 
@@ -56,57 +54,83 @@ void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v
   w.write(path);
 }
 
-void write_snapshot_vtk(const std::filesystem::path& path, const SnapshotView& v) {
+xdmf::Grid particles_grid(const SnapshotView& v) {
   const dem::Spheres& s = *v.spheres;
   const Vec3Array& start = *v.window_start;
   const auto& order = *v.id_order;
-  std::string t;
-  t.reserve(order.size() * 400);
-  char buf[128];
-  t += "# vtk DataFile Version 3.0\ngrainhodge snapshot eps1=" + std::to_string(v.eps1) + "\nASCII\nDATASET POLYDATA\n";
-  std::snprintf(buf, sizeof buf, "POINTS %zu double\n", order.size());
-  t += buf;
-  auto vec = [&](const Eigen::Vector3d& x) {
-    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", x[0], x[1], x[2]);
-    t += buf;
-  };
-  for (std::size_t i : order) vec(s.position.col(static_cast<Eigen::Index>(i)));
-  std::snprintf(buf, sizeof buf, "VERTICES %zu %zu\n", order.size(), 2 * order.size());
-  t += buf;
-  for (std::size_t k = 0; k < order.size(); ++k) t += "1 " + std::to_string(k) + "\n";
-  std::snprintf(buf, sizeof buf, "POINT_DATA %zu\n", order.size());
-  t += buf;
-  auto scalar = [&](const char* name, auto&& value) {
-    t += std::string("SCALARS ") + name + " double 1\nLOOKUP_TABLE default\n";
-    for (std::size_t i : order) {
-      std::snprintf(buf, sizeof buf, "%.9g\n", static_cast<double>(value(i)));
-      t += buf;
-    }
-  };
-  auto vector = [&](const char* name, auto&& value) {
-    t += std::string("VECTORS ") + name + " double\n";
-    for (std::size_t i : order) vec(value(static_cast<Eigen::Index>(i)));
-  };
-  scalar("id", [&](std::size_t i) { return s.id[i]; });
-  scalar("radius", [&](std::size_t i) { return s.radius[static_cast<Eigen::Index>(i)]; });
-  scalar("contacts", [&](std::size_t i) { return (*v.contacts)[i]; });
-  vector("velocity", [&](Eigen::Index i) { return Eigen::Vector3d(s.velocity.col(i)); });
-  vector("angular_velocity", [&](Eigen::Index i) { return Eigen::Vector3d(s.angular_velocity.col(i)); });
-  vector("rotation", [&](Eigen::Index i) { return Eigen::Vector3d(s.rotation.col(i)); });
-  vector("displacement", [&](Eigen::Index i) { return Eigen::Vector3d(s.position.col(i) - s.reference_position.col(i)); });
-  vector("increment", [&](Eigen::Index i) { return Eigen::Vector3d(s.position.col(i) - start.col(i)); });
-  write_file_atomic(path, t);
+  const auto n = static_cast<Eigen::Index>(order.size());
+  Eigen::Matrix3Xd x(3, n), vel(3, n), w(3, n), rot(3, n), u(3, n), d(3, n);
+  Eigen::RowVectorXd r(n);
+  Eigen::MatrixXi id(1, n), contacts(1, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const std::size_t i = order[static_cast<std::size_t>(k)];
+    const auto c = static_cast<Eigen::Index>(i);
+    x.col(k) = s.position.col(c);
+    vel.col(k) = s.velocity.col(c);
+    w.col(k) = s.angular_velocity.col(c);
+    rot.col(k) = s.rotation.col(c);
+    u.col(k) = s.position.col(c) - s.reference_position.col(c);
+    d.col(k) = s.position.col(c) - start.col(c);
+    r[k] = s.radius[c];
+    id(0, k) = static_cast<int>(s.id[i]);
+    contacts(0, k) = (*v.contacts)[i];
+  }
+  xdmf::Grid g = xdmf::Grid::point_cloud(x);
+  g.point_field("id", id)
+      .point_field("radius", r)
+      .point_field("contacts", contacts)
+      .point_field("velocity", vel)
+      .point_field("angular_velocity", w)
+      .point_field("rotation", rot)
+      .point_field("displacement", u)
+      .point_field("increment", d);
+  return g;
 }
 
-void write_pvd(const std::filesystem::path& path, const std::vector<PvdEntry>& entries) {
-  std::string t = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
-  for (const auto& e : entries) {
-    std::string eps;
-    append_number(eps, e.eps1);
-    t += "    <DataSet timestep=\"" + eps + "\" group=\"\" part=\"0\" file=\"" + e.file + "\"/>\n";
+std::optional<xdmf::Grid> walls_grid(const SnapshotView& v) {
+  // Corner k of the box: bit a of k set = the upper bound along axis a.
+  Eigen::Matrix3Xd corners(3, 8);
+  for (int k = 0; k < 8; ++k)
+    for (int a = 0; a < 3; ++a) corners(a, k) = (k >> a) & 1 ? v.box.hi[a] : v.box.lo[a];
+  std::vector<std::array<int, 5>> faces;  // four corners and the face number
+  for (int f = 0; f < 6; ++f) {
+    if (!v.wall_faces[static_cast<std::size_t>(f)]) continue;
+    const int a = f / 2, side = f % 2, b = (a + 1) % 3, c = (a + 2) % 3;
+    auto corner = [&](int hb, int hc) { return (side << a) | (hb << b) | (hc << c); };
+    faces.push_back({corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1), f});
   }
-  t += "  </Collection>\n</VTKFile>\n";
-  write_file_atomic(path, t);
+  if (faces.empty()) return std::nullopt;
+  Eigen::MatrixXi quads(4, static_cast<Eigen::Index>(faces.size())), face(1, quads.cols());
+  for (Eigen::Index q = 0; q < quads.cols(); ++q) {
+    for (int k = 0; k < 4; ++k) quads(k, q) = faces[static_cast<std::size_t>(q)][static_cast<std::size_t>(k)];
+    face(0, q) = faces[static_cast<std::size_t>(q)][4];
+  }
+  xdmf::Grid g = xdmf::Grid::cells(xdmf::CellType::quadrilateral, corners, quads);
+  g.cell_field("face", face);
+  return g;
+}
+
+ParaviewSeries::ParaviewSeries(const std::filesystem::path& dir)
+    : dir_(dir), particles_(dir / "particles.xdmf", "particles"), walls_(dir / "walls.xdmf", "walls"),
+      membrane_(dir / "membrane.xdmf", "membrane") {}
+
+void ParaviewSeries::add(const std::string& stem, const SnapshotView& v) {
+  const xdmf::Grid particles = particles_grid(v);
+  const std::optional<xdmf::Grid> walls = walls_grid(v);
+  std::optional<xdmf::Grid> membrane;
+  if (v.membrane) {
+    const auto& m = *v.membrane;
+    membrane = xdmf::Grid::cells(m.faces.rows() == 3 ? xdmf::CellType::triangle : xdmf::CellType::quadrilateral, m.nodes,
+                                 m.faces);
+  }
+  std::vector<std::pair<std::string, const xdmf::Grid*>> grids = {{"particles", &particles}};
+  if (walls) grids.push_back({"walls", &*walls});
+  if (membrane) grids.push_back({"membrane", &*membrane});
+  const auto stored = xdmf::write_h5(dir_ / (stem + ".h5"), grids);
+  for (std::size_t k = 0; k < grids.size(); ++k) {
+    xdmf::Series& s = grids[k].first == "particles" ? particles_ : grids[k].first == "walls" ? walls_ : membrane_;
+    s.add(v.eps1, stored[k]);
+  }
 }
 
 }  // namespace gh::scenario

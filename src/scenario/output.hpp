@@ -5,18 +5,36 @@
 //   # box x0 y0 z0 x1 y1 z1          current wall positions [m]
 //   # eps1 <value> step <n> time <t>
 //   id,x,y,z,r,vx,vy,vz,wx,wy,wz,rotx,roty,rotz,ux,uy,uz,dx,dy,dz,contacts
-// rows in id order. ParaView: one legacy ASCII VTK polydata file per snapshot (points with the
-// same per-sphere fields) and a .pvd collection indexed by ε1.
+// rows in id order.
+//
+// ParaView (XDMF + HDF5, src/core/xdmf.hpp), series over ε1 (ParaView's time) in snapshots/:
+//   particles.xdmf  spheres as points: id, radius, contacts, velocity, angular_velocity, rotation
+//                   (cumulative), displacement (from the start of shearing), increment (over the
+//                   snapshot's window Δε1)
+//   walls.xdmf      the rigid walls as quadrilaterals of the current box, cell array `face`
+//                   (0 x−, 1 x+, 2 y−, 3 y+, 4 z−, 5 z+)
+//   membrane.xdmf   the membrane's surface, when the view carries one
+// each step's arrays in <stem>.h5 (groups /particles, /walls, /membrane).
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/geometry.hpp"
+#include "core/xdmf.hpp"
 #include "dem/spheres.hpp"
 
 namespace gh::scenario {
 
 inline const char* kSnapshotHeader = "id,x,y,z,r,vx,vy,vz,wx,wy,wz,rotx,roty,rotz,ux,uy,uz,dx,dy,dz,contacts";
+
+// A surface drawn next to the walls (a membrane): faces are triangles (3 × F) or quadrilaterals
+// (4 × F) of node indices into `nodes` (3 × N) [m].
+struct SurfaceMesh {
+  Eigen::Matrix3Xd nodes;
+  Eigen::MatrixXi faces;
+};
 
 struct SnapshotView {
   double eps1 = 0.0;
@@ -27,15 +45,28 @@ struct SnapshotView {
   const std::vector<int>* contacts = nullptr;  // sphere–sphere contacts per sphere (engine order)
   const Vec3Array* window_start = nullptr;     // positions at ε1 − Δε (engine order)
   const std::vector<std::size_t>* id_order = nullptr;  // engine indices sorted by id
+  // Faces of `box` that are rigid walls, drawn in walls.xdmf (x−, x+, y−, y+, z−, z+); a face kept
+  // by a membrane is not a wall.
+  std::array<bool, 6> wall_faces = {true, true, true, true, true, true};
+  const SurfaceMesh* membrane = nullptr;  // drawn in membrane.xdmf if set
 };
 
 void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v);
-void write_snapshot_vtk(const std::filesystem::path& path, const SnapshotView& v);
 
-struct PvdEntry {
-  double eps1;
-  std::string file;  // relative to the .pvd
+// The grids of one snapshot, as written to the ParaView series.
+xdmf::Grid particles_grid(const SnapshotView& v);
+std::optional<xdmf::Grid> walls_grid(const SnapshotView& v);  // none if no face is a wall
+
+// The ParaView series of a run in `dir` (snapshots/): `add` writes <stem>.h5 and rewrites
+// particles.xdmf, walls.xdmf and membrane.xdmf (those that have steps) atomically.
+class ParaviewSeries {
+ public:
+  explicit ParaviewSeries(const std::filesystem::path& dir);
+  void add(const std::string& stem, const SnapshotView& v);
+
+ private:
+  std::filesystem::path dir_;
+  xdmf::Series particles_, walls_, membrane_;
 };
-void write_pvd(const std::filesystem::path& path, const std::vector<PvdEntry>& entries);
 
 }  // namespace gh::scenario

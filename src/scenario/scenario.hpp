@@ -65,7 +65,7 @@ struct OutputSpec {
   std::vector<double> snapshot_strains = {0.0, 0.015, 0.03, 0.05, 0.10, 0.20, 0.30};
   double snapshot_interval = 0.01;  // regular snapshots every Δε1 (0: none) [-]
   double increment_window = 0.005;  // Δε1 of the snapshot displacement increments d [-]
-  bool vtk = true;                  // ParaView series next to the CSV snapshots
+  bool paraview = true;             // ParaView series (XDMF + HDF5) next to the CSV snapshots
   double progress_seconds = 5.0;    // a progress line every this many seconds
 };
 

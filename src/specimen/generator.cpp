@@ -9,9 +9,8 @@
 #include <random>
 #include <sstream>
 
-#include "core/atomic_file.hpp"
-#include "core/csv.hpp"
 #include "core/error.hpp"
+#include "core/xdmf.hpp"
 #include "dem/engine.hpp"
 
 namespace gh::specimen {
@@ -128,24 +127,10 @@ double void_ratio(const Packing& p) {
   return (p.box->volume() - vs) / vs;
 }
 
-void write_vtk(const std::filesystem::path& path, const Packing& p) {
-  std::string out = "# vtk DataFile Version 3.0\ngrainhodge specimen (spheres: centre + radius, m)\nASCII\nDATASET POLYDATA\n";
-  const std::size_t n = p.size();
-  out += "POINTS " + std::to_string(n) + " double\n";
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int a = 0; a < 3; ++a) {
-      append_number(out, p.centres(a, static_cast<Eigen::Index>(i)));
-      out += a < 2 ? ' ' : '\n';
-    }
-  }
-  out += "VERTICES " + std::to_string(n) + " " + std::to_string(2 * n) + "\n";
-  for (std::size_t i = 0; i < n; ++i) out += "1 " + std::to_string(i) + "\n";
-  out += "POINT_DATA " + std::to_string(n) + "\nSCALARS radius double 1\nLOOKUP_TABLE default\n";
-  for (std::size_t i = 0; i < n; ++i) {
-    append_number(out, p.radii[static_cast<Eigen::Index>(i)]);
-    out += '\n';
-  }
-  write_file_atomic(path, out);
+void write_paraview(const std::filesystem::path& xdmf, const Packing& p) {
+  xdmf::Grid g = xdmf::Grid::point_cloud(p.centres);
+  g.point_field("radius", p.radii.transpose());
+  xdmf::write(xdmf, g, "spheres");
 }
 
 namespace {

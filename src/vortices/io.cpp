@@ -162,72 +162,47 @@ std::string map_csv(const GridMap& map, std::string_view value_name) {
   return w.text();
 }
 
-std::string map_vti(const GridMap& map, std::string_view value_name) {
+xdmf::Grid map_grid(const GridMap& map, std::string_view value_name) {
   const GridSpec& g = map.grid;
-  std::string s;
-  auto out = std::back_inserter(s);
-  const std::string extent = fmt::format("0 {} 0 {} 0 0", g.nx - 1, g.ny - 1);
-  fmt::format_to(out,
-                 "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
-                 "  <ImageData WholeExtent=\"{0}\" Origin=\"{1} {2} {3}\" Spacing=\"{4} {4} {4}\">\n"
-                 "    <Piece Extent=\"{0}\">\n      <PointData Scalars=\"{5}\">\n"
-                 "        <DataArray type=\"Float64\" Name=\"{5}\" format=\"ascii\">\n",
-                 extent, g.x0, g.y0, map.z, g.spacing, value_name);
-  // Point order of VTK image data: x fastest, then y — the column-major order of map.values.
-  for (Eigen::Index p = 0; p < map.values.size(); ++p)
-    fmt::format_to(out, "{}{}", std::isfinite(map.values(p)) ? map.values(p) : 0.0, (p + 1) % 8 == 0 ? '\n' : ' ');
-  s += "\n        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"valid\" format=\"ascii\">\n";
-  for (Eigen::Index p = 0; p < map.values.size(); ++p) s += std::isfinite(map.values(p)) ? "1 " : "0 ";
-  // vtkGhostType bit 2 (HIDDENPOINT) blanks masked points in ParaView.
-  s += "\n        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"vtkGhostType\" format=\"ascii\">\n";
-  for (Eigen::Index p = 0; p < map.values.size(); ++p) s += std::isfinite(map.values(p)) ? "0 " : "2 ";
-  s += "\n        </DataArray>\n      </PointData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n";
-  return s;
+  xdmf::Grid grid = xdmf::Grid::image(Eigen::Vector3d(g.x0, g.y0, map.z), Eigen::Vector3d::Constant(g.spacing), {g.nx, g.ny, 1});
+  // Point order of the image: x fastest, then y — the column-major order of map.values.
+  const Eigen::Map<const Eigen::RowVectorXd> values(map.values.data(), map.values.size());
+  grid.point_field(std::string(value_name), values).point_field("valid", values.array().isFinite().cast<int>().matrix());
+  return grid;
 }
 
-std::string lines_vtk(const std::vector<VortexLine>& lines) {
-  std::size_t n_points = 0;
-  for (const auto& l : lines) n_points += l.points.size();
-  std::string s;
-  auto out = std::back_inserter(s);
-  fmt::format_to(out, "# vtk DataFile Version 3.0\ngrainhodge vortex lines\nASCII\nDATASET POLYDATA\nPOINTS {} double\n",
-                 n_points);
-  for (const auto& l : lines)
-    for (const auto& p : l.points) fmt::format_to(out, "{} {} {}\n", p.x(), p.y(), p.z());
-  fmt::format_to(out, "LINES {} {}\n", lines.size(), n_points + lines.size());
-  std::size_t next = 0;
-  for (const auto& l : lines) {
-    fmt::format_to(out, "{}", l.points.size());
-    for (std::size_t k = 0; k < l.points.size(); ++k) fmt::format_to(out, " {}", next++);
-    s += '\n';
+xdmf::Grid lines_grid(const std::vector<VortexLine>& lines) {
+  std::vector<Eigen::Matrix3Xd> points;
+  Eigen::MatrixXi id(1, static_cast<Eigen::Index>(lines.size())), hand(1, id.cols());
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    Eigen::Matrix3Xd p(3, static_cast<Eigen::Index>(lines[k].points.size()));
+    for (std::size_t j = 0; j < lines[k].points.size(); ++j) p.col(static_cast<Eigen::Index>(j)) = lines[k].points[j];
+    points.push_back(std::move(p));
+    id(0, static_cast<Eigen::Index>(k)) = static_cast<int>(k);
+    hand(0, static_cast<Eigen::Index>(k)) = handedness_sign(lines[k].kind);
   }
-  fmt::format_to(out, "CELL_DATA {}\nSCALARS line_id int 1\nLOOKUP_TABLE default\n", lines.size());
-  for (std::size_t id = 0; id < lines.size(); ++id) fmt::format_to(out, "{}\n", id);
-  s += "SCALARS handedness int 1\nLOOKUP_TABLE default\n";
-  for (const auto& l : lines) fmt::format_to(out, "{}\n", handedness_sign(l.kind));
-  return s;
+  xdmf::Grid g = xdmf::Grid::polylines(points);
+  g.cell_field("line_id", id).cell_field("handedness", hand);
+  return g;
 }
 
-std::string extrema_vtk(const std::vector<SectionExtrema>& sections) {
-  std::size_t n = 0;
-  for (const auto& sec : sections) n += sec.extrema.size();
-  std::string s;
-  auto out = std::back_inserter(s);
-  fmt::format_to(out, "# vtk DataFile Version 3.0\ngrainhodge vortex centres\nASCII\nDATASET POLYDATA\nPOINTS {} double\n", n);
+xdmf::Grid extrema_grid(const std::vector<SectionExtrema>& sections) {
+  Eigen::Index n = 0;
+  for (const auto& sec : sections) n += static_cast<Eigen::Index>(sec.extrema.size());
+  Eigen::Matrix3Xd p(3, n);
+  Eigen::RowVectorXd value(n), persistence(n);
+  Eigen::MatrixXi hand(1, n);
+  Eigen::Index k = 0;
   for (const auto& sec : sections)
-    for (const auto& e : sec.extrema) fmt::format_to(out, "{} {} {}\n", e.x, e.y, sec.z);
-  fmt::format_to(out, "VERTICES {} {}\n", n, 2 * n);
-  for (std::size_t k = 0; k < n; ++k) fmt::format_to(out, "1 {}\n", k);
-  fmt::format_to(out, "POINT_DATA {}\n", n);
-  const auto scalar = [&](const char* name, auto get) {
-    fmt::format_to(out, "SCALARS {} double 1\nLOOKUP_TABLE default\n", name);
-    for (const auto& sec : sections)
-      for (const auto& e : sec.extrema) fmt::format_to(out, "{}\n", get(e));
-  };
-  scalar("value", [](const Extremum& e) { return e.value; });
-  scalar("persistence", [](const Extremum& e) { return e.persistence; });
-  scalar("handedness", [](const Extremum& e) { return handedness_sign(e.kind); });
-  return s;
+    for (const auto& e : sec.extrema) {
+      p.col(k) = Eigen::Vector3d(e.x, e.y, sec.z);
+      value[k] = e.value;
+      persistence[k] = e.persistence;
+      hand(0, k++) = handedness_sign(e.kind);
+    }
+  xdmf::Grid g = xdmf::Grid::point_cloud(p);
+  g.point_field("value", value).point_field("persistence", persistence).point_field("handedness", hand);
+  return g;
 }
 
 std::string section_file_stem(double z) { return "section_" + format_number(z); }

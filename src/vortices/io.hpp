@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/xdmf.hpp"
 #include "vortices/lines.hpp"
 #include "vortices/sampling.hpp"
 
@@ -47,14 +48,14 @@ std::string lines_csv(const std::vector<VortexLine>& lines);
 // maps/section_<z>.csv: header `x,y,<value_name>`, the valid (unmasked) grid points only.
 std::string map_csv(const GridMap& map, std::string_view value_name);
 
-// ParaView (VTK XML ImageData, ASCII) of a map: the values as point data `<value_name>`, masked points
-// written as 0 and hidden through vtkGhostType (and a `valid` 0/1 array for thresholding).
-std::string map_vti(const GridMap& map, std::string_view value_name);
-
-// ParaView (legacy VTK PolyData, ASCII): lines as polylines with cell data line_id and handedness
-// (+1 right, −1 left); extrema as vertices with point data value, persistence, handedness.
-std::string lines_vtk(const std::vector<VortexLine>& lines);
-std::string extrema_vtk(const std::vector<SectionExtrema>& sections);
+// ParaView grids (written as XDMF + HDF5 by write_vortex_outputs, core/xdmf.hpp):
+// a map as a one-layer image at its depth z, point arrays `<value_name>` (NaN where masked) and
+// `valid` (0/1, for thresholding);
+xdmf::Grid map_grid(const GridMap& map, std::string_view value_name);
+// the lines as polylines, cell arrays line_id and handedness (+1 right, −1 left);
+xdmf::Grid lines_grid(const std::vector<VortexLine>& lines);
+// the extrema as points at (x, y, section_z), point arrays value, persistence, handedness.
+xdmf::Grid extrema_grid(const std::vector<SectionExtrema>& sections);
 
 // File name of a section's map without extension: "section_<z>", z in metres, shortest exact text.
 std::string section_file_stem(double z);

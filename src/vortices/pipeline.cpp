@@ -7,6 +7,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "core/xdmf.hpp"
 
 namespace gh::vortices {
 
@@ -138,12 +139,20 @@ void write_vortex_outputs(const std::filesystem::path& out_dir, const VortexAnal
   for (const GridMap& m : a.maps) {
     const std::string stem = section_file_stem(m.z);
     write_file_atomic(out_dir / "maps" / (stem + ".csv"), map_csv(m, value_name));
-    write_file_atomic(out_dir / "maps" / (stem + ".vti"), map_vti(m, value_name));
   }
+  // ParaView: all sections in one spatial collection (each map at its depth), lines, extrema.
+  std::vector<xdmf::Grid> maps;
+  maps.reserve(a.maps.size());
+  std::vector<std::pair<std::string, const xdmf::Grid*>> blocks;
+  for (const GridMap& m : a.maps) {
+    maps.push_back(map_grid(m, value_name));
+    blocks.push_back({section_file_stem(m.z), &maps.back()});
+  }
+  if (!blocks.empty()) xdmf::write(out_dir / "maps.xdmf", blocks);
   write_file_atomic(out_dir / "extrema.csv", extrema_csv(a.sections));
-  write_file_atomic(out_dir / "extrema.vtk", extrema_vtk(a.sections));
+  xdmf::write(out_dir / "extrema.xdmf", extrema_grid(a.sections), "extrema");
   write_file_atomic(out_dir / "lines.csv", lines_csv(a.lines));
-  write_file_atomic(out_dir / "lines.vtk", lines_vtk(a.lines));
+  xdmf::write(out_dir / "lines.xdmf", lines_grid(a.lines), "lines");
   Json summary = vortex_summary(a);
   if (extra.is_object())
     for (const auto& [key, value] : extra.items()) summary[key] = value;

@@ -51,8 +51,9 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
 // Counts per section and kind and the resolved parameters, as written to summary.json.
 Json vortex_summary(const VortexAnalysis& analysis);
 
-// Writes extrema.csv, lines.csv, maps/section_<z>.csv and .vti, lines.vtk, extrema.vtk and
-// summary.json (with `extra` merged in at the top level) into `out_dir`, creating it if needed.
+// Writes extrema.csv, lines.csv, maps/section_<z>.csv, summary.json (with `extra` merged in at the
+// top level) and the ParaView pairs (.xdmf + .h5) maps (every section a block named section_<z>),
+// lines and extrema into `out_dir`, creating it if needed.
 void write_vortex_outputs(const std::filesystem::path& out_dir, const VortexAnalysis& analysis, const Json& extra = {});
 
 }  // namespace gh::vortices

@@ -1,5 +1,6 @@
 // The README's main job, `grainhodge run --out DIR`, end to end: every promised file exists and is
-// well formed (CSV headers, JSON parses, VTK files start as VTK files, PNGs are PNGs).
+// well formed (CSV headers, JSON parses, every ParaView .xdmf matches the HDF5 arrays it references,
+// PNGs are PNGs).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
+#include "../core/xdmf_check.hpp"
 
 namespace fs = std::filesystem;
 
@@ -51,6 +53,7 @@ TEST(Quickstart, BuiltInExampleProducesEveryPromisedFile) {
   // Specimen and test.
   gh::read_csv(dir / "specimen" / "specimen.csv", {"x", "y", "z", "r"});
   gh::read_json(dir / "specimen" / "specimen.json");
+  EXPECT_NO_THROW(gh::testing::check_xdmf(dir / "specimen" / "specimen.xdmf"));
   const auto ts = gh::read_csv(dir / "timeseries.csv", {"step", "time", "eps1", "sigma1", "sigma2", "sigma3", "phi_deg",
                                                         "epsv", "void_ratio", "coordination", "unbalanced", "inertial_number"});
   EXPECT_GT(ts.rows.rows(), 50);
@@ -65,12 +68,34 @@ TEST(Quickstart, BuiltInExampleProducesEveryPromisedFile) {
     gh::read_csv(dir / "hhd" / label / "cells.csv", {"n0", "n1", "n2", "n3", "volume", "curlv_x"});
     const auto hhd = gh::read_json(dir / "hhd" / label / "summary.json");
     EXPECT_FALSE(hhd.empty());
-    EXPECT_NE(head(dir / "hhd" / label / "mesh.vtu", 64).find("<VTKFile"), std::string::npos);
+    EXPECT_NO_THROW(gh::testing::check_xdmf(dir / "hhd" / label / "mesh.xdmf"));
     EXPECT_EQ(first_line(dir / "vortices" / label / "extrema.csv"), "section_z,x,y,value,kind,persistence");
     EXPECT_EQ(first_line(dir / "vortices" / label / "lines.csv"), "line_id,kind,x,y,z");
     gh::read_json(dir / "vortices" / label / "summary.json");
+    for (const char* f : {"maps.xdmf", "lines.xdmf", "extrema.xdmf"})
+      EXPECT_NO_THROW(gh::testing::check_xdmf(dir / "vortices" / label / f)) << label << " " << f;
   }
-  EXPECT_NE(head(dir / "snapshots" / "particles.pvd", 64).find("VTKFile"), std::string::npos);
+  // The particle and wall series: a step per snapshot.
+  for (const char* f : {"particles.xdmf", "walls.xdmf"}) {
+    std::size_t steps = 0;
+    EXPECT_NO_THROW(steps = gh::testing::check_xdmf(dir / "snapshots" / f).size()) << f;
+    EXPECT_GE(steps, strains.size()) << f;
+  }
+  // Every ParaView file of the run is readable (the ones above and any other), and no other kind is written.
+  std::size_t n_xdmf = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().extension() == ".xdmf") {
+      ++n_xdmf;
+      EXPECT_NO_THROW(gh::testing::check_xdmf(e.path())) << e.path();
+    }
+  EXPECT_GE(n_xdmf, 1 + 2 + strains.size() * 4);
+  EXPECT_EQ(count_with_extension(dir, ".vtk") + count_with_extension(dir, ".vtu") + count_with_extension(dir, ".vti") +
+                count_with_extension(dir, ".pvd"),
+            0u);
+  std::size_t temporaries = 0;  // every file is written under a temporary name and renamed
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) ++temporaries;
+  EXPECT_EQ(temporaries, 0u);
   // Analysis tables and figures.
   gh::read_json(dir / "analysis" / "summary.json");
   EXPECT_TRUE(fs::exists(dir / "analysis" / "shear_zone.csv"));

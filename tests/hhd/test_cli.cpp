@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "../core/xdmf_check.hpp"
 #include "../mesh/clouds.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
@@ -79,7 +80,17 @@ TEST(HhdCli, SnapshotWithoutPaddingWritesAllFiles) {
   // A rigid rotation about z is divergence-free, so its curl part must dominate its gradient part
   // (it is not tangential on the cube's walls, so part of it is harmonic).
   EXPECT_GT(summary["l2_norms"]["true_cells"]["curl_v"].get<double>(), 3 * summary["l2_norms"]["true_cells"]["grad_u"].get<double>());
-  EXPECT_TRUE(fs::exists(dir / "out" / "mesh.vtu"));
+  // ParaView: the same cells as cells.csv, the HHD's fields, values equal to the CSV's.
+  const auto grids = gh::testing::check_xdmf(dir / "out" / "mesh.xdmf");
+  ASSERT_EQ(grids.size(), 1u);
+  EXPECT_EQ(grids[0].topology, "Tetrahedron");
+  EXPECT_EQ(grids[0].points, 729u);
+  EXPECT_EQ(grids[0].cells, static_cast<hsize_t>(cells.rows.rows()));
+  for (const char* f : {"u", "v", "virtual"}) EXPECT_EQ(grids[0].node_arrays.count(f), 1u) << f;
+  for (const char* f : {"xi", "grad_u", "curl_v", "h", "volume", "true_cell"}) EXPECT_EQ(grids[0].cell_arrays.count(f), 1u) << f;
+  const auto curl = gh::testing::read_h5(dir / "out" / "mesh.h5", "/mesh/curl_v");
+  for (Eigen::Index t = 0; t < cells.rows.rows(); t += 37)
+    EXPECT_EQ(curl.values[3 * static_cast<std::size_t>(t) + 2], cells.column("curlv_z")[t]);
 }
 
 TEST(HhdCli, TwoDimensionalWithPaddingAndRegularMesh) {
@@ -108,6 +119,17 @@ TEST(HhdCli, TwoDimensionalWithPaddingAndRegularMesh) {
   const Json summary = read_json(dir / "out" / "summary.json");
   EXPECT_TRUE(summary.contains("affine_subtracted"));
   EXPECT_EQ(summary["options"]["mesh"], "regular");
+  const auto grids = gh::testing::check_xdmf(dir / "out" / "mesh.xdmf");
+  EXPECT_EQ(grids[0].topology, "Triangle");
+  EXPECT_EQ(grids[0].node_arrays.count("psi"), 1u);
+  EXPECT_EQ(grids[0].cell_arrays.count("area"), 1u);
+  // --no-paraview writes the tables only.
+  ASSERT_EQ(run("hhd --dim 2 --no-paraview --input " + (dir / "in.csv").string() + " --out " + (dir / "out2").string() +
+                " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.01 --mesh regular"),
+            0);
+  EXPECT_TRUE(fs::exists(dir / "out2" / "cells.csv"));
+  EXPECT_FALSE(fs::exists(dir / "out2" / "mesh.xdmf"));
+  EXPECT_FALSE(fs::exists(dir / "out2" / "mesh.h5"));
 }
 
 TEST(HhdCli, BadInputExitsWithCode2) {

@@ -11,6 +11,7 @@
 
 #include "core/csv.hpp"
 #include "core/json.hpp"
+#include "../core/xdmf_check.hpp"
 
 namespace {
 
@@ -51,7 +52,8 @@ TEST(RunCli, TinyRunWritesTheOutputs) {
   EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
   EXPECT_TRUE(fs::exists(dir / "out" / "snapshots" / "eps_0.0000.csv"));
   EXPECT_TRUE(fs::exists(dir / "out" / "snapshots" / "eps_0.0030.csv"));
-  EXPECT_TRUE(fs::exists(dir / "out" / "snapshots" / "particles.pvd"));
+  EXPECT_EQ(gh::testing::check_xdmf(dir / "out" / "snapshots" / "particles.xdmf").size(), 2u);
+  EXPECT_EQ(gh::testing::check_xdmf(dir / "out" / "snapshots" / "walls.xdmf").size(), 2u);
   const gh::CsvTable t = gh::read_csv(dir / "out" / "timeseries.csv", {"eps1", "sigma1", "sigma3", "phi_deg"});
   EXPECT_GE(t.rows.rows(), 4);
   // A second run into the same (now non-empty) folder is refused, and allowed with --force.

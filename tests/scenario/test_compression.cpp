@@ -16,6 +16,7 @@
 #include "core/json.hpp"
 #include "scenario/compression_test.hpp"
 #include "scenario/output.hpp"
+#include "../core/xdmf_check.hpp"
 
 namespace fs = std::filesystem;
 using namespace gh::scenario;
@@ -172,10 +173,26 @@ void PlaneStrainRun::SnapshotFilesHaveTheExactFormat() {
     ASSERT_EQ(std::sscanf(text.c_str() + l1 + 1, "# eps1 %lf", &e), 1);
     EXPECT_NEAR(e, std::stod(label), 5e-5);
   }
-  EXPECT_TRUE(fs::exists(dir_ / "snapshots" / "particles.pvd"));
-  EXPECT_TRUE(fs::exists(dir_ / "snapshots" / "eps_0.0150.vtk"));
-  const std::string pvd = gh::read_file(dir_ / "snapshots" / "particles.pvd");
-  EXPECT_NE(pvd.find("file=\"eps_0.0150.vtk\""), std::string::npos);
+  // ParaView series: one readable step per snapshot, the CSV's values in the same (id) order.
+  const auto steps = gh::testing::check_xdmf(dir_ / "snapshots" / "particles.xdmf");
+  EXPECT_EQ(steps.size(), 6u);
+  EXPECT_EQ(gh::testing::check_xdmf(dir_ / "snapshots" / "walls.xdmf").size(), steps.size());
+  for (const auto& st : steps)
+    for (const char* f : {"id", "radius", "contacts", "velocity", "angular_velocity", "rotation", "displacement", "increment"})
+      EXPECT_EQ(st.node_arrays.count(f), 1u) << f;
+  const auto at = std::find_if(steps.begin(), steps.end(),
+                               [](const auto& st) { return st.h5_files == std::vector<std::string>{"eps_0.0150.h5"}; });
+  ASSERT_NE(at, steps.end());
+  EXPECT_NEAR(*at->time, 0.015, 5e-5);
+  const gh::CsvTable t = gh::read_csv(dir_ / "snapshots" / "eps_0.0150.csv");
+  const auto inc = gh::testing::read_h5(dir_ / "snapshots" / "eps_0.0150.h5", "/particles/increment");
+  const auto id = gh::testing::read_h5(dir_ / "snapshots" / "eps_0.0150.h5", "/particles/id");
+  ASSERT_EQ(id.values.size(), static_cast<std::size_t>(t.rows.rows()));
+  for (Eigen::Index k = 0; k < t.rows.rows(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    ASSERT_EQ(id.values[i], t.column("id")[k]);
+    ASSERT_EQ(inc.values[3 * i + 1], t.column("dy")[k]);
+  }
 }
 
 void PlaneStrainRun::IncrementIsTheDisplacementDifferenceOverTheWindow() {
@@ -250,7 +267,7 @@ TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStressAndDenseResponse) {
   s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0180, 0.040, 0.0180)};
   s.loading.final_strain = 0.10;
   s.output.snapshot_strains = {0.0, 0.10};
-  s.output.vtk = false;
+  s.output.paraview = false;
   const fs::path dir = temp_dir("tx");
   const RunSummary r = run_compression(s, dir, {.quiet = !std::getenv("GH_SCENARIO_VERBOSE"), .threads = 1});
   const gh::CsvTable t = gh::read_csv(dir / "timeseries.csv");

@@ -99,6 +99,13 @@ TEST(ScenarioConfig, UnknownKeyWithSuggestion) {
   EXPECT_TRUE(contains(m, "did you mean 'test.confining_stress'")) << m;
 }
 
+TEST(ScenarioConfig, OldVtkKeyNamesItsNewName) {
+  const std::string m = refusal(kPackingLine + "[output]\nvtk = false\n");
+  EXPECT_TRUE(contains(m, "output.vtk is now output.paraview")) << m;
+  EXPECT_FALSE(contains(m, "unknown key")) << m;
+  EXPECT_FALSE(parse(kPackingLine + "[output]\nparaview = false\n").output.paraview);
+}
+
 TEST(ScenarioConfig, MissingSpecimen) {
   EXPECT_TRUE(contains(refusal("[test]\nstrain_rate = 1.0\n"), "specimen.packing is required"));
   const std::string m = refusal("[specimen]\npacking = \"no_such_file.csv\"\n");

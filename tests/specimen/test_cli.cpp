@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/json.hpp"
+#include "../core/xdmf_check.hpp"
 #include "specimen/packing.hpp"
 
 namespace fs = std::filesystem;
@@ -44,7 +45,7 @@ e0_tolerance = 0.01
 
 }  // namespace
 
-TEST(SpecimenCli, WritesPackingSummaryAndVtk) {
+TEST(SpecimenCli, WritesPackingSummaryAndParaviewFiles) {
   const fs::path d = temp_dir();
   write(d / "tiny.toml", tiny);
   ASSERT_EQ(run((d / "tiny.toml").string() + " --out " + (d / "out").string()), 0);
@@ -55,7 +56,13 @@ TEST(SpecimenCli, WritesPackingSummaryAndVtk) {
   EXPECT_NEAR(j["e0"].get<double>(), (p.box->volume() - p.solid_volume()) / p.solid_volume(), 1e-9);
   EXPECT_NEAR(j["e0"].get<double>(), 0.79, 0.01);
   for (const char* w : {"x-", "x+", "y-", "y+", "z-", "z+"}) EXPECT_NEAR(j["wall_stress_pa"][w].get<double>(), 200e3, 4e3) << w;
-  EXPECT_TRUE(fs::exists(d / "out" / "specimen.vtk"));
+  const auto grids = gh::testing::check_xdmf(d / "out" / "specimen.xdmf");
+  ASSERT_EQ(grids.size(), 1u);
+  EXPECT_EQ(grids[0].points, p.size());
+  EXPECT_EQ(grids[0].node_arrays.count("radius"), 1u);
+  const auto r = gh::testing::read_h5(d / "out" / "specimen.h5", "/spheres/radius");
+  ASSERT_EQ(r.values.size(), p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(r.values[i], p.radii[static_cast<Eigen::Index>(i)]);
   // An existing specimen is kept unless --force.
   EXPECT_EQ(run((d / "tiny.toml").string() + " --out " + (d / "out").string()), 2);
   EXPECT_EQ(run((d / "tiny.toml").string() + " --out " + (d / "out").string() + " --force"), 0);

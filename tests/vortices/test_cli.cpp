@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "../core/xdmf_check.hpp"
 #include "planted.hpp"
 #include "vortices/io.hpp"
 
@@ -117,9 +119,23 @@ TEST_F(VorticesCli, DefaultSectionsFilesAndFormats) {
     // The map reproduces the planted field up to P1 interpolation error (1 % of its amplitude).
     for (Eigen::Index k = 0; k < m.rows.rows(); k += 97)
       EXPECT_NEAR(m.rows(k, 2), planted_vz(Eigen::Vector3d(m.rows(k, 0), m.rows(k, 1), z)), 0.05e-6);
-    const std::string vti = gh::read_file(out / "maps" / (section_file_stem(z) + ".vti"));
-    EXPECT_NE(vti.find("<ImageData"), std::string::npos);
-    EXPECT_NE(vti.find("Name=\"vz\""), std::string::npos);
+  }
+  // ParaView: the maps as one block per section (the CSV's valid points valid, the rest NaN).
+  const auto maps = gh::testing::check_xdmf(out / "maps.xdmf");
+  ASSERT_EQ(maps.size(), 3u);
+  for (const auto& m : maps) {
+    EXPECT_EQ(m.topology, "3DCoRectMesh");
+    EXPECT_EQ(m.node_arrays.count("vz"), 1u);
+    const double z = std::stod(m.name.substr(std::string("section_").size()));
+    EXPECT_EQ(m.name, section_file_stem(z));
+    const auto valid = gh::testing::read_h5(out / "maps.h5", "/" + m.name + "/valid");
+    const auto vz = gh::testing::read_h5(out / "maps.h5", "/" + m.name + "/vz");
+    double n_valid = 0;
+    for (std::size_t k = 0; k < vz.values.size(); ++k) {
+      n_valid += valid.values[k];
+      EXPECT_EQ(valid.values[k] == 1, std::isfinite(vz.values[k]));
+    }
+    EXPECT_EQ(n_valid, static_cast<double>(gh::read_csv(out / "maps" / (m.name + ".csv")).rows.rows()));
   }
 
   // lines.csv: exactly two lines, one of each kind, running through the whole depth.
@@ -134,8 +150,15 @@ TEST_F(VorticesCli, DefaultSectionsFilesAndFormats) {
   ASSERT_EQ(kind_of_line.size(), 2u);
   EXPECT_NE(kind_of_line["0"], kind_of_line["1"]);
 
-  EXPECT_EQ(lines_of(out / "lines.vtk").front(), "# vtk DataFile Version 3.0");
-  EXPECT_EQ(lines_of(out / "extrema.vtk").front(), "# vtk DataFile Version 3.0");
+  const auto lines_grid = gh::testing::check_xdmf(out / "lines.xdmf");
+  ASSERT_EQ(lines_grid.size(), 1u);
+  EXPECT_EQ(lines_grid[0].cells, 2u);
+  EXPECT_EQ(lines_grid[0].points, lines.size() - 1);  // one point per row of lines.csv
+  EXPECT_EQ(lines_grid[0].cell_arrays.count("handedness"), 1u);
+  EXPECT_EQ(gh::testing::read_h5(out / "lines.h5", "/lines/line_id").values, (std::vector<double>{0, 1}));
+  const auto extrema = gh::testing::check_xdmf(out / "extrema.xdmf");
+  EXPECT_EQ(extrema[0].points, records.size());
+  for (const char* f : {"value", "persistence", "handedness"}) EXPECT_EQ(extrema[0].node_arrays.count(f), 1u) << f;
 
   const gh::Json s = gh::read_json(out / "summary.json");
   EXPECT_EQ(s["dim"], 3);
