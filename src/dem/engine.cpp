@@ -475,7 +475,9 @@ double Engine::unbalanced_force_ratio() const {
         ++contacts;
       });
   if (contacts == 0 || contact_sum == 0.0) return 0.0;
-  Vec3Array net = s_.force;
+  // Every force that moves a sphere: contacts, gravity and the external loads (a membrane's
+  // pressure balances the contacts of the surface grains).
+  Vec3Array net = s_.force + s_.external_force;
   for (Eigen::Index i = 0; i < net.cols(); ++i) net.col(i) += s_.mass[i] * p_.gravity;
   const double mean_net = net.colwise().norm().sum() / static_cast<double>(net.cols());
   return mean_net / (contact_sum / static_cast<double>(contacts));

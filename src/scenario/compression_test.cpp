@@ -14,6 +14,7 @@
 #include "core/json.hpp"
 #include "dem/engine.hpp"
 #include "scenario/lateral_boundary.hpp"
+#include "scenario/membrane.hpp"
 #include "scenario/output.hpp"
 #include "specimen/packing.hpp"
 
@@ -139,6 +140,7 @@ class Driver {
   RunSummary sum_;
   std::unique_ptr<dem::Engine> engine_;
   std::unique_ptr<LateralBoundary> boundary_;
+  std::optional<MembraneParams> membrane_params_;
   int wall_y_[2] = {-1, -1}, wall_z_[2] = {-1, -1};  // driver-owned walls (z only in plane strain)
   double solid_volume_ = 0, h0_ = 0, v0_ = 0;
   double t0_ = 0;
@@ -223,9 +225,17 @@ RunSummary Driver::run() {
   const Vec3 max_speed = 0.5 * rate_max * box0.size();
   std::vector<int> lateral_axes = {0};
   if (sc_.type == TestType::Triaxial) lateral_axes.push_back(2);
-  if (sc_.lateral_boundary != LateralBoundaryType::ServoWalls)
-    throw InputError("lateral boundary '" + to_string(sc_.lateral_boundary) + "' is not implemented yet");
-  boundary_ = std::make_unique<ServoWalls>(lateral_axes, sc_.loading.confining_stress, sc_.servo.gain, sc_.servo.integral_steps, max_speed);
+  if (sc_.lateral_boundary == LateralBoundaryType::Membrane) {
+    MembraneParams mp;
+    mp.confining_stress = sc_.loading.confining_stress;
+    mp.grid_spacing = sc_.membrane.grid_spacing > 0 ? sc_.membrane.grid_spacing : 0.5 * packing.radii.minCoeff();
+    mp.smoothing = sc_.membrane.smoothing > 0 ? sc_.membrane.smoothing : sum_.d50;
+    mp.update_interval = sc_.membrane.update_interval;
+    membrane_params_ = mp;
+    boundary_ = std::make_unique<Membrane>(lateral_axes, mp);
+  } else {
+    boundary_ = std::make_unique<ServoWalls>(lateral_axes, sc_.loading.confining_stress, sc_.servo.gain, sc_.servo.integral_steps, max_speed);
+  }
   // Consolidation: the driver's walls (plates, plane strain z walls) are the engine's
   // proportional servo walls at σc; they need not track a steady motion, so no integral term.
   for (dem::Wall& w : walls) {
@@ -269,6 +279,12 @@ RunSummary Driver::run() {
   j["servo_gain"] = sc_.servo.gain;
   j["servo_integral_steps"] = sc_.servo.integral_steps;
   j["servo_max_speed_m_per_s"] = {max_speed[0], max_speed[1], max_speed[2]};
+  if (membrane_params_) {
+    j["membrane_grid_spacing_m"] = membrane_params_->grid_spacing;
+    j["membrane_smoothing_m"] = membrane_params_->smoothing;
+    j["membrane_update_interval_steps"] = membrane_params_->update_interval;
+  }
+  j["sigma1_at_start_pa"] = sum_.sigma1_at_start;
   j["confining_stress_pa"] = sc_.loading.confining_stress;
   j["initial_height_m"] = h0_;
   j["consolidation_steps"] = sum_.consolidation_steps;
@@ -438,12 +454,21 @@ void Driver::output_row() {
   while (next_row_eps_ <= e + 1e-12) next_row_eps_ += sc_.output.interval_strain;
   const Box b = current_box();
   const auto& s = engine_->spheres();
-  // No sphere may leave the specimen (a servo wall running away, an unstable step).
-  const double rmax = s.radius.maxCoeff();
-  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
-    if (((s.position.col(i).array() < b.lo.array() - rmax) || (s.position.col(i).array() > b.hi.array() + rmax)).any())
-      throw RuntimeFailure("sphere " + std::to_string(s.id[static_cast<std::size_t>(i)]) + " left the specimen at eps1 = " +
-                           std::to_string(e) + " (unstable run: lower engine.time_step_factor or servo.gain)");
+  // No sphere may leave the specimen (a servo wall running away, an unstable step): through the
+  // driver's walls (y, and z in plane strain) or through the lateral boundary.
+  std::string escaped = boundary_->containment_problem(*engine_);
+  const auto& lateral = boundary_->axes();
+  for (int a = 0; a < 3 && escaped.empty(); ++a) {
+    if (std::find(lateral.begin(), lateral.end(), a) != lateral.end()) continue;
+    for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+      if (s.position(a, i) < b.lo[a] - s.radius[i] || s.position(a, i) > b.hi[a] + s.radius[i]) {
+        escaped = "sphere " + std::to_string(s.id[static_cast<std::size_t>(i)]) + " is behind the wall normal to axis " + std::to_string(a);
+        break;
+      }
+  }
+  if (!escaped.empty())
+    throw RuntimeFailure(escaped + " at eps1 = " + std::to_string(e) +
+                         " (unstable run: lower engine.time_step_factor, the loading speed or servo.gain)");
   // Stresses averaged over the steps since the previous row (a few hundred): the force on a rigid
   // wall touched by a few dozen grains fluctuates step by step; the mean is what a load cell
   // with a finite bandwidth records. Row 0 (no steps yet) takes the instantaneous values.
@@ -469,6 +494,7 @@ void Driver::output_row() {
                 en.damping_dissipation, en.opening_loss, en.balance_error(), b.size()[0], b.size()[1], b.size()[2]});
   series_->write(out_ / "timeseries.csv");
   if (phi > sum_.peak_phi_deg) sum_.peak_phi_deg = phi, sum_.peak_eps1 = e;
+  if (engine_->step_count() == step0_) sum_.sigma1_at_start = s1;
   if (e >= 0.001) {
     const double sc = sc_.loading.confining_stress;
     sum_.max_lateral_error = std::max(sum_.max_lateral_error, std::abs(s3 / sc - 1));

@@ -34,6 +34,7 @@ struct RunSummary {
   std::int64_t consolidation_steps = 0, shear_steps = 0;
   double final_strain = 0.0;
   double peak_phi_deg = 0.0, peak_eps1 = 0.0;
+  double sigma1_at_start = 0.0;  // σ1 at ε1 = 0 [Pa]
   // Largest |σ3/σc − 1| over the timeseries rows after ε1 = 0.1 % (and σ2 in triaxial).
   double max_lateral_error = 0.0;
   double wall_seconds = 0.0;

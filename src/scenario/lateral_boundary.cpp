@@ -66,4 +66,17 @@ double ServoWalls::stress(const dem::Engine& engine, int axis, const Box& curren
   return f / face_area(current, axis);
 }
 
+std::string ServoWalls::containment_problem(const dem::Engine& engine) const {
+  const auto& walls = engine.walls();
+  const auto& s = engine.spheres();
+  for (int a : axes_) {
+    const double lo = walls[static_cast<std::size_t>(low_[a])].position, hi = walls[static_cast<std::size_t>(high_[a])].position;
+    for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+      if (s.position(a, i) < lo - s.radius[i] || s.position(a, i) > hi + s.radius[i])
+        return "sphere " + std::to_string(s.id[static_cast<std::size_t>(i)]) + " is behind the servo wall normal to axis " +
+               std::to_string(a);
+  }
+  return {};
+}
+
 }  // namespace gh::scenario

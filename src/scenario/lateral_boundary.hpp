@@ -2,8 +2,8 @@
 // The lateral boundary of a compression test: whatever keeps the confining stress σc on the faces
 // that are not loaded (plane strain: the two x faces; triaxial: the x and z faces). The driver owns
 // the plates (y) and, in plane strain, the fixed z walls; a boundary owns its faces. Rigid servo
-// walls implement it now; a flexible membrane (external forces on the outermost grains) will be a
-// second implementation of the same interface.
+// walls (below) and the flexible membrane (membrane.hpp: pressure on the outermost grains)
+// implement it.
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +29,8 @@ class LateralBoundary {
   virtual double stress(const dem::Engine& engine, int axis, const Box& current) const = 0;
   // The lateral axes it controls.
   virtual const std::vector<int>& axes() const = 0;
+  // A grain that got out through the boundary, described for the error message; empty if none.
+  virtual std::string containment_problem(const dem::Engine& engine) const = 0;
 };
 
 // Face area normal to `axis` of a box [m²].
@@ -54,6 +56,7 @@ class ServoWalls : public LateralBoundary {
   void extents(const dem::Engine& engine, Box& box) const override;
   double stress(const dem::Engine& engine, int axis, const Box& current) const override;
   const std::vector<int>& axes() const override { return axes_; }
+  std::string containment_problem(const dem::Engine& engine) const override;
 
  private:
   std::vector<int> axes_;

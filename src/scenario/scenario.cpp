@@ -32,8 +32,6 @@ void check(const Scenario& s, Problem&& problem) {
     problem("specimen.packing: no such file '" + s.specimen.packing.string() + "'");
   if (s.specimen.sub_box && !s.specimen.sub_box->valid())
     problem("specimen.sub_box: each upper bound must exceed the lower (x0 y0 z0 x1 y1 z1)");
-  if (s.lateral_boundary == LateralBoundaryType::Membrane)
-    problem("test.lateral_boundary = 'membrane' is not implemented yet (issue 4); use 'servo_walls'");
   const LoadingSpec& l = s.loading;
   if (!(l.confining_stress > 0)) problem("test.confining_stress must be > 0 Pa");
   if (l.strain_rate && l.inertial_number)
@@ -60,6 +58,9 @@ void check(const Scenario& s, Problem&& problem) {
   if (!(s.servo.gain > 0 && s.servo.gain <= 1)) problem("servo.gain must lie in (0, 1]");
   if (!(s.servo.integral_steps >= 1)) problem("servo.integral_steps must be ≥ 1");
   if (!(s.servo.max_inertial_number > 0)) problem("servo.max_inertial_number must be > 0");
+  if (!(s.membrane.grid_spacing >= 0)) problem("membrane.grid_spacing must be ≥ 0 m (0: half the smallest radius)");
+  if (!(s.membrane.smoothing >= 0)) problem("membrane.smoothing must be ≥ 0 m (0: d50)");
+  if (s.membrane.update_interval < 1) problem("membrane.update_interval must be ≥ 1 step");
   if (!(s.consolidation.stress_tolerance > 0)) problem("consolidation.stress_tolerance must be > 0");
   if (!(s.consolidation.unbalanced > 0)) problem("consolidation.unbalanced must be > 0");
   if (s.consolidation.max_steps <= 0) problem("consolidation.max_steps must be > 0");
@@ -109,7 +110,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   auto test = cfg.section("test");
   const std::string type = test.string("type", "plane_strain", {"plane_strain", "triaxial"});
   s.type = type == "triaxial" ? TestType::Triaxial : TestType::PlaneStrain;
-  const std::string lb = test.string("lateral_boundary", "servo_walls", {"servo_walls", "membrane"});
+  const std::string lb = test.string("lateral_boundary", "membrane", {"membrane", "servo_walls"});
   s.lateral_boundary = lb == "membrane" ? LateralBoundaryType::Membrane : LateralBoundaryType::ServoWalls;
   LoadingSpec& l = s.loading;
   l.confining_stress = test.number("confining_stress", l.confining_stress, Range::positive());
@@ -128,6 +129,11 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   s.servo.gain = servo.number("gain", s.servo.gain, {0.0, 1.0, true, false});
   s.servo.integral_steps = servo.number("integral_steps", s.servo.integral_steps, Range::closed(1.0, 1e7));
   s.servo.max_inertial_number = servo.number("max_inertial_number", s.servo.max_inertial_number, Range::positive());
+
+  auto mem = cfg.section("membrane");
+  s.membrane.grid_spacing = mem.number("grid_spacing", s.membrane.grid_spacing, Range::non_negative());
+  s.membrane.smoothing = mem.number("smoothing", s.membrane.smoothing, Range::non_negative());
+  s.membrane.update_interval = static_cast<int>(mem.integer("update_interval", s.membrane.update_interval, 1));
 
   auto eng = cfg.section("engine");
   s.engine.time_step_factor = eng.number("time_step_factor", s.engine.time_step_factor, {0.0, 1.0, true, false});

@@ -3,7 +3,7 @@
 //
 // Two tests share one driver: plane strain (the paper's section 3: front/rear walls fixed in z)
 // and triaxial (σ2 = σ3 = σc on the four lateral faces). The lateral boundary that keeps σc is a
-// separate choice: rigid servo walls now, a flexible membrane later (issue 4).
+// separate choice: a flexible membrane (the paper's, the default) or rigid servo walls.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -55,6 +55,13 @@ struct ServoSpec {
   double max_inertial_number = 1e-3;
 };
 
+struct MembraneSpec {
+  // Grid of the membrane's faces (src/scenario/membrane.hpp); 0 picks the default.
+  double grid_spacing = 0.0;  // [m]; default: half the smallest radius
+  double smoothing = 0.0;     // [m]; default: d50
+  int update_interval = 10;    // steps between load updates
+};
+
 struct EngineSpec {
   double time_step_factor = 0.5;  // dt = factor · R_min·sqrt(ρ/E_c)
   double damping = 0.08;          // α of eq. 8
@@ -72,19 +79,20 @@ struct OutputSpec {
 struct Scenario {
   std::string source;  // file it came from, for messages
   TestType type = TestType::PlaneStrain;
-  LateralBoundaryType lateral_boundary = LateralBoundaryType::ServoWalls;
+  LateralBoundaryType lateral_boundary = LateralBoundaryType::Membrane;
   SpecimenSpec specimen;
   dem::Material material;  // the paper's constants unless overridden
   LoadingSpec loading;
   ConsolidationSpec consolidation;
   ServoSpec servo;
+  MembraneSpec membrane;
   EngineSpec engine;
   OutputSpec output;
 };
 
 // Reads and validates a scenario file: unknown keys, wrong types, out-of-range values, a missing
 // specimen file, both a strain rate and an inertial number, strain targets out of order or beyond
-// the final strain, an unimplemented boundary: InputError listing every problem. Relative paths
+// the final strain: InputError listing every problem. Relative paths
 // are taken relative to the file's folder. When `snapshot_strains` is absent, the default list is
 // capped at the final strain (and the final strain added).
 Scenario load_scenario(const std::filesystem::path& file);

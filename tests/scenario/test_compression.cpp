@@ -1,7 +1,7 @@
-// Plane strain compression with servo walls on a small dense specimen cut from the 10k packing
-// (the spheres wholly inside 22.5 × 45 × 13.5 mm, about 1200 of them), run once to ε1 = 10 % and
-// checked against what the set-up and the physics of a dense sand demand. A triaxial run (18 × 40 ×
-// 18 mm cut) checks σ2 = σ3 = σc and the dense response.
+// Plane strain compression on a small dense specimen cut from the 10k packing (the spheres wholly
+// inside 22.5 × 45 × 13.5 mm, about 1200 of them), once with the flexible membrane and once with
+// servo walls, each run to ε1 = 10 % and checked against what the set-up and the physics of a
+// dense sand demand. A triaxial run (18 × 40 × 18 mm cut) checks σ2 = σ3 = σc and the dense response.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -26,8 +26,9 @@ namespace {
 const fs::path kPacking = fs::path(GH_SOURCE_DIR) / ".." / "shared" / "bench" / "packing_10k.csv";
 constexpr double kSigmaC = 200e3;
 
-Scenario small_plane_strain() {
+Scenario small_plane_strain(LateralBoundaryType boundary = LateralBoundaryType::Membrane) {
   Scenario s;
+  s.lateral_boundary = boundary;
   s.source = "test_compression";
   s.specimen.packing = kPacking;
   s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0225, 0.045, 0.0135)};
@@ -47,21 +48,21 @@ fs::path temp_dir(const std::string& name) {
   return p;
 }
 
-class PlaneStrainRun : public ::testing::Test {
+class PlaneStrainRun : public ::testing::TestWithParam<LateralBoundaryType> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = temp_dir("ps");
-    summary_ = run_compression(small_plane_strain(), dir_, {.quiet = !std::getenv("GH_SCENARIO_VERBOSE"), .threads = 1});
+  void SetUp() override {
+    dir_ = temp_dir("ps_" + to_string(GetParam()));
+    summary_ = run_compression(small_plane_strain(GetParam()), dir_, {.quiet = !std::getenv("GH_SCENARIO_VERBOSE"), .threads = 1});
     series_ = gh::read_csv(dir_ / "timeseries.csv");
   }
   // GH_SCENARIO_KEEP=1 keeps the run folder for inspection.
-  static void TearDownTestSuite() {
+  void TearDown() override {
     if (!std::getenv("GH_SCENARIO_KEEP")) fs::remove_all(dir_);
   }
   static Eigen::VectorXd col(const char* name) { return series_.column(name); }
 
   static void ReachesTheFinalStrain();
-  static void Sigma3HeldAtTheConfiningStressByTheServoWalls();
+  static void Sigma3HeldAtTheConfiningStress();
   static void Sigma1EqualsSigmaCAtTheStart();
   static void FrontAndRearWallsStayFixed();
   static void DenseSandHardensToAPeakThenSoftens();
@@ -89,7 +90,7 @@ void PlaneStrainRun::ReachesTheFinalStrain() {
   EXPECT_NEAR(j["inertial_number"].get<double>(), summary_.inertial_number, 1e-15);
 }
 
-void PlaneStrainRun::Sigma3HeldAtTheConfiningStressByTheServoWalls() {
+void PlaneStrainRun::Sigma3HeldAtTheConfiningStress() {
   const Eigen::VectorXd eps = col("eps1"), s3 = col("sigma3");
   double worst = 0;
   for (Eigen::Index i = 0; i < eps.size(); ++i)
@@ -218,14 +219,14 @@ void PlaneStrainRun::IncrementIsTheDisplacementDifferenceOverTheWindow() {
 
 // One test case for all plane strain checks: ctest runs every test case in its own process, so
 // separate cases would repeat the simulation once each.
-TEST_F(PlaneStrainRun, AllChecks) {
+TEST_P(PlaneStrainRun, AllChecks) {
   {
     SCOPED_TRACE("ReachesTheFinalStrain");
     ReachesTheFinalStrain();
   }
   {
-    SCOPED_TRACE("Sigma3HeldAtTheConfiningStressByTheServoWalls");
-    Sigma3HeldAtTheConfiningStressByTheServoWalls();
+    SCOPED_TRACE("Sigma3HeldAtTheConfiningStress");
+    Sigma3HeldAtTheConfiningStress();
   }
   {
     SCOPED_TRACE("Sigma1EqualsSigmaCAtTheStart");
@@ -261,8 +262,12 @@ TEST_F(PlaneStrainRun, AllChecks) {
   }
 }
 
+INSTANTIATE_TEST_SUITE_P(Boundary, PlaneStrainRun,
+                         ::testing::Values(LateralBoundaryType::Membrane, LateralBoundaryType::ServoWalls),
+                         [](const auto& info) { return to_string(info.param); });
+
 TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStressAndDenseResponse) {
-  Scenario s = small_plane_strain();
+  Scenario s = small_plane_strain(LateralBoundaryType::ServoWalls);
   s.type = TestType::Triaxial;
   s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0180, 0.040, 0.0180)};
   s.loading.final_strain = 0.10;

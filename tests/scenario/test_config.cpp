@@ -41,7 +41,7 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 TEST(ScenarioConfig, DefaultsAreThePapersTest) {
   const Scenario s = parse(kPackingLine);
   EXPECT_EQ(s.type, TestType::PlaneStrain);
-  EXPECT_EQ(s.lateral_boundary, LateralBoundaryType::ServoWalls);
+  EXPECT_EQ(s.lateral_boundary, LateralBoundaryType::Membrane);
   EXPECT_EQ(s.specimen.packing, kSharedBench / "packing_10k.csv");
   EXPECT_DOUBLE_EQ(s.loading.confining_stress, 200e3);
   EXPECT_FALSE(s.loading.strain_rate);
@@ -126,9 +126,16 @@ TEST(ScenarioConfig, StrainTargetsOutOfOrderOrBeyondTheEnd) {
   EXPECT_TRUE(contains(m, "beyond test.final_strain")) << m;
 }
 
-TEST(ScenarioConfig, MembraneNotImplementedYet) {
-  const std::string m = refusal(kPackingLine + "[test]\nlateral_boundary = \"membrane\"\n");
-  EXPECT_TRUE(contains(m, "not implemented yet")) << m;
+TEST(ScenarioConfig, MembraneKeysAndTheirLimits) {
+  const Scenario s = parse(kPackingLine + "[test]\nlateral_boundary = \"servo_walls\"\n[membrane]\ngrid_spacing = 2e-4\n"
+                                          "smoothing = 3e-3\nupdate_interval = 4\n");
+  EXPECT_EQ(s.lateral_boundary, LateralBoundaryType::ServoWalls);
+  EXPECT_DOUBLE_EQ(s.membrane.grid_spacing, 2e-4);
+  EXPECT_DOUBLE_EQ(s.membrane.smoothing, 3e-3);
+  EXPECT_EQ(s.membrane.update_interval, 4);
+  EXPECT_TRUE(contains(refusal(kPackingLine + "[membrane]\ngrid_spacing = -1e-3\n"), "grid_spacing"));
+  EXPECT_TRUE(contains(refusal(kPackingLine + "[membrane]\nupdate_interval = 0\n"), "update_interval"));
+  EXPECT_TRUE(contains(refusal(kPackingLine + "[membrane]\ngrid_spaceing = 1e-3\n"), "did you mean"));
   EXPECT_TRUE(contains(refusal(kPackingLine + "[test]\nlateral_boundary = \"rubber\"\n"), "is not one of"));
 }
 

@@ -1,0 +1,234 @@
+#include "scenario/membrane.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "core/error.hpp"
+
+namespace gh::scenario {
+
+namespace {
+
+constexpr double kNone = -std::numeric_limits<double>::infinity();
+
+// Moving average of `v` (n1 × n2, row-major in the second index) over a window of half-widths
+// w1, w2 cells, truncated at the edges; separable, by prefix sums, O(n1·n2).
+std::vector<double> moving_average(const std::vector<double>& v, int n1, int n2, int w1, int w2) {
+  std::vector<double> tmp(v.size()), out(v.size()), prefix(static_cast<std::size_t>(std::max(n1, n2)) + 1);
+  auto at = [n2](int i, int j) { return static_cast<std::size_t>(i) * static_cast<std::size_t>(n2) + static_cast<std::size_t>(j); };
+  for (int i = 0; i < n1; ++i) {  // along t2
+    prefix[0] = 0;
+    for (int j = 0; j < n2; ++j) prefix[static_cast<std::size_t>(j) + 1] = prefix[static_cast<std::size_t>(j)] + v[at(i, j)];
+    for (int j = 0; j < n2; ++j) {
+      const int a = std::max(0, j - w2), b = std::min(n2 - 1, j + w2);
+      tmp[at(i, j)] = (prefix[static_cast<std::size_t>(b) + 1] - prefix[static_cast<std::size_t>(a)]) / (b - a + 1);
+    }
+  }
+  for (int j = 0; j < n2; ++j) {  // along t1
+    prefix[0] = 0;
+    for (int i = 0; i < n1; ++i) prefix[static_cast<std::size_t>(i) + 1] = prefix[static_cast<std::size_t>(i)] + tmp[at(i, j)];
+    for (int i = 0; i < n1; ++i) {
+      const int a = std::max(0, i - w1), b = std::min(n1 - 1, i + w1);
+      out[at(i, j)] = (prefix[static_cast<std::size_t>(b) + 1] - prefix[static_cast<std::size_t>(a)]) / (b - a + 1);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Membrane::Membrane(std::vector<int> axes, MembraneParams params) : axes_(std::move(axes)), p_(params) {
+  for (int a : axes_)
+    if (a != 0 && a != 2) throw std::invalid_argument("Membrane: lateral axes are x (0) and z (2)");
+  if (!(p_.confining_stress > 0) || !(p_.grid_spacing > 0) || !(p_.smoothing >= 0) || p_.update_interval < 1)
+    throw std::invalid_argument("Membrane: needs σc > 0, grid_spacing > 0, smoothing ≥ 0, update_interval ≥ 1");
+  for (int a : axes_)
+    for (int side : {-1, +1}) {
+      Face f;
+      f.axis = a;
+      f.side = side;
+      f.t1 = 1;            // the loading axis
+      f.t2 = a == 0 ? 2 : 0;  // the other lateral axis
+      faces_.push_back(f);
+    }
+}
+
+void Membrane::add_walls(const Box& box, std::vector<dem::Wall>&) {
+  // No walls: until the first update the faces sit where the packing's walls were.
+  for (Face& f : faces_) f.mean_height = f.side > 0 ? box.hi[f.axis] : -box.lo[f.axis];
+}
+
+void Membrane::before_step(dem::Engine& engine, const Box& current) {
+  // On the engine's step count, so that a run resumed from a checkpoint updates on the same steps.
+  if (updates_ == 0 || engine.step_count() % p_.update_interval == 0) update(engine, current);
+}
+
+void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {
+  const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
+  const double lo1 = f.grid.lo[f.t1], lo2 = f.grid.lo[f.t2];
+  std::fill(f.height.begin(), f.height.end(), kNone);
+  std::fill(f.owner.begin(), f.owner.end(), -1);
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+    const double r = s.radius[i];
+    const double h_centre = f.side * s.position(f.axis, i);
+    if (!all && h_centre + r < f.threshold) continue;
+    const double y = s.position(f.t1, i), z = s.position(f.t2, i);
+    // Cell (j, k) has its centre at lo + (j + ½)·c.
+    const int j0 = std::max(0, static_cast<int>(std::ceil((y - r - lo1) / c1 - 0.5)));
+    const int j1 = std::min(f.n1 - 1, static_cast<int>(std::floor((y + r - lo1) / c1 - 0.5)));
+    const int k0 = std::max(0, static_cast<int>(std::ceil((z - r - lo2) / c2 - 0.5)));
+    const int k1 = std::min(f.n2 - 1, static_cast<int>(std::floor((z + r - lo2) / c2 - 0.5)));
+    for (int j = j0; j <= j1; ++j) {
+      const double dy = lo1 + (j + 0.5) * c1 - y;
+      for (int k = k0; k <= k1; ++k) {
+        const double dz = lo2 + (k + 0.5) * c2 - z;
+        const double q = r * r - dy * dy - dz * dz;
+        if (q < 0) continue;
+        const double h = h_centre + std::sqrt(q);
+        const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
+        if (h > f.height[cell]) f.height[cell] = h, f.owner[cell] = static_cast<int>(i);
+      }
+    }
+  }
+}
+
+// Cells whose ray meets no grain — along the plates' and walls' edges, where round grains leave a
+// gap a ray grazes through — are spanned by the membrane from the nearest hit cells: each takes
+// the height and the owner of its nearest hit cell (breadth first over the 4-neighbour grid, in
+// a fixed order so the result is reproducible). False if no cell is hit at all.
+bool Membrane::fill_gaps(Face& f) const {
+  std::vector<std::size_t> queue;
+  for (std::size_t c = 0; c < f.owner.size(); ++c)
+    if (f.owner[c] >= 0) queue.push_back(c);
+  if (queue.empty()) return false;
+  if (queue.size() == f.owner.size()) return true;
+  const auto n2 = static_cast<std::size_t>(f.n2), cells = f.owner.size();
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::size_t c = queue[head];
+    const std::size_t j = c / n2, k = c % n2;
+    const std::size_t next[4] = {j > 0 ? c - n2 : cells, j + 1 < static_cast<std::size_t>(f.n1) ? c + n2 : cells,
+                                 k > 0 ? c - 1 : cells, k + 1 < n2 ? c + 1 : cells};
+    for (std::size_t m : next)
+      if (m < cells && f.owner[m] < 0) {
+        f.owner[m] = f.owner[c];
+        f.height[m] = f.height[c];
+        queue.push_back(m);
+      }
+  }
+  return true;
+}
+
+void Membrane::smooth(Face& f) const {
+  const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
+  const int w1 = static_cast<int>(std::lround(0.5 * p_.smoothing / c1));
+  const int w2 = static_cast<int>(std::lround(0.5 * p_.smoothing / c2));
+  f.surface = (w1 > 0 || w2 > 0) ? moving_average(f.height, f.n1, f.n2, w1, w2) : f.height;
+}
+
+void Membrane::update(dem::Engine& engine, const Box& current) {
+  dem::Spheres& s = engine.spheres_mutable();
+  if (updates_ == 0) r_max_ = s.radius.maxCoeff();
+  for (std::size_t i : loaded_) s.external_force.col(static_cast<Eigen::Index>(i)).setZero();
+  loaded_.clear();
+  for (Face& f : faces_) {
+    f.grid = current;
+    const Vec3 size = current.size();
+    f.n1 = std::max(1, static_cast<int>(std::ceil(size[f.t1] / p_.grid_spacing)));
+    f.n2 = std::max(1, static_cast<int>(std::ceil(size[f.t2] / p_.grid_spacing)));
+    const std::size_t cells = static_cast<std::size_t>(f.n1) * static_cast<std::size_t>(f.n2);
+    f.height.resize(cells);
+    f.owner.resize(cells);
+    // Only the spheres reaching beyond the last update's lowest hit (less a largest radius, for
+    // the motion since and for grains coming up) are rasterized; every sphere the first time. A
+    // cell whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray
+    // hits at all (a membrane does not dip into a hole deeper than a grain).
+    rasterize(s, f, updates_ == 0);
+    double lowest_hit = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < cells; ++c) {
+      if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
+      if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, f.height[c]);
+    }
+    if (!fill_gaps(f))
+      throw RuntimeFailure("membrane: no grain under the " + std::string(f.side > 0 ? "high" : "low") + " face normal to axis " +
+                           std::to_string(f.axis));
+    f.threshold = lowest_hit - r_max_;
+    smooth(f);
+
+    const double c1 = size[f.t1] / f.n1, c2 = size[f.t2] / f.n2;
+    const double load = p_.confining_stress * c1 * c2;
+    double sum_h = 0;
+    f.normal_force = 0;
+    for (int j = 0; j < f.n1; ++j)
+      for (int k = 0; k < f.n2; ++k) {
+        const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
+        sum_h += f.height[cell];
+        // ∂S by central differences (one-sided at the grid's edges).
+        auto S = [&](int jj, int kk) {
+          return f.surface[static_cast<std::size_t>(jj) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(kk)];
+        };
+        const int ja = std::max(0, j - 1), jb = std::min(f.n1 - 1, j + 1);
+        const int ka = std::max(0, k - 1), kb = std::min(f.n2 - 1, k + 1);
+        const double d1 = jb > ja ? (S(jb, k) - S(ja, k)) / ((jb - ja) * c1) : 0.0;
+        const double d2 = kb > ka ? (S(j, kb) - S(j, ka)) / ((kb - ka) * c2) : 0.0;
+        Vec3 n = Vec3::Zero();  // outward normal × projected area / (c1·c2)
+        n[f.axis] = f.side;
+        n[f.t1] = -d1;
+        n[f.t2] = -d2;
+        const auto i = static_cast<Eigen::Index>(f.owner[cell]);
+        if (s.external_force.col(i).isZero()) loaded_.push_back(static_cast<std::size_t>(i));
+        s.external_force.col(i) -= load * n;
+        f.normal_force += load;
+      }
+    f.mean_height = sum_h / static_cast<double>(cells);
+    f.area = size[f.t1] * size[f.t2];
+  }
+  ++updates_;
+}
+
+void Membrane::extents(const dem::Engine&, Box& box) const {
+  for (const Face& f : faces_) (f.side > 0 ? box.hi[f.axis] : box.lo[f.axis]) = f.side * f.mean_height;
+}
+
+double Membrane::stress(const dem::Engine&, int axis, const Box& current) const {
+  double force = 0;
+  int count = 0;
+  for (const Face& f : faces_)
+    if (f.axis == axis) force += f.normal_force, ++count;
+  if (count == 0) throw std::invalid_argument("Membrane::stress: axis not covered by the membrane");
+  return force / count / face_area(current, axis);
+}
+
+// A grain that has left the specimen sticks out of the membrane beyond all its neighbours: its
+// outermost point lies more than one largest diameter above every cell of the ring (one largest
+// diameter wide) around its footprint that other grains own. A bulge or a sliding wedge moves
+// many neighbouring grains together and passes.
+std::string Membrane::containment_problem(const dem::Engine& engine) const {
+  if (updates_ == 0) return {};
+  const dem::Spheres& s = engine.spheres();
+  for (const Face& f : faces_) {
+    const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
+    const double lo1 = f.grid.lo[f.t1], lo2 = f.grid.lo[f.t2];
+    for (std::size_t i : loaded_) {
+      const auto col = static_cast<Eigen::Index>(i);
+      const double r = s.radius[col], out = f.side * s.position(f.axis, col) + r;
+      if (out < f.mean_height + 2 * r_max_) continue;  // cheap rejection
+      const double y = s.position(f.t1, col), z = s.position(f.t2, col), reach = r + 2 * r_max_;
+      const int j0 = std::max(0, static_cast<int>((y - reach - lo1) / c1)), j1 = std::min(f.n1 - 1, static_cast<int>((y + reach - lo1) / c1));
+      const int k0 = std::max(0, static_cast<int>((z - reach - lo2) / c2)), k1 = std::min(f.n2 - 1, static_cast<int>((z + reach - lo2) / c2));
+      double ring = -std::numeric_limits<double>::infinity();
+      for (int j = j0; j <= j1; ++j)
+        for (int k = k0; k <= k1; ++k) {
+          const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
+          if (f.owner[cell] != static_cast<int>(i)) ring = std::max(ring, f.height[cell]);
+        }
+      if (ring > -std::numeric_limits<double>::infinity() && out > ring + 2 * r_max_)
+        return "sphere " + std::to_string(s.id[i]) + " left the specimen through the membrane (" + std::to_string((out - ring) * 1e3) +
+               " mm beyond its neighbours)";
+    }
+  }
+  return {};
+}
+
+}  // namespace gh::scenario

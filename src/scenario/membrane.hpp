@@ -1,0 +1,88 @@
+#pragma once
+// A flexible membrane as the lateral boundary of a compression test (docs/scenario.md,
+// "Lateral boundary: membrane").
+//
+// Method: pressure on the envelope of the outermost grains. Each membrane face (normal ±x in
+// plane strain; ±x and ±z in triaxial) carries a fine grid over its current projected area
+// (the plates' height × the other lateral extent). A ray from outside along the face's inward
+// normal through each grid point hits one grain first: that grain owns the grid cell, and the hit
+// point's outward coordinate is the membrane's height H at that point. The membrane surface is
+// the height field H smoothed over `smoothing` (a membrane spans between grains; below a grain
+// size its normal is undefined). Each cell pushes its owner with
+//     F = −σc · c₁·c₂ · (s·e_a − ∂S/∂t₁·e_t₁ − ∂S/∂t₂·e_t₂),
+// the exact pressure load on the cell's piece of a height-field surface S (outward normal times
+// area, dA·n = dt₁·dt₂·(s·e_a − ∇S)). So σc acts normal to the deforming surface, the total
+// normal force on a face is exactly σc × its projected area whatever the bulge, and the surface
+// can bulge and let an inclined shear zone slide out. The force acts through the grain's centre
+// (a frictionless membrane exerts no moment).
+//
+// Cells whose ray meets no grain (along the plates' edges, where round grains leave a gap) take
+// the height and owner of the nearest hit cell: the membrane spans the gap.
+//
+// Any grain that comes out beyond its neighbours becomes the owner of the cells it covers and is
+// pushed back, so no grain can pass through; `containment_problem()` still checks that no grain
+// sticks out of the smoothed surface by more than one largest diameter.
+//
+// Loads are refreshed every `update_interval` steps (a grain moves < 1 µm per step in a
+// quasi-static test, so the owner map barely changes between updates) and held constant in
+// between as the spheres' external forces.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "scenario/lateral_boundary.hpp"
+
+namespace gh::scenario {
+
+struct MembraneParams {
+  double confining_stress = 200e3;  // σc [Pa]
+  double grid_spacing = 0.0;        // target grid cell size [m] (must be > 0)
+  double smoothing = 0.0;           // width of the moving average that gives the surface normal [m] (≥ 0)
+  int update_interval = 10;          // steps between load updates (≥ 1)
+};
+
+class Membrane : public LateralBoundary {
+ public:
+  Membrane(std::vector<int> axes, MembraneParams params);
+  std::string name() const override { return "membrane"; }
+  void add_walls(const Box& box, std::vector<dem::Wall>& walls) override;
+  void before_step(dem::Engine& engine, const Box& current) override;
+  void extents(const dem::Engine& engine, Box& box) const override;
+  double stress(const dem::Engine& engine, int axis, const Box& current) const override;
+  const std::vector<int>& axes() const override { return axes_; }
+  std::string containment_problem(const dem::Engine& engine) const override;
+
+  // One face's state after the last update.
+  struct Face {
+    int axis = 0, side = +1;  // outward normal = side·e_axis
+    int t1 = 1, t2 = 2;       // the face's in-plane axes
+    Box grid;                 // the grid's extent along t1, t2 (lo/hi of the other axis unused)
+    int n1 = 0, n2 = 0;       // cells along t1, t2
+    std::vector<double> height;   // outward coordinate s·x_a of the first hit, n1·n2 (row-major in t2)
+    std::vector<double> surface;  // the smoothed surface S
+    std::vector<int> owner;       // sphere index of each cell
+    double mean_height = 0.0;     // outward coordinate of the face's mean position
+    double normal_force = 0.0;    // Σ of the applied forces' inward normal components [N]
+    double area = 0.0;            // projected area of the grid [m²]
+    double threshold = -1e300;    // spheres with s·x + r below it cannot own a cell
+  };
+  const std::vector<Face>& faces() const { return faces_; }
+  std::int64_t updates() const { return updates_; }
+
+  // Recomputes the owner map and the loads now (before_step() calls it on its schedule).
+  void update(dem::Engine& engine, const Box& current);
+
+ private:
+  void rasterize(const dem::Spheres& s, Face& f, bool all) const;
+  bool fill_gaps(Face& f) const;
+  void smooth(Face& f) const;
+
+  std::vector<int> axes_;
+  MembraneParams p_;
+  std::vector<Face> faces_;
+  std::vector<std::size_t> loaded_;  // spheres carrying a membrane load
+  std::int64_t updates_ = 0;
+  double r_max_ = 0.0;
+};
+
+}  // namespace gh::scenario

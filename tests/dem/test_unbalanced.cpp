@@ -1,0 +1,28 @@
+// YADE's unbalanced force ratio counts every force that moves a sphere: a grain held against a
+// wall by an external load (a membrane's pressure) is in equilibrium, not unbalanced.
+#include <gtest/gtest.h>
+
+#include "dem/engine.hpp"
+
+using namespace gh;
+using namespace gh::dem;
+
+TEST(UnbalancedForce, ExternalLoadBalancedByAWallIsEquilibrium) {
+  const double r = 1e-3;
+  Vec3Array c(3, 1);
+  c.col(0) = Vec3(0.0, 0.0, r);  // touching the floor z = 0
+  Spheres s = make_spheres(c, Eigen::VectorXd::Constant(1, r), 2650.0);
+  s.external_force.col(0) = Vec3(0, 0, -0.5);  // pressed onto the floor [N]
+  Wall floor;
+  floor.axis = 2;
+  floor.side = +1;
+  floor.position = 0.0;
+  Engine e(std::move(s), Material{}, {floor}, {.dt = 0.0, .damping = 0.7});
+  e.run(4000);
+  // At rest the wall's reaction equals the load, so nothing is unbalanced.
+  EXPECT_NEAR(e.walls()[0].normal_force, 0.5, 1e-6);
+  EXPECT_LT(e.unbalanced_force_ratio(), 1e-6);
+  // The same contact force without the load that balances it is wholly unbalanced.
+  e.spheres_mutable().external_force.setZero();
+  EXPECT_NEAR(e.unbalanced_force_ratio(), 1.0, 1e-6);
+}

@@ -1,0 +1,141 @@
+// The membrane's loads on packings whose exposed surface is known: a flat face of a simple cubic
+// lattice (every surface grain carries σc over its own square, nothing acts inside), an inclined
+// face (the loads follow the surface normal: the tangential resultant is σc·A·tanθ), and a grain
+// pushed far out of the face (reported as having left the specimen).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem/engine.hpp"
+#include "scenario/membrane.hpp"
+
+using namespace gh;
+using namespace gh::scenario;
+
+namespace {
+
+constexpr double kSigma = 200e3, kR = 1e-3;
+
+// n × n × n simple cubic lattice of spheres of radius kR touching their neighbours; layer j
+// (along y) of the outermost x+ column shifted outwards by `tilt`·y (for the inclined face).
+dem::Engine lattice(int n, double tilt = 0.0) {
+  Vec3Array c(3, n * n * n);
+  Eigen::VectorXd r = Eigen::VectorXd::Constant(n * n * n, kR);
+  int k = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < n; ++l) {
+        const double y = (2 * j + 1) * kR;
+        c.col(k++) = Vec3((2 * i + 1) * kR + tilt * y, y, (2 * l + 1) * kR);
+      }
+  return dem::Engine(dem::make_spheres(c, r, 2650.0), dem::Material{}, {}, {.dt = 1e-7});
+}
+
+Box lattice_box(int n) { return Box{Vec3::Zero(), Vec3::Constant(2 * n * kR)}; }
+
+MembraneParams params() {
+  MembraneParams p;
+  p.confining_stress = kSigma;
+  p.grid_spacing = kR / 8;
+  p.smoothing = 2 * kR;
+  return p;
+}
+
+}  // namespace
+
+TEST(Membrane, FlatFaceLoadsEachSurfaceGrainWithSigmaTimesItsSquare) {
+  const int n = 6;
+  dem::Engine e = lattice(n);
+  Membrane m({0}, params());
+  const Box box = lattice_box(n);
+  m.update(e, box);
+  const auto& s = e.spheres();
+  const double area = box.size()[1] * box.size()[2];
+  double fx_high = 0, fx_low = 0, fy = 0, fz = 0;
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+    const Vec3 f = s.external_force.col(i);
+    const double x = s.position(0, i);
+    if (x > (2 * n - 2) * kR) {
+      fx_high += f[0];
+      // Its own square (2R)², the grid's corner gaps shared with the neighbours.
+      EXPECT_NEAR(-f[0] / (kSigma * 4 * kR * kR), 1.0, 0.05) << "sphere " << i;
+    } else if (x < 2 * kR) {
+      fx_low += f[0];
+      EXPECT_NEAR(f[0] / (kSigma * 4 * kR * kR), 1.0, 0.05) << "sphere " << i;
+    } else {
+      EXPECT_EQ(f.norm(), 0.0) << "interior sphere " << i << " loaded";
+    }
+    fy += f[1], fz += f[2];
+  }
+  // The normal resultants are σc × the projected area exactly; the bumps' tangential loads cancel.
+  EXPECT_NEAR(-fx_high / (kSigma * area), 1.0, 1e-12);
+  EXPECT_NEAR(fx_low / (kSigma * area), 1.0, 1e-12);
+  EXPECT_LT(std::abs(fy), 1e-3 * kSigma * area);
+  EXPECT_LT(std::abs(fz), 1e-3 * kSigma * area);
+  EXPECT_NEAR(m.stress(e, 0, box), kSigma, 1e-9 * kSigma);
+  // The faces' mean positions lie between the outer grains' centres and their crowns.
+  Box ext = box;
+  m.extents(e, ext);
+  EXPECT_GT(ext.hi[0], box.hi[0] - kR);
+  EXPECT_LE(ext.hi[0], box.hi[0]);
+  EXPECT_LT(ext.lo[0], box.lo[0] + kR);
+  EXPECT_GE(ext.lo[0], box.lo[0]);
+  EXPECT_TRUE(m.containment_problem(e).empty());
+}
+
+TEST(Membrane, InclinedFaceIsPushedAlongItsNormal) {
+  const int n = 8;
+  const double tilt = 0.2;  // x of the surface grows by 0.2 per unit height
+  dem::Engine e = lattice(n, tilt);
+  Membrane m({0}, params());
+  const Box box = lattice_box(n);
+  m.update(e, box);
+  const auto& s = e.spheres();
+  Vec3 high = Vec3::Zero();
+  const double area = box.size()[1] * box.size()[2];
+  for (const auto& f : m.faces()) {
+    if (f.side < 0) continue;
+    for (std::size_t c = 0; c < f.owner.size(); ++c) ASSERT_GE(f.owner[c], 0);
+  }
+  // Sum over the grains of the high face (the lattice is sheared, so pick them by the owner map).
+  std::vector<char> on_high(s.size(), 0);
+  for (const auto& f : m.faces())
+    if (f.side > 0)
+      for (int o : f.owner) on_high[static_cast<std::size_t>(o)] = 1;
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+    if (on_high[static_cast<std::size_t>(i)]) high += s.external_force.col(i);
+  // Pressure on a surface x = S(y): inward normal force σc·A, upward tangential σc·l·(S(top) −
+  // S(bottom)). The staircase of n layers rises tilt·2R per layer over n − 1 steps, its first and
+  // last layers flat: σc·l·tilt·2R·(n − 1).
+  EXPECT_NEAR(-high[0] / (kSigma * area), 1.0, 1e-12);
+  const double rise = tilt * 2 * kR * (n - 1);
+  EXPECT_NEAR(high[1] / (kSigma * box.size()[2] * rise), 1.0, 0.02);
+  EXPECT_LT(std::abs(high[2]), 1e-3 * kSigma * area);
+}
+
+TEST(Membrane, GrainPushedOutOfTheFaceIsReportedAsEscaped) {
+  const int n = 5;
+  dem::Engine e = lattice(n);
+  // The middle grain of the x+ face, 5 radii out.
+  auto& s = e.spheres_mutable();
+  Eigen::Index mid = -1;
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+    if (s.position(0, i) > (2 * n - 2) * kR && std::abs(s.position(1, i) - n * kR) < 0.5 * kR &&
+        std::abs(s.position(2, i) - n * kR) < 0.5 * kR)
+      mid = i;
+  ASSERT_GE(mid, 0);
+  s.position(0, mid) += 5 * kR;
+  Membrane m({0}, params());
+  m.update(e, lattice_box(n));
+  // It is the face there and gets pushed back with σc over at least its own cross-section.
+  EXPECT_LT(e.spheres().external_force(0, mid), -kSigma * M_PI * kR * kR);
+  const std::string why = m.containment_problem(e);
+  EXPECT_NE(why.find("left the specimen through the membrane"), std::string::npos) << why;
+}
+
+TEST(Membrane, RefusesImpossibleParameters) {
+  MembraneParams p = params();
+  p.grid_spacing = 0;
+  EXPECT_THROW(Membrane({0}, p), std::invalid_argument);
+  EXPECT_THROW(Membrane({1}, params()), std::invalid_argument);
+}
