@@ -31,16 +31,16 @@ args_of() {
   esac
 }
 
-# One run: prints "label case wall_s rss_gb nodes cells read pad mesh assemble solve fields output its".
+# One run: prints "label case wall_s rss_gb nodes cells read pad mesh assemble solve fields output its cpu_s".
 one() {
   local label=$1 bin=$2 case=$3 dir="$OUT/run_$1_$3"
   rm -rf "$dir"
   # shellcheck disable=SC2046
-  /usr/bin/time -f "%e %M" -o "$OUT/time.txt" "$bin" --quiet hhd $(args_of "$case") --out "$dir" >/dev/null
+  /usr/bin/time -f "%e %M %U %S" -o "$OUT/time.txt" "$bin" --quiet hhd $(args_of "$case") --out "$dir" >/dev/null
   python3 - "$label" "$case" "$OUT/time.txt" "$dir/summary.json" <<'EOF'
 import json, sys
 label, case, tfile, sfile = sys.argv[1:5]
-wall, rss_kb = open(tfile).read().split()[-2:]
+wall, rss_kb, user, sys_ = open(tfile).read().split()[-4:]
 j = json.load(open(sfile))
 s = j["seconds"]
 g = lambda k: s.get(k, 0.0)
@@ -51,7 +51,8 @@ its = "/".join(str(x["iterations"]) for x in j["solves"])
 c = j["counts"]
 print(label, case, wall, "%.2f" % (int(rss_kb) / 1e6), c["true_nodes"] + c["virtual_nodes"], c["cells"],
       "%.2f" % read, "%.2f" % g("virtual_nodes"), "%.2f" % (g("mesh") + g("cell_field")),
-      "%.2f" % (g("geometry") + g("assembly") + g("rhs")), "%.2f" % g("solve"), "%.2f" % g("fields"), "%.2f" % out, its)
+      "%.2f" % (g("geometry") + g("assembly") + g("rhs")), "%.2f" % g("solve"), "%.2f" % g("fields"), "%.2f" % out, its,
+      "%.2f" % (float(user) + float(sys_)))
 EOF
 }
 
@@ -67,8 +68,8 @@ for case in $CASES; do
 done
 
 echo
-echo "| binary | case | runs | nodes | cells | wall [s] | peak RSS [GB] | read | padding | mesh | assemble | solve | fields | output | AMG its u/vx/vy/vz |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| binary | case | runs | nodes | cells | wall [s] | CPU [s] | peak RSS [GB] | read | padding | mesh | assemble | solve | fields | output | AMG its u/vx/vy/vz |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 python3 - "$results" <<'EOF'
 import statistics, sys
 rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
@@ -78,6 +79,6 @@ for r in rows:
 for k in keys:
     rs = [r for r in rows if (r[0], r[1]) == k]
     med = lambda i: "%.2f" % statistics.median(float(r[i]) for r in rs)
-    print("| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-        k[0], k[1], len(rs), rs[0][4], rs[0][5], med(2), med(3), med(6), med(7), med(8), med(9), med(10), med(11), med(12), rs[-1][13]))
+    print("| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        k[0], k[1], len(rs), rs[0][4], rs[0][5], med(2), med(14), med(3), med(6), med(7), med(8), med(9), med(10), med(11), med(12), rs[-1][13]))
 EOF
