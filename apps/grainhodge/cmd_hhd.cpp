@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/json.hpp"
 #include "hhd/decompose.hpp"
+#include "hhd/input.hpp"
 #include "hhd/output.hpp"
 
 namespace {
@@ -22,32 +23,6 @@ struct HhdArgs {
   std::string mesh = "delaunay", solver = "auto", padding_mesh = "structured";
   bool all_cells = false, no_paraview = false;
 };
-
-// Reads x,y(,z),dx,dy(,dz) (and r when present) from a node CSV or a DEM snapshot; other columns
-// are ignored.
-gh::hhd::Input read_input(const std::string& path, int dim, bool need_radii) {
-  const std::vector<std::string> required = dim == 3 ? std::vector<std::string>{"x", "y", "z", "dx", "dy", "dz"}
-                                                     : std::vector<std::string>{"x", "y", "dx", "dy"};
-  gh::CsvTable t = gh::read_csv(path, required);
-  if (t.rows.rows() == 0) throw gh::InputError(path + ": no data rows");
-  gh::hhd::Input in;
-  const char* pos[3] = {"x", "y", "z"};
-  const char* disp[3] = {"dx", "dy", "dz"};
-  in.points.resize(dim, t.rows.rows());
-  in.displacement.resize(dim, t.rows.rows());
-  for (int a = 0; a < dim; ++a) {
-    in.points.row(a) = t.column(pos[a]).transpose();
-    in.displacement.row(a) = t.column(disp[a]).transpose();
-  }
-  if (need_radii) {
-    if (t.find("r") < 0) throw gh::InputError(path + ": --mesh regular needs a column 'r' (radius)");
-    in.radii = t.column("r");
-    for (Eigen::Index i = 0; i < in.radii.size(); ++i)
-      if (!(in.radii(i) > 0))
-        throw gh::InputError(path + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(i)]) + ": radius must be positive");
-  }
-  return in;
-}
 
 void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   const auto start = std::chrono::steady_clock::now();
@@ -62,7 +37,7 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   options.solver.kind = args.solver == "direct" ? gh::hhd::SolverKind::direct
                         : args.solver == "amg"  ? gh::hhd::SolverKind::amg
                                                 : gh::hhd::SolverKind::automatic;
-  const gh::hhd::Input input = read_input(args.input, args.dim, options.mesh.kind == gh::mesh::Kind::regular);
+  const gh::hhd::Input input = gh::hhd::read_input(args.input, args.dim, options.mesh.kind == gh::mesh::Kind::regular);
   progress("read " + std::to_string(input.points.cols()) + " nodes from " + args.input);
   const gh::hhd::Result result = gh::hhd::decompose(input, options);
   progress("decomposed: " + std::to_string(result.mesh.node_count()) + " nodes, " +

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
@@ -26,43 +27,44 @@ std::vector<std::string_view> split_words(std::string_view s) {
   return words;
 }
 
-bool parse_number(std::string_view word, double& v) {
-  const char* b = word.data();
-  const char* e = word.data() + word.size();
-  if (b != e && *b == '+') ++b;
-  auto [ptr, ec] = std::from_chars(b, e, v);
-  return ec == std::errc() && ptr == e && std::isfinite(v);
-}
+bool parse_number(std::string_view word, double& v) { return gh::parse_number(word, v) == NumberParse::ok; }
 
-// Finds the comment starting with `keyword` and returns its words after the keyword.
-std::vector<std::string_view> comment_words(const CsvTable& t, std::string_view keyword) {
-  for (const auto& c : t.comments) {
-    auto words = split_words(c);
-    if (!words.empty() && words.front() == keyword) return {words.begin() + 1, words.end()};
+// Finds the comment starting with `keyword` and returns its words after the keyword; `where`
+// becomes "file:line: " of that comment, for messages about it.
+std::vector<std::string_view> comment_words(const CsvTable& t, std::string_view keyword, std::string& where) {
+  for (std::size_t k = 0; k < t.comments.size(); ++k) {
+    auto words = split_words(t.comments[k]);
+    if (!words.empty() && words.front() == keyword) {
+      where = t.source + ":" + std::to_string(t.line_of_comment[k]) + ": ";
+      return {words.begin() + 1, words.end()};
+    }
   }
   throw InputError(t.source + ": missing comment line '# " + std::string(keyword) + " ...'");
 }
 
 Box parse_box(const CsvTable& t) {
-  const auto words = comment_words(t, "box");
+  std::string where;
+  const auto words = comment_words(t, "box", where);
   double v[6];
-  if (words.size() != 6) throw InputError(t.source + ": '# box' needs 6 numbers x0 y0 z0 x1 y1 z1");
+  if (words.size() != 6) throw InputError(where + "'# box' needs 6 numbers x0 y0 z0 x1 y1 z1");
   for (int i = 0; i < 6; ++i)
-    if (!parse_number(words[i], v[i])) throw InputError(t.source + ": '# box': '" + std::string(words[i]) + "' is not a number");
+    if (!parse_number(words[i], v[i])) throw InputError(where + "'# box': " + quote(words[i]) + " is not a number");
   Box box;
   box.lo = Vec3(v[0], v[1], v[2]);
   box.hi = Vec3(v[3], v[4], v[5]);
-  if (!box.valid()) throw InputError(t.source + ": '# box' is empty (each upper bound must exceed the lower)");
+  if (!box.valid()) throw InputError(where + "'# box' is empty (each upper bound must exceed the lower)");
   return box;
 }
 
 // `# eps1 <value> step <n> time <t>`
 void parse_state(const CsvTable& t, Snapshot& s) {
-  const auto words = comment_words(t, "eps1");
+  std::string where;
+  const auto words = comment_words(t, "eps1", where);
   double eps = 0, step = 0, time = 0;
   if (words.size() != 5 || words[1] != "step" || words[3] != "time" || !parse_number(words[0], eps) ||
-      !parse_number(words[2], step) || !parse_number(words[4], time) || step != std::floor(step))
-    throw InputError(t.source + ": malformed '# eps1 <value> step <n> time <t>' line");
+      !parse_number(words[2], step) || !parse_number(words[4], time) || step != std::floor(step) ||
+      !(step >= 0 && step <= 9e15))  // a step count; beyond 2^53 it would not convert to long exactly
+    throw InputError(where + "malformed '# eps1 <value> step <n> time <t>' line");
   s.eps1 = eps;
   s.step = static_cast<long>(step);
   s.time = time;
@@ -107,6 +109,22 @@ Snapshot parse_snapshot(std::string_view text, const std::string& source) {
     if (!(s.radius(i) > 0)) throw InputError(where + "radius must be positive");
     if (s.contacts(i) < 0) throw InputError(where + "contacts must not be negative");
   }
+  // A repeated sphere (a duplicated line, two spheres at one centre) would be counted twice in
+  // every void ratio and average; refuse it, naming both lines.
+  auto refuse_repeats = [&](auto key, const char* what) {
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+    std::iota(order.begin(), order.end(), Eigen::Index{0});
+    std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return key(a) < key(b); });
+    for (std::size_t k = 1; k < order.size(); ++k)
+      if (key(order[k]) == key(order[k - 1])) {
+        const auto [a, b] = std::minmax(order[k - 1], order[k]);
+        throw InputError(source + ":" + std::to_string(t.line_of_row[b]) + ": " + what + " (same as line " +
+                         std::to_string(t.line_of_row[a]) + ")");
+      }
+  };
+  refuse_repeats([&](Eigen::Index i) { return s.id(i); }, "duplicate sphere id");
+  refuse_repeats([&](Eigen::Index i) { return std::tuple(s.centre(0, i), s.centre(1, i), s.centre(2, i)); },
+                 "duplicate sphere centre");
   return s;
 }
 

@@ -1,5 +1,6 @@
 #include "analysis/vortex_extrema.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -21,12 +22,15 @@ std::vector<VortexExtremum> parse_extrema(std::string_view text, const std::stri
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
-    const std::string_view line = trim(text.substr(pos, end - pos));
+    const std::string_view line = trim_line(text.substr(pos, end - pos));  // as parse_csv
     pos = end + 1;
     ++line_no;
     if (line.empty() || line.front() == '#') continue;
-    const auto fields = split_fields(line);
     const std::string where = source + ":" + std::to_string(line_no) + ": ";
+    // Rows are counted before splitting: a corrupt line can hold millions of fields.
+    if (const auto n = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1; have_header && n != ncols)
+      throw InputError(where + "row has " + std::to_string(n) + " fields, header has " + std::to_string(ncols));
+    const auto fields = split_fields(line);
     if (!have_header) {
       for (std::size_t k = 0; k < names.size(); ++k) {
         std::size_t c = 0;
@@ -44,18 +48,14 @@ std::vector<VortexExtremum> parse_extrema(std::string_view text, const std::stri
     for (std::size_t k = 0; k < names.size(); ++k) {
       if (k == 4) continue;  // kind is text
       const std::string_view f = fields[col[k]];
-      const char* b = f.data();
-      const char* e = f.data() + f.size();
-      if (b != e && *b == '+') ++b;
-      auto [ptr, ec] = std::from_chars(b, e, v[k]);
-      if (f.empty() || ec != std::errc() || ptr != e || !std::isfinite(v[k]))
-        throw InputError(where + "column '" + std::string(names[k]) + "': '" + std::string(f) + "' is not a finite number");
+      if (const NumberParse why = parse_number(f, v[k]); why != NumberParse::ok)
+        throw InputError(where + "column '" + std::string(names[k]) + "': " + number_problem(f, why));
     }
     VortexExtremum x{v[0], v[1], v[2], v[3], Handedness::right, v[5]};
     const std::string_view kind = fields[col[4]];
     if (kind == "right") x.kind = Handedness::right;
     else if (kind == "left") x.kind = Handedness::left;
-    else throw InputError(where + "column 'kind': '" + std::string(kind) + "' is neither 'right' nor 'left'");
+    else throw InputError(where + "column 'kind': " + quote(kind) + " is neither 'right' nor 'left'");
     out.push_back(x);
   }
   if (!have_header) throw InputError(source + ": empty file (no header line)");

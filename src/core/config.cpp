@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include "core/atomic_file.hpp"
+#include "core/csv.hpp"
 #include "core/error.hpp"
 
 namespace gh {
@@ -69,10 +70,14 @@ void Config::finish() {
       if (const auto* sub = node.as_table()) {
         self(self, *sub, key);
       } else if (std::find(known_.begin(), known_.end(), key) == known_.end()) {
-        std::string msg = source_ + ":" + std::to_string(node.source().begin.line) + ": unknown key '" + key + "'";
+        std::string msg = source_ + ":" + std::to_string(node.source().begin.line) + ": unknown key " + quote(key);
         std::string best;
         std::size_t best_d = 4;
         for (const auto& kn : known_) {
+          // The distance is at least the length difference: skip the quadratic comparison then
+          // (a corrupt file can hold a megabyte key).
+          const std::size_t diff = key.size() > kn.size() ? key.size() - kn.size() : kn.size() - key.size();
+          if (diff >= best_d) continue;
           const std::size_t d = edit_distance(key, kn);
           if (d < best_d) best_d = d, best = kn;
         }

@@ -1,5 +1,6 @@
 #include "core/csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -12,6 +13,15 @@ namespace {
 
 [[noreturn]] void fail(const std::string& source, long line, const std::string& what) {
   throw InputError(source + ":" + std::to_string(line) + ": " + what);
+}
+
+// A header of numbers is a first data row: say so, rather than only "missing column" or
+// "duplicate column '0.5'".
+std::string header_hint(const std::vector<std::string>& columns) {
+  double v = 0;
+  const bool numeric =
+      std::all_of(columns.begin(), columns.end(), [&](const std::string& c) { return parse_number(c, v) == NumberParse::ok; });
+  return numeric ? " (the header line is missing: it holds numbers)" : "";
 }
 
 }  // namespace
@@ -35,16 +45,21 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const std::
   long line_no = 0;
   std::size_t pos = 0;
   bool have_header = false;
+  long header_line = 0;
   if (text.find('\0') != std::string_view::npos) throw InputError(source + ": binary data (NUL byte), not CSV text");
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
-    std::string_view line = trim(text.substr(pos, end - pos));
+    // A byte order mark can start any line of a concatenated file (`cat head.csv excel.csv`).
+    std::string_view line = trim_line(text.substr(pos, end - pos));
     pos = end + 1;
     ++line_no;
     if (line.empty()) continue;
     if (line.front() == '#') {
-      if (!have_header) t.comments.emplace_back(trim(line.substr(1)));
+      if (!have_header) {
+        t.comments.emplace_back(trim(line.substr(1)));
+        t.line_of_comment.push_back(line_no);
+      }
       continue;
     }
     if (!have_header) {
@@ -57,10 +72,13 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const std::
         if (q == std::string_view::npos) break;
         p = q + 1;
       }
-      for (std::size_t a = 0; a < t.columns.size(); ++a)
-        for (std::size_t b = a + 1; b < t.columns.size(); ++b)
-          if (t.columns[a] == t.columns[b]) fail(source, line_no, "duplicate column '" + t.columns[a] + "'");
+      // Sorted, not pairwise: a corrupt header can hold a million names.
+      std::vector<std::string_view> names(t.columns.begin(), t.columns.end());
+      std::sort(names.begin(), names.end());
+      if (auto d = std::adjacent_find(names.begin(), names.end()); d != names.end())
+        fail(source, line_no, "duplicate column " + quote(*d) + header_hint(t.columns));
       have_header = true;
+      header_line = line_no;
       continue;
     }
     std::size_t p = 0, ncols = 0;
@@ -71,14 +89,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const std::
       if (ncols > t.columns.size())
         fail(source, line_no, "more fields than the " + std::to_string(t.columns.size()) + " header columns");
       double v = 0;
-      const char* b = field.data();
-      const char* e = field.data() + field.size();
-      if (!field.empty() && *b == '+') ++b;
-      auto [ptr, ec] = std::from_chars(b, e, v);
-      if (field.empty() || ec != std::errc() || ptr != e)
-        fail(source, line_no, "column '" + t.columns[ncols - 1] + "': '" + std::string(field) + "' is not a number");
-      if (!std::isfinite(v))
-        fail(source, line_no, "column '" + t.columns[ncols - 1] + "': value is not finite");
+      if (const NumberParse why = parse_number(field, v); why != NumberParse::ok)
+        fail(source, line_no, "column " + quote(t.columns[ncols - 1]) + ": " + number_problem(field, why));
       values.push_back(v);
       if (q == std::string_view::npos) break;
       p = q + 1;
@@ -89,7 +101,7 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const std::
   }
   if (!have_header) throw InputError(source + ": empty file (no header line)");
   for (const auto& r : required)
-    if (t.find(r) < 0) throw InputError(source + ": missing column '" + r + "'");
+    if (t.find(r) < 0) fail(source, header_line, "missing column '" + r + "'" + header_hint(t.columns));
   const Eigen::Index nrows = static_cast<Eigen::Index>(t.line_of_row.size());
   const Eigen::Index ncols = static_cast<Eigen::Index>(t.columns.size());
   t.rows = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values.data(), nrows, ncols);
@@ -98,6 +110,45 @@ CsvTable parse_csv(std::string_view text, const std::string& source, const std::
 
 CsvTable read_csv(const std::filesystem::path& path, const std::vector<std::string>& required) {
   return parse_csv(read_file(path), path.string(), required);
+}
+
+NumberParse parse_number(std::string_view field, double& v) {
+  const char* b = field.data();
+  const char* e = field.data() + field.size();
+  // from_chars takes no '+', but our own writers never emit one and other tools do; "+-1" is not a number.
+  if (b != e && *b == '+') {
+    ++b;
+    if (b != e && (*b == '-' || *b == '+')) return NumberParse::not_a_number;
+  }
+  if (b == e) return NumberParse::not_a_number;
+  const auto [ptr, ec] = std::from_chars(b, e, v);
+  if (ec == std::errc::result_out_of_range) return NumberParse::out_of_range;
+  if (ec != std::errc() || ptr != e) return NumberParse::not_a_number;
+  if (!std::isfinite(v)) return NumberParse::not_finite;
+  return NumberParse::ok;
+}
+
+std::string number_problem(std::string_view field, NumberParse why) {
+  switch (why) {
+    case NumberParse::ok: break;
+    case NumberParse::not_a_number: return quote(field) + " is not a number";
+    case NumberParse::out_of_range: return quote(field) + " is out of the range of a double";
+    case NumberParse::not_finite: return quote(field) + " is not finite";
+  }
+  return quote(field) + " is a number";
+}
+
+std::string quote(std::string_view field) {
+  constexpr std::size_t kMax = 80;
+  if (field.size() <= kMax) return "'" + std::string(field) + "'";
+  return "'" + std::string(field.substr(0, kMax)) + "...' (" + std::to_string(field.size()) + " characters)";
+}
+
+std::string_view trim_line(std::string_view line) {
+  // Until nothing changes: "\xEF\xBB\xBF \xEF\xBB\xBFx" must not leave a mark that a
+  // write-back and a second read would strip (fuzz_csv found both).
+  for (std::string_view t = trim(line);; t = trim(t.substr(3)))
+    if (!t.starts_with("\xEF\xBB\xBF")) return t;
 }
 
 std::string_view trim(std::string_view s) {
@@ -151,5 +202,11 @@ void CsvWriter::row(const double* values, std::size_t n) {
 }
 
 void CsvWriter::write(const std::filesystem::path& path) const { write_file_atomic(path, text_); }
+
+void CsvWriter::restore(std::string text) {
+  if (text.compare(0, text_.size(), text_) != 0 || (!text.empty() && text.back() != '\n'))
+    throw std::invalid_argument("CsvWriter::restore: the text is not a table with this header");
+  text_ = std::move(text);
+}
 
 }  // namespace gh

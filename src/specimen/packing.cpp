@@ -34,15 +34,24 @@ Packing parse_packing(const std::string& text, const std::string& source) {
   for (Eigen::Index i = 0; i < n; ++i)
     if (!(p.radii[i] > 0))
       throw InputError(source + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(i)]) + ": radius must be positive");
-  for (const auto& c : t.comments) {
+  for (std::size_t k = 0; k < t.comments.size(); ++k) {
+    const std::string& c = t.comments[k];
     std::istringstream in(c);
     std::string word;
     in >> word;
     if (word != "box") continue;
-    Box b;
-    if (!(in >> b.lo[0] >> b.lo[1] >> b.lo[2] >> b.hi[0] >> b.hi[1] >> b.hi[2]) || !b.lo.allFinite() || !b.hi.allFinite())
-      throw InputError(source + ": malformed '# box x0 y0 z0 x1 y1 z1' line: '" + c + "'");
-    if (!b.valid()) throw InputError(source + ": box has non-positive extent: '" + c + "'");
+    const std::string where = source + ":" + std::to_string(t.line_of_comment[k]) + ": ";
+    // Exactly six numbers, read like every other number in our files (no trailing words).
+    double v[6];
+    int count = 0;
+    for (; in >> word; ++count)
+      if (count >= 6 || parse_number(word, v[count]) != NumberParse::ok) {
+        count = -1;
+        break;
+      }
+    if (count != 6) throw InputError(where + "malformed '# box x0 y0 z0 x1 y1 z1' line: " + quote(c));
+    const Box b{Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])};
+    if (!b.valid()) throw InputError(where + "box has non-positive extent: " + quote(c));
     p.box = b;
   }
   // Duplicate centres make contacts undefined (zero normal): refuse them.

@@ -6,6 +6,7 @@
 #include <numeric>
 #include <string>
 
+#include "core/csv.hpp"
 #include "core/error.hpp"
 
 namespace gh::vortices {
@@ -98,7 +99,7 @@ std::string_view handedness_name(Handedness h) { return h == Handedness::right ?
 Handedness parse_handedness(std::string_view text) {
   if (text == "right") return Handedness::right;
   if (text == "left") return Handedness::left;
-  throw InputError("vortex kind must be 'right' or 'left', not '" + std::string(text) + "'");
+  throw InputError("vortex kind must be 'right' or 'left', not " + quote(text));
 }
 
 std::vector<Extremum> persistent_extrema(const GridMap& map, double relative_threshold) {

@@ -2,10 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iterator>
 
+#include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
 
@@ -38,19 +40,26 @@ int handedness_sign(Handedness h) { return h == Handedness::right ? 1 : -1; }
 
 PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir) {
   const std::filesystem::path nodes_path = hhd_dir / "nodes.csv", cells_path = hhd_dir / "cells.csv";
-  const CsvTable nodes = read_csv(nodes_path);
+  // Read, then parse from memory: the parser is what the tests and the fuzzer drive.
+  const std::string nodes_text = read_file(nodes_path), cells_text = read_file(cells_path);
+  return parse_hhd_potential(nodes_text, nodes_path.string(), cells_text, cells_path.string());
+}
+
+PotentialField parse_hhd_potential(std::string_view nodes_text, const std::string& nodes_source,
+                                   std::string_view cells_text, const std::string& cells_source) {
+  const CsvTable nodes = parse_csv(nodes_text, nodes_source);
   PotentialField f;
   if (nodes.find("vz") >= 0) {
     f.dim = 3;
   } else if (nodes.find("v") >= 0) {
     f.dim = 2;
   } else {
-    throw InputError(nodes_path.string() + ": neither a 'vz' column (3D HHD) nor a 'v' column (2D HHD)");
+    throw InputError(nodes_source + ": neither a 'vz' column (3D HHD) nor a 'v' column (2D HHD)");
   }
   const std::vector<std::string> coords =
       f.dim == 3 ? std::vector<std::string>{"x", "y", "z"} : std::vector<std::string>{"x", "y"};
   const Eigen::Index n = nodes.rows.rows();
-  if (n == 0) throw InputError(nodes_path.string() + ": no nodes");
+  if (n == 0) throw InputError(nodes_source + ": no nodes");
   f.points.resize(f.dim, n);
   for (int a = 0; a < f.dim; ++a) f.points.row(a) = nodes.column(coords[static_cast<std::size_t>(a)]).transpose();
   f.potential = nodes.column(f.dim == 3 ? "vz" : "v");
@@ -60,14 +69,14 @@ PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir) {
     if (flags(r) != 0 && flags(r) != 1) fail_at(nodes, r, "column 'virtual' must be 0 or 1");
     f.is_virtual(r) = flags(r) == 1;
   }
-  if (f.is_virtual.all()) throw InputError(nodes_path.string() + ": every node is virtual (no specimen nodes)");
+  if (f.is_virtual.all()) throw InputError(nodes_source + ": every node is virtual (no specimen nodes)");
 
-  const CsvTable cells = read_csv(cells_path, {"n0", "n1", "n2"});
+  const CsvTable cells = parse_csv(cells_text, cells_source, {"n0", "n1", "n2"});
   if (f.dim == 3 && cells.find("n3") < 0)
-    throw InputError(cells_path.string() + ": missing column 'n3' (nodes.csv is 3D, cells must be tetrahedra)");
+    throw InputError(cells_source + ": missing column 'n3' (nodes.csv is 3D, cells must be tetrahedra)");
   if (f.dim == 2 && cells.find("n3") >= 0)
-    throw InputError(cells_path.string() + ": has a column 'n3' but nodes.csv is 2D (cells must be triangles)");
-  if (cells.rows.rows() == 0) throw InputError(cells_path.string() + ": no cells");
+    throw InputError(cells_source + ": has a column 'n3' but nodes.csv is 2D (cells must be triangles)");
+  if (cells.rows.rows() == 0) throw InputError(cells_source + ": no cells");
   f.cells.resize(f.dim + 1, cells.rows.rows());
   for (int k = 0; k <= f.dim; ++k) f.cells.row(k) = index_column(cells, fmt::format("n{}", k), n).transpose();
   return f;
@@ -98,11 +107,16 @@ std::vector<ExtremumRecord> parse_extrema_csv(std::string_view text, const std::
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
-    const std::string_view line = trim(text.substr(pos, end - pos));
+    const std::string_view line = trim_line(text.substr(pos, end - pos));  // as parse_csv
     pos = end + 1;
     ++line_no;
     if (line.empty() || line.front() == '#') continue;
     const auto where = source + ":" + std::to_string(line_no) + ": ";
+    // Counted before splitting: a corrupt line can hold millions of fields.
+    if (const auto commas = std::count(line.begin(), line.end(), ','); commas != 5) {
+      if (!have_header) throw InputError(where + "header must be 'section_z,x,y,value,kind,persistence'");
+      throw InputError(where + "row has " + std::to_string(commas + 1) + " fields, header has 6");
+    }
     const std::vector<std::string_view> fields = split_fields(line);
     if (!have_header) {
       if (fields != header) throw InputError(where + "header must be 'section_z,x,y,value,kind,persistence'");
@@ -114,12 +128,8 @@ std::vector<ExtremumRecord> parse_extrema_csv(std::string_view text, const std::
     double v[6] = {};
     for (std::size_t c = 0; c < 6; ++c) {
       if (c == 4) continue;
-      const char* b = fields[c].data();
-      const char* e = b + fields[c].size();
-      auto [ptr, ec] = std::from_chars(b, e, v[c]);
-      if (fields[c].empty() || ec != std::errc() || ptr != e || !std::isfinite(v[c]))
-        throw InputError(where + "column '" + std::string(header[c]) + "': '" + std::string(fields[c]) +
-                         "' is not a finite number");
+      if (const NumberParse why = parse_number(fields[c], v[c]); why != NumberParse::ok)
+        throw InputError(where + "column '" + std::string(header[c]) + "': " + number_problem(fields[c], why));
     }
     ExtremumRecord r;
     r.section_z = v[0];

@@ -28,6 +28,9 @@ struct PotentialField {
 // `v` → 2D). InputError naming the file (and line) for a missing file or column, node indices that are
 // not integers or out of range, `virtual` not 0/1, or a file without rows.
 PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir);
+// The same from the two files' text; the sources name them in errors.
+PotentialField parse_hhd_potential(std::string_view nodes_text, const std::string& nodes_source,
+                                   std::string_view cells_text, const std::string& cells_source);
 
 // One row of extrema.csv.
 struct ExtremumRecord {

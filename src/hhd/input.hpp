@@ -1,0 +1,19 @@
+#pragma once
+// The input of `grainhodge hhd`: a node CSV (x,y(,z),dx,dy(,dz)) or a DEM snapshot, whose other
+// columns are ignored. Kept apart from the command so that it can be tested and fuzzed alone.
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "hhd/decompose.hpp"
+
+namespace gh::hhd {
+
+// Parses the node table; `source` names it in errors. dim is 2 or 3; with `need_radii` (regular
+// mesh) a positive column `r` is required. InputError naming the file (and line) for anything the
+// CSV reader refuses, a missing column, no rows, a non-positive radius, or two rows at the same
+// point (the mesh would merge them and the field would lose a node).
+Input parse_input(std::string_view text, const std::string& source, int dim, bool need_radii);
+Input read_input(const std::filesystem::path& path, int dim, bool need_radii);
+
+}  // namespace gh::hhd
