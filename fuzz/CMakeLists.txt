@@ -1,0 +1,20 @@
+# libFuzzer harnesses, one per reader of user data (docs/reliability.md). Only with
+# -DGH_BUILD_FUZZ=ON and clang; see fuzz/README.md for how to run them.
+#
+# gh_fuzz(NAME LIBS...): fuzz_NAME from fuzz_NAME.cpp, seeded from fuzz/seeds/NAME/.
+function(gh_fuzz name)
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} PRIVATE ${ARGN})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+gh_fuzz(csv gh_core)
+gh_fuzz(config gh_core)
+gh_fuzz(scenario gh_scenario)
+gh_fuzz(packing gh_specimen)
+gh_fuzz(extrema gh_vortices gh_analysis)
+gh_fuzz(hhd_potential gh_vortices)
+gh_fuzz(snapshot gh_analysis)
+# The HHD input reader alone: linking gh_hhd would pull in CGAL, hypre and MPI for one CSV parser.
+gh_fuzz(hhd_input gh_core)
+target_sources(fuzz_hhd_input PRIVATE ${PROJECT_SOURCE_DIR}/src/hhd/input.cpp)
