@@ -7,6 +7,8 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "core/error.hpp"
 
@@ -16,20 +18,33 @@ namespace {
 std::string os_reason() { return std::strerror(errno); }
 }  // namespace
 
-void write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
-  const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw RuntimeFailure("cannot write " + path.string() + ": " + os_reason());
-  auto fail = [&](const char* what) {
-    const std::string reason = os_reason();
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw RuntimeFailure(std::string("cannot write ") + path.string() + " (" + what + "): " + reason);
-  };
-  const char* p = contents.data();
-  std::size_t left = contents.size();
+AtomicFileWriter::AtomicFileWriter(std::filesystem::path path)
+    : path_(std::move(path)), tmp_(path_.string() + ".tmp." + std::to_string(::getpid())) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw RuntimeFailure("cannot write " + path_.string() + ": " + os_reason());
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(tmp_.c_str());
+  }
+}
+
+void AtomicFileWriter::fail(const char* what) {
+  const std::string reason = os_reason();
+  ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  throw RuntimeFailure(std::string("cannot write ") + path_.string() + " (" + what + "): " + reason);
+}
+
+void AtomicFileWriter::append(std::string_view data) {
+  if (fd_ < 0) throw std::logic_error("AtomicFileWriter::append after commit");
+  const char* p = data.data();
+  std::size_t left = data.size();
   while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
+    const ssize_t n = ::write(fd_, p, left);
     if (n < 0) {
       if (errno == EINTR) continue;
       fail("write");
@@ -37,17 +52,29 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
     p += n;
     left -= static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0) fail("fsync");
+}
+
+void AtomicFileWriter::commit() {
+  if (fd_ < 0) throw std::logic_error("AtomicFileWriter::commit twice");
+  if (::fsync(fd_) != 0) fail("fsync");
+  const int fd = fd_;
+  fd_ = -1;
   if (::close(fd) != 0) {
     const std::string reason = os_reason();
-    ::unlink(tmp.c_str());
-    throw RuntimeFailure("cannot write " + path.string() + " (close): " + reason);
+    ::unlink(tmp_.c_str());
+    throw RuntimeFailure("cannot write " + path_.string() + " (close): " + reason);
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const std::string reason = os_reason();
-    ::unlink(tmp.c_str());
-    throw RuntimeFailure("cannot write " + path.string() + " (rename): " + reason);
+    ::unlink(tmp_.c_str());
+    throw RuntimeFailure("cannot write " + path_.string() + " (rename): " + reason);
   }
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
+  AtomicFileWriter file(path);
+  file.append(contents);
+  file.commit();
 }
 
 std::string read_file(const std::filesystem::path& path) {

@@ -1,15 +1,23 @@
 #include "hhd/decompose.hpp"
 
 #include <Eigen/Dense>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <optional>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "core/error.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace gh::hhd {
 
@@ -137,26 +145,75 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::Matrix
 
   t0 = Clock::now();
   r.v.resize(d == 3 ? 3 : 1, mesh.node_count());
-  {
-    // u (and ψ in 2D) share the all-boundary Dirichlet set: one factorisation / AMG hierarchy.
-    DirichletSolver scalar(L, dirichlet_scalar(mesh), d, solver);
-    r.solves.emplace_back();
-    r.u = scalar.solve(div, "u", &r.solves.back());
-    if (d == 2) {
-      r.solves.emplace_back();
-      r.v.row(0) = scalar.solve(curl.row(0).transpose(), "psi", &r.solves.back()).transpose();
-    }
-  }
+  // One system per Dirichlet set. u (and ψ in 2D) share the all-boundary set: one factorisation /
+  // AMG hierarchy. In 3D each v component has its own set; the four systems are independent and
+  // run concurrently where there are threads (solve.hpp: concurrent_systems).
+  struct System {
+    Mask fixed;
+    std::vector<std::pair<const char*, Eigen::VectorXd>> rhs;  // name, right-hand side
+    std::vector<Eigen::VectorXd> x;
+    std::vector<SolveReport> reports;
+  };
+  std::vector<System> systems;
+  systems.push_back({dirichlet_scalar(mesh), {{"u", div}}, {}, {}});
+  if (d == 2) systems.back().rhs.emplace_back("psi", curl.row(0).transpose());
   if (d == 3) {
     const BoxBoundary box = classify_box_boundary(mesh);
     r.diagnostics.box_rms_normal_angle_deg = box.rms_normal_angle_deg;
     const char* names[3] = {"v_x", "v_y", "v_z"};
-    for (int a = 0; a < 3; ++a) {
-      DirichletSolver component(L, dirichlet_vector_component(mesh, box, a), d, solver);
-      r.solves.emplace_back();
-      r.v.row(a) = component.solve(curl.row(a).transpose(), names[a], &r.solves.back()).transpose();
-    }
+    for (int a = 0; a < 3; ++a) systems.push_back({dirichlet_vector_component(mesh, box, a), {{names[a], curl.row(a).transpose()}}, {}, {}});
   }
+  bool any_amg = false;
+  for (const System& s : systems)
+    any_amg = any_amg || uses_amg(solver, s.fixed.size() - s.fixed.cast<Eigen::Index>().sum(), d);
+  const int workers = concurrent_systems(solver, static_cast<int>(systems.size()), any_amg);
+  auto run_system = [&](System& s) {
+    DirichletSolver ds(L, s.fixed, d, solver);
+    s.x.resize(s.rhs.size());
+    s.reports.resize(s.rhs.size());
+    for (std::size_t k = 0; k < s.rhs.size(); ++k) s.x[k] = ds.solve(s.rhs[k].second, s.rhs[k].first, &s.reports[k]);
+  };
+  if (workers <= 1) {
+    for (System& s : systems) run_system(s);
+  } else {
+    // Systems are taken in order by the first free worker; each worker runs its OpenMP regions
+    // (the Dirichlet reduction) on one thread, since the workers already fill the threads.
+    std::atomic<std::size_t> next{0};
+    std::vector<std::exception_ptr> errors(systems.size());
+    auto work = [&] {
+#ifdef _OPENMP
+      omp_set_num_threads(1);
+#endif
+      for (std::size_t k; (k = next.fetch_add(1)) < systems.size();) {
+        try {
+          run_system(systems[k]);
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+    {
+      // The calling thread works too; its OpenMP thread count is restored afterwards.
+#ifdef _OPENMP
+      const int saved = omp_get_max_threads();
+#endif
+      work();
+#ifdef _OPENMP
+      omp_set_num_threads(saved);
+#endif
+    }
+    for (auto& t : pool) t.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
+  r.u = systems[0].x[0];
+  if (d == 2) r.v.row(0) = systems[0].x[1].transpose();
+  if (d == 3)
+    for (int a = 0; a < 3; ++a) r.v.row(a) = systems[static_cast<std::size_t>(a) + 1].x[0].transpose();
+  for (System& s : systems)
+    for (auto& rep : s.reports) r.solves.push_back(std::move(rep));
   interpolate_hidden(mesh, r.u, r.v);
   r.seconds["solve"] = since(t0);
   r.peak_rss_gb["solve"] = peak_rss_gb();

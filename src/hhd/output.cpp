@@ -1,12 +1,17 @@
 #include "hhd/output.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <string>
 #include <vector>
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/xdmf.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace gh::hhd {
 
@@ -28,40 +33,54 @@ Eigen::MatrixXd cell_vectors(const Eigen::MatrixXd& f, const std::vector<Eigen::
 }
 
 // Same text as gh::CsvWriter (header line, shortest round-trip decimals), formatted in parallel
-// chunks: at 10⁵–10⁷ rows the number formatting dominates the command's output time.
+// chunks and written in order straight to the file, a round of chunks at a time: at 10⁵–10⁷ rows
+// the number formatting and the memory for the text dominated the command's output time (the whole
+// text in one string, plus a copy to join the chunks, was ≈2× the file size of fresh pages).
 template <class Fill>
 void write_csv_parallel(const std::filesystem::path& path, const std::vector<std::string>& columns, Eigen::Index rows,
                         Fill fill) {
-  std::string text;
+  std::string header;
   for (std::size_t c = 0; c < columns.size(); ++c) {
-    if (c) text += ',';
-    text += columns[c];
+    if (c) header += ',';
+    header += columns[c];
   }
-  text += '\n';
-  const Eigen::Index chunk = 16384;
+  header += '\n';
+  AtomicFileWriter file(path);
+  file.append(header);
+  const std::size_t ncols = columns.size();
+  // A shortest round-trip double is at most 24 characters ("-2.2250738585072014e-308"), plus a
+  // separator; each chunk's buffer is sized for its worst case and cut to what was written.
+  const std::size_t max_row = ncols * 25 + 1;
+  const Eigen::Index chunk = 4096;
+  int threads = 1;
+#ifdef _OPENMP
+  threads = omp_get_max_threads();
+#endif
+  const Eigen::Index per_round = 4 * threads;
   const Eigen::Index chunks = (rows + chunk - 1) / chunk;
-  std::vector<std::string> parts(static_cast<std::size_t>(chunks));
+  std::vector<std::string> parts(static_cast<std::size_t>(std::min(per_round, std::max<Eigen::Index>(chunks, 1))));
+  for (Eigen::Index first = 0; first < chunks; first += per_round) {
+    const Eigen::Index last = std::min(chunks, first + per_round);
 #pragma omp parallel for schedule(dynamic, 1)
-  for (Eigen::Index c = 0; c < chunks; ++c) {
-    std::string& part = parts[static_cast<std::size_t>(c)];
-    std::vector<double> values(columns.size());
-    for (Eigen::Index r = c * chunk; r < std::min(rows, (c + 1) * chunk); ++r) {
-      fill(r, values.data());
-      for (std::size_t j = 0; j < values.size(); ++j) {
-        if (j) part += ',';
-        append_number(part, values[j]);
+    for (Eigen::Index c = first; c < last; ++c) {
+      std::string& part = parts[static_cast<std::size_t>(c - first)];
+      const Eigen::Index lo = c * chunk, hi = std::min(rows, (c + 1) * chunk);
+      part.resize(static_cast<std::size_t>(hi - lo) * max_row);
+      char* out = part.data();
+      std::vector<double> values(ncols);
+      for (Eigen::Index r = lo; r < hi; ++r) {
+        fill(r, values.data());
+        for (std::size_t j = 0; j < ncols; ++j) {
+          if (j) *out++ = ',';
+          out = std::to_chars(out, out + 24, values[j]).ptr;
+        }
+        *out++ = '\n';
       }
-      part += '\n';
+      part.resize(static_cast<std::size_t>(out - part.data()));
     }
+    for (Eigen::Index c = first; c < last; ++c) file.append(parts[static_cast<std::size_t>(c - first)]);
   }
-  std::size_t total = text.size();
-  for (const auto& p : parts) total += p.size();
-  text.reserve(total);
-  for (auto& p : parts) {
-    text += p;
-    std::string().swap(p);
-  }
-  write_file_atomic(path, text);
+  file.commit();
 }
 
 }  // namespace

@@ -6,13 +6,19 @@
 #include <mpi.h>
 
 #include <Eigen/CholmodSupport>
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <mutex>
 #include <numeric>
 #include <string>
 #include <vector>
 
 #include "core/error.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace gh::hhd {
 
@@ -26,28 +32,42 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 // MPI_COMM_WORLD), initialised on first use and finalised at exit. Outside mpirun, OpenMPI's
 // singleton start spawns a runtime daemon and probes network transports (≈0.4–0.7 s here); an
 // isolated singleton with only the self transport starts in ≈0.15 s. Settings already in the
-// environment win (setenv without overwrite).
-void ensure_mpi() {
-  static const bool done = [] {
+// environment win (setenv without overwrite). MPI_THREAD_MULTIPLE is asked for so that AMG solves
+// can run in several threads at once (each on its own communicator); the level granted is returned.
+int ensure_mpi() {
+  static const int level = [] {
     int initialised = 0;
     MPI_Initialized(&initialised);
+    int provided = MPI_THREAD_SINGLE;
     if (!initialised) {
       if (!std::getenv("OMPI_COMM_WORLD_SIZE")) {  // not launched by mpirun
         setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
         setenv("OMPI_MCA_btl", "self", 0);
         setenv("OMPI_MCA_pml", "ob1", 0);
       }
-      int provided = 0;
-      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+      MPI_Init_thread(nullptr, nullptr, MPI_THREAD_MULTIPLE, &provided);
       std::atexit([] {
         int finalised = 0;
         MPI_Finalized(&finalised);
         if (!finalised) MPI_Finalize();
       });
+    } else {
+      MPI_Query_thread(&provided);
     }
-    return true;
+    HYPRE_Init();  // hypre's global handle, created here once rather than lazily in some thread
+    return provided;
   }();
-  (void)done;
+  return level;
+}
+
+// hypre has process-wide state that its setup phase touches (the random sequence of the PMIS/HMIS
+// coarsening, its global handle and error flag): every create, setup and destroy of a hypre object
+// holds this lock, so concurrent systems get the same hierarchies as sequential ones. Only the PCG
+// solves, which touch their own objects only, run unlocked. CHOLMOD holds it throughout (its
+// BLAS has its own threads).
+std::mutex& library_lock() {
+  static std::mutex m;
+  return m;
 }
 
 void check_hypre(HYPRE_Int code, const char* what) {
@@ -73,11 +93,13 @@ struct CholmodBackend final : DirichletSolver::Backend {
   Eigen::SparseMatrix<double> matrix;  // column major copy (the matrix is symmetric)
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> llt;
   explicit CholmodBackend(const SparseMatrix& a) : matrix(a) {
+    const std::lock_guard<std::mutex> lock(library_lock());
     llt.compute(matrix);
     if (llt.info() != Eigen::Success) throw RuntimeFailure("CHOLMOD: the stiffness matrix is not positive definite");
   }
   Eigen::VectorXd solve(const Eigen::VectorXd& b, int& iterations) override {
     iterations = 0;
+    const std::lock_guard<std::mutex> lock(library_lock());
     Eigen::VectorXd x = llt.solve(b);
     if (llt.info() != Eigen::Success) throw RuntimeFailure("CHOLMOD: solve failed");
     return x;
@@ -91,12 +113,22 @@ struct HypreBackend final : DirichletSolver::Backend {
   HYPRE_ParVector par_b = nullptr, par_x = nullptr;
   HYPRE_Solver amg = nullptr, pcg = nullptr;
   std::vector<HYPRE_BigInt> rows;
-  bool set_up = false;
+  MPI_Comm comm = MPI_COMM_NULL;  // own communicator: concurrent solves must not share one
 
   HypreBackend(const SparseMatrix& a, int dim, const SolverOptions& opt) {
     ensure_mpi();
+    const std::lock_guard<std::mutex> lock(library_lock());
+    try {
+      build(a, dim, opt);
+    } catch (...) {
+      release();
+      throw;
+    }
+  }
+  void build(const SparseMatrix& a, int dim, const SolverOptions& opt) {
+    MPI_Comm_dup(MPI_COMM_WORLD, &comm);
     const auto n = static_cast<HYPRE_BigInt>(a.rows());
-    check_hypre(HYPRE_IJMatrixCreate(MPI_COMM_WORLD, 0, n - 1, 0, n - 1, &ij), "IJMatrixCreate");
+    check_hypre(HYPRE_IJMatrixCreate(comm, 0, n - 1, 0, n - 1, &ij), "IJMatrixCreate");
     check_hypre(HYPRE_IJMatrixSetObjectType(ij, HYPRE_PARCSR), "IJMatrixSetObjectType");
     std::vector<HYPRE_Int> row_sizes(static_cast<std::size_t>(n));
     for (HYPRE_BigInt i = 0; i < n; ++i) row_sizes[static_cast<std::size_t>(i)] = a.outerIndexPtr()[i + 1] - a.outerIndexPtr()[i];
@@ -130,7 +162,7 @@ struct HypreBackend final : DirichletSolver::Backend {
     HYPRE_BoomerAMGSetMaxIter(amg, 1);
     HYPRE_BoomerAMGSetTol(amg, 0.0);
     HYPRE_BoomerAMGSetPrintLevel(amg, 0);
-    check_hypre(HYPRE_ParCSRPCGCreate(MPI_COMM_WORLD, &pcg), "PCGCreate");
+    check_hypre(HYPRE_ParCSRPCGCreate(comm, &pcg), "PCGCreate");
     HYPRE_PCGSetTol(pcg, opt.tolerance);
     HYPRE_PCGSetAbsoluteTol(pcg, 0.0);
     HYPRE_PCGSetMaxIter(pcg, opt.max_iterations);
@@ -144,7 +176,7 @@ struct HypreBackend final : DirichletSolver::Backend {
     check_hypre(HYPRE_ParCSRPCGSetup(pcg, parcsr, par_b, par_x), "PCGSetup");
   }
   void make_vector(HYPRE_IJVector& v, HYPRE_ParVector& par, HYPRE_BigInt n) {
-    check_hypre(HYPRE_IJVectorCreate(MPI_COMM_WORLD, 0, n - 1, &v), "IJVectorCreate");
+    check_hypre(HYPRE_IJVectorCreate(comm, 0, n - 1, &v), "IJVectorCreate");
     check_hypre(HYPRE_IJVectorSetObjectType(v, HYPRE_PARCSR), "IJVectorSetObjectType");
     check_hypre(HYPRE_IJVectorInitialize(v), "IJVectorInitialize");
     check_hypre(HYPRE_IJVectorAssemble(v), "IJVectorAssemble");
@@ -156,11 +188,19 @@ struct HypreBackend final : DirichletSolver::Backend {
     check_hypre(HYPRE_IJVectorSetValues(v, static_cast<HYPRE_Int>(rows.size()), rows.data(), values), "IJVectorSetValues");
   }
   ~HypreBackend() override {
+    const std::lock_guard<std::mutex> lock(library_lock());
+    release();
+  }
+  void release() {
     if (pcg) HYPRE_ParCSRPCGDestroy(pcg);
     if (amg) HYPRE_BoomerAMGDestroy(amg);
     if (ij_b) HYPRE_IJVectorDestroy(ij_b);
     if (ij_x) HYPRE_IJVectorDestroy(ij_x);
     if (ij) HYPRE_IJMatrixDestroy(ij);
+    pcg = amg = nullptr;
+    ij_b = ij_x = nullptr;
+    ij = nullptr;
+    if (comm != MPI_COMM_NULL) MPI_Comm_free(&comm);
   }
   Eigen::VectorXd solve(const Eigen::VectorXd& b, int& iterations) override {
     set_values(ij_b, b.data());
@@ -176,6 +216,26 @@ struct HypreBackend final : DirichletSolver::Backend {
 };
 
 }  // namespace
+
+bool uses_amg(const SolverOptions& options, Eigen::Index free_unknowns, int dim) {
+  if (free_unknowns == 0 || options.kind == SolverKind::direct) return false;
+  if (options.kind == SolverKind::amg) return true;
+  return free_unknowns > (dim == 3 ? options.direct_limit_3d : options.direct_limit_2d);
+}
+
+int concurrent_systems(const SolverOptions& options, int systems, bool any_amg) {
+  int n = options.concurrent_systems;
+#ifdef _OPENMP
+  if (n <= 0) n = omp_get_max_threads();
+#endif
+  n = std::clamp(n, 1, std::max(systems, 1));
+  // CHOLMOD holds the library lock throughout, so only AMG systems gain from threads (and a
+  // direct-only run need not start MPI). hypre's solves reduce over their own communicators from
+  // several threads: that needs MPI_THREAD_MULTIPLE.
+  if (!any_amg) return 1;
+  if (n > 1 && ensure_mpi() < MPI_THREAD_MULTIPLE) n = 1;
+  return n;
+}
 
 SparseMatrix reduce(const SparseMatrix& L, const Eigen::VectorXi& free_index, Eigen::Index free_count) {
   std::vector<int> rows_of(static_cast<std::size_t>(free_count));
@@ -219,9 +279,7 @@ DirichletSolver::DirichletSolver(const SparseMatrix& L, const Eigen::Matrix<std:
     return;
   }
   reduced_ = reduce(L, free_index_, free_count_);
-  const Eigen::Index limit = dim == 3 ? options.direct_limit_3d : options.direct_limit_2d;
-  const bool direct = options.kind == SolverKind::direct || (options.kind == SolverKind::automatic && free_count_ <= limit);
-  if (direct) {
+  if (!uses_amg(options, free_count_, dim)) {
     backend_ = std::make_unique<CholmodBackend>(reduced_);
     method_ = "cholmod";
   } else {

@@ -22,7 +22,19 @@ struct SolverOptions {
   Eigen::Index direct_limit_2d = 400000;  // and like N log N in 2D
   double tolerance = 1e-10;               // AMG-PCG: ‖b − Ax‖₂ ≤ tolerance ‖b‖₂
   int max_iterations = 1000;
+  // Systems solved at the same time (3D: u, v_x, v_y, v_z): 0 = OpenMP's thread count, 1 = one
+  // after the other. The AMG setups (and CHOLMOD) still run one at a time, the AMG solves overlap;
+  // the results are the same as one after the other (docs/hhd.md, "Solvers").
+  int concurrent_systems = 0;
 };
+
+// Whether a system with `free_unknowns` goes to AMG-PCG (else CHOLMOD).
+bool uses_amg(const SolverOptions& options, Eigen::Index free_unknowns, int dim);
+
+// How many systems decompose_field may solve at once: `options.concurrent_systems` (0: OpenMP's
+// thread count) capped by `systems`; 1 without an AMG system (CHOLMOD runs one at a time) and
+// where MPI cannot take calls from several threads.
+int concurrent_systems(const SolverOptions& options, int systems, bool any_amg);
 
 // What one solve did (reported in summary.json).
 struct SolveReport {

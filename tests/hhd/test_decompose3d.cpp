@@ -129,5 +129,28 @@ TEST(Decompose3D, TranslationAndQuarterTurnInvariance) {
   EXPECT_LT((rot * base.hhd.v - moved.hhd.v).cwiseAbs().maxCoeff(), 1e-9 * base.hhd.v.cwiseAbs().maxCoeff());
 }
 
+// The four AMG systems solved two at a time (setups one at a time, solves overlapping) give the
+// same bits as one after the other, and the same solver reports in the same order.
+TEST(Decompose3D, ConcurrentAmgSystemsMatchSequential) {
+  const mesh::SimplexMesh m = cube_mesh(13);
+  const Eigen::MatrixXd xi = sample_at_centroids(m, grad_phi3) + sample_at_centroids(m, wall_curl3);
+  hhd::SolverOptions one, two;
+  one.kind = two.kind = hhd::SolverKind::amg;
+  one.concurrent_systems = 1;
+  two.concurrent_systems = 2;
+  const hhd::Decomposition a = hhd::decompose_field(m, xi, one);
+  for (int run = 0; run < 3; ++run) {
+    const hhd::Decomposition b = hhd::decompose_field(m, xi, two);
+    EXPECT_EQ(a.u, b.u);
+    EXPECT_EQ(a.v, b.v);
+    ASSERT_EQ(b.solves.size(), 4u);
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_EQ(a.solves[k].name, b.solves[k].name);
+      EXPECT_EQ(b.solves[k].method, "boomeramg-pcg");
+      EXPECT_EQ(a.solves[k].iterations, b.solves[k].iterations);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace gh::test
