@@ -107,20 +107,18 @@ SimplexMesh build(const Eigen::MatrixXd& points, const Eigen::VectorXd& radii, d
 
   // Near duplicates among vertices: a nearest neighbour is always joined by a Delaunay edge (for
   // the regular triangulation this check covers its edges, and hidden nodes are checked below).
+  // Every finite edge lies in a finite cell, so the cells' edges are checked (an edge once per cell
+  // that holds it) rather than through CGAL's edge iterator, which circulates around each edge to
+  // visit it once (≈30 % of the meshing time at 5·10⁴ nodes).
   const double diag = (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
   const double min_distance = tolerance * diag;
-  for (auto e = tr.finite_edges_begin(); e != tr.finite_edges_end(); ++e) {
-    int a, b;
-    if constexpr (D == 3) {
-      a = e->first->vertex(e->second)->info();
-      b = e->first->vertex(e->third)->info();
-    } else {
-      a = e->first->vertex((e->second + 1) % 3)->info();
-      b = e->first->vertex((e->second + 2) % 3)->info();
-    }
-    const double dist = (points.col(a) - points.col(b)).norm();
-    if (dist <= min_distance) duplicate_error(a, b, dist);
-  }
+  for (Eigen::Index t = 0; t < ncells; ++t)
+    for (int a = 0; a < D; ++a)
+      for (int b = a + 1; b <= D; ++b) {
+        const int i = mesh.cells(a, t), j = mesh.cells(b, t);
+        const double dist = (points.col(i) - points.col(j)).norm();
+        if (dist <= min_distance) duplicate_error(i, j, dist);
+      }
   // Nodes that are not vertices: an exact duplicate (Delaunay merges it) or a hidden weighted point.
   hidden = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
