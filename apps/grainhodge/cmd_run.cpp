@@ -1,5 +1,7 @@
 // grainhodge run SCENARIO.toml --out DIR [--force]: a plane strain or triaxial compression test
 // (docs/scenario.md). The scenario is validated completely before anything is created.
+// grainhodge run --resume DIR: continues DIR's run from its last checkpoint (the scenario's path is
+// kept in DIR/run.json).
 // Without SCENARIO: the built-in small example, end to end (builtin_example.hpp).
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +9,7 @@
 #include "builtin_example.hpp"
 #include "command.hpp"
 #include "core/error.hpp"
+#include "core/json.hpp"
 #include "scenario/compression_test.hpp"
 
 namespace {
@@ -14,29 +17,49 @@ namespace {
 struct RunCliOptions {
   std::string scenario;
   std::string out;
+  std::string resume;  // run folder to continue
   bool force = false;
 };
 
 void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
   namespace fs = std::filesystem;
-  if (o.scenario.empty()) {
-    gh::cli::run_builtin_example(o.out, o.force, global);
-    return;
-  }
-  const gh::scenario::Scenario sc = gh::scenario::load_scenario(o.scenario);
-  const fs::path out(o.out);
-  if (fs::exists(out)) {
-    if (!fs::is_directory(out)) throw gh::InputError("--out '" + o.out + "' exists and is not a folder");
-    if (!fs::is_empty(out) && !o.force)
-      throw gh::InputError("--out '" + o.out + "' is not empty (use --force to write into it anyway)");
-  }
   gh::scenario::RunOptions ro;
   ro.quiet = global.quiet;
   ro.threads = global.threads;
+  fs::path out(o.out);
+  std::string scenario = o.scenario;
+  if (!o.resume.empty()) {
+    if (!o.out.empty() && fs::path(o.out) != fs::path(o.resume)) throw gh::InputError("--resume DIR continues DIR itself; drop --out");
+    out = o.resume;
+    if (!fs::is_directory(out)) throw gh::InputError("--resume: no run folder '" + o.resume + "'");
+    if (scenario.empty()) {
+      if (!fs::is_regular_file(out / "run.json"))
+        throw gh::InputError("--resume: '" + (out / "run.json").string() + "' is missing (give the scenario file too)");
+      scenario = gh::read_json(out / "run.json").value("scenario", std::string());
+    }
+    ro.resume = true;
+  } else if (o.out.empty()) {
+    throw gh::InputError("--out DIR is required (or --resume DIR)");
+  } else if (scenario.empty()) {
+    gh::cli::run_builtin_example(o.out, o.force, global);
+    return;
+  }
+  const gh::scenario::Scenario sc = gh::scenario::load_scenario(scenario);
+  if (!ro.resume && fs::exists(out)) {
+    if (!fs::is_directory(out)) throw gh::InputError("--out '" + o.out + "' exists and is not a folder");
+    if (!fs::is_empty(out) && !o.force)
+      throw gh::InputError("--out '" + o.out + "' is not empty (use --force to write into it anyway, --resume to continue it)");
+  }
+  if (!ro.resume) {
+    fs::create_directories(out);
+    gh::Json j;
+    j["scenario"] = fs::absolute(scenario).lexically_normal().string();
+    gh::write_json(out / "run.json", j);
+  }
   const auto s = gh::scenario::run_compression(sc, out, ro);
   std::printf("%s: %zu spheres, eps1 = %.4f after %lld steps (+%lld consolidation), peak phi = %.2f deg at eps1 = %.4f, "
               "max |sigma_lateral/sigma_c - 1| = %.3f %% after eps1 = 0.1 %%, I = %.3g, %.1f s\n",
-              o.out.c_str(), s.spheres, s.final_strain, static_cast<long long>(s.shear_steps),
+              out.c_str(), s.spheres, s.final_strain, static_cast<long long>(s.shear_steps),
               static_cast<long long>(s.consolidation_steps), s.peak_phi_deg, s.peak_eps1, 100 * s.max_lateral_error,
               s.inertial_number, s.wall_seconds);
 }
@@ -47,7 +70,8 @@ void add_run(CLI::App& app, gh::cli::Global& global) {
                                  "run a compression test (plane strain or triaxial) from a scenario TOML file; without one, "
                                  "the built-in small example end to end (specimen, test, HHD, vortices, analysis, figures)");
   cmd->add_option("scenario", opts->scenario, "scenario file (TOML, docs/scenario.md); omit for the built-in example");
-  cmd->add_option("--out", opts->out, "run folder: timeseries.csv, summary.json, snapshots/")->required();
+  cmd->add_option("--out", opts->out, "run folder: timeseries.csv, summary.json, snapshots/, checkpoint.bin");
+  cmd->add_option("--resume", opts->resume, "continue the run in this folder from its last checkpoint (SIGINT/SIGTERM write one)");
   cmd->add_flag("--force", opts->force, "write into a non-empty --out folder");
   cmd->callback([opts, &global] { run_cmd(*opts, global); });
 }

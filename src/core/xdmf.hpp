@@ -133,6 +133,9 @@ class Series {
   void add(double time, const StoredGrid& grid);
   std::size_t size() const { return steps_.size(); }
   const std::filesystem::path& path() const { return path_; }
+  // The steps so far, for a resumed run to continue the same series.
+  const std::vector<std::string>& steps() const { return steps_; }
+  void restore(std::vector<std::string> steps) { steps_ = std::move(steps); }
 
  private:
   std::filesystem::path path_;

@@ -3,15 +3,19 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <numeric>
 
+#include "core/archive.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "dem/checkpoint.hpp"
 #include "dem/engine.hpp"
 #include "scenario/lateral_boundary.hpp"
 #include "scenario/membrane.hpp"
@@ -43,6 +47,38 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kRad2Deg = 180.0 / std::numbers::pi;
+
+// SIGINT / SIGTERM only raise a flag (all a signal handler may safely do); the shearing loop
+// looks at it after every step, writes a checkpoint and stops. SA_RESETHAND: a second signal
+// takes the default action, so a second Ctrl-C still kills a run that does not react.
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig, std::memory_order_relaxed); }
+int pending_stop_signal() { return g_stop_signal.load(std::memory_order_relaxed); }
+
+class StopSignalHandlers {
+ public:
+  StopSignalHandlers() {
+    g_stop_signal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignalHandlers() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignalHandlers(const StopSignalHandlers&) = delete;
+  StopSignalHandlers& operator=(const StopSignalHandlers&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+constexpr const char* kCheckpointKind = "grainhodge-checkpoint";
+constexpr std::uint64_t kCheckpointVersion = 1;
 
 // The spheres lying wholly inside `box`.
 specimen::Packing cut(const specimen::Packing& p, const Box& box) {
@@ -126,7 +162,11 @@ class Driver {
   Box current_box() const;
   void consolidate();
   std::int64_t consolidate_stage(const char* what);
-  void shear();
+  void begin_shear();
+  void shear_loop();
+  void write_checkpoint();
+  void restore_checkpoint();
+  void check_health() const;
   void set_plate_targets(bool all_servo);
   void output_row();
   void handle_snapshots();
@@ -148,7 +188,8 @@ class Driver {
   std::vector<std::size_t> id_order_;
   std::vector<SnapshotTarget> targets_;
   std::optional<ParaviewSeries> paraview_;  // snapshots/*.xdmf, from the first snapshot on
-  std::unique_ptr<CsvWriter> series_;
+  std::unique_ptr<CsvWriter> series_ = std::make_unique<CsvWriter>(kTimeseriesColumns);
+  double earlier_seconds_ = 0;  // wall time of the runs this one continues
   double next_row_eps_ = 0;
   Vec3 stress_sum_ = Vec3::Zero();  // Σ over steps since the last row of the stress on x, y, z faces [Pa]
   long stress_count_ = 0;
@@ -262,9 +303,15 @@ RunSummary Driver::run() {
       to_string(sc_.type).c_str(), boundary_->name().c_str(), sum_.spheres, sum_.d50 * 1e3, sum_.time_step,
       sum_.strain_rate, sum_.inertial_number);
 
-  consolidate();
-  shear();
-  sum_.wall_seconds = std::chrono::duration<double>(Clock::now() - start_time_).count();
+  if (opt_.resume) {
+    restore_checkpoint();
+  } else {
+    consolidate();
+    begin_shear();
+    write_checkpoint();  // at ε1 = 0: a stopped run never has to consolidate again
+  }
+  shear_loop();
+  sum_.wall_seconds = earlier_seconds_ + std::chrono::duration<double>(Clock::now() - start_time_).count();
 
   Json j;
   j["scenario"] = sc_.source;
@@ -322,6 +369,9 @@ std::int64_t Driver::consolidate_stage(const char* what) {
     set_plate_targets(true);
     boundary_->before_step(*engine_, current_box());
     engine_->step();
+    if (pending_stop_signal())
+      throw RuntimeFailure("stopped by a signal during consolidation (no checkpoint exists before shearing starts; "
+                           "the next run consolidates again)");
     if (k % 50 != 0) continue;
     // Every face at σc (the plates each on its own), and the grains at rest.
     const Box b = current_box();
@@ -347,7 +397,7 @@ std::int64_t Driver::consolidate_stage(const char* what) {
                        " steps (raise consolidation.max_steps or loosen consolidation.stress_tolerance / unbalanced)");
 }
 
-void Driver::shear() {
+void Driver::begin_shear() {
   // Loading: bottom fixed, top down at constant speed; z walls fixed in plane strain.
   auto& w = engine_->walls();
   const Box b0 = current_box();
@@ -380,12 +430,17 @@ void Driver::shear() {
     targets_.push_back({e, std::max(0.0, e - o.increment_window), strain_label(e), false, false, {}});
   }
 
-  series_ = std::make_unique<CsvWriter>(kTimeseriesColumns);
   next_row_eps_ = 0;
-  const double final_strain = sc_.loading.final_strain;
   handle_snapshots();
   output_row();
-  const auto shear_start = Clock::now();
+}
+
+void Driver::shear_loop() {
+  const OutputSpec& o = sc_.output;
+  const double final_strain = sc_.loading.final_strain;
+  const auto loop_start = Clock::now();
+  const std::int64_t loop_step0 = engine_->step_count();
+  auto last_checkpoint = loop_start;
   while (eps1() < final_strain) {
     if (opt_.max_steps > 0 && engine_->step_count() - step0_ >= opt_.max_steps) break;
     boundary_->before_step(*engine_, current_box());
@@ -396,14 +451,24 @@ void Driver::shear() {
     handle_snapshots();
     if (e >= next_row_eps_ || e >= final_strain) output_row();
     const auto now = Clock::now();
+    const int signal = pending_stop_signal();
+    const bool by_steps = o.checkpoint_steps > 0 && (engine_->step_count() - step0_) % o.checkpoint_steps == 0;
+    const bool by_time = o.checkpoint_seconds > 0 && std::chrono::duration<double>(now - last_checkpoint).count() > o.checkpoint_seconds;
+    if (by_steps || by_time || signal) {
+      write_checkpoint();
+      last_checkpoint = Clock::now();
+    }
+    if (signal)
+      throw RuntimeFailure(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " at shear step " +
+                           std::to_string(engine_->step_count() - step0_) + ", eps1 = " + std::to_string(e) +
+                           "; outputs flushed and checkpoint written: continue with 'grainhodge run --resume " + out_.string() + "'");
     if (!opt_.quiet && std::chrono::duration<double>(now - last_progress_).count() > o.progress_seconds) {
       last_progress_ = now;
-      const double secs = std::chrono::duration<double>(now - shear_start).count();
-      const double steps = static_cast<double>(engine_->step_count() - step0_);
-      const double rate = steps / secs;
+      const double secs = std::chrono::duration<double>(now - loop_start).count();
+      const double rate = static_cast<double>(engine_->step_count() - loop_step0) / secs;
       const double remaining = (final_strain - e) / (sum_.strain_rate * engine_->params().dt) / rate;
       log("step %lld  eps1 %.4f  sigma1 %.1f kPa  sigma3 %.1f kPa  %.0f steps/s  ETA %.0f s\n",
-          static_cast<long long>(steps), e, stress(1) / 1e3, stress(0) / 1e3, rate, remaining);
+          static_cast<long long>(engine_->step_count() - step0_), e, stress(1) / 1e3, stress(0) / 1e3, rate, remaining);
     }
   }
   sum_.shear_steps = engine_->step_count() - step0_;
@@ -438,6 +503,11 @@ void Driver::write_snapshot(SnapshotTarget& t) {
   v.contacts = &contacts;
   v.window_start = &t.start_position;
   v.id_order = &id_order_;
+  SurfaceMesh membrane;
+  if (boundary_->surface(membrane)) {
+    v.membrane = &membrane;
+    for (int a : boundary_->axes()) v.wall_faces[static_cast<std::size_t>(2 * a)] = v.wall_faces[static_cast<std::size_t>(2 * a + 1)] = false;
+  }
   const std::string stem = "eps_" + t.label;
   write_snapshot_csv(out_ / "snapshots" / (stem + ".csv"), v);
   if (sc_.output.paraview) {
@@ -469,6 +539,7 @@ void Driver::output_row() {
   if (!escaped.empty())
     throw RuntimeFailure(escaped + " at eps1 = " + std::to_string(e) +
                          " (unstable run: lower engine.time_step_factor, the loading speed or servo.gain)");
+  check_health();
   // Stresses averaged over the steps since the previous row (a few hundred): the force on a rigid
   // wall touched by a few dozen grains fluctuates step by step; the mean is what a load cell
   // with a finite bandwidth records. Row 0 (no steps yet) takes the instantaneous values.
@@ -502,10 +573,130 @@ void Driver::output_row() {
   }
 }
 
+// The numerical watchdog (scenario.hpp, WatchdogSpec). Runs before every checkpoint, so the last
+// checkpoint on disk is always of a healthy state.
+void Driver::check_health() const {
+  const auto& s = engine_->spheres();
+  const long long step = static_cast<long long>(engine_->step_count() - step0_);
+  const std::string at = " at shear step " + std::to_string(step) + " (eps1 = " + std::to_string(eps1()) + ")";
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+    if (!s.position.col(i).allFinite() || !s.velocity.col(i).allFinite() || !s.angular_velocity.col(i).allFinite())
+      throw RuntimeFailure("watchdog: NaN or Inf in the position or velocity of sphere " + std::to_string(s.id[static_cast<std::size_t>(i)]) +
+                           at + ": the time step is too large for the contact stiffness (lower engine.time_step_factor)");
+  const auto& pc = engine_->pair_contacts();
+  for (std::size_t k = 0; k < pc.size(); ++k) {
+    if (!pc.touching[k]) continue;
+    const auto a = static_cast<Eigen::Index>(pc.pair[k].a), b = static_cast<Eigen::Index>(pc.pair[k].b);
+    const double overlap = s.radius[a] + s.radius[b] - (s.position.col(b) - s.position.col(a)).norm();
+    const double rel = overlap / std::min(s.radius[a], s.radius[b]);
+    if (rel > sc_.watchdog.max_overlap)
+      throw RuntimeFailure("watchdog: spheres " + std::to_string(s.id[static_cast<std::size_t>(a)]) + " and " +
+                           std::to_string(s.id[static_cast<std::size_t>(b)]) + " overlap by " + std::to_string(100 * rel) +
+                           " % of the smaller radius" + at + " (limit watchdog.max_overlap = " +
+                           std::to_string(100 * sc_.watchdog.max_overlap) +
+                           " %): loading too fast or time step too large (lower test.inertial_number or engine.time_step_factor)");
+  }
+  const dem::Energy& en = engine_->energy();
+  if (en.kinetic() > sc_.watchdog.max_kinetic_ratio * en.elastic())
+    throw RuntimeFailure("watchdog: kinetic energy " + std::to_string(en.kinetic()) + " J exceeds " +
+                         std::to_string(sc_.watchdog.max_kinetic_ratio) + " x the elastic energy " + std::to_string(en.elastic()) +
+                         " J" + at + ": the test is no longer quasi-static (loading too fast: lower test.inertial_number or strain_rate)");
+}
+
+// checkpoint.bin (written atomically: the previous one stays until the new one is complete):
+// the engine (dem/checkpoint.hpp), the lateral boundary's controller, the driver's counters and
+// output schedule, the time series so far and the ParaView series' steps.
+void Driver::write_checkpoint() {
+  check_health();
+  ArchiveWriter w;
+  w.put_tag("run");
+  w.put(static_cast<std::uint64_t>(sum_.spheres));
+  w.put(sum_.strain_rate);
+  dem::save_engine(*engine_, w);
+  boundary_->save(w);
+  w.put_tag("driver");
+  for (double v : {h0_, v0_, t0_, next_row_eps_, sum_.plate_speed, sum_.peak_phi_deg, sum_.peak_eps1, sum_.max_lateral_error,
+                   sum_.sigma1_at_start})
+    w.put(v);
+  w.put(step0_);
+  w.put(sum_.consolidation_steps);
+  w.put(static_cast<std::uint64_t>(sum_.snapshots));
+  w.put(stress_sum_);
+  w.put(static_cast<std::int64_t>(stress_count_));
+  w.put(earlier_seconds_ + std::chrono::duration<double>(Clock::now() - start_time_).count());
+  w.put(static_cast<std::uint64_t>(targets_.size()));
+  for (const SnapshotTarget& t : targets_) {
+    w.put(t.eps);
+    w.put(t.start);
+    w.put(t.label);
+    w.put(t.started);
+    w.put(t.written);
+    w.put(t.start_position);
+  }
+  w.put(series_->text());
+  w.put(paraview_.has_value());
+  if (paraview_) paraview_->save(w);
+  write_archive_file(out_ / "checkpoint.bin", kCheckpointKind, kCheckpointVersion, w);
+}
+
+void Driver::restore_checkpoint() {
+  const std::filesystem::path path = out_ / "checkpoint.bin";
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError("--resume: no checkpoint '" + path.string() + "' (a run writes one when shearing starts)");
+  ArchiveReader r = read_archive_file(path, kCheckpointKind, kCheckpointVersion);
+  r.expect_tag("run");
+  const std::uint64_t spheres = r.get_uint64();
+  const double rate = r.get_double();
+  if (spheres != sum_.spheres || rate != sum_.strain_rate)
+    throw InputError(path.string() + ": written by a run of another scenario (" + std::to_string(spheres) + " spheres at " +
+                     std::to_string(rate) + " 1/s; this one: " + std::to_string(sum_.spheres) + " at " +
+                     std::to_string(sum_.strain_rate) + " 1/s)");
+  engine_ = std::make_unique<dem::Engine>(dem::load_engine(r, opt_.threads));
+  boundary_->load(r);
+  r.expect_tag("driver");
+  for (double* v : {&h0_, &v0_, &t0_, &next_row_eps_, &sum_.plate_speed, &sum_.peak_phi_deg, &sum_.peak_eps1, &sum_.max_lateral_error,
+                    &sum_.sigma1_at_start})
+    *v = r.get_double();
+  step0_ = r.get_int64();
+  sum_.consolidation_steps = r.get_int64();
+  sum_.snapshots = static_cast<std::size_t>(r.get_uint64());
+  stress_sum_ = r.get<Vec3>();
+  stress_count_ = static_cast<long>(r.get_int64());
+  earlier_seconds_ = r.get_double();
+  const std::uint64_t targets = r.get_uint64();
+  if (targets > r.remaining()) r.fail(r.offset(), "driver: bad snapshot count");
+  targets_.clear();
+  for (std::uint64_t k = 0; k < targets; ++k) {
+    SnapshotTarget t;
+    t.eps = r.get_double();
+    t.start = r.get_double();
+    t.label = r.get_string();
+    t.started = r.get_bool();
+    t.written = r.get_bool();
+    t.start_position = r.get<Vec3Array>();
+    targets_.push_back(std::move(t));
+  }
+  try {
+    series_->restore(r.get_string());
+  } catch (const std::invalid_argument&) {
+    r.fail(r.offset(), "driver: the time series does not have this version's columns");
+  }
+  if (r.get_bool()) {
+    paraview_.emplace(out_ / "snapshots");
+    paraview_->load(r);
+  }
+  r.expect_end();
+  const auto& s = engine_->spheres();
+  std::iota(id_order_.begin(), id_order_.end(), std::size_t{0});
+  std::sort(id_order_.begin(), id_order_.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
+  log("resumed from %s at shear step %lld (eps1 = %.4f)\n", path.c_str(), static_cast<long long>(engine_->step_count() - step0_), eps1());
+}
+
 }  // namespace
 
 RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options) {
   validate(scenario);
+  const StopSignalHandlers handlers;
   Driver d(scenario, out, options);
   return d.run();
 }

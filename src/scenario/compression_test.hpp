@@ -22,6 +22,8 @@ struct RunOptions {
   int threads = 0;     // OpenMP threads of the engine (0: OpenMP's default)
   // Stops the run early after this many shearing steps (0: run to the final strain); for tests.
   std::int64_t max_steps = 0;
+  // Continue from `out`/checkpoint.bin (written by a run of the same scenario) instead of starting.
+  bool resume = false;
 };
 
 struct RunSummary {

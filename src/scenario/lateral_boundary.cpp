@@ -79,4 +79,15 @@ std::string ServoWalls::containment_problem(const dem::Engine& engine) const {
   return {};
 }
 
+// The wall indices come from add_walls() on the same scenario; only the integral terms evolve.
+void ServoWalls::save(ArchiveWriter& out) const {
+  out.put_tag("servo-walls");
+  for (double d : drift_) out.put(d);
+}
+
+void ServoWalls::load(ArchiveReader& in) {
+  in.expect_tag("servo-walls");
+  for (double& d : drift_) d = in.get_double();
+}
+
 }  // namespace gh::scenario

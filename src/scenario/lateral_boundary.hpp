@@ -8,8 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "core/archive.hpp"
 #include "core/geometry.hpp"
 #include "dem/engine.hpp"
+#include "scenario/output.hpp"
 
 namespace gh::scenario {
 
@@ -31,6 +33,12 @@ class LateralBoundary {
   virtual const std::vector<int>& axes() const = 0;
   // A grain that got out through the boundary, described for the error message; empty if none.
   virtual std::string containment_problem(const dem::Engine& engine) const = 0;
+  // The controller's state, for checkpoints: a boundary built from the same scenario and loaded
+  // continues exactly as the saved one would have.
+  virtual void save(ArchiveWriter& out) const = 0;
+  virtual void load(ArchiveReader& in) = 0;
+  // A deformable surface to draw next to the walls (the membrane); false if it has none.
+  virtual bool surface(SurfaceMesh&) const { return false; }
 };
 
 // Face area normal to `axis` of a box [m²].
@@ -57,6 +65,8 @@ class ServoWalls : public LateralBoundary {
   double stress(const dem::Engine& engine, int axis, const Box& current) const override;
   const std::vector<int>& axes() const override { return axes_; }
   std::string containment_problem(const dem::Engine& engine) const override;
+  void save(ArchiveWriter& out) const override;
+  void load(ArchiveReader& in) override;
 
  private:
   std::vector<int> axes_;

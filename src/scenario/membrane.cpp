@@ -231,4 +231,84 @@ std::string Membrane::containment_problem(const dem::Engine& engine) const {
   return {};
 }
 
+// Everything an update leaves behind: the faces (extents, loads, owner maps for the escape
+// check, candidate thresholds), the loaded spheres and the update count. The loads themselves are
+// the spheres' external forces, saved with the engine.
+void Membrane::save(ArchiveWriter& out) const {
+  out.put_tag("membrane");
+  out.put(updates_);
+  out.put(r_max_);
+  out.put(std::vector<std::uint64_t>(loaded_.begin(), loaded_.end()));
+  out.put(static_cast<std::uint64_t>(faces_.size()));
+  for (const Face& f : faces_) {
+    out.put(f.grid.lo);
+    out.put(f.grid.hi);
+    out.put(static_cast<std::int64_t>(f.n1));
+    out.put(static_cast<std::int64_t>(f.n2));
+    out.put(f.height);
+    out.put(f.surface);
+    out.put(f.owner);
+    out.put(f.mean_height);
+    out.put(f.normal_force);
+    out.put(f.area);
+    out.put(f.threshold);
+  }
+}
+
+void Membrane::load(ArchiveReader& in) {
+  in.expect_tag("membrane");
+  updates_ = in.get_int64();
+  r_max_ = in.get_double();
+  const auto loaded = in.get<std::vector<std::uint64_t>>();
+  loaded_.assign(loaded.begin(), loaded.end());
+  if (in.get_uint64() != faces_.size()) in.fail(in.offset(), "membrane: the checkpoint has another number of faces");
+  for (Face& f : faces_) {
+    f.grid.lo = in.get<Vec3>();
+    f.grid.hi = in.get<Vec3>();
+    f.n1 = static_cast<int>(in.get_int64());
+    f.n2 = static_cast<int>(in.get_int64());
+    in.get(f.height);
+    in.get(f.surface);
+    in.get(f.owner);
+    const auto cells = static_cast<std::size_t>(f.n1) * static_cast<std::size_t>(f.n2);
+    if (f.height.size() != cells || f.surface.size() != cells || f.owner.size() != cells)
+      in.fail(in.offset(), "membrane: grid arrays do not match the grid size");
+    f.mean_height = in.get_double();
+    f.normal_force = in.get_double();
+    f.area = in.get_double();
+    f.threshold = in.get_double();
+  }
+}
+
+bool Membrane::surface(SurfaceMesh& mesh) const {
+  if (updates_ == 0) return false;
+  constexpr int kStride = 4;
+  std::vector<Vec3> nodes;
+  std::vector<Eigen::Vector4i> quads;
+  for (const Face& f : faces_) {
+    const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
+    const int m1 = (f.n1 - 1) / kStride + 1, m2 = (f.n2 - 1) / kStride + 1;
+    const int base = static_cast<int>(nodes.size());
+    for (int a = 0; a < m1; ++a)
+      for (int b = 0; b < m2; ++b) {
+        const int j = std::min(f.n1 - 1, a * kStride), k = std::min(f.n2 - 1, b * kStride);
+        Vec3 p;
+        p[f.t1] = f.grid.lo[f.t1] + (j + 0.5) * c1;
+        p[f.t2] = f.grid.lo[f.t2] + (k + 0.5) * c2;
+        p[f.axis] = f.side * f.surface[static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k)];
+        nodes.push_back(p);
+      }
+    for (int a = 0; a + 1 < m1; ++a)
+      for (int b = 0; b + 1 < m2; ++b) {
+        const int n00 = base + a * m2 + b;
+        quads.emplace_back(n00, n00 + m2, n00 + m2 + 1, n00 + 1);
+      }
+  }
+  mesh.nodes.resize(3, static_cast<Eigen::Index>(nodes.size()));
+  for (std::size_t i = 0; i < nodes.size(); ++i) mesh.nodes.col(static_cast<Eigen::Index>(i)) = nodes[i];
+  mesh.faces.resize(4, static_cast<Eigen::Index>(quads.size()));
+  for (std::size_t i = 0; i < quads.size(); ++i) mesh.faces.col(static_cast<Eigen::Index>(i)) = quads[i];
+  return true;
+}
+
 }  // namespace gh::scenario

@@ -51,6 +51,10 @@ class Membrane : public LateralBoundary {
   double stress(const dem::Engine& engine, int axis, const Box& current) const override;
   const std::vector<int>& axes() const override { return axes_; }
   std::string containment_problem(const dem::Engine& engine) const override;
+  void save(ArchiveWriter& out) const override;
+  void load(ArchiveReader& in) override;
+  // The smoothed surface S of every face as quadrilaterals through every 4th cell centre.
+  bool surface(SurfaceMesh& mesh) const override;
 
   // One face's state after the last update.
   struct Face {

@@ -133,4 +133,23 @@ void ParaviewSeries::add(const std::string& stem, const SnapshotView& v) {
   }
 }
 
+void ParaviewSeries::save(ArchiveWriter& out) const {
+  out.put_tag("paraview-series");
+  for (const xdmf::Series* s : {&particles_, &walls_, &membrane_}) {
+    out.put(static_cast<std::uint64_t>(s->steps().size()));
+    for (const std::string& step : s->steps()) out.put(step);
+  }
+}
+
+void ParaviewSeries::load(ArchiveReader& in) {
+  in.expect_tag("paraview-series");
+  for (xdmf::Series* s : {&particles_, &walls_, &membrane_}) {
+    const std::uint64_t n = in.get_uint64();
+    if (n > in.remaining()) in.fail(in.offset(), "paraview series: bad step count");
+    std::vector<std::string> steps(static_cast<std::size_t>(n));
+    for (auto& step : steps) step = in.get_string();
+    s->restore(std::move(steps));
+  }
+}
+
 }  // namespace gh::scenario

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "core/geometry.hpp"
+#include "core/archive.hpp"
 #include "core/xdmf.hpp"
 #include "dem/spheres.hpp"
 
@@ -63,6 +64,9 @@ class ParaviewSeries {
  public:
   explicit ParaviewSeries(const std::filesystem::path& dir);
   void add(const std::string& stem, const SnapshotView& v);
+  // The series' steps, for checkpoints (the .h5 files are on disk already).
+  void save(ArchiveWriter& out) const;
+  void load(ArchiveReader& in);
 
  private:
   std::filesystem::path dir_;

@@ -58,6 +58,10 @@ void check(const Scenario& s, Problem&& problem) {
   if (!(s.servo.gain > 0 && s.servo.gain <= 1)) problem("servo.gain must lie in (0, 1]");
   if (!(s.servo.integral_steps >= 1)) problem("servo.integral_steps must be ≥ 1");
   if (!(s.servo.max_inertial_number > 0)) problem("servo.max_inertial_number must be > 0");
+  if (!(o.checkpoint_seconds >= 0)) problem("output.checkpoint_seconds must be ≥ 0 (0: not by time)");
+  if (o.checkpoint_steps < 0) problem("output.checkpoint_steps must be ≥ 0 (0: not by steps)");
+  if (!(s.watchdog.max_overlap > 0 && s.watchdog.max_overlap < 1)) problem("watchdog.max_overlap must lie in (0, 1)");
+  if (!(s.watchdog.max_kinetic_ratio > 0)) problem("watchdog.max_kinetic_ratio must be > 0");
   if (!(s.membrane.grid_spacing >= 0)) problem("membrane.grid_spacing must be ≥ 0 m (0: half the smallest radius)");
   if (!(s.membrane.smoothing >= 0)) problem("membrane.smoothing must be ≥ 0 m (0: d50)");
   if (s.membrane.update_interval < 1) problem("membrane.update_interval must be ≥ 1 step");
@@ -160,6 +164,12 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
     cfg.problem(source + ": output.vtk is now output.paraview (ParaView files are XDMF + HDF5)");
   }
   o.progress_seconds = out.number("progress_seconds", o.progress_seconds, Range::positive());
+  o.checkpoint_seconds = out.number("checkpoint_seconds", o.checkpoint_seconds, Range::non_negative());
+  o.checkpoint_steps = out.integer("checkpoint_steps", o.checkpoint_steps, 0);
+
+  auto wd = cfg.section("watchdog");
+  s.watchdog.max_overlap = wd.number("max_overlap", s.watchdog.max_overlap, {0.0, 1.0, true, true});
+  s.watchdog.max_kinetic_ratio = wd.number("max_kinetic_ratio", s.watchdog.max_kinetic_ratio, Range::positive());
 
   check(s, [&](const std::string& p) { cfg.problem(source + ": " + p); });
   cfg.finish();

@@ -62,6 +62,14 @@ struct MembraneSpec {
   int update_interval = 10;    // steps between load updates
 };
 
+// The numerical watchdog, checked at every time series row and before every checkpoint: NaN or
+// Inf in the state, an overlap beyond `max_overlap` of the smaller radius, kinetic energy above
+// `max_kinetic_ratio` × the elastic energy (no longer quasi-static), a sphere outside.
+struct WatchdogSpec {
+  double max_overlap = 0.2;        // [-]
+  double max_kinetic_ratio = 1.0;  // [-]
+};
+
 struct EngineSpec {
   double time_step_factor = 0.5;  // dt = factor · R_min·sqrt(ρ/E_c)
   double damping = 0.08;          // α of eq. 8
@@ -74,6 +82,10 @@ struct OutputSpec {
   double increment_window = 0.005;  // Δε1 of the snapshot displacement increments d [-]
   bool paraview = true;             // ParaView series (XDMF + HDF5) next to the CSV snapshots
   double progress_seconds = 5.0;    // a progress line every this many seconds
+  // Checkpoints (checkpoint.bin) while shearing: every this many seconds of wall time and/or
+  // every this many steps (0: not by that measure).
+  double checkpoint_seconds = 300.0;
+  long checkpoint_steps = 0;
 };
 
 struct Scenario {
@@ -86,6 +98,7 @@ struct Scenario {
   ConsolidationSpec consolidation;
   ServoSpec servo;
   MembraneSpec membrane;
+  WatchdogSpec watchdog;
   EngineSpec engine;
   OutputSpec output;
 };

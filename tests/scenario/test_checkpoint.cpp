@@ -1,0 +1,189 @@
+// Checkpoints of a compression test (issue 8): a run of 2N steps and a run stopped after N steps
+// and resumed give the same time series and snapshots to the last bit; so does a run killed with
+// SIGKILL at an arbitrary point after a checkpoint, or stopped by SIGTERM, and resumed with
+// `grainhodge run --resume DIR`. The numerical watchdog stops a run that is no longer quasi-static.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "scenario/compression_test.hpp"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+using namespace gh::scenario;
+
+namespace {
+
+const fs::path kPacking = fs::path(GH_SOURCE_DIR) / ".." / "shared" / "bench" / "packing_10k.csv";
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("gh_ckpt_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// A small membrane test (the default boundary, the one with the most controller state), with a
+// snapshot whose increment window starts before and ends after the middle of the run.
+std::string scenario_text(long checkpoint_steps) {
+  return "[specimen]\npacking = \"" + kPacking.string() +
+         "\"\nsub_box = [0.0, 0.0, 0.0, 0.0135, 0.027, 0.009]\n"
+         "[test]\nstrain_rate = 20.0\nfinal_strain = 0.008\n"
+         "[consolidation]\nfrictionless = false\nstress_tolerance = 0.05\nunbalanced = 0.05\n"
+         "[output]\ninterval_strain = 0.0005\nsnapshot_strains = [0.0, 0.006, 0.008]\nsnapshot_interval = 0.0\n"
+         "increment_window = 0.004\ncheckpoint_steps = " +
+         std::to_string(checkpoint_steps) + "\n";
+}
+
+Scenario scenario(const fs::path& dir, long checkpoint_steps) {
+  std::ofstream(dir / "s.toml") << scenario_text(checkpoint_steps);
+  return load_scenario(dir / "s.toml");
+}
+
+std::string file(const fs::path& p) { return fs::exists(p) ? gh::read_file(p) : std::string("<missing " + p.string() + ">"); }
+
+void expect_same_outputs(const fs::path& a, const fs::path& b) {
+  EXPECT_EQ(file(a / "timeseries.csv"), file(b / "timeseries.csv"));
+  for (const char* snap : {"eps_0.0060.csv", "eps_0.0080.csv"})
+    EXPECT_EQ(file(a / "snapshots" / snap), file(b / "snapshots" / snap)) << snap;
+}
+
+pid_t spawn_cli(const std::vector<std::string>& args) {
+  std::vector<std::string> full = {GH_CLI_PATH, "--quiet", "--threads", "1"};
+  full.insert(full.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : full) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Waits until the run has written a checkpoint after the one at ε1 = 0 (the file changes), then
+// a little longer so the kill lands between checkpoints.
+void wait_for_second_checkpoint(const fs::path& ckpt) {
+  using namespace std::chrono_literals;
+  const auto deadline = std::chrono::steady_clock::now() + 600s;
+  while (!fs::exists(ckpt) && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(fs::exists(ckpt));
+  const auto first = fs::last_write_time(ckpt);
+  while (fs::last_write_time(ckpt) == first && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  std::this_thread::sleep_for(150ms);
+}
+
+}  // namespace
+
+TEST(Checkpoint, RunStoppedAfterNStepsAndResumedEqualsRunOf2NSteps) {
+  const fs::path dir = scratch("lib");
+  const long n = 150;
+  const Scenario s = scenario(dir, n);
+  RunOptions whole{.quiet = true, .threads = 1, .max_steps = 2 * n};
+  run_compression(s, dir / "whole", whole);
+  RunOptions first{.quiet = true, .threads = 1, .max_steps = n};
+  run_compression(s, dir / "split", first);
+  RunOptions second{.quiet = true, .threads = 1, .max_steps = 2 * n, .resume = true};
+  const RunSummary r = run_compression(s, dir / "split", second);
+  EXPECT_EQ(r.shear_steps, 2 * n);
+  EXPECT_EQ(file(dir / "whole" / "timeseries.csv"), file(dir / "split" / "timeseries.csv"));
+  // 2N steps reach ε1 ≈ 0.0057 only: compare the latest checkpoint's engine instead of a late
+  // snapshot — resuming both and running to the end must then agree as well.
+  RunOptions finish{.quiet = true, .threads = 1, .resume = true};
+  run_compression(s, dir / "whole", finish);
+  run_compression(s, dir / "split", finish);
+  expect_same_outputs(dir / "whole", dir / "split");
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, KilledOrTerminatedRunResumesToTheSameResult) {
+  const fs::path dir = scratch("cli");
+  std::ofstream(dir / "s.toml") << scenario_text(40);
+  ASSERT_EQ(wait_exit(spawn_cli({"run", (dir / "s.toml").string(), "--out", (dir / "ref").string()})), 0);
+
+  // SIGKILL: nothing is flushed; the last checkpoint on disk is complete.
+  pid_t pid = spawn_cli({"run", (dir / "s.toml").string(), "--out", (dir / "killed").string()});
+  wait_for_second_checkpoint(dir / "killed" / "checkpoint.bin");
+  kill(pid, SIGKILL);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
+  EXPECT_FALSE(fs::exists(dir / "killed" / "summary.json"));
+  ASSERT_EQ(wait_exit(spawn_cli({"run", "--resume", (dir / "killed").string()})), 0);
+  expect_same_outputs(dir / "ref", dir / "killed");
+
+  // SIGTERM: the run writes a checkpoint, flushes and exits with the run-time failure code.
+  pid = spawn_cli({"run", (dir / "s.toml").string(), "--out", (dir / "term").string()});
+  wait_for_second_checkpoint(dir / "term" / "checkpoint.bin");
+  kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 1);
+  ASSERT_EQ(wait_exit(spawn_cli({"run", "--resume", (dir / "term").string()})), 0);
+  expect_same_outputs(dir / "ref", dir / "term");
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, ResumeWithoutACheckpointOrOfAnotherScenarioIsRefused) {
+  const fs::path dir = scratch("refuse");
+  const Scenario s = scenario(dir, 0);
+  fs::create_directories(dir / "empty");
+  EXPECT_THROW(run_compression(s, dir / "empty", {.quiet = true, .threads = 1, .resume = true}), gh::InputError);
+  run_compression(s, dir / "a", {.quiet = true, .threads = 1, .max_steps = 10});
+  Scenario other = s;
+  other.loading.strain_rate = 10.0;
+  try {
+    run_compression(other, dir / "a", {.quiet = true, .threads = 1, .resume = true});
+    ADD_FAILURE() << "resumed another scenario's run";
+  } catch (const gh::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("another scenario"), std::string::npos) << e.what();
+  }
+  // A corrupt checkpoint is named as such.
+  std::string bytes = gh::read_file(dir / "a" / "checkpoint.bin");
+  bytes[bytes.size() / 2] ^= 0x40;
+  std::ofstream(dir / "a" / "checkpoint.bin", std::ios::binary) << bytes;
+  try {
+    run_compression(s, dir / "a", {.quiet = true, .threads = 1, .resume = true});
+    ADD_FAILURE() << "resumed from a corrupt checkpoint";
+  } catch (const gh::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Watchdog, OverlapBeyondTheLimitStopsTheRunNamingTheSpheres) {
+  const fs::path dir = scratch("watchdog");
+  Scenario s = scenario(dir, 0);
+  // The consolidated specimen's largest overlaps are ~1-2 % of a radius (docs/specimen.md):
+  // a limit of 0.1 % must fire at once, naming the pair and the step.
+  s.watchdog.max_overlap = 0.001;
+  try {
+    run_compression(s, dir / "run", {.quiet = true, .threads = 1});
+    ADD_FAILURE() << "the watchdog did not fire";
+  } catch (const gh::RuntimeFailure& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("watchdog: spheres "), std::string::npos) << m;
+    EXPECT_NE(m.find("overlap by"), std::string::npos) << m;
+    EXPECT_NE(m.find("at shear step 0"), std::string::npos) << m;
+  }
+  // Nothing unhealthy is ever checkpointed: the check runs before every checkpoint.
+  EXPECT_FALSE(fs::exists(dir / "run" / "checkpoint.bin"));
+  fs::remove_all(dir);
+}
