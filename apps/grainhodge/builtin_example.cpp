@@ -29,16 +29,19 @@ d_min = 1.25e-3
 d_max = 3.75e-3
 )";
 
-constexpr const char* kScenario = R"(# Built-in example: plane strain compression with rigid servo walls
+constexpr const char* kScenario = R"(# Built-in example: plane strain compression with the flexible membrane
 [specimen]
 packing = "specimen/specimen.csv"
 
 [test]
 type = "plane_strain"
-lateral_boundary = "servo_walls"
+lateral_boundary = "membrane"
 confining_stress = 200e3
 strain_rate = 5.0
 final_strain = 0.10
+
+[consolidation]
+frictionless = false  # the generator made and relaxed the specimen at 200 kPa
 
 [output]
 interval_strain = 0.001
