@@ -140,8 +140,13 @@ std::string number_problem(std::string_view field, NumberParse why) {
 
 std::string quote(std::string_view field) {
   constexpr std::size_t kMax = 80;
-  if (field.size() <= kMax) return "'" + std::string(field) + "'";
-  return "'" + std::string(field.substr(0, kMax)) + "...' (" + std::to_string(field.size()) + " characters)";
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "'" + std::string(...).
+  std::string out(1, '\'');
+  out.append(field.substr(0, kMax));
+  if (field.size() <= kMax) return out += '\'';
+  out += "...' (";
+  out += std::to_string(field.size());
+  return out += " characters)";
 }
 
 std::string_view trim_line(std::string_view line) {
