@@ -38,10 +38,10 @@ fs::path scratch(const std::string& name) {
 
 // A small membrane test (the default boundary, the one with the most controller state), with a
 // snapshot whose increment window starts before and ends after the middle of the run.
-std::string scenario_text(long checkpoint_steps) {
+std::string scenario_text(long checkpoint_steps, double final_strain = 0.008) {
   return "[specimen]\npacking = \"" + kPacking.string() +
          "\"\nsub_box = [0.0, 0.0, 0.0, 0.0135, 0.027, 0.009]\n"
-         "[test]\nstrain_rate = 20.0\nfinal_strain = 0.008\n"
+         "[test]\nstrain_rate = 20.0\nfinal_strain = " + std::to_string(final_strain) + "\n"
          "[consolidation]\nfrictionless = false\nstress_tolerance = 0.05\nunbalanced = 0.05\n"
          "[output]\ninterval_strain = 0.0005\nsnapshot_strains = [0.0, 0.006, 0.008]\nsnapshot_interval = 0.0\n"
          "increment_window = 0.004\ncheckpoint_steps = " +
@@ -82,16 +82,15 @@ int wait_exit(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-// Waits until the run has written a checkpoint after the one at ε1 = 0 (the file changes), then
-// a little longer so the kill lands between checkpoints.
+// Waits until the run has written a checkpoint after the one at ε1 = 0 (the file changes): the
+// signal then lands somewhere between that checkpoint and the next.
 void wait_for_second_checkpoint(const fs::path& ckpt) {
   using namespace std::chrono_literals;
   const auto deadline = std::chrono::steady_clock::now() + 600s;
   while (!fs::exists(ckpt) && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
   ASSERT_TRUE(fs::exists(ckpt));
   const auto first = fs::last_write_time(ckpt);
-  while (fs::last_write_time(ckpt) == first && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
-  std::this_thread::sleep_for(150ms);
+  while (fs::last_write_time(ckpt) == first && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
 }
 
 }  // namespace
@@ -119,7 +118,8 @@ TEST(Checkpoint, RunStoppedAfterNStepsAndResumedEqualsRunOf2NSteps) {
 
 TEST(Checkpoint, KilledOrTerminatedRunResumesToTheSameResult) {
   const fs::path dir = scratch("cli");
-  std::ofstream(dir / "s.toml") << scenario_text(40);
+  // To ε1 = 3 % (≈ 1 600 steps, checkpoints every 40): long enough that the signal arrives mid-run.
+  std::ofstream(dir / "s.toml") << scenario_text(40, 0.03);
   ASSERT_EQ(wait_exit(spawn_cli({"run", (dir / "s.toml").string(), "--out", (dir / "ref").string()})), 0);
 
   // SIGKILL: nothing is flushed; the last checkpoint on disk is complete.
