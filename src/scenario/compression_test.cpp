@@ -78,7 +78,8 @@ class StopSignalHandlers {
 };
 
 constexpr const char* kCheckpointKind = "grainhodge-checkpoint";
-constexpr std::uint64_t kCheckpointVersion = 1;
+// Version 2: a phase flag after the run's identity, so checkpoints are written during consolidation.
+constexpr std::uint64_t kCheckpointVersion = 2;
 
 // The spheres lying wholly inside `box`.
 specimen::Packing cut(const specimen::Packing& p, const Box& box) {
@@ -161,23 +162,31 @@ class Driver {
   }
   Box current_box() const;
   void consolidate();
-  std::int64_t consolidate_stage(const char* what);
+  void consolidate_stage(const char* what);
+  bool checkpoint_due(Clock::time_point last) const;
   void begin_shear();
   void shear_loop();
   void write_checkpoint();
   void restore_checkpoint();
+  void restore_shear_state(ArchiveReader& r);
   void check_health() const;
   void set_plate_targets(bool all_servo);
   void output_row();
   void handle_snapshots();
   void write_snapshot(SnapshotTarget& t);
-  double eps1() const { return (h0_ - current_box().size()[1]) / h0_; }
+  double eps1() const { return shearing_ ? (h0_ - current_box().size()[1]) / h0_ : 0.0; }
   double stress(int axis) const;  // mean normal stress on the faces normal to axis [Pa]
 
   const Scenario& sc_;
   std::filesystem::path out_;
   RunOptions opt_;
   RunSummary sum_;
+  // Consolidation runs in stages (0: frictionless, when configured; 1: the test material); a
+  // checkpoint during consolidation records the stage and the steps done in it.
+  bool shearing_ = false;
+  int consolidation_stage_ = 0;
+  std::int64_t stage_steps_ = 0;
+  Clock::time_point last_checkpoint_;
   std::unique_ptr<dem::Engine> engine_;
   std::unique_ptr<LateralBoundary> boundary_;
   std::optional<MembraneParams> membrane_params_;
@@ -303,9 +312,9 @@ RunSummary Driver::run() {
       to_string(sc_.type).c_str(), boundary_->name().c_str(), sum_.spheres, sum_.d50 * 1e3, sum_.time_step,
       sum_.strain_rate, sum_.inertial_number);
 
-  if (opt_.resume) {
-    restore_checkpoint();
-  } else {
+  last_checkpoint_ = Clock::now();
+  if (opt_.resume) restore_checkpoint();
+  if (!shearing_) {
     consolidate();
     begin_shear();
     write_checkpoint();  // at ε1 = 0: a stopped run never has to consolidate again
@@ -346,32 +355,55 @@ RunSummary Driver::run() {
   return sum_;
 }
 
+// Resumable: a run restored from a checkpoint written during consolidation continues in the
+// stage and at the step it was stopped (the engine's material is part of the checkpoint).
 void Driver::consolidate() {
-  const ConsolidationSpec& c = sc_.consolidation;
-  if (c.frictionless) {
-    // Stage 1 as the packing was made: no friction and no rolling resistance, so the grains
-    // slide into a dense arrangement instead of arching behind the walls (a cut specimen starts
-    // with gaps at its faces).
-    dem::Material smooth = sc_.material;
-    smooth.friction_angle = 0.0;
-    smooth.rolling_limit = 0.0;
-    engine_->set_material(smooth);
-    sum_.consolidation_steps += consolidate_stage("frictionless");
-    engine_->set_material(sc_.material);
+  if (consolidation_stage_ == 0) {
+    if (sc_.consolidation.frictionless) {
+      // Stage 0 as the packing was made: no friction and no rolling resistance, so the grains
+      // slide into a dense arrangement instead of arching behind the walls (a cut specimen starts
+      // with gaps at its faces).
+      if (stage_steps_ == 0) {
+        dem::Material smooth = sc_.material;
+        smooth.friction_angle = 0.0;
+        smooth.rolling_limit = 0.0;
+        engine_->set_material(smooth);
+      }
+      consolidate_stage("frictionless");
+      engine_->set_material(sc_.material);
+    }
+    consolidation_stage_ = 1;
+    stage_steps_ = 0;
   }
-  sum_.consolidation_steps += consolidate_stage("with friction");
+  consolidate_stage("with friction");
 }
 
-std::int64_t Driver::consolidate_stage(const char* what) {
+bool Driver::checkpoint_due(Clock::time_point last) const {
+  const OutputSpec& o = sc_.output;
+  const std::int64_t steps = shearing_ ? engine_->step_count() - step0_ : engine_->step_count();
+  return (o.checkpoint_steps > 0 && steps % o.checkpoint_steps == 0) ||
+         (o.checkpoint_seconds > 0 && std::chrono::duration<double>(Clock::now() - last).count() > o.checkpoint_seconds);
+}
+
+void Driver::consolidate_stage(const char* what) {
   const ConsolidationSpec& c = sc_.consolidation;
   const double sc = sc_.loading.confining_stress;
-  for (std::int64_t k = 1; k <= c.max_steps; ++k) {
+  while (stage_steps_ < c.max_steps) {
     set_plate_targets(true);
     boundary_->before_step(*engine_, current_box());
     engine_->step();
-    if (pending_stop_signal())
-      throw RuntimeFailure("stopped by a signal during consolidation (no checkpoint exists before shearing starts; "
-                           "the next run consolidates again)");
+    const std::int64_t k = ++stage_steps_;
+    ++sum_.consolidation_steps;
+    const int signal = pending_stop_signal();
+    const bool stop_for_test = opt_.max_consolidation_steps > 0 && sum_.consolidation_steps >= opt_.max_consolidation_steps;
+    if (signal || stop_for_test || checkpoint_due(last_checkpoint_)) {
+      write_checkpoint();
+      last_checkpoint_ = Clock::now();
+    }
+    if (signal || stop_for_test)
+      throw RuntimeFailure(std::string("stopped by ") + (stop_for_test ? "RunOptions::max_consolidation_steps" : signal == SIGINT ? "SIGINT" : "SIGTERM") +
+                           " during consolidation (" + what + ", step " + std::to_string(k) +
+                           "); checkpoint written: continue with 'grainhodge run --resume " + out_.string() + "'");
     if (k % 50 != 0) continue;
     // Every face at σc (the plates each on its own), and the grains at rest.
     const Box b = current_box();
@@ -389,7 +421,7 @@ std::int64_t Driver::consolidate_stage(const char* what) {
       const double e = (b.volume() - solid_volume_) / solid_volume_;
       log("consolidation (%s): done after %lld steps (worst wall stress error %.2f %%, void ratio %.4f)\n", what,
           static_cast<long long>(k), 100 * worst, e);
-      return k;
+      return;
     }
   }
   throw RuntimeFailure("consolidation (" + std::string(what) + ") to " + std::to_string(sc / 1e3) + " kPa did not converge in " +
@@ -412,6 +444,7 @@ void Driver::begin_shear() {
       w[static_cast<std::size_t>(k)].control = dem::Wall::Control::Velocity;
       w[static_cast<std::size_t>(k)].velocity = 0.0;
     }
+  shearing_ = true;
   // ε1 = 0: displacements, rotations, time and energies count from here.
   engine_->spheres_mutable().reset_reference();
   engine_->reset_energy();
@@ -440,7 +473,6 @@ void Driver::shear_loop() {
   const double final_strain = sc_.loading.final_strain;
   const auto loop_start = Clock::now();
   const std::int64_t loop_step0 = engine_->step_count();
-  auto last_checkpoint = loop_start;
   while (eps1() < final_strain) {
     if (opt_.max_steps > 0 && engine_->step_count() - step0_ >= opt_.max_steps) break;
     boundary_->before_step(*engine_, current_box());
@@ -452,11 +484,9 @@ void Driver::shear_loop() {
     if (e >= next_row_eps_ || e >= final_strain) output_row();
     const auto now = Clock::now();
     const int signal = pending_stop_signal();
-    const bool by_steps = o.checkpoint_steps > 0 && (engine_->step_count() - step0_) % o.checkpoint_steps == 0;
-    const bool by_time = o.checkpoint_seconds > 0 && std::chrono::duration<double>(now - last_checkpoint).count() > o.checkpoint_seconds;
-    if (by_steps || by_time || signal) {
+    if (signal || checkpoint_due(last_checkpoint_)) {
       write_checkpoint();
-      last_checkpoint = Clock::now();
+      last_checkpoint_ = Clock::now();
     }
     if (signal)
       throw RuntimeFailure(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " at shear step " +
@@ -577,8 +607,8 @@ void Driver::output_row() {
 // checkpoint on disk is always of a healthy state.
 void Driver::check_health() const {
   const auto& s = engine_->spheres();
-  const long long step = static_cast<long long>(engine_->step_count() - step0_);
-  const std::string at = " at shear step " + std::to_string(step) + " (eps1 = " + std::to_string(eps1()) + ")";
+  const std::string at = shearing_ ? " at shear step " + std::to_string(engine_->step_count() - step0_) + " (eps1 = " + std::to_string(eps1()) + ")"
+                                   : " at consolidation step " + std::to_string(sum_.consolidation_steps);
   for (Eigen::Index i = 0; i < s.position.cols(); ++i)
     if (!s.position.col(i).allFinite() || !s.velocity.col(i).allFinite() || !s.angular_velocity.col(i).allFinite())
       throw RuntimeFailure("watchdog: NaN or Inf in the position or velocity of sphere " + std::to_string(s.id[static_cast<std::size_t>(i)]) +
@@ -596,8 +626,10 @@ void Driver::check_health() const {
                            std::to_string(100 * sc_.watchdog.max_overlap) +
                            " %): loading too fast or time step too large (lower test.inertial_number or engine.time_step_factor)");
   }
+  // Quasi-static is a requirement of the test, not of consolidation, where a cut specimen's grains
+  // fall into the gaps at its faces.
   const dem::Energy& en = engine_->energy();
-  if (en.kinetic() > sc_.watchdog.max_kinetic_ratio * en.elastic())
+  if (shearing_ && en.kinetic() > sc_.watchdog.max_kinetic_ratio * en.elastic())
     throw RuntimeFailure("watchdog: kinetic energy " + std::to_string(en.kinetic()) + " J exceeds " +
                          std::to_string(sc_.watchdog.max_kinetic_ratio) + " x the elastic energy " + std::to_string(en.elastic()) +
                          " J" + at + ": the test is no longer quasi-static (loading too fast: lower test.inertial_number or strain_rate)");
@@ -612,8 +644,18 @@ void Driver::write_checkpoint() {
   w.put_tag("run");
   w.put(static_cast<std::uint64_t>(sum_.spheres));
   w.put(sum_.strain_rate);
+  w.put(shearing_);
   dem::save_engine(*engine_, w);
   boundary_->save(w);
+  if (!shearing_) {
+    w.put_tag("consolidation");
+    w.put(static_cast<std::int64_t>(consolidation_stage_));
+    w.put(stage_steps_);
+    w.put(sum_.consolidation_steps);
+    w.put(earlier_seconds_ + std::chrono::duration<double>(Clock::now() - start_time_).count());
+    write_archive_file(out_ / "checkpoint.bin", kCheckpointKind, kCheckpointVersion, w);
+    return;
+  }
   w.put_tag("driver");
   for (double v : {h0_, v0_, t0_, next_row_eps_, sum_.plate_speed, sum_.peak_phi_deg, sum_.peak_eps1, sum_.max_lateral_error,
                    sum_.sigma1_at_start})
@@ -651,8 +693,31 @@ void Driver::restore_checkpoint() {
     throw InputError(path.string() + ": written by a run of another scenario (" + std::to_string(spheres) + " spheres at " +
                      std::to_string(rate) + " 1/s; this one: " + std::to_string(sum_.spheres) + " at " +
                      std::to_string(sum_.strain_rate) + " 1/s)");
+  shearing_ = r.get_bool();
   engine_ = std::make_unique<dem::Engine>(dem::load_engine(r, opt_.threads));
   boundary_->load(r);
+  if (shearing_) {
+    restore_shear_state(r);
+  } else {
+    r.expect_tag("consolidation");
+    const std::int64_t stage = r.get_int64();
+    if (stage != 0 && stage != 1) r.fail(r.offset(), "consolidation: bad stage");
+    consolidation_stage_ = static_cast<int>(stage);
+    stage_steps_ = r.get_int64();
+    sum_.consolidation_steps = r.get_int64();
+    earlier_seconds_ = r.get_double();
+    r.expect_end();
+  }
+  const auto& s = engine_->spheres();
+  std::iota(id_order_.begin(), id_order_.end(), std::size_t{0});
+  std::sort(id_order_.begin(), id_order_.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
+  if (shearing_)
+    log("resumed from %s at shear step %lld (eps1 = %.4f)\n", path.c_str(), static_cast<long long>(engine_->step_count() - step0_), eps1());
+  else
+    log("resumed from %s during consolidation (step %lld)\n", path.c_str(), static_cast<long long>(sum_.consolidation_steps));
+}
+
+void Driver::restore_shear_state(ArchiveReader& r) {
   r.expect_tag("driver");
   for (double* v : {&h0_, &v0_, &t0_, &next_row_eps_, &sum_.plate_speed, &sum_.peak_phi_deg, &sum_.peak_eps1, &sum_.max_lateral_error,
                     &sum_.sigma1_at_start})
@@ -686,10 +751,6 @@ void Driver::restore_checkpoint() {
     paraview_->load(r);
   }
   r.expect_end();
-  const auto& s = engine_->spheres();
-  std::iota(id_order_.begin(), id_order_.end(), std::size_t{0});
-  std::sort(id_order_.begin(), id_order_.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
-  log("resumed from %s at shear step %lld (eps1 = %.4f)\n", path.c_str(), static_cast<long long>(engine_->step_count() - step0_), eps1());
 }
 
 }  // namespace

@@ -22,6 +22,9 @@ struct RunOptions {
   int threads = 0;     // OpenMP threads of the engine (0: OpenMP's default)
   // Stops the run early after this many shearing steps (0: run to the final strain); for tests.
   std::int64_t max_steps = 0;
+  // Stops during consolidation after this many consolidation steps, writing a checkpoint and
+  // throwing RuntimeFailure as a stop signal would (0: never); for tests.
+  std::int64_t max_consolidation_steps = 0;
   // Continue from `out`/checkpoint.bin (written by a run of the same scenario) instead of starting.
   bool resume = false;
 };

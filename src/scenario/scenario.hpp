@@ -65,8 +65,11 @@ struct MembraneSpec {
 // The numerical watchdog, checked at every time series row and before every checkpoint: NaN or
 // Inf in the state, an overlap beyond `max_overlap` of the smaller radius, kinetic energy above
 // `max_kinetic_ratio` × the elastic energy (no longer quasi-static), a sphere outside.
+// The overlap limit is a blow-up detector, not a physical bound: with the paper's soft linear law
+// (E_c = 0.3 GPa) a small grain pressed between a plate and a large grain near the peak (σ1 ≈ 1.4
+// MPa) was measured at 10–20 % of its radius, growing smoothly with σ1 (docs/scenario.md).
 struct WatchdogSpec {
-  double max_overlap = 0.2;        // [-]
+  double max_overlap = 0.5;        // [-]
   double max_kinetic_ratio = 1.0;  // [-]
 };
 

@@ -116,6 +116,36 @@ TEST(Checkpoint, RunStoppedAfterNStepsAndResumedEqualsRunOf2NSteps) {
   fs::remove_all(dir);
 }
 
+// Consolidation is checkpointed too: stopped during its frictionless stage and resumed, a run gives
+// the same consolidation (step count, material switch) and the same time series to the last bit.
+TEST(Checkpoint, RunStoppedDuringConsolidationResumesToTheSameResult) {
+  const fs::path dir = scratch("consolidation");
+  Scenario s = scenario(dir, 0);
+  s.consolidation.frictionless = true;
+  const RunOptions whole{.quiet = true, .threads = 1, .max_steps = 100};
+  const RunSummary ref = run_compression(s, dir / "whole", whole);
+  // Stop in the frictionless stage, and once more 20 steps before the end, inside the second stage
+  // (a stage is checked for convergence every 50 steps, so the second one lasts at least 50).
+  const std::int64_t first = 70, second = ref.consolidation_steps - 20;
+  ASSERT_GT(second, first + 50);
+  for (std::int64_t at : {first, second}) {
+    RunOptions part{.quiet = true, .threads = 1, .max_consolidation_steps = at, .resume = at != first};
+    try {
+      run_compression(s, dir / "split", part);
+      ADD_FAILURE() << "did not stop during consolidation";
+    } catch (const gh::RuntimeFailure& e) {
+      EXPECT_NE(std::string(e.what()).find("during consolidation"), std::string::npos) << e.what();
+    }
+    ASSERT_TRUE(fs::exists(dir / "split" / "checkpoint.bin"));
+    EXPECT_FALSE(fs::exists(dir / "split" / "timeseries.csv"));
+  }
+  const RunSummary resumed = run_compression(s, dir / "split", {.quiet = true, .threads = 1, .max_steps = 100, .resume = true});
+  EXPECT_EQ(resumed.consolidation_steps, ref.consolidation_steps);
+  EXPECT_EQ(file(dir / "whole" / "timeseries.csv"), file(dir / "split" / "timeseries.csv"));
+  EXPECT_EQ(file(dir / "whole" / "snapshots" / "eps_0.0000.csv"), file(dir / "split" / "snapshots" / "eps_0.0000.csv"));
+  fs::remove_all(dir);
+}
+
 TEST(Checkpoint, KilledOrTerminatedRunResumesToTheSameResult) {
   const fs::path dir = scratch("cli");
   // To ε1 = 3 % (≈ 1 600 steps, checkpoints every 40): long enough that the signal arrives mid-run.

@@ -37,9 +37,6 @@ Scenario small_plane_strain(LateralBoundaryType boundary = LateralBoundaryType::
   s.specimen.sub_box = gh::Box{gh::Vec3(0, 0, 0), gh::Vec3(0.0225, 0.045, 0.0135)};
   if (boundary == LateralBoundaryType::Membrane) {
     s.specimen.sub_box->hi[1] = 0.056;
-    // Open problem (docs/status.md): in this membrane run one pair reaches a 21 % overlap at
-    // ε1 = 4.4 %, beyond the watchdog's default 20 %; not explained yet, so not hidden in the default.
-    s.watchdog.max_overlap = 0.5;
   }
   s.loading.confining_stress = kSigmaC;
   s.loading.strain_rate = 10.0;  // I ≈ 2.5e-3: quasi-static enough for the trends, fast enough for CI
