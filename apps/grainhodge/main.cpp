@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 
 #include "command.hpp"
@@ -19,6 +20,9 @@ int main(int argc, char** argv) {
   CLI::App app{"grainhodge: discrete element simulation of sand and Helmholtz-Hodge analysis of its motion"};
   app.set_version_flag("--version", std::string("grainhodge ") + GH_VERSION);
   app.require_subcommand(1);
+  // Past a file-size limit (ulimit -f) a write would kill us with SIGXFSZ; ignored, it fails with
+  // EFBIG instead, which the writers report like a full disk: a clear error, earlier files intact.
+  std::signal(SIGXFSZ, SIG_IGN);
   gh::cli::Global global;
   app.add_option("--threads", global.threads, "number of OpenMP threads (0: OpenMP default)")
       ->check(CLI::NonNegativeNumber);

@@ -28,8 +28,8 @@ template <class Problem>
 void check(const Scenario& s, Problem&& problem) {
   if (s.specimen.packing.empty())
     problem("specimen.packing is required (an x,y,z,r CSV with a '# box' line)");
-  else if (!std::filesystem::is_regular_file(s.specimen.packing))
-    problem("specimen.packing: no such file '" + s.specimen.packing.string() + "'");
+  else if (std::error_code ec; !std::filesystem::is_regular_file(s.specimen.packing, ec))
+    problem("specimen.packing: no such file '" + s.specimen.packing.string() + "'" + (ec ? " (" + ec.message() + ")" : ""));
   if (s.specimen.sub_box && !s.specimen.sub_box->valid())
     problem("specimen.sub_box: each upper bound must exceed the lower (x0 y0 z0 x1 y1 z1)");
   const LoadingSpec& l = s.loading;
@@ -177,7 +177,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
-  if (!std::filesystem::is_regular_file(file)) throw InputError("scenario file '" + file.string() + "' not found");
+  if (std::error_code ec; !std::filesystem::is_regular_file(file, ec))
+    throw InputError("scenario file '" + file.string() + "' not found" + (ec ? " (" + ec.message() + ")" : ""));
   return parse_scenario(read_file(file), file.string(), file.parent_path());
 }
 

@@ -5,14 +5,18 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <string>
 
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "../core/xdmf_check.hpp"
 #include "../mesh/clouds.hpp"
+#include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
 
@@ -149,6 +153,55 @@ TEST(HhdCli, BadInputExitsWithCode2) {
   EXPECT_EQ(run("hhd --mesh regular --no-virtual" + input("nor.csv", "x,y,z,dx,dy,dz\n0,0,0,0,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n0,0,1,0,0,0\n") + out), 2);
   EXPECT_EQ(run("hhd --no-virtual --virtual-spacing 0.1" + input("ok.csv", "x,y,z,dx,dy,dz\n0,0,0,0,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n0,0,1,0,0,0\n") + out), 2);
   EXPECT_EQ(run("hhd --input " + (dir / "missing.csv").string() + out), 2);
+}
+
+// A full disk mid-way through the outputs, simulated by a file-size limit (RLIMIT_FSIZE: write()
+// fails with EFBIG, as it fails with ENOSPC on a full disk; the program ignores SIGXFSZ). The limit
+// lets the new nodes.csv through and stops cells.csv: exit code 1 naming cells.csv, and every file
+// of the folder is either the earlier run's or the new run's complete version, no temporary left.
+TEST(HhdCli, DiskFullMidwayLeavesEveryFileOldOrNewAndNamesTheFile) {
+  const fs::path dir = scratch("diskfull");
+  write(dir / "a.csv", snapshot_csv(9));
+  write(dir / "b.csv", snapshot_csv(12));
+  ASSERT_EQ(run("hhd --no-virtual --input " + (dir / "a.csv").string() + " --out " + (dir / "out").string()), 0);
+  ASSERT_EQ(run("hhd --no-virtual --input " + (dir / "b.csv").string() + " --out " + (dir / "ref").string()), 0);
+  const auto size = [&](const char* name) { return fs::file_size(dir / "ref" / name); };
+  ASSERT_LT(size("nodes.csv"), size("cells.csv"));
+  std::map<std::string, std::string> old_files;
+  for (const auto& e : fs::directory_iterator(dir / "out")) old_files[e.path().filename().string()] = read_file(e.path());
+  ASSERT_EQ(old_files.size(), 5u);  // nodes.csv cells.csv mesh.xdmf mesh.h5 summary.json
+
+  const rlim_t limit = static_cast<rlim_t>(size("nodes.csv") + 1);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const rlimit rl{limit, limit};
+    const int err = ::open((dir / "stderr.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (::setrlimit(RLIMIT_FSIZE, &rl) != 0 || err < 0 || ::dup2(err, 2) < 0) ::_exit(99);
+    ::execl(GH_CLI_PATH, GH_CLI_PATH, "--quiet", "hhd", "--no-virtual", "--input", (dir / "b.csv").c_str(), "--out",
+            (dir / "out").c_str(), static_cast<char*>(nullptr));
+    ::_exit(98);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string message = read_file(dir / "stderr.txt");
+  EXPECT_NE(message.find("cannot write " + (dir / "out" / "cells.csv").string()), std::string::npos) << message;
+  EXPECT_NE(message.find("File too large"), std::string::npos) << message;
+
+  std::size_t replaced = 0;
+  for (const auto& e : fs::directory_iterator(dir / "out")) {
+    const std::string name = e.path().filename().string();
+    ASSERT_EQ(old_files.count(name), 1u) << "left behind: " << name;
+    const std::string now = read_file(e.path());
+    if (now != old_files[name]) {
+      EXPECT_EQ(now, read_file(dir / "ref" / name)) << name << " is neither the old nor the new file";
+      ++replaced;
+    }
+  }
+  EXPECT_EQ(replaced, 1u);  // nodes.csv; cells.csv and everything after it are the earlier run's
+  EXPECT_EQ(read_file(dir / "out" / "cells.csv"), old_files["cells.csv"]);
 }
 
 }  // namespace
