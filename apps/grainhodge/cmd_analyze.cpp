@@ -18,6 +18,7 @@ struct AnalyzeArgs {
   std::string vortex_kinds = "both";
   double max_angle_deg = 10.0;
   double min_contrast = 2.0;
+  bool no_clip = false;
 };
 
 void add_analyze(CLI::App& app, gh::cli::Global& global) {
@@ -33,6 +34,8 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--slice-thickness", args->slice_thickness, "thickness of the mid-depth slice in m (default 5*d50)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--slice-centre", args->slice_centre, "depth z of the slice's mid-plane in m (default: mid-depth)");
+  cmd->add_flag("--no-clip", args->no_clip,
+               "give values to every averaging cell of the box, also those outside the grains' envelope");
   cmd->add_option("--d50", args->d50, "mean grain diameter in m (default: mass median of the first snapshot)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--vortex-kind", args->vortex_kinds, "vortex centres used by the precursor: both, right or left")
@@ -50,6 +53,7 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
     if (args->cell_step > 0) o.cell_step = args->cell_step;
     if (args->slice_thickness > 0) o.slice_thickness = args->slice_thickness;
     o.slice_centre = args->slice_centre;
+    o.clip_to_material = !args->no_clip;
     o.right_vortices = args->vortex_kinds != "left";
     o.left_vortices = args->vortex_kinds != "right";
     o.match.max_angle_difference = args->max_angle_deg * std::numbers::pi / 180.0;

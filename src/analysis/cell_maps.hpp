@@ -27,7 +27,10 @@ struct CellMapOptions {
   double cell_step = 0.0;              // s, m (> 0)
   double slice_thickness = 0.0;        // t, m (> 0)
   std::optional<double> slice_centre;  // z of the slice's mid-plane, m; default: the box's mid-depth
-  static CellMapOptions paper(double d50) { return {5.0 * d50, d50, 5.0 * d50, std::nullopt}; }
+  // Only cells inside the grains' envelope get values (see compute_cell_maps); off, every cell of the
+  // grid does, wherever the grains are.
+  bool clip_to_material = true;
+  static CellMapOptions paper(double d50) { return {5.0 * d50, d50, 5.0 * d50, std::nullopt, true}; }
 };
 
 // Arrays are nx × ny; NaN marks a cell where the quantity is undefined (no solid, no centre, ...).
@@ -39,10 +42,16 @@ struct CellMaps {
   Eigen::ArrayXXd rotation;               // mean |rot| in rad, weighted by each sphere's volume in the cell
   Eigen::ArrayXXd coordination;           // mean contacts of spheres whose centre lies in the cell
   Eigen::ArrayXXd coordination_no_rattlers;  // the same over spheres with >= kMinContactsNonRattler contacts
+  int cells_outside = 0;                  // cells left undefined (NaN) as outside the grains' envelope
 };
 
-// The cells lie wholly inside the box (the cell grid is centred in it). InputError if the options are
-// not positive, the slice leaves the box, or not even one cell fits.
+// The cells lie wholly inside the box (the cell grid is centred in it); with `clip_to_material` the
+// grid reaches in x beyond the box to grains that bulge out of it by more than a largest diameter,
+// and a cell has to lie inside the grains' envelope: for every thin strip of heights it spans, the
+// grains of the slice reach beyond the cell on both sides in x. Behind a membrane the specimen
+// bulges and its blocks slide sideways, so the box (the membrane's mean positions) holds cells with
+// little or no solid whose void ratio means nothing; they are NaN like cells without solid.
+// InputError if the options are not positive, the slice leaves the box, or not even one cell fits.
 CellMaps compute_cell_maps(const Snapshot& snapshot, const CellMapOptions& options);
 
 struct Coordination {

@@ -77,6 +77,7 @@ CellMapOptions cell_options(const AnalysisOptions& o, double d50) {
   if (o.cell_step) c.cell_step = *o.cell_step;
   if (o.slice_thickness) c.slice_thickness = *o.slice_thickness;
   c.slice_centre = o.slice_centre;
+  c.clip_to_material = o.clip_to_material;
   return c;
 }
 
@@ -252,6 +253,8 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
                  {"slice_thickness_m", cells.slice_thickness},
                  {"slice_centre_m", cells.slice_centre ? Json(*cells.slice_centre) : Json("mid-depth")},
                  {"rotation_average", "volume-weighted"},
+                 {"clip_to_material", cells.clip_to_material},
+                 {"cells_outside_material_last", results.back().maps.cells_outside},
                  {"rattler", "fewer than 2 contacts"}}},
                {"vortex_kinds", {{"right", o.right_vortices}, {"left", o.left_vortices}}}};
   Json zones = Json::array();

@@ -81,7 +81,7 @@ TEST(CellMaps, NonCommensurateCellSeesThePartialSpheres) {
   s.rotation = gh::Vec3Array::Zero(3, 1);
   s.contacts = Eigen::VectorXi::Constant(1, 3);
   s.id = Eigen::VectorXi::Zero(1);
-  const CellMapOptions o{3 * R, R, 3 * R, std::nullopt};
+  const CellMapOptions o{3 * R, R, 3 * R, std::nullopt, false};  // the cell is larger than the "specimen"
   const CellMaps m = compute_cell_maps(s, o);
   ASSERT_EQ(m.grid.nx, 1);
   EXPECT_NEAR(m.void_ratio(0, 0), 27.0 / (4.0 / 3.0 * kPi) - 1.0, 1e-12);
@@ -119,9 +119,67 @@ TEST(CellMaps, RotationIsVolumeWeighted) {
   s.rotation(0, 1) = -0.4;  // |rot| = 0.4
   s.contacts = Eigen::VectorXi::Constant(2, 1);
   s.id = Eigen::VectorXi::LinSpaced(2, 0, 1);
-  const CellMaps m = compute_cell_maps(s, {6 * R, R, 6 * R, std::nullopt});
+  const CellMaps m = compute_cell_maps(s, {6 * R, R, 6 * R, std::nullopt, false});
   ASSERT_EQ(m.grid.nx, 1);
   EXPECT_NEAR(m.rotation(0, 0), (0.1 * 1.0 + 0.4 * 0.5) / 1.5, 1e-12);
+}
+
+// A specimen whose upper-left block is gone (as when a block slides away behind a membrane), in a
+// box that still spans the whole: the cells reaching into the empty part are undefined, every other
+// cell keeps the lattice's exact void ratio; without clipping the former read far more void.
+TEST(CellMaps, CellsOutsideTheGrainsEnvelopeAreUndefined) {
+  const double a = d50;
+  const auto box = make_box(Vec3(0, 0, 0), Vec3(16 * a, 24 * a, 10 * a));
+  const Snapshot full = lattice_snapshot(Lattice::simple_cubic, a, box);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index p = 0; p < full.size(); ++p)
+    if (!(full.centre(0, p) < 4 * a && full.centre(1, p) > 12 * a)) keep.push_back(p);
+  Snapshot s = full;
+  s.centre = full.centre(Eigen::all, keep);
+  s.radius = full.radius(keep);
+  s.rotation = full.rotation(Eigen::all, keep);
+  s.contacts = full.contacts(keep);
+  s.id = full.id(keep);
+  const CellMaps m = compute_cell_maps(s, CellMapOptions::paper(d50));
+  int outside = 0, exact = 0;
+  for (int i = 0; i < m.grid.nx; ++i)
+    for (int j = 0; j < m.grid.ny; ++j) {
+      const double x0 = m.grid.x(i) - 2.5 * a, y1 = m.grid.y(j) + 2.5 * a;
+      if (x0 < 4 * a - 0.5 * a && y1 > 12 * a + 0.5 * a) {
+        EXPECT_TRUE(std::isnan(m.void_ratio(i, j))) << i << "," << j;
+        EXPECT_TRUE(std::isnan(m.rotation(i, j))) << i << "," << j;
+        ++outside;
+      } else if (x0 >= 4 * a || y1 <= 12 * a) {
+        EXPECT_NEAR(m.void_ratio(i, j), 6.0 / kPi - 1.0, 1e-6) << i << "," << j;
+        ++exact;
+      }
+    }
+  EXPECT_EQ(m.cells_outside, outside);
+  EXPECT_GT(outside, 20);
+  EXPECT_GT(exact, 100);
+  CellMapOptions all = CellMapOptions::paper(d50);
+  all.clip_to_material = false;
+  const CellMaps unclipped = compute_cell_maps(s, all);
+  EXPECT_EQ(unclipped.cells_outside, 0);
+  EXPECT_GT(unclipped.void_ratio(0, m.grid.ny - 1), 1.5 * (6.0 / kPi - 1.0));
+}
+
+// Behind a membrane the box holds the faces' mean positions and grains bulge out of it: the grid
+// follows them when they reach more than a largest diameter beyond the box, not for less.
+TEST(CellMaps, GridReachesGrainsBulgingOutOfTheBox) {
+  // Simple cubic, radius a/2; the lattice helper fills [-a, 17a] in x (centres up to a radius
+  // beyond the box it is given).
+  const double a = d50;
+  Snapshot s = lattice_snapshot(Lattice::simple_cubic, a, make_box(Vec3(0, 0, 0), Vec3(16 * a, 12 * a, 10 * a)));
+  s.box.lo.x() = 4 * a;  // the grains stick out of it by 5a > 2·(a/2): the grid starts at -a
+  CellMaps m = compute_cell_maps(s, CellMapOptions::paper(d50));
+  EXPECT_EQ(m.grid.nx, 13);  // [-a, 16a]: (17 - 5) / 1 + 1
+  EXPECT_NEAR(m.grid.x(0), 1.5 * a, 1e-12);
+  EXPECT_EQ(expect_uniform(m.void_ratio, 6.0 / kPi - 1.0, 1e-6), 13 * 8);
+  s.box.lo.x() = -0.5 * a;  // out by half a diameter only: the box rules
+  m = compute_cell_maps(s, CellMapOptions::paper(d50));
+  EXPECT_EQ(m.grid.nx, 12);  // [-a/2, 16a], centred: first cell from -a/4
+  EXPECT_NEAR(m.grid.x(0), 2.25 * a, 1e-12);
 }
 
 TEST(Coordination, CountsRattlersAsSpheresWithFewerThanTwoContacts) {
