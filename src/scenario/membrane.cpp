@@ -133,8 +133,18 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   for (std::size_t i : loaded_) s.external_force.col(static_cast<Eigen::Index>(i)).setZero();
   loaded_.clear();
   for (Face& f : faces_) {
+    // Along another membrane axis (triaxial: z for the x faces, x for the z faces) the grid reaches
+    // one largest diameter beyond the box between the other faces' mean positions. A grain at a
+    // vertical edge can lie beyond both mean planes; in this margin it is still the first hit of
+    // both faces' rays and each presses it with σc over its projection, as a membrane wrapped round
+    // a rounded edge does. Margin cells no grain reaches are outside the specimen: not spanned, not
+    // loaded, and not part of the face's mean position.
+    const bool wraps = std::find(axes_.begin(), axes_.end(), f.t2) != axes_.end();
+    const double margin = wraps ? 2 * r_max_ : 0.0;
     f.grid = current;
-    const Vec3 size = current.size();
+    f.grid.lo[f.t2] -= margin;
+    f.grid.hi[f.t2] += margin;
+    const Vec3 size = f.grid.size();
     f.n1 = std::max(1, static_cast<int>(std::ceil(size[f.t1] / p_.grid_spacing)));
     f.n2 = std::max(1, static_cast<int>(std::ceil(size[f.t2] / p_.grid_spacing)));
     const std::size_t cells = static_cast<std::size_t>(f.n1) * static_cast<std::size_t>(f.n2);
@@ -145,25 +155,48 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     // cell whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray
     // hits at all (a membrane does not dip into a hole deeper than a grain).
     rasterize(s, f, updates_ == 0);
-    double lowest_hit = std::numeric_limits<double>::infinity();
-    for (std::size_t c = 0; c < cells; ++c) {
+    for (std::size_t c = 0; c < cells; ++c)
       if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
-      if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, f.height[c]);
+    const double c1 = size[f.t1] / f.n1, c2 = size[f.t2] / f.n2;
+    auto in_box = [&](int k) {
+      const double t = f.grid.lo[f.t2] + (k + 0.5) * c2;
+      return t >= current.lo[f.t2] && t <= current.hi[f.t2];
+    };
+    std::vector<char> outside(wraps ? cells : 0, 0);
+    if (wraps) {
+      // A margin ray runs along the other face's surface and may hit grains of that face far from
+      // this one (or a grain at the far side's edge from behind): margin hits count only within a
+      // largest radius of the mean height of the box part's hits, i.e. grains of this face's edge.
+      double sum = 0;
+      std::size_t hits = 0;
+      for (std::size_t c = 0; c < cells; ++c)
+        if (f.owner[c] >= 0 && in_box(static_cast<int>(c % static_cast<std::size_t>(f.n2)))) sum += f.height[c], ++hits;
+      const double near = hits > 0 ? sum / static_cast<double>(hits) - r_max_ : std::numeric_limits<double>::infinity();
+      for (std::size_t c = 0; c < cells; ++c) {
+        if (in_box(static_cast<int>(c % static_cast<std::size_t>(f.n2)))) continue;
+        if (f.owner[c] >= 0 && f.height[c] < near) f.owner[c] = -1, f.height[c] = kNone;
+        outside[c] = f.owner[c] < 0;
+      }
     }
+    double lowest_hit = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < cells; ++c)
+      if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, f.height[c]);
     if (!fill_gaps(f))
       throw RuntimeFailure("membrane: no grain under the " + std::string(f.side > 0 ? "high" : "low") + " face normal to axis " +
                            std::to_string(f.axis));
     f.threshold = lowest_hit - r_max_;
     smooth(f);
 
-    const double c1 = size[f.t1] / f.n1, c2 = size[f.t2] / f.n2;
     const double load = p_.confining_stress * c1 * c2;
     double sum_h = 0;
+    std::size_t box_cells = 0, loaded_cells = 0;
     f.normal_force = 0;
     for (int j = 0; j < f.n1; ++j)
       for (int k = 0; k < f.n2; ++k) {
         const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
-        sum_h += f.height[cell];
+        if (wraps && outside[cell]) continue;
+        if (!wraps || in_box(k)) sum_h += f.height[cell], ++box_cells;
+        ++loaded_cells;
         // ∂S by central differences (one-sided at the grid's edges).
         auto S = [&](int jj, int kk) {
           return f.surface[static_cast<std::size_t>(jj) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(kk)];
@@ -181,23 +214,58 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
         s.external_force.col(i) -= load * n;
         f.normal_force += load;
       }
-    f.mean_height = sum_h / static_cast<double>(cells);
-    f.area = size[f.t1] * size[f.t2];
+    f.mean_height = sum_h / static_cast<double>(std::max<std::size_t>(box_cells, 1));
+    f.area = static_cast<double>(loaded_cells) * c1 * c2;
   }
+  if (axes_.size() > 1) equilibrate(s);
   ++updates_;
+}
+
+// Uniform pressure on a closed surface has no resultant and no moment. Closed by the plates, whose
+// loads are along y, the membrane of a triaxial test must therefore exert no net force in x or z
+// and no moment about y; its discrete loads (height fields that meet at the vertical edges) miss
+// that by discretization errors, and since nothing else resists a rotation about y (frictionless
+// plates and membrane), even a small moment spins the specimen up. So the loads are corrected by the
+// least change that removes those three: a uniform force and a rotational field about the loaded
+// grains' centroid. (In plane strain the fixed z walls hold the specimen, and no correction is made.)
+void Membrane::equilibrate(dem::Spheres& s) const {
+  if (loaded_.empty()) return;
+  double fx = 0, fz = 0, cx = 0, cz = 0;
+  for (std::size_t i : loaded_) {
+    const auto c = static_cast<Eigen::Index>(i);
+    fx += s.external_force(0, c), fz += s.external_force(2, c);
+    cx += s.position(0, c), cz += s.position(2, c);
+  }
+  const double n = static_cast<double>(loaded_.size());
+  fx /= n, fz /= n, cx /= n, cz /= n;
+  double moment = 0, rho2 = 0;  // about the y axis through (cx, cz), after the force correction
+  for (std::size_t i : loaded_) {
+    const auto c = static_cast<Eigen::Index>(i);
+    const double dx = s.position(0, c) - cx, dz = s.position(2, c) - cz;
+    moment += dz * (s.external_force(0, c) - fx) - dx * (s.external_force(2, c) - fz);
+    rho2 += dx * dx + dz * dz;
+  }
+  const double lambda = rho2 > 0 ? moment / rho2 : 0.0;
+  for (std::size_t i : loaded_) {
+    const auto c = static_cast<Eigen::Index>(i);
+    const double dx = s.position(0, c) - cx, dz = s.position(2, c) - cz;
+    s.external_force(0, c) -= fx + lambda * dz;
+    s.external_force(2, c) -= fz - lambda * dx;
+  }
 }
 
 void Membrane::extents(const dem::Engine&, Box& box) const {
   for (const Face& f : faces_) (f.side > 0 ? box.hi[f.axis] : box.lo[f.axis]) = f.side * f.mean_height;
 }
 
-double Membrane::stress(const dem::Engine&, int axis, const Box& current) const {
-  double force = 0;
-  int count = 0;
+// The normal force over the projected area the faces loaded (with the margins of update()): σc by
+// construction, unlike a servo wall's measured stress.
+double Membrane::stress(const dem::Engine&, int axis, const Box&) const {
+  double force = 0, area = 0;
   for (const Face& f : faces_)
-    if (f.axis == axis) force += f.normal_force, ++count;
-  if (count == 0) throw std::invalid_argument("Membrane::stress: axis not covered by the membrane");
-  return force / count / face_area(current, axis);
+    if (f.axis == axis) force += f.normal_force, area += f.area;
+  if (!(area > 0)) throw std::invalid_argument("Membrane::stress: axis not covered by the membrane");
+  return force / area;
 }
 
 // A grain that has left the specimen sticks out of the membrane beyond all its neighbours: its

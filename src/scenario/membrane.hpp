@@ -67,7 +67,7 @@ class Membrane : public LateralBoundary {
     std::vector<int> owner;       // sphere index of each cell
     double mean_height = 0.0;     // outward coordinate of the face's mean position
     double normal_force = 0.0;    // Σ of the applied forces' inward normal components [N]
-    double area = 0.0;            // projected area of the grid [m²]
+    double area = 0.0;            // projected area of the loaded cells [m²]
     double threshold = -1e300;    // spheres with s·x + r below it cannot own a cell
   };
   const std::vector<Face>& faces() const { return faces_; }
@@ -80,6 +80,7 @@ class Membrane : public LateralBoundary {
   void rasterize(const dem::Spheres& s, Face& f, bool all) const;
   bool fill_gaps(Face& f) const;
   void smooth(Face& f) const;
+  void equilibrate(dem::Spheres& s) const;
 
   std::vector<int> axes_;
   MembraneParams p_;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "dem/engine.hpp"
 #include "scenario/membrane.hpp"
@@ -111,6 +112,79 @@ TEST(Membrane, InclinedFaceIsPushedAlongItsNormal) {
   const double rise = tilt * 2 * kR * (n - 1);
   EXPECT_NEAR(high[1] / (kSigma * box.size()[2] * rise), 1.0, 0.02);
   EXPECT_LT(std::abs(high[2]), 1e-3 * kSigma * area);
+}
+
+// Triaxial: a grain at a vertical edge, pushed out diagonally beyond both faces' planes (x+ and z+),
+// lies outside the box between the faces' mean positions. Each face's grid reaches one largest
+// diameter beyond the box along the other lateral axis, so both faces still hit it first and press
+// it inwards with σc over its cross-section; margin cells no grain reaches stay unloaded, so each
+// face's normal resultant is σc × the area it loads, and its mean position is that of the box part.
+TEST(Membrane, GrainAtAnEdgeBeyondBothFacesIsPressedByBoth) {
+  const int n = 6;
+  dem::Engine e = lattice(n);
+  Membrane flat({0, 2}, params());
+  const Box box = lattice_box(n);
+  flat.update(e, box);
+  auto& s = e.spheres_mutable();
+  Eigen::Index corner = -1;
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+    if (s.position(0, i) > (2 * n - 2) * kR && s.position(2, i) > (2 * n - 2) * kR && std::abs(s.position(1, i) - (2 * (n / 2) + 1) * kR) < 0.5 * kR)
+      corner = i;
+  ASSERT_GE(corner, 0);
+  s.position(0, corner) += 2 * kR;  // wholly beyond both planes x = 2nR and z = 2nR
+  s.position(2, corner) += 2 * kR;
+  Membrane m({0, 2}, params());
+  m.update(e, box);
+  const Vec3 f = e.spheres().external_force.col(corner);
+  // Inwards along x and z by at least σc × its cross-section (more: the faces' surfaces slope up to
+  // it, and the pressure on a slope has a tangential part).
+  const double disk = kSigma * M_PI * kR * kR;
+  EXPECT_LT(f[0], -0.95 * disk);
+  EXPECT_LT(f[2], -0.95 * disk);
+  for (std::size_t k = 0; k < m.faces().size(); ++k) {
+    const auto& face = m.faces()[k];
+    EXPECT_NEAR(face.grid.hi[face.t2], box.hi[face.t2] + 2 * kR, 1e-12);
+    EXPECT_NEAR(face.normal_force / (kSigma * face.area), 1.0, 1e-12);
+    // The box part, (2nR)², and on x+ and z+ the corner grain's cross-section πR² in the margin
+    // (to the grid's resolution): no other margin cell is loaded.
+    const double expected = 4 * n * n * kR * kR + (face.side > 0 ? M_PI * kR * kR : 0.0);
+    EXPECT_NEAR(face.area / expected, 1.0, 0.002) << k;
+  }
+  EXPECT_NEAR(m.stress(e, 0, box), kSigma, 1e-9 * kSigma);
+  EXPECT_NEAR(m.stress(e, 2, box), kSigma, 1e-9 * kSigma);
+  // The mean positions count the box part only: the low faces, which the corner grain does not
+  // reach, stay where they were without it.
+  Box ext = box, ext_flat = box;
+  m.extents(e, ext);
+  flat.extents(e, ext_flat);
+  EXPECT_NEAR(ext.lo[0], ext_flat.lo[0], 1e-12);
+  EXPECT_NEAR(ext.lo[2], ext_flat.lo[2], 1e-12);
+}
+
+// Triaxial: closed by the plates, a uniform pressure exerts no net force in x or z and no moment
+// about y — nothing else would stop the specimen spinning about y. On a jittered lattice (no
+// symmetry left) the loads meet that to rounding, and the faces still carry σc on their areas.
+TEST(Membrane, TriaxialLoadsHaveNoLateralResultantAndNoMomentAboutTheLoadingAxis) {
+  const int n = 7;
+  dem::Engine e = lattice(n);
+  auto& s = e.spheres_mutable();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.3 * kR, 0.3 * kR);
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+    for (int a = 0; a < 3; ++a) s.position(a, i) += jitter(rng);
+  Membrane m({0, 2}, params());
+  const Box box = lattice_box(n);
+  m.update(e, box);
+  double fx = 0, fz = 0, my = 0, scale = 0;
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+    const Vec3 f = e.spheres().external_force.col(i), p = s.position.col(i);
+    fx += f[0], fz += f[2], my += p[2] * f[0] - p[0] * f[2];
+    scale += f.norm();
+  }
+  EXPECT_LT(std::abs(fx), 1e-12 * scale);
+  EXPECT_LT(std::abs(fz), 1e-12 * scale);
+  EXPECT_LT(std::abs(my), 1e-12 * scale * box.size()[0]);
+  for (const auto& face : m.faces()) EXPECT_NEAR(face.normal_force / (kSigma * face.area), 1.0, 1e-12);
 }
 
 TEST(Membrane, GrainPushedOutOfTheFaceIsReportedAsEscaped) {
