@@ -217,3 +217,21 @@ TEST(Watchdog, OverlapBeyondTheLimitStopsTheRunNamingTheSpheres) {
   EXPECT_FALSE(fs::exists(dir / "run" / "checkpoint.bin"));
   fs::remove_all(dir);
 }
+
+TEST(Watchdog, KineticEnergyBeyondTheLimitStopsTheShearNamingTheCause) {
+  const fs::path dir = scratch("watchdog_kinetic");
+  Scenario s = scenario(dir, 0);
+  // Any moving grain has kinetic energy above 1e-12 × the elastic energy: fires at the first row
+  // while shearing (consolidation, where grains settle, is exempt).
+  s.watchdog.max_kinetic_ratio = 1e-12;
+  try {
+    run_compression(s, dir / "run", {.quiet = true, .threads = 1});
+    ADD_FAILURE() << "the watchdog did not fire";
+  } catch (const gh::RuntimeFailure& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("watchdog: kinetic energy"), std::string::npos) << m;
+    EXPECT_NE(m.find("at shear step"), std::string::npos) << m;
+    EXPECT_NE(m.find("no longer quasi-static"), std::string::npos) << m;
+  }
+  fs::remove_all(dir);
+}
