@@ -409,13 +409,19 @@ void Driver::consolidate_stage(const char* what) {
     const Box b = current_box();
     const auto& w = engine_->walls();
     double worst = 0;
-    for (int wy : wall_y_) worst = std::max(worst, std::abs(w[static_cast<std::size_t>(wy)].normal_force / face_area(b, 1) / sc - 1));
-    for (int axis : {0, 2}) worst = std::max(worst, std::abs(stress(axis) / sc - 1));
+    const char* worst_face = "";
+    auto consider = [&](double stress_pa, const char* face) {
+      if (std::abs(stress_pa / sc - 1) >= worst) worst = std::abs(stress_pa / sc - 1), worst_face = face;
+    };
+    consider(w[static_cast<std::size_t>(wall_y_[0])].normal_force / face_area(b, 1), "bottom plate");
+    consider(w[static_cast<std::size_t>(wall_y_[1])].normal_force / face_area(b, 1), "top plate");
+    consider(stress(0), "x faces");
+    consider(stress(2), "z faces");
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds) {
       last_progress_ = now;
-      log("consolidation (%s): step %lld, worst wall stress error %.2f %%, unbalanced %.3g\n", what, static_cast<long long>(k),
-          100 * worst, engine_->unbalanced_force_ratio());
+      log("consolidation (%s): step %lld, worst wall stress error %.2f %% (%s), unbalanced %.3g\n", what, static_cast<long long>(k),
+          100 * worst, worst_face, engine_->unbalanced_force_ratio());
     }
     if (worst < c.stress_tolerance && engine_->unbalanced_force_ratio() < c.unbalanced) {
       const double e = (b.volume() - solid_volume_) / solid_volume_;

@@ -217,27 +217,32 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     f.mean_height = sum_h / static_cast<double>(std::max<std::size_t>(box_cells, 1));
     f.area = static_cast<double>(loaded_cells) * c1 * c2;
   }
-  if (axes_.size() > 1) equilibrate(s);
+  equilibrate(s);
   ++updates_;
 }
 
-// Uniform pressure on a closed surface has no resultant and no moment. Closed by the plates, whose
-// loads are along y, the membrane of a triaxial test must therefore exert no net force in x or z
-// and no moment about y; its discrete loads (height fields that meet at the vertical edges) miss
-// that by discretization errors, and since nothing else resists a rotation about y (frictionless
-// plates and membrane), even a small moment spins the specimen up. So the loads are corrected by the
-// least change that removes those three: a uniform force and a rotational field about the loaded
-// grains' centroid. (In plane strain the fixed z walls hold the specimen, and no correction is made.)
+// Uniform pressure on a closed surface has no resultant and no moment. The specimen's surface is
+// the membrane, the two plates (equal areas, loads along y) and in plane strain the z walls (loads
+// along z). So the membrane exerts no net force along y; in triaxial also none in x or z and no
+// moment about y. Its discrete loads miss that: the surface is spanned over the gaps along the
+// plates' edges, so its slope there, and with it the vertical part of the load, is an artefact; a
+// net vertical load then differs between the two plates and a plate servoed to σc never settles
+// (a cut specimen's consolidation did not converge). In triaxial nothing but the membrane resists a
+// rotation about y (frictionless plates), and a small moment spun the specimen up. So the loads are
+// corrected by the least change that removes these: a uniform force, and in triaxial a rotational
+// field about the loaded grains' centroid.
 void Membrane::equilibrate(dem::Spheres& s) const {
   if (loaded_.empty()) return;
-  double fx = 0, fz = 0, cx = 0, cz = 0;
+  double fx = 0, fy = 0, fz = 0, cx = 0, cz = 0;
   for (std::size_t i : loaded_) {
     const auto c = static_cast<Eigen::Index>(i);
-    fx += s.external_force(0, c), fz += s.external_force(2, c);
+    fx += s.external_force(0, c), fy += s.external_force(1, c), fz += s.external_force(2, c);
     cx += s.position(0, c), cz += s.position(2, c);
   }
   const double n = static_cast<double>(loaded_.size());
-  fx /= n, fz /= n, cx /= n, cz /= n;
+  fx /= n, fy /= n, fz /= n, cx /= n, cz /= n;
+  for (std::size_t i : loaded_) s.external_force(1, static_cast<Eigen::Index>(i)) -= fy;
+  if (axes_.size() < 2) return;
   double moment = 0, rho2 = 0;  // about the y axis through (cx, cz), after the force correction
   for (std::size_t i : loaded_) {
     const auto c = static_cast<Eigen::Index>(i);

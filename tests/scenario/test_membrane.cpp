@@ -161,30 +161,37 @@ TEST(Membrane, GrainAtAnEdgeBeyondBothFacesIsPressedByBoth) {
   EXPECT_NEAR(ext.lo[2], ext_flat.lo[2], 1e-12);
 }
 
-// Triaxial: closed by the plates, a uniform pressure exerts no net force in x or z and no moment
-// about y — nothing else would stop the specimen spinning about y. On a jittered lattice (no
-// symmetry left) the loads meet that to rounding, and the faces still carry σc on their areas.
-TEST(Membrane, TriaxialLoadsHaveNoLateralResultantAndNoMomentAboutTheLoadingAxis) {
-  const int n = 7;
-  dem::Engine e = lattice(n);
-  auto& s = e.spheres_mutable();
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> jitter(-0.3 * kR, 0.3 * kR);
-  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
-    for (int a = 0; a < 3; ++a) s.position(a, i) += jitter(rng);
-  Membrane m({0, 2}, params());
-  const Box box = lattice_box(n);
-  m.update(e, box);
-  double fx = 0, fz = 0, my = 0, scale = 0;
-  for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
-    const Vec3 f = e.spheres().external_force.col(i), p = s.position.col(i);
-    fx += f[0], fz += f[2], my += p[2] * f[0] - p[0] * f[2];
-    scale += f.norm();
+// Closed by the plates (and in plane strain the z walls), a uniform pressure exerts no net force
+// along y; in triaxial also none in x or z and no moment about y — nothing else would stop the
+// specimen spinning about y. On a jittered lattice (no symmetry left) the loads meet that to
+// rounding, and the faces still carry σc on their areas.
+TEST(Membrane, LoadsHaveNoResultantAlongTheLoadingAxisAndTriaxialNoneLaterallyNorAMomentAboutIt) {
+  for (const std::vector<int>& axes : {std::vector<int>{0}, std::vector<int>{0, 2}}) {
+    const int n = 7;
+    dem::Engine e = lattice(n);
+    auto& s = e.spheres_mutable();
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> jitter(-0.3 * kR, 0.3 * kR);
+    for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+      for (int a = 0; a < 3; ++a) s.position(a, i) += jitter(rng);
+    Membrane m(axes, params());
+    const Box box = lattice_box(n);
+    m.update(e, box);
+    Vec3 sum = Vec3::Zero();
+    double my = 0, scale = 0;
+    for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+      const Vec3 f = e.spheres().external_force.col(i), p = s.position.col(i);
+      sum += f, my += p[2] * f[0] - p[0] * f[2];
+      scale += f.norm();
+    }
+    EXPECT_LT(std::abs(sum[1]), 1e-12 * scale) << axes.size() << " faces pairs";
+    if (axes.size() == 2) {
+      EXPECT_LT(std::abs(sum[0]), 1e-12 * scale);
+      EXPECT_LT(std::abs(sum[2]), 1e-12 * scale);
+      EXPECT_LT(std::abs(my), 1e-12 * scale * box.size()[0]);
+    }
+    for (const auto& face : m.faces()) EXPECT_NEAR(face.normal_force / (kSigma * face.area), 1.0, 1e-12);
   }
-  EXPECT_LT(std::abs(fx), 1e-12 * scale);
-  EXPECT_LT(std::abs(fz), 1e-12 * scale);
-  EXPECT_LT(std::abs(my), 1e-12 * scale * box.size()[0]);
-  for (const auto& face : m.faces()) EXPECT_NEAR(face.normal_force / (kSigma * face.area), 1.0, 1e-12);
 }
 
 TEST(Membrane, GrainPushedOutOfTheFaceIsReportedAsEscaped) {
