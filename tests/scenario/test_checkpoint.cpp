@@ -15,6 +15,7 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -198,21 +199,26 @@ TEST(Checkpoint, ResumeWithoutACheckpointOrOfAnotherScenarioIsRefused) {
   fs::remove_all(dir);
 }
 
+namespace {
+// Runs `s` into dir/run, expecting the watchdog to stop it with a message holding every one of `parts`.
+void expect_watchdog_stop(const Scenario& s, const fs::path& dir, const std::vector<std::string>& parts) {
+  try {
+    run_compression(s, dir / "run", {.quiet = true, .threads = 1});
+    ADD_FAILURE() << "the watchdog did not fire";
+  } catch (const gh::RuntimeFailure& e) {
+    const std::string m = e.what();
+    for (const auto& part : parts) EXPECT_NE(m.find(part), std::string::npos) << m;
+  }
+}
+}  // namespace
+
 TEST(Watchdog, OverlapBeyondTheLimitStopsTheRunNamingTheSpheres) {
   const fs::path dir = scratch("watchdog");
   Scenario s = scenario(dir, 0);
   // The consolidated specimen's largest overlaps are ~1-2 % of a radius (docs/specimen.md):
   // a limit of 0.1 % must fire at once, naming the pair and the step.
   s.watchdog.max_overlap = 0.001;
-  try {
-    run_compression(s, dir / "run", {.quiet = true, .threads = 1});
-    ADD_FAILURE() << "the watchdog did not fire";
-  } catch (const gh::RuntimeFailure& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("watchdog: spheres "), std::string::npos) << m;
-    EXPECT_NE(m.find("overlap by"), std::string::npos) << m;
-    EXPECT_NE(m.find("at shear step 0"), std::string::npos) << m;
-  }
+  expect_watchdog_stop(s, dir, {"watchdog: spheres ", "overlap by", "at shear step 0"});
   // Nothing unhealthy is ever checkpointed: the check runs before every checkpoint.
   EXPECT_FALSE(fs::exists(dir / "run" / "checkpoint.bin"));
   fs::remove_all(dir);
@@ -224,14 +230,6 @@ TEST(Watchdog, KineticEnergyBeyondTheLimitStopsTheShearNamingTheCause) {
   // Any moving grain has kinetic energy above 1e-12 × the elastic energy: fires at the first row
   // while shearing (consolidation, where grains settle, is exempt).
   s.watchdog.max_kinetic_ratio = 1e-12;
-  try {
-    run_compression(s, dir / "run", {.quiet = true, .threads = 1});
-    ADD_FAILURE() << "the watchdog did not fire";
-  } catch (const gh::RuntimeFailure& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("watchdog: kinetic energy"), std::string::npos) << m;
-    EXPECT_NE(m.find("at shear step"), std::string::npos) << m;
-    EXPECT_NE(m.find("no longer quasi-static"), std::string::npos) << m;
-  }
+  expect_watchdog_stop(s, dir, {"watchdog: kinetic energy", "at shear step", "no longer quasi-static"});
   fs::remove_all(dir);
 }
