@@ -8,7 +8,8 @@ Reads (each figure is skipped with a notice when its input is missing):
   ANALYSIS/maps/<label>_{rotation,void_ratio}.csv, ANALYSIS/shear_zone.csv
                                                 Fig. 3: rotation and void-ratio maps with the shear zone
   RUN_DIR/vortices/<label>/maps/section_<z>.csv (x,y,vz; 2D: x,y,v), .../extrema.csv
-                                                Fig. 5: v_z maps with the vortex centres
+                                                Fig. 5: v_z maps with the vortex centres, one per
+                                                section, and fig5_vz_overview (the paper's strains)
   RUN_DIR/vortices/<label>/lines.csv            Fig. 4: 3D vortex lines
   ANALYSIS/precursor.csv, ANALYSIS/summary.json the precursor: vortex centres in the final zone
   ANALYSIS/shear_zone.csv                       inclination and thickness of the zone against eps1
@@ -185,6 +186,51 @@ def figure_3(analysis, out_dir, formats):
         save(fig, out_dir, "fig3_maps_" + label, formats)
 
 
+PAPER_VORTEX_STRAINS = (0.015, 0.03, 0.05, 0.10, 0.20)  # the strains of the paper's Fig. 5
+
+
+def draw_vz_section(ax, run_dir, path, colorbar=True):
+    """One section's v_z map (2D: the potential v) with its extrema; False if the file is unusable."""
+    label = os.path.basename(os.path.dirname(os.path.dirname(path)))
+    name = os.path.splitext(os.path.basename(path))[0]
+    table = read_table(path)
+    column = "vz" if table is not None and "vz" in table else "v"  # 3D: v_z; 2D snapshots: scalar v
+    if table is None or column not in table:
+        say("skipping %s: no vz (or v) column" % path)
+        return False
+    xs, ys, grid = grid_of(table["x"], table["y"], table[column])
+    vmax = np.nanmax(np.abs(grid)) or 1.0  # symmetric scale: the sign of v_z is the handedness
+    mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap="coolwarm", vmin=-vmax, vmax=vmax,
+                         rasterized=True)  # a raster in the PDF: small and fast
+    if colorbar:
+        plt.colorbar(mesh, ax=ax, label=r"vector potential $v_z$ [m$^2$]" if column == "vz" else r"potential $v$ [m$^2$]")
+    extrema = read_table(os.path.join(run_dir, "vortices", label, "extrema.csv"), text_columns=("kind",))
+    try:
+        z_section = float(name[len("section_"):])
+    except ValueError:
+        z_section = None
+        say("%s: no depth in the file name, extrema not drawn" % path)
+    if extrema is not None and z_section is not None:
+        depths = np.unique(extrema["section_z"].astype(float))
+        nearest = depths[np.argmin(np.abs(depths - z_section))] if depths.size else None
+        if nearest is not None and abs(nearest - z_section) <= 1e-4:
+            on = np.abs(extrema["section_z"].astype(float) - nearest) <= 1e-9
+            for kind, colour in (("right", "limegreen"), ("left", "magenta")):
+                sel = on & (extrema["kind"] == kind)
+                ax.scatter(extrema["x"][sel].astype(float) * MM, extrema["y"][sel].astype(float) * MM, s=60,
+                           facecolors="none", edgecolors=colour, linewidths=1.5,
+                           label="%s-handed (%d)" % (kind, sel.sum()))
+            ax.legend(loc="upper right", fontsize=7)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    eps = eps_of_label(label)
+    ax.set_title(r"$\varepsilon_1$ = %.1f %%, z = %s mm" % (eps * 100 if eps is not None else float("nan"),
+                                                             "?" if z_section is None else "%.1f" % (z_section * MM)),
+                 fontsize=9)
+    return True
+
+
 def figure_5(run_dir, out_dir, formats):
     sections = sorted(glob.glob(os.path.join(run_dir, "vortices", "eps_*", "maps", "section_*.csv")))
     if not sections:
@@ -193,41 +239,29 @@ def figure_5(run_dir, out_dir, formats):
     for path in sections:
         label = os.path.basename(os.path.dirname(os.path.dirname(path)))
         name = os.path.splitext(os.path.basename(path))[0]
-        table = read_table(path)
-        column = "vz" if table is not None and "vz" in table else "v"  # 3D: v_z; 2D snapshots: scalar v
-        if table is None or column not in table:
-            say("skipping %s: no vz (or v) column" % path)
-            continue
-        xs, ys, grid = grid_of(table["x"], table["y"], table[column])
         fig, ax = plt.subplots(figsize=(4, 8))
-        vmax = np.nanmax(np.abs(grid)) or 1.0  # symmetric scale: the sign of v_z is the handedness
-        mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap="coolwarm", vmin=-vmax, vmax=vmax,
-                             rasterized=True)  # a raster in the PDF: small and fast
-        plt.colorbar(mesh, ax=ax, label=r"vector potential $v_z$ [m$^2$]" if column == "vz" else r"potential $v$ [m$^2$]")
-        extrema = read_table(os.path.join(run_dir, "vortices", label, "extrema.csv"), text_columns=("kind",))
-        try:
-            z_section = float(name[len("section_"):])
-        except ValueError:
-            z_section = None
-            say("%s: no depth in the file name, extrema not drawn" % path)
-        if extrema is not None and z_section is not None:
-            depths = np.unique(extrema["section_z"].astype(float))
-            nearest = depths[np.argmin(np.abs(depths - z_section))] if depths.size else None
-            if nearest is not None and abs(nearest - z_section) <= 1e-4:
-                on = np.abs(extrema["section_z"].astype(float) - nearest) <= 1e-9
-                for kind, colour in (("right", "limegreen"), ("left", "magenta")):
-                    sel = on & (extrema["kind"] == kind)
-                    ax.scatter(extrema["x"][sel].astype(float) * MM, extrema["y"][sel].astype(float) * MM, s=60,
-                               facecolors="none", edgecolors=colour, linewidths=1.5,
-                               label="%s-handed (%d)" % (kind, sel.sum()))
-                ax.legend(loc="upper right", fontsize=7)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [mm]")
-        ax.set_ylabel("y [mm]")
-        eps = eps_of_label(label)
-        ax.set_title(r"$\varepsilon_1$ = %.1f %%, z = %s mm" % (eps * 100 if eps is not None else float("nan"),
-                                                                 "?" if z_section is None else "%.1f" % (z_section * MM)))
-        save(fig, out_dir, "fig5_vz_%s_%s" % (label, name), formats)
+        if draw_vz_section(ax, run_dir, path):
+            save(fig, out_dir, "fig5_vz_%s_%s" % (label, name), formats)
+        else:
+            plt.close(fig)
+    # The overview, as the paper's Fig. 5: a row per strain of PAPER_VORTEX_STRAINS that was
+    # decomposed, a column per section (front, mid, rear by default).
+    rows = []
+    for eps in PAPER_VORTEX_STRAINS:
+        paths = sorted(glob.glob(os.path.join(run_dir, "vortices", "eps_%.4f" % eps, "maps", "section_*.csv")),
+                       key=lambda q: float(os.path.splitext(os.path.basename(q))[0][len("section_"):]))
+        if paths:
+            rows.append(paths)
+    if not rows:
+        return
+    columns = max(len(r) for r in rows)
+    fig, axes = plt.subplots(len(rows), columns, figsize=(2.6 * columns, 4.2 * len(rows)), squeeze=False)
+    for i, paths in enumerate(rows):
+        for j in range(columns):
+            if j >= len(paths) or not draw_vz_section(axes[i][j], run_dir, paths[j], colorbar=False):
+                axes[i][j].set_visible(False)
+    fig.tight_layout()
+    save(fig, out_dir, "fig5_vz_overview", formats)
 
 
 def figure_4(run_dir, out_dir, formats):
