@@ -21,6 +21,7 @@
 #include <typeinfo>
 #include <vector>
 
+#include "../../fuzz/config_look_up.hpp"
 #include "analysis/snapshot.hpp"
 #include "analysis/vortex_extrema.hpp"
 #include "core/atomic_file.hpp"
@@ -49,21 +50,6 @@ const fs::path& scenario_dir() {
   return dir;
 }
 
-// The keys gh::Config is asked for: those of the example files, each under every type.
-void config_look_up(gh::ConfigSection s, int depth) {
-  for (const char* k : {"e0", "seed", "packing", "sub_box", "young", "type", "a"}) {
-    s.number(k, 0.0, gh::Range::positive());
-    s.required_number(k, gh::Range::closed(-1.0, 1.0));
-    s.integer(k, 0, 0, 1000);
-    s.boolean(k, false);
-    s.string(k, "", {"plane_strain", "triaxial"});
-    s.numbers(k, {}, gh::Range::half_open(0.0, 1.0));
-  }
-  if (depth < 1)
-    for (const char* t : {"box", "grading", "material", "test", "specimen", "output", "a"})
-      config_look_up(s.section(t), depth + 1);
-}
-
 struct Reader {
   std::string name;                  // fuzz/seeds/<name>, tests/fuzz_corpus/<name>
   std::vector<std::string> sources;  // the file names it is given, one of which a message must hold
@@ -90,7 +76,7 @@ const std::vector<Reader>& readers() {
       {"config", {"fuzz.toml"},
        [](std::string_view b) {
          gh::Config cfg = gh::Config::parse(std::string(b), "fuzz.toml");
-         config_look_up(cfg.root(), 0);
+         gh::fuzz::config_look_up(cfg.root(), 0);
          cfg.finish();
        },
        false},
