@@ -163,7 +163,8 @@ class Driver {
   Box current_box() const;
   void consolidate();
   void consolidate_stage(const char* what);
-  bool checkpoint_due(Clock::time_point last) const;
+  void checkpoint_if_due(bool stopping);
+  std::string resume_hint() const { return "continue with 'grainhodge run --resume " + out_.string() + "'"; }
   void begin_shear();
   void shear_loop();
   void write_checkpoint();
@@ -378,11 +379,17 @@ void Driver::consolidate() {
   consolidate_stage("with friction");
 }
 
-bool Driver::checkpoint_due(Clock::time_point last) const {
+// Writes a checkpoint when one is due (output.checkpoint_steps / checkpoint_seconds), and always
+// when the run is about to stop.
+void Driver::checkpoint_if_due(bool stopping) {
   const OutputSpec& o = sc_.output;
   const std::int64_t steps = shearing_ ? engine_->step_count() - step0_ : engine_->step_count();
-  return (o.checkpoint_steps > 0 && steps % o.checkpoint_steps == 0) ||
-         (o.checkpoint_seconds > 0 && std::chrono::duration<double>(Clock::now() - last).count() > o.checkpoint_seconds);
+  const bool due = stopping || (o.checkpoint_steps > 0 && steps % o.checkpoint_steps == 0) ||
+                   (o.checkpoint_seconds > 0 &&
+                    std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() > o.checkpoint_seconds);
+  if (!due) return;
+  write_checkpoint();
+  last_checkpoint_ = Clock::now();
 }
 
 void Driver::consolidate_stage(const char* what) {
@@ -396,14 +403,10 @@ void Driver::consolidate_stage(const char* what) {
     ++sum_.consolidation_steps;
     const int signal = pending_stop_signal();
     const bool stop_for_test = opt_.max_consolidation_steps > 0 && sum_.consolidation_steps >= opt_.max_consolidation_steps;
-    if (signal || stop_for_test || checkpoint_due(last_checkpoint_)) {
-      write_checkpoint();
-      last_checkpoint_ = Clock::now();
-    }
+    checkpoint_if_due(signal || stop_for_test);
     if (signal || stop_for_test)
       throw RuntimeFailure(std::string("stopped by ") + (stop_for_test ? "RunOptions::max_consolidation_steps" : signal == SIGINT ? "SIGINT" : "SIGTERM") +
-                           " during consolidation (" + what + ", step " + std::to_string(k) +
-                           "); checkpoint written: continue with 'grainhodge run --resume " + out_.string() + "'");
+                           " during consolidation (" + what + ", step " + std::to_string(k) + "); checkpoint written: " + resume_hint());
     if (k % 50 != 0) continue;
     // Every face at σc (the plates each on its own), and the grains at rest.
     const Box b = current_box();
@@ -490,14 +493,11 @@ void Driver::shear_loop() {
     if (e >= next_row_eps_ || e >= final_strain) output_row();
     const auto now = Clock::now();
     const int signal = pending_stop_signal();
-    if (signal || checkpoint_due(last_checkpoint_)) {
-      write_checkpoint();
-      last_checkpoint_ = Clock::now();
-    }
+    checkpoint_if_due(signal != 0);
     if (signal)
       throw RuntimeFailure(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " at shear step " +
                            std::to_string(engine_->step_count() - step0_) + ", eps1 = " + std::to_string(e) +
-                           "; outputs flushed and checkpoint written: continue with 'grainhodge run --resume " + out_.string() + "'");
+                           "; outputs flushed and checkpoint written: " + resume_hint());
     if (!opt_.quiet && std::chrono::duration<double>(now - last_progress_).count() > o.progress_seconds) {
       last_progress_ = now;
       const double secs = std::chrono::duration<double>(now - loop_start).count();
