@@ -158,10 +158,13 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     for (std::size_t c = 0; c < cells; ++c)
       if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
     const double c1 = size[f.t1] / f.n1, c2 = size[f.t2] / f.n2;
-    auto in_box = [&](int k) {
+    // Whether column k (along t2) lies in the box part of the grid rather than in a margin.
+    std::vector<char> in_box(static_cast<std::size_t>(f.n2));
+    for (int k = 0; k < f.n2; ++k) {
       const double t = f.grid.lo[f.t2] + (k + 0.5) * c2;
-      return t >= current.lo[f.t2] && t <= current.hi[f.t2];
-    };
+      in_box[static_cast<std::size_t>(k)] = t >= current.lo[f.t2] && t <= current.hi[f.t2];
+    }
+    const auto n2 = static_cast<std::size_t>(f.n2);
     std::vector<char> outside(wraps ? cells : 0, 0);
     if (wraps) {
       // A margin ray runs along the other face's surface and may hit grains of that face far from
@@ -170,10 +173,10 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
       double sum = 0;
       std::size_t hits = 0;
       for (std::size_t c = 0; c < cells; ++c)
-        if (f.owner[c] >= 0 && in_box(static_cast<int>(c % static_cast<std::size_t>(f.n2)))) sum += f.height[c], ++hits;
+        if (f.owner[c] >= 0 && in_box[c % n2]) sum += f.height[c], ++hits;
       const double near = hits > 0 ? sum / static_cast<double>(hits) - r_max_ : std::numeric_limits<double>::infinity();
       for (std::size_t c = 0; c < cells; ++c) {
-        if (in_box(static_cast<int>(c % static_cast<std::size_t>(f.n2)))) continue;
+        if (in_box[c % n2]) continue;
         if (f.owner[c] >= 0 && f.height[c] < near) f.owner[c] = -1, f.height[c] = kNone;
         outside[c] = f.owner[c] < 0;
       }
@@ -195,7 +198,7 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
       for (int k = 0; k < f.n2; ++k) {
         const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
         if (wraps && outside[cell]) continue;
-        if (!wraps || in_box(k)) sum_h += f.height[cell], ++box_cells;
+        if (in_box[static_cast<std::size_t>(k)]) sum_h += f.height[cell], ++box_cells;
         ++loaded_cells;
         // ∂S by central differences (one-sided at the grid's edges).
         auto S = [&](int jj, int kk) {
