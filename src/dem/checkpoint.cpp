@@ -16,7 +16,7 @@ static_assert(sizeof(void*) != 8 || sizeof(Energy) == 96, "Energy changed: updat
 static_assert(sizeof(void*) != 8 || sizeof(Spheres) == 256, "Spheres changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(PairContacts) == 96, "PairContacts changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(WallContacts) == 64, "WallContacts changed: update dem/checkpoint.cpp");
-static_assert(sizeof(void*) != 8 || sizeof(Engine) == 776, "Engine changed: update dem/checkpoint.cpp");
+static_assert(sizeof(void*) != 8 || sizeof(Engine) == 792, "Engine changed: update dem/checkpoint.cpp");
 
 namespace {
 
@@ -153,6 +153,7 @@ struct CheckpointAccess {
     w.put(e.time_);
     w.put(I64{e.steps_});
     w.put(I64{e.rebuilds_});
+    w.put(I64{e.refreshes_});
     put_energy(w, e.energy_);
 
     w.put_tag("dem-pair-contacts");
@@ -171,6 +172,7 @@ struct CheckpointAccess {
     w.put(e.built_at_);
     w.put(e.wall_built_at_);
     w.put(e.max_move2_);
+    w.put(I64{e.grown_since_build_});
     w.put_tag("dem-engine-end");
   }
 
@@ -239,6 +241,7 @@ struct CheckpointAccess {
     r.get(e.time_);
     r.get(e.steps_);
     r.get(e.rebuilds_);
+    r.get(e.refreshes_);
     e.energy_ = get_energy(r);
 
     at = r.offset();
@@ -279,6 +282,7 @@ struct CheckpointAccess {
     r.get(e.built_at_);
     r.get(e.wall_built_at_);
     r.get(e.max_move2_);
+    r.get(e.grown_since_build_);
     expect_size(r, at, "built_at", e.built_at_.cols(), n);
     expect_size(r, at, "wall_built_at", static_cast<Eigen::Index>(e.wall_built_at_.size()), static_cast<Eigen::Index>(nw));
     r.expect_tag("dem-engine-end");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 namespace gh::dem {
@@ -105,55 +106,128 @@ void Engine::reset_energy() {
   for (auto& w : walls_) w.work = 0.0;
 }
 
-void Engine::rebuild_neighbours() {
-  // New candidate lists; contact history is carried over by merging the two sorted lists.
-  const auto new_pairs = find_sphere_pairs(s_.position, s_.radius, p_.skin);
+namespace {
+
+// The candidate list `pair` (sorted) with the contact history of the pairs it shares with `old`
+// (sorted too) and none for the others: a pair that was not a candidate had to be apart by more
+// than the skin, so it had no history.
+PairContacts with_history(std::vector<SpherePair> pair, const PairContacts& old) {
   PairContacts next;
-  next.pair = new_pairs;
-  const Eigen::Index np = static_cast<Eigen::Index>(new_pairs.size());
+  next.pair = std::move(pair);
+  const auto np = static_cast<Eigen::Index>(next.pair.size());
   next.shear_force = Vec3Array::Zero(3, np);
   next.moment = Vec3Array::Zero(3, np);
   next.normal = Vec3Array::Zero(3, np);
-  next.touching.assign(new_pairs.size(), 0);
-  for (std::size_t i = 0, j = 0; i < pairs_.size() && j < next.size();) {
-    if (pairs_.pair[i] < next.pair[j]) {
-      ++i;  // a pair that left the list had to be apart by more than the skin: no history
-    } else if (next.pair[j] < pairs_.pair[i]) {
+  next.touching.assign(next.pair.size(), 0);
+  for (std::size_t i = 0, j = 0; i < old.size() && j < next.size();) {
+    if (old.pair[i] < next.pair[j]) {
+      ++i;
+    } else if (next.pair[j] < old.pair[i]) {
       ++j;
     } else {
       const auto ci = static_cast<Eigen::Index>(i), cj = static_cast<Eigen::Index>(j);
-      next.shear_force.col(cj) = pairs_.shear_force.col(ci);
-      next.moment.col(cj) = pairs_.moment.col(ci);
-      next.normal.col(cj) = pairs_.normal.col(ci);
-      next.touching[j] = pairs_.touching[i];
+      next.shear_force.col(cj) = old.shear_force.col(ci);
+      next.moment.col(cj) = old.moment.col(ci);
+      next.normal.col(cj) = old.normal.col(ci);
+      next.touching[j] = old.touching[i];
       ++i, ++j;
     }
   }
-  pairs_ = std::move(next);
+  return next;
+}
 
-  const auto new_wall_pairs = find_wall_pairs(s_.position, s_.radius, walls_, p_.skin);
-  WallContacts wnext;
-  wnext.pair = new_wall_pairs;
-  wnext.shear_force = Vec3Array::Zero(3, static_cast<Eigen::Index>(new_wall_pairs.size()));
-  wnext.touching.assign(new_wall_pairs.size(), 0);
-  for (std::size_t i = 0, j = 0; i < wall_pairs_.size() && j < wnext.size();) {
-    if (wall_pairs_.pair[i] < wnext.pair[j]) {
+WallContacts with_history(std::vector<SphereWallPair> pair, const WallContacts& old) {
+  WallContacts next;
+  next.pair = std::move(pair);
+  next.shear_force = Vec3Array::Zero(3, static_cast<Eigen::Index>(next.pair.size()));
+  next.touching.assign(next.pair.size(), 0);
+  for (std::size_t i = 0, j = 0; i < old.size() && j < next.size();) {
+    if (old.pair[i] < next.pair[j]) {
       ++i;
-    } else if (wnext.pair[j] < wall_pairs_.pair[i]) {
+    } else if (next.pair[j] < old.pair[i]) {
       ++j;
     } else {
-      wnext.shear_force.col(static_cast<Eigen::Index>(j)) = wall_pairs_.shear_force.col(static_cast<Eigen::Index>(i));
-      wnext.touching[j] = wall_pairs_.touching[i];
+      next.shear_force.col(static_cast<Eigen::Index>(j)) = old.shear_force.col(static_cast<Eigen::Index>(i));
+      next.touching[j] = old.touching[i];
       ++i, ++j;
     }
   }
-  wall_pairs_ = std::move(wnext);
+  return next;
+}
 
+// A copy of `list` (sorted) with the elements of `extra` (sorted) that it lacks merged in; none
+// when it lacks none.
+template <class Pair>
+std::optional<std::vector<Pair>> merged_with_new(const std::vector<Pair>& list, std::vector<Pair> extra) {
+  extra.erase(std::remove_if(extra.begin(), extra.end(),
+                             [&](const Pair& p) { return std::binary_search(list.begin(), list.end(), p); }),
+              extra.end());
+  if (extra.empty()) return std::nullopt;
+  std::vector<Pair> merged(list.size() + extra.size());
+  std::merge(list.begin(), list.end(), extra.begin(), extra.end(), merged.begin());
+  return merged;
+}
+
+}  // namespace
+
+void Engine::rebuild_neighbours() {
+  pairs_ = with_history(find_sphere_pairs(s_.position, s_.radius, p_.skin), pairs_);
   built_at_ = s_.position;
+  rebuild_wall_pairs();
+  max_move2_ = 0.0;
+  grown_since_build_ = 0;
+  ++rebuilds_;
+}
+
+void Engine::rebuild_wall_pairs() {
+  wall_pairs_ = with_history(find_wall_pairs(built_at_, s_.radius, walls_, p_.skin), wall_pairs_);
   wall_built_at_.resize(walls_.size());
   for (std::size_t w = 0; w < walls_.size(); ++w) wall_built_at_[w] = walls_[w].position;
-  max_move2_ = 0.0;
-  ++rebuilds_;
+}
+
+void Engine::refresh_neighbours(const std::vector<std::int32_t>& moved) {
+  for (const std::int32_t i : moved) built_at_.col(i) = s_.position.col(i);
+  // Every pair of a moved sphere is checked anew at built_at_, which restores the invariant for
+  // it; pairs already listed (with their history) stay, even if now farther apart.
+  if (auto list = merged_with_new(pairs_.pair, find_sphere_pairs_of(built_at_, s_.radius, p_.skin, moved))) {
+    pairs_ = with_history(std::move(*list), pairs_);
+    ++grown_since_build_;
+  }
+  std::vector<SphereWallPair> near_walls;
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (const std::int32_t i : moved)
+      if (wall_gap(walls_[w], wall_built_at_[w], built_at_.col(i), s_.radius[i]) < p_.skin)
+        near_walls.push_back({i, static_cast<std::int32_t>(w)});
+  std::sort(near_walls.begin(), near_walls.end());
+  if (auto list = merged_with_new(wall_pairs_.pair, std::move(near_walls))) wall_pairs_ = with_history(std::move(*list), wall_pairs_);
+  ++refreshes_;
+}
+
+void Engine::update_neighbours() {
+  // A listed-out pair was more than the skin apart at built_at_; it cannot touch while each of
+  // its spheres has moved less than half the skin from there. So only the spheres beyond that
+  // need a search. A few (rattlers, grains kicked by a membrane) are searched for alone; when
+  // many are, one full rebuild is cheaper. A refresh that finds new pairs copies the whole list
+  // to insert them, about a tenth of a rebuild's cost (measured on 64 000 spheres); so after 8
+  // such refreshes, or with more than 1/64 of the spheres to search at once, the lists are
+  // rebuilt, which also drops the pairs that have moved apart.
+  const double half = 0.5 * p_.skin;
+  if (max_move2_ > half * half) {
+    std::vector<std::int32_t> moved;
+    for (Eigen::Index i = 0; i < s_.position.cols(); ++i)
+      if ((s_.position.col(i) - built_at_.col(i)).squaredNorm() > half * half) moved.push_back(static_cast<std::int32_t>(i));
+    if (grown_since_build_ >= 8 || moved.size() > s_.size() / 64) {
+      rebuild_neighbours();
+      return;
+    }
+    refresh_neighbours(moved);
+  }
+  // The same for walls: a wall may move half the skin from where its pairs were searched for.
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (std::abs(walls_[w].position - wall_built_at_[w]) > half) {
+      rebuild_wall_pairs();
+      break;
+    }
 }
 
 void Engine::step() {
@@ -393,14 +467,8 @@ void Engine::step_impl() {
   time_ += dt;
   ++steps_;
 
-  // Verlet criterion: a pair outside the list (gap > skin) can touch only after the two spheres
-  // moved 2·max_move > skin; a sphere and a wall after max_move + wall_move > skin.
   max_move2_ = total.move2;
-  const double max_move = std::sqrt(max_move2_);
-  double wall_move = 0.0;
-  for (std::size_t wi = 0; wi < nw; ++wi)
-    wall_move = std::max(wall_move, std::abs(walls_[wi].position - wall_built_at_[wi]));
-  if (2.0 * max_move > p_.skin || max_move + wall_move > p_.skin) rebuild_neighbours();
+  update_neighbours();
 }
 
 void Engine::update_walls() {

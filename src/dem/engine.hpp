@@ -8,7 +8,9 @@
 //   2. Cundall local damping per component (eq. 8);
 //   3. v(t + dt/2) = v(t − dt/2) + dt·F/m,  x(t + dt) = x(t) + dt·v(t + dt/2) (same for rotation);
 //   4. walls move (prescribed velocity or servo);
-//   5. the candidate lists are rebuilt if anything moved more than allowed by the skin.
+//   5. the candidate lists are kept valid (see update_neighbours()): each sphere remembers where
+//      its candidates were last searched for; the few spheres that moved more than half the skin
+//      since are searched for again, alone, and when many did the lists are rebuilt from scratch.
 // Threads: pairs are split statically between OpenMP threads, each summing into its own force
 // buffer, reduced in thread order, so a run is bitwise reproducible for a given thread count
 // (not across different thread counts: the summation order of a sphere's forces changes).
@@ -97,7 +99,8 @@ class Engine {
 
   const PairContacts& pair_contacts() const { return pairs_; }
   const WallContacts& wall_contacts() const { return wall_pairs_; }
-  std::int64_t neighbour_rebuilds() const { return rebuilds_; }
+  std::int64_t neighbour_rebuilds() const { return rebuilds_; }    // full rebuilds of the lists
+  std::int64_t neighbour_refreshes() const { return refreshes_; }  // searches for a few spheres only
   // Bytes held by the engine's state (spheres, contact lists, thread buffers), for the memory target.
   std::size_t memory_bytes() const;
   void invalidate_neighbours() { rebuild_neighbours(); }
@@ -113,7 +116,10 @@ class Engine {
   Engine() = default;  // for load_engine (dem/checkpoint.hpp), which fills in every member
   template <bool TrackEnergy>
   void step_impl();
+  void update_neighbours();
   void rebuild_neighbours();
+  void refresh_neighbours(const std::vector<std::int32_t>& moved);
+  void rebuild_wall_pairs();
   void update_walls();
   // Visits every overlapping sphere pair (index, geometry, physics) and sphere–wall contact
   // (index, wall, overlap, K_n) at the current positions; for the on-demand diagnostics.
@@ -127,14 +133,16 @@ class Engine {
   int threads_ = 1;
   double time_ = 0.0;
   std::int64_t steps_ = 0;
-  std::int64_t rebuilds_ = 0;
+  std::int64_t rebuilds_ = 0, refreshes_ = 0;
   Energy energy_;
   PairContacts pairs_;
   WallContacts wall_pairs_;
-  // Positions at the last neighbour build, to decide when to rebuild.
+  // Where each sphere's and each wall's candidates were last searched for. Invariant: a sphere
+  // pair (or sphere–wall pair) not in the lists is more than the skin apart at these positions.
   Vec3Array built_at_;
   std::vector<double> wall_built_at_;
-  double max_move2_ = 0.0;  // largest squared sphere displacement since the build
+  double max_move2_ = 0.0;  // largest squared sphere displacement from built_at_
+  std::int64_t grown_since_build_ = 0;  // refreshes since the last full rebuild that added pairs
   // Force and torque buffers of threads 1..T−1 (thread 0 writes straight into s_.force/torque).
   std::vector<Vec3Array> thread_force_, thread_torque_;
 };

@@ -352,6 +352,8 @@ RunSummary Driver::run() {
   j["max_lateral_stress_error"] = sum_.max_lateral_error;
   j["snapshots"] = sum_.snapshots;
   j["wall_seconds"] = sum_.wall_seconds;
+  j["neighbour_rebuilds"] = engine_->neighbour_rebuilds();
+  j["neighbour_refreshes"] = engine_->neighbour_refreshes();
   write_json(out_ / "summary.json", j);
   return sum_;
 }

@@ -244,7 +244,7 @@ TEST(Checkpoint, DamagedStateIsAnInputError) {
   ArchiveWriter future;
   future.put_tag("dem-engine");
   future.put(kEngineStateVersion + 1);
-  expect_error(future.bytes(), "layout version 2, this build reads version 1");
+  expect_error(future.bytes(), "layout version 3, this build reads version 2");
   // A contact naming a sphere that does not exist: the first pair's b (after the vector's type
   // code, count and element size, and a) set to n + 5.
   const std::string tag = "dem-pair-contacts";

@@ -112,3 +112,60 @@ TEST(Neighbours, ContactHistorySurvivesRebuilds) {
   // The normal turns slightly as B slides; |F_s| follows the arc length to first order.
   EXPECT_NEAR(e.pair_contacts().shear_force.col(0).norm(), ks * slide, 1e-3 * ks * slide);
 }
+
+TEST(Neighbours, PairsOfSomeSpheresAreTheBruteForcePairsInvolvingThem) {
+  Vec3Array x;
+  Eigen::VectorXd r;
+  random_cloud(2000, 11, x, r);
+  const std::vector<std::int32_t> which = {0, 5, 6, 700, 1999, 1234};
+  for (double margin : {0.0, 2e-4}) {
+    std::vector<SpherePair> brute;
+    for (int a = 0; a < x.cols(); ++a)
+      for (int b = a + 1; b < x.cols(); ++b)
+        if ((std::count(which.begin(), which.end(), a) || std::count(which.begin(), which.end(), b)) &&
+            (x.col(a) - x.col(b)).norm() < r[a] + r[b] + margin)
+          brute.push_back({a, b});
+    ASSERT_FALSE(brute.empty());
+    EXPECT_EQ(find_sphere_pairs_of(x, r, margin, which), brute) << "margin " << margin;
+  }
+}
+
+// A gas of spheres in a box with one wall moving in, a few of them fast (like rattlers or grains
+// kicked by a membrane): the engine searches for those alone instead of rebuilding the lists.
+// No contact may be missed, so the run must be bitwise the run that rebuilds at every step
+// (one thread: both lists hold the touching pairs in the same sorted order).
+TEST(Neighbours, RefreshingFewSpheresEqualsRebuildingEveryStep) {
+  const int m = 10;
+  const double r = 1e-3, spacing = 2.02e-3;
+  Vec3Array x(3, m * m * m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) x.col((i * m + j) * m + k) = Vec3(i, j, k) * spacing + Vec3::Constant(2e-3);
+  Spheres s = make_spheres(x, Eigen::VectorXd::Constant(m * m * m, r), 2550.0);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(0.0, 0.2);
+  for (Eigen::Index i = 0; i < s.velocity.cols(); ++i) s.velocity.col(i) = Vec3(gauss(rng), gauss(rng), gauss(rng));
+  for (Eigen::Index i : {17, 333, 512, 901}) s.velocity.col(i) = Vec3(3.0, -2.0, 1.5);
+  Box box;
+  box.lo = Vec3::Constant(0.5e-3);
+  box.hi = Vec3::Constant(2e-3 + (m - 1) * spacing + 1.5e-3);
+  auto walls = box_walls(box, WallMaterial{});
+  walls[3].velocity = -0.2;  // the top wall (y) moves in
+  EngineParams p;
+  p.threads = 1;
+  p.damping = 0.1;
+  Engine refreshed(s, Material{}, walls, p), rebuilt(s, Material{}, walls, p);
+  std::size_t collisions = 0;  // touching pairs summed over the steps
+  for (int step = 0; step < 3000; ++step) {
+    refreshed.step();
+    rebuilt.step();
+    rebuilt.invalidate_neighbours();
+    collisions += refreshed.touching_pairs();
+  }
+  EXPECT_GT(refreshed.neighbour_refreshes(), 20);
+  EXPECT_LT(refreshed.neighbour_rebuilds(), refreshed.neighbour_refreshes());
+  EXPECT_GT(collisions, 30000u) << "the gas should be colliding";
+  EXPECT_TRUE(refreshed.spheres().position == rebuilt.spheres().position);
+  EXPECT_TRUE(refreshed.spheres().angular_velocity == rebuilt.spheres().angular_velocity);
+  EXPECT_EQ(refreshed.walls()[3].force, rebuilt.walls()[3].force);
+}
