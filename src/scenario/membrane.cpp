@@ -86,8 +86,12 @@ void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {
         const double dz = lo2 + (k + 0.5) * c2 - z;
         const double q = r * r - dy * dy - dz * dz;
         if (q < 0) continue;
-        const double h = h_centre + std::sqrt(q);
         const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
+        // Most cells are already hit higher: skip the square root where q shows it, with a
+        // margin (1e-15 m) far above the rounding of the heights, so the result is unchanged.
+        const double below = f.height[cell] - h_centre - 1e-15;
+        if (below > 0 && q < below * below) continue;
+        const double h = h_centre + std::sqrt(q);
         if (h > f.height[cell]) f.height[cell] = h, f.owner[cell] = static_cast<int>(i);
       }
     }
