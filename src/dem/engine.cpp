@@ -84,24 +84,28 @@ void Engine::for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const {
   }
 }
 
-void Engine::reset_energy() {
-  energy_ = Energy{};
-  // Stored energy now: kinetic from the current velocities, elastic from the stored springs and
-  // the current overlaps.
-  energy_.kinetic_translational = 0.5 * (s_.mass.transpose().array() * s_.velocity.colwise().squaredNorm().array()).sum();
-  energy_.kinetic_rotational =
-      0.5 * (s_.inertia.transpose().array() * s_.angular_velocity.colwise().squaredNorm().array()).sum();
+Energy Engine::stored_energy() const {
+  // Kinetic from the current (half-step) velocities, elastic from the stored springs and the
+  // current overlaps.
+  Energy e;
+  e.kinetic_translational = 0.5 * (s_.mass.transpose().array() * s_.velocity.colwise().squaredNorm().array()).sum();
+  e.kinetic_rotational = 0.5 * (s_.inertia.transpose().array() * s_.angular_velocity.colwise().squaredNorm().array()).sum();
   for_each_contact(
       [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
-        energy_.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
-        energy_.elastic_shear += pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
-        energy_.elastic_rolling += pairs_.moment.col(k).squaredNorm() / (2.0 * ph.kr);
+        e.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
+        e.elastic_shear += pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
+        e.elastic_rolling += pairs_.moment.col(k).squaredNorm() / (2.0 * ph.kr);
       },
       [&](Eigen::Index k, const Wall& wall, double overlap, double kn) {
-        energy_.elastic_normal += 0.5 * kn * overlap * overlap;
+        e.elastic_normal += 0.5 * kn * overlap * overlap;
         if (wall.material.stiffness_ratio > 0)
-          energy_.elastic_shear += wall_pairs_.shear_force.col(k).squaredNorm() / (2.0 * wall.material.stiffness_ratio * kn);
+          e.elastic_shear += wall_pairs_.shear_force.col(k).squaredNorm() / (2.0 * wall.material.stiffness_ratio * kn);
       });
+  return e;
+}
+
+void Engine::reset_energy() {
+  energy_ = stored_energy();
   energy_.initial = energy_.kinetic() + energy_.elastic();
   for (auto& w : walls_) w.work = 0.0;
 }

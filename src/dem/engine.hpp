@@ -94,7 +94,11 @@ class Engine {
 
   double time() const { return time_; }
   std::int64_t step_count() const { return steps_; }
+  // The bookkeeping (without params().track_energy: only the state at the last reset_energy()).
   const Energy& energy() const { return energy_; }
+  // Kinetic and elastic energy of the current state, computed now (the other fields zero); with
+  // or without the bookkeeping.
+  Energy stored_energy() const;
   void reset_energy();  // starts the bookkeeping afresh from the current state
 
   const PairContacts& pair_contacts() const { return pairs_; }

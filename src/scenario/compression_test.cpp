@@ -142,15 +142,21 @@ Coordination coordination(const dem::Engine& e, const std::vector<int>& per_sphe
   return c;
 }
 
-const std::vector<std::string> kTimeseriesColumns = {
-    "step", "time", "eps1", "sigma1", "sigma2", "sigma3", "phi_deg", "epsv", "void_ratio", "coordination",
-    "coordination_no_rattlers", "rattler_fraction", "unbalanced", "inertial_number", "kinetic_energy",
-    "boundary_work", "elastic_energy", "friction_dissipation", "rolling_dissipation", "damping_dissipation",
-    "opening_loss", "energy_balance_error", "width", "height", "depth"};
+// The energy bookkeeping's columns (output.energy_balance) come last.
+std::vector<std::string> timeseries_columns(bool energy_balance) {
+  std::vector<std::string> c = {"step", "time", "eps1", "sigma1", "sigma2", "sigma3", "phi_deg", "epsv", "void_ratio",
+                                "coordination", "coordination_no_rattlers", "rattler_fraction", "unbalanced",
+                                "inertial_number", "kinetic_energy", "elastic_energy", "width", "height", "depth"};
+  if (energy_balance)
+    c.insert(c.end(), {"boundary_work", "friction_dissipation", "rolling_dissipation", "damping_dissipation", "opening_loss",
+                       "energy_balance_error"});
+  return c;
+}
 
 class Driver {
  public:
-  Driver(const Scenario& sc, const std::filesystem::path& out, const RunOptions& opt) : sc_(sc), out_(out), opt_(opt) {}
+  Driver(const Scenario& sc, const std::filesystem::path& out, const RunOptions& opt)
+      : sc_(sc), out_(out), opt_(opt), series_(std::make_unique<CsvWriter>(timeseries_columns(sc.output.energy_balance))) {}
 
   RunSummary run();
 
@@ -198,7 +204,7 @@ class Driver {
   std::vector<std::size_t> id_order_;
   std::vector<SnapshotTarget> targets_;
   std::optional<ParaviewSeries> paraview_;  // snapshots/*.xdmf, from the first snapshot on
-  std::unique_ptr<CsvWriter> series_ = std::make_unique<CsvWriter>(kTimeseriesColumns);
+  std::unique_ptr<CsvWriter> series_;
   double earlier_seconds_ = 0;  // wall time of the runs this one continues
   double next_row_eps_ = 0;
   Vec3 stress_sum_ = Vec3::Zero();  // Σ over steps since the last row of the stress on x, y, z faces [Pa]
@@ -299,7 +305,7 @@ RunSummary Driver::run() {
   dem::EngineParams params;
   params.dt = sc_.engine.time_step_factor * dem::p_wave_time_step(spheres, mat);
   params.damping = sc_.engine.damping;
-  params.track_energy = true;
+  params.track_energy = sc_.output.energy_balance;
   params.threads = opt_.threads;
   sum_.time_step = params.dt;
   engine_ = std::make_unique<dem::Engine>(std::move(spheres), mat, std::move(walls), params);
@@ -596,11 +602,17 @@ void Driver::output_row() {
   const double p = (s1 + s2 + s3) / 3.0;
   const double rate = sum_.plate_speed / b.size()[1];
   const double inertial = p > 0 ? rate * sum_.d50 * std::sqrt(sc_.material.density / p) : 0.0;
-  const dem::Energy& en = engine_->energy();
-  series_->row({static_cast<double>(engine_->step_count() - step0_), engine_->time() - t0_, e, s1, s2, s3, phi, epsv,
-                void_ratio, c.all, c.no_rattlers, c.rattler_fraction, engine_->unbalanced_force_ratio(), inertial,
-                en.kinetic(), en.boundary_work, en.elastic(), en.friction_dissipation, en.rolling_dissipation,
-                en.damping_dissipation, en.opening_loss, en.balance_error(), b.size()[0], b.size()[1], b.size()[2]});
+  // The stored energies computed now; work and dissipation only with the bookkeeping.
+  const dem::Energy stored = engine_->stored_energy();
+  std::vector<double> row = {static_cast<double>(engine_->step_count() - step0_), engine_->time() - t0_, e, s1, s2, s3, phi,
+                             epsv, void_ratio, c.all, c.no_rattlers, c.rattler_fraction, engine_->unbalanced_force_ratio(),
+                             inertial, stored.kinetic(), stored.elastic(), b.size()[0], b.size()[1], b.size()[2]};
+  if (sc_.output.energy_balance) {
+    const dem::Energy& en = engine_->energy();
+    row.insert(row.end(), {en.boundary_work, en.friction_dissipation, en.rolling_dissipation, en.damping_dissipation,
+                           en.opening_loss, en.balance_error()});
+  }
+  series_->row(row.data(), row.size());
   series_->write(out_ / "timeseries.csv");
   if (phi > sum_.peak_phi_deg) sum_.peak_phi_deg = phi, sum_.peak_eps1 = e;
   if (engine_->step_count() == step0_) sum_.sigma1_at_start = s1;
@@ -636,7 +648,7 @@ void Driver::check_health() const {
   }
   // Quasi-static is a requirement of the test, not of consolidation, where a cut specimen's grains
   // fall into the gaps at its faces.
-  const dem::Energy& en = engine_->energy();
+  const dem::Energy en = engine_->stored_energy();
   if (shearing_ && en.kinetic() > sc_.watchdog.max_kinetic_ratio * en.elastic())
     throw RuntimeFailure("watchdog: kinetic energy " + std::to_string(en.kinetic()) + " J exceeds " +
                          std::to_string(sc_.watchdog.max_kinetic_ratio) + " x the elastic energy " + std::to_string(en.elastic()) +
@@ -752,7 +764,7 @@ void Driver::restore_shear_state(ArchiveReader& r) {
   try {
     series_->restore(r.get_string());
   } catch (const std::invalid_argument&) {
-    r.fail(r.offset(), "driver: the time series does not have this version's columns");
+    r.fail(r.offset(), "driver: the time series does not have this run's columns (another version, or output.energy_balance changed)");
   }
   if (r.get_bool()) {
     paraview_.emplace(out_ / "snapshots");

@@ -159,6 +159,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   o.snapshot_interval = out.number("snapshot_interval", o.snapshot_interval, Range::non_negative());
   o.increment_window = out.number("increment_window", o.increment_window, Range::positive());
   o.paraview = out.boolean("paraview", o.paraview);
+  o.energy_balance = out.boolean("energy_balance", o.energy_balance);
   if (out.has("vtk")) {  // the key before the ParaView files became XDMF + HDF5
     out.boolean("vtk", false);
     cfg.problem(source + ": output.vtk is now output.paraview (ParaView files are XDMF + HDF5)");

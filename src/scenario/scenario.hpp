@@ -84,6 +84,9 @@ struct OutputSpec {
   double snapshot_interval = 0.01;  // regular snapshots every Δε1 (0: none) [-]
   double increment_window = 0.005;  // Δε1 of the snapshot displacement increments d [-]
   bool paraview = true;             // ParaView series (XDMF + HDF5) next to the CSV snapshots
+  // The work and dissipation columns of the time series: the engine's energy bookkeeping, summed
+  // every step (about 12 % of a run's time); without it they are empty (NaN).
+  bool energy_balance = false;
   double progress_seconds = 5.0;    // a progress line every this many seconds
   // Checkpoints (checkpoint.bin) while shearing: every this many seconds of wall time and/or
   // every this many steps (0: not by that measure).

@@ -45,6 +45,7 @@ Scenario small_plane_strain(LateralBoundaryType boundary = LateralBoundaryType::
   s.output.snapshot_strains = {0.0, 0.010, 0.015, 0.03, 0.05, 0.10};
   s.output.snapshot_interval = 0.0;
   s.output.increment_window = 0.005;
+  s.output.energy_balance = true;  // checked by EnergyBalanceCloses
   return s;
 }
 
@@ -279,6 +280,7 @@ TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStressAndDenseResponse) {
   s.loading.final_strain = 0.10;
   s.output.snapshot_strains = {0.0, 0.10};
   s.output.paraview = false;
+  s.output.energy_balance = false;
   const fs::path dir = temp_dir("tx");
   const RunSummary r = run_compression(s, dir, {.quiet = !std::getenv("GH_SCENARIO_VERBOSE"), .threads = 1});
   const gh::CsvTable t = gh::read_csv(dir / "timeseries.csv");
@@ -290,6 +292,11 @@ TEST(TriaxialRun, Sigma2AndSigma3HeldAtTheConfiningStressAndDenseResponse) {
   }
   EXPECT_NEAR(s1[0] / kSigmaC, 1.0, 0.02);
   EXPECT_LT(r.max_lateral_error, 0.01);
+  // Without the energy bookkeeping: no work and dissipation columns, the stored energies still.
+  EXPECT_LT(t.find("boundary_work"), 0);
+  EXPECT_LT(t.find("energy_balance_error"), 0);
+  EXPECT_TRUE((t.column("kinetic_energy").array() > 0).all());
+  EXPECT_TRUE((t.column("elastic_energy").array() > 0).all());
   // Both lateral sizes move (no fixed wall in triaxial).
   const Eigen::VectorXd depth = t.column("depth");
   EXPECT_NE(depth[depth.size() - 1], depth[0]);

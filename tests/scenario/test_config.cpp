@@ -65,12 +65,13 @@ TEST(ScenarioConfig, OverridesAreRead) {
   const Scenario s = parse(kPackingLine +
                            "[material]\nfriction_angle_deg = 30\ndensity = 2650\n"
                            "[test]\ntype = \"triaxial\"\nconfining_stress = 100e3\nstrain_rate = 2.0\nfinal_strain = 0.15\n"
-                           "[output]\nsnapshot_strains = [0.0, 0.1]\nincrement_window = 0.01\n");
+                           "[output]\nsnapshot_strains = [0.0, 0.1]\nincrement_window = 0.01\nenergy_balance = true\n");
   EXPECT_EQ(s.type, TestType::Triaxial);
   EXPECT_NEAR(s.material.friction_angle, std::numbers::pi / 6.0, 1e-15);
   EXPECT_DOUBLE_EQ(s.material.density, 2650.0);
   EXPECT_DOUBLE_EQ(*s.loading.strain_rate, 2.0);
   EXPECT_DOUBLE_EQ(s.output.increment_window, 0.01);
+  EXPECT_TRUE(s.output.energy_balance);
 }
 
 TEST(ScenarioConfig, LoadingRateFromTheInertialNumber) {
