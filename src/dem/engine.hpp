@@ -90,6 +90,7 @@ class Engine {
   const Material& material() const { return mat_; }
   void set_material(const Material& m) { mat_ = m; }
   const EngineParams& params() const { return p_; }
+  int threads() const { return threads_; }  // OpenMP threads the step uses
   void set_time_step(double dt);
 
   double time() const { return time_; }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 
@@ -136,96 +137,117 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   if (updates_ == 0) r_max_ = s.radius.maxCoeff();
   for (std::size_t i : loaded_) s.external_force.col(static_cast<Eigen::Index>(i)).setZero();
   loaded_.clear();
-  for (Face& f : faces_) {
-    // Along another membrane axis (triaxial: z for the x faces, x for the z faces) the grid reaches
-    // one largest diameter beyond the box between the other faces' mean positions. A grain at a
-    // vertical edge can lie beyond both mean planes; in this margin it is still the first hit of
-    // both faces' rays and each presses it with σc over its projection, as a membrane wrapped round
-    // a rounded edge does. Margin cells no grain reaches are outside the specimen: not spanned, not
-    // loaded, and not part of the face's mean position.
-    const bool wraps = std::find(axes_.begin(), axes_.end(), f.t2) != axes_.end();
-    const double margin = wraps ? 2 * r_max_ : 0.0;
-    f.grid = current;
-    f.grid.lo[f.t2] -= margin;
-    f.grid.hi[f.t2] += margin;
-    const Vec3 size = f.grid.size();
-    f.n1 = std::max(1, static_cast<int>(std::ceil(size[f.t1] / p_.grid_spacing)));
-    f.n2 = std::max(1, static_cast<int>(std::ceil(size[f.t2] / p_.grid_spacing)));
-    const std::size_t cells = static_cast<std::size_t>(f.n1) * static_cast<std::size_t>(f.n2);
-    f.height.resize(cells);
-    f.owner.resize(cells);
-    // Only the spheres reaching beyond the last update's lowest hit (less a largest radius, for
-    // the motion since and for grains coming up) are rasterized; every sphere the first time. A
-    // cell whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray
-    // hits at all (a membrane does not dip into a hole deeper than a grain).
-    rasterize(s, f, updates_ == 0);
-    for (std::size_t c = 0; c < cells; ++c)
-      if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
-    const double c1 = size[f.t1] / f.n1, c2 = size[f.t2] / f.n2;
-    // Whether column k (along t2) lies in the box part of the grid rather than in a margin.
-    std::vector<char> in_box(static_cast<std::size_t>(f.n2));
-    for (int k = 0; k < f.n2; ++k) {
-      const double t = f.grid.lo[f.t2] + (k + 0.5) * c2;
-      in_box[static_cast<std::size_t>(k)] = t >= current.lo[f.t2] && t <= current.hi[f.t2];
+  // The faces' surveys on the engine's threads (each face on one thread: the same result for
+  // any thread count), the loads then in face order.
+  const int nf = static_cast<int>(faces_.size());
+  std::vector<std::exception_ptr> failed(faces_.size());
+  const bool first = updates_ == 0;
+#pragma omp parallel for num_threads(std::max(1, std::min(engine.threads(), nf))) schedule(static, 1)
+  for (int k = 0; k < nf; ++k) {
+    try {
+      survey(s, faces_[static_cast<std::size_t>(k)], current, first);
+    } catch (...) {
+      failed[static_cast<std::size_t>(k)] = std::current_exception();
     }
-    const auto n2 = static_cast<std::size_t>(f.n2);
-    std::vector<char> outside(wraps ? cells : 0, 0);
-    if (wraps) {
-      // A margin ray runs along the other face's surface and may hit grains of that face far from
-      // this one (or a grain at the far side's edge from behind): margin hits count only within a
-      // largest radius of the mean height of the box part's hits, i.e. grains of this face's edge.
-      double sum = 0;
-      std::size_t hits = 0;
-      for (std::size_t c = 0; c < cells; ++c)
-        if (f.owner[c] >= 0 && in_box[c % n2]) sum += f.height[c], ++hits;
-      const double near = hits > 0 ? sum / static_cast<double>(hits) - r_max_ : std::numeric_limits<double>::infinity();
-      for (std::size_t c = 0; c < cells; ++c) {
-        if (in_box[c % n2]) continue;
-        if (f.owner[c] >= 0 && f.height[c] < near) f.owner[c] = -1, f.height[c] = kNone;
-        outside[c] = f.owner[c] < 0;
-      }
-    }
-    double lowest_hit = std::numeric_limits<double>::infinity();
-    for (std::size_t c = 0; c < cells; ++c)
-      if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, f.height[c]);
-    if (!fill_gaps(f))
-      throw RuntimeFailure("membrane: no grain under the " + std::string(f.side > 0 ? "high" : "low") + " face normal to axis " +
-                           std::to_string(f.axis));
-    f.threshold = lowest_hit - r_max_;
-    smooth(f);
-
-    const double load = p_.confining_stress * c1 * c2;
-    double sum_h = 0;
-    std::size_t box_cells = 0, loaded_cells = 0;
-    f.normal_force = 0;
-    for (int j = 0; j < f.n1; ++j)
-      for (int k = 0; k < f.n2; ++k) {
-        const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
-        if (wraps && outside[cell]) continue;
-        if (in_box[static_cast<std::size_t>(k)]) sum_h += f.height[cell], ++box_cells;
-        ++loaded_cells;
-        // ∂S by central differences (one-sided at the grid's edges).
-        auto S = [&](int jj, int kk) {
-          return f.surface[static_cast<std::size_t>(jj) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(kk)];
-        };
-        const int ja = std::max(0, j - 1), jb = std::min(f.n1 - 1, j + 1);
-        const int ka = std::max(0, k - 1), kb = std::min(f.n2 - 1, k + 1);
-        const double d1 = jb > ja ? (S(jb, k) - S(ja, k)) / ((jb - ja) * c1) : 0.0;
-        const double d2 = kb > ka ? (S(j, kb) - S(j, ka)) / ((kb - ka) * c2) : 0.0;
-        Vec3 n = Vec3::Zero();  // outward normal × projected area / (c1·c2)
-        n[f.axis] = f.side;
-        n[f.t1] = -d1;
-        n[f.t2] = -d2;
-        const auto i = static_cast<Eigen::Index>(f.owner[cell]);
-        if (s.external_force.col(i).isZero()) loaded_.push_back(static_cast<std::size_t>(i));
-        s.external_force.col(i) -= load * n;
-        f.normal_force += load;
-      }
-    f.mean_height = sum_h / static_cast<double>(std::max<std::size_t>(box_cells, 1));
-    f.area = static_cast<double>(loaded_cells) * c1 * c2;
   }
+  for (const auto& e : failed)
+    if (e) std::rethrow_exception(e);
+  for (Face& f : faces_) apply_loads(s, f);
   equilibrate(s);
   ++updates_;
+}
+
+void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool first) const {
+  // Along another membrane axis (triaxial: z for the x faces, x for the z faces) the grid reaches
+  // one largest diameter beyond the box between the other faces' mean positions. A grain at a
+  // vertical edge can lie beyond both mean planes; in this margin it is still the first hit of
+  // both faces' rays and each presses it with σc over its projection, as a membrane wrapped round
+  // a rounded edge does. Margin cells no grain reaches are outside the specimen: not spanned, not
+  // loaded, and not part of the face's mean position.
+  const bool wraps = std::find(axes_.begin(), axes_.end(), f.t2) != axes_.end();
+  const double margin = wraps ? 2 * r_max_ : 0.0;
+  f.grid = current;
+  f.grid.lo[f.t2] -= margin;
+  f.grid.hi[f.t2] += margin;
+  const Vec3 size = f.grid.size();
+  f.n1 = std::max(1, static_cast<int>(std::ceil(size[f.t1] / p_.grid_spacing)));
+  f.n2 = std::max(1, static_cast<int>(std::ceil(size[f.t2] / p_.grid_spacing)));
+  const std::size_t cells = static_cast<std::size_t>(f.n1) * static_cast<std::size_t>(f.n2);
+  f.height.resize(cells);
+  f.owner.resize(cells);
+  // Only the spheres reaching beyond the last update's lowest hit (less a largest radius, for
+  // the motion since and for grains coming up) are rasterized; every sphere the first time. A
+  // cell whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray
+  // hits at all (a membrane does not dip into a hole deeper than a grain).
+  rasterize(s, f, first);
+  for (std::size_t c = 0; c < cells; ++c)
+    if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
+  const double c2 = size[f.t2] / f.n2;
+  // Whether column k (along t2) lies in the box part of the grid rather than in a margin.
+  f.in_box.assign(static_cast<std::size_t>(f.n2), 0);
+  for (int k = 0; k < f.n2; ++k) {
+    const double t = f.grid.lo[f.t2] + (k + 0.5) * c2;
+    f.in_box[static_cast<std::size_t>(k)] = t >= current.lo[f.t2] && t <= current.hi[f.t2];
+  }
+  const auto n2 = static_cast<std::size_t>(f.n2);
+  f.outside.assign(wraps ? cells : 0, 0);
+  if (wraps) {
+    // A margin ray runs along the other face's surface and may hit grains of that face far from
+    // this one (or a grain at the far side's edge from behind): margin hits count only within a
+    // largest radius of the mean height of the box part's hits, i.e. grains of this face's edge.
+    double sum = 0;
+    std::size_t hits = 0;
+    for (std::size_t c = 0; c < cells; ++c)
+      if (f.owner[c] >= 0 && f.in_box[c % n2]) sum += f.height[c], ++hits;
+    const double near = hits > 0 ? sum / static_cast<double>(hits) - r_max_ : std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < cells; ++c) {
+      if (f.in_box[c % n2]) continue;
+      if (f.owner[c] >= 0 && f.height[c] < near) f.owner[c] = -1, f.height[c] = kNone;
+      f.outside[c] = f.owner[c] < 0;
+    }
+  }
+  double lowest_hit = std::numeric_limits<double>::infinity();
+  for (std::size_t c = 0; c < cells; ++c)
+    if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, f.height[c]);
+  if (!fill_gaps(f))
+    throw RuntimeFailure("membrane: no grain under the " + std::string(f.side > 0 ? "high" : "low") + " face normal to axis " +
+                         std::to_string(f.axis));
+  f.threshold = lowest_hit - r_max_;
+  smooth(f);
+}
+
+void Membrane::apply_loads(dem::Spheres& s, Face& f) {
+  const Vec3 size = f.grid.size();
+  const double c1 = size[f.t1] / f.n1, c2 = size[f.t2] / f.n2;
+  const double load = p_.confining_stress * c1 * c2;
+  double sum_h = 0;
+  std::size_t box_cells = 0, loaded_cells = 0;
+  f.normal_force = 0;
+  for (int j = 0; j < f.n1; ++j)
+    for (int k = 0; k < f.n2; ++k) {
+      const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
+      if (!f.outside.empty() && f.outside[cell]) continue;
+      if (f.in_box[static_cast<std::size_t>(k)]) sum_h += f.height[cell], ++box_cells;
+      ++loaded_cells;
+      // ∂S by central differences (one-sided at the grid's edges).
+      auto S = [&](int jj, int kk) {
+        return f.surface[static_cast<std::size_t>(jj) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(kk)];
+      };
+      const int ja = std::max(0, j - 1), jb = std::min(f.n1 - 1, j + 1);
+      const int ka = std::max(0, k - 1), kb = std::min(f.n2 - 1, k + 1);
+      const double d1 = jb > ja ? (S(jb, k) - S(ja, k)) / ((jb - ja) * c1) : 0.0;
+      const double d2 = kb > ka ? (S(j, kb) - S(j, ka)) / ((kb - ka) * c2) : 0.0;
+      Vec3 n = Vec3::Zero();  // outward normal × projected area / (c1·c2)
+      n[f.axis] = f.side;
+      n[f.t1] = -d1;
+      n[f.t2] = -d2;
+      const auto i = static_cast<Eigen::Index>(f.owner[cell]);
+      if (s.external_force.col(i).isZero()) loaded_.push_back(static_cast<std::size_t>(i));
+      s.external_force.col(i) -= load * n;
+      f.normal_force += load;
+    }
+  f.mean_height = sum_h / static_cast<double>(std::max<std::size_t>(box_cells, 1));
+  f.area = static_cast<double>(loaded_cells) * c1 * c2;
 }
 
 // Uniform pressure on a closed surface has no resultant and no moment. The specimen's surface is

@@ -69,6 +69,8 @@ class Membrane : public LateralBoundary {
     double normal_force = 0.0;    // Σ of the applied forces' inward normal components [N]
     double area = 0.0;            // projected area of the loaded cells [m²]
     double threshold = -1e300;    // spheres with s·x + r below it cannot own a cell
+    std::vector<char> in_box;     // per column along t2: inside the box, not in a margin
+    std::vector<char> outside;    // per cell (faces with margins only): outside the specimen
   };
   const std::vector<Face>& faces() const { return faces_; }
   std::int64_t updates() const { return updates_; }
@@ -77,6 +79,10 @@ class Membrane : public LateralBoundary {
   void update(dem::Engine& engine, const Box& current);
 
  private:
+  // The face's surface from the spheres (everything but the loads); faces are independent.
+  void survey(const dem::Spheres& s, Face& f, const Box& current, bool first) const;
+  // σc over the loaded cells onto their owners.
+  void apply_loads(dem::Spheres& s, Face& f);
   void rasterize(const dem::Spheres& s, Face& f, bool all) const;
   bool fill_gaps(Face& f) const;
   void smooth(Face& f) const;

@@ -19,7 +19,7 @@ constexpr double kSigma = 200e3, kR = 1e-3;
 
 // n × n × n simple cubic lattice of spheres of radius kR touching their neighbours; layer j
 // (along y) of the outermost x+ column shifted outwards by `tilt`·y (for the inclined face).
-dem::Engine lattice(int n, double tilt = 0.0) {
+dem::Engine lattice(int n, double tilt = 0.0, int threads = 1) {
   Vec3Array c(3, n * n * n);
   Eigen::VectorXd r = Eigen::VectorXd::Constant(n * n * n, kR);
   int k = 0;
@@ -29,7 +29,7 @@ dem::Engine lattice(int n, double tilt = 0.0) {
         const double y = (2 * j + 1) * kR;
         c.col(k++) = Vec3((2 * i + 1) * kR + tilt * y, y, (2 * l + 1) * kR);
       }
-  return dem::Engine(dem::make_spheres(c, r, 2650.0), dem::Material{}, {}, {.dt = 1e-7});
+  return dem::Engine(dem::make_spheres(c, r, 2650.0), dem::Material{}, {}, {.dt = 1e-7, .threads = threads});
 }
 
 Box lattice_box(int n) { return Box{Vec3::Zero(), Vec3::Constant(2 * n * kR)}; }
@@ -192,6 +192,26 @@ TEST(Membrane, LoadsHaveNoResultantAlongTheLoadingAxisAndTriaxialNoneLaterallyNo
     }
     for (const auto& face : m.faces()) EXPECT_NEAR(face.normal_force / (kSigma * face.area), 1.0, 1e-12);
   }
+}
+
+// The faces are surveyed on the engine's threads, one face per thread: the loads must not depend on
+// the thread count (triaxial: four faces).
+TEST(Membrane, LoadsAreTheSameForAnyThreadCount) {
+  std::vector<Vec3Array> loads;
+  for (int threads : {1, 2, 3}) {
+    dem::Engine e = lattice(7, 0.0, threads);
+    auto& s = e.spheres_mutable();
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> jitter(-0.3 * kR, 0.3 * kR);
+    for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+      for (int a = 0; a < 3; ++a) s.position(a, i) += jitter(rng);
+    Membrane m({0, 2}, params());
+    m.update(e, lattice_box(7));
+    loads.push_back(e.spheres().external_force);
+  }
+  ASSERT_GT(loads[0].cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(loads[1] == loads[0]);
+  EXPECT_TRUE(loads[2] == loads[0]);
 }
 
 TEST(Membrane, GrainPushedOutOfTheFaceIsReportedAsEscaped) {
