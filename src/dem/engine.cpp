@@ -119,22 +119,26 @@ PairContacts with_history(std::vector<SpherePair> pair, const PairContacts& old)
   PairContacts next;
   next.pair = std::move(pair);
   const auto np = static_cast<Eigen::Index>(next.pair.size());
-  next.shear_force = Vec3Array::Zero(3, np);
-  next.moment = Vec3Array::Zero(3, np);
-  next.normal = Vec3Array::Zero(3, np);
-  next.touching.assign(next.pair.size(), 0);
-  for (std::size_t i = 0, j = 0; i < old.size() && j < next.size();) {
-    if (old.pair[i] < next.pair[j]) {
-      ++i;
-    } else if (next.pair[j] < old.pair[i]) {
-      ++j;
-    } else {
-      const auto ci = static_cast<Eigen::Index>(i), cj = static_cast<Eigen::Index>(j);
+  // Every column is written once below (no zero fill first: this runs on every list change).
+  next.shear_force.resize(3, np);
+  next.moment.resize(3, np);
+  next.normal.resize(3, np);
+  next.touching.resize(next.pair.size());
+  std::size_t i = 0;
+  for (std::size_t j = 0; j < next.size(); ++j) {
+    while (i < old.size() && old.pair[i] < next.pair[j]) ++i;
+    const auto cj = static_cast<Eigen::Index>(j);
+    if (i < old.size() && old.pair[i] == next.pair[j]) {
+      const auto ci = static_cast<Eigen::Index>(i);
       next.shear_force.col(cj) = old.shear_force.col(ci);
       next.moment.col(cj) = old.moment.col(ci);
       next.normal.col(cj) = old.normal.col(ci);
       next.touching[j] = old.touching[i];
-      ++i, ++j;
+    } else {
+      next.shear_force.col(cj).setZero();
+      next.moment.col(cj).setZero();
+      next.normal.col(cj).setZero();
+      next.touching[j] = 0;
     }
   }
   return next;
@@ -143,18 +147,18 @@ PairContacts with_history(std::vector<SpherePair> pair, const PairContacts& old)
 WallContacts with_history(std::vector<SphereWallPair> pair, const WallContacts& old) {
   WallContacts next;
   next.pair = std::move(pair);
-  next.shear_force = Vec3Array::Zero(3, static_cast<Eigen::Index>(next.pair.size()));
-  next.touching.assign(next.pair.size(), 0);
-  for (std::size_t i = 0, j = 0; i < old.size() && j < next.size();) {
-    if (old.pair[i] < next.pair[j]) {
-      ++i;
-    } else if (next.pair[j] < old.pair[i]) {
-      ++j;
-    } else {
-      next.shear_force.col(static_cast<Eigen::Index>(j)) = old.shear_force.col(static_cast<Eigen::Index>(i));
-      next.touching[j] = old.touching[i];
-      ++i, ++j;
-    }
+  next.shear_force.resize(3, static_cast<Eigen::Index>(next.pair.size()));
+  next.touching.resize(next.pair.size());
+  std::size_t i = 0;
+  for (std::size_t j = 0; j < next.size(); ++j) {
+    while (i < old.size() && old.pair[i] < next.pair[j]) ++i;
+    const auto cj = static_cast<Eigen::Index>(j);
+    const bool kept = i < old.size() && old.pair[i] == next.pair[j];
+    if (kept)
+      next.shear_force.col(cj) = old.shear_force.col(static_cast<Eigen::Index>(i));
+    else
+      next.shear_force.col(cj).setZero();
+    next.touching[j] = kept ? old.touching[i] : 0;
   }
   return next;
 }
