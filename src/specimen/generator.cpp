@@ -221,25 +221,30 @@ SpecimenResult generate(const SpecimenParams& p) {
                  static_cast<long long>(engine.step_count()), s.e, s.stress[0] / 1e3, s.stress[1] / 1e3, s.stress[2] / 1e3, s.stress[3] / 1e3,
                  s.stress[4] / 1e3, s.stress[5] / 1e3, s.unbalanced, friction * 180.0 / M_PI);
   };
-  auto check_budget = [&] {
-    if (engine.step_count() >= c.max_steps)
-      throw RuntimeFailure("specimen: no equilibrium within compaction.max_steps = " + std::to_string(c.max_steps) + " steps (e = " +
-                           std::to_string(measure(false).e) + ")");
+  // Steps until the walls hold σc (within the stress tolerance) and the unbalanced force ratio is
+  // below `unbalanced`; the state then.
+  auto run_to_equilibrium = [&](const char* phase, double unbalanced) {
+    for (;;) {
+      update_targets();
+      engine.step();
+      if (engine.step_count() >= c.max_steps)
+        throw RuntimeFailure("specimen: no equilibrium within compaction.max_steps = " + std::to_string(c.max_steps) + " steps (e = " +
+                             std::to_string(measure(false).e) + ")");
+      const long k = static_cast<long>(engine.step_count());
+      if (k % c.check_interval != 0) continue;
+      State s = measure(false);
+      const bool stresses_ok = s.worst_stress <= c.stress_tolerance;
+      const bool report = k % c.progress_interval == 0;
+      if (stresses_ok || report) s.unbalanced = engine.unbalanced_force_ratio();
+      if (report) progress(phase, s);
+      if (stresses_ok && s.unbalanced < unbalanced) return s;
+    }
   };
 
   // Densification stages: compact to equilibrium at σc, lower the friction while e is too high.
   int stages = 1;
   for (;;) {
-    update_targets();
-    engine.step();
-    check_budget();
-    const long k = static_cast<long>(engine.step_count());
-    if (k % c.check_interval != 0) continue;
-    State s = measure(false);
-    const bool stresses_ok = s.worst_stress <= c.stress_tolerance;
-    if (stresses_ok) s.unbalanced = engine.unbalanced_force_ratio();
-    if (k % c.progress_interval == 0) progress("compact", s);
-    if (!stresses_ok || s.unbalanced >= c.stage_unbalanced) continue;
+    const State s = run_to_equilibrium("compact", c.stage_unbalanced);
     if (s.e <= p.e0 + c.e0_tolerance) break;
     if (friction == 0.0)
       throw RuntimeFailure("specimen: frictionless compaction under " + std::to_string(sc) + " Pa stops at e = " + std::to_string(s.e) +
@@ -256,19 +261,7 @@ SpecimenResult generate(const SpecimenParams& p) {
   // The paper's friction back, relaxed to the final equilibrium criterion.
   engine.set_material(p.material);
   friction = p.material.friction_angle;
-  State s;
-  for (;;) {
-    update_targets();
-    engine.step();
-    check_budget();
-    const long k = static_cast<long>(engine.step_count());
-    if (k % c.check_interval != 0) continue;
-    s = measure(false);
-    const bool stresses_ok = s.worst_stress <= c.stress_tolerance;
-    if (stresses_ok || k % c.progress_interval == 0) s.unbalanced = engine.unbalanced_force_ratio();
-    if (k % c.progress_interval == 0) progress("relax", s);
-    if (stresses_ok && s.unbalanced < c.unbalanced_tolerance) break;
-  }
+  const State s = run_to_equilibrium("relax", c.unbalanced_tolerance);
   progress("done", s);
 
   SpecimenResult r;
