@@ -12,7 +12,7 @@ gh_fuzz(csv gh_core)
 gh_fuzz(config gh_core)
 gh_fuzz(scenario gh_scenario)
 gh_fuzz(packing gh_specimen)
-gh_fuzz(extrema gh_vortices gh_analysis)
+gh_fuzz(extrema gh_vortices)
 gh_fuzz(hhd_potential gh_vortices)
 gh_fuzz(snapshot gh_analysis)
 # The HHD input reader alone: linking gh_hhd would pull in CGAL, hypre and MPI for one CSV parser.

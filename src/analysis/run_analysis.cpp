@@ -7,9 +7,10 @@
 
 #include "analysis/cell_maps.hpp"
 #include "analysis/snapshot.hpp"
-#include "analysis/vortex_extrema.hpp"
+#include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "vortices/io.hpp"
 
 namespace gh::analysis {
 
@@ -65,8 +66,8 @@ std::optional<std::vector<Vector2d>> read_vortex_centres(const fs::path& run_dir
   std::error_code ec;
   if (!fs::exists(path, ec)) return std::nullopt;
   std::vector<Vector2d> points;
-  for (const auto& e : read_extrema(path))
-    if ((e.kind == Handedness::right && o.right_vortices) || (e.kind == Handedness::left && o.left_vortices))
+  for (const auto& [section_z, e] : vortices::parse_extrema_csv(read_file(path), path.string()))
+    if ((e.kind == vortices::Handedness::right && o.right_vortices) || (e.kind == vortices::Handedness::left && o.left_vortices))
       points.emplace_back(e.x, e.y);
   return points;
 }

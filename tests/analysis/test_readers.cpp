@@ -7,7 +7,6 @@
 #include <functional>
 
 #include "analysis/snapshot.hpp"
-#include "analysis/vortex_extrema.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 
@@ -82,28 +81,4 @@ TEST(SnapshotReader, MassMedianDiameter) {
   EXPECT_DOUBLE_EQ(mass_median_diameter(Eigen::Vector3d(1, 2, 1)), 4.0);
   // Ten equal spheres.
   EXPECT_DOUBLE_EQ(mass_median_diameter(Eigen::VectorXd::Constant(10, 1.25e-3)), 2.5e-3);
-}
-
-TEST(ExtremaReader, ReadsKindsAsText) {
-  const auto e = parse_extrema("# from the vortex stage\nsection_z,x,y,value,kind,persistence\n"
-                               "0.04,0.01,0.07,-2.5e-9,right,1e-9\n0.04, 0.03 ,0.05,3e-9, left ,2e-9\n",
-                               "extrema.csv");
-  ASSERT_EQ(e.size(), 2u);
-  EXPECT_EQ(e[0].kind, Handedness::right);
-  EXPECT_EQ(e[1].kind, Handedness::left);
-  EXPECT_DOUBLE_EQ(e[1].x, 0.03);
-  EXPECT_DOUBLE_EQ(e[0].value, -2.5e-9);
-  EXPECT_DOUBLE_EQ(e[1].persistence, 2e-9);
-  // Columns in another order and an extra column are fine; an empty table is fine.
-  EXPECT_EQ(parse_extrema("kind,x,y,section_z,persistence,value,extra\nleft,1,2,3,4,5,6\n", "f")[0].section_z, 3.0);
-  EXPECT_TRUE(parse_extrema("section_z,x,y,value,kind,persistence\n", "f").empty());
-}
-
-TEST(ExtremaReader, RejectsBadRowsNamingFileAndLine) {
-  const std::string h = "section_z,x,y,value,kind,persistence\n";
-  expect_input_error([&] { parse_extrema(h + "0,0,0,0,clockwise,0\n", "ex.csv"); }, "ex.csv:2: column 'kind'");
-  expect_input_error([&] { parse_extrema(h + "0,0,0,nan,right,0\n", "ex.csv"); }, "ex.csv:2: column 'value'");
-  expect_input_error([&] { parse_extrema(h + "0,0,0,right,0\n", "ex.csv"); }, "ex.csv:2: row has 5 fields");
-  expect_input_error([&] { parse_extrema("section_z,x,y,value,persistence\n", "ex.csv"); }, "missing column 'kind'");
-  expect_input_error([&] { parse_extrema("", "ex.csv"); }, "empty file");
 }

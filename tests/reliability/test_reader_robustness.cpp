@@ -23,7 +23,6 @@
 
 #include "../../fuzz/config_look_up.hpp"
 #include "analysis/snapshot.hpp"
-#include "analysis/vortex_extrema.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/csv.hpp"
@@ -83,27 +82,7 @@ const std::vector<Reader>& readers() {
       {"scenario", {"fuzz.toml"},
        [](std::string_view b) { gh::scenario::parse_scenario(std::string(b), "fuzz.toml", scenario_dir()); }},
       {"packing", {"fuzz.csv"}, [](std::string_view b) { gh::specimen::parse_packing(std::string(b), "fuzz.csv"); }},
-      {"extrema", {"extrema.csv"},
-       [](std::string_view b) {
-         // Both readers of extrema.csv, as fuzz_extrema: what the stricter (vortices) accepts, the
-         // looser (analysis) must read the same; the second runs even when the first refuses.
-         std::string first;
-         std::vector<gh::vortices::ExtremumRecord> strict;
-         try {
-           strict = gh::vortices::parse_extrema_csv(b, "extrema.csv");
-         } catch (const gh::InputError& e) {
-           first = e.what();
-         }
-         const auto loose = gh::analysis::parse_extrema(b, "extrema.csv");
-         if (!first.empty()) throw gh::InputError(first);
-         if (loose.size() != strict.size()) throw std::logic_error("the extrema readers disagree on the count");
-         for (std::size_t i = 0; i < loose.size(); ++i)
-           if (loose[i].x != strict[i].extremum.x || loose[i].y != strict[i].extremum.y ||
-               loose[i].value != strict[i].extremum.value || loose[i].section_z != strict[i].section_z ||
-               loose[i].persistence != strict[i].extremum.persistence ||
-               (loose[i].kind == gh::analysis::Handedness::right) != (strict[i].extremum.kind == gh::vortices::Handedness::right))
-             throw std::logic_error("the extrema readers disagree on a value");
-       }},
+      {"extrema", {"extrema.csv"}, [](std::string_view b) { gh::vortices::parse_extrema_csv(b, "extrema.csv"); }},
       {"hhd_potential", {"nodes.csv", "cells.csv"},
        [](std::string_view b) {
          const std::size_t cut = b.find('\0');
@@ -369,7 +348,7 @@ TEST(ReaderRobustness, MissingColumns) {
   expect_refused([] { parse_packing("# box 0 0 0 1 1 1\n0.5,0.25,0.75,0.1\n", "p.csv"); },
                  {"p.csv:2: missing column 'x'", "the header line is missing"});
   expect_refused([] { gh::hhd::parse_input("x,y,z,dx,dy\n0,0,0,1,1\n", "n.csv", 3, false); }, {"n.csv:1: missing column 'dz'"});
-  expect_refused([] { gh::analysis::parse_extrema("section_z,x,y,value,persistence\n", "e.csv"); }, {"e.csv:1: missing column 'kind'"});
+  expect_refused([] { gh::vortices::parse_extrema_csv("section_z,x,y,value,persistence\n", "e.csv"); }, {"e.csv:1: header must be"});
 }
 
 TEST(ReaderRobustness, NonNumericFieldsNaNAndOverflow) {

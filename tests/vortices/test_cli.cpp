@@ -273,3 +273,29 @@ TEST(VorticesExtremaCsv, RoundTripAndStrictReader) {
   EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence\n0,0,nan,0,left,1\n", "f"), gh::InputError);
   EXPECT_THROW(parse_extrema_csv("", "f"), gh::InputError);
 }
+
+// The reader `grainhodge analyze` uses too: comment lines, blanks around fields, an empty table;
+// errors name the file and the line.
+TEST(VortexFiles, ExtremaReaderTakesCommentsAndSpacesAndNamesTheLineOfAnError) {
+  const std::string h = "section_z,x,y,value,kind,persistence\n";
+  const auto e = parse_extrema_csv("# from the vortex stage\n" + h + "0.04,0.01,0.07,-2.5e-9,right,1e-9\n0.04, 0.03 ,0.05,3e-9, left ,2e-9\n",
+                                   "extrema.csv");
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0].extremum.kind, Handedness::right);
+  EXPECT_EQ(e[1].extremum.kind, Handedness::left);
+  EXPECT_EQ(e[1].extremum.x, 0.03);
+  EXPECT_EQ(e[1].extremum.persistence, 2e-9);
+  EXPECT_TRUE(parse_extrema_csv(h, "f").empty());
+  auto message = [](const std::string& text) {
+    try {
+      parse_extrema_csv(text, "ex.csv");
+    } catch (const gh::InputError& err) {
+      return std::string(err.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message(h + "0,0,0,0,clockwise,0\n").find("ex.csv:2: "), std::string::npos);
+  EXPECT_NE(message(h + "0,0,0,nan,right,0\n").find("ex.csv:2: column 'value'"), std::string::npos);
+  EXPECT_NE(message(h + "0,0,0,right,0\n").find("ex.csv:2: row has 5 fields"), std::string::npos);
+  EXPECT_NE(message("section_z,x,y,value,persistence\n").find("ex.csv:1: header must be"), std::string::npos);
+}
