@@ -137,3 +137,26 @@ TEST(Engine, BitwiseReproducibleForAGivenThreadCount) {
     EXPECT_EQ((result[0] - result[1]).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
   }
 }
+
+// The stored energy computed from the state (what the compression test reports when the
+// bookkeeping is off): two overlapping spheres, one moving and spinning, no step taken yet.
+TEST(Energy, StoredEnergyOfAStateIsKineticPlusSpringEnergy) {
+  const double r = 1e-3, overlap = 2e-6;
+  Vec3Array x(3, 2);
+  x.col(0) = Vec3(0, 0, 0);
+  x.col(1) = Vec3(2 * r - overlap, 0, 0);
+  Spheres s = make_spheres(x, Eigen::VectorXd::Constant(2, r), 2550.0);
+  s.velocity.col(1) = Vec3(0, 0.3, -0.4);         // |v| = 0.5 m/s
+  s.angular_velocity.col(0) = Vec3(0, 0, 20.0);   // rad/s
+  EngineParams p;
+  p.threads = 1;
+  p.track_energy = false;
+  const Engine e(s, Material{}, {}, p);
+  const Energy en = e.stored_energy();
+  const double kn = Material{}.young * 2 * r * r / (r + r);  // paper eq. 2: K_n = E_c·2R_A·R_B/(R_A + R_B)
+  EXPECT_NEAR(en.elastic_normal, 0.5 * kn * overlap * overlap, 1e-12 * kn * overlap * overlap);
+  EXPECT_EQ(en.elastic_shear, 0.0);  // no spring history yet
+  EXPECT_NEAR(en.kinetic_translational, 0.5 * s.mass[1] * 0.25, 1e-12 * s.mass[1]);
+  EXPECT_NEAR(en.kinetic_rotational, 0.5 * s.inertia[0] * 400.0, 1e-12 * s.inertia[0] * 400.0);
+  EXPECT_EQ(en.dissipated(), 0.0);
+}
