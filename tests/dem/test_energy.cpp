@@ -153,7 +153,7 @@ TEST(Energy, StoredEnergyOfAStateIsKineticPlusSpringEnergy) {
   p.track_energy = false;
   const Engine e(s, Material{}, {}, p);
   const Energy en = e.stored_energy();
-  const double kn = Material{}.young * 2 * r * r / (r + r);  // paper eq. 2: K_n = E_c·2R_A·R_B/(R_A + R_B)
+  const double kn = Material{}.young * 2 * r * r / (r + r);  // paper eq. 3: K_n = E_c·2R_A·R_B/(R_A + R_B)
   EXPECT_NEAR(en.elastic_normal, 0.5 * kn * overlap * overlap, 1e-12 * kn * overlap * overlap);
   EXPECT_EQ(en.elastic_shear, 0.0);  // no spring history yet
   EXPECT_NEAR(en.kinetic_translational, 0.5 * s.mass[1] * 0.25, 1e-12 * s.mass[1]);
