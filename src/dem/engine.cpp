@@ -112,35 +112,45 @@ void Engine::reset_energy() {
 
 namespace {
 
-// The candidate list `pair` (sorted) with the contact history of the pairs it shares with `old`
-// (sorted too) and none for the others: a pair that was not a candidate had to be apart by more
-// than the skin, so it had no history.
+// Walks the candidate list `next` (sorted) against the previous one `old` (sorted): copy(j, i)
+// for a pair of both (next[j] == old[i]), clear(j) for a new one. A pair that was not a candidate
+// had to be apart by more than the skin, so it had no history.
+template <class Pair, class Copy, class Clear>
+void carry_history(const std::vector<Pair>& next, const std::vector<Pair>& old, Copy&& copy, Clear&& clear) {
+  std::size_t i = 0;
+  for (std::size_t j = 0; j < next.size(); ++j) {
+    while (i < old.size() && old[i] < next[j]) ++i;
+    if (i < old.size() && old[i] == next[j])
+      copy(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i));
+    else
+      clear(static_cast<Eigen::Index>(j));
+  }
+}
+
+// The list `pair` with the history of `old` where they share pairs. Every column is written once
+// (no zero fill first: this runs on every list change).
 PairContacts with_history(std::vector<SpherePair> pair, const PairContacts& old) {
   PairContacts next;
   next.pair = std::move(pair);
   const auto np = static_cast<Eigen::Index>(next.pair.size());
-  // Every column is written once below (no zero fill first: this runs on every list change).
   next.shear_force.resize(3, np);
   next.moment.resize(3, np);
   next.normal.resize(3, np);
   next.touching.resize(next.pair.size());
-  std::size_t i = 0;
-  for (std::size_t j = 0; j < next.size(); ++j) {
-    while (i < old.size() && old.pair[i] < next.pair[j]) ++i;
-    const auto cj = static_cast<Eigen::Index>(j);
-    if (i < old.size() && old.pair[i] == next.pair[j]) {
-      const auto ci = static_cast<Eigen::Index>(i);
-      next.shear_force.col(cj) = old.shear_force.col(ci);
-      next.moment.col(cj) = old.moment.col(ci);
-      next.normal.col(cj) = old.normal.col(ci);
-      next.touching[j] = old.touching[i];
-    } else {
-      next.shear_force.col(cj).setZero();
-      next.moment.col(cj).setZero();
-      next.normal.col(cj).setZero();
-      next.touching[j] = 0;
-    }
-  }
+  carry_history(
+      next.pair, old.pair,
+      [&](Eigen::Index j, Eigen::Index i) {
+        next.shear_force.col(j) = old.shear_force.col(i);
+        next.moment.col(j) = old.moment.col(i);
+        next.normal.col(j) = old.normal.col(i);
+        next.touching[static_cast<std::size_t>(j)] = old.touching[static_cast<std::size_t>(i)];
+      },
+      [&](Eigen::Index j) {
+        next.shear_force.col(j).setZero();
+        next.moment.col(j).setZero();
+        next.normal.col(j).setZero();
+        next.touching[static_cast<std::size_t>(j)] = 0;
+      });
   return next;
 }
 
@@ -149,17 +159,16 @@ WallContacts with_history(std::vector<SphereWallPair> pair, const WallContacts& 
   next.pair = std::move(pair);
   next.shear_force.resize(3, static_cast<Eigen::Index>(next.pair.size()));
   next.touching.resize(next.pair.size());
-  std::size_t i = 0;
-  for (std::size_t j = 0; j < next.size(); ++j) {
-    while (i < old.size() && old.pair[i] < next.pair[j]) ++i;
-    const auto cj = static_cast<Eigen::Index>(j);
-    const bool kept = i < old.size() && old.pair[i] == next.pair[j];
-    if (kept)
-      next.shear_force.col(cj) = old.shear_force.col(static_cast<Eigen::Index>(i));
-    else
-      next.shear_force.col(cj).setZero();
-    next.touching[j] = kept ? old.touching[i] : 0;
-  }
+  carry_history(
+      next.pair, old.pair,
+      [&](Eigen::Index j, Eigen::Index i) {
+        next.shear_force.col(j) = old.shear_force.col(i);
+        next.touching[static_cast<std::size_t>(j)] = old.touching[static_cast<std::size_t>(i)];
+      },
+      [&](Eigen::Index j) {
+        next.shear_force.col(j).setZero();
+        next.touching[static_cast<std::size_t>(j)] = 0;
+      });
   return next;
 }
 

@@ -60,6 +60,13 @@ struct CellGrid {
 
 double grid_cell(const Eigen::VectorXd& r, double margin) { return 2.0 * r.maxCoeff() + margin; }
 
+// The candidate criterion: surfaces of i (centre p) and j closer than the margin.
+inline bool candidates(const Vec3Array& x, const Eigen::VectorXd& r, double margin, const Vec3& p, Eigen::Index i,
+                       std::int32_t j) {
+  const double reach = r[i] + r[j] + margin;
+  return (x.col(j) - p).squaredNorm() < reach * reach;
+}
+
 }  // namespace
 
 std::vector<SpherePair> find_sphere_pairs(const Vec3Array& x, const Eigen::VectorXd& r, double margin) {
@@ -73,9 +80,7 @@ std::vector<SpherePair> find_sphere_pairs(const Vec3Array& x, const Eigen::Vecto
     const Vec3 p = x.col(i);
     found.clear();
     grid.for_each_around(p, [&](std::int32_t j) {
-      if (j <= i) return;
-      const double reach = r[i] + r[j] + margin;
-      if ((x.col(j) - p).squaredNorm() < reach * reach) found.push_back(j);
+      if (j > i && candidates(x, r, margin, p, i, j)) found.push_back(j);
     });
     std::sort(found.begin(), found.end());
     for (std::int32_t j : found) pairs.push_back({static_cast<std::int32_t>(i), j});
@@ -91,9 +96,7 @@ std::vector<SpherePair> find_sphere_pairs_of(const Vec3Array& x, const Eigen::Ve
   for (const std::int32_t i : which) {
     const Vec3 p = x.col(i);
     grid.for_each_around(p, [&](std::int32_t j) {
-      if (j == i) return;
-      const double reach = r[i] + r[j] + margin;
-      if ((x.col(j) - p).squaredNorm() < reach * reach) pairs.push_back({std::min(i, j), std::max(i, j)});
+      if (j != i && candidates(x, r, margin, p, i, j)) pairs.push_back({std::min(i, j), std::max(i, j)});
     });
   }
   std::sort(pairs.begin(), pairs.end());

@@ -201,7 +201,8 @@ SpecimenResult generate(const SpecimenParams& p) {
       w.max_speed = c.strain_rate * 0.5 * len[a];
     }
   };
-  auto measure = [&](bool with_unbalanced) {
+  // e and the wall stresses now (the unbalanced ratio, costlier, only where a check needs it).
+  auto measure = [&] {
     State s;
     const Box b = wall_box(engine.walls());
     const Vec3 len = b.size();
@@ -212,7 +213,6 @@ SpecimenResult generate(const SpecimenParams& p) {
       s.stress[k] = w.normal_force / area;
       s.worst_stress = std::max(s.worst_stress, std::abs(s.stress[k] - sc) / sc);
     }
-    if (with_unbalanced) s.unbalanced = engine.unbalanced_force_ratio();
     return s;
   };
   auto progress = [&](const char* phase, const State& s) {
@@ -229,10 +229,10 @@ SpecimenResult generate(const SpecimenParams& p) {
       engine.step();
       if (engine.step_count() >= c.max_steps)
         throw RuntimeFailure("specimen: no equilibrium within compaction.max_steps = " + std::to_string(c.max_steps) + " steps (e = " +
-                             std::to_string(measure(false).e) + ")");
+                             std::to_string(measure().e) + ")");
       const long k = static_cast<long>(engine.step_count());
       if (k % c.check_interval != 0) continue;
-      State s = measure(false);
+      State s = measure();
       const bool stresses_ok = s.worst_stress <= c.stress_tolerance;
       const bool report = k % c.progress_interval == 0;
       if (stresses_ok || report) s.unbalanced = engine.unbalanced_force_ratio();
