@@ -74,6 +74,7 @@ gh::specimen::SpecimenParams read_params(gh::Config& cfg) {
   cp.damping = c.number("damping", cp.damping, gh::Range::half_open(0.0, 1.0));
   cp.servo_gain = c.number("servo_gain", cp.servo_gain, {0.0, 1.0, true, false});
   cp.time_step_factor = c.number("time_step_factor", cp.time_step_factor, {0.0, 1.0, true, false});
+  cp.density_scaling = c.boolean("density_scaling", cp.density_scaling);
   cp.e0_tolerance = c.number("e0_tolerance", cp.e0_tolerance, gh::Range::positive());
   cp.stress_tolerance = c.number("stress_tolerance", cp.stress_tolerance, gh::Range::positive());
   cp.stage_unbalanced = c.number("stage_unbalanced", cp.stage_unbalanced, gh::Range::positive());

@@ -149,6 +149,7 @@ struct State {
   double e = 0.0;
   double stress[6] = {};
   double worst_stress = 0.0;  // max |σ − σc|/σc
+  double mean_stress = 0.0;   // |mean of the six σ − σc|/σc
   double unbalanced = 0.0;
 };
 
@@ -179,6 +180,14 @@ SpecimenResult generate(const SpecimenParams& p) {
   auto spheres = dem::sort_spatially(dem::make_spheres(centres, radii, p.material.density));
   dem::EngineParams ep;
   ep.dt = c.time_step_factor * dem::p_wave_time_step(spheres, p.material);
+  if (c.density_scaling) {
+    // m ∝ ρ·R³ and K_n ∝ E·R: with ρ·(R_max/R)² every sphere has m/K_n of the largest, whose
+    // stable step (docs/physics.md, the bound per sphere) then holds for all: dt grows by R_max/R_min.
+    const double r_max = spheres.radius.maxCoeff();
+    spheres.mass.array() *= (r_max / spheres.radius.array()).square();
+    spheres.inertia = 0.4 * spheres.mass.array() * spheres.radius.array().square();
+    ep.dt *= r_max / spheres.radius.minCoeff();
+  }
   ep.damping = c.damping;
   ep.track_energy = false;
   ep.threads = p.threads;
@@ -190,15 +199,34 @@ SpecimenResult generate(const SpecimenParams& p) {
   dem::Engine engine(std::move(spheres), compaction_mat, std::move(walls), ep);
   const double solid = sample.solid_volume;
 
-  auto update_targets = [&] {
+  // How the walls move each step. While densifying, the box keeps the target's shape: one
+  // isotropic strain increment δε for all walls, the least-squares fit of the six walls' force
+  // errors with their contact stiffnesses, δε = gain·Σ_k (σc A_k − F_k) h_k / Σ_k K_k h_k² (h_k the
+  // half box length along the wall's axis), at most strain_rate·dt; the mean wall stress then
+  // servoes to σc. Independent stress servos on the six walls instead let the box drift to another
+  // aspect (measured: height +11 %, width −10 % on the paper specimen). In the final relaxation each
+  // wall is servoed to σc on its own, which only evens out the few per cent of stress anisotropy.
+  bool shape_kept = true;
+  auto steer_walls = [&] {
     const Box b = wall_box(engine.walls());
     const Vec3 len = b.size();
+    double num = 0.0, den = 0.0;
+    for (const auto& w : engine.walls()) {
+      const int a = w.axis;
+      const double area = len[(a + 1) % 3] * len[(a + 2) % 3], half = 0.5 * len[a];
+      num += (sc * area - w.normal_force) * half;
+      den += w.stiffness * half * half;
+    }
+    const double max_strain = c.strain_rate * ep.dt;
+    const double strain = den > 0.0 ? std::clamp(c.servo_gain * num / den, -max_strain, max_strain) : max_strain;
     for (auto& w : engine.walls()) {
       const int a = w.axis;
       const double area = len[(a + 1) % 3] * len[(a + 2) % 3];
       w.target_force = sc * area;
       // Closing speed proportional to the half length: all walls arrive together (isotropic strain).
       w.max_speed = c.strain_rate * 0.5 * len[a];
+      w.control = shape_kept ? dem::Wall::Control::Velocity : dem::Wall::Control::Force;
+      if (shape_kept) w.velocity = w.side * strain * 0.5 * len[a] / ep.dt;
     }
   };
   // e and the wall stresses now (the unbalanced ratio, costlier, only where a check needs it).
@@ -212,7 +240,9 @@ SpecimenResult generate(const SpecimenParams& p) {
       const double area = len[(w.axis + 1) % 3] * len[(w.axis + 2) % 3];
       s.stress[k] = w.normal_force / area;
       s.worst_stress = std::max(s.worst_stress, std::abs(s.stress[k] - sc) / sc);
+      s.mean_stress += s.stress[k] / 6.0;
     }
+    s.mean_stress = std::abs(s.mean_stress - sc) / sc;
     return s;
   };
   auto progress = [&](const char* phase, const State& s) {
@@ -222,10 +252,10 @@ SpecimenResult generate(const SpecimenParams& p) {
                  s.stress[4] / 1e3, s.stress[5] / 1e3, s.unbalanced, friction * 180.0 / M_PI);
   };
   // Steps until the walls hold σc (within the stress tolerance) and the unbalanced force ratio is
-  // below `unbalanced`; the state then.
-  auto run_to_equilibrium = [&](const char* phase, double unbalanced) {
+  // below `unbalanced`, or, while the walls hold σc, e has come down to `e_stop`; the state then.
+  auto run_to_equilibrium = [&](const char* phase, double unbalanced, double e_stop) {
     for (;;) {
-      update_targets();
+      steer_walls();
       engine.step();
       if (engine.step_count() >= c.max_steps)
         throw RuntimeFailure("specimen: no equilibrium within compaction.max_steps = " + std::to_string(c.max_steps) + " steps (e = " +
@@ -233,18 +263,19 @@ SpecimenResult generate(const SpecimenParams& p) {
       const long k = static_cast<long>(engine.step_count());
       if (k % c.check_interval != 0) continue;
       State s = measure();
-      const bool stresses_ok = s.worst_stress <= c.stress_tolerance;
+      const bool stresses_ok = (shape_kept ? s.mean_stress : s.worst_stress) <= c.stress_tolerance;
       const bool report = k % c.progress_interval == 0;
       if (stresses_ok || report) s.unbalanced = engine.unbalanced_force_ratio();
       if (report) progress(phase, s);
-      if (stresses_ok && s.unbalanced < unbalanced) return s;
+      if (stresses_ok && (s.unbalanced < unbalanced || s.e <= e_stop)) return s;
     }
   };
 
   // Densification stages: compact to equilibrium at σc, lower the friction while e is too high.
   int stages = 1;
   for (;;) {
-    const State s = run_to_equilibrium("compact", c.stage_unbalanced);
+    // A stage that reaches the target need not settle first: the relaxation below does that.
+    const State s = run_to_equilibrium("compact", c.stage_unbalanced, p.e0 + c.e0_tolerance);
     if (s.e <= p.e0 + c.e0_tolerance) break;
     if (friction == 0.0)
       throw RuntimeFailure("specimen: frictionless compaction under " + std::to_string(sc) + " Pa stops at e = " + std::to_string(s.e) +
@@ -258,10 +289,11 @@ SpecimenResult generate(const SpecimenParams& p) {
   }
   const double compaction_friction = friction;
 
-  // The paper's friction back, relaxed to the final equilibrium criterion.
+  // The paper's friction back, relaxed to the final equilibrium criterion, each wall on its own.
+  shape_kept = false;
   engine.set_material(p.material);
   friction = p.material.friction_angle;
-  const State s = run_to_equilibrium("relax", c.unbalanced_tolerance);
+  const State s = run_to_equilibrium("relax", c.unbalanced_tolerance, -1.0);
   progress("done", s);
 
   SpecimenResult r;

@@ -40,6 +40,10 @@ struct CompactionParams {
   double damping = 0.3;                // Cundall local damping during compaction and relaxation [-]
   double servo_gain = 0.5;             // Wall::servo_gain [-]
   double time_step_factor = 0.5;       // dt = factor · p_wave_time_step [-]
+  // Density scaling: during generation each sphere of radius R gets the density ρ·(R_max/R)², so
+  // every sphere has the largest one's natural period and dt is set by R_max instead of R_min.
+  // A static equilibrium does not depend on the masses, and only positions and radii are written.
+  bool density_scaling = true;
   double e0_tolerance = 0.005;         // accepted |e − e0| [-]
   double stress_tolerance = 0.02;      // accepted |σ_wall − σc|/σc [-]
   double stage_unbalanced = 1e-2;      // equilibrium criterion between densification stages [-]

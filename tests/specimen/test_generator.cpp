@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "core/error.hpp"
@@ -123,8 +124,43 @@ TEST(Compaction, SmallSpecimenReachesTargetAtConfiningStress) {
   EXPECT_LT(r.max_overlap, 0.05);
   EXPECT_LT(r.mean_overlap, 0.005);
   EXPECT_LT(r.compaction_friction, p.material.friction_angle);
+  // Density scaling: the time step of the largest sphere, 0.5·R_max·sqrt(ρ/E_c).
+  EXPECT_NEAR(r.dt, 0.5 * r.packing.radii.maxCoeff() * std::sqrt(p.material.density / p.material.young), 1e-9 * r.dt);
   // Reproducible by seed: same seed, same packing bit for bit.
   const auto r2 = sp::generate(p);
   EXPECT_TRUE(r.packing.centres == r2.packing.centres);
   EXPECT_TRUE(r.packing.radii == r2.packing.radii);
+}
+
+namespace {
+// Lengths of the final box divided by the target's, and their spread (max/min − 1).
+double aspect_drift(const sp::SpecimenResult& r, const gh::Vec3& target) {
+  const gh::Vec3 ratio = r.packing.box->size().array() / target.array();
+  return ratio.maxCoeff() / ratio.minCoeff() - 1.0;
+}
+}  // namespace
+
+// An elongated box (the paper's 1 : 3.5 : 2 proportions, small) keeps its shape: the walls close
+// in with one isotropic strain while densifying, and the final per-wall stress servo only evens
+// out a few per cent of stress anisotropy. With and without density scaling.
+TEST(Compaction, ElongatedBoxKeepsItsShape) {
+  for (bool scaled : {true, false}) {
+    sp::SpecimenParams p;
+    p.box_size = gh::Vec3(0.006, 0.021, 0.012);
+    p.grading = sp::GradingCurve::linear(0.8e-3, 1.6e-3);
+    p.e0 = 0.75;
+    p.seed = 5;
+    p.quiet = true;
+    p.threads = 1;
+    p.compaction.e0_tolerance = 0.02;
+    p.compaction.density_scaling = scaled;
+    const auto r = sp::generate(p);
+    const double drift = aspect_drift(r, p.box_size);
+    std::printf("density scaling %d: %zu spheres, e0 %.4f, %ld steps, box %.3f x %.3f x %.3f mm, aspect drift %.2f %%\n", scaled,
+                r.packing.size(), r.e0, r.steps, r.packing.box->size()[0] * 1e3, r.packing.box->size()[1] * 1e3,
+                r.packing.box->size()[2] * 1e3, 100 * drift);
+    EXPECT_TRUE(r.e0_met);
+    for (double s : r.wall_stress) EXPECT_NEAR(s, 200e3, 0.02 * 200e3);
+    EXPECT_LT(drift, 0.003);  // servoing each wall on its own drifts by 0.5–1.3 % here
+  }
 }
