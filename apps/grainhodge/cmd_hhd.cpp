@@ -20,7 +20,7 @@ struct HhdArgs {
   int dim = 3;
   bool no_virtual = false;
   gh::hhd::Options options;
-  std::string mesh = "delaunay", solver = "auto", padding_mesh = "structured";
+  std::string mesh = "delaunay", solver = "auto", padding_mesh = "structured", vector_boundary = "box";
   bool all_cells = false, no_paraview = false;
 };
 
@@ -34,6 +34,7 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   options.virtual_nodes.enabled = !args.no_virtual;
   options.mesh.kind = args.mesh == "regular" ? gh::mesh::Kind::regular : gh::mesh::Kind::delaunay;
   options.padding_mesh = args.padding_mesh == "delaunay" ? gh::hhd::PaddingMesh::delaunay : gh::hhd::PaddingMesh::structured;
+  options.boundary.vector = args.vector_boundary == "hull" ? gh::hhd::VectorBoundary::hull : gh::hhd::VectorBoundary::box;
   options.solver.kind = args.solver == "direct" ? gh::hhd::SolverKind::direct
                         : args.solver == "amg"  ? gh::hhd::SolverKind::amg
                                                 : gh::hhd::SolverKind::automatic;
@@ -69,7 +70,11 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
                         {"subtract_affine", options.subtract_affine},
                         {"solver", args.solver},
                         {"tolerance", options.solver.tolerance},
-                        {"boundary_conditions", args.dim == 3 ? "u=0; v per component on box faces (n x v = 0)" : "u=0, psi=0"}};
+                        {"curl_curl_refinement", options.solver.curl_curl_refinement || args.vector_boundary == "hull"},
+                        {"vector_boundary", args.vector_boundary},
+                        {"boundary_conditions", args.dim == 2                  ? "u=0, psi=0"
+                                                : args.vector_boundary == "hull" ? "u=0; n x v = 0 with vertex normals of the hull"
+                                                                                 : "u=0; v per component on box faces (n x v = 0)"}};
   summary["seconds"]["compute_total"] = compute_seconds;
   summary["seconds"]["command_total"] = elapsed();  // all but writing summary.json itself
   gh::write_json(out / "summary.json", summary);
@@ -107,6 +112,12 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
       ->check(CLI::IsMember({"auto", "direct", "amg"}))->capture_default_str();
   cmd->add_option("--tolerance", args->options.solver.tolerance, "AMG-PCG relative residual")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--vector-boundary", args->vector_boundary,
+                  "3D n x v = 0: box (per component on axis-aligned faces) or hull (vertex normals, any shape)")
+      ->check(CLI::IsMember({"box", "hull"}))->capture_default_str();
+  cmd->add_flag("--curl-curl", args->options.solver.curl_curl_refinement,
+                "3D: refine v by PCG on the exact curl-curl system: curl v orthogonal to h to solver tolerance "
+                "(else only to O(h^2)); several times slower on specimen meshes, always on with --vector-boundary hull");
   cmd->add_flag("--all-cells", args->all_cells, "also write cells that touch virtual nodes");
   cmd->add_flag("--no-paraview", args->no_paraview, "do not write the ParaView files mesh.xdmf + mesh.h5");
   cmd->callback([args, &global] { run_hhd(*args, global); });

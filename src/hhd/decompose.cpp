@@ -1,6 +1,8 @@
 #include "hhd/decompose.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -8,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
@@ -83,6 +86,87 @@ void interpolate_hidden(const mesh::SimplexMesh& mesh, Eigen::VectorXd& u, Eigen
   }
 }
 
+// The curl–curl normal equations of min ‖∇×v − ξ‖²_M over the admissible P1 fields v (`space`):
+// P C P v = P b with (C v)_i = Σ_T |T| (∇×v)_T × ∇φ_i (the adjoint of cell_curl, i.e. weak_curl_rhs
+// of ∇×v), b = weak_curl_rhs(ξ) and P the projection onto the admissible set. On a box, the
+// per-component Poisson solves minimise ‖∇×v − ξ‖² + ‖∇·v‖² instead, whose minimiser meets these
+// equations only up to O(h²). PCG from the given v, preconditioned by the component solvers on the
+// free components (L = C + D on a box, D the div–div form) and by the diagonal of C on the normal
+// unknowns of a hull, makes ⟨∇×w, ξ − ∇×v⟩ = 0 for every admissible w to solver tolerance: ∇×v ⟂ h.
+SolveReport refine_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& b,
+                             const VectorPotentialSpace& space, const std::array<DirichletSolver*, 3>& component,
+                             const SolverOptions& options, Eigen::MatrixXd& v) {
+  const auto start = Clock::now();
+  auto apply_c = [&](const Eigen::MatrixXd& w) {
+    Eigen::MatrixXd q = apply_curl_curl(mesh, geo, w);
+    space.project(q);
+    return q;
+  };
+  // C's diagonal in the normal direction: n_iᵀ C_ii n_i = Σ_T |T| |∇φ_i × n_i|².
+  Eigen::VectorXd normal_diagonal;
+  if (space.normal_dof.size()) {
+    normal_diagonal = Eigen::VectorXd::Zero(mesh.node_count());
+    for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
+      for (int k = 0; k <= 3; ++k) {
+        const int i = mesh.cells(k, t);
+        if (space.normal_dof(i))
+          normal_diagonal(i) += geo.volume(t) * geo.grad.col(t).segment<3>(3 * k).cross(Eigen::Vector3d(space.normal.col(i))).squaredNorm();
+      }
+  }
+  // Three distinct component solvers (the box) are applied side by side, each on one thread; one
+  // solver shared by the components (the hull) holds one set of work vectors: one after the other.
+  const bool distinct = component[0] != component[1] && component[1] != component[2] && component[0] != component[2];
+  int threads = 1;
+#ifdef _OPENMP
+  threads = std::clamp(omp_get_max_threads(), 1, 3);
+#endif
+  auto precondition = [&](const Eigen::MatrixXd& w) {
+    Eigen::MatrixXd z(3, w.cols());
+#pragma omp parallel for num_threads(threads) schedule(static, 1) if (distinct && threads > 1)
+    for (int a = 0; a < 3; ++a) z.row(a) = component[static_cast<std::size_t>(a)]->precondition(w.row(a).transpose()).transpose();
+    for (Eigen::Index i = 0; i < normal_diagonal.size(); ++i)
+      if (space.normal_dof(i) && normal_diagonal(i) > 0) {
+        const Eigen::Vector3d n = space.normal.col(i);
+        z.col(i) = n * (n.dot(Eigen::Vector3d(w.col(i))) / normal_diagonal(i));
+      }
+    return z;
+  };
+  Eigen::MatrixXd bm = b;
+  space.project(bm);
+  const double bnorm = bm.norm();
+  space.project(v);
+  Eigen::MatrixXd r = bm - apply_c(v);
+  SolveReport rep;
+  rep.name = "v (curl-curl)";
+  rep.method = "pcg-curlcurl";
+  rep.unknowns = space.unknowns();
+  const double target = options.tolerance * bnorm;
+  if (bnorm > 0 && r.norm() > target) {
+    Eigen::MatrixXd z = precondition(r);
+    Eigen::MatrixXd p = z;
+    double rz = (r.array() * z.array()).sum();
+    for (rep.iterations = 1; rep.iterations <= options.max_iterations; ++rep.iterations) {
+      const Eigen::MatrixXd q = apply_c(p);
+      const double pq = (p.array() * q.array()).sum();
+      if (!(pq > 0)) break;  // p in the kernel of C (a discrete gradient): nothing left to gain
+      const double alpha = rz / pq;
+      v += alpha * p;
+      r -= alpha * q;
+      if (r.norm() <= target) break;
+      z = precondition(r);
+      const double rz_new = (r.array() * z.array()).sum();
+      p = z + (rz_new / rz) * p;
+      rz = rz_new;
+    }
+  }
+  rep.relative_residual = bnorm > 0 ? (bm - apply_c(v)).norm() / bnorm : 0.0;
+  rep.solve_seconds = since(start);
+  if (!(rep.relative_residual <= 100 * options.tolerance))
+    throw RuntimeFailure("curl-curl PCG for v did not converge: relative residual " + std::to_string(rep.relative_residual) + " after " +
+                         std::to_string(rep.iterations) + " iterations");
+  return rep;
+}
+
 }  // namespace
 
 BoxBoundary classify_box_boundary(const mesh::SimplexMesh& mesh) {
@@ -125,7 +209,69 @@ Mask dirichlet_vector_component(const mesh::SimplexMesh& mesh, const BoxBoundary
   return fixed;
 }
 
-Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& xi, const SolverOptions& solver) {
+void VectorPotentialSpace::project(Eigen::MatrixXd& w) const {
+  for (int a = 0; a < 3; ++a)
+    for (Eigen::Index i = 0; i < w.cols(); ++i)
+      if (fixed[static_cast<std::size_t>(a)](i) && !(normal_dof.size() && normal_dof(i))) w(a, i) = 0;
+  for (Eigen::Index i = 0; i < normal_dof.size(); ++i)
+    if (normal_dof(i)) {
+      const Eigen::Vector3d n = normal.col(i);
+      w.col(i) = n * n.dot(Eigen::Vector3d(w.col(i)));
+    }
+}
+
+Eigen::Index VectorPotentialSpace::unknowns() const {
+  Eigen::Index n = 0;
+  for (const Mask& f : fixed) n += f.size() - f.cast<Eigen::Index>().sum();
+  return n + (normal_dof.size() ? normal_dof.cast<Eigen::Index>().sum() : 0);
+}
+
+VectorPotentialSpace box_space(const mesh::SimplexMesh& mesh, const BoxBoundary& box) {
+  VectorPotentialSpace s;
+  for (int a = 0; a < 3; ++a) s.fixed[static_cast<std::size_t>(a)] = dirichlet_vector_component(mesh, box, a);
+  return s;
+}
+
+VectorPotentialSpace hull_space(const mesh::SimplexMesh& mesh, double crease_angle) {
+  if (mesh.dim != 3) throw InputError("hull_space: 3D meshes only");
+  VectorPotentialSpace s;
+  const Mask lonely = nodes_in_no_cell(mesh);
+  for (Mask& f : s.fixed) f = mesh.is_boundary;
+  const Eigen::MatrixXi facets = mesh::boundary_facets(mesh);
+  Eigen::Matrix3Xd facet_normal(3, facets.cols());
+  s.normal = Eigen::Matrix3Xd::Zero(3, mesh.node_count());
+  for (Eigen::Index f = 0; f < facets.cols(); ++f) {
+    const Eigen::Vector3d p0 = mesh.points.col(facets(0, f));
+    const Eigen::Vector3d n =
+        (Eigen::Vector3d(mesh.points.col(facets(1, f))) - p0).cross(Eigen::Vector3d(mesh.points.col(facets(2, f))) - p0);  // 2·area, outward
+    facet_normal.col(f) = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) s.normal.col(facets(k, f)) += n;  // area-weighted
+  }
+  s.normal_dof = Mask::Zero(mesh.node_count());
+  for (Eigen::Index i = 0; i < mesh.node_count(); ++i) {
+    const double len = s.normal.col(i).norm();
+    if (mesh.is_boundary(i) && !lonely(i) && len > 0) {
+      s.normal.col(i) /= len;
+      s.normal_dof(i) = 1;
+    } else {
+      s.normal.col(i).setZero();
+    }
+  }
+  // A node whose facets turn away from its normal by more than the crease angle lies on an edge
+  // or a corner of the hull: n×v = 0 for two independent normals there means v = 0.
+  const double cos_crease = std::cos(crease_angle);
+  for (Eigen::Index f = 0; f < facets.cols(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = facets(k, f);
+      if (s.normal_dof(i) && facet_normal.col(f).dot(s.normal.col(i)) < cos_crease) s.normal_dof(i) = 0;
+    }
+  for (Eigen::Index i = 0; i < mesh.node_count(); ++i)
+    if (!s.normal_dof(i)) s.normal.col(i).setZero();
+  return s;
+}
+
+Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& xi, const SolverOptions& solver,
+                             const BoundaryOptions& boundary) {
   const int d = mesh.dim;
   if (xi.rows() != d || xi.cols() != mesh.cell_count()) throw InputError("decompose_field: ξ must be dim × cells");
   if (!xi.allFinite()) throw InputError("decompose_field: ξ has non-finite values");
@@ -146,32 +292,44 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::Matrix
   t0 = Clock::now();
   r.v.resize(d == 3 ? 3 : 1, mesh.node_count());
   // One system per Dirichlet set. u (and ψ in 2D) share the all-boundary set: one factorisation /
-  // AMG hierarchy. In 3D each v component has its own set; the four systems are independent and
-  // run concurrently where there are threads (solve.hpp: concurrent_systems).
+  // AMG hierarchy. In 3D on a box each v component has its own set; the four systems are
+  // independent and run concurrently where there are threads (solve.hpp: concurrent_systems). On a
+  // hull the v components start from the all-boundary set too (v = 0 there, admissible) and the
+  // curl–curl refinement frees their normal parts.
   struct System {
     Mask fixed;
     std::vector<std::pair<const char*, Eigen::VectorXd>> rhs;  // name, right-hand side
     std::vector<Eigen::VectorXd> x;
     std::vector<SolveReport> reports;
+    std::unique_ptr<DirichletSolver> solver;  // kept as a preconditioner for the curl–curl refinement
   };
+  const char* names[3] = {"v_x", "v_y", "v_z"};
+  const bool hull = d == 3 && boundary.vector == VectorBoundary::hull;
+  const bool refine = d == 3 && (solver.curl_curl_refinement || hull);
   std::vector<System> systems;
-  systems.push_back({dirichlet_scalar(mesh), {{"u", div}}, {}, {}});
+  systems.push_back({dirichlet_scalar(mesh), {{"u", div}}, {}, {}, nullptr});
   if (d == 2) systems.back().rhs.emplace_back("psi", curl.row(0).transpose());
-  if (d == 3) {
+  VectorPotentialSpace space;
+  if (hull) {
+    space = hull_space(mesh, boundary.hull_crease_angle);
+    for (int a = 0; a < 3; ++a) systems[0].rhs.emplace_back(names[a], curl.row(a).transpose());
+  } else if (d == 3) {
     const BoxBoundary box = classify_box_boundary(mesh);
     r.diagnostics.box_rms_normal_angle_deg = box.rms_normal_angle_deg;
-    const char* names[3] = {"v_x", "v_y", "v_z"};
-    for (int a = 0; a < 3; ++a) systems.push_back({dirichlet_vector_component(mesh, box, a), {{names[a], curl.row(a).transpose()}}, {}, {}});
+    space = box_space(mesh, box);
+    for (int a = 0; a < 3; ++a)
+      systems.push_back({space.fixed[static_cast<std::size_t>(a)], {{names[a], curl.row(a).transpose()}}, {}, {}, nullptr});
   }
   bool any_amg = false;
   for (const System& s : systems)
     any_amg = any_amg || uses_amg(solver, s.fixed.size() - s.fixed.cast<Eigen::Index>().sum(), d);
   const int workers = concurrent_systems(solver, static_cast<int>(systems.size()), any_amg);
   auto run_system = [&](System& s) {
-    DirichletSolver ds(L, s.fixed, d, solver);
+    auto ds = std::make_unique<DirichletSolver>(L, s.fixed, d, solver);
     s.x.resize(s.rhs.size());
     s.reports.resize(s.rhs.size());
-    for (std::size_t k = 0; k < s.rhs.size(); ++k) s.x[k] = ds.solve(s.rhs[k].second, s.rhs[k].first, &s.reports[k]);
+    for (std::size_t k = 0; k < s.rhs.size(); ++k) s.x[k] = ds->solve(s.rhs[k].second, s.rhs[k].first, &s.reports[k]);
+    if (refine && (hull || &s != &systems[0])) s.solver = std::move(ds);
   };
   if (workers <= 1) {
     for (System& s : systems) run_system(s);
@@ -210,10 +368,16 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::Matrix
   }
   r.u = systems[0].x[0];
   if (d == 2) r.v.row(0) = systems[0].x[1].transpose();
-  if (d == 3)
-    for (int a = 0; a < 3; ++a) r.v.row(a) = systems[static_cast<std::size_t>(a) + 1].x[0].transpose();
+  for (int a = 0; d == 3 && a < 3; ++a)
+    r.v.row(a) = (hull ? systems[0].x[static_cast<std::size_t>(a) + 1] : systems[static_cast<std::size_t>(a) + 1].x[0]).transpose();
   for (System& s : systems)
     for (auto& rep : s.reports) r.solves.push_back(std::move(rep));
+  if (refine) {
+    std::array<DirichletSolver*, 3> component;
+    for (int a = 0; a < 3; ++a) component[static_cast<std::size_t>(a)] = systems[hull ? 0 : static_cast<std::size_t>(a) + 1].solver.get();
+    r.solves.push_back(refine_curl_curl(mesh, geo, curl, space, component, solver, r.v));
+  }
+  systems.clear();
   interpolate_hidden(mesh, r.u, r.v);
   r.seconds["solve"] = since(t0);
   r.peak_rss_gb["solve"] = peak_rss_gb();
@@ -288,7 +452,7 @@ Result decompose(const Input& input, const Options& options) {
   t0 = Clock::now();
   const Eigen::MatrixXd xi = cell_means(out.mesh, out.nodal_displacement);
   const double xi_seconds = since(t0);
-  out.hhd = decompose_field(out.mesh, xi, options.solver);
+  out.hhd = decompose_field(out.mesh, xi, options.solver, options.boundary);
   out.hhd.seconds["virtual_nodes"] = pad_seconds;
   out.hhd.seconds["mesh"] = mesh_seconds;
   out.hhd.seconds["cell_field"] = xi_seconds;

@@ -7,6 +7,8 @@
 //      box faces — see docs/hhd.md for why the naive v = 0 is wrong);
 //   h  = ξ − ∇u − ∇×v per cell.
 #include <Eigen/Core>
+#include <array>
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -35,6 +37,32 @@ BoxBoundary classify_box_boundary(const mesh::SimplexMesh& mesh);
 Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> dirichlet_scalar(const mesh::SimplexMesh& mesh);
 Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> dirichlet_vector_component(const mesh::SimplexMesh& mesh,
                                                                           const BoxBoundary& box, int axis);
+
+// The admissible set of a 3D vector potential v ∈ (P1)³ under n×v = 0. Component a of node i is
+// free unless fixed[a](i); a node with normal_dof(i) = 1 instead carries one unknown along its unit
+// normal (v_i = α_i n_i: the tangential part vanishes, the normal part is free).
+struct VectorPotentialSpace {
+  std::array<Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>, 3> fixed;
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> normal_dof;  // empty on a box
+  Eigen::Matrix3Xd normal;                                    // unit normals where normal_dof (else 0)
+  void project(Eigen::MatrixXd& w) const;  // onto the admissible set (3 × N, in place)
+  Eigen::Index unknowns() const;
+};
+// The box conditions: fixed[a] = dirichlet_vector_component(mesh, box, a), no normal unknowns.
+VectorPotentialSpace box_space(const mesh::SimplexMesh& mesh, const BoxBoundary& box);
+// A general hull: each boundary node's normal is the area-weighted mean of its facets' outward
+// normals; a node with a facet turned more than `crease_angle` [rad] away from it (an edge or a
+// corner of the hull) gets v = 0, every other boundary node v = α n. Nodes in no cell are fixed.
+VectorPotentialSpace hull_space(const mesh::SimplexMesh& mesh, double crease_angle);
+
+// How n×v = 0 is imposed in 3D. box: per component on the faces of an axis-aligned box (the
+// padded grid's boundary; the specimen's hull approximately), solved as three Poisson problems
+// and refined. hull: on any hull, with vertex normals (hull_space), by the curl–curl PCG alone.
+enum class VectorBoundary { box, hull };
+struct BoundaryOptions {
+  VectorBoundary vector = VectorBoundary::box;
+  double hull_crease_angle = 30.0 * M_PI / 180.0;  // [rad], see hull_space
+};
 
 struct Orthogonality {  // ⟨a,b⟩_M / (‖a‖ ‖b‖)
   double gradu_curlv = 0, gradu_h = 0, curlv_h = 0;
@@ -68,7 +96,8 @@ struct Decomposition {
 };
 
 // Decomposes a given per-cell field ξ (dim × T) on a given mesh.
-Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& xi, const SolverOptions& solver);
+Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& xi, const SolverOptions& solver,
+                             const BoundaryOptions& boundary = {});
 
 // Whole pipeline on nodal data.
 struct Input {
@@ -86,6 +115,7 @@ struct Options {
   PaddingMesh padding_mesh = PaddingMesh::structured;
   mesh::TriangulateOptions mesh;
   SolverOptions solver;
+  BoundaryOptions boundary;
   bool subtract_affine = false;  // off by default: the paper decomposes the raw increments
 };
 struct Result {

@@ -246,6 +246,35 @@ Eigen::MatrixXd cell_curl(const mesh::SimplexMesh& mesh, const P1Geometry& geo, 
   return r;
 }
 
+Eigen::MatrixXd apply_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& v) {
+  if (mesh.dim != 3 || v.rows() != 3 || v.cols() != mesh.node_count()) throw InputError("apply_curl_curl: 3D, v must be 3 × nodes");
+  const Eigen::Index n = mesh.node_count(), cells = mesh.cell_count();
+  int threads = 1;
+#ifdef _OPENMP
+  threads = std::max(1, omp_get_max_threads());
+#endif
+  std::vector<Eigen::MatrixXd> parts(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    int id = 0;
+#ifdef _OPENMP
+    id = omp_get_thread_num();
+#endif
+    Eigen::MatrixXd& q = parts[static_cast<std::size_t>(id)];
+    q = Eigen::MatrixXd::Zero(3, n);
+#pragma omp for schedule(static)
+    for (Eigen::Index t = 0; t < cells; ++t) {
+      const double* g = geo.grad.col(t).data();
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 4; ++k) c += Eigen::Vector3d(g[3 * k], g[3 * k + 1], g[3 * k + 2]).cross(Eigen::Vector3d(v.col(mesh.cells(k, t))));
+      c *= geo.volume(t);
+      for (int k = 0; k < 4; ++k) q.col(mesh.cells(k, t)) += c.cross(Eigen::Vector3d(g[3 * k], g[3 * k + 1], g[3 * k + 2]));
+    }
+  }
+  for (std::size_t k = 1; k < parts.size(); ++k) parts[0] += parts[k];
+  return std::move(parts[0]);
+}
+
 Eigen::MatrixXd cell_means(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& nodal) {
   const int d = mesh.dim;
   Eigen::MatrixXd xi = Eigen::MatrixXd::Zero(nodal.rows(), mesh.cell_count());

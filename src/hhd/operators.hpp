@@ -48,6 +48,11 @@ Eigen::MatrixXd cell_gradient(const mesh::SimplexMesh& mesh, const P1Geometry& g
 // Curl of a nodal P1 potential per cell: 3D ∇×v (v is 3 × N); 2D J∇ψ = (∂_yψ, −∂_xψ) (v is 1 × N).
 Eigen::MatrixXd cell_curl(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& v);
 
+// 3D: the curl–curl operator of P1 vector fields, (C v)_i = Σ_T |T| (∇×v)_T × ∇φ_i, i.e.
+// weak_curl_rhs(cell_curl(v)) in one pass over the cells (threads accumulate into their own
+// arrays, summed in thread order: the same bits for a given thread count). 3 × N.
+Eigen::MatrixXd apply_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& v);
+
 // ξ_T = mean of the cell's nodal vectors (paper sec. 4.1). nodal is dim × N.
 Eigen::MatrixXd cell_means(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& nodal);
 

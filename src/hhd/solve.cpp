@@ -85,6 +85,7 @@ void check_hypre(HYPRE_Int code, const char* what) {
 struct DirichletSolver::Backend {
   virtual ~Backend() = default;
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b, int& iterations) = 0;
+  virtual Eigen::VectorXd precondition(const Eigen::VectorXd& b) = 0;
 };
 
 namespace {
@@ -103,6 +104,10 @@ struct CholmodBackend final : DirichletSolver::Backend {
     Eigen::VectorXd x = llt.solve(b);
     if (llt.info() != Eigen::Success) throw RuntimeFailure("CHOLMOD: solve failed");
     return x;
+  }
+  Eigen::VectorXd precondition(const Eigen::VectorXd& b) override {
+    int iterations = 0;
+    return solve(b, iterations);
   }
 };
 
@@ -213,6 +218,15 @@ struct HypreBackend final : DirichletSolver::Backend {
     check_hypre(HYPRE_IJVectorGetValues(ij_x, static_cast<HYPRE_Int>(rows.size()), rows.data(), x.data()), "IJVectorGetValues");
     return x;
   }
+  Eigen::VectorXd precondition(const Eigen::VectorXd& b) override {
+    // The hierarchy PCG set up, one V-cycle from zero (MaxIter 1, Tol 0): what PCG applies itself.
+    set_values(ij_b, b.data());
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size());
+    set_values(ij_x, x.data());
+    check_hypre(HYPRE_BoomerAMGSolve(amg, parcsr, par_b, par_x), "BoomerAMGSolve");
+    check_hypre(HYPRE_IJVectorGetValues(ij_x, static_cast<HYPRE_Int>(rows.size()), rows.data(), x.data()), "IJVectorGetValues");
+    return x;
+  }
 };
 
 }  // namespace
@@ -290,6 +304,18 @@ DirichletSolver::DirichletSolver(const SparseMatrix& L, const Eigen::Matrix<std:
 }
 
 DirichletSolver::~DirichletSolver() = default;
+
+Eigen::VectorXd DirichletSolver::precondition(const Eigen::VectorXd& b) {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size());
+  if (free_count_ == 0) return x;
+  Eigen::VectorXd bf(free_count_);
+  for (Eigen::Index i = 0; i < b.size(); ++i)
+    if (free_index_(i) >= 0) bf(free_index_(i)) = b(i);
+  const Eigen::VectorXd xf = backend_->precondition(bf);
+  for (Eigen::Index i = 0; i < b.size(); ++i)
+    if (free_index_(i) >= 0) x(i) = xf(free_index_(i));
+  return x;
+}
 
 Eigen::VectorXd DirichletSolver::solve(const Eigen::VectorXd& b, const std::string& name, SolveReport* report) {
   const auto start = std::chrono::steady_clock::now();

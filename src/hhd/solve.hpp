@@ -26,6 +26,12 @@ struct SolverOptions {
   // after the other. The AMG setups (and CHOLMOD) still run one at a time, the AMG solves overlap;
   // the results are the same as one after the other (docs/hhd.md, "Solvers").
   int concurrent_systems = 0;
+  // 3D: after the per-component solves, PCG on the exact curl–curl normal equations of
+  // min ‖∇×v − ξ‖² (same Dirichlet sets), preconditioned by the component solvers: makes ∇×v ⟂ h
+  // to solver tolerance instead of O(h²) (docs/hhd.md, "Exact curl–curl refinement"). Off by
+  // default: on sliver-rich specimen meshes it needs ≈300 iterations (≈6× the command's time at
+  // 56 000 nodes). Always on with the hull conditions.
+  bool curl_curl_refinement = false;
 };
 
 // Whether a system with `free_unknowns` goes to AMG-PCG (else CHOLMOD).
@@ -61,6 +67,11 @@ class DirichletSolver {
   Eigen::VectorXd solve(const Eigen::VectorXd& b, const std::string& name, SolveReport* report);
 
   Eigen::Index unknowns() const { return free_count_; }
+
+  // An approximate inverse of L_FF applied to the full-length b (fixed entries ignored, zero in the
+  // result): exact for CHOLMOD, one AMG V-cycle otherwise. A fixed symmetric positive definite
+  // operator, so usable as a CG preconditioner.
+  Eigen::VectorXd precondition(const Eigen::VectorXd& b);
 
   struct Backend;  // CHOLMOD or hypre, defined in solve.cpp
 

@@ -152,20 +152,26 @@ Eigen::Index peel_hull_slivers(SimplexMesh& mesh, double min_quality, double max
         queue.push_back(t);
         break;
       }
-  // Every hull cell may be a sliver (e.g. nodes on a flat wall, rotated off the axes so that they
-  // are no longer exactly coplanar); beyond that only a small fraction may go.
-  const auto budget = static_cast<Eigen::Index>(queue.size()) +
-                      static_cast<Eigen::Index>(max_fraction * static_cast<double>(ncells));
+  // The budget is volume, not a count: nodes on a flat wall rotated off the axes (no longer exactly
+  // coplanar in floating point) leave a layer of zero-volume cells under a coarse hull, measured
+  // as 1 120 of 4 578 cells of a rotated 9³ cube, which cost nothing to remove; only a small
+  // fraction of the mesh's volume may go.
+  double total_volume = 0;
+  for (Eigen::Index t = 0; t < ncells; ++t) total_volume += std::abs(cell_volume(mesh, t));
+  double budget = max_fraction * total_volume;
   Eigen::Index count = 0;
   // Each removal exposes the neighbours, which are then examined in turn (a sliver can hide
   // behind another one on a rough hull).
-  while (!queue.empty() && count < budget) {
+  while (!queue.empty()) {
     const Eigen::Index t = queue.back();
     queue.pop_back();
     if (removed[static_cast<std::size_t>(t)] || cell_quality(mesh, t) >= min_quality) continue;
     bool on_hull = false;
     for (int k = 0; k <= d; ++k) on_hull = on_hull || mesh.neighbours(k, t) < 0;
     if (!on_hull) continue;
+    const double volume = std::abs(cell_volume(mesh, t));
+    if (volume > budget) continue;
+    budget -= volume;
     removed[static_cast<std::size_t>(t)] = 1;
     ++count;
     for (int k = 0; k <= d; ++k) {

@@ -19,8 +19,8 @@ struct TriangulateOptions {
   // Boundary cells whose volume–length quality (cell_quality) is below this are peeled off the hull
   // repeatedly; 0 keeps the full convex hull. See docs/hhd.md "Mesh".
   double hull_sliver_quality = 0.02;
-  // Peeling never removes more than the initial hull cells plus this fraction of all cells (a
-  // safety net for odd clouds).
+  // Peeling never removes more than this fraction of the mesh's volume (a safety net for odd
+  // clouds; zero-volume slivers cost nothing).
   double max_peeled_fraction = 0.05;
 };
 
@@ -41,7 +41,8 @@ SimplexMesh triangulate(const Eigen::MatrixXd& points, const Eigen::VectorXd& ra
                         const TriangulateOptions& options, TriangulateReport* report = nullptr);
 
 // Removes boundary cells with quality below `min_quality`, repeatedly, so that flat slivers on the
-// convex hull do not carry enormous gradients. Returns the number of cells removed.
+// convex hull do not carry enormous gradients, up to `max_fraction` of the mesh's volume in all.
+// Returns the number of cells removed.
 Eigen::Index peel_hull_slivers(SimplexMesh& mesh, double min_quality, double max_fraction);
 
 }  // namespace gh::mesh

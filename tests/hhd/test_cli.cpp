@@ -60,7 +60,7 @@ std::string snapshot_csv(int n) {
 TEST(HhdCli, SnapshotWithoutPaddingWritesAllFiles) {
   const fs::path dir = scratch("snapshot");
   write(dir / "snap.csv", snapshot_csv(9));
-  ASSERT_EQ(run("hhd --input " + (dir / "snap.csv").string() + " --out " + (dir / "out").string() + " --no-virtual"), 0);
+  ASSERT_EQ(run("hhd --input " + (dir / "snap.csv").string() + " --out " + (dir / "out").string() + " --no-virtual --curl-curl"), 0);
   const CsvTable nodes = read_csv(dir / "out" / "nodes.csv", {"x", "y", "z", "u", "vx", "vy", "vz", "virtual"});
   EXPECT_EQ(nodes.columns.size(), 8u);
   EXPECT_EQ(nodes.rows.rows(), 9 * 9 * 9);
@@ -79,8 +79,10 @@ TEST(HhdCli, SnapshotWithoutPaddingWritesAllFiles) {
   }
   const Json summary = read_json(dir / "out" / "summary.json");
   EXPECT_EQ(summary["counts"]["true_nodes"], 729);
-  EXPECT_LT(std::abs(summary["orthogonality"]["all_cells"]["grad_u.curl_v"].get<double>()), 1e-9);
-  EXPECT_EQ(summary["solves"].size(), 4u);
+  for (const char* pair : {"grad_u.curl_v", "grad_u.h", "curl_v.h"})
+    EXPECT_LT(std::abs(summary["orthogonality"]["all_cells"][pair].get<double>()), 1e-9) << pair;
+  EXPECT_EQ(summary["solves"].size(), 5u);  // u, v_x, v_y, v_z and the curl–curl refinement
+  EXPECT_EQ(summary["solves"][4]["method"], "pcg-curlcurl");
   // A rigid rotation about z is divergence-free, so its curl part must dominate its gradient part
   // (it is not tangential on the cube's walls, so part of it is harmonic).
   EXPECT_GT(summary["l2_norms"]["true_cells"]["curl_v"].get<double>(), 3 * summary["l2_norms"]["true_cells"]["grad_u"].get<double>());

@@ -1,8 +1,13 @@
 // 3D decomposition on jittered-grid Delaunay meshes of the unit cube against manufactured fields.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
+
+#include <Eigen/Geometry>
 
 #include "../mesh/clouds.hpp"
 #include "fields.hpp"
@@ -22,11 +27,13 @@ struct Errors {
 };
 
 // Decomposes ∇φ + wall_curl + harmonic on an n³ cloud; returns each part's relative error.
-Errors sum_errors(int n) {
+Errors sum_errors(int n, bool curl_curl_refinement = true) {
   const mesh::SimplexMesh m = cube_mesh(n);
   const Eigen::MatrixXd g = sample_at_centroids(m, grad_phi3), r = sample_at_centroids(m, wall_curl3),
                         h = sample_at_centroids(m, harmonic3);
-  const hhd::Decomposition d = hhd::decompose_field(m, g + r + h, {});
+  hhd::SolverOptions solver;
+  solver.curl_curl_refinement = curl_curl_refinement;
+  const hhd::Decomposition d = hhd::decompose_field(m, g + r + h, solver);
   const auto& dg = d.diagnostics;
   return {1.0 / (n - 1), relative_error(d.volume, d.grad_u, g), relative_error(d.volume, d.curl_v, r),
           relative_error(d.volume, d.harmonic, h), dg.cos_all.gradu_curlv, dg.cos_all.gradu_h, dg.cos_all.curlv_h,
@@ -82,12 +89,28 @@ TEST(Decompose3D, SumSplitsBackAtFirstOrderIncludingTheWallTrap) {
   EXPECT_GT(rv, 0.8);
   EXPECT_GT(rh, 0.8);
   EXPECT_LT(fine.curlv, 0.15);  // the trap would stay near 0.5
-  // ∇u ⟂ ∇×v exactly (Hirani's identity with u = 0 on ∂Ω) and ∇u ⟂ h (Galerkin); ∇×v ⟂ h only
-  // up to ‖∇·v‖², which vanishes as O(h²).
-  EXPECT_LT(std::abs(fine.cos_uv), 1e-9);
-  EXPECT_LT(std::abs(fine.cos_uh), 1e-9);
-  EXPECT_LT(std::abs(fine.cos_vh), std::abs(coarse.cos_vh));
+  // ∇u ⟂ ∇×v exactly (∫∇u·∇×v = ∮u n·∇×v = 0 with u = 0 on ∂Ω), ∇u ⟂ h (Galerkin for u) and,
+  // with the curl–curl refinement, ∇×v ⟂ h (Galerkin for v): all three to solver tolerance, and
+  // then the energies add up: ‖ξ‖² = ‖∇u‖² + ‖∇×v‖² + ‖h‖².
+  for (const Errors& e : {coarse, mid, fine}) {
+    EXPECT_LT(std::abs(e.cos_uv), 1e-9);
+    EXPECT_LT(std::abs(e.cos_uh), 1e-9);
+    EXPECT_LT(std::abs(e.cos_vh), 1e-9);
+    EXPECT_LT(std::abs(e.gap), 1e-9);
+  }
+}
+
+// The per-component Poisson solves alone minimise ‖∇×v − ξ‖² + ‖∇·v‖²: their ∇×v is orthogonal
+// to h only up to ‖∇·v‖² = ⟨∇×v, h⟩, which vanishes as O(h²), and fits ξ no better than the
+// refined one (which minimises ‖∇×v − ξ‖² itself over the same space).
+TEST(Decompose3D, ComponentSolvesAloneAreOrthogonalOnlyToSecondOrder) {
+  const Errors coarse = sum_errors(9, false), fine = sum_errors(17, false);
+  const Errors refined = sum_errors(17, true);
+  std::printf("without refinement: cos(v,h) %.2e (h=1/8), %.2e (h=1/16); curl_v error %.4f vs %.4f refined\n", coarse.cos_vh,
+              fine.cos_vh, fine.curlv, refined.curlv);
+  EXPECT_GT(std::abs(fine.cos_vh), 1e-4);  // far from solver tolerance
   EXPECT_GT(rate(std::abs(coarse.cos_vh), std::abs(fine.cos_vh), coarse.h, fine.h), 1.5);
+  EXPECT_LE(refined.curlv, fine.curlv);
 }
 
 // The naive alternative (all of v = 0 on the boundary) does not converge on the trap field: this
@@ -129,13 +152,89 @@ TEST(Decompose3D, TranslationAndQuarterTurnInvariance) {
   EXPECT_LT((rot * base.hhd.v - moved.hhd.v).cwiseAbs().maxCoeff(), 1e-9 * base.hhd.v.cwiseAbs().maxCoeff());
 }
 
+// On an axis-aligned cube the hull conditions (vertex normals, creases at 30°) admit exactly the
+// box conditions' fields: face nodes carry their normal component, edge and corner nodes v = 0.
+// Both then solve the same minimisation, so they agree to solver tolerance.
+TEST(Decompose3D, HullConditionsOnACubeAreTheBoxConditions) {
+  const mesh::SimplexMesh m = cube_mesh(9);
+  const hhd::VectorPotentialSpace box = hhd::box_space(m, hhd::classify_box_boundary(m));
+  const hhd::VectorPotentialSpace hull = hhd::hull_space(m, 30.0 * M_PI / 180.0);
+  int normal_nodes = 0;
+  for (Eigen::Index i = 0; i < m.node_count(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const bool box_free = !box.fixed[static_cast<std::size_t>(a)](i);
+      const bool hull_free = !hull.fixed[static_cast<std::size_t>(a)](i) || (hull.normal_dof(i) && std::abs(hull.normal(a, i)) > 1 - 1e-12);
+      EXPECT_EQ(box_free, hull_free) << "node " << i << " component " << a;
+    }
+    normal_nodes += hull.normal_dof(i);
+  }
+  EXPECT_EQ(normal_nodes, 6 * 7 * 7);  // the face nodes off the cube's edges
+  EXPECT_EQ(box.unknowns(), hull.unknowns());
+  const Eigen::MatrixXd xi = sample_at_centroids(m, grad_phi3) + sample_at_centroids(m, wall_curl3) + sample_at_centroids(m, harmonic3);
+  hhd::BoundaryOptions on_hull;
+  on_hull.vector = hhd::VectorBoundary::hull;
+  hhd::SolverOptions refined;
+  refined.curl_curl_refinement = true;
+  const hhd::Decomposition a = hhd::decompose_field(m, xi, refined), b = hhd::decompose_field(m, xi, {}, on_hull);
+  EXPECT_LT(relative_error(a.volume, b.curl_v, a.curl_v), 1e-7);
+  EXPECT_LT(relative_error(a.volume, b.harmonic, a.harmonic), 1e-7);
+  EXPECT_EQ(a.u, b.u);
+}
+
+// With the hull conditions the decomposition turns with the input under any rotation (the box
+// conditions only under the box's own symmetries: they are not invariant, as shown), and the
+// three parts stay orthogonal to solver tolerance.
+TEST(Decompose3D, HullConditionsAreInvariantUnderAnyRotation) {
+  const Eigen::MatrixXd p = jittered_box(3, 9, 0.25, 3);
+  Eigen::MatrixXd disp(3, p.cols());
+  for (Eigen::Index i = 0; i < p.cols(); ++i) disp.col(i) = grad_phi3(p.col(i)) + wall_curl3(p.col(i)) + harmonic3(p.col(i));
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::MatrixXd p2 = (rot * p).colwise() + Eigen::Vector3d(0.3, -2.0, 1.0);
+  auto max_difference = [&](hhd::VectorBoundary boundary) {
+    hhd::Options opt;
+    opt.virtual_nodes.enabled = false;
+    opt.boundary.vector = boundary;
+    const hhd::Result base = hhd::decompose({p, disp, {}}, opt), turned = hhd::decompose({p2, rot * disp, {}}, opt);
+    EXPECT_EQ(base.mesh.cell_count(), turned.mesh.cell_count());
+    if (boundary == hhd::VectorBoundary::hull) {
+      const auto& c = turned.hhd.diagnostics.cos_all;
+      EXPECT_LT(std::abs(c.gradu_curlv), 1e-9);
+      EXPECT_LT(std::abs(c.gradu_h), 1e-9);
+      EXPECT_LT(std::abs(c.curlv_h), 1e-9);
+      EXPECT_LT(std::abs(turned.hhd.diagnostics.energy_gap_all), 1e-9);
+    }
+    // Cells come out in another order: compare the cell fields through the sorted cell node lists.
+    auto key = [](const mesh::SimplexMesh& m, Eigen::Index t) {
+      std::array<int, 4> k{m.cells(0, t), m.cells(1, t), m.cells(2, t), m.cells(3, t)};
+      std::sort(k.begin(), k.end());
+      return k;
+    };
+    std::map<std::array<int, 4>, Eigen::Index> where;
+    for (Eigen::Index t = 0; t < turned.mesh.cell_count(); ++t) where[key(turned.mesh, t)] = t;
+    double diff = 0, scale = 0;
+    for (Eigen::Index t = 0; t < base.mesh.cell_count(); ++t) {
+      const auto it = where.find(key(base.mesh, t));
+      if (it == where.end()) return 1.0;  // a different triangulation
+      diff = std::max(diff, (rot * base.hhd.curl_v.col(t) - turned.hhd.curl_v.col(it->second)).norm());
+      scale = std::max(scale, base.hhd.curl_v.col(t).norm());
+    }
+    return diff / scale;
+  };
+  const double hull = max_difference(hhd::VectorBoundary::hull), box = max_difference(hhd::VectorBoundary::box);
+  std::printf("curl v after a rotation by 0.7 rad: max difference / max |curl v|: hull %.1e, box %.1e\n", hull, box);
+  EXPECT_LT(hull, 1e-6);
+  EXPECT_GT(box, 1e-2);
+}
+
 // The four AMG systems solved two at a time (setups one at a time, solves overlapping) give the
-// same bits as one after the other, and the same solver reports in the same order.
+// same bits as one after the other, and the same solver reports in the same order; so does the
+// curl–curl refinement that follows them.
 TEST(Decompose3D, ConcurrentAmgSystemsMatchSequential) {
   const mesh::SimplexMesh m = cube_mesh(13);
   const Eigen::MatrixXd xi = sample_at_centroids(m, grad_phi3) + sample_at_centroids(m, wall_curl3);
   hhd::SolverOptions one, two;
   one.kind = two.kind = hhd::SolverKind::amg;
+  one.curl_curl_refinement = two.curl_curl_refinement = true;
   one.concurrent_systems = 1;
   two.concurrent_systems = 2;
   const hhd::Decomposition a = hhd::decompose_field(m, xi, one);
@@ -143,10 +242,10 @@ TEST(Decompose3D, ConcurrentAmgSystemsMatchSequential) {
     const hhd::Decomposition b = hhd::decompose_field(m, xi, two);
     EXPECT_EQ(a.u, b.u);
     EXPECT_EQ(a.v, b.v);
-    ASSERT_EQ(b.solves.size(), 4u);
-    for (std::size_t k = 0; k < 4; ++k) {
+    ASSERT_EQ(b.solves.size(), 5u);  // u, v_x, v_y, v_z, then the curl–curl refinement of v
+    for (std::size_t k = 0; k < 5; ++k) {
       EXPECT_EQ(a.solves[k].name, b.solves[k].name);
-      EXPECT_EQ(b.solves[k].method, "boomeramg-pcg");
+      EXPECT_EQ(b.solves[k].method, k < 4 ? "boomeramg-pcg" : "pcg-curlcurl");
       EXPECT_EQ(a.solves[k].iterations, b.solves[k].iterations);
     }
   }

@@ -50,6 +50,30 @@ TEST_F(Operators3D, DivOfCurlAndCurlOfGradVanishAtInteriorNodes) {
   }
 }
 
+// The curl–curl operator in one pass equals weak_curl_rhs ∘ cell_curl, and for fields vanishing on
+// the boundary (H¹₀) it satisfies ∫curl v·curl w + ∫div v div w = ∫∇v:∇w: C v + D v = (L v_a)_a at
+// interior nodes, D the div–div form (D v)_i = Σ_T |T| (∇·v)_T ∇φ_i.
+TEST_F(Operators3D, CurlCurlPlusDivDivIsTheVectorLaplacianOnInteriorFields) {
+  Eigen::MatrixXd v = random_nodal(3, m.node_count(), 4);
+  const Eigen::MatrixXd c_any = hhd::apply_curl_curl(m, geo, v);
+  EXPECT_LT((c_any - hhd::weak_curl_rhs(m, geo, hhd::cell_curl(m, geo, v))).norm(), 1e-12 * c_any.norm());
+  for (Eigen::Index i = 0; i < m.node_count(); ++i)
+    if (m.is_boundary(i)) v.col(i).setZero();
+  const Eigen::MatrixXd cv = hhd::apply_curl_curl(m, geo, v);
+  Eigen::MatrixXd dv = Eigen::MatrixXd::Zero(3, m.node_count());
+  for (Eigen::Index t = 0; t < m.cell_count(); ++t) {
+    double div = 0;
+    for (int k = 0; k < 4; ++k) div += geo.grad.col(t).segment<3>(3 * k).dot(v.col(m.cells(k, t)));
+    for (int k = 0; k < 4; ++k) dv.col(m.cells(k, t)) += geo.volume(t) * div * geo.grad.col(t).segment<3>(3 * k);
+  }
+  const hhd::SparseMatrix L = hhd::stiffness(m, geo);
+  const Eigen::MatrixXd lv = (L * v.transpose()).transpose();
+  for (Eigen::Index i = 0; i < m.node_count(); ++i)
+    if (!m.is_boundary(i)) {
+      EXPECT_LT((cv.col(i) + dv.col(i) - lv.col(i)).norm(), 1e-12 * lv.norm()) << "node " << i;
+    }
+}
+
 // L = Gᵀ M G: applying L equals the weak divergence of the cell gradient, and L annihilates
 // constants (rows sum to zero) and linear functions at interior nodes.
 TEST_F(Operators3D, StiffnessIsGradTransposeMassGrad) {
