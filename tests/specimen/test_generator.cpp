@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <numbers>
 
@@ -102,17 +103,25 @@ TEST(Validation, ProblemsRefusedBeforeWork) {
   EXPECT_DOUBLE_EQ(sp::lowest_reachable_e0(sp::GradingCurve::linear(1.25e-3, 3.75e-3)), 0.50);
 }
 
-TEST(Compaction, SmallSpecimenReachesTargetAtConfiningStress) {
-  // ≈ 450 spheres, 0.8–1.6 mm, in an 8 mm cube: the walls make this box loose (frictionless
-  // compaction stops near e = 0.72, friction 10° near 0.87), so the target is 0.79, reached by lowering the friction.
+namespace {
+// A small compaction with 0.8–1.6 mm grains, one thread (bitwise reproducible for a fixed count).
+sp::SpecimenParams small_compaction(const gh::Vec3& box, double e0, double e0_tolerance, std::uint64_t seed) {
   sp::SpecimenParams p;
-  p.box_size = gh::Vec3(0.008, 0.008, 0.008);
+  p.box_size = box;
   p.grading = sp::GradingCurve::linear(0.8e-3, 1.6e-3);
-  p.e0 = 0.79;
-  p.seed = 3;
+  p.e0 = e0;
+  p.seed = seed;
   p.quiet = true;
-  p.threads = 1;  // bitwise reproducible for a fixed thread count
-  p.compaction.e0_tolerance = 0.01;
+  p.threads = 1;
+  p.compaction.e0_tolerance = e0_tolerance;
+  return p;
+}
+}  // namespace
+
+TEST(Compaction, SmallSpecimenReachesTargetAtConfiningStress) {
+  // ≈ 450 spheres in an 8 mm cube: the walls make this box loose (frictionless compaction stops
+  // near e = 0.72, friction 10° near 0.87), so the target is 0.79, reached by lowering the friction.
+  const sp::SpecimenParams p = small_compaction(gh::Vec3(0.008, 0.008, 0.008), 0.79, 0.01, 3);
   const auto r = sp::generate(p);
   EXPECT_GT(r.packing.size(), 350u);
   EXPECT_LT(r.packing.size(), 550u);
@@ -145,14 +154,7 @@ double aspect_drift(const sp::SpecimenResult& r, const gh::Vec3& target) {
 // out a few per cent of stress anisotropy. With and without density scaling.
 TEST(Compaction, ElongatedBoxKeepsItsShape) {
   for (bool scaled : {true, false}) {
-    sp::SpecimenParams p;
-    p.box_size = gh::Vec3(0.006, 0.021, 0.012);
-    p.grading = sp::GradingCurve::linear(0.8e-3, 1.6e-3);
-    p.e0 = 0.75;
-    p.seed = 5;
-    p.quiet = true;
-    p.threads = 1;
-    p.compaction.e0_tolerance = 0.02;
+    sp::SpecimenParams p = small_compaction(gh::Vec3(0.006, 0.021, 0.012), 0.75, 0.02, 5);
     p.compaction.density_scaling = scaled;
     const auto r = sp::generate(p);
     const double drift = aspect_drift(r, p.box_size);
