@@ -4,14 +4,19 @@
 // stress σc, relaxed to equilibrium, with the paper's friction restored. docs/specimen.md.
 //
 // Densification (reduced-friction compaction, the idea of YADE's REFD loop):
-//   1. the walls close in under stress control (target force σc × current face area, updated
-//      every step) with the inter-particle friction lowered to `initial_friction`;
-//   2. once the assembly is in equilibrium at σc (unbalanced force ratio < stage_unbalanced and all
-//      wall stresses within stress_tolerance of σc), e is measured; while e > e0 + e0_tolerance
+//   1. the walls close in with one isotropic strain (the box keeps the target's shape), servoed so
+//      that the mean wall stress approaches σc, with the inter-particle friction lowered to
+//      `initial_friction`;
+//   2. once the assembly is in equilibrium at σc (unbalanced force ratio < stage_unbalanced and the
+//      mean wall stress within stress_tolerance of σc), e is measured; while e > e0 + e0_tolerance
 //      the friction is multiplied by friction_factor (set to 0 below min_friction) and step 2
-//      repeats — less friction lets grains slide into a denser arrangement;
-//   3. the paper's friction is restored and the assembly relaxed to the final criterion
-//      (unbalanced ratio < unbalanced_tolerance, wall stresses within stress_tolerance of σc).
+//      repeats — less friction lets grains slide into a denser arrangement. A stage that reaches
+//      e ≤ e0 + e0_tolerance under σc ends there;
+//   3. the paper's friction is restored and the assembly relaxed, each wall servoed to σc on its
+//      own, to the final criterion (unbalanced ratio < unbalanced_tolerance, every wall stress
+//      within stress_tolerance of σc).
+// During generation the densities are scaled (CompactionParams::density_scaling) for a longer
+// stable time step; the result holds positions and radii only.
 // If even frictionless compaction leaves e above the target the method cannot reach it and the
 // generator fails (RuntimeFailure) naming the e it reached.
 //
