@@ -158,6 +158,7 @@ SolveReport refine_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry& ge
       p = z + (rz_new / rz) * p;
       rz = rz_new;
     }
+    rep.iterations = std::min(rep.iterations, options.max_iterations);
   }
   rep.relative_residual = bnorm > 0 ? (bm - apply_c(v)).norm() / bnorm : 0.0;
   rep.solve_seconds = since(start);
