@@ -236,8 +236,7 @@ VectorPotentialSpace box_space(const mesh::SimplexMesh& mesh, const BoxBoundary&
 VectorPotentialSpace hull_space(const mesh::SimplexMesh& mesh, double crease_angle) {
   if (mesh.dim != 3) throw InputError("hull_space: 3D meshes only");
   VectorPotentialSpace s;
-  const Mask lonely = nodes_in_no_cell(mesh);
-  for (Mask& f : s.fixed) f = mesh.is_boundary;
+  for (Mask& f : s.fixed) f = mesh.is_boundary;  // nodes in no cell included
   const Eigen::MatrixXi facets = mesh::boundary_facets(mesh);
   Eigen::Matrix3Xd facet_normal(3, facets.cols());
   s.normal = Eigen::Matrix3Xd::Zero(3, mesh.node_count());
@@ -251,7 +250,7 @@ VectorPotentialSpace hull_space(const mesh::SimplexMesh& mesh, double crease_ang
   s.normal_dof = Mask::Zero(mesh.node_count());
   for (Eigen::Index i = 0; i < mesh.node_count(); ++i) {
     const double len = s.normal.col(i).norm();
-    if (mesh.is_boundary(i) && !lonely(i) && len > 0) {
+    if (len > 0) {  // on a boundary facet (nodes in no cell have none)
       s.normal.col(i) /= len;
       s.normal_dof(i) = 1;
     } else {

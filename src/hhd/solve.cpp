@@ -305,16 +305,23 @@ DirichletSolver::DirichletSolver(const SparseMatrix& L, const Eigen::Matrix<std:
 
 DirichletSolver::~DirichletSolver() = default;
 
-Eigen::VectorXd DirichletSolver::precondition(const Eigen::VectorXd& b) {
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size());
-  if (free_count_ == 0) return x;
+Eigen::VectorXd DirichletSolver::free_part(const Eigen::VectorXd& b) const {
   Eigen::VectorXd bf(free_count_);
   for (Eigen::Index i = 0; i < b.size(); ++i)
     if (free_index_(i) >= 0) bf(free_index_(i)) = b(i);
-  const Eigen::VectorXd xf = backend_->precondition(bf);
-  for (Eigen::Index i = 0; i < b.size(); ++i)
+  return bf;
+}
+
+Eigen::VectorXd DirichletSolver::full_length(const Eigen::VectorXd& xf) const {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(free_index_.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i)
     if (free_index_(i) >= 0) x(i) = xf(free_index_(i));
   return x;
+}
+
+Eigen::VectorXd DirichletSolver::precondition(const Eigen::VectorXd& b) {
+  if (free_count_ == 0) return Eigen::VectorXd::Zero(b.size());
+  return full_length(backend_->precondition(free_part(b)));
 }
 
 Eigen::VectorXd DirichletSolver::solve(const Eigen::VectorXd& b, const std::string& name, SolveReport* report) {
@@ -323,14 +330,11 @@ Eigen::VectorXd DirichletSolver::solve(const Eigen::VectorXd& b, const std::stri
   int iterations = 0;
   double residual = 0;
   if (free_count_ > 0) {
-    Eigen::VectorXd bf(free_count_);
-    for (Eigen::Index i = 0; i < b.size(); ++i)
-      if (free_index_(i) >= 0) bf(free_index_(i)) = b(i);
+    const Eigen::VectorXd bf = free_part(b);
     const Eigen::VectorXd xf = backend_->solve(bf, iterations);
     const double bnorm = bf.norm();
     residual = bnorm > 0 ? (bf - reduced_ * xf).norm() / bnorm : (reduced_ * xf).norm();
-    for (Eigen::Index i = 0; i < b.size(); ++i)
-      if (free_index_(i) >= 0) x(i) = xf(free_index_(i));
+    x = full_length(xf);
     if (method_ != "cholmod" && !(residual <= 100 * options_.tolerance))
       throw RuntimeFailure("AMG-PCG for " + name + " did not converge: relative residual " + std::to_string(residual) +
                            " after " + std::to_string(iterations) + " iterations");

@@ -76,6 +76,8 @@ class DirichletSolver {
   struct Backend;  // CHOLMOD or hypre, defined in solve.cpp
 
  private:
+  Eigen::VectorXd free_part(const Eigen::VectorXd& b) const;     // b on the free nodes (reduced order)
+  Eigen::VectorXd full_length(const Eigen::VectorXd& xf) const;  // back to N, zeros on the fixed nodes
   std::unique_ptr<Backend> backend_;
   Eigen::VectorXi free_index_;  // N → reduced index or −1
   Eigen::Index free_count_ = 0;

@@ -648,8 +648,9 @@ void Driver::check_health() const {
   }
   // Quasi-static is a requirement of the test, not of consolidation, where a cut specimen's grains
   // fall into the gaps at its faces.
+  if (!shearing_) return;
   const dem::Energy en = engine_->stored_energy();
-  if (shearing_ && en.kinetic() > sc_.watchdog.max_kinetic_ratio * en.elastic())
+  if (en.kinetic() > sc_.watchdog.max_kinetic_ratio * en.elastic())
     throw RuntimeFailure("watchdog: kinetic energy " + std::to_string(en.kinetic()) + " J exceeds " +
                          std::to_string(sc_.watchdog.max_kinetic_ratio) + " x the elastic energy " + std::to_string(en.elastic()) +
                          " J" + at + ": the test is no longer quasi-static (loading too fast: lower test.inertial_number or strain_rate)");

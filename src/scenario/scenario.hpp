@@ -85,7 +85,7 @@ struct OutputSpec {
   double increment_window = 0.005;  // Δε1 of the snapshot displacement increments d [-]
   bool paraview = true;             // ParaView series (XDMF + HDF5) next to the CSV snapshots
   // The work and dissipation columns of the time series: the engine's energy bookkeeping, summed
-  // every step (about 12 % of a run's time); without it they are empty (NaN).
+  // every step (about 12 % of a run's time); without it those columns are left out.
   bool energy_balance = false;
   double progress_seconds = 5.0;    // a progress line every this many seconds
   // Checkpoints (checkpoint.bin) while shearing: every this many seconds of wall time and/or

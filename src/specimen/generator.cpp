@@ -145,6 +145,9 @@ Box wall_box(const std::vector<dem::Wall>& w) {
   return b;
 }
 
+// Area of the box's face normal to `axis` (box lengths `len`).
+double face_area(const Vec3& len, int axis) { return len[(axis + 1) % 3] * len[(axis + 2) % 3]; }
+
 struct State {
   double e = 0.0;
   double stress[6] = {};
@@ -192,10 +195,7 @@ SpecimenResult generate(const SpecimenParams& p) {
   ep.track_energy = false;
   ep.threads = p.threads;
   auto walls = dem::box_walls(loose, p.wall_material);
-  for (auto& w : walls) {
-    w.control = dem::Wall::Control::Force;
-    w.servo_gain = c.servo_gain;
-  }
+  for (auto& w : walls) w.servo_gain = c.servo_gain;  // steer_walls sets the control each step
   dem::Engine engine(std::move(spheres), compaction_mat, std::move(walls), ep);
   const double solid = sample.solid_volume;
 
@@ -213,16 +213,15 @@ SpecimenResult generate(const SpecimenParams& p) {
     double num = 0.0, den = 0.0;
     for (const auto& w : engine.walls()) {
       const int a = w.axis;
-      const double area = len[(a + 1) % 3] * len[(a + 2) % 3], half = 0.5 * len[a];
-      num += (sc * area - w.normal_force) * half;
+      const double half = 0.5 * len[a];
+      num += (sc * face_area(len, a) - w.normal_force) * half;
       den += w.stiffness * half * half;
     }
     const double max_strain = c.strain_rate * ep.dt;
     const double strain = den > 0.0 ? std::clamp(c.servo_gain * num / den, -max_strain, max_strain) : max_strain;
     for (auto& w : engine.walls()) {
       const int a = w.axis;
-      const double area = len[(a + 1) % 3] * len[(a + 2) % 3];
-      w.target_force = sc * area;
+      w.target_force = sc * face_area(len, a);
       // Closing speed proportional to the half length: all walls arrive together (isotropic strain).
       w.max_speed = c.strain_rate * 0.5 * len[a];
       w.control = shape_kept ? dem::Wall::Control::Velocity : dem::Wall::Control::Force;
@@ -237,8 +236,7 @@ SpecimenResult generate(const SpecimenParams& p) {
     s.e = (b.volume() - solid) / solid;
     for (std::size_t k = 0; k < 6; ++k) {
       const auto& w = engine.walls()[k];
-      const double area = len[(w.axis + 1) % 3] * len[(w.axis + 2) % 3];
-      s.stress[k] = w.normal_force / area;
+      s.stress[k] = w.normal_force / face_area(len, w.axis);
       s.worst_stress = std::max(s.worst_stress, std::abs(s.stress[k] - sc) / sc);
       s.mean_stress += s.stress[k] / 6.0;
     }
