@@ -17,6 +17,7 @@ set(GH_ARCH "" CACHE STRING "Target a CPU level, e.g. x86-64-v3 (AVX2+FMA): -mar
 option(GH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GH_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+option(GH_JEMALLOC "Link the grainhodge program with jemalloc backed by transparent huge pages (apps/grainhodge/allocator.cpp)" ON)
 option(GH_BUILD_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; docs/reliability.md)" OFF)
 if(GH_BUILD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GH_BUILD_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
@@ -28,6 +29,13 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
+if(GH_SANITIZE OR GH_BUILD_FUZZ)
+  set(GH_JEMALLOC OFF)  # the sanitizers bring their own allocator
+endif()
+if(GH_JEMALLOC)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(jemalloc REQUIRED IMPORTED_TARGET jemalloc)
+endif()
 
 # Flags for our own code only (third-party headers are included as SYSTEM by their targets).
 add_library(gh_flags INTERFACE)

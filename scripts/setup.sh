@@ -17,6 +17,7 @@ packages=(
   libfmt-dev             # formatting
   nlohmann-json3-dev     # JSON summaries
   libhdf5-dev            # HDF5 for ParaView (XDMF) output
+  libjemalloc-dev        # allocator with transparent huge pages (apps/grainhodge/allocator.cpp)
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev       # micro-benchmarks
   python3 python3-numpy python3-matplotlib  # figures (grainhodge report)
