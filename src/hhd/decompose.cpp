@@ -270,7 +270,7 @@ VectorPotentialSpace hull_space(const mesh::SimplexMesh& mesh, double crease_ang
   return s;
 }
 
-Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& xi, const SolverOptions& solver,
+Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi, const SolverOptions& solver,
                              const BoundaryOptions& boundary) {
   const int d = mesh.dim;
   if (xi.rows() != d || xi.cols() != mesh.cell_count()) throw InputError("decompose_field: ξ must be dim × cells");
@@ -281,7 +281,8 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::Matrix
   r.seconds["geometry"] = since(t0);
   r.peak_rss_gb["geometry"] = peak_rss_gb();
   t0 = Clock::now();
-  const SparseMatrix L = stiffness(mesh, geo);
+  SparseMatrix L = stiffness(mesh, geo);
+  r.diagnostics.stiffness = stiffness_signs(L);
   r.seconds["assembly"] = since(t0);
   r.peak_rss_gb["assembly"] = peak_rss_gb();
   t0 = Clock::now();
@@ -378,23 +379,23 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::Matrix
     r.solves.push_back(refine_curl_curl(mesh, geo, curl, space, component, solver, r.v));
   }
   systems.clear();
+  L = SparseMatrix();  // not needed past the solves: its memory goes to the fields below
   interpolate_hidden(mesh, r.u, r.v);
   r.seconds["solve"] = since(t0);
   r.peak_rss_gb["solve"] = peak_rss_gb();
 
   t0 = Clock::now();
-  r.xi = xi;
   r.volume = geo.volume;
   r.grad_u = cell_gradient(mesh, geo, r.u);
   r.curl_v = cell_curl(mesh, geo, r.v);
   r.harmonic = xi - r.grad_u - r.curl_v;
+  r.xi = std::move(xi);
   r.true_cell = Mask::Ones(mesh.cell_count());
   for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
     for (int k = 0; k <= d; ++k)
       if (mesh.is_virtual(mesh.cells(k, t))) r.true_cell(t) = 0;
   fill_diagnostics(r, Mask(), r.diagnostics.norms_all, r.diagnostics.cos_all, r.diagnostics.energy_gap_all);
   fill_diagnostics(r, r.true_cell, r.diagnostics.norms_true, r.diagnostics.cos_true, r.diagnostics.energy_gap_true);
-  r.diagnostics.stiffness = stiffness_signs(L);
   r.diagnostics.quality = mesh::quality_stats(mesh);
   r.seconds["fields"] = since(t0);
   r.peak_rss_gb["fields"] = peak_rss_gb();
@@ -450,9 +451,9 @@ Result decompose(const Input& input, const Options& options) {
   padded.points.resize(0, 0);
   out.padding_info = std::move(padded);
   t0 = Clock::now();
-  const Eigen::MatrixXd xi = cell_means(out.mesh, out.nodal_displacement);
+  Eigen::MatrixXd xi = cell_means(out.mesh, out.nodal_displacement);
   const double xi_seconds = since(t0);
-  out.hhd = decompose_field(out.mesh, xi, options.solver, options.boundary);
+  out.hhd = decompose_field(out.mesh, std::move(xi), options.solver, options.boundary);
   out.hhd.seconds["virtual_nodes"] = pad_seconds;
   out.hhd.seconds["mesh"] = mesh_seconds;
   out.hhd.seconds["cell_field"] = xi_seconds;

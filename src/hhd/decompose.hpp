@@ -95,8 +95,9 @@ struct Decomposition {
   std::map<std::string, double> peak_rss_gb;  // process peak RSS (VmHWM) at the end of each stage, GB
 };
 
-// Decomposes a given per-cell field ξ (dim × T) on a given mesh.
-Decomposition decompose_field(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& xi, const SolverOptions& solver,
+// Decomposes a given per-cell field ξ (dim × T) on a given mesh. ξ ends up in the result (as
+// Decomposition::xi): pass it with std::move to hand its memory over instead of copying it.
+Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi, const SolverOptions& solver,
                              const BoundaryOptions& boundary = {});
 
 // Whole pipeline on nodal data.

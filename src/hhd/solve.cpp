@@ -86,6 +86,8 @@ struct DirichletSolver::Backend {
   virtual ~Backend() = default;
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b, int& iterations) = 0;
   virtual Eigen::VectorXd precondition(const Eigen::VectorXd& b) = 0;
+  // A x with the backend's own copy of the matrix (the residual check needs no second copy).
+  virtual Eigen::VectorXd apply(const Eigen::VectorXd& x) = 0;
 };
 
 namespace {
@@ -109,6 +111,7 @@ struct CholmodBackend final : DirichletSolver::Backend {
     int iterations = 0;
     return solve(b, iterations);
   }
+  Eigen::VectorXd apply(const Eigen::VectorXd& x) override { return matrix * x; }
 };
 
 struct HypreBackend final : DirichletSolver::Backend {
@@ -137,7 +140,11 @@ struct HypreBackend final : DirichletSolver::Backend {
     check_hypre(HYPRE_IJMatrixSetObjectType(ij, HYPRE_PARCSR), "IJMatrixSetObjectType");
     std::vector<HYPRE_Int> row_sizes(static_cast<std::size_t>(n));
     for (HYPRE_BigInt i = 0; i < n; ++i) row_sizes[static_cast<std::size_t>(i)] = a.outerIndexPtr()[i + 1] - a.outerIndexPtr()[i];
-    check_hypre(HYPRE_IJMatrixSetRowSizes(ij, row_sizes.data()), "IJMatrixSetRowSizes");
+    // Diagonal-block row sizes given (one rank: there is no off-diagonal block), IJ writes the values
+    // straight into the ParCSR arrays instead of an auxiliary row-wise copy: one copy of the matrix
+    // fewer at the peak, and a faster assembly.
+    const std::vector<HYPRE_Int> offd_sizes(static_cast<std::size_t>(n), 0);
+    check_hypre(HYPRE_IJMatrixSetDiagOffdSizes(ij, row_sizes.data(), offd_sizes.data()), "IJMatrixSetDiagOffdSizes");
     check_hypre(HYPRE_IJMatrixInitialize(ij), "IJMatrixInitialize");
     rows.resize(static_cast<std::size_t>(n));
     std::iota(rows.begin(), rows.end(), HYPRE_BigInt{0});
@@ -218,6 +225,13 @@ struct HypreBackend final : DirichletSolver::Backend {
     check_hypre(HYPRE_IJVectorGetValues(ij_x, static_cast<HYPRE_Int>(rows.size()), rows.data(), x.data()), "IJVectorGetValues");
     return x;
   }
+  Eigen::VectorXd apply(const Eigen::VectorXd& x) override {
+    set_values(ij_x, x.data());
+    check_hypre(HYPRE_ParCSRMatrixMatvec(1.0, parcsr, par_x, 0.0, par_b), "ParCSRMatrixMatvec");
+    Eigen::VectorXd y(x.size());
+    check_hypre(HYPRE_IJVectorGetValues(ij_b, static_cast<HYPRE_Int>(rows.size()), rows.data(), y.data()), "IJVectorGetValues");
+    return y;
+  }
   Eigen::VectorXd precondition(const Eigen::VectorXd& b) override {
     // The hierarchy PCG set up, one V-cycle from zero (MaxIter 1, Tol 0): what PCG applies itself.
     set_values(ij_b, b.data());
@@ -292,12 +306,14 @@ DirichletSolver::DirichletSolver(const SparseMatrix& L, const Eigen::Matrix<std:
     method_ = "none";
     return;
   }
-  reduced_ = reduce(L, free_index_, free_count_);
+  // The backends keep their own copies (CHOLMOD's column-major one, hypre's ParCSR): L_FF itself
+  // is dropped here.
+  const SparseMatrix reduced = reduce(L, free_index_, free_count_);
   if (!uses_amg(options, free_count_, dim)) {
-    backend_ = std::make_unique<CholmodBackend>(reduced_);
+    backend_ = std::make_unique<CholmodBackend>(reduced);
     method_ = "cholmod";
   } else {
-    backend_ = std::make_unique<HypreBackend>(reduced_, dim, options);
+    backend_ = std::make_unique<HypreBackend>(reduced, dim, options);
     method_ = "boomeramg-pcg";
   }
   setup_seconds_ = seconds_since(start);
@@ -333,7 +349,8 @@ Eigen::VectorXd DirichletSolver::solve(const Eigen::VectorXd& b, const std::stri
     const Eigen::VectorXd bf = free_part(b);
     const Eigen::VectorXd xf = backend_->solve(bf, iterations);
     const double bnorm = bf.norm();
-    residual = bnorm > 0 ? (bf - reduced_ * xf).norm() / bnorm : (reduced_ * xf).norm();
+    const Eigen::VectorXd ax = backend_->apply(xf);
+    residual = bnorm > 0 ? (bf - ax).norm() / bnorm : ax.norm();
     x = full_length(xf);
     if (method_ != "cholmod" && !(residual <= 100 * options_.tolerance))
       throw RuntimeFailure("AMG-PCG for " + name + " did not converge: relative residual " + std::to_string(residual) +

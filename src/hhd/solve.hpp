@@ -81,7 +81,6 @@ class DirichletSolver {
   std::unique_ptr<Backend> backend_;
   Eigen::VectorXi free_index_;  // N → reduced index or −1
   Eigen::Index free_count_ = 0;
-  SparseMatrix reduced_;
   double setup_seconds_ = 0;
   bool setup_reported_ = false;
   std::string method_;
