@@ -44,44 +44,71 @@ inline int local_index(const mesh::SimplexMesh& mesh, int t, int i) {
 
 }  // namespace
 
-P1Geometry p1_geometry(const mesh::SimplexMesh& mesh) {
+namespace {
+
+// |T| and the hat-function gradients of cell t into g[0 .. dim*(dim+1)); false if |T| ≤ 0.
+bool cell_p1(const mesh::SimplexMesh& mesh, Eigen::Index t, double& volume, double* g) {
+  // E = [x1−x0, …, x_d−x0]; the gradients of φ_1..φ_d are the rows of E⁻¹, and φ_0 = 1 − Σφ_k.
+  if (mesh.dim == 3) {
+    Eigen::Matrix3d e;
+    for (int k = 0; k < 3; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
+    const double det = e.determinant();
+    if (!(det > 0)) return false;
+    const Eigen::Matrix3d inv = e.inverse();
+    volume = det / 6.0;
+    Eigen::Map<Eigen::Matrix<double, 12, 1>> out(g);
+    for (int k = 0; k < 3; ++k) out.segment<3>(3 * (k + 1)) = inv.row(k).transpose();
+    out.segment<3>(0) = -(inv.row(0) + inv.row(1) + inv.row(2)).transpose();
+  } else {
+    Eigen::Matrix2d e;
+    for (int k = 0; k < 2; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
+    const double det = e.determinant();
+    if (!(det > 0)) return false;
+    const Eigen::Matrix2d inv = e.inverse();
+    volume = det / 2.0;
+    Eigen::Map<Eigen::Matrix<double, 6, 1>> out(g);
+    for (int k = 0; k < 2; ++k) out.segment<2>(2 * (k + 1)) = inv.row(k).transpose();
+    out.segment<2>(0) = -(inv.row(0) + inv.row(1)).transpose();
+  }
+  return true;
+}
+
+}  // namespace
+
+P1Geometry p1_geometry(const mesh::SimplexMesh& mesh, bool use_patterns) {
   const int d = mesh.dim;
+  const int per_cell = d * (d + 1);
   const Eigen::Index nt = mesh.cell_count();
+  const bool patterned = use_patterns && mesh.cell_pattern.size() > 0;
+  if (patterned && mesh.first_patterned_cell + mesh.cell_pattern.size() != nt)
+    throw RuntimeFailure("mesh: the cell patterns do not cover the cells from first_patterned_cell to the end");
   P1Geometry geo;
   geo.dim = d;
+  geo.first_patterned = patterned ? mesh.first_patterned_cell : nt;
   geo.volume.resize(nt);
-  geo.grad.resize(d * (d + 1), nt);
+  geo.grad.resize(per_cell, geo.first_patterned);
   Eigen::Index bad = -1;
 #pragma omp parallel for schedule(static)
-  for (Eigen::Index t = 0; t < nt; ++t) {
-    // E = [x1−x0, …, x_d−x0]; the gradients of φ_1..φ_d are the rows of E⁻¹, and φ_0 = 1 − Σφ_k.
-    if (d == 3) {
-      Eigen::Matrix3d e;
-      for (int k = 0; k < 3; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
-      const double det = e.determinant();
-      if (!(det > 0)) {
+  for (Eigen::Index t = 0; t < geo.first_patterned; ++t)
+    if (!cell_p1(mesh, t, geo.volume(t), geo.grad.col(t).data())) {
 #pragma omp critical
-        bad = t;
-        continue;
-      }
-      const Eigen::Matrix3d inv = e.inverse();
-      geo.volume(t) = det / 6.0;
-      for (int k = 0; k < 3; ++k) geo.grad.col(t).segment<3>(3 * (k + 1)) = inv.row(k).transpose();
-      geo.grad.col(t).segment<3>(0) = -(inv.row(0) + inv.row(1) + inv.row(2)).transpose();
-    } else {
-      Eigen::Matrix2d e;
-      for (int k = 0; k < 2; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
-      const double det = e.determinant();
-      if (!(det > 0)) {
-#pragma omp critical
-        bad = t;
-        continue;
-      }
-      const Eigen::Matrix2d inv = e.inverse();
-      geo.volume(t) = det / 2.0;
-      for (int k = 0; k < 2; ++k) geo.grad.col(t).segment<2>(2 * (k + 1)) = inv.row(k).transpose();
-      geo.grad.col(t).segment<2>(0) = -(inv.row(0) + inv.row(1)).transpose();
+      bad = t;
     }
+  if (patterned) {
+    // Each pattern's constants from its first cell; the pattern's other cells are its translates.
+    geo.pattern = mesh.cell_pattern;
+    const int patterns = static_cast<int>(geo.pattern.maxCoeff()) + 1;
+    geo.pattern_grad.resize(per_cell, patterns);
+    Eigen::VectorXd pattern_volume = Eigen::VectorXd::Zero(patterns);
+    std::vector<char> done(static_cast<std::size_t>(patterns), 0);
+    for (Eigen::Index i = 0; i < geo.pattern.size(); ++i) {
+      const int p = geo.pattern(i);
+      if (done[static_cast<std::size_t>(p)]) continue;
+      done[static_cast<std::size_t>(p)] = 1;
+      if (!cell_p1(mesh, geo.first_patterned + i, pattern_volume(p), geo.pattern_grad.col(p).data())) bad = geo.first_patterned + i;
+    }
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < geo.pattern.size(); ++i) geo.volume(geo.first_patterned + i) = pattern_volume(geo.pattern(i));
   }
   if (bad >= 0) throw RuntimeFailure("mesh cell " + std::to_string(bad) + " has non-positive volume");
   return geo;
@@ -120,7 +147,7 @@ SparseMatrix stiffness(const mesh::SimplexMesh& mesh, const P1Geometry& geo) {
       for (auto p = inc.offset[static_cast<std::size_t>(i)]; p < inc.offset[static_cast<std::size_t>(i) + 1]; ++p) {
         const int t = inc.cell[static_cast<std::size_t>(p)];
         const int a = local_index(mesh, t, static_cast<int>(i));
-        const double* g = geo.grad.col(t).data();
+        const double* g = geo.gradients(t);
         const double vol = geo.volume(t);
         for (int b = 0; b <= d; ++b) {
           double dot = 0;
@@ -198,7 +225,7 @@ Eigen::VectorXd weak_divergence(const mesh::SimplexMesh& mesh, const P1Geometry&
   Eigen::VectorXd b = Eigen::VectorXd::Zero(mesh.node_count());
   for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
     for (int k = 0; k <= d; ++k)
-      b(mesh.cells(k, t)) += geo.volume(t) * geo.grad.col(t).segment(k * d, d).dot(xi.col(t));
+      b(mesh.cells(k, t)) += geo.volume(t) * Eigen::Map<const Eigen::VectorXd>(geo.gradients(t) + k * d, d).dot(xi.col(t));
   return b;
 }
 
@@ -209,10 +236,10 @@ Eigen::MatrixXd weak_curl_rhs(const mesh::SimplexMesh& mesh, const P1Geometry& g
     for (int k = 0; k <= d; ++k) {
       const int i = mesh.cells(k, t);
       if (d == 3) {
-        const Eigen::Vector3d g = geo.grad.col(t).segment<3>(3 * k);
+        const Eigen::Vector3d g = Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k);
         b.col(i) += geo.volume(t) * Eigen::Vector3d(xi.col(t)).cross(g);
       } else {
-        const double gx = geo.grad(2 * k, t), gy = geo.grad(2 * k + 1, t);
+        const double gx = geo.gradients(t)[2 * k], gy = geo.gradients(t)[2 * k + 1];
         b(0, i) += geo.volume(t) * (xi(0, t) * gy - xi(1, t) * gx);
       }
     }
@@ -224,7 +251,7 @@ Eigen::MatrixXd cell_gradient(const mesh::SimplexMesh& mesh, const P1Geometry& g
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(d, mesh.cell_count());
 #pragma omp parallel for schedule(static)
   for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
-    for (int k = 0; k <= d; ++k) g.col(t) += u(mesh.cells(k, t)) * geo.grad.col(t).segment(k * d, d);
+    for (int k = 0; k <= d; ++k) g.col(t) += u(mesh.cells(k, t)) * Eigen::Map<const Eigen::VectorXd>(geo.gradients(t) + k * d, d);
   return g;
 }
 
@@ -236,11 +263,11 @@ Eigen::MatrixXd cell_curl(const mesh::SimplexMesh& mesh, const P1Geometry& geo, 
     for (int k = 0; k <= d; ++k) {
       const int i = mesh.cells(k, t);
       if (d == 3) {
-        const Eigen::Vector3d g = geo.grad.col(t).segment<3>(3 * k);
+        const Eigen::Vector3d g = Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k);
         r.col(t) += g.cross(Eigen::Vector3d(v.col(i)));  // ∇×(φ_i v_i) = ∇φ_i × v_i
       } else {
-        r(0, t) += v(0, i) * geo.grad(2 * k + 1, t);
-        r(1, t) -= v(0, i) * geo.grad(2 * k, t);
+        r(0, t) += v(0, i) * geo.gradients(t)[2 * k + 1];
+        r(1, t) -= v(0, i) * geo.gradients(t)[2 * k];
       }
     }
   return r;
@@ -264,7 +291,7 @@ Eigen::MatrixXd apply_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry&
     q = Eigen::MatrixXd::Zero(3, n);
 #pragma omp for schedule(static)
     for (Eigen::Index t = 0; t < cells; ++t) {
-      const double* g = geo.grad.col(t).data();
+      const double* g = geo.gradients(t);
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (int k = 0; k < 4; ++k) c += Eigen::Vector3d(g[3 * k], g[3 * k + 1], g[3 * k + 2]).cross(Eigen::Vector3d(v.col(mesh.cells(k, t))));
       c *= geo.volume(t);

@@ -12,16 +12,27 @@ namespace gh::hhd {
 // Compressed-row sparse matrix; all our matrices are symmetric, so it doubles as CSC.
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
-// Per-cell constants of the P1 basis. grad(k*dim + a, t) = ∂φ_k/∂x_a on cell t (φ_k the hat function
-// of the cell's k-th node); volume(t) = |T| (> 0).
+// Per-cell constants of the P1 basis: gradients(t)[k*dim + a] = ∂φ_k/∂x_a on cell t (φ_k the hat
+// function of the cell's k-th node); volume(t) = |T| (> 0). The gradients are stored per cell, except
+// for the mesh's patterned cells (SimplexMesh::cell_pattern: translates of a few reference cells),
+// whose gradients and volume are those of their pattern: at the paper's padding 99 % of the cells,
+// whose 12 doubles each would be 3.2 GB.
 struct P1Geometry {
   int dim = 3;
-  Eigen::VectorXd volume;
-  Eigen::MatrixXd grad;  // (dim*(dim+1)) × T
+  Eigen::VectorXd volume;              // T
+  Eigen::MatrixXd grad;                // (dim*(dim+1)) × first_patterned: cells before the patterned ones
+  Eigen::MatrixXd pattern_grad;        // (dim*(dim+1)) × patterns
+  Eigen::Index first_patterned = 0;    // = T without patterned cells
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> pattern;  // pattern of cell first_patterned + i
+
+  const double* gradients(Eigen::Index t) const {
+    return t < first_patterned ? grad.col(t).data() : pattern_grad.col(pattern(t - first_patterned)).data();
+  }
 };
 
-// Throws RuntimeFailure if a cell has non-positive volume (a broken mesh).
-P1Geometry p1_geometry(const mesh::SimplexMesh& mesh);
+// Throws RuntimeFailure if a cell has non-positive volume (a broken mesh). `use_patterns` false
+// stores every cell's own gradients even where the mesh has patterns (for checks).
+P1Geometry p1_geometry(const mesh::SimplexMesh& mesh, bool use_patterns = true);
 
 // L_ij = Σ_T |T| ∇φ_i·∇φ_j over all nodes (no boundary conditions applied). N × N, symmetric.
 SparseMatrix stiffness(const mesh::SimplexMesh& mesh, const P1Geometry& geo);

@@ -19,6 +19,11 @@ namespace gh::mesh {
 //   host_cell   N           −1 for nodes that are mesh vertices; for a node that the regular
 //                           triangulation hid (its weighted point is not a vertex), the cell that
 //                           contains it, so nodal fields can be interpolated there.
+//   cell_pattern  optional (empty: none). The cells from first_patterned_cell on (to the end) are
+//                 translates of a few reference cells, with their nodes in the same order:
+//                 cell_pattern(t − first_patterned_cell) names the reference. The structured padding
+//                 mesh sets it (6 Kuhn-type tetrahedra per grid cube); hhd::p1_geometry then computes
+//                 the P1 gradients once per pattern instead of storing them per cell.
 //
 // Nodes in no cell (hidden nodes, or nodes left alone after hull slivers were peeled) carry
 // is_boundary = 1 so any nodal potential is held at its boundary value there.
@@ -30,6 +35,8 @@ struct SimplexMesh {
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> is_virtual;
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> is_boundary;
   Eigen::VectorXi host_cell;
+  Eigen::Index first_patterned_cell = 0;
+  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> cell_pattern;
 
   Eigen::Index node_count() const { return points.cols(); }
   Eigen::Index cell_count() const { return cells.cols(); }

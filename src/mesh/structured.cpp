@@ -283,6 +283,10 @@ std::optional<SimplexMesh> triangulate_padded(const Eigen::MatrixXd& points, con
   if (total > std::numeric_limits<int>::max()) return refuse("too many cells for 32-bit indices");
   mesh.cells.resize(4, total);
   mesh.neighbours.resize(4, total);
+  // Tet q of a cube of split kind k is the same reference tet translated: pattern 6k + q.
+  static_assert(6 * 7 <= 256, "cell patterns fit a byte");
+  mesh.first_patterned_cell = r_cells;
+  mesh.cell_pattern.resize(6 * structured_cubes);
   for (Eigen::Index t = 0; t < r_cells; ++t)
     for (int k = 0; k < 4; ++k) {
       mesh.cells(k, t) = sub_to_node[static_cast<std::size_t>(sub.cells(k, t))];
@@ -306,6 +310,7 @@ std::optional<SimplexMesh> triangulate_padded(const Eigen::MatrixXd& points, con
       for (int q = 0; q < 6; ++q) {
         const auto& tet = split.tet[static_cast<std::size_t>(q)];
         for (int v = 0; v < 4; ++v) mesh.cells(v, base + q) = corner_node[tet[static_cast<std::size_t>(v)]];
+        mesh.cell_pattern(base + q - r_cells) = static_cast<std::uint8_t>(6 * kind[static_cast<std::size_t>(cube)] + q);
         for (int v = 0; v < 4; ++v) {
           const auto facet = static_cast<std::uint8_t>(split.mask[static_cast<std::size_t>(q)] & ~(1u << tet[static_cast<std::size_t>(v)]));
           int axis = -1, side = 0;

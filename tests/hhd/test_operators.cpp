@@ -63,8 +63,8 @@ TEST_F(Operators3D, CurlCurlPlusDivDivIsTheVectorLaplacianOnInteriorFields) {
   Eigen::MatrixXd dv = Eigen::MatrixXd::Zero(3, m.node_count());
   for (Eigen::Index t = 0; t < m.cell_count(); ++t) {
     double div = 0;
-    for (int k = 0; k < 4; ++k) div += geo.grad.col(t).segment<3>(3 * k).dot(v.col(m.cells(k, t)));
-    for (int k = 0; k < 4; ++k) dv.col(m.cells(k, t)) += geo.volume(t) * div * geo.grad.col(t).segment<3>(3 * k);
+    for (int k = 0; k < 4; ++k) div += Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k).dot(v.col(m.cells(k, t)));
+    for (int k = 0; k < 4; ++k) dv.col(m.cells(k, t)) += geo.volume(t) * div * Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k);
   }
   const hhd::SparseMatrix L = hhd::stiffness(m, geo);
   const Eigen::MatrixXd lv = (L * v.transpose()).transpose();

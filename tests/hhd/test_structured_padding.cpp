@@ -9,7 +9,9 @@
 #include <map>
 #include <random>
 
+#include "core/error.hpp"
 #include "hhd/decompose.hpp"
+#include "hhd/operators.hpp"
 #include "mesh/structured.hpp"
 
 namespace gh::test {
@@ -113,6 +115,35 @@ TEST(StructuredPadding, JitterIsIgnoredSoTheStructuredMeshStillApplies) {
   const hhd::Result s = hhd::decompose(in, o);
   EXPECT_EQ(s.padding_mesh, "structured");
   EXPECT_EQ(mesh::count_nonconforming_facets(s.mesh), 0);
+}
+
+// The grid cubes' tetrahedra are translates of 42 reference cells (7 ways to split a cube × 6 tets):
+// their P1 constants, computed once per pattern, must be those of every cell computed on its own.
+TEST(StructuredPadding, PatternedGeometryEqualsEveryCellsOwn) {
+  const hhd::Input in = cloud(400, 5);
+  const hhd::Result s = hhd::decompose(in, padded_options(hhd::PaddingMesh::structured));
+  ASSERT_EQ(s.padding_mesh, "structured");
+  const mesh::SimplexMesh& m = s.mesh;
+  ASSERT_EQ(m.first_patterned_cell + m.cell_pattern.size(), m.cell_count());
+  EXPECT_GT(m.cell_pattern.size(), m.cell_count() / 2);
+  EXPECT_LE(m.cell_pattern.maxCoeff(), 41);
+  const hhd::P1Geometry patterned = hhd::p1_geometry(m), own = hhd::p1_geometry(m, false);
+  EXPECT_EQ(patterned.grad.cols(), m.first_patterned_cell);  // no per-cell storage for the patterned cells
+  EXPECT_EQ(own.grad.cols(), m.cell_count());
+  const double scale = 1.0 / 0.001;  // |∇φ| ~ 1 / grid spacing
+  double worst_grad = 0, worst_volume = 0;
+  for (Eigen::Index t = 0; t < m.cell_count(); ++t) {
+    for (int j = 0; j < 12; ++j) worst_grad = std::max(worst_grad, std::abs(patterned.gradients(t)[j] - own.gradients(t)[j]) / scale);
+    worst_volume = std::max(worst_volume, std::abs(patterned.volume(t) - own.volume(t)) / own.volume(t));
+  }
+  EXPECT_LT(worst_grad, 1e-9);
+  EXPECT_LT(worst_volume, 1e-9);
+  const hhd::SparseMatrix a = hhd::stiffness(m, patterned), b = hhd::stiffness(m, own);
+  EXPECT_LT((a - b).norm(), 1e-9 * b.norm());
+  // Patterns that do not reach the last cell are a broken mesh, not silently wrong gradients.
+  mesh::SimplexMesh broken = m;
+  broken.first_patterned_cell -= 1;
+  EXPECT_THROW(hhd::p1_geometry(broken), RuntimeFailure);
 }
 
 }  // namespace
