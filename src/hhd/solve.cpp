@@ -160,11 +160,15 @@ struct HypreBackend final : DirichletSolver::Backend {
     make_vector(ij_b, par_b, n);
     make_vector(ij_x, par_x, n);
 
-    // BoomerAMG as a one-V-cycle preconditioner: HMIS coarsening with extended+i interpolation
-    // truncated to 4 entries (hypre's recommended setting for 2D/3D diffusion), l1 symmetric
-    // Gauss–Seidel smoothing; strong threshold 0.25 in 2D, 0.5 in 3D (hypre's advice for 3D).
+    // BoomerAMG as a one-V-cycle preconditioner: HMIS (2D) / PMIS (3D) coarsening with extended+i
+    // interpolation truncated to 4 entries (hypre's recommended setting for 2D/3D diffusion), l1
+    // symmetric Gauss–Seidel smoothing; strong threshold 0.25 in 2D, 0.5 in 3D (hypre's advice for
+    // 3D). PMIS skips HMIS's first, sequential Ruge–Stüben pass: in 3D the setups are ≈25 % cheaper
+    // for 0–2 more iterations, and since the setups run one at a time (library_lock) that shortens
+    // the solve stage (paper padding: 111–114 s against 116–125 s for the command; 56 000 nodes
+    // 2.08 s against 2.18 s; docs/performance.md).
     check_hypre(HYPRE_BoomerAMGCreate(&amg), "BoomerAMGCreate");
-    HYPRE_BoomerAMGSetCoarsenType(amg, 10);
+    HYPRE_BoomerAMGSetCoarsenType(amg, dim == 3 ? 8 : 10);
     HYPRE_BoomerAMGSetInterpType(amg, 6);
     HYPRE_BoomerAMGSetPMaxElmts(amg, 4);
     HYPRE_BoomerAMGSetStrongThreshold(amg, dim == 3 ? 0.5 : 0.25);
