@@ -50,20 +50,58 @@ Mask nodes_in_no_cell(const mesh::SimplexMesh& mesh) {
   return lonely;
 }
 
-double cosine(const Eigen::VectorXd& vol, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Mask& m) {
-  const double na = mass_inner(vol, a, a, m), nb = mass_inner(vol, b, b, m);
-  return na > 0 && nb > 0 ? mass_inner(vol, a, b, m) / std::sqrt(na * nb) : 0.0;
+// ⟨a, b⟩_M of the four parts (ξ, ∇u, ∇×v, h) with each other, over all cells and over the true
+// cells, in one pass over the cells (at the paper's padding the earlier 26 passes, 13 per mask, read
+// ≈50 GB). Threads sum their own blocks of cells, combined in thread order: the same bits for a
+// given thread count.
+std::array<Eigen::Matrix4d, 2> part_products(const Decomposition& r) {
+  const std::array<const Eigen::MatrixXd*, 4> f = {&r.xi, &r.grad_u, &r.curl_v, &r.harmonic};
+  int threads = 1;
+#ifdef _OPENMP
+  threads = std::max(1, omp_get_max_threads());
+#endif
+  std::vector<std::array<double, 20>> sums(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    int id = 0;
+#ifdef _OPENMP
+    id = omp_get_thread_num();
+#endif
+    std::array<double, 20>& acc = sums[static_cast<std::size_t>(id)];
+    acc.fill(0.0);
+#pragma omp for schedule(static)
+    for (Eigen::Index t = 0; t < r.volume.size(); ++t) {
+      const bool is_true = r.true_cell(t) != 0;
+      int k = 0;
+      for (int a = 0; a < 4; ++a)
+        for (int b = a; b < 4; ++b, ++k) {
+          const double p = r.volume(t) * f[static_cast<std::size_t>(a)]->col(t).dot(f[static_cast<std::size_t>(b)]->col(t));
+          acc[static_cast<std::size_t>(k)] += p;
+          if (is_true) acc[static_cast<std::size_t>(10 + k)] += p;
+        }
+    }
+  }
+  std::array<Eigen::Matrix4d, 2> g;
+  for (int m = 0; m < 2; ++m) {
+    int k = 0;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a; b < 4; ++b, ++k) {
+        double total = 0;
+        for (const auto& acc : sums) total += acc[static_cast<std::size_t>(10 * m + k)];
+        g[static_cast<std::size_t>(m)](a, b) = g[static_cast<std::size_t>(m)](b, a) = total;
+      }
+  }
+  return g;
 }
 
-void fill_diagnostics(Decomposition& r, const Mask& mask, PartNorms& norms, Orthogonality& cos, double& gap) {
-  const Eigen::VectorXd& vol = r.volume;
-  const double xx = mass_inner(vol, r.xi, r.xi, mask), uu = mass_inner(vol, r.grad_u, r.grad_u, mask),
-               vv = mass_inner(vol, r.curl_v, r.curl_v, mask), hh = mass_inner(vol, r.harmonic, r.harmonic, mask);
-  norms = {std::sqrt(xx), std::sqrt(uu), std::sqrt(vv), std::sqrt(hh)};
-  gap = xx > 0 ? (xx - uu - vv - hh) / xx : 0.0;
-  cos.gradu_curlv = cosine(vol, r.grad_u, r.curl_v, mask);
-  cos.gradu_h = cosine(vol, r.grad_u, r.harmonic, mask);
-  cos.curlv_h = cosine(vol, r.curl_v, r.harmonic, mask);
+// Norms, energy gap and cosines from the products of the parts (0 ξ, 1 ∇u, 2 ∇×v, 3 h).
+void fill_diagnostics(const Eigen::Matrix4d& g, PartNorms& norms, Orthogonality& cos, double& gap) {
+  auto cosine = [&](int a, int b) { return g(a, a) > 0 && g(b, b) > 0 ? g(a, b) / std::sqrt(g(a, a) * g(b, b)) : 0.0; };
+  norms = {std::sqrt(g(0, 0)), std::sqrt(g(1, 1)), std::sqrt(g(2, 2)), std::sqrt(g(3, 3))};
+  gap = g(0, 0) > 0 ? (g(0, 0) - g(1, 1) - g(2, 2) - g(3, 3)) / g(0, 0) : 0.0;
+  cos.gradu_curlv = cosine(1, 2);
+  cos.gradu_h = cosine(1, 3);
+  cos.curlv_h = cosine(2, 3);
 }
 
 // Nodes hidden by the regular triangulation get their potentials by linear interpolation in the
@@ -394,8 +432,9 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
   for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
     for (int k = 0; k <= d; ++k)
       if (mesh.is_virtual(mesh.cells(k, t))) r.true_cell(t) = 0;
-  fill_diagnostics(r, Mask(), r.diagnostics.norms_all, r.diagnostics.cos_all, r.diagnostics.energy_gap_all);
-  fill_diagnostics(r, r.true_cell, r.diagnostics.norms_true, r.diagnostics.cos_true, r.diagnostics.energy_gap_true);
+  const auto products = part_products(r);
+  fill_diagnostics(products[0], r.diagnostics.norms_all, r.diagnostics.cos_all, r.diagnostics.energy_gap_all);
+  fill_diagnostics(products[1], r.diagnostics.norms_true, r.diagnostics.cos_true, r.diagnostics.energy_gap_true);
   r.diagnostics.quality = mesh::quality_stats(mesh);
   r.seconds["fields"] = since(t0);
   r.peak_rss_gb["fields"] = peak_rss_gb();

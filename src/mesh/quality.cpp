@@ -1,6 +1,8 @@
 #include "mesh/quality.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <utility>
 #include <vector>
 
 namespace gh::mesh {
@@ -11,11 +13,15 @@ QualityStats quality_stats(const SimplexMesh& mesh) {
   s.nodes = mesh.node_count();
   for (Eigen::Index i = 0; i < mesh.is_boundary.size(); ++i) s.boundary_nodes += mesh.is_boundary(i) != 0;
   if (s.cells == 0) return s;
-  std::vector<double> q(static_cast<std::size_t>(s.cells));
-  double min_volume = cell_volume(mesh, 0), max_volume = min_volume;
+  // Patterned cells (translates of a few reference cells: SimplexMesh::cell_pattern) have their
+  // reference's quality and volume: each pattern is measured once and weighted by its count.
+  const bool patterned = mesh.cell_pattern.size() > 0 && mesh.first_patterned_cell + mesh.cell_pattern.size() == s.cells;
+  const Eigen::Index own = patterned ? mesh.first_patterned_cell : s.cells;
+  std::vector<double> q(static_cast<std::size_t>(own));
+  double min_volume = std::numeric_limits<double>::infinity(), max_volume = -min_volume;
   Eigen::Index below1 = 0, below01 = 0;
 #pragma omp parallel for schedule(static) reduction(+ : below1, below01) reduction(min : min_volume) reduction(max : max_volume)
-  for (Eigen::Index t = 0; t < s.cells; ++t) {
+  for (Eigen::Index t = 0; t < own; ++t) {
     q[static_cast<std::size_t>(t)] = cell_quality(mesh, t);
     below1 += q[static_cast<std::size_t>(t)] < 0.1;
     below01 += q[static_cast<std::size_t>(t)] < 0.01;
@@ -23,14 +29,51 @@ QualityStats quality_stats(const SimplexMesh& mesh) {
     min_volume = std::min(min_volume, v);
     max_volume = std::max(max_volume, v);
   }
+  std::vector<std::pair<double, Eigen::Index>> pattern_quality;  // quality, cells
+  if (patterned) {
+    std::vector<Eigen::Index> count, first;
+    for (Eigen::Index i = 0; i < mesh.cell_pattern.size(); ++i) {
+      const std::size_t p = mesh.cell_pattern(i);
+      if (p >= count.size()) {
+        count.resize(p + 1, 0);
+        first.resize(p + 1, -1);
+      }
+      if (count[p]++ == 0) first[p] = mesh.first_patterned_cell + i;
+    }
+    for (std::size_t p = 0; p < count.size(); ++p) {
+      if (count[p] == 0) continue;
+      const double qp = cell_quality(mesh, first[p]), v = cell_volume(mesh, first[p]);
+      pattern_quality.emplace_back(qp, count[p]);
+      below1 += qp < 0.1 ? count[p] : 0;
+      below01 += qp < 0.01 ? count[p] : 0;
+      min_volume = std::min(min_volume, v);
+      max_volume = std::max(max_volume, v);
+    }
+  }
   s.min_volume = min_volume;
   s.max_volume = max_volume;
   s.fraction_below_0_1 = static_cast<double>(below1) / static_cast<double>(s.cells);
   s.fraction_below_0_01 = static_cast<double>(below01) / static_cast<double>(s.cells);
-  s.min_quality = *std::min_element(q.begin(), q.end());
-  auto mid = q.begin() + static_cast<std::ptrdiff_t>(q.size() / 2);
-  std::nth_element(q.begin(), mid, q.end());
-  s.median_quality = *mid;
+  // The median is the cell of rank cells/2 in quality order.
+  const auto rank = static_cast<std::size_t>(s.cells / 2);
+  if (pattern_quality.empty()) {
+    s.min_quality = *std::min_element(q.begin(), q.end());
+    auto mid = q.begin() + static_cast<std::ptrdiff_t>(rank);
+    std::nth_element(q.begin(), mid, q.end());
+    s.median_quality = *mid;
+    return s;
+  }
+  for (double v : q) pattern_quality.emplace_back(v, 1);
+  std::sort(pattern_quality.begin(), pattern_quality.end());
+  s.min_quality = pattern_quality.front().first;
+  std::size_t seen = 0;
+  for (const auto& [value, cells] : pattern_quality) {
+    seen += static_cast<std::size_t>(cells);
+    if (seen > rank) {
+      s.median_quality = value;
+      break;
+    }
+  }
   return s;
 }
 

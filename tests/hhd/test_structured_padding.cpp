@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "hhd/decompose.hpp"
 #include "hhd/operators.hpp"
+#include "mesh/quality.hpp"
 #include "mesh/structured.hpp"
 
 namespace gh::test {
@@ -140,6 +141,16 @@ TEST(StructuredPadding, PatternedGeometryEqualsEveryCellsOwn) {
   EXPECT_LT(worst_volume, 1e-9);
   const hhd::SparseMatrix a = hhd::stiffness(m, patterned), b = hhd::stiffness(m, own);
   EXPECT_LT((a - b).norm(), 1e-9 * b.norm());
+  // The quality statistics weigh each pattern by its count: the same as measuring every cell.
+  mesh::SimplexMesh plain = m;
+  plain.cell_pattern.resize(0);
+  const mesh::QualityStats qp = mesh::quality_stats(m), qc = mesh::quality_stats(plain);
+  EXPECT_NEAR(qp.min_quality, qc.min_quality, 1e-9);
+  EXPECT_NEAR(qp.median_quality, qc.median_quality, 1e-9);
+  EXPECT_DOUBLE_EQ(qp.fraction_below_0_1, qc.fraction_below_0_1);
+  EXPECT_DOUBLE_EQ(qp.fraction_below_0_01, qc.fraction_below_0_01);
+  EXPECT_NEAR(qp.min_volume, qc.min_volume, 1e-9 * qc.min_volume);
+  EXPECT_NEAR(qp.max_volume, qc.max_volume, 1e-9 * qc.max_volume);
   // Patterns that do not reach the last cell are a broken mesh, not silently wrong gradients.
   mesh::SimplexMesh broken = m;
   broken.first_patterned_cell -= 1;
