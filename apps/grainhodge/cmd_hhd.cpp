@@ -1,9 +1,11 @@
 // `grainhodge hhd`: Helmholtz–Hodge decomposition of a nodal displacement field (issue 5).
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <map>
 #include <string>
+#include <thread>
 
 #include "command.hpp"
 #include "core/csv.hpp"
@@ -49,12 +51,26 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) throw gh::InputError("cannot create output directory " + args.out + ": " + ec.message());
+  // The ParaView pair is written on a thread of its own while the CSV files are formatted: its HDF5
+  // write is mostly copying into the page cache and syncing, the CSV formatting keeps the OpenMP
+  // threads busy (each file still goes to a temporary and is renamed when complete).
+  std::exception_ptr paraview_error;
+  std::jthread paraview;
+  if (!args.no_paraview)
+    paraview = std::jthread([&] {
+      try {
+        gh::hhd::write_paraview(out / "mesh.xdmf", result, args.all_cells);
+      } catch (...) {
+        paraview_error = std::current_exception();
+      }
+    });
   gh::hhd::write_nodes_csv(out / "nodes.csv", result);
   progress("wrote nodes.csv");
   gh::hhd::write_cells_csv(out / "cells.csv", result, args.all_cells);
   progress("wrote cells.csv");
-  if (!args.no_paraview) {
-    gh::hhd::write_paraview(out / "mesh.xdmf", result, args.all_cells);
+  if (paraview.joinable()) {
+    paraview.join();
+    if (paraview_error) std::rethrow_exception(paraview_error);
     progress("wrote mesh.xdmf + mesh.h5");
   }
   gh::Json summary = gh::hhd::summary_json(result);
