@@ -76,6 +76,13 @@ class Handle {
   herr_t (*close_)(hid_t);
 };
 
+// HDF5 closes whatever it still has open at exit. A file whose flush failed (a full disk: the
+// dataset close and then the file close both fail) stays in its table half-closed, and HDF5 1.10's
+// exit-time close of it crashed the process after we had reported the error. Every file we write is
+// closed (or given up and unlinked) explicitly, so the exit-time cleanup is switched off. It must
+// be asked for before the library's first use: at static initialisation.
+[[maybe_unused]] const herr_t no_hdf5_atexit = H5dont_atexit();
+
 class H5Writer {
  public:
   explicit H5Writer(std::filesystem::path final_path) : final_(std::move(final_path)) {

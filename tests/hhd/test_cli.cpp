@@ -161,6 +161,8 @@ TEST(HhdCli, BadInputExitsWithCode2) {
 // fails with EFBIG, as it fails with ENOSPC on a full disk; the program ignores SIGXFSZ). The limit
 // lets the new nodes.csv through and stops cells.csv: exit code 1 naming cells.csv, and every file
 // of the folder is either the earlier run's or the new run's complete version, no temporary left.
+// The ParaView pair, written on its own thread meanwhile, hits the limit too (mesh.h5 is larger):
+// HDF5's failed flush and close must not crash the process either.
 TEST(HhdCli, DiskFullMidwayLeavesEveryFileOldOrNewAndNamesTheFile) {
   const fs::path dir = scratch("diskfull");
   write(dir / "a.csv", snapshot_csv(9));
