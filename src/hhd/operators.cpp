@@ -42,35 +42,28 @@ inline int local_index(const mesh::SimplexMesh& mesh, int t, int i) {
   return -1;
 }
 
-}  // namespace
-
-namespace {
-
-// |T| and the hat-function gradients of cell t into g[0 .. dim*(dim+1)); false if |T| ≤ 0.
+// |T| and the hat-function gradients of cell t into g[0 .. D*(D+1)); false if |T| ≤ 0.
+template <int D>
 bool cell_p1(const mesh::SimplexMesh& mesh, Eigen::Index t, double& volume, double* g) {
-  // E = [x1−x0, …, x_d−x0]; the gradients of φ_1..φ_d are the rows of E⁻¹, and φ_0 = 1 − Σφ_k.
-  if (mesh.dim == 3) {
-    Eigen::Matrix3d e;
-    for (int k = 0; k < 3; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
-    const double det = e.determinant();
-    if (!(det > 0)) return false;
-    const Eigen::Matrix3d inv = e.inverse();
-    volume = det / 6.0;
-    Eigen::Map<Eigen::Matrix<double, 12, 1>> out(g);
-    for (int k = 0; k < 3; ++k) out.segment<3>(3 * (k + 1)) = inv.row(k).transpose();
-    out.segment<3>(0) = -(inv.row(0) + inv.row(1) + inv.row(2)).transpose();
-  } else {
-    Eigen::Matrix2d e;
-    for (int k = 0; k < 2; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
-    const double det = e.determinant();
-    if (!(det > 0)) return false;
-    const Eigen::Matrix2d inv = e.inverse();
-    volume = det / 2.0;
-    Eigen::Map<Eigen::Matrix<double, 6, 1>> out(g);
-    for (int k = 0; k < 2; ++k) out.segment<2>(2 * (k + 1)) = inv.row(k).transpose();
-    out.segment<2>(0) = -(inv.row(0) + inv.row(1)).transpose();
+  // E = [x1−x0, …, x_D−x0]; the gradients of φ_1..φ_D are the rows of E⁻¹, and φ_0 = 1 − Σφ_k.
+  Eigen::Matrix<double, D, D> e;
+  for (int k = 0; k < D; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
+  const double det = e.determinant();
+  if (!(det > 0)) return false;
+  const Eigen::Matrix<double, D, D> inv = e.inverse();
+  volume = det / (D == 3 ? 6.0 : 2.0);
+  Eigen::Map<Eigen::Matrix<double, D*(D + 1), 1>> out(g);
+  Eigen::Matrix<double, 1, D> sum = inv.row(0);
+  for (int k = 0; k < D; ++k) {
+    out.template segment<D>(D * (k + 1)) = inv.row(k).transpose();
+    if (k > 0) sum += inv.row(k);
   }
+  out.template segment<D>(0) = -sum.transpose();
   return true;
+}
+
+bool cell_p1(const mesh::SimplexMesh& mesh, Eigen::Index t, double& volume, double* g) {
+  return mesh.dim == 3 ? cell_p1<3>(mesh, t, volume, g) : cell_p1<2>(mesh, t, volume, g);
 }
 
 }  // namespace
