@@ -94,7 +94,8 @@ class H5Writer {
   H5Writer(const H5Writer&) = delete;
   H5Writer& operator=(const H5Writer&) = delete;
   ~H5Writer() {
-    if (file_ >= 0) H5Fclose(file_);
+    if (file_ >= 0) H5Fclose(file_);  // after a failure: fails again, and is given up
+    H5Eclear2(H5E_DEFAULT);           // what that pushed on HDF5's error stack (freed only at exit)
     if (!committed_) ::unlink(tmp_.c_str());
   }
 
