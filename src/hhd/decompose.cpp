@@ -148,7 +148,7 @@ SolveReport refine_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry& ge
       for (int k = 0; k <= 3; ++k) {
         const int i = mesh.cells(k, t);
         if (space.normal_dof(i))
-          normal_diagonal(i) += geo.volume(t) * Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k)).cross(Eigen::Vector3d(space.normal.col(i))).squaredNorm();
+          normal_diagonal(i) += geo.volume(t) * Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k).cross(Eigen::Vector3d(space.normal.col(i))).squaredNorm();
       }
   }
   // Three distinct component solvers (the box) are applied side by side, each on one thread; one

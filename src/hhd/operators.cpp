@@ -72,9 +72,8 @@ P1Geometry p1_geometry(const mesh::SimplexMesh& mesh, bool use_patterns) {
   const int d = mesh.dim;
   const int per_cell = d * (d + 1);
   const Eigen::Index nt = mesh.cell_count();
-  const bool patterned = use_patterns && mesh.cell_pattern.size() > 0;
-  if (patterned && mesh.first_patterned_cell + mesh.cell_pattern.size() != nt)
-    throw RuntimeFailure("mesh: the cell patterns do not cover the cells from first_patterned_cell to the end");
+  const mesh::CellPatterns patterns = use_patterns ? mesh::cell_patterns(mesh) : mesh::CellPatterns{};
+  const bool patterned = !patterns.count.empty();
   P1Geometry geo;
   geo.dim = d;
   geo.first_patterned = patterned ? mesh.first_patterned_cell : nt;
@@ -90,15 +89,12 @@ P1Geometry p1_geometry(const mesh::SimplexMesh& mesh, bool use_patterns) {
   if (patterned) {
     // Each pattern's constants from its first cell; the pattern's other cells are its translates.
     geo.pattern = mesh.cell_pattern;
-    const int patterns = static_cast<int>(geo.pattern.maxCoeff()) + 1;
-    geo.pattern_grad.resize(per_cell, patterns);
-    Eigen::VectorXd pattern_volume = Eigen::VectorXd::Zero(patterns);
-    std::vector<char> done(static_cast<std::size_t>(patterns), 0);
-    for (Eigen::Index i = 0; i < geo.pattern.size(); ++i) {
-      const int p = geo.pattern(i);
-      if (done[static_cast<std::size_t>(p)]) continue;
-      done[static_cast<std::size_t>(p)] = 1;
-      if (!cell_p1(mesh, geo.first_patterned + i, pattern_volume(p), geo.pattern_grad.col(p).data())) bad = geo.first_patterned + i;
+    const auto count = static_cast<Eigen::Index>(patterns.count.size());
+    geo.pattern_grad.resize(per_cell, count);
+    Eigen::VectorXd pattern_volume = Eigen::VectorXd::Zero(count);
+    for (Eigen::Index p = 0; p < count; ++p) {
+      const Eigen::Index first = patterns.first_cell[static_cast<std::size_t>(p)];
+      if (first >= 0 && !cell_p1(mesh, first, pattern_volume(p), geo.pattern_grad.col(p).data())) bad = first;
     }
 #pragma omp parallel for schedule(static)
     for (Eigen::Index i = 0; i < geo.pattern.size(); ++i) geo.volume(geo.first_patterned + i) = pattern_volume(geo.pattern(i));

@@ -15,8 +15,8 @@ QualityStats quality_stats(const SimplexMesh& mesh) {
   if (s.cells == 0) return s;
   // Patterned cells (translates of a few reference cells: SimplexMesh::cell_pattern) have their
   // reference's quality and volume: each pattern is measured once and weighted by its count.
-  const bool patterned = mesh.cell_pattern.size() > 0 && mesh.first_patterned_cell + mesh.cell_pattern.size() == s.cells;
-  const Eigen::Index own = patterned ? mesh.first_patterned_cell : s.cells;
+  const CellPatterns patterns = cell_patterns(mesh);
+  const Eigen::Index own = patterns.count.empty() ? s.cells : mesh.first_patterned_cell;
   std::vector<double> q(static_cast<std::size_t>(own));
   double min_volume = std::numeric_limits<double>::infinity(), max_volume = -min_volume;
   Eigen::Index below1 = 0, below01 = 0;
@@ -30,25 +30,15 @@ QualityStats quality_stats(const SimplexMesh& mesh) {
     max_volume = std::max(max_volume, v);
   }
   std::vector<std::pair<double, Eigen::Index>> pattern_quality;  // quality, cells
-  if (patterned) {
-    std::vector<Eigen::Index> count, first;
-    for (Eigen::Index i = 0; i < mesh.cell_pattern.size(); ++i) {
-      const std::size_t p = mesh.cell_pattern(i);
-      if (p >= count.size()) {
-        count.resize(p + 1, 0);
-        first.resize(p + 1, -1);
-      }
-      if (count[p]++ == 0) first[p] = mesh.first_patterned_cell + i;
-    }
-    for (std::size_t p = 0; p < count.size(); ++p) {
-      if (count[p] == 0) continue;
-      const double qp = cell_quality(mesh, first[p]), v = cell_volume(mesh, first[p]);
-      pattern_quality.emplace_back(qp, count[p]);
-      below1 += qp < 0.1 ? count[p] : 0;
-      below01 += qp < 0.01 ? count[p] : 0;
-      min_volume = std::min(min_volume, v);
-      max_volume = std::max(max_volume, v);
-    }
+  for (std::size_t p = 0; p < patterns.count.size(); ++p) {
+    const Eigen::Index n = patterns.count[p];
+    if (n == 0) continue;
+    const double qp = cell_quality(mesh, patterns.first_cell[p]), v = cell_volume(mesh, patterns.first_cell[p]);
+    pattern_quality.emplace_back(qp, n);
+    below1 += qp < 0.1 ? n : 0;
+    below01 += qp < 0.01 ? n : 0;
+    min_volume = std::min(min_volume, v);
+    max_volume = std::max(max_volume, v);
   }
   s.min_volume = min_volume;
   s.max_volume = max_volume;

@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "core/error.hpp"
+
 namespace gh::mesh {
 
 double cell_volume(const SimplexMesh& mesh, Eigen::Index t) {
@@ -72,6 +74,22 @@ void mark_boundary_nodes(SimplexMesh& mesh) {
       if (mesh.neighbours(k, t) < 0)
         for (int j = 0; j <= d; ++j)
           if (j != k) mesh.is_boundary(mesh.cells(j, t)) = 1;
+}
+
+CellPatterns cell_patterns(const SimplexMesh& mesh) {
+  CellPatterns p;
+  if (mesh.cell_pattern.size() == 0) return p;
+  if (mesh.first_patterned_cell + mesh.cell_pattern.size() != mesh.cell_count())
+    throw RuntimeFailure("mesh: the cell patterns do not cover the cells from first_patterned_cell to the end");
+  for (Eigen::Index i = 0; i < mesh.cell_pattern.size(); ++i) {
+    const std::size_t id = mesh.cell_pattern(i);
+    if (id >= p.count.size()) {
+      p.count.resize(id + 1, 0);
+      p.first_cell.resize(id + 1, -1);
+    }
+    if (p.count[id]++ == 0) p.first_cell[id] = mesh.first_patterned_cell + i;
+  }
+  return p;
 }
 
 }  // namespace gh::mesh

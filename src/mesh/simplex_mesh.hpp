@@ -3,6 +3,7 @@
 // decomposition and the vortex analysis. Nothing here depends on CGAL.
 #include <Eigen/Core>
 #include <cstdint>
+#include <vector>
 
 namespace gh::mesh {
 
@@ -55,5 +56,14 @@ Eigen::MatrixXi boundary_facets(const SimplexMesh& mesh);
 
 // Recomputes is_boundary from the neighbour table (after cells were removed).
 void mark_boundary_nodes(SimplexMesh& mesh);
+
+// The mesh's cell patterns, one entry per pattern id p: first_cell[p] is the first cell of that
+// pattern (the representative whose constants stand for all), count[p] how many cells have it
+// (0: the id is unused). Empty for a mesh without patterns. Throws RuntimeFailure if the patterns
+// do not cover the cells from first_patterned_cell to the last one.
+struct CellPatterns {
+  std::vector<Eigen::Index> first_cell, count;
+};
+CellPatterns cell_patterns(const SimplexMesh& mesh);
 
 }  // namespace gh::mesh
