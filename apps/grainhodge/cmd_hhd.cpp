@@ -23,7 +23,8 @@ struct HhdArgs {
   bool no_virtual = false;
   gh::hhd::Options options;
   std::string mesh = "delaunay", solver = "auto", padding_mesh = "structured", vector_boundary = "box";
-  bool all_cells = false, no_paraview = false;
+  std::string field = "raw", cells = "true";
+  bool all_cells = false, no_paraview = false, subtract_affine = false;
 };
 
 void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
@@ -40,7 +41,17 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   options.solver.kind = args.solver == "direct" ? gh::hhd::SolverKind::direct
                         : args.solver == "amg"  ? gh::hhd::SolverKind::amg
                                                 : gh::hhd::SolverKind::automatic;
-  const gh::hhd::Input input = gh::hhd::read_input(args.input, args.dim, options.mesh.kind == gh::mesh::Kind::regular);
+  options.field.kind = args.subtract_affine ? gh::hhd::FieldKind::affine : gh::hhd::parse_field(args.field);
+  const auto cells = args.all_cells || args.cells == "all" ? gh::hhd::CellSelection::all
+                     : args.cells == "specimen"            ? gh::hhd::CellSelection::specimen
+                                                           : gh::hhd::CellSelection::true_cells;
+  if (options.null_count > 0 && (options.solver.curl_curl_refinement || args.vector_boundary == "hull"))
+    throw gh::InputError("--null cannot be combined with --curl-curl or --vector-boundary hull");
+  // Radii are read when present: the regular mesh needs them, and --field local takes 5·d50 from them.
+  const bool want_radii = options.mesh.kind == gh::mesh::Kind::regular;
+  gh::hhd::Input input = gh::hhd::read_input(args.input, args.dim, want_radii);
+  if (options.field.kind == gh::hhd::FieldKind::local && options.field.local_sigma == 0 && input.radii.size() == 0)
+    throw gh::InputError("--field local: " + args.input + " has no radius column r; give --local-sigma [m]");
   progress("read " + std::to_string(input.points.cols()) + " nodes from " + args.input);
   const gh::hhd::Result result = gh::hhd::decompose(input, options);
   progress("decomposed: " + std::to_string(result.mesh.node_count()) + " nodes, " +
@@ -59,15 +70,19 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   if (!args.no_paraview)
     paraview = std::jthread([&] {
       try {
-        gh::hhd::write_paraview(out / "mesh.xdmf", result, args.all_cells);
+        gh::hhd::write_paraview(out / "mesh.xdmf", result, cells);
       } catch (...) {
         paraview_error = std::current_exception();
       }
     });
   gh::hhd::write_nodes_csv(out / "nodes.csv", result);
   progress("wrote nodes.csv");
-  gh::hhd::write_cells_csv(out / "cells.csv", result, args.all_cells);
+  gh::hhd::write_cells_csv(out / "cells.csv", result, cells);
   progress("wrote cells.csv");
+  if (options.null_count > 0) {
+    gh::hhd::write_null_csv(out / "null.csv", result, cells);
+    progress("wrote null.csv (" + std::to_string(options.null_count) + " surrogates)");
+  }
   if (paraview.joinable()) {
     paraview.join();
     if (paraview_error) std::rethrow_exception(paraview_error);
@@ -83,7 +98,11 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
                         {"padding_mesh", args.padding_mesh},
                         {"mesh", args.mesh},
                         {"hull_sliver_quality", options.mesh.hull_sliver_quality},
-                        {"subtract_affine", options.subtract_affine},
+                        {"field", std::string(gh::hhd::field_name(options.field.kind))},
+                        {"local_sigma_m", result.local_sigma},
+                        {"null", options.null_count},
+                        {"null_seed", options.null_seed},
+                        {"cells", args.all_cells ? std::string("all") : args.cells},
                         {"solver", args.solver},
                         {"tolerance", options.solver.tolerance},
                         {"curl_curl_refinement", options.solver.curl_curl_refinement || args.vector_boundary == "hull"},
@@ -123,7 +142,19 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--hull-sliver-quality", args->options.mesh.hull_sliver_quality,
                   "peel boundary cells with volume-length quality below this (0: keep the full hull)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_flag("--subtract-affine", args->options.subtract_affine, "remove the best-fit affine displacement first");
+  cmd->add_option("--field", args->field,
+                  "what is decomposed: raw (the increments, the paper's), affine (minus the best-fit affine field) or "
+                  "local (minus a Gaussian mean over the grains); padded after the subtraction")
+      ->check(CLI::IsMember({"raw", "affine", "local"}))->capture_default_str();
+  cmd->add_option("--local-sigma", args->options.field.local_sigma,
+                  "--field local: sigma of the Gaussian mean [m] (default 5*d50 of the radii)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--subtract-affine", args->subtract_affine, "the same as --field affine");
+  cmd->add_option("--null", args->options.null_count,
+                  "decompose this many surrogates (the field's fluctuations permuted among the grains) with the same "
+                  "mesh and solvers; their potentials go to null.csv, for the calibrated threshold of `vortices`")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--null-seed", args->options.null_seed, "seed of the first surrogate (surrogate k: seed + k)")->capture_default_str();
   cmd->add_option("--solver", args->solver, "auto, direct (CHOLMOD) or amg (hypre BoomerAMG-PCG)")
       ->check(CLI::IsMember({"auto", "direct", "amg"}))->capture_default_str();
   cmd->add_option("--tolerance", args->options.solver.tolerance, "AMG-PCG relative residual")
@@ -134,7 +165,10 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   cmd->add_flag("--curl-curl", args->options.solver.curl_curl_refinement,
                 "3D: refine v by PCG on the exact curl-curl system: curl v orthogonal to h to solver tolerance "
                 "(else only to O(h^2)); several times slower on specimen meshes, always on with --vector-boundary hull");
-  cmd->add_flag("--all-cells", args->all_cells, "also write cells that touch virtual nodes");
+  cmd->add_option("--cells", args->cells,
+                  "cells written: true (no virtual node), specimen (at least one true node: what `vortices` samples) or all")
+      ->check(CLI::IsMember({"true", "specimen", "all"}))->capture_default_str();
+  cmd->add_flag("--all-cells", args->all_cells, "the same as --cells all");
   cmd->add_flag("--no-paraview", args->no_paraview, "do not write the ParaView files mesh.xdmf + mesh.h5");
   cmd->callback([args, &global] { run_hhd(*args, global); });
 }

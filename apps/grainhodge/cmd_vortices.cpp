@@ -20,6 +20,9 @@ struct VorticesArgs {
   std::vector<double> depths;
   double spacing = 0;
   double persistence = gh::vortices::kDefaultPersistenceFraction;
+  std::string threshold = "auto";
+  double null_false = gh::vortices::kDefaultFalseVortices;
+  double size_radius = 0;
   double face_inset = -1;
   int line_sections = 0;
   double link_distance = 0;
@@ -63,6 +66,11 @@ void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
   options.depths = args.depths;
   options.spacing = args.spacing;
   options.persistence = args.persistence;
+  options.threshold = args.threshold == "null"    ? gh::vortices::ThresholdMode::null
+                      : args.threshold == "range" ? gh::vortices::ThresholdMode::range
+                                                  : gh::vortices::ThresholdMode::automatic;
+  options.null_false = args.null_false;
+  options.size_radius = args.size_radius;
   options.face_inset = args.face_inset;
   options.line_sections = args.line_sections;
   options.link_distance = args.link_distance;
@@ -72,10 +80,15 @@ void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
   gh::vortices::write_vortex_outputs(args.out_dir, analysis, extra);
   warn_about_coverage(field, analysis);
   if (!global.quiet) {
-    for (const auto& s : analysis.sections) {
+    for (std::size_t k = 0; k < analysis.sections.size(); ++k) {
+      const auto& s = analysis.sections[k];
       int right = 0, left = 0;
       for (const auto& e : s.extrema) (e.kind == gh::vortices::Handedness::right ? right : left) += 1;
-      std::printf("vortices: section z = %.6g m: %d right-handed, %d left-handed\n", s.z, right, left);
+      std::printf("vortices: section z = %.4g mm: %d right-handed, %d left-handed", 1e3 * s.z, right, left);
+      if (analysis.calibrated)
+        std::printf(" (threshold %.3g from %d surrogates; expected false: %.2f)", analysis.thresholds[k],
+                    analysis.null[k].surrogates, analysis.null[k].expected_false);
+      std::printf("\n");
     }
     if (analysis.dim == 3)
       std::printf("vortices: %zu vortex lines from %zu sections\n", analysis.lines.size(), analysis.line_depths.size());
@@ -99,6 +112,16 @@ void add_vortices(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--persistence", args->persistence,
                   "persistence threshold as a fraction of each section's value range (default 0.05)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threshold", args->threshold,
+                  "persistence threshold: null (set by the surrogates of `hhd --null N`), range (--persistence "
+                  "times the section's range) or auto (null when null.csv exists, else range)")
+      ->check(CLI::IsMember({"auto", "null", "range"}))->capture_default_str();
+  cmd->add_option("--null-false", args->null_false,
+                  "null threshold: expected number of false vortices per section that it lets through (from the surrogates)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--size-radius", args->size_radius,
+                  "largest radius of the swirl profile that measures vortex size, m (default 16 spacings)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--face-inset", args->face_inset,
                   "distance of the front/rear sections from the outermost grain centres in m (default: one spacing)")
       ->check(CLI::NonNegativeNumber);

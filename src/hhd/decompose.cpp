@@ -105,8 +105,9 @@ void fill_diagnostics(const Eigen::Matrix4d& g, PartNorms& norms, Orthogonality&
 }
 
 // Nodes hidden by the regular triangulation get their potentials by linear interpolation in the
-// cell that contains them (they are not mesh vertices, so no equation holds them).
-void interpolate_hidden(const mesh::SimplexMesh& mesh, Eigen::VectorXd& u, Eigen::MatrixXd& v) {
+// cell that contains them (they are not mesh vertices, so no equation holds them). `values` holds
+// one row per potential (u, the components of v, further potentials), one column per node.
+void interpolate_hidden(const mesh::SimplexMesh& mesh, Eigen::Ref<Eigen::MatrixXd> values) {
   const int d = mesh.dim;
   for (Eigen::Index i = 0; i < mesh.node_count(); ++i) {
     const int t = mesh.host_cell(i);
@@ -114,13 +115,9 @@ void interpolate_hidden(const mesh::SimplexMesh& mesh, Eigen::VectorXd& u, Eigen
     Eigen::MatrixXd e(d, d);
     for (int k = 0; k < d; ++k) e.col(k) = mesh.points.col(mesh.cells(k + 1, t)) - mesh.points.col(mesh.cells(0, t));
     const Eigen::VectorXd lam = e.partialPivLu().solve(mesh.points.col(i) - mesh.points.col(mesh.cells(0, t)));
-    const double lam0 = 1 - lam.sum();
-    u(i) = lam0 * u(mesh.cells(0, t));
-    v.col(i) = lam0 * v.col(mesh.cells(0, t));
-    for (int k = 0; k < d; ++k) {
-      u(i) += lam(k) * u(mesh.cells(k + 1, t));
-      v.col(i) += lam(k) * v.col(mesh.cells(k + 1, t));
-    }
+    Eigen::VectorXd value = (1 - lam.sum()) * values.col(mesh.cells(0, t));
+    for (int k = 0; k < d; ++k) value += lam(k) * values.col(mesh.cells(k + 1, t));
+    values.col(i) = value;
   }
 }
 
@@ -309,7 +306,7 @@ VectorPotentialSpace hull_space(const mesh::SimplexMesh& mesh, double crease_ang
 }
 
 Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi, const SolverOptions& solver,
-                             const BoundaryOptions& boundary) {
+                             const BoundaryOptions& boundary, const PotentialOnly& extra) {
   const int d = mesh.dim;
   if (xi.rows() != d || xi.cols() != mesh.cell_count()) throw InputError("decompose_field: ξ must be dim × cells");
   if (!xi.allFinite()) throw InputError("decompose_field: ξ has non-finite values");
@@ -345,6 +342,9 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
   const char* names[3] = {"v_x", "v_y", "v_z"};
   const bool hull = d == 3 && boundary.vector == VectorBoundary::hull;
   const bool refine = d == 3 && (solver.curl_curl_refinement || hull);
+  if (extra.count > 0 && refine)
+    throw InputError("the null model's surrogates are not available with the curl-curl refinement or the hull conditions "
+                     "(v_z is coupled to v_x and v_y there)");
   std::vector<System> systems;
   systems.push_back({dirichlet_scalar(mesh), {{"u", div}}, {}, {}, nullptr});
   if (d == 2) systems.back().rhs.emplace_back("psi", curl.row(0).transpose());
@@ -359,6 +359,8 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
     for (int a = 0; a < 3; ++a)
       systems.push_back({space.fixed[static_cast<std::size_t>(a)], {{names[a], curl.row(a).transpose()}}, {}, {}, nullptr});
   }
+  // The system that holds the out-of-plane potential keeps its solver for the further fields.
+  const std::size_t potential_system = d == 2 ? 0 : 3;
   bool any_amg = false;
   for (const System& s : systems)
     any_amg = any_amg || uses_amg(solver, s.fixed.size() - s.fixed.cast<Eigen::Index>().sum(), d);
@@ -368,7 +370,7 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
     s.x.resize(s.rhs.size());
     s.reports.resize(s.rhs.size());
     for (std::size_t k = 0; k < s.rhs.size(); ++k) s.x[k] = ds->solve(s.rhs[k].second, s.rhs[k].first, &s.reports[k]);
-    if (refine && (hull || &s != &systems[0])) s.solver = std::move(ds);
+    if ((refine && (hull || &s != &systems[0])) || (extra.count > 0 && &s == &systems[potential_system])) s.solver = std::move(ds);
   };
   if (workers <= 1) {
     for (System& s : systems) run_system(s);
@@ -416,9 +418,26 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
     for (int a = 0; a < 3; ++a) component[static_cast<std::size_t>(a)] = systems[hull ? 0 : static_cast<std::size_t>(a) + 1].solver.get();
     r.solves.push_back(refine_curl_curl(mesh, geo, curl, space, component, solver, r.v));
   }
+  if (extra.count > 0) {
+    const auto t_extra = Clock::now();
+    DirichletSolver& potential = *systems[potential_system].solver;
+    r.extra_potential.resize(extra.count, mesh.node_count());
+    for (int k = 0; k < extra.count; ++k) {
+      const Eigen::MatrixXd field = extra.cell_field(k);
+      if (field.rows() != d || field.cols() != mesh.cell_count() || !field.allFinite())
+        throw InputError("decompose_field: further field " + std::to_string(k) + " must be finite, dim × cells");
+      const Eigen::VectorXd rhs = weak_curl_rhs(mesh, geo, field).row(d == 2 ? 0 : 2).transpose();
+      SolveReport rep;
+      r.extra_potential.row(k) = potential.solve(rhs, d == 2 ? "psi (null)" : "v_z (null)", &rep).transpose();
+      if (k == 0) r.solves.push_back(rep);  // one as a sample; all share the set-up
+    }
+    interpolate_hidden(mesh, r.extra_potential);
+    r.seconds["null"] = since(t_extra);
+  }
   systems.clear();
   L = SparseMatrix();  // not needed past the solves: its memory goes to the fields below
-  interpolate_hidden(mesh, r.u, r.v);
+  interpolate_hidden(mesh, Eigen::Map<Eigen::MatrixXd>(r.u.data(), 1, r.u.size()));
+  interpolate_hidden(mesh, r.v);
   r.seconds["solve"] = since(t0);
   r.peak_rss_gb["solve"] = peak_rss_gb();
 
@@ -449,13 +468,20 @@ Result decompose(const Input& input, const Options& options) {
   if (!input.points.allFinite() || !input.displacement.allFinite()) throw InputError("decompose: non-finite input value");
   if (input.points.cols() < d + 1)
     throw InputError("decompose: " + std::to_string(input.points.cols()) + " points; need at least " + std::to_string(d + 1));
+  if (options.null_count < 0) throw InputError("decompose: the number of surrogates must be ≥ 0");
   Result out;
-  Eigen::MatrixXd displacement = input.displacement;
-  if (options.subtract_affine) {
-    out.affine = fit_affine(input.points, displacement);
-    displacement = subtract_affine(input.points, displacement, out.affine);
+  out.field = options.field.kind;
+  Eigen::MatrixXd displacement;
+  if (options.field.kind == FieldKind::affine) {
+    out.affine = fit_affine(input.points, input.displacement);
+    displacement = subtract_affine(input.points, input.displacement, out.affine);
     out.affine_subtracted = true;
+  } else {
+    displacement = prepare_field(input.points, input.displacement, input.radii, options.field, &out.local_sigma);
   }
+  // The surrogates keep the decomposed field's affine trend and permute the rest (hhd/field.hpp).
+  std::optional<SurrogateModel> null_model;
+  if (options.null_count > 0) null_model = surrogate_model(input.points, displacement, options.null_seed);
   auto t0 = Clock::now();
   const bool structured = options.virtual_nodes.enabled && d == 3 && options.padding_mesh == PaddingMesh::structured;
   VirtualOptions virtual_options = options.virtual_nodes;
@@ -492,7 +518,16 @@ Result decompose(const Input& input, const Options& options) {
   t0 = Clock::now();
   Eigen::MatrixXd xi = cell_means(out.mesh, out.nodal_displacement);
   const double xi_seconds = since(t0);
-  out.hhd = decompose_field(out.mesh, std::move(xi), options.solver, options.boundary);
+  PotentialOnly extra;
+  if (null_model) {
+    extra.count = options.null_count;
+    // Each surrogate is padded from its own values, as the field is.
+    extra.cell_field = [&](int k) {
+      const Padded p = pad_with_virtual_nodes(input.points, surrogate(*null_model, k), virtual_options);
+      return cell_means(out.mesh, p.displacement);
+    };
+  }
+  out.hhd = decompose_field(out.mesh, std::move(xi), options.solver, options.boundary, extra);
   out.hhd.seconds["virtual_nodes"] = pad_seconds;
   out.hhd.seconds["mesh"] = mesh_seconds;
   out.hhd.seconds["cell_field"] = xi_seconds;

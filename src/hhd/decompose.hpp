@@ -9,11 +9,14 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "hhd/affine.hpp"
+#include "hhd/field.hpp"
 #include "hhd/operators.hpp"
 #include "hhd/padding.hpp"
 #include "hhd/solve.hpp"
@@ -91,14 +94,26 @@ struct Decomposition {
   Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> true_cell;  // T: 1 if no node is virtual
   Diagnostics diagnostics;
   std::vector<SolveReport> solves;
+  // The out-of-plane potential (3D v_z, 2D ψ) of each further field (PotentialOnly), count × N.
+  Eigen::MatrixXd extra_potential;
   std::map<std::string, double> seconds;  // stage timings
   std::map<std::string, double> peak_rss_gb;  // process peak RSS (VmHWM) at the end of each stage, GB
+};
+
+// Further fields decomposed on the same mesh with the same solver set-up, of which only the
+// out-of-plane potential is solved for and kept (3D v_z, 2D ψ): the null model's surrogates, for
+// which only the right-hand side differs. cell_field(k) returns field k per cell (dim × T); it is
+// called once per field, one at a time, so that only one is held. Not available with the curl–curl
+// refinement or the hull conditions (there v_z is coupled to v_x and v_y): InputError.
+struct PotentialOnly {
+  int count = 0;
+  std::function<Eigen::MatrixXd(int)> cell_field;
 };
 
 // Decomposes a given per-cell field ξ (dim × T) on a given mesh. ξ ends up in the result (as
 // Decomposition::xi): pass it with std::move to hand its memory over instead of copying it.
 Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi, const SolverOptions& solver,
-                             const BoundaryOptions& boundary = {});
+                             const BoundaryOptions& boundary = {}, const PotentialOnly& extra = {});
 
 // Whole pipeline on nodal data.
 struct Input {
@@ -117,7 +132,11 @@ struct Options {
   mesh::TriangulateOptions mesh;
   SolverOptions solver;
   BoundaryOptions boundary;
-  bool subtract_affine = false;  // off by default: the paper decomposes the raw increments
+  FieldOptions field;  // raw by default: the paper decomposes the raw increments
+  // Null model (hhd/field.hpp): this many surrogates of the decomposed field, seeds null_seed + k;
+  // their out-of-plane potentials end up in Decomposition::extra_potential.
+  int null_count = 0;
+  std::uint64_t null_seed = 1;
 };
 struct Result {
   mesh::SimplexMesh mesh;              // true nodes first (input order), then virtual nodes
@@ -126,8 +145,10 @@ struct Result {
   std::string padding_mesh = "none";   // "structured", "delaunay", or "delaunay (fallback: …)"
   mesh::PaddedMeshReport padded_mesh_report;
   Padded padding_info;                 // counts and grid size (points/displacement moved into mesh)
-  bool affine_subtracted = false;
+  FieldKind field = FieldKind::raw;
+  bool affine_subtracted = false;  // field affine: the fit below was subtracted
   AffineFit affine;
+  double local_sigma = 0;          // field local: the σ used [m]
   Decomposition hhd;
 };
 

@@ -28,8 +28,8 @@ Input parse_input(std::string_view text, const std::string& source, int dim, boo
     in.points.row(a) = t.column(pos[a]).transpose();
     in.displacement.row(a) = t.column(disp[a]).transpose();
   }
-  if (need_radii) {
-    if (t.find("r") < 0) throw InputError(source + ": --mesh regular needs a column 'r' (radius)");
+  if (need_radii && t.find("r") < 0) throw InputError(source + ": --mesh regular needs a column 'r' (radius)");
+  if (t.find("r") >= 0) {  // read when present: --field local takes its default σ = 5·d50 from the radii
     in.radii = t.column("r");
     for (Eigen::Index i = 0; i < n; ++i)
       if (!(in.radii(i) > 0)) throw InputError(source + ":" + line(i) + ": radius must be positive");

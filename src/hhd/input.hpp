@@ -11,7 +11,8 @@ namespace gh::hhd {
 
 // Parses the node table; `source` names it in errors. dim is 2 or 3; with `need_radii` (regular
 // mesh) a positive column `r` is required. InputError naming the file (and line) for anything the
-// CSV reader refuses, a missing column, no rows, a non-positive radius, or two rows at the same
+// CSV reader refuses, a missing column, no rows, a non-positive radius (the column r is read whenever
+// it is present), or two rows at the same
 // point (the mesh would merge them and the field would lose a node).
 Input parse_input(std::string_view text, const std::string& source, int dim, bool need_radii);
 Input read_input(const std::filesystem::path& path, int dim, bool need_radii);

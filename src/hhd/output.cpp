@@ -17,10 +17,14 @@ namespace gh::hhd {
 
 namespace {
 
-std::vector<Eigen::Index> written_cells(const Result& r, bool all_cells) {
+std::vector<Eigen::Index> written_cells(const Result& r, CellSelection selection) {
   std::vector<Eigen::Index> cells;
-  for (Eigen::Index t = 0; t < r.mesh.cell_count(); ++t)
-    if (all_cells || r.hhd.true_cell(t)) cells.push_back(t);
+  const int d = r.mesh.dim;
+  for (Eigen::Index t = 0; t < r.mesh.cell_count(); ++t) {
+    bool keep = selection == CellSelection::all || r.hhd.true_cell(t);
+    for (int k = 0; !keep && selection == CellSelection::specimen && k <= d; ++k) keep = !r.mesh.is_virtual(r.mesh.cells(k, t));
+    if (keep) cells.push_back(t);
+  }
   return cells;
 }
 
@@ -99,7 +103,7 @@ void write_nodes_csv(const std::filesystem::path& path, const Result& r) {
   });
 }
 
-void write_cells_csv(const std::filesystem::path& path, const Result& r, bool all_cells) {
+void write_cells_csv(const std::filesystem::path& path, const Result& r, CellSelection all_cells) {
   const auto& m = r.mesh;
   const auto& h = r.hhd;
   std::vector<std::string> cols;
@@ -124,7 +128,25 @@ void write_cells_csv(const std::filesystem::path& path, const Result& r, bool al
   });
 }
 
-void write_paraview(const std::filesystem::path& xdmf, const Result& r, bool all_cells) {
+void write_null_csv(const std::filesystem::path& path, const Result& r, CellSelection selection) {
+  const auto& m = r.mesh;
+  const Eigen::MatrixXd& s = r.hhd.extra_potential;
+  std::vector<char> used(static_cast<std::size_t>(m.node_count()), 0);
+  for (const Eigen::Index t : written_cells(r, selection))
+    for (int k = 0; k <= m.dim; ++k) used[static_cast<std::size_t>(m.cells(k, t))] = 1;
+  std::vector<Eigen::Index> nodes;
+  for (Eigen::Index i = 0; i < m.node_count(); ++i)
+    if (used[static_cast<std::size_t>(i)]) nodes.push_back(i);
+  std::vector<std::string> cols = {"node"};
+  for (Eigen::Index k = 0; k < s.rows(); ++k) cols.push_back(std::string(1, 's').append(std::to_string(k)));
+  write_csv_parallel(path, cols, static_cast<Eigen::Index>(nodes.size()), [&](Eigen::Index i, double* row) {
+    const Eigen::Index node = nodes[static_cast<std::size_t>(i)];
+    row[0] = static_cast<double>(node);
+    for (Eigen::Index k = 0; k < s.rows(); ++k) row[k + 1] = s(k, node);
+  });
+}
+
+void write_paraview(const std::filesystem::path& xdmf, const Result& r, CellSelection all_cells) {
   const auto& m = r.mesh;
   const auto& h = r.hhd;
   const auto cells = written_cells(r, all_cells);
@@ -200,6 +222,9 @@ Json summary_json(const Result& r) {
   Json rss;
   for (const auto& [k, v] : h.peak_rss_gb) rss[k] = v;
   j["peak_rss_gb_after"] = rss;
+  j["field"] = std::string(field_name(r.field));
+  if (r.field == FieldKind::local) j["local_sigma_m"] = r.local_sigma;
+  j["null_surrogates"] = h.extra_potential.rows();
   if (r.affine_subtracted) {
     Json g = Json::array();
     for (Eigen::Index a = 0; a < r.affine.gradient.rows(); ++a) {

@@ -102,19 +102,27 @@ Handedness parse_handedness(std::string_view text) {
   throw InputError("vortex kind must be 'right' or 'left', not " + quote(text));
 }
 
-std::vector<Extremum> persistent_extrema(const GridMap& map, double relative_threshold) {
-  if (!(relative_threshold >= 0)) throw InputError("vortex persistence threshold must be ≥ 0");
-  if (map.values.rows() != map.grid.nx || map.values.cols() != map.grid.ny)
-    throw std::logic_error("persistent_extrema: map values do not match the grid");
-  std::vector<Extremum> found;
-  if (map.valid_count() == 0) return found;
+double value_range(const GridMap& map) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (Eigen::Index p = 0; p < map.values.size(); ++p)
     if (std::isfinite(map.values(p))) {
       lo = std::min(lo, map.values(p));
       hi = std::max(hi, map.values(p));
     }
-  const double threshold = relative_threshold * (hi - lo);
+  return hi >= lo ? hi - lo : 0.0;
+}
+
+std::vector<Extremum> persistent_extrema(const GridMap& map, double relative_threshold) {
+  if (!(relative_threshold >= 0)) throw InputError("vortex persistence threshold must be ≥ 0");
+  return persistent_extrema_above(map, relative_threshold * value_range(map));
+}
+
+std::vector<Extremum> persistent_extrema_above(const GridMap& map, double threshold) {
+  if (!(threshold >= 0)) throw InputError("vortex persistence threshold must be ≥ 0");
+  if (map.values.rows() != map.grid.nx || map.values.cols() != map.grid.ny)
+    throw std::logic_error("persistent_extrema: map values do not match the grid");
+  std::vector<Extremum> found;
+  if (map.valid_count() == 0) return found;
   // Minima of f are right-handed, maxima (minima of −f) left-handed; see the header.
   for (const auto& [sign, kind] : {std::pair{1.0, Handedness::right}, std::pair{-1.0, Handedness::left}}) {
     const std::vector<double> persistence = sublevel_persistence(map, sign);
@@ -122,7 +130,15 @@ std::vector<Extremum> persistent_extrema(const GridMap& map, double relative_thr
       const double pers = persistence[static_cast<std::size_t>(p)];
       if (!(pers > threshold)) continue;
       const Eigen::Index i = p % map.grid.nx, j = p / map.grid.nx;
-      found.push_back(Extremum{i, j, map.x(i), map.y(j), map.values(i, j), kind, pers});
+      Extremum e;
+      e.i = i;
+      e.j = j;
+      e.x = map.x(i);
+      e.y = map.y(j);
+      e.value = map.values(i, j);
+      e.kind = kind;
+      e.persistence = pers;
+      found.push_back(e);
     }
   }
   std::stable_sort(found.begin(), found.end(),

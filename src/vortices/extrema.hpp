@@ -7,6 +7,7 @@
 // minimum of v_z, Δv_z > 0 so ω_z < 0: the grains turn CLOCKWISE when the section is seen from the +z
 // side (looking along −z, x to the right and y up), i.e. the rotation vector points along −z. The paper
 // calls minima right-handed; maxima (ω_z > 0, counter-clockwise seen from +z) left-handed.
+#include <limits>
 #include <string_view>
 #include <vector>
 
@@ -31,6 +32,12 @@ struct Extremum {
   // on −f). The border acts as the oldest component: the potential there is set by the boundary
   // conditions, so an extremum is measured against it (persistence relative to the border).
   double persistence = 0;
+  // Size and strength (vortices/size.hpp), NaN until measured or where the profile has no peak:
+  // the diameter 2ρ* of the circle of peak ring-averaged swirl [m] and the circulation around it,
+  // Γ = ∮ r·dl counter-clockwise seen from +z [units of the potential; m² for v_z of displacements]
+  // (negative for right-handed vortices).
+  double diameter = std::numeric_limits<double>::quiet_NaN();
+  double circulation = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Default persistence threshold, as a fraction of the section's value range (max − min over the
@@ -48,5 +55,12 @@ inline constexpr double kDefaultPersistenceFraction = 0.05;
 // comparison (persistence > threshold) rejects. relative_threshold = 0 therefore keeps every strict
 // 8-neighbourhood extremum (and each lowest/highest plateau once). InputError if it is < 0.
 std::vector<Extremum> persistent_extrema(const GridMap& map, double relative_threshold = kDefaultPersistenceFraction);
+
+// The same with an absolute threshold (in the potential's units): persistence > threshold.
+// InputError if it is < 0 or NaN.
+std::vector<Extremum> persistent_extrema_above(const GridMap& map, double threshold);
+
+// max − min of the map's valid values (0 for a map without valid points).
+double value_range(const GridMap& map);
 
 }  // namespace gh::vortices

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <iterator>
+#include <limits>
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
@@ -42,7 +43,27 @@ PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir) {
   const std::filesystem::path nodes_path = hhd_dir / "nodes.csv", cells_path = hhd_dir / "cells.csv";
   // Read, then parse from memory: the parser is what the tests and the fuzzer drive.
   const std::string nodes_text = read_file(nodes_path), cells_text = read_file(cells_path);
-  return parse_hhd_potential(nodes_text, nodes_path.string(), cells_text, cells_path.string());
+  PotentialField f = parse_hhd_potential(nodes_text, nodes_path.string(), cells_text, cells_path.string());
+  const std::filesystem::path null_path = hhd_dir / "null.csv";
+  if (std::filesystem::exists(null_path))
+    f.null_potential = parse_null_potential(read_file(null_path), null_path.string(), f.points.cols());
+  return f;
+}
+
+Eigen::MatrixXd parse_null_potential(std::string_view text, const std::string& source, Eigen::Index node_count) {
+  const CsvTable t = parse_csv(text, source, {"node", "s0"});
+  Eigen::Index surrogates = 0;
+  while (t.find(std::string(1, 's').append(std::to_string(surrogates))) >= 0) ++surrogates;
+  if (static_cast<std::size_t>(surrogates) + 1 != t.columns.size())
+    throw InputError(source + ": columns must be node,s0,s1,... (consecutive surrogates)");
+  const Eigen::VectorXi node = index_column(t, "node", node_count);
+  Eigen::MatrixXd out = Eigen::MatrixXd::Constant(surrogates, node_count, std::numeric_limits<double>::quiet_NaN());
+  std::vector<char> seen(static_cast<std::size_t>(node_count), 0);
+  for (Eigen::Index r = 0; r < node.size(); ++r) {
+    if (seen[static_cast<std::size_t>(node(r))]++) fail_at(t, r, "node " + std::to_string(node(r)) + " listed twice");
+    for (Eigen::Index k = 0; k < surrogates; ++k) out(k, node(r)) = t.rows(r, t.find(std::string(1, 's').append(std::to_string(k))));
+  }
+  return out;
 }
 
 PotentialField parse_hhd_potential(std::string_view nodes_text, const std::string& nodes_source,
@@ -83,7 +104,7 @@ PotentialField parse_hhd_potential(std::string_view nodes_text, const std::strin
 }
 
 std::string extrema_csv(const std::vector<SectionExtrema>& sections) {
-  std::string s = "section_z,x,y,value,kind,persistence\n";
+  std::string s = "section_z,x,y,value,kind,persistence,diameter,circulation\n";
   for (const auto& section : sections)
     for (const auto& e : section.extrema) {
       for (const double v : {section.z, e.x, e.y, e.value}) {
@@ -93,15 +114,22 @@ std::string extrema_csv(const std::vector<SectionExtrema>& sections) {
       s += handedness_name(e.kind);
       s += ',';
       append_number(s, e.persistence);
+      for (const double v : {e.diameter, e.circulation}) {
+        s += ',';
+        if (std::isfinite(v)) append_number(s, v);
+        else s += "nan";
+      }
       s += '\n';
     }
   return s;
 }
 
 std::vector<ExtremumRecord> parse_extrema_csv(std::string_view text, const std::string& source) {
-  static const std::vector<std::string_view> header = {"section_z", "x", "y", "value", "kind", "persistence"};
+  static const std::vector<std::string_view> header = {"section_z", "x",           "y",        "value",
+                                                       "kind",      "persistence", "diameter", "circulation"};
+  static const std::string expected = "header must be 'section_z,x,y,value,kind,persistence,diameter,circulation'";
   std::vector<ExtremumRecord> records;
-  bool have_header = false;
+  std::size_t columns = 0;  // 6 (earlier files) or 8, once the header is read
   long line_no = 0;
   std::size_t pos = 0;
   while (pos < text.size()) {
@@ -113,21 +141,21 @@ std::vector<ExtremumRecord> parse_extrema_csv(std::string_view text, const std::
     if (line.empty() || line.front() == '#') continue;
     const auto where = source + ":" + std::to_string(line_no) + ": ";
     // Counted before splitting: a corrupt line can hold millions of fields.
-    if (const auto commas = std::count(line.begin(), line.end(), ','); commas != 5) {
-      if (!have_header) throw InputError(where + "header must be 'section_z,x,y,value,kind,persistence'");
-      throw InputError(where + "row has " + std::to_string(commas + 1) + " fields, header has 6");
-    }
-    const std::vector<std::string_view> fields = split_fields(line);
-    if (!have_header) {
-      if (fields != header) throw InputError(where + "header must be 'section_z,x,y,value,kind,persistence'");
-      have_header = true;
+    const auto fields_in_line = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    if (columns == 0) {
+      if (fields_in_line != 6 && fields_in_line != 8) throw InputError(where + expected);
+      const std::vector<std::string_view> fields = split_fields(line);
+      if (!std::equal(fields.begin(), fields.end(), header.begin())) throw InputError(where + expected);
+      columns = fields.size();
       continue;
     }
-    if (fields.size() != header.size())
-      throw InputError(where + "row has " + std::to_string(fields.size()) + " fields, header has 6");
-    double v[6] = {};
-    for (std::size_t c = 0; c < 6; ++c) {
+    if (fields_in_line != columns)
+      throw InputError(where + "row has " + std::to_string(fields_in_line) + " fields, header has " + std::to_string(columns));
+    const std::vector<std::string_view> fields = split_fields(line);
+    double v[8] = {0, 0, 0, 0, 0, 0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+    for (std::size_t c = 0; c < columns; ++c) {
       if (c == 4) continue;
+      if (c >= 6 && fields[c] == "nan") continue;  // size not resolved
       if (const NumberParse why = parse_number(fields[c], v[c]); why != NumberParse::ok)
         throw InputError(where + "column '" + std::string(header[c]) + "': " + number_problem(fields[c], why));
     }
@@ -142,9 +170,11 @@ std::vector<ExtremumRecord> parse_extrema_csv(std::string_view text, const std::
       throw InputError(where + e.what());
     }
     r.extremum.persistence = v[5];
+    r.extremum.diameter = v[6];
+    r.extremum.circulation = v[7];
     records.push_back(r);
   }
-  if (!have_header) throw InputError(source + ": empty file (no header line)");
+  if (columns == 0) throw InputError(source + ": empty file (no header line)");
   return records;
 }
 
@@ -200,7 +230,7 @@ xdmf::Grid extrema_grid(const std::vector<SectionExtrema>& sections) {
   Eigen::Index n = 0;
   for (const auto& sec : sections) n += static_cast<Eigen::Index>(sec.extrema.size());
   Eigen::Matrix3Xd p(3, n);
-  Eigen::RowVectorXd value(n), persistence(n);
+  Eigen::RowVectorXd value(n), persistence(n), diameter(n), circulation(n);
   Eigen::MatrixXi hand(1, n);
   Eigen::Index k = 0;
   for (const auto& sec : sections)
@@ -208,10 +238,13 @@ xdmf::Grid extrema_grid(const std::vector<SectionExtrema>& sections) {
       p.col(k) = Eigen::Vector3d(e.x, e.y, sec.z);
       value[k] = e.value;
       persistence[k] = e.persistence;
+      diameter[k] = e.diameter;
+      circulation[k] = e.circulation;
       hand(0, k++) = handedness_sign(e.kind);
     }
   xdmf::Grid g = xdmf::Grid::point_cloud(p);
   g.point_field("value", value).point_field("persistence", persistence).point_field("handedness", hand);
+  g.point_field("diameter", diameter).point_field("circulation", circulation);
   return g;
 }
 

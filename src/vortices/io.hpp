@@ -21,9 +21,12 @@ struct PotentialField {
   Eigen::MatrixXi cells;
   Eigen::VectorXd potential;
   NodeFlags is_virtual;
+  // The null model's surrogate potentials (HHD_DIR/null.csv, from `grainhodge hhd --null N`):
+  // S × N, NaN at nodes the file does not list; empty without surrogates.
+  Eigen::MatrixXd null_potential;
 };
 
-// Reads HHD_DIR/nodes.csv (3D header x,y,z,u,vx,vy,vz,virtual; 2D x,y,u,v,virtual) and HHD_DIR/cells.csv
+// Reads HHD_DIR/nodes.csv, HHD_DIR/cells.csv and, when it exists, HHD_DIR/null.csv (3D header x,y,z,u,vx,vy,vz,virtual; 2D x,y,u,v,virtual) and HHD_DIR/cells.csv
 // (3D n0,n1,n2,n3,volume,…; 2D n0,n1,n2,area,…). The dimension comes from nodes.csv (`vz` → 3D,
 // `v` → 2D). InputError naming the file (and line) for a missing file or column, node indices that are
 // not integers or out of range, `virtual` not 0/1, or a file without rows.
@@ -31,6 +34,9 @@ PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir);
 // The same from the two files' text; the sources name them in errors.
 PotentialField parse_hhd_potential(std::string_view nodes_text, const std::string& nodes_source,
                                    std::string_view cells_text, const std::string& cells_source);
+// null.csv (header node,s0,…,s<S−1>; node an integer in [0, node_count), each node once, values
+// finite) as S × node_count with NaN at unlisted nodes. InputError naming the file and line.
+Eigen::MatrixXd parse_null_potential(std::string_view text, const std::string& source, Eigen::Index node_count);
 
 // One row of extrema.csv.
 struct ExtremumRecord {
@@ -38,10 +44,13 @@ struct ExtremumRecord {
   Extremum extremum;  // only x, y, value, kind and persistence are stored
 };
 
-// extrema.csv: header `section_z,x,y,value,kind,persistence`, kind = `right` | `left`.
+// extrema.csv: header `section_z,x,y,value,kind,persistence,diameter,circulation`, kind = `right` |
+// `left`; diameter [m] and circulation (vortices/size.hpp) are `nan` where the size was not resolved.
 std::string extrema_csv(const std::vector<SectionExtrema>& sections);
 // Strict reader for extrema.csv text (comment lines '#' and blank lines skipped; columns in this
-// order; numbers finite); InputError naming `source` and the line.
+// order; numbers finite, but diameter and circulation may be `nan`); the six-column header of
+// earlier versions (without diameter and circulation) is read too. InputError naming `source` and
+// the line.
 std::vector<ExtremumRecord> parse_extrema_csv(std::string_view text, const std::string& source);
 
 // lines.csv: header `line_id,kind,x,y,z`, one row per point, points of a line consecutive in

@@ -8,13 +8,30 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/xdmf.hpp"
+#include "vortices/size.hpp"
 
 namespace gh::vortices {
 
 namespace {
 
-
-SectionExtrema extract(const GridMap& map, double persistence) { return {map.z, persistent_extrema(map, persistence)}; }
+// The threshold of each section: from the surrogates. maps of that section (calibration.hpp), or the
+// range fraction. `surrogate_maps[k][s]` is surrogate k's map of section s.
+std::vector<double> section_thresholds(const std::vector<GridMap>& maps, const std::vector<std::vector<GridMap>>& surrogate_maps,
+                                       const VortexAnalysis& a, std::vector<NullThreshold>* null) {
+  std::vector<double> t;
+  for (std::size_t s = 0; s < maps.size(); ++s) {
+    if (!a.calibrated) {
+      t.push_back(a.persistence * value_range(maps[s]));
+      continue;
+    }
+    std::vector<GridMap> of_section;
+    for (const auto& k : surrogate_maps) of_section.push_back(k[s]);
+    const NullThreshold n = null_threshold(of_section, a.null_false);
+    t.push_back(n.threshold);
+    if (null) null->push_back(n);
+  }
+  return t;
+}
 
 }  // namespace
 
@@ -23,6 +40,13 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
   if (field.points.rows() != field.dim || field.cells.rows() != field.dim + 1)
     throw InputError("vortices: points or cells do not match the dimension");
   if (!(options.persistence >= 0)) throw InputError("vortices: --persistence must be ≥ 0");
+  if (!(options.null_false >= 0)) throw InputError("vortices: --null-false must be ≥ 0");
+  if (!(options.size_radius >= 0)) throw InputError("vortices: --size-radius must be > 0 (0: the default)");
+  const bool have_null = field.null_potential.rows() > 0;
+  if (options.threshold == ThresholdMode::null && !have_null)
+    throw InputError("vortices: --threshold null needs the surrogates of `grainhodge hhd --null N` (null.csv)");
+  if (have_null && field.null_potential.cols() != field.points.cols())
+    throw InputError("vortices: the surrogate potentials do not match the nodes");
   if (options.spacing < 0 || !std::isfinite(options.spacing)) throw InputError("vortices: --spacing must be > 0 (0: the default)");
   if (options.link_distance < 0) throw InputError("vortices: --link-distance must be > 0 (0: the default)");
   if (options.section_count < 0) throw InputError("vortices: the number of sections must be ≥ 1");
@@ -32,6 +56,8 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
   VortexAnalysis a;
   a.dim = field.dim;
   a.persistence = options.persistence;
+  a.calibrated = options.threshold == ThresholdMode::null || (options.threshold == ThresholdMode::automatic && have_null);
+  a.null_false = options.null_false;
   if (options.spacing > 0) {
     a.spacing = options.spacing;
     a.spacing_source = "given";
@@ -39,11 +65,18 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
     a.spacing = 0.5 * median_nearest_true_neighbour(field.points, field.cells, field.is_virtual);
     a.spacing_source = "median nearest neighbour / 2";
   }
+  a.size_radius = options.size_radius > 0 ? options.size_radius : 16 * a.spacing;
   const GridSpec grid = grid_covering_true_nodes(field.points, field.is_virtual, a.spacing);
+  const int surrogates = a.calibrated ? static_cast<int>(field.null_potential.rows()) : 0;
 
   if (field.dim == 2) {
     a.maps.push_back(sample_plane(field.points, field.cells, field.potential, field.is_virtual, grid));
-    a.sections.push_back(extract(a.maps.back(), a.persistence));
+    std::vector<std::vector<GridMap>> null_maps;
+    for (int k = 0; k < surrogates; ++k)
+      null_maps.push_back({sample_plane(field.points, field.cells, field.null_potential.row(k).transpose(), field.is_virtual, grid)});
+    a.thresholds = section_thresholds(a.maps, null_maps, a, &a.null);
+    a.sections.push_back({a.maps.back().z, persistent_extrema_above(a.maps.back(), a.thresholds[0])});
+    measure_vortices(a.maps.back(), a.sections.back().extrema, a.size_radius);
     a.plain_counts.push_back(static_cast<Eigen::Index>(persistent_extrema(a.maps.back(), 0).size()));
     return a;
   }
@@ -77,14 +110,25 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
   std::vector<double> all = depths;
   all.insert(all.end(), a.line_depths.begin(), a.line_depths.end());
   std::vector<GridMap> maps = sample_sections(points, tets, field.potential, field.is_virtual, all, grid);
+  // Each surrogate on the same sections (one pass over the tetrahedra each); every section, line
+  // sections too, gets its own threshold.
+  std::vector<std::vector<GridMap>> null_maps;
+  for (int k = 0; k < surrogates; ++k)
+    null_maps.push_back(sample_sections(points, tets, field.null_potential.row(k).transpose(), field.is_virtual, all, grid));
+  std::vector<NullThreshold> null;
+  const std::vector<double> thresholds = section_thresholds(maps, null_maps, a, &null);
   std::vector<SectionExtrema> line_sections;
   for (std::size_t k = 0; k < maps.size(); ++k) {
+    SectionExtrema found{maps[k].z, persistent_extrema_above(maps[k], thresholds[k])};
     if (k < depths.size()) {
-      a.sections.push_back(extract(maps[k], a.persistence));
+      measure_vortices(maps[k], found.extrema, a.size_radius);
+      a.sections.push_back(std::move(found));
+      a.thresholds.push_back(thresholds[k]);
+      if (a.calibrated) a.null.push_back(null[k]);
       a.plain_counts.push_back(static_cast<Eigen::Index>(persistent_extrema(maps[k], 0).size()));
       a.maps.push_back(std::move(maps[k]));
     } else {
-      line_sections.push_back(extract(maps[k], a.persistence));
+      line_sections.push_back(std::move(found));
     }
   }
   a.lines = link_vortex_lines(line_sections, a.link_distance);
@@ -96,7 +140,11 @@ Json vortex_summary(const VortexAnalysis& a) {
   j["dim"] = a.dim;
   j["parameters"] = {{"spacing_m", a.spacing},
                      {"spacing_source", a.spacing_source},
+                     {"threshold", a.calibrated ? "null" : "range"},
                      {"persistence_fraction", a.persistence},
+                     {"null_false", a.null_false},
+                     {"null_surrogates", a.null.empty() ? 0 : a.null.front().surrogates},
+                     {"size_radius_m", a.size_radius},
                      {"face_inset_m", a.face_inset},
                      {"link_distance_m", a.link_distance},
                      {"line_sections", a.line_depths.size()}};
@@ -114,7 +162,12 @@ Json vortex_summary(const VortexAnalysis& a) {
               {"valid_points", m.valid_count()},
               {"right", right},
               {"left", left},
-              {"plain_extrema", a.plain_counts[k]}};
+              {"plain_extrema", a.plain_counts[k]},
+              {"threshold", a.thresholds[k]}};
+    if (a.calibrated) {
+      s["expected_false"] = a.null[k].expected_false;
+      s["null_mean_extrema"] = a.null[k].mean_extrema;
+    }
     if (m.valid_count() > 0) {
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (Eigen::Index p = 0; p < m.values.size(); ++p)

@@ -6,9 +6,15 @@
 #include <vector>
 
 #include "core/json.hpp"
+#include "vortices/calibration.hpp"
 #include "vortices/io.hpp"
 
 namespace gh::vortices {
+
+// How the persistence threshold of a section is set: from the null model's surrogates
+// (vortices/calibration.hpp; needs PotentialField::null_potential), as a fraction of the section's
+// range, or automatically (the surrogates when the field has them, else the range).
+enum class ThresholdMode { automatic, null, range };
 
 struct VortexOptions {
   // Which sections get maps and extrema: `depths` if not empty, else `section_count` evenly spaced
@@ -21,8 +27,14 @@ struct VortexOptions {
   // Distance of the front and rear sections (and of the first and last line section) from the true
   // nodes' extreme z; < 0: one grid spacing. Ignored for explicit depths.
   double face_inset = -1;
-  // Persistence threshold as a fraction of each section's value range.
+  ThresholdMode threshold = ThresholdMode::automatic;
+  // Persistence threshold as a fraction of each section's value range (ThresholdMode::range).
   double persistence = kDefaultPersistenceFraction;
+  // False-vortex budget α per section that sets each section's threshold (null mode; calibration.hpp).
+  double null_false = kDefaultFalseVortices;
+  // Largest radius of the swirl profile that measures a vortex's size (vortices/size.hpp) [m];
+  // 0: 16·spacing (≈ 8·d50, so diameters up to ≈ 14·d50 are resolved).
+  double size_radius = 0;
   // Sections used to trace 3D vortex lines (evenly spaced through the depth); 0: one per 2·spacing
   // (≈ one per grain diameter), at least 2; 1 or less than 0 is an InputError. Ignored in 2D.
   int line_sections = 0;
@@ -35,8 +47,12 @@ struct VortexOptions {
 struct VortexAnalysis {
   int dim = 3;
   // Parameters actually used (defaults resolved).
-  double spacing = 0, face_inset = 0, link_distance = 0, persistence = 0;
+  double spacing = 0, face_inset = 0, link_distance = 0, persistence = 0, size_radius = 0;
   std::string spacing_source;  // "given" or "median nearest neighbour / 2"
+  bool calibrated = false;     // thresholds from the null model (else persistence × range)
+  double null_false = 0;
+  std::vector<double> thresholds;     // the absolute threshold of each reported section
+  std::vector<NullThreshold> null;    // calibrated: the null statistics of each reported section
   std::vector<GridMap> maps;               // the reported sections (2D: the one plane)
   std::vector<SectionExtrema> sections;    // their persistent extrema, same order as maps
   std::vector<Eigen::Index> plain_counts;  // their count of all strict neighbourhood extrema

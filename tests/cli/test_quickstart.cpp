@@ -69,7 +69,7 @@ TEST(Quickstart, BuiltInExampleProducesEveryPromisedFile) {
     const auto hhd = gh::read_json(dir / "hhd" / label / "summary.json");
     EXPECT_FALSE(hhd.empty());
     EXPECT_NO_THROW(gh::testing::check_xdmf(dir / "hhd" / label / "mesh.xdmf"));
-    EXPECT_EQ(first_line(dir / "vortices" / label / "extrema.csv"), "section_z,x,y,value,kind,persistence");
+    EXPECT_EQ(first_line(dir / "vortices" / label / "extrema.csv"), "section_z,x,y,value,kind,persistence,diameter,circulation");
     EXPECT_EQ(first_line(dir / "vortices" / label / "lines.csv"), "line_id,kind,x,y,z");
     gh::read_json(dir / "vortices" / label / "summary.json");
     for (const char* f : {"maps.xdmf", "lines.xdmf", "extrema.xdmf"})

@@ -93,7 +93,7 @@ TEST_F(VorticesCli, DefaultSectionsFilesAndFormats) {
   // extrema.csv: three sections (front, mid, rear of the TRUE nodes, inset by one spacing), each with
   // the right- and the left-handed vortex near its planted axis.
   const auto records = parse_extrema_csv(gh::read_file(out / "extrema.csv"), "extrema.csv");
-  EXPECT_EQ(lines_of(out / "extrema.csv").front(), "section_z,x,y,value,kind,persistence");
+  EXPECT_EQ(lines_of(out / "extrema.csv").front(), "section_z,x,y,value,kind,persistence,diameter,circulation");
   ASSERT_EQ(records.size(), 6u);
   std::set<double> depths;
   for (const auto& rec : records) {
