@@ -208,5 +208,59 @@ TEST(HhdCli, DiskFullMidwayLeavesEveryFileOldOrNewAndNamesTheFile) {
   EXPECT_EQ(read_file(dir / "out" / "cells.csv"), old_files["cells.csv"]);
 }
 
+
+// --field local, --null N and --cells specimen: null.csv holds N surrogate potentials at exactly the
+// nodes of the written cells; `grainhodge vortices` then thresholds by them (summary "threshold":
+// "null", an expected false count per section). Bad combinations exit with code 2 before any work.
+TEST(HhdCli, NullSurrogatesForTheCalibratedThreshold) {
+  const fs::path dir = scratch("null");
+  write(dir / "snap.csv", snapshot_csv(12));
+  const std::string in = " --input " + (dir / "snap.csv").string();
+  ASSERT_EQ(run("hhd" + in + " --out " + (dir / "out").string() +
+                " --field local --null 3 --cells specimen --no-paraview --virtual-distance 0.004 --virtual-spacing 0.002 --virtual-radius 0.01"),
+            0);
+  const CsvTable nodes = read_csv(dir / "out" / "nodes.csv", {"virtual"});
+  const CsvTable cells = read_csv(dir / "out" / "cells.csv", {"n0", "n1", "n2", "n3"});
+  const CsvTable null = read_csv(dir / "out" / "null.csv", {"node", "s0", "s1", "s2"});
+  EXPECT_EQ(null.columns.size(), 4u);
+  std::vector<char> used(static_cast<std::size_t>(nodes.rows.rows()), 0);
+  bool some_virtual = false;
+  for (Eigen::Index t = 0; t < cells.rows.rows(); ++t) {
+    int true_nodes = 0;
+    for (const char* c : {"n0", "n1", "n2", "n3"}) {
+      const auto i = static_cast<std::size_t>(cells.rows(t, cells.find(c)));
+      used[i] = 1;
+      true_nodes += nodes.column("virtual")(static_cast<Eigen::Index>(i)) == 0;
+      some_virtual |= nodes.column("virtual")(static_cast<Eigen::Index>(i)) == 1;
+    }
+    ASSERT_GE(true_nodes, 1);  // specimen cells: at least one true node
+  }
+  EXPECT_TRUE(some_virtual);  // ... and the fringe that touches the padding
+  EXPECT_EQ(static_cast<double>(null.rows.rows()), std::count(used.begin(), used.end(), 1));
+  const Json summary = read_json(dir / "out" / "summary.json");
+  EXPECT_EQ(summary["field"], "local");
+  EXPECT_EQ(summary["null_surrogates"], 3);
+  EXPECT_GT(summary["local_sigma_m"].get<double>(), 0);  // 5·d50 of the radius column
+  ASSERT_EQ(run("vortices --hhd " + (dir / "out").string() + " --out " + (dir / "vort").string()), 0);
+  const Json v = read_json(dir / "vort" / "summary.json");
+  EXPECT_EQ(v["parameters"]["threshold"], "null");
+  EXPECT_EQ(v["parameters"]["null_surrogates"], 3);
+  for (const auto& s : v["sections"]) EXPECT_LE(s["expected_false"].get<double>(), 0.1);
+  ASSERT_EQ(run("vortices --threshold range --hhd " + (dir / "out").string() + " --out " + (dir / "vort_range").string()), 0);
+  EXPECT_EQ(read_json(dir / "vort_range" / "summary.json")["parameters"]["threshold"], "range");
+  // Bad combinations and values.
+  const std::string out = " --out " + (dir / "bad").string();
+  EXPECT_EQ(run("hhd" + in + out + " --null 2 --curl-curl"), 2);
+  EXPECT_EQ(run("hhd" + in + out + " --field vortex"), 2);
+  EXPECT_EQ(run("hhd" + in + out + " --field local --local-sigma -1"), 2);
+  EXPECT_EQ(run("hhd" + in + out + " --null -1"), 2);
+  write(dir / "nor.csv", "x,y,z,dx,dy,dz\n0,0,0,0,0,0\n1,0,0,0,0,0\n0,1,0,0,0,0\n0,0,1,0,0,0\n");
+  EXPECT_EQ(run("hhd --no-virtual --field local --input " + (dir / "nor.csv").string() + out), 2);  // no r, no σ
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+  EXPECT_EQ(run("vortices --threshold null --hhd " + (dir / "out").string() + " --out " + (dir / "vort_bad").string() +
+                " --null-false -1"),
+            2);
+}
+
 }  // namespace
 }  // namespace gh::test
