@@ -5,11 +5,11 @@
 # Needs `bash scripts/setup.sh --compare` (Debian's yade and lammps).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-packing=${1:-$here/../shared/bench/packing_10k.csv}
+packing=${1:-$here/tests/data/packing_10k.csv}
 steps=${2:-1000}
 repeats=${3:-3}
 gh=$here/build/apps/grainhodge/grainhodge
-shared=$(dirname "$packing")
+shared=$here/../shared/bench  # the side-by-side scripts (not part of a clone)
 export OMP_WAIT_POLICY=passive
 declare -A runs
 rate() { awk '/particle-steps\/s:/{print $2}' | tail -1; }

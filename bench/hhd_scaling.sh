@@ -18,8 +18,8 @@ OUT=${OUT:-/tmp/gh_hhd_scaling}
 CASES=${CASES:-"10k 56k pad4 pad2 pad1"}
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
 mkdir -p "$OUT"
-[ -f "$OUT/p10k.csv" ] || python3 "$here/hhd_input.py" --packing "$here/../../shared/bench/packing_10k.csv" --tiles 1 1 1 --box 0 0 0 --out "$OUT/p10k.csv"
-[ -f "$OUT/p56k.csv" ] || python3 "$here/hhd_input.py" --packing "$here/../../shared/bench/packing_10k.csv" --out "$OUT/p56k.csv"
+[ -f "$OUT/p10k.csv" ] || python3 "$here/hhd_input.py" --packing "$here/../tests/data/packing_10k.csv" --tiles 1 1 1 --box 0 0 0 --out "$OUT/p10k.csv"
+[ -f "$OUT/p56k.csv" ] || python3 "$here/hhd_input.py" --packing "$here/../tests/data/packing_10k.csv" --out "$OUT/p56k.csv"
 
 args_of() {
   case $1 in

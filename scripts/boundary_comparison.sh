@@ -2,7 +2,7 @@
 # Issue 9's comparison, reported in docs/validation.md: one specimen, four tests —
 # plane strain and triaxial, each with the flexible membrane and with rigid servo walls.
 #   bash scripts/boundary_comparison.sh [OUT]           (default runs/boundary_comparison)
-# The specimen is the 10 000-sphere YADE packing ../shared/bench/packing_10k.csv (its '# box' line
+# The specimen is the 10 000-sphere YADE packing tests/data/packing_10k.csv (its '# box' line
 # gives the initial boundaries), the material the paper's (Material{} defaults), σc = 200 kPa, the top
 # plate at the paper run's inertial number I = 1e-3, to ε1 = 25 %. Each run is the same scenario file
 # but for test.type and test.lateral_boundary, written to OUT/<name>.toml; a run whose summary.json
@@ -11,13 +11,13 @@
 # the watchdog stops (e.g. a specimen that collapses) is compared up to where it stopped, its
 # reason taken from OUT/<name>.log; the script then exits 1.
 # Environment: GH (default build/apps/grainhodge/grainhodge), JOBS (runs at once, default 2),
-# PACKING (default ../shared/bench/packing_10k.csv), FINAL_STRAIN (default 0.25).
+# PACKING (default tests/data/packing_10k.csv), FINAL_STRAIN (default 0.25).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 GH=$(realpath "${GH:-build/apps/grainhodge/grainhodge}")
 JOBS=${JOBS:-2}
 OUT=${1:-runs/boundary_comparison}
-PACKING=$(realpath "${PACKING:-../shared/bench/packing_10k.csv}")
+PACKING=$(realpath "${PACKING:-tests/data/packing_10k.csv}")
 FINAL_STRAIN=${FINAL_STRAIN:-0.25}
 mkdir -p "$OUT"
 

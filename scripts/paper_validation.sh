@@ -34,7 +34,7 @@ for snap in "${snaps[@]}"; do
   label=$(basename "$snap" .csv)
   [ "$label" = eps_0.0000 ] && continue  # no increment at ε1 = 0
   [ -f "$RUN/vortices/$label/extrema.csv" ] && continue
-  gh --quiet hhd --input "$snap" --out "$RUN/hhd/$label" "${PADDING[@]}" --no-paraview
+  gh --quiet hhd --input "$snap" --out "$RUN/hhd/$label" "${PADDING[@]}" --cells specimen --no-paraview
   gh --quiet vortices --hhd "$RUN/hhd/$label" --out "$RUN/vortices/$label"
 done
 gh analyze "$RUN"

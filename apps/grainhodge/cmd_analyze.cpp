@@ -13,6 +13,7 @@ namespace {
 struct AnalyzeArgs {
   std::string run_dir;
   std::string out_dir;  // empty: RUN_DIR/analysis
+  std::string vortices_dir;  // empty: RUN_DIR/vortices
   double cell_size = 0, cell_step = 0, slice_thickness = 0, d50 = 0;  // 0: default
   std::optional<double> slice_centre;                                 // absent: mid-depth
   std::string vortex_kinds = "both";
@@ -38,6 +39,8 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
                "give values to every averaging cell of the box, also those outside the grains' envelope");
   cmd->add_option("--d50", args->d50, "mean grain diameter in m (default: mass median of the first snapshot)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--vortices", args->vortices_dir,
+                  "folder of the vortex outputs, one <label>/extrema.csv per snapshot (default RUN_DIR/vortices)");
   cmd->add_option("--vortex-kind", args->vortex_kinds, "vortex centres used by the precursor: both, right or left")
       ->check(CLI::IsMember({"both", "right", "left"}));
   cmd->add_option("--max-angle", args->max_angle_deg,
@@ -54,6 +57,7 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
     if (args->slice_thickness > 0) o.slice_thickness = args->slice_thickness;
     o.slice_centre = args->slice_centre;
     o.clip_to_material = !args->no_clip;
+    o.vortices_dir = args->vortices_dir;
     o.right_vortices = args->vortex_kinds != "left";
     o.left_vortices = args->vortex_kinds != "right";
     o.match.max_angle_difference = args->max_angle_deg * std::numbers::pi / 180.0;

@@ -62,7 +62,7 @@ void write_maps(const fs::path& dir, const SnapshotResult& r) {
 
 std::optional<std::vector<Vector2d>> read_vortex_centres(const fs::path& run_dir, const std::string& label,
                                                          const AnalysisOptions& o) {
-  const fs::path path = run_dir / "vortices" / label / "extrema.csv";
+  const fs::path path = (o.vortices_dir.empty() ? run_dir / "vortices" : o.vortices_dir) / label / "extrema.csv";
   std::error_code ec;
   if (!fs::exists(path, ec)) return std::nullopt;
   std::vector<Vector2d> points;

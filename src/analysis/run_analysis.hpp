@@ -24,6 +24,7 @@ struct AnalysisOptions {
   std::optional<double> slice_thickness;  // m; default 5·d50
   std::optional<double> slice_centre;     // m; default mid-depth of each snapshot's box
   bool clip_to_material = true;           // cells outside the grains' envelope left undefined (cell_maps.hpp)
+  std::filesystem::path vortices_dir;     // <label>/extrema.csv below it; empty: RUN_DIR/vortices
   bool right_vortices = true;             // which extrema count as vortex centres in the precursor
   bool left_vortices = true;
   double vortex_kernel_cells = 0.5;       // density kernel σ in cell sizes

@@ -14,19 +14,6 @@ namespace gh::analysis {
 
 namespace {
 
-std::vector<std::string_view> split_words(std::string_view s) {
-  std::vector<std::string_view> words;
-  std::size_t p = 0;
-  while (p < s.size()) {
-    while (p < s.size() && (s[p] == ' ' || s[p] == '\t')) ++p;
-    std::size_t q = p;
-    while (q < s.size() && s[q] != ' ' && s[q] != '\t') ++q;
-    if (q > p) words.push_back(s.substr(p, q - p));
-    p = q;
-  }
-  return words;
-}
-
 bool parse_number(std::string_view word, double& v) { return gh::parse_number(word, v) == NumberParse::ok; }
 
 // Finds the comment starting with `keyword` and returns its words after the keyword; `where`

@@ -214,4 +214,17 @@ void CsvWriter::restore(std::string text) {
   text_ = std::move(text);
 }
 
+std::vector<std::string_view> split_words(std::string_view s) {
+  std::vector<std::string_view> words;
+  std::size_t p = 0;
+  while (p < s.size()) {
+    while (p < s.size() && (s[p] == ' ' || s[p] == '\t')) ++p;
+    std::size_t q = p;
+    while (q < s.size() && s[q] != ' ' && s[q] != '\t') ++q;
+    if (q > p) words.push_back(s.substr(p, q - p));
+    p = q;
+  }
+  return words;
+}
+
 }  // namespace gh

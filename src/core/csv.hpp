@@ -57,6 +57,8 @@ std::string_view trim_line(std::string_view line);
 std::string_view trim(std::string_view s);
 // The comma-separated fields of one line, each trimmed; for tables with text columns.
 std::vector<std::string_view> split_fields(std::string_view line);
+// The words of a comment line, separated by blanks and tabs (e.g. "# box x0 y0 z0 x1 y1 z1").
+std::vector<std::string_view> split_words(std::string_view s);
 
 // Builds CSV text row by row; `write` commits it atomically.
 class CsvWriter {

@@ -1,6 +1,7 @@
 #pragma once
 // The input of `grainhodge hhd`: a node CSV (x,y(,z),dx,dy(,dz)) or a DEM snapshot, whose other
 // columns are ignored. Kept apart from the command so that it can be tested and fuzzed alone.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -14,7 +15,13 @@ namespace gh::hhd {
 // CSV reader refuses, a missing column, no rows, a non-positive radius (the column r is read whenever
 // it is present), or two rows at the same
 // point (the mesh would merge them and the field would lose a node).
-Input parse_input(std::string_view text, const std::string& source, int dim, bool need_radii);
-Input read_input(const std::filesystem::path& path, int dim, bool need_radii);
+// `increment` > 0 takes the displacement from the columns dx_<k>,dy_<k>(,dz_<k>) of a DEM snapshot
+// with output.increment_steps (the k-step increment) instead of dx,dy(,dz); `increment_steps`
+// receives the actual number of DEM steps of the chosen increment from the snapshot's
+// `# increments window <n> steps <k>:<n_k> ...` line (0 when the file has none).
+Input parse_input(std::string_view text, const std::string& source, int dim, bool need_radii, long increment = 0,
+                  std::int64_t* increment_steps = nullptr);
+Input read_input(const std::filesystem::path& path, int dim, bool need_radii, long increment = 0,
+                 std::int64_t* increment_steps = nullptr);
 
 }  // namespace gh::hhd

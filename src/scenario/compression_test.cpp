@@ -115,6 +115,14 @@ struct SnapshotTarget {
   std::string label;
   bool started = false, written = false;
   Vec3Array start_position;
+  std::int64_t start_step = 0;  // shear step at which the strain window started
+  // output.increment_steps: captured at the predicted snapshot step minus k (shear steps).
+  struct StepWindow {
+    long nominal = 0;
+    std::int64_t capture_at = 0, captured_at = -1;
+    Vec3Array position;
+  };
+  std::vector<StepWindow> step_windows;
 };
 
 // Mean sphere–sphere contacts per sphere, with and without rattlers (spheres with < 2
@@ -477,7 +485,12 @@ void Driver::begin_shear() {
   for (double e : eps) {
     e = std::min(e, sc_.loading.final_strain);
     if (!targets_.empty() && strain_label(e) == targets_.back().label) continue;
-    targets_.push_back({e, std::max(0.0, e - o.increment_window), strain_label(e), false, false, {}});
+    targets_.push_back({e, std::max(0.0, e - o.increment_window), strain_label(e), false, false, {}, 0, {}});
+    // The plate moves at a constant speed, so ε1 grows by the same Δε every step and the step that
+    // reaches the target is known now; the k-step windows start k steps before it.
+    const double per_step = sum_.plate_speed * engine_->params().dt / h0_;
+    const auto at = static_cast<std::int64_t>(std::ceil((e - 1e-12) / per_step));
+    for (const long k : o.increment_steps) targets_.back().step_windows.push_back({k, std::max<std::int64_t>(0, at - k), -1, {}});
   }
 
   next_row_eps_ = 0;
@@ -527,11 +540,18 @@ void Driver::shear_loop() {
 void Driver::handle_snapshots() {
   const double e = eps1();
   const auto& s = engine_->spheres();
+  const std::int64_t step = engine_->step_count() - step0_;
   for (auto& t : targets_) {
     if (!t.started && e >= t.start - 1e-12) {
       t.started = true;
       t.start_position = s.position;
+      t.start_step = step;
     }
+    for (auto& w : t.step_windows)
+      if (!t.written && w.captured_at < 0 && step >= w.capture_at) {
+        w.captured_at = step;
+        w.position = s.position;
+      }
     if (t.started && !t.written && e >= t.eps - 1e-12) write_snapshot(t);
   }
 }
@@ -547,6 +567,9 @@ void Driver::write_snapshot(SnapshotTarget& t) {
   v.contacts = &contacts;
   v.window_start = &t.start_position;
   v.id_order = &id_order_;
+  v.window_steps = v.step - t.start_step;
+  for (const auto& w : t.step_windows)
+    if (w.captured_at >= 0) v.step_windows.push_back({w.nominal, v.step - w.captured_at, &w.position});
   SurfaceMesh membrane;
   if (boundary_->surface(membrane)) {
     v.membrane = &membrane;
@@ -559,7 +582,8 @@ void Driver::write_snapshot(SnapshotTarget& t) {
     paraview_->add(stem, v);
   }
   t.written = true;
-  t.start_position.resize(3, 0);  // the window is no longer needed
+  t.start_position.resize(3, 0);  // the windows are no longer needed
+  for (auto& w : t.step_windows) w.position.resize(3, 0);
   ++sum_.snapshots;
 }
 
@@ -695,6 +719,14 @@ void Driver::write_checkpoint() {
     w.put(t.started);
     w.put(t.written);
     w.put(t.start_position);
+    w.put(t.start_step);
+    w.put(static_cast<std::uint64_t>(t.step_windows.size()));
+    for (const auto& sw : t.step_windows) {
+      w.put(static_cast<std::int64_t>(sw.nominal));
+      w.put(sw.capture_at);
+      w.put(sw.captured_at);
+      w.put(sw.position);
+    }
   }
   w.put(series_->text());
   w.put(paraview_.has_value());
@@ -760,6 +792,17 @@ void Driver::restore_shear_state(ArchiveReader& r) {
     t.started = r.get_bool();
     t.written = r.get_bool();
     t.start_position = r.get<Vec3Array>();
+    t.start_step = r.get_int64();
+    const std::uint64_t windows = r.get_uint64();
+    if (windows > r.remaining()) r.fail(r.offset(), "driver: bad increment window count");
+    for (std::uint64_t k = 0; k < windows; ++k) {
+      SnapshotTarget::StepWindow sw;
+      sw.nominal = static_cast<long>(r.get_int64());
+      sw.capture_at = r.get_int64();
+      sw.captured_at = r.get_int64();
+      sw.position = r.get<Vec3Array>();
+      t.step_windows.push_back(std::move(sw));
+    }
     targets_.push_back(std::move(t));
   }
   try {

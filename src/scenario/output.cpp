@@ -32,10 +32,17 @@ void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v
   append_number(eps_line, v.eps1);
   eps_line += " step " + std::to_string(v.step) + " time ";
   append_number(eps_line, v.time);
-  CsvWriter w(split_header(), {box_comment(v.box), eps_line});
+  std::string windows = "increments window " + std::to_string(v.window_steps);
+  std::vector<std::string> cols = split_header();
+  if (!v.step_windows.empty()) windows += " steps";
+  for (const auto& sw : v.step_windows) {
+    windows += ' ' + std::to_string(sw.nominal) + ':' + std::to_string(sw.steps);
+    for (const char* c : {"dx_", "dy_", "dz_"}) cols.push_back(std::string(c).append(std::to_string(sw.nominal)));
+  }
+  CsvWriter w(cols, {box_comment(v.box), eps_line, windows});
   const dem::Spheres& s = *v.spheres;
   const Vec3Array& start = *v.window_start;
-  double row[21];
+  std::vector<double> row(cols.size());
   for (std::size_t i : *v.id_order) {
     const auto c = static_cast<Eigen::Index>(i);
     row[0] = static_cast<double>(s.id[i]);
@@ -49,7 +56,9 @@ void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v
     }
     row[4] = s.radius[c];
     row[20] = static_cast<double>((*v.contacts)[i]);
-    w.row(row, 21);
+    for (std::size_t k = 0; k < v.step_windows.size(); ++k)
+      for (int a = 0; a < 3; ++a) row[21 + 3 * k + static_cast<std::size_t>(a)] = s.position(a, c) - (*v.step_windows[k].start)(a, c);
+    w.row(row.data(), row.size());
   }
   w.write(path);
 }

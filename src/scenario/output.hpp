@@ -4,8 +4,11 @@
 // CSV (consumed by the HHD and analysis stages; the format is fixed, see src/analysis/snapshot.hpp):
 //   # box x0 y0 z0 x1 y1 z1          current wall positions [m]
 //   # eps1 <value> step <n> time <t>
-//   id,x,y,z,r,vx,vy,vz,wx,wy,wz,rotx,roty,rotz,ux,uy,uz,dx,dy,dz,contacts
-// rows in id order.
+//   # increments window <n> [steps <k>:<n_k> ...]   the steps of each increment window
+//   id,x,y,z,r,vx,vy,vz,wx,wy,wz,rotx,roty,rotz,ux,uy,uz,dx,dy,dz,contacts[,dx_<k>,dy_<k>,dz_<k> ...]
+// rows in id order. dx,dy,dz: the increment over the strain window (n steps); dx_<k>,dy_<k>,dz_<k>:
+// over the k steps before the snapshot (output.increment_steps; n_k = k but for a snapshot that
+// came a step earlier or later than predicted, and n_k < k right after ε1 = 0).
 //
 // ParaView (XDMF + HDF5, src/core/xdmf.hpp), series over ε1 (ParaView's time) in snapshots/:
 //   particles.xdmf  spheres as points: id, radius, contacts, velocity, angular_velocity, rotation
@@ -46,6 +49,14 @@ struct SnapshotView {
   const std::vector<int>* contacts = nullptr;  // sphere–sphere contacts per sphere (engine order)
   const Vec3Array* window_start = nullptr;     // positions at ε1 − Δε (engine order)
   const std::vector<std::size_t>* id_order = nullptr;  // engine indices sorted by id
+  std::int64_t window_steps = 0;                // steps of the strain window
+  // Further increments: nominal step count k, actual steps, positions at their start (engine order).
+  struct StepWindow {
+    long nominal = 0;
+    std::int64_t steps = 0;
+    const Vec3Array* start = nullptr;
+  };
+  std::vector<StepWindow> step_windows;
   // Faces of `box` that are rigid walls, drawn in walls.xdmf (x−, x+, y−, y+, z−, z+); a face kept
   // by a membrane is not a wall.
   std::array<bool, 6> wall_faces = {true, true, true, true, true, true};

@@ -6,6 +6,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
+#include "core/csv.hpp"
 #include "core/error.hpp"
 
 namespace gh::scenario {
@@ -43,6 +44,12 @@ void check(const Scenario& s, Problem&& problem) {
   if (!(o.interval_strain > 0)) problem("output.interval_strain must be > 0");
   if (!(o.increment_window > 0)) problem("output.increment_window must be > 0");
   if (!(o.snapshot_interval >= 0)) problem("output.snapshot_interval must be ≥ 0 (0: none)");
+  for (std::size_t i = 0; i < o.increment_steps.size(); ++i) {
+    if (!(o.increment_steps[i] >= 1 && o.increment_steps[i] <= 10000000))
+      problem("output.increment_steps: " + std::to_string(o.increment_steps[i]) + " is not a step count in [1, 10^7]");
+    if (i > 0 && !(o.increment_steps[i] > o.increment_steps[i - 1]))
+      problem("output.increment_steps must be strictly increasing");
+  }
   for (std::size_t i = 0; i < o.snapshot_strains.size(); ++i) {
     const double e = o.snapshot_strains[i];
     if (e < 0) problem("output.snapshot_strains: " + strain_label(e) + " is negative");
@@ -158,6 +165,13 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   }
   o.snapshot_interval = out.number("snapshot_interval", o.snapshot_interval, Range::non_negative());
   o.increment_window = out.number("increment_window", o.increment_window, Range::positive());
+  if (out.has("increment_steps"))
+    for (const double k : out.numbers("increment_steps", {})) {
+      if (k != std::floor(k) || !(k >= 1 && k <= 1e7))
+        cfg.problem(source + ": output.increment_steps: " + format_number(k) + " is not a whole number of steps in [1, 10^7]");
+      else
+        o.increment_steps.push_back(static_cast<long>(k));
+    }
   o.paraview = out.boolean("paraview", o.paraview);
   o.energy_balance = out.boolean("energy_balance", o.energy_balance);
   if (out.has("vtk")) {  // the key before the ParaView files became XDMF + HDF5

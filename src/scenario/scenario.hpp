@@ -83,6 +83,9 @@ struct OutputSpec {
   std::vector<double> snapshot_strains = {0.0, 0.015, 0.03, 0.05, 0.10, 0.20, 0.30};
   double snapshot_interval = 0.01;  // regular snapshots every Δε1 (0: none) [-]
   double increment_window = 0.005;  // Δε1 of the snapshot displacement increments d [-]
+  // Further increments of every snapshot over this many DEM steps each, ending at the snapshot
+  // (columns dx_<k>,dy_<k>,dz_<k>; 1 = the last iteration, the paper's unit of v_z) [steps].
+  std::vector<long> increment_steps;
   bool paraview = true;             // ParaView series (XDMF + HDF5) next to the CSV snapshots
   // The work and dissipation columns of the time series: the engine's energy bookkeeping, summed
   // every step (about 12 % of a run's time); without it those columns are left out.

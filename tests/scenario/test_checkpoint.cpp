@@ -28,7 +28,7 @@ using namespace gh::scenario;
 
 namespace {
 
-const fs::path kPacking = fs::path(GH_SOURCE_DIR) / ".." / "shared" / "bench" / "packing_10k.csv";
+const fs::path kPacking = fs::path(GH_SOURCE_DIR) / "tests" / "data" / "packing_10k.csv";
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("gh_ckpt_" + std::to_string(::getpid())) / name;

@@ -32,7 +32,7 @@ int run(const std::string& args) {
 
 // A scenario on a small cut of the 10k packing, to ε1 = 0.3 %.
 std::string tiny_scenario() {
-  const fs::path packing = fs::path(GH_SOURCE_DIR) / ".." / "shared" / "bench" / "packing_10k.csv";
+  const fs::path packing = fs::path(GH_SOURCE_DIR) / "tests" / "data" / "packing_10k.csv";
   return "[specimen]\npacking = \"" + packing.string() +
          "\"\nsub_box = [0.0, 0.0, 0.0, 0.0135, 0.027, 0.009]\n"
          "[test]\nstrain_rate = 20.0\nfinal_strain = 0.003\n"

@@ -23,7 +23,7 @@ using namespace gh::scenario;
 
 namespace {
 
-const fs::path kPacking = fs::path(GH_SOURCE_DIR) / ".." / "shared" / "bench" / "packing_10k.csv";
+const fs::path kPacking = fs::path(GH_SOURCE_DIR) / "tests" / "data" / "packing_10k.csv";
 constexpr double kSigmaC = 200e3;
 
 Scenario small_plane_strain(LateralBoundaryType boundary = LateralBoundaryType::Membrane) {
@@ -45,6 +45,7 @@ Scenario small_plane_strain(LateralBoundaryType boundary = LateralBoundaryType::
   s.output.snapshot_strains = {0.0, 0.010, 0.015, 0.03, 0.05, 0.10};
   s.output.snapshot_interval = 0.0;
   s.output.increment_window = 0.005;
+  s.output.increment_steps = {1, 10};  // checked by IncrementStepsAreTheLastSteps
   s.output.energy_balance = true;  // checked by EnergyBalanceCloses
   return s;
 }
@@ -78,6 +79,7 @@ class PlaneStrainRun : public ::testing::TestWithParam<LateralBoundaryType> {
   static void CoordinationAndVoidRatioAreSensible();
   static void SnapshotFilesHaveTheExactFormat();
   static void IncrementIsTheDisplacementDifferenceOverTheWindow();
+  static void IncrementStepsAreTheLastSteps();
   static inline fs::path dir_;
   static inline RunSummary summary_;
   static inline gh::CsvTable series_;
@@ -163,12 +165,13 @@ void PlaneStrainRun::SnapshotFilesHaveTheExactFormat() {
     const fs::path p = dir_ / "snapshots" / ("eps_" + std::string(label) + ".csv");
     ASSERT_TRUE(fs::exists(p)) << p;
     const std::string text = gh::read_file(p);
-    const auto l1 = text.find('\n'), l2 = text.find('\n', l1 + 1), l3 = text.find('\n', l2 + 1);
+    const auto l1 = text.find('\n'), l2 = text.find('\n', l1 + 1), l3 = text.find('\n', l2 + 1), l4 = text.find('\n', l3 + 1);
     EXPECT_EQ(text.substr(0, 6), "# box ");
     EXPECT_EQ(text.substr(l1 + 1, 7), "# eps1 ");
     EXPECT_NE(text.substr(l1 + 1, l2 - l1 - 1).find(" step "), std::string::npos);
     EXPECT_NE(text.substr(l1 + 1, l2 - l1 - 1).find(" time "), std::string::npos);
-    EXPECT_EQ(text.substr(l2 + 1, l3 - l2 - 1), kSnapshotHeader);
+    EXPECT_EQ(text.substr(l2 + 1, 20), "# increments window ");
+    EXPECT_EQ(text.substr(l3 + 1, l4 - l3 - 1), std::string(kSnapshotHeader) + ",dx_1,dy_1,dz_1,dx_10,dy_10,dz_10");
     const gh::CsvTable t = gh::read_csv(p);
     EXPECT_EQ(t.rows.rows(), static_cast<Eigen::Index>(summary_.spheres));
     const Eigen::VectorXd id = t.column("id");
@@ -224,6 +227,35 @@ void PlaneStrainRun::IncrementIsTheDisplacementDifferenceOverTheWindow() {
   EXPECT_EQ(z.column("roty").cwiseAbs().maxCoeff(), 0.0);
 }
 
+// dx_k over the last k steps: dx_1 is the leapfrog step x(n) − x(n−1) = v(n−½)·dt with the velocity
+// the snapshot holds; the comment line names each window's steps, the strain window's too.
+void PlaneStrainRun::IncrementStepsAreTheLastSteps() {
+  for (const char* label : {"0.0150", "0.0500"}) {
+    const fs::path p = dir_ / "snapshots" / ("eps_" + std::string(label) + ".csv");
+    const gh::CsvTable t = gh::read_csv(p);
+    long window = 0, n1 = 0, n10 = 0;
+    const std::string text = gh::read_file(p);
+    const auto at = text.find("# increments window ");
+    ASSERT_NE(at, std::string::npos);
+    ASSERT_EQ(std::sscanf(text.c_str() + at, "# increments window %ld steps 1:%ld 10:%ld", &window, &n1, &n10), 3);
+    EXPECT_EQ(n1, 1);
+    EXPECT_EQ(n10, 10);
+    // The strain window: Δε1 = 0.5 % at ε̇ = 10 /s is 0.005 / (10 dt) steps.
+    EXPECT_NEAR(static_cast<double>(window), 0.005 / (10.0 * summary_.time_step), 1.0);
+    double biggest = 0;
+    for (const char* a : {"x", "y", "z"}) {
+      const Eigen::VectorXd d1 = t.column("d" + std::string(a) + "_1"), v = t.column("v" + std::string(a));
+      EXPECT_LT((d1 - v * summary_.time_step).cwiseAbs().maxCoeff(), 1e-15) << a;
+      biggest = std::max(biggest, d1.cwiseAbs().maxCoeff());
+      // Ten steps move the grains more than one, less than the whole window.
+      const double d10 = t.column("d" + std::string(a) + "_10").cwiseAbs().maxCoeff();
+      EXPECT_GT(d10, d1.cwiseAbs().maxCoeff());
+      EXPECT_LT(d10, t.column("d" + std::string(a)).cwiseAbs().maxCoeff() + 1e-12);
+    }
+    EXPECT_GT(biggest, 1e-10);
+  }
+}
+
 // One test case for all plane strain checks: ctest runs every test case in its own process, so
 // separate cases would repeat the simulation once each.
 TEST_P(PlaneStrainRun, AllChecks) {
@@ -266,6 +298,10 @@ TEST_P(PlaneStrainRun, AllChecks) {
   {
     SCOPED_TRACE("IncrementIsTheDisplacementDifferenceOverTheWindow");
     IncrementIsTheDisplacementDifferenceOverTheWindow();
+  }
+  {
+    SCOPED_TRACE("IncrementStepsAreTheLastSteps");
+    IncrementStepsAreTheLastSteps();
   }
 }
 

@@ -19,10 +19,10 @@ using namespace gh::scenario;
 
 namespace {
 
-const fs::path kSharedBench = fs::path(GH_SOURCE_DIR) / ".." / "shared" / "bench";
+const fs::path kTestData = fs::path(GH_SOURCE_DIR) / "tests" / "data";
 const std::string kPackingLine = "[specimen]\npacking = \"packing_10k.csv\"\n";
 
-Scenario parse(const std::string& text) { return parse_scenario(text, "test.toml", kSharedBench); }
+Scenario parse(const std::string& text) { return parse_scenario(text, "test.toml", kTestData); }
 
 // The InputError message of parsing `text` ("" if it parsed).
 std::string refusal(const std::string& text) {
@@ -42,7 +42,7 @@ TEST(ScenarioConfig, DefaultsAreThePapersTest) {
   const Scenario s = parse(kPackingLine);
   EXPECT_EQ(s.type, TestType::PlaneStrain);
   EXPECT_EQ(s.lateral_boundary, LateralBoundaryType::Membrane);
-  EXPECT_EQ(s.specimen.packing, kSharedBench / "packing_10k.csv");
+  EXPECT_EQ(s.specimen.packing, kTestData / "packing_10k.csv");
   EXPECT_DOUBLE_EQ(s.loading.confining_stress, 200e3);
   EXPECT_FALSE(s.loading.strain_rate);
   EXPECT_FALSE(s.loading.inertial_number);
@@ -153,12 +153,12 @@ TEST(ScenarioConfig, ExamplesParse) {
   const Scenario s = load_scenario(fs::path(GH_SOURCE_DIR) / "examples" / "plane_strain_servo_10k.toml");
   EXPECT_DOUBLE_EQ(*s.loading.strain_rate, 2.0);
   EXPECT_DOUBLE_EQ(s.loading.final_strain, 0.15);
-  EXPECT_TRUE(fs::equivalent(s.specimen.packing, kSharedBench / "packing_10k.csv"));
+  EXPECT_TRUE(fs::equivalent(s.specimen.packing, kTestData / "packing_10k.csv"));
 }
 
 TEST(ScenarioConfig, RunRefusesAnInvalidScenarioBeforeWritingAnything) {
   Scenario s;
-  s.specimen.packing = kSharedBench / "packing_10k.csv";
+  s.specimen.packing = kTestData / "packing_10k.csv";
   s.loading.strain_rate = -2.0;
   const fs::path out = fs::temp_directory_path() / ("gh_scen_refuse_" + std::to_string(::getpid()));
   fs::remove_all(out);

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -298,4 +299,39 @@ TEST(VortexFiles, ExtremaReaderTakesCommentsAndSpacesAndNamesTheLineOfAnError) {
   EXPECT_NE(message(h + "0,0,0,nan,right,0\n").find("ex.csv:2: column 'value'"), std::string::npos);
   EXPECT_NE(message(h + "0,0,0,right,0\n").find("ex.csv:2: row has 5 fields"), std::string::npos);
   EXPECT_NE(message("section_z,x,y,value,persistence\n").find("ex.csv:1: header must be"), std::string::npos);
+}
+
+// The size columns round-trip, `nan` where a size is not resolved; null.csv is read strictly.
+TEST(VortexFiles, SizeColumnsAndTheNullFile) {
+  SectionExtrema s{0.01, {}};
+  Extremum a;
+  a.x = 0.02;
+  a.diameter = 5.25e-3;
+  a.circulation = -1.5e-9;
+  Extremum b = a;
+  b.kind = Handedness::left;
+  b.diameter = b.circulation = std::numeric_limits<double>::quiet_NaN();
+  s.extrema = {a, b};
+  const auto back = parse_extrema_csv(extrema_csv({s}), "mem");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].extremum.diameter, 5.25e-3);
+  EXPECT_EQ(back[0].extremum.circulation, -1.5e-9);
+  EXPECT_TRUE(std::isnan(back[1].extremum.diameter) && std::isnan(back[1].extremum.circulation));
+  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence,diameter\n", "f"), gh::InputError);
+  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence,diameter,circulation\n0,0,0,nan,left,1,1,1\n", "f"),
+               gh::InputError);
+
+  const Eigen::MatrixXd n = parse_null_potential("node,s0,s1\n2,1.5,-1\n0,0.25,2\n", "null.csv", 3);
+  ASSERT_EQ(n.rows(), 2);
+  ASSERT_EQ(n.cols(), 3);
+  EXPECT_EQ(n(0, 2), 1.5);
+  EXPECT_EQ(n(1, 0), 2.0);
+  EXPECT_TRUE(std::isnan(n(0, 1)));  // node 1 not listed
+  for (const char* bad : {"node,s1\n0,1\n",            // no s0
+                          "node,s0,s2\n0,1,1\n",       // a gap
+                          "node,s0\n3,1\n",            // node out of range
+                          "node,s0\n0.5,1\n",          // not an integer
+                          "node,s0\n0,1\n0,2\n",       // listed twice
+                          "node,s0\n0,nan\n"})         // not finite
+    EXPECT_THROW(parse_null_potential(bad, "null.csv", 3), gh::InputError) << bad;
 }

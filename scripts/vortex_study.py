@@ -1,0 +1,63 @@
+#!/usr/bin/python3
+"""Summary table of scripts/vortex_study.sh: per field, window, strain and section the vortex
+counts with the expected number of false vortices (from the null model), the vortex sizes, and the
+precursor rows (vortex centres inside the final shear zone, enrichment, binomial p-value).
+
+    /usr/bin/python3 scripts/vortex_study.py RUN_DIR/study > summary.md
+"""
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+
+
+def median(values):
+    v = sorted(values)
+    if not v:
+        return math.nan
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
+def main(study):
+    study = Path(study)
+    print("# Vortex study\n")
+    for config in sorted(p for p in study.iterdir() if (p / "vortices").is_dir()):
+        analysis = config / "analysis" / "summary.json"
+        d50 = json.load(open(analysis)).get("d50_m") if analysis.exists() else None
+        print(f"## {config.name}\n")
+        print("| ε1 | section z [mm] | right | left | expected false | threshold | median diameter [d50] | sized |")
+        print("|---|---|---|---|---|---|---|---|")
+        for label in sorted(p.name for p in (config / "vortices").iterdir()):
+            vdir = config / "vortices" / label
+            s = json.load(open(vdir / "summary.json"))
+            rows = read_csv(vdir / "extrema.csv")
+            for sec in s["sections"]:
+                z = sec["z"]
+                dia = [float(r["diameter"]) for r in rows
+                       if abs(float(r["section_z"]) - z) < 1e-12 and r["diameter"] != "nan"]
+                unit = d50 if d50 else 1.0
+                med = median(dia) / unit
+                print(f"| {label[4:]} | {1e3 * z:.1f} | {sec['right']} | {sec['left']} | "
+                      f"{sec.get('expected_false', float('nan')):.2f} | {sec['threshold']:.3g} | "
+                      f"{med:.1f} | {len(dia)} |")
+        pre = config / "analysis" / "precursor.csv"
+        if pre.exists():
+            print("\nPrecursor (vortex centres of all sections against the final shear zone):\n")
+            print("| ε1 | vortices | inside | area share | enrichment | p-value |")
+            print("|---|---|---|---|---|---|")
+            for r in read_csv(pre):
+                if r["has_vortices"] == "1":
+                    print(f"| {float(r['eps1']):.4f} | {int(float(r['vortices']))} | {int(float(r['vortices_inside']))} | "
+                          f"{float(r['area_share']):.2f} | {float(r['enrichment']):.2f} | {float(r['p_value']):.3g} |")
+        print()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The vortex study of issue 17 on a paper run (docs/vortices.md §11 fixes the primary analysis;
+# everything else is a sensitivity check): for every snapshot label, increment window and field,
+# `grainhodge hhd` with the null model's surrogates and `grainhodge vortices` with the calibrated
+# threshold, then `grainhodge analyze` for each field and window (its precursor table), and a
+# summary table of counts, expected false vortices and sizes (scripts/vortex_study.py).
+#
+#   bash scripts/vortex_study.sh [RUN_DIR]        (default runs/plane_strain_paper)
+# Environment (defaults: the primary analysis):
+#   STRAINS  snapshot labels (default "0.0150 0.0300 0.0500 0.1000 0.2000")
+#   WINDOWS  increments: step counts of output.increment_steps, or 0 for the strain window (default "1")
+#   FIELDS   raw, affine, local (default "local")
+#   NULL_N   surrogates (default 20); GH, THREADS (default 2), HHD_PADDING (default the paper's)
+# Results go to RUN_DIR/study/<field>_w<window>/{hhd,vortices,analysis}/ and RUN_DIR/study/summary.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+GH=${GH:-build/apps/grainhodge/grainhodge}
+THREADS=${THREADS:-2}
+RUN=${1:-runs/plane_strain_paper}
+STRAINS=${STRAINS:-"0.0150 0.0300 0.0500 0.1000 0.2000"}
+WINDOWS=${WINDOWS:-1}
+FIELDS=${FIELDS:-local}
+NULL_N=${NULL_N:-20}
+read -r -a PADDING <<< "${HHD_PADDING:---virtual-distance 0.05 --virtual-spacing 0.001 --virtual-radius 0.08}"
+gh() { "$GH" --threads "$THREADS" "$@"; }
+for field in $FIELDS; do
+  for w in $WINDOWS; do
+    dir="$RUN/study/${field}_w$w"
+    inc=(); [ "$w" != 0 ] && inc=(--increment "$w")
+    for e in $STRAINS; do
+      label="eps_$e"
+      [ -f "$dir/vortices/$label/extrema.csv" ] && continue
+      echo "vortex_study: $field, window $w, $label" >&2
+      gh --quiet hhd --input "$RUN/snapshots/$label.csv" --out "$dir/hhd/$label" "${inc[@]}" --field "$field" \
+        --null "$NULL_N" --cells specimen --no-paraview "${PADDING[@]}"
+      gh --quiet vortices --hhd "$dir/hhd/$label" --out "$dir/vortices/$label"
+      rm -f "$dir/hhd/$label/cells.csv" "$dir/hhd/$label/nodes.csv" "$dir/hhd/$label/null.csv"  # GBs at the paper's padding
+    done
+    gh --quiet analyze "$RUN" --vortices "$dir/vortices" --out "$dir/analysis"
+  done
+done
+/usr/bin/python3 scripts/vortex_study.py "$RUN/study" > "$RUN/study/summary.md"
+cat "$RUN/study/summary.md"
