@@ -88,6 +88,12 @@ void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
       if (analysis.calibrated)
         std::printf(" (threshold %.3g from %d surrogates; expected false: %.2f)", analysis.thresholds[k],
                     analysis.null[k].surrogates, analysis.null[k].expected_false);
+      if (k < analysis.core_checks.size()) {
+        int confirmed = 0;
+        for (const auto& c : analysis.core_checks[k]) confirmed += c.confirmed;
+        std::printf("; %d rotation-dominated cores (Okubo-Weiss; %.0f %% of the section is)", confirmed,
+                    100 * analysis.rotation_dominated[k]);
+      }
       std::printf("\n");
     }
     if (analysis.dim == 3)

@@ -100,6 +100,13 @@ PotentialField parse_hhd_potential(std::string_view nodes_text, const std::strin
   if (cells.rows.rows() == 0) throw InputError(cells_source + ": no cells");
   f.cells.resize(f.dim + 1, cells.rows.rows());
   for (int k = 0; k <= f.dim; ++k) f.cells.row(k) = index_column(cells, fmt::format("n{}", k), n).transpose();
+  const char* measure = f.dim == 3 ? "volume" : "area";
+  if (cells.find("curlv_x") >= 0 && cells.find("curlv_y") >= 0 && cells.find(measure) >= 0) {
+    f.cell_curl.resize(2, cells.rows.rows());
+    f.cell_curl.row(0) = cells.column("curlv_x").transpose();
+    f.cell_curl.row(1) = cells.column("curlv_y").transpose();
+    f.cell_volume = cells.column(measure);
+  }
   return f;
 }
 

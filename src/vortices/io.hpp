@@ -24,6 +24,11 @@ struct PotentialField {
   // The null model's surrogate potentials (HHD_DIR/null.csv, from `grainhodge hhd --null N`):
   // S × N, NaN at nodes the file does not list; empty without surrogates.
   Eigen::MatrixXd null_potential;
+  // The solenoidal displacement's in-plane components per cell (cells.csv curlv_x, curlv_y) and the
+  // cell volumes (2D areas), for the gauge-free check (vortices/rotation.hpp); empty when cells.csv
+  // has no such columns.
+  Eigen::Matrix2Xd cell_curl;
+  Eigen::VectorXd cell_volume;
 };
 
 // Reads HHD_DIR/nodes.csv, HHD_DIR/cells.csv and, when it exists, HHD_DIR/null.csv (3D header x,y,z,u,vx,vy,vz,virtual; 2D x,y,u,v,virtual) and HHD_DIR/cells.csv

@@ -1,6 +1,7 @@
 #include "vortices/pipeline.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -31,6 +32,27 @@ std::vector<double> section_thresholds(const std::vector<GridMap>& maps, const s
     if (null) null->push_back(n);
   }
   return t;
+}
+
+// The gauge-free check of every reported section's extrema, from r sampled like the potential.
+void check_cores(const PotentialField& field, const std::vector<double>& depths, const GridSpec& grid, VortexAnalysis& a) {
+  if (field.cell_curl.cols() == 0) return;
+  const Eigen::Index n = field.points.cols();
+  std::array<Eigen::VectorXd, 2> nodal;
+  for (int c = 0; c < 2; ++c) nodal[c] = nodal_average(n, field.cells, field.cell_curl.row(c).transpose(), field.cell_volume);
+  // Nodes in no cell of the file get 0: they lie only in cells that are not sampled either.
+  for (auto& v : nodal) v = v.unaryExpr([](double x) { return std::isfinite(x) ? x : 0.0; });
+  std::array<std::vector<GridMap>, 2> maps;
+  for (int c = 0; c < 2; ++c)
+    maps[c] = field.dim == 2 ? std::vector<GridMap>{sample_plane(field.points, field.cells, nodal[c], field.is_virtual, grid)}
+                             : sample_sections(field.points, field.cells, nodal[c], field.is_virtual, depths, grid);
+  for (std::size_t s = 0; s < a.sections.size(); ++s) {
+    const FlowMaps flow{maps[0][s], maps[1][s]};
+    a.rotation_dominated.push_back(rotation_dominated_fraction(flow));
+    std::vector<CoreCheck> checks;
+    for (const Extremum& e : a.sections[s].extrema) checks.push_back(check_core(flow, e));
+    a.core_checks.push_back(std::move(checks));
+  }
 }
 
 }  // namespace
@@ -78,6 +100,7 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
     a.sections.push_back({a.maps.back().z, persistent_extrema_above(a.maps.back(), a.thresholds[0])});
     measure_vortices(a.maps.back(), a.sections.back().extrema, a.size_radius);
     a.plain_counts.push_back(static_cast<Eigen::Index>(persistent_extrema(a.maps.back(), 0).size()));
+    check_cores(field, {}, grid, a);
     return a;
   }
 
@@ -132,6 +155,7 @@ VortexAnalysis analyse_vortices(const PotentialField& field, const VortexOptions
     }
   }
   a.lines = link_vortex_lines(line_sections, a.link_distance);
+  check_cores(field, depths, grid, a);
   return a;
 }
 
@@ -167,6 +191,12 @@ Json vortex_summary(const VortexAnalysis& a) {
     if (a.calibrated) {
       s["expected_false"] = a.null[k].expected_false;
       s["null_mean_extrema"] = a.null[k].mean_extrema;
+    }
+    if (k < a.core_checks.size()) {
+      int confirmed = 0;
+      for (const CoreCheck& c : a.core_checks[k]) confirmed += c.confirmed;
+      s["okubo_weiss_confirmed"] = confirmed;
+      s["rotation_dominated_fraction"] = a.rotation_dominated[k];
     }
     if (m.valid_count() > 0) {
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;

@@ -8,6 +8,7 @@
 #include "core/json.hpp"
 #include "vortices/calibration.hpp"
 #include "vortices/io.hpp"
+#include "vortices/rotation.hpp"
 
 namespace gh::vortices {
 
@@ -53,6 +54,10 @@ struct VortexAnalysis {
   double null_false = 0;
   std::vector<double> thresholds;     // the absolute threshold of each reported section
   std::vector<NullThreshold> null;    // calibrated: the null statistics of each reported section
+  // Gauge-free check (vortices/rotation.hpp), when the field has the cells' curl: per reported
+  // section, the check of each extremum (same order) and the section's rotation-dominated fraction.
+  std::vector<std::vector<CoreCheck>> core_checks;
+  std::vector<double> rotation_dominated;
   std::vector<GridMap> maps;               // the reported sections (2D: the one plane)
   std::vector<SectionExtrema> sections;    // their persistent extrema, same order as maps
   std::vector<Eigen::Index> plain_counts;  // their count of all strict neighbourhood extrema

@@ -45,7 +45,7 @@ std::string scenario_text(long checkpoint_steps, double final_strain = 0.008) {
          "[test]\nstrain_rate = 20.0\nfinal_strain = " + std::to_string(final_strain) + "\n"
          "[consolidation]\nfrictionless = false\nstress_tolerance = 0.05\nunbalanced = 0.05\n"
          "[output]\ninterval_strain = 0.0005\nsnapshot_strains = [0.0, 0.006, 0.008]\nsnapshot_interval = 0.0\n"
-         "increment_window = 0.004\ncheckpoint_steps = " +
+         "increment_window = 0.004\nincrement_steps = [1, 50, 400]\ncheckpoint_steps = " +
          std::to_string(checkpoint_steps) + "\n";
 }
 

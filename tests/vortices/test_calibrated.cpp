@@ -16,6 +16,7 @@
 #include "hhd/field.hpp"
 #include "vortices/calibration.hpp"
 #include "vortices/pipeline.hpp"
+#include "vortices/rotation.hpp"
 #include "vortices/size.hpp"
 
 using namespace gh;
@@ -126,6 +127,8 @@ vortices::PotentialField potential_of(const hhd::Result& r) {
   f.potential = r.hhd.v.row(2).transpose();
   f.is_virtual = r.mesh.is_virtual.cast<bool>().array();
   f.null_potential = r.hhd.extra_potential;
+  f.cell_curl = r.hhd.curl_v.topRows(2);
+  f.cell_volume = r.hhd.volume;
   return f;
 }
 
@@ -225,6 +228,55 @@ TEST(VortexSize, LambOseenDiameterAndCirculation) {
       // Γ around the circle of peak swirl: 2π ρ* u*, positive counter-clockwise.
       EXPECT_NEAR(s.circulation / (sense * 2 * M_PI * 0.5 * diameter * peak), 1.0, 0.05) << diameter;
     }
+}
+
+// The gauge-free check on analytic velocity fields: a Lamb–Oseen vortex is rotation-dominated at
+// its core with the vorticity of its sense; a pure shear is nowhere rotation-dominated.
+TEST(GaugeFreeCheck, OkuboWeissAtALambOseenCoreAndOnAPureShear) {
+  const double h = 0.001, rc = 0.004;
+  for (const double sense : {1.0, -1.0}) {
+    vortices::FlowMaps f;
+    f.rx.grid = f.ry.grid = {0, 0, h, 61, 61};
+    f.rx.values.resize(61, 61);
+    f.ry.values.resize(61, 61);
+    Eigen::MatrixXd pts(3, 61 * 61);
+    for (Eigen::Index j = 0; j < 61; ++j)
+      for (Eigen::Index i = 0; i < 61; ++i) pts.col(i + 61 * j) = Eigen::Vector3d(i * h, j * h, 0);
+    Eigen::MatrixXd d = Eigen::MatrixXd::Zero(3, pts.cols());
+    add_vortex(pts, {{0.03, 0.03}, 2 * kPeakRadiusOverCore * rc, 1e-6, sense}, d);
+    for (Eigen::Index j = 0; j < 61; ++j)
+      for (Eigen::Index i = 0; i < 61; ++i) {
+        f.rx.values(i, j) = d(0, i + 61 * j);
+        f.ry.values(i, j) = d(1, i + 61 * j);
+      }
+    vortices::Extremum e;
+    e.i = e.j = 30;
+    e.kind = sense > 0 ? vortices::Handedness::left : vortices::Handedness::right;
+    e.diameter = 2 * kPeakRadiusOverCore * rc;
+    const vortices::CoreCheck c = vortices::check_core(f, e);
+    EXPECT_TRUE(c.confirmed);
+    EXPECT_LT(c.okubo_weiss, 0);
+    EXPECT_GT(sense * c.vorticity, 0);
+    e.kind = sense > 0 ? vortices::Handedness::right : vortices::Handedness::left;  // the wrong sense
+    EXPECT_FALSE(vortices::check_core(f, e).confirmed);
+    // Simple shear r = (γ y, 0) has ω = −γ and W = 0 (shear: rotation and strain balance); pure
+    // shear r = (γ x, −γ y): W = 4γ² > 0 everywhere, no point rotation-dominated.
+    for (Eigen::Index j = 0; j < 61; ++j)
+      for (Eigen::Index i = 0; i < 61; ++i) {
+        f.rx.values(i, j) = 1e-3 * i * h;
+        f.ry.values(i, j) = -1e-3 * j * h;
+      }
+    EXPECT_EQ(vortices::rotation_dominated_fraction(f), 0.0);
+    EXPECT_FALSE(vortices::check_core(f, e).confirmed);
+  }
+  // Nodal average: volume-weighted over the cells of each node.
+  Eigen::MatrixXi cells(3, 2);
+  cells << 0, 1, 1, 2, 2, 3;
+  const Eigen::VectorXd avg = vortices::nodal_average(5, cells, Eigen::Vector2d(1.0, 4.0), Eigen::Vector2d(1.0, 3.0));
+  EXPECT_DOUBLE_EQ(avg(0), 1.0);
+  EXPECT_DOUBLE_EQ(avg(1), (1.0 + 12.0) / 4.0);
+  EXPECT_DOUBLE_EQ(avg(3), 4.0);
+  EXPECT_TRUE(std::isnan(avg(4)));
 }
 
 TEST(NullThreshold, BudgetOfFalseVortices) {
@@ -346,10 +398,16 @@ TEST(CalibratedDetection, PlantedLambOseenVorticesAreFoundWithTheirSizes) {
         if (std::abs(best->diameter / v.diameter - 1) <= 0.3) ++found;
         else std::printf("  %.0f d50 vortex (%.0fx rms): measured %.2f d50\n", v.diameter / d50, v.peak_swirl / rms, best->diameter / d50);
       }
+      const std::size_t k = static_cast<std::size_t>(&s - a.sections.data());
+      int confirmed = 0;
+      for (const auto& c : a.core_checks[k]) confirmed += c.confirmed;
       std::printf("planted, %s field, z = %.1f mm: %d of 10 located within d50, %d also sized within 30 %%; "
-                  "%zu extrema (expected false %.2f)\n",
+                  "%zu extrema (expected false %.2f), %d confirmed by Okubo-Weiss (base rate %.2f)\n",
                   std::string(hhd::field_name(field)).c_str(), 1e3 * s.z, located, found, s.extrema.size(),
-                  a.null.empty() ? 0.0 : a.null[&s - a.sections.data()].expected_false);
+                  a.null.empty() ? 0.0 : a.null[k].expected_false, confirmed, a.rotation_dominated[k]);
+      if (field == hhd::FieldKind::local) {
+        EXPECT_GE(confirmed, 8);
+      }
       if (field == hhd::FieldKind::local) {
         EXPECT_GE(found, 8) << "z = " << s.z;
       }
