@@ -47,6 +47,30 @@ def main(study):
                 print(f"| {label[4:]} | {1e3 * z:.1f} | {sec['right']} | {sec['left']} | "
                       f"{sec.get('expected_false', float('nan')):.2f} | {sec['threshold']:.3g} | "
                       f"{med:.1f} | {len(dia)} |")
+        coh = []
+        for label in sorted(p.name for p in (config / "vortices").iterdir()):
+            c = json.load(open(config / "vortices" / label / "summary.json")).get("coherence")
+            if c:
+                coh.append((label, c))
+        if coh:
+            print("\nTemporal coherence (vortices found again in the window just before, same kind within "
+                  f"{1e3 * coh[0][1]['radius_m']:.1f} mm, against {coh[0][1]['shuffles']} position shuffles):\n")
+            print("| ε1 | vortices | found again | shuffled null | p-value |")
+            print("|---|---|---|---|---|")
+            for label, c in coh:
+                print(f"| {label[4:]} | {c['vortices']} | {c['matched']} | {c['null_mean']:.2f} | {c['p_value']:.3g} |")
+        gauge = []
+        for label in sorted(p.name for p in (config / "vortices").iterdir()):
+            for sec in json.load(open(config / "vortices" / label / "summary.json"))["sections"]:
+                if "okubo_weiss_confirmed" in sec:
+                    gauge.append((label, sec))
+        if gauge:
+            print("\nGauge-free check (cores with Okubo-Weiss W < 0 and the vorticity of their sense):\n")
+            print("| ε1 | section z [mm] | vortices | confirmed | rotation-dominated share of the section |")
+            print("|---|---|---|---|---|")
+            for label, sec in gauge:
+                print(f"| {label[4:]} | {1e3 * sec['z']:.1f} | {sec['right'] + sec['left']} | "
+                      f"{sec['okubo_weiss_confirmed']} | {sec['rotation_dominated_fraction']:.2f} |")
         pre = config / "analysis" / "precursor.csv"
         if pre.exists():
             print("\nPrecursor (vortex centres of all sections against the final shear zone):\n")

@@ -11,6 +11,9 @@
 #   WINDOWS  increments: step counts of output.increment_steps, or 0 for the strain window (default "1")
 #   FIELDS   raw, affine, local (default "local")
 #   NULL_N   surrogates (default 20); GH, THREADS (default 2), HHD_PADDING (default the paper's)
+#   COHERENCE  1 (default): for a window of k steps, also the k steps before it (`--increment 2k:k`,
+#            which needs 2k in output.increment_steps) and the share of vortices found again there
+#            against a position-shuffled null (`vortices --compare`); 0: not
 # Results go to RUN_DIR/study/<field>_w<window>/{hhd,vortices,analysis}/ and RUN_DIR/study/summary.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,6 +24,7 @@ STRAINS=${STRAINS:-"0.0150 0.0300 0.0500 0.1000 0.2000"}
 WINDOWS=${WINDOWS:-1}
 FIELDS=${FIELDS:-local}
 NULL_N=${NULL_N:-20}
+COHERENCE=${COHERENCE:-1}
 read -r -a PADDING <<< "${HHD_PADDING:---virtual-distance 0.05 --virtual-spacing 0.001 --virtual-radius 0.08}"
 gh() { "$GH" --threads "$THREADS" "$@"; }
 for field in $FIELDS; do
@@ -31,9 +35,18 @@ for field in $FIELDS; do
       label="eps_$e"
       [ -f "$dir/vortices/$label/extrema.csv" ] && continue
       echo "vortex_study: $field, window $w, $label" >&2
+      compare=()
+      if [ "$COHERENCE" = 1 ] && [ "$w" != 0 ]; then
+        prev="$dir/before/$label"
+        gh --quiet hhd --input "$RUN/snapshots/$label.csv" --out "$prev/hhd" --increment "$((2 * w)):$w" --field "$field" \
+          --null "$NULL_N" --cells specimen --no-paraview "${PADDING[@]}"
+        gh --quiet vortices --hhd "$prev/hhd" --out "$prev/vortices"
+        rm -f "$prev/hhd/cells.csv" "$prev/hhd/nodes.csv" "$prev/hhd/null.csv"
+        compare=(--compare "$prev/vortices")
+      fi
       gh --quiet hhd --input "$RUN/snapshots/$label.csv" --out "$dir/hhd/$label" "${inc[@]}" --field "$field" \
         --null "$NULL_N" --cells specimen --no-paraview "${PADDING[@]}"
-      gh --quiet vortices --hhd "$dir/hhd/$label" --out "$dir/vortices/$label"
+      gh --quiet vortices --hhd "$dir/hhd/$label" --out "$dir/vortices/$label" "${compare[@]}"
       rm -f "$dir/hhd/$label/cells.csv" "$dir/hhd/$label/nodes.csv" "$dir/hhd/$label/null.csv"  # GBs at the paper's padding
     done
     gh --quiet analyze "$RUN" --vortices "$dir/vortices" --out "$dir/analysis"

@@ -25,7 +25,7 @@ struct HhdArgs {
   std::string mesh = "delaunay", solver = "auto", padding_mesh = "structured", vector_boundary = "box";
   std::string field = "raw", cells = "true";
   bool all_cells = false, no_paraview = false, subtract_affine = false;
-  long increment = 0;
+  std::string increment;  // "K" or "K:J"; empty: the strain window
 };
 
 void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
@@ -50,8 +50,21 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
     throw gh::InputError("--null cannot be combined with --curl-curl or --vector-boundary hull");
   // Radii are read when present: the regular mesh needs them, and --field local takes 5·d50 from them.
   const bool want_radii = options.mesh.kind == gh::mesh::Kind::regular;
+  gh::hhd::IncrementChoice increment;
+  if (!args.increment.empty()) {
+    const auto colon = args.increment.find(':');
+    auto whole = [&](const std::string& w) {
+      if (w.empty() || w.size() > 9 || w.find_first_not_of("0123456789") != std::string::npos)
+        throw gh::InputError("--increment must be K or K:J with whole step counts K > J > 0, not '" + args.increment + "'");
+      return std::stol(w);
+    };
+    increment.steps = whole(args.increment.substr(0, colon));
+    if (colon != std::string::npos) increment.until = whole(args.increment.substr(colon + 1));
+    if (increment.steps < 1 || (colon != std::string::npos && !(increment.until >= 1 && increment.until < increment.steps)))
+      throw gh::InputError("--increment must be K or K:J with whole step counts K > J > 0, not '" + args.increment + "'");
+  }
   std::int64_t increment_steps = 0;
-  gh::hhd::Input input = gh::hhd::read_input(args.input, args.dim, want_radii, args.increment, &increment_steps);
+  gh::hhd::Input input = gh::hhd::read_input(args.input, args.dim, want_radii, increment, &increment_steps);
   if (options.field.kind == gh::hhd::FieldKind::local && options.field.local_sigma == 0 && input.radii.size() == 0)
     throw gh::InputError("--field local: " + args.input + " has no radius column r; give --local-sigma [m]");
   progress("read " + std::to_string(input.points.cols()) + " nodes from " + args.input);
@@ -92,7 +105,7 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   }
   gh::Json summary = gh::hhd::summary_json(result);
   summary["input"] = args.input;
-  summary["increment"] = args.increment > 0 ? "dx_" + std::to_string(args.increment) : std::string("dx (strain window)");
+  summary["increment"] = args.increment.empty() ? std::string("dx (strain window)") : "dx_" + args.increment;
   // DEM steps of the decomposed increment (0: not given by the input): divide v_z by it for the
   // paper's unit, mm² per iteration.
   summary["increment_steps"] = increment_steps;
@@ -149,8 +162,8 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
                   "peel boundary cells with volume-length quality below this (0: keep the full hull)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--increment", args->increment,
-                  "decompose the K-step increment dx_K,dy_K,dz_K of a snapshot (output.increment_steps) instead of dx,dy,dz")
-      ->check(CLI::PositiveNumber);
+                  "K: decompose the K-step increment dx_K,dy_K,dz_K of a snapshot (output.increment_steps) instead of "
+                  "dx,dy,dz; K:J: dx_K - dx_J, the K-J steps that end J steps before the snapshot");
   cmd->add_option("--field", args->field,
                   "what is decomposed: raw (the increments, the paper's), affine (minus the best-fit affine field) or "
                   "local (minus a Gaussian mean over the grains); padded after the subtraction")

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "command.hpp"
 #include "core/error.hpp"
+#include "core/atomic_file.hpp"
+#include "vortices/coherence.hpp"
 #include "vortices/pipeline.hpp"
 
 namespace {
@@ -23,6 +26,9 @@ struct VorticesArgs {
   std::string threshold = "auto";
   double null_false = gh::vortices::kDefaultFalseVortices;
   double size_radius = 0;
+  std::string compare;       // another window's vortex folder (its extrema.csv)
+  double match_radius = 0;   // 0: two grid spacings (≈ d50)
+  int shuffles = 1000;
   double face_inset = -1;
   int line_sections = 0;
   double link_distance = 0;
@@ -77,6 +83,17 @@ void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
   const gh::vortices::PotentialField field = gh::vortices::read_hhd_potential(args.hhd_dir);
   const gh::vortices::VortexAnalysis analysis = gh::vortices::analyse_vortices(field, options);
   gh::Json extra = {{"hhd_dir", args.hhd_dir}};
+  if (!args.compare.empty()) {
+    const std::filesystem::path other = std::filesystem::path(args.compare) / "extrema.csv";
+    const auto records = gh::vortices::parse_extrema_csv(gh::read_file(other), other.string());
+    const double radius = args.match_radius > 0 ? args.match_radius : 2 * analysis.spacing;
+    const auto c = gh::vortices::coherence(analysis.maps, analysis.sections, records, radius, args.shuffles, 1);
+    extra["coherence"] = {{"other", args.compare}, {"radius_m", radius}, {"vortices", c.vortices}, {"matched", c.matched},
+                          {"null_mean", c.null_mean}, {"p_value", c.p_value}, {"shuffles", c.shuffles}};
+    if (!global.quiet)
+      std::printf("vortices: %d of %d found again in %s (position-shuffled null: %.2f; p = %.3g)\n", c.matched, c.vortices,
+                  args.compare.c_str(), c.null_mean, c.p_value);
+  }
   gh::vortices::write_vortex_outputs(args.out_dir, analysis, extra);
   warn_about_coverage(field, analysis);
   if (!global.quiet) {
@@ -128,6 +145,13 @@ void add_vortices(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--size-radius", args->size_radius,
                   "largest radius of the swirl profile that measures vortex size, m (default 16 spacings)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--compare", args->compare,
+                  "vortex folder of another increment window of the same snapshot (e.g. the step before): how many "
+                  "vortices are found again, against a position-shuffled null (summary.json coherence)");
+  cmd->add_option("--match-radius", args->match_radius, "--compare: largest distance of a match in m (default 2 spacings)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--shuffles", args->shuffles, "--compare: position shuffles of the null")->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   cmd->add_option("--face-inset", args->face_inset,
                   "distance of the front/rear sections from the outermost grain centres in m (default: one spacing)")
       ->check(CLI::NonNegativeNumber);

@@ -13,15 +13,20 @@
 
 namespace gh::hhd {
 
-Input parse_input(std::string_view text, const std::string& source, int dim, bool need_radii, long increment,
+Input parse_input(std::string_view text, const std::string& source, int dim, bool need_radii, IncrementChoice increment,
                   std::int64_t* increment_steps) {
   if (dim != 2 && dim != 3) throw InputError(source + ": dimension must be 2 or 3, not " + std::to_string(dim));
-  if (increment < 0) throw InputError(source + ": the increment's step count must be positive");
-  const std::string suffix = increment > 0 ? std::string(1, '_').append(std::to_string(increment)) : std::string();
-  const std::string disp[3] = {"dx" + suffix, "dy" + suffix, "dz" + suffix};
+  if (increment.steps < 0 || increment.until < 0 || (increment.until > 0 && increment.until >= increment.steps))
+    throw InputError("--increment K[:J] needs K > J > 0 (or K > 0 alone)");
+  auto columns = [&](long k) {
+    const std::string suffix = k > 0 ? std::string(1, '_').append(std::to_string(k)) : std::string();
+    return std::array<std::string, 3>{"dx" + suffix, "dy" + suffix, "dz" + suffix};
+  };
+  const auto disp = columns(increment.steps), until = columns(increment.until);
   std::vector<std::string> required = {"x", "y"};
   if (dim == 3) required.push_back("z");
   for (int a = 0; a < dim; ++a) required.push_back(disp[a]);
+  for (int a = 0; increment.until > 0 && a < dim; ++a) required.push_back(until[a]);
   const CsvTable t = parse_csv(text, source, required);
   const Eigen::Index n = t.rows.rows();
   if (n == 0) throw InputError(source + ": no data rows");
@@ -33,24 +38,29 @@ Input parse_input(std::string_view text, const std::string& source, int dim, boo
   for (int a = 0; a < dim; ++a) {
     in.points.row(a) = t.column(pos[a]).transpose();
     in.displacement.row(a) = t.column(disp[a]).transpose();
+    if (increment.until > 0) in.displacement.row(a) -= t.column(until[a]).transpose();
   }
   if (increment_steps) {
     // `# increments window <n> steps <k>:<n_k> ...`: the actual steps of the chosen increment.
-    *increment_steps = 0;
-    for (const std::string& c : t.comments) {
-      const auto words = split_words(c);
-      if (words.size() < 3 || words[0] != "increments" || words[1] != "window") continue;
-      const std::string want = increment > 0 ? std::to_string(increment) + ":" : "";
-      for (std::size_t k = 2; k < words.size(); ++k) {
-        const std::string_view w = words[k];
-        std::string_view number;
-        if (increment == 0 && k == 2) number = w;
-        else if (increment > 0 && w.substr(0, want.size()) == want) number = w.substr(want.size());
-        double v = 0;
-        if (!number.empty() && parse_number(number, v) == NumberParse::ok && v >= 0 && v == std::floor(v))
-          *increment_steps = static_cast<std::int64_t>(v);
+    // The actual steps of window k (0: the strain window) from the comment line; 0 if not given.
+    auto steps_of = [&](long k) -> std::int64_t {
+      for (const std::string& c : t.comments) {
+        const auto words = split_words(c);
+        if (words.size() < 3 || words[0] != "increments" || words[1] != "window") continue;
+        const std::string want = std::to_string(k) + ":";
+        for (std::size_t w = 2; w < words.size(); ++w) {
+          std::string_view number;
+          if (k == 0 && w == 2) number = words[w];
+          else if (k > 0 && words[w].substr(0, want.size()) == want) number = words[w].substr(want.size());
+          double v = 0;
+          if (!number.empty() && parse_number(number, v) == NumberParse::ok && v >= 0 && v == std::floor(v))
+            return static_cast<std::int64_t>(v);
+        }
       }
-    }
+      return 0;
+    };
+    *increment_steps = steps_of(increment.steps);
+    if (increment.until > 0 && *increment_steps > 0) *increment_steps -= steps_of(increment.until);
   }
   if (need_radii && t.find("r") < 0) throw InputError(source + ": --mesh regular needs a column 'r' (radius)");
   if (t.find("r") >= 0) {  // read when present: --field local takes its default σ = 5·d50 from the radii
@@ -73,7 +83,8 @@ Input parse_input(std::string_view text, const std::string& source, int dim, boo
   return in;
 }
 
-Input read_input(const std::filesystem::path& path, int dim, bool need_radii, long increment, std::int64_t* increment_steps) {
+Input read_input(const std::filesystem::path& path, int dim, bool need_radii, IncrementChoice increment,
+                 std::int64_t* increment_steps) {
   return parse_input(read_file(path), path.string(), dim, need_radii, increment, increment_steps);
 }
 

@@ -1,7 +1,7 @@
 # Vortex-structures from the HHD: the potential sampled on sections, persistent extrema (vortex
 # centres), 3D vortex lines, and the stage's files. Plain Eigen arrays in, so it needs no HHD structs.
 gh_module(vortices
-  SOURCES sampling.cpp extrema.cpp size.cpp calibration.cpp rotation.cpp lines.cpp io.cpp pipeline.cpp
+  SOURCES sampling.cpp extrema.cpp size.cpp calibration.cpp rotation.cpp coherence.cpp lines.cpp io.cpp pipeline.cpp
   DEPS gh_core Eigen3::Eigen)
 
 # A stage's tests link only its own library (tests/CMakeLists.txt). Two of ours need more: the
