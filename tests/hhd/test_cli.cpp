@@ -262,5 +262,40 @@ TEST(HhdCli, NullSurrogatesForTheCalibratedThreshold) {
             2);
 }
 
+
+// --increment K and K:J read the k-step columns of a snapshot (scenario output.increment_steps):
+// K:J decomposes dx_K − dx_J, and summary.json gives the window's DEM steps from the
+// `# increments` line. Here dx_2 = 3·dx_1, so 2:1 gives twice the 1-step field: v doubles.
+TEST(HhdCli, IncrementWindowsOfASnapshot) {
+  const fs::path dir = scratch("windows");
+  const Eigen::MatrixXd p = jittered_box(3, 10, 0.25, 6) * 0.02;
+  std::string s = "# box 0 0 0 0.02 0.02 0.02\n# eps1 0.01 step 300 time 1e-4\n# increments window 300 steps 1:1 2:2\n"
+                  "x,y,z,r,dx,dy,dz,dx_1,dy_1,dz_1,dx_2,dy_2,dz_2\n";
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    const double y = p(1, i) - 0.01, x = p(0, i) - 0.01;
+    const double d1[3] = {-1e-6 * y, 1e-6 * x, 0.0};
+    for (double v : {p(0, i), p(1, i), p(2, i), 5e-4, 0.0, 0.0, 0.0, d1[0], d1[1], d1[2], 3 * d1[0], 3 * d1[1], 3 * d1[2]}) {
+      append_number(s, v);
+      s += ',';
+    }
+    s.back() = '\n';
+  }
+  write(dir / "snap.csv", s);
+  const std::string in = " --no-virtual --no-paraview --input " + (dir / "snap.csv").string();
+  ASSERT_EQ(run("hhd" + in + " --increment 1 --out " + (dir / "w1").string()), 0);
+  ASSERT_EQ(run("hhd" + in + " --increment 2:1 --out " + (dir / "w21").string()), 0);
+  EXPECT_EQ(read_json(dir / "w1" / "summary.json")["increment_steps"], 1);
+  EXPECT_EQ(read_json(dir / "w21" / "summary.json")["increment_steps"], 1);
+  EXPECT_EQ(read_json(dir / "w21" / "summary.json")["increment"], "dx_2:1");
+  const Eigen::VectorXd v1 = read_csv(dir / "w1" / "nodes.csv", {"vz"}).column("vz");
+  const Eigen::VectorXd v21 = read_csv(dir / "w21" / "nodes.csv", {"vz"}).column("vz");
+  EXPECT_GT(v1.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT((v21 - 2 * v1).cwiseAbs().maxCoeff(), 1e-12 * v1.cwiseAbs().maxCoeff());
+  ASSERT_EQ(run("hhd" + in + " --out " + (dir / "w0").string()), 0);
+  EXPECT_EQ(read_json(dir / "w0" / "summary.json")["increment_steps"], 300);
+  for (const char* bad : {"1:2", "1:1", "0", "3", "2:", "x"})
+    EXPECT_EQ(run("hhd" + in + " --increment " + bad + " --out " + (dir / "bad").string()), 2) << bad;
+}
+
 }  // namespace
 }  // namespace gh::test
