@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Figures of a grainhodge run (PNG and PDF), in the manner of the paper's Figs. 2-5.
 
-usage: report.py RUN_DIR [--analysis DIR] [--out DIR] [--formats png,pdf] [--quiet]
+usage: report.py RUN_DIR [--analysis DIR] [--vortices DIR] [--out DIR] [--formats png,pdf] [--quiet]
 
 Reads (each figure is skipped with a notice when its input is missing):
   RUN_DIR/timeseries.csv                        Fig. 2: phi and eps_v against eps1
@@ -13,6 +13,7 @@ Reads (each figure is skipped with a notice when its input is missing):
   RUN_DIR/vortices/<label>/lines.csv            Fig. 4: 3D vortex lines
   ANALYSIS/precursor.csv, ANALYSIS/summary.json the precursor: vortex centres in the final zone
   ANALYSIS/shear_zone.csv                       inclination and thickness of the zone against eps1
+VORTICES (--vortices; e.g. a field and window of scripts/vortex_study.sh) replaces RUN_DIR/vortices.
 ANALYSIS defaults to RUN_DIR/analysis (written by `grainhodge analyze`), the figures go to
 RUN_DIR/figures. Exit status 2 when RUN_DIR does not exist. Needs python3, numpy, matplotlib
 (Debian: python3-numpy python3-matplotlib).
@@ -32,6 +33,11 @@ import numpy as np  # noqa: E402
 
 QUIET = False
 MM = 1e3  # m -> mm for the axes
+VORTICES = None  # --vortices: the vortex outputs' folder (default RUN_DIR/vortices)
+
+
+def vortices_dir(run_dir):
+    return VORTICES or os.path.join(run_dir, "vortices")
 
 
 def say(message):
@@ -204,7 +210,7 @@ def draw_vz_section(ax, run_dir, path, colorbar=True):
                          rasterized=True)  # a raster in the PDF: small and fast
     if colorbar:
         plt.colorbar(mesh, ax=ax, label=r"vector potential $v_z$ [m$^2$]" if column == "vz" else r"potential $v$ [m$^2$]")
-    extrema = read_table(os.path.join(run_dir, "vortices", label, "extrema.csv"), text_columns=("kind",))
+    extrema = read_table(os.path.join(vortices_dir(run_dir), label, "extrema.csv"), text_columns=("kind",))
     try:
         z_section = float(name[len("section_"):])
     except ValueError:
@@ -232,7 +238,7 @@ def draw_vz_section(ax, run_dir, path, colorbar=True):
 
 
 def figure_5(run_dir, out_dir, formats):
-    sections = sorted(glob.glob(os.path.join(run_dir, "vortices", "eps_*", "maps", "section_*.csv")))
+    sections = sorted(glob.glob(os.path.join(vortices_dir(run_dir), "eps_*", "maps", "section_*.csv")))
     if not sections:
         say("skipping Fig. 5: no vortices/eps_*/maps/section_*.csv (run `grainhodge vortices` first)")
         return
@@ -248,7 +254,7 @@ def figure_5(run_dir, out_dir, formats):
     # decomposed, a column per section (front, mid, rear by default).
     rows = []
     for eps in PAPER_VORTEX_STRAINS:
-        paths = sorted(glob.glob(os.path.join(run_dir, "vortices", "eps_%.4f" % eps, "maps", "section_*.csv")),
+        paths = sorted(glob.glob(os.path.join(vortices_dir(run_dir), "eps_%.4f" % eps, "maps", "section_*.csv")),
                        key=lambda q: float(os.path.splitext(os.path.basename(q))[0][len("section_"):]))
         if paths:
             rows.append(paths)
@@ -265,7 +271,7 @@ def figure_5(run_dir, out_dir, formats):
 
 
 def figure_4(run_dir, out_dir, formats):
-    files = sorted(glob.glob(os.path.join(run_dir, "vortices", "eps_*", "lines.csv")))
+    files = sorted(glob.glob(os.path.join(vortices_dir(run_dir), "eps_*", "lines.csv")))
     if not files:
         say("skipping Fig. 4: no vortices/eps_*/lines.csv")
         return
@@ -335,15 +341,17 @@ def figure_zone(analysis, out_dir, formats):
 
 
 def main():
-    global QUIET
+    global QUIET, VORTICES
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir")
     parser.add_argument("--analysis", help="output of `grainhodge analyze` (default RUN_DIR/analysis)")
     parser.add_argument("--out", help="folder for the figures (default RUN_DIR/figures)")
+    parser.add_argument("--vortices", help="folder of the vortex outputs, <label>/... (default RUN_DIR/vortices)")
     parser.add_argument("--formats", default="png,pdf", help="comma-separated matplotlib formats")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args()
     QUIET = args.quiet
+    VORTICES = args.vortices
     if not os.path.isdir(args.run_dir):
         print("report: error: %s: no such run directory" % args.run_dir, file=sys.stderr)
         return 2

@@ -3,7 +3,8 @@
 # everything else is a sensitivity check): for every snapshot label, increment window and field,
 # `grainhodge hhd` with the null model's surrogates and `grainhodge vortices` with the calibrated
 # threshold, then `grainhodge analyze` for each field and window (its precursor table), and a
-# summary table of counts, expected false vortices and sizes (scripts/vortex_study.py).
+# summary table of counts, expected false vortices and sizes (scripts/vortex_study.py), and the
+# figures of each field and window (Figs. 4, 5 and the precursor, `grainhodge report --vortices`).
 #
 #   bash scripts/vortex_study.sh [RUN_DIR]        (default runs/plane_strain_paper)
 # Environment (defaults: the primary analysis):
@@ -14,7 +15,7 @@
 #   COHERENCE  1 (default): for a window of k steps, also the k steps before it (`--increment 2k:k`,
 #            which needs 2k in output.increment_steps) and the share of vortices found again there
 #            against a position-shuffled null (`vortices --compare`); 0: not
-# Results go to RUN_DIR/study/<field>_w<window>/{hhd,vortices,analysis}/ and RUN_DIR/study/summary.md.
+# Results go to RUN_DIR/study/<field>_w<window>/{hhd,vortices,analysis,figures}/ and RUN_DIR/study/summary.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 GH=${GH:-build/apps/grainhodge/grainhodge}
@@ -50,6 +51,7 @@ for field in $FIELDS; do
       rm -f "$dir/hhd/$label/cells.csv" "$dir/hhd/$label/nodes.csv" "$dir/hhd/$label/null.csv"  # GBs at the paper's padding
     done
     gh --quiet analyze "$RUN" --vortices "$dir/vortices" --out "$dir/analysis"
+    gh --quiet report "$RUN" --vortices "$dir/vortices" --analysis "$dir/analysis" --out "$dir/figures"
   done
 done
 /usr/bin/python3 scripts/vortex_study.py "$RUN/study" > "$RUN/study/summary.md"

@@ -13,6 +13,7 @@ namespace {
 struct ReportArgs {
   std::string run_dir;
   std::string analysis_dir;  // empty: RUN_DIR/analysis
+  std::string vortices_dir;  // empty: RUN_DIR/vortices
   std::string out_dir;       // empty: RUN_DIR/figures
   std::string python = "/usr/bin/python3";
 };
@@ -23,6 +24,7 @@ void add_report(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("RUN_DIR", args->run_dir, "run directory")->required();
   cmd->add_option("--analysis", args->analysis_dir, "output of `grainhodge analyze` (default RUN_DIR/analysis)");
   cmd->add_option("--out", args->out_dir, "folder for the figures (default RUN_DIR/figures)");
+  cmd->add_option("--vortices", args->vortices_dir, "folder of the vortex outputs (default RUN_DIR/vortices)");
   cmd->add_option("--python", args->python, "Python interpreter with numpy and matplotlib (default /usr/bin/python3)");
   cmd->callback([args, &global] {
     std::error_code ec;
@@ -38,6 +40,7 @@ void add_report(CLI::App& app, gh::cli::Global& global) {
     std::vector<std::string> argv = {script->string(), args->run_dir};
     if (!args->analysis_dir.empty()) argv.insert(argv.end(), {"--analysis", args->analysis_dir});
     if (!args->out_dir.empty()) argv.insert(argv.end(), {"--out", args->out_dir});
+    if (!args->vortices_dir.empty()) argv.insert(argv.end(), {"--vortices", args->vortices_dir});
     if (global.quiet) argv.push_back("--quiet");
     const int status = gh::analysis::run_program(args->python, argv);
     if (status == 127) throw gh::RuntimeFailure("cannot run " + args->python + " " + script->string());

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <numbers>
 
+#include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
 #include "synthetic_run.hpp"
@@ -131,6 +132,28 @@ TEST_F(AnalyzeCli, VortexKindSelectsTheExtrema) {
   EXPECT_EQ(p.column("vortices")(0), 5.0);
   EXPECT_EQ(p.column("vortices_inside")(0), 4.0);
   EXPECT_NE(run_command(std::string(GH_CLI_PATH) + " analyze " + kRun.string() + " --vortex-kind clockwise", log), 0);
+}
+
+// --vortices reads the extrema from another folder (a field and window of the vortex study): the
+// run's own vortices/ moved there gives the same precursor table; an empty folder gives none.
+TEST_F(AnalyzeCli, VorticesFromAnotherFolder) {
+  ASSERT_EQ(status_, 0) << output_;
+  const fs::path moved = kRun / "study_vortices";
+  fs::copy(kRun / "vortices", moved, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  std::string log;
+  ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + kRun.string() + " --vortices " + moved.string() +
+                            " --out " + (kRun / "from_moved").string(),
+                        log),
+            0)
+      << log;
+  EXPECT_EQ(gh::read_file(kRun / "from_moved" / "precursor.csv"), gh::read_file(kRun / "analysis" / "precursor.csv"));
+  fs::create_directories(kRun / "no_vortices");
+  ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + kRun.string() + " --vortices " +
+                            (kRun / "no_vortices").string() + " --out " + (kRun / "from_empty").string(),
+                        log),
+            0)
+      << log;
+  EXPECT_EQ(gh::read_csv(kRun / "from_empty" / "precursor.csv").column("has_vortices").sum(), 0.0);
 }
 
 TEST_F(AnalyzeCli, BadInputExitsWithCodeTwoNamingTheFile) {
