@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
   app.parse_complete_callback([&] {
     if (global.threads > 0) omp_set_num_threads(global.threads);
   });
+  // Global options are accepted after the subcommand too (`grainhodge run --out demo --threads 1`):
+  // subcommands inherit fallthrough, so an option they do not know goes to the main app.
+  app.fallthrough();
   auto& entries = gh::cli::registry();
   std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.order < b.order; });
   for (auto& e : entries) e.add(app, global);
