@@ -10,6 +10,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "core/units.hpp"
 #include "vortices/io.hpp"
 
 namespace gh::analysis {
@@ -19,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::Vector2d;
 
-constexpr double kDeg = 180.0 / std::numbers::pi;
+// radians → degrees: gh::kDegreesPerRadian (core/units.hpp)
 
 // What later steps need of one snapshot once its spheres are gone.
 struct SnapshotResult {
@@ -50,7 +51,7 @@ void write_maps(const fs::path& dir, const SnapshotResult& r) {
         "cell " + std::to_string(m.cell_size) + " m, step " + std::to_string(m.grid.dx) + " m, slice z " +
             std::to_string(m.slice_z0) + " .. " + std::to_string(m.slice_z1) + " m"};
   };
-  write_map(dir / (r.label + "_rotation.csv"), m.grid, m.rotation, kDeg,
+  write_map(dir / (r.label + "_rotation.csv"), m.grid, m.rotation, kDegreesPerRadian,
             comments("mean resultant cumulative rotation omega [deg], volume-weighted"));
   write_map(dir / (r.label + "_void_ratio.csv"), m.grid, m.void_ratio, 1.0,
             comments("void ratio e [-], exact solid volume in each cell"));
@@ -108,12 +109,12 @@ void write_shear_zones(const fs::path& path, const std::vector<SnapshotResult>& 
     const auto e = zone_means(z, r.maps.grid, r.maps.void_ratio);
     auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
     if (!z.found) {
-      w.row({r.eps1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, finite(rot.outside) * kDeg, 0, finite(e.outside)});
+      w.row({r.eps1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, finite(rot.outside) * kDegreesPerRadian, 0, finite(e.outside)});
       continue;
     }
-    w.row({r.eps1, 1, z.centre.x(), z.centre.y(), z.angle * kDeg, std::abs(z.angle) * kDeg, z.thickness,
-           z.thickness_truncated ? 1.0 : 0.0, z.peak * kDeg, z.background * kDeg, z.contrast, z.start.x(),
-           z.start.y(), z.end.x(), z.end.y(), finite(rot.inside) * kDeg, finite(rot.outside) * kDeg,
+    w.row({r.eps1, 1, z.centre.x(), z.centre.y(), z.angle * kDegreesPerRadian, std::abs(z.angle) * kDegreesPerRadian, z.thickness,
+           z.thickness_truncated ? 1.0 : 0.0, z.peak * kDegreesPerRadian, z.background * kDegreesPerRadian, z.contrast, z.start.x(),
+           z.start.y(), z.end.x(), z.end.y(), finite(rot.inside) * kDegreesPerRadian, finite(rot.outside) * kDegreesPerRadian,
            finite(e.inside), finite(e.outside)});
   }
   w.write(path);
@@ -135,7 +136,7 @@ Json zone_json(const ShearZone& z, double eps1) {
   return Json{{"eps1", eps1},
               {"found", true},
               {"centre_m", {z.centre.x(), z.centre.y()}},
-              {"angle_deg", z.angle * kDeg},
+              {"angle_deg", z.angle * kDegreesPerRadian},
               {"thickness_m", z.thickness},
               {"thickness_truncated", z.thickness_truncated},
               {"contrast", z.contrast}};
@@ -180,11 +181,11 @@ void write_precursor_table(const fs::path& path, const std::vector<SnapshotResul
   auto flag = [](bool b) { return b ? 1.0 : 0.0; };
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const PrecursorRow& p = rows[k];
-    w.row({results[k].eps1, flag(p.rotation.matches), p.rotation.angle_difference * kDeg, p.rotation.offset,
-           flag(p.void_ratio.matches), p.void_ratio.angle_difference * kDeg, p.void_ratio.offset,
+    w.row({results[k].eps1, flag(p.rotation.matches), p.rotation.angle_difference * kDegreesPerRadian, p.rotation.offset,
+           flag(p.void_ratio.matches), p.void_ratio.angle_difference * kDegreesPerRadian, p.void_ratio.offset,
            flag(p.has_vortices), static_cast<double>(p.share.total), static_cast<double>(p.share.inside),
            p.share.fraction, p.share.area_share, p.share.enrichment, p.share.p_value, flag(p.vortex.matches),
-           p.vortex.angle_difference * kDeg, p.vortex.offset});
+           p.vortex.angle_difference * kDegreesPerRadian, p.vortex.offset});
   }
   w.write(path);
 }
@@ -210,7 +211,7 @@ Json precursor(const fs::path& path, const std::vector<SnapshotResult>& results,
                 {"void_ratio", eps_or_null(results, earliest_persistent(by_void))}}},
               {"vortex_data", any_vortices},
               {"criteria",
-               {{"max_angle_difference_deg", o.match.max_angle_difference * kDeg},
+               {{"max_angle_difference_deg", o.match.max_angle_difference * kDegreesPerRadian},
                 {"min_contrast", o.match.min_contrast},
                 {"max_offset", "half the final thickness"},
                 {"persistence", "matches at that snapshot and at every later one with data"}}}};
@@ -237,7 +238,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
     write_maps(out_dir / "maps", r);
     if (o.progress)
       o.progress("analyze: " + r.label + ": band " +
-                 (r.rotation_zone.found ? std::to_string(r.rotation_zone.angle * kDeg) + " deg, " +
+                 (r.rotation_zone.found ? std::to_string(r.rotation_zone.angle * kDegreesPerRadian) + " deg, " +
                                               std::to_string(r.rotation_zone.thickness * 1e3) + " mm"
                                         : std::string("not found")) +
                  (r.vortices ? ", " + std::to_string(r.vortices->size()) + " vortex centres" : ""));

@@ -8,6 +8,7 @@
 #include "core/config.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "core/units.hpp"
 
 namespace gh::scenario {
 
@@ -22,7 +23,7 @@ std::string strain_label(double eps) {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+// degrees → radians: gh::kRadiansPerDegree (core/units.hpp)
 
 // The checks that do not depend on how the scenario was written down; messages go to `problem`.
 template <class Problem>
@@ -112,7 +113,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   dem::Material& m = s.material;
   m.young = mat.number("young", m.young, Range::positive());
   m.stiffness_ratio = mat.number("stiffness_ratio", m.stiffness_ratio, Range::positive());
-  m.friction_angle = mat.number("friction_angle_deg", m.friction_angle / kDeg, Range::half_open(0.0, 90.0)) * kDeg;
+  m.friction_angle = mat.number("friction_angle_deg", m.friction_angle / kRadiansPerDegree, Range::half_open(0.0, 90.0)) * kRadiansPerDegree;
   m.rolling_stiffness = mat.number("rolling_stiffness", m.rolling_stiffness, Range::non_negative());
   m.rolling_limit = mat.number("rolling_limit", m.rolling_limit, Range::non_negative());
   m.density = mat.number("density", m.density, Range::positive());
