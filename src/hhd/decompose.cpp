@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -422,11 +423,23 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
     const auto t_extra = Clock::now();
     DirichletSolver& potential = *systems[potential_system].solver;
     r.extra_potential.resize(extra.count, mesh.node_count());
-    for (int k = 0; k < extra.count; ++k) {
+    // Field k + 1 and its right-hand side are made on a thread of their own while field k's
+    // potential is solved (one solve at a time, and hypre's solve is serial here): measured at the
+    // paper's padding, the loop kept one of two cores busy. That thread runs one OpenMP thread, so
+    // the surrogates do not depend on the thread count.
+    auto prepare = [&](int k) -> Eigen::VectorXd {
+#ifdef _OPENMP
+      omp_set_num_threads(1);
+#endif
       const Eigen::MatrixXd field = extra.cell_field(k);
       if (field.rows() != d || field.cols() != mesh.cell_count() || !field.allFinite())
         throw InputError("decompose_field: further field " + std::to_string(k) + " must be finite, dim × cells");
-      const Eigen::VectorXd rhs = weak_curl_rhs(mesh, geo, field).row(d == 2 ? 0 : 2).transpose();
+      return weak_curl_rhs(mesh, geo, field).row(d == 2 ? 0 : 2).transpose();
+    };
+    std::future<Eigen::VectorXd> next = std::async(std::launch::async, prepare, 0);
+    for (int k = 0; k < extra.count; ++k) {
+      const Eigen::VectorXd rhs = next.get();
+      if (k + 1 < extra.count) next = std::async(std::launch::async, prepare, k + 1);
       SolveReport rep;
       r.extra_potential.row(k) = potential.solve(rhs, d == 2 ? "psi (null)" : "v_z (null)", &rep).transpose();
       if (k == 0) r.solves.push_back(rep);  // one as a sample; all share the set-up
