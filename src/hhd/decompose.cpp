@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
-#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -421,29 +420,73 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
   }
   if (extra.count > 0) {
     const auto t_extra = Clock::now();
-    DirichletSolver& potential = *systems[potential_system].solver;
     r.extra_potential.resize(extra.count, mesh.node_count());
-    // Field k + 1 and its right-hand side are made on a thread of their own while field k's
-    // potential is solved (one solve at a time, and hypre's solve is serial here): measured at the
-    // paper's padding, the loop kept one of two cores busy. That thread runs one OpenMP thread, so
-    // the surrogates do not depend on the thread count.
-    auto prepare = [&](int k) -> Eigen::VectorXd {
+    // Two solvers for the potential's system, the second set up now (under the library lock, as
+    // the first): field k goes to solver k mod 2 and, where there are two threads, the two halves
+    // run side by side, each making its fields and right-hand sides with one OpenMP thread (a
+    // solve is serial here: one field after the other kept one of two cores busy). The assignment
+    // does not depend on the thread count, so neither do the results.
+    std::array<DirichletSolver*, 2> solvers = {systems[potential_system].solver.get(), nullptr};
+    std::unique_ptr<DirichletSolver> second;
+    if (extra.count > 1) {
+      second = std::make_unique<DirichletSolver>(L, systems[potential_system].fixed, d, solver);
+      solvers[1] = second.get();
+    }
+    std::array<SolveReport, 2> sample;
+    auto run_half = [&](int half) {
 #ifdef _OPENMP
       omp_set_num_threads(1);
 #endif
-      const Eigen::MatrixXd field = extra.cell_field(k);
-      if (field.rows() != d || field.cols() != mesh.cell_count() || !field.allFinite())
-        throw InputError("decompose_field: further field " + std::to_string(k) + " must be finite, dim × cells");
-      return weak_curl_rhs(mesh, geo, field).row(d == 2 ? 0 : 2).transpose();
+      for (int k = half; k < extra.count; k += 2) {
+        const Eigen::MatrixXd field = extra.cell_field(k);
+        if (field.rows() != d || field.cols() != mesh.cell_count() || !field.allFinite())
+          throw InputError("decompose_field: further field " + std::to_string(k) + " must be finite, dim × cells");
+        const Eigen::VectorXd rhs = weak_curl_rhs(mesh, geo, field).row(d == 2 ? 0 : 2).transpose();
+        SolveReport rep;
+        r.extra_potential.row(k) = solvers[static_cast<std::size_t>(half)]->solve(rhs, d == 2 ? "psi (null)" : "v_z (null)", &rep).transpose();
+        if (k == half) sample[static_cast<std::size_t>(half)] = rep;
+      }
     };
-    std::future<Eigen::VectorXd> next = std::async(std::launch::async, prepare, 0);
-    for (int k = 0; k < extra.count; ++k) {
-      const Eigen::VectorXd rhs = next.get();
-      if (k + 1 < extra.count) next = std::async(std::launch::async, prepare, k + 1);
-      SolveReport rep;
-      r.extra_potential.row(k) = potential.solve(rhs, d == 2 ? "psi (null)" : "v_z (null)", &rep).transpose();
-      if (k == 0) r.solves.push_back(rep);  // one as a sample; all share the set-up
+    int threads = 1;
+#ifdef _OPENMP
+    threads = omp_get_max_threads();
+#endif
+    if (extra.count > 1 && threads > 1) {
+      std::exception_ptr error;
+      std::thread other([&] {
+        try {
+          run_half(1);
+        } catch (...) {
+          error = std::current_exception();
+        }
+      });
+      {
+#ifdef _OPENMP
+        const int saved = omp_get_max_threads();
+#endif
+        try {
+          run_half(0);
+        } catch (...) {
+          other.join();
+          throw;
+        }
+#ifdef _OPENMP
+        omp_set_num_threads(saved);
+#endif
+      }
+      other.join();
+      if (error) std::rethrow_exception(error);
+    } else {
+#ifdef _OPENMP
+      const int saved = omp_get_max_threads();
+#endif
+      run_half(0);
+      if (extra.count > 1) run_half(1);
+#ifdef _OPENMP
+      omp_set_num_threads(saved);
+#endif
     }
+    r.solves.push_back(sample[0]);  // one as a sample; the others share its set-up
     interpolate_hidden(mesh, r.extra_potential);
     r.seconds["null"] = since(t_extra);
   }
