@@ -15,7 +15,7 @@ namespace gh::vortices {
 
 namespace {
 
-// The threshold of each section: from the surrogates. maps of that section (calibration.hpp), or the
+// The threshold of each section: from the surrogates' maps of that section (calibration.hpp), or the
 // range fraction. `surrogate_maps[k][s]` is surrogate k's map of section s.
 std::vector<double> section_thresholds(const std::vector<GridMap>& maps, const std::vector<std::vector<GridMap>>& surrogate_maps,
                                        const VortexAnalysis& a, std::vector<NullThreshold>* null) {
