@@ -451,41 +451,28 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
 #ifdef _OPENMP
     threads = omp_get_max_threads();
 #endif
-    if (extra.count > 1 && threads > 1) {
-      std::exception_ptr error;
-      std::thread other([&] {
+    std::array<std::exception_ptr, 2> errors;  // of the even and the odd half
+    std::thread other;                         // the odd half, where there are two threads
+    if (threads > 1 && extra.count > 1)
+      other = std::thread([&] {
         try {
           run_half(1);
         } catch (...) {
-          error = std::current_exception();
+          errors[1] = std::current_exception();
         }
       });
-      {
-#ifdef _OPENMP
-        const int saved = omp_get_max_threads();
-#endif
-        try {
-          run_half(0);
-        } catch (...) {
-          other.join();
-          throw;
-        }
-#ifdef _OPENMP
-        omp_set_num_threads(saved);
-#endif
-      }
-      other.join();
-      if (error) std::rethrow_exception(error);
-    } else {
-#ifdef _OPENMP
-      const int saved = omp_get_max_threads();
-#endif
+    try {
       run_half(0);
-      if (extra.count > 1) run_half(1);
-#ifdef _OPENMP
-      omp_set_num_threads(saved);
-#endif
+      if (!other.joinable()) run_half(1);
+    } catch (...) {
+      errors[0] = std::current_exception();
     }
+    if (other.joinable()) other.join();
+#ifdef _OPENMP
+    omp_set_num_threads(threads);  // run_half set this thread's count to 1
+#endif
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
     r.solves.push_back(sample[0]);  // one as a sample; the others share its set-up
     interpolate_hidden(mesh, r.extra_potential);
     r.seconds["null"] = since(t_extra);

@@ -41,8 +41,8 @@ Input parse_input(std::string_view text, const std::string& source, int dim, boo
     if (increment.until > 0) in.displacement.row(a) -= t.column(until[a]).transpose();
   }
   if (increment_steps) {
-    // `# increments window <n> steps <k>:<n_k> ...`: the actual steps of the chosen increment.
-    // The actual steps of window k (0: the strain window) from the comment line; 0 if not given.
+    // The actual steps of window k (0: the strain window) from the line
+    // `# increments window <n> steps <k>:<n_k> ...`; 0 if not given.
     auto steps_of = [&](long k) -> std::int64_t {
       for (const std::string& c : t.comments) {
         const auto words = split_words(c);
