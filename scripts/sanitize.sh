@@ -21,7 +21,7 @@ cd "$(dirname "$0")/.."
 jobs="${JOBS:-$(nproc)}"
 build="${BUILD_DIR:-build-asan}"
 
-cmake -S . -B "$build" -G Ninja -DGH_SANITIZE=ON -DGH_BUILD_BENCH=OFF \
+cmake -S . -B "$build" -G Ninja -DGH_SANITIZE=ON -DGH_BUILD_BENCH=OFF -DGH_TEST_TIMEOUT_SCALE=20 \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g"
 cmake --build "$build" -j"$jobs"
 
@@ -29,5 +29,5 @@ export ASAN_OPTIONS="detect_leaks=1:fast_unwind_on_malloc=0:abort_on_error=1:str
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 start=$(date +%s)
-ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 3000 "$@"
+ctest --test-dir "$build" --output-on-failure -j"$jobs" "$@"
 echo "sanitize.sh: suite clean under ASan+UBSan in $(( $(date +%s) - start )) s"

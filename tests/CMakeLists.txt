@@ -4,6 +4,16 @@ include(GoogleTest)
 # One test program per file tests/<stage>/test_<name>.cpp, so a stage's tests build and run alone
 # (`ctest -L <stage>`). A stage's tests link only that stage's library (and what it depends on);
 # tests in a folder that is not a stage (e.g. tests/cli) link the whole library.
+# target=gtest filter of its slow tests (measured: docs/reliability.md, "Test labels").
+set(gh_slow_tests
+    "vortices_test_calibrated=CalibratedDetection.*"
+    "cli_test_quickstart=*"
+    "reliability_test_reader_robustness=ReaderRobustness.RandomCorruptionsOfValidFiles"
+    "analysis_test_report_cli=ReportCli.DrawsEveryFigureOfASyntheticRun")
+
+set(gh_test_properties "")
+# Timeouts scale for slower builds (sanitizers: scripts/sanitize.sh sets 20).
+set(GH_TEST_TIMEOUT_SCALE 1 CACHE STRING "multiplier of the per-test timeouts (180 s fast, 1200 s slow)")
 file(GLOB_RECURSE gh_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 foreach(src ${gh_test_sources})
   get_filename_component(stage ${src} DIRECTORY)
@@ -19,9 +29,42 @@ foreach(src ${gh_test_sources})
   target_compile_definitions(${target} PRIVATE
     GH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GH_CLI_PATH="$<TARGET_FILE:grainhodge_cli>")
-  gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS ${stage}
-                       # ctest -j2 already fills the 2 cores: one OpenMP thread per test unless a
-                       # test asks for more, else spinning threads oversubscribe the CPU.
-                       ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
+  # Labels fast / slow (`ctest -L fast`: under two minutes on 2 cores) and a timeout per test, so
+  # a test that hangs fails. The slow ones (10 s or more on one core) are named in gh_slow_tests.
+  set(slow_filter "")
+  foreach(entry ${gh_slow_tests})
+    string(REPLACE "=" ";" entry "${entry}")
+    list(GET entry 0 entry_target)
+    list(GET entry 1 entry_filter)
+    if(entry_target STREQUAL target)
+      set(slow_filter "${entry_filter}")
+    endif()
+  endforeach()
+  if(slow_filter)
+    gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60 TEST_FILTER "${slow_filter}"
+                         TEST_LIST ${target}_slow)
+    gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow_filter}"
+                         TEST_LIST ${target}_fast)
+  else()
+    gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60 TEST_LIST ${target}_fast)
+  endif()
+  # The properties are set by a script that ctest reads after the discovered tests: list values
+  # (two labels, two variables) cannot pass through gtest_discover_tests' PROPERTIES. ctest -j2
+  # already fills the 2 cores: one OpenMP thread per test unless a test asks for more, else spinning
+  # threads oversubscribe the CPU.
+  foreach(speed fast slow)
+    if(speed STREQUAL "fast")
+      math(EXPR timeout "180 * ${GH_TEST_TIMEOUT_SCALE}")
+    else()
+      math(EXPR timeout "1200 * ${GH_TEST_TIMEOUT_SCALE}")
+    endif()
+    string(APPEND gh_test_properties
+           "foreach(name IN LISTS ${target}_${speed})\n"
+           "  set_tests_properties(\"\${name}\" PROPERTIES LABELS \"${stage};${speed}\" TIMEOUT ${timeout}\n"
+           "                       ENVIRONMENT \"OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive\")\n"
+           "endforeach()\n")
+  endforeach()
 endforeach()
+
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake "${gh_test_properties}")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake)

@@ -121,6 +121,7 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
                         {"local_sigma_m", result.local_sigma},
                         {"null", options.null_count},
                         {"null_seed", options.null_seed},
+                        {"null_tolerance", options.solver.null_tolerance},
                         {"cells", args.all_cells ? std::string("all") : args.cells},
                         {"solver", args.solver},
                         {"tolerance", options.solver.tolerance},
@@ -177,6 +178,9 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
                   "mesh and solvers; their potentials go to null.csv, for the calibrated threshold of `vortices`")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--null-seed", args->options.null_seed, "seed of the first surrogate (surrogate k: seed + k)")->capture_default_str();
+  cmd->add_option("--null-tolerance", args->options.solver.null_tolerance,
+                  "AMG-PCG relative residual of the surrogates' solves (they only set a threshold)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--solver", args->solver, "auto, direct (CHOLMOD) or amg (hypre BoomerAMG-PCG)")
       ->check(CLI::IsMember({"auto", "direct", "amg"}))->capture_default_str();
   cmd->add_option("--tolerance", args->options.solver.tolerance, "AMG-PCG relative residual")

@@ -66,14 +66,14 @@ gh::specimen::SpecimenParams read_params(gh::Config& cfg) {
 
   auto c = cfg.section("compaction");
   auto& cp = p.compaction;
-  cp.loose_solid_fraction = c.number("loose_solid_fraction", cp.loose_solid_fraction, {0.0, 0.4, true, false});
+  cp.loose_solid_fraction = c.number("loose_solid_fraction", cp.loose_solid_fraction, gh::Range::open_closed(0.0, 0.4));
   cp.initial_friction = c.number("initial_friction_deg", cp.initial_friction / deg, gh::Range::half_open(0.0, 90.0)) * deg;
-  cp.friction_factor = c.number("friction_factor", cp.friction_factor, {0.0, 1.0, true, true});
+  cp.friction_factor = c.number("friction_factor", cp.friction_factor, gh::Range::open(0.0, 1.0));
   cp.min_friction = c.number("min_friction_deg", cp.min_friction / deg, gh::Range::non_negative()) * deg;
   cp.strain_rate = c.number("strain_rate", cp.strain_rate, gh::Range::positive());
   cp.damping = c.number("damping", cp.damping, gh::Range::half_open(0.0, 1.0));
-  cp.servo_gain = c.number("servo_gain", cp.servo_gain, {0.0, 1.0, true, false});
-  cp.time_step_factor = c.number("time_step_factor", cp.time_step_factor, {0.0, 1.0, true, false});
+  cp.servo_gain = c.number("servo_gain", cp.servo_gain, gh::Range::open_closed(0.0, 1.0));
+  cp.time_step_factor = c.number("time_step_factor", cp.time_step_factor, gh::Range::open_closed(0.0, 1.0));
   cp.density_scaling = c.boolean("density_scaling", cp.density_scaling);
   cp.e0_tolerance = c.number("e0_tolerance", cp.e0_tolerance, gh::Range::positive());
   cp.stress_tolerance = c.number("stress_tolerance", cp.stress_tolerance, gh::Range::positive());

@@ -32,6 +32,8 @@ struct Range {
   static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
   static Range closed(double a, double b) { return {a, b, false, false}; }
   static Range half_open(double a, double b) { return {a, b, false, true}; }  // [a, b)
+  static Range open_closed(double a, double b) { return {a, b, true, false}; }  // (a, b]
+  static Range open(double a, double b) { return {a, b, true, true}; }  // (a, b)
   bool contains(double v) const;
   std::string describe() const;
 };

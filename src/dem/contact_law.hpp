@@ -10,6 +10,7 @@
 
 #include "core/geometry.hpp"
 #include "dem/material.hpp"
+#include "dem/wall.hpp"
 
 namespace gh::dem {
 
@@ -31,6 +32,17 @@ struct ContactGeometry {
   g.overlap = rsum - dist;
   g.branch_a = ra - 0.5 * g.overlap;
   g.branch_b = rb - 0.5 * g.overlap;
+  return true;
+}
+
+// A sphere (B) on a wall (A): n = the wall's normal (wall → sphere), U = R − distance to the plane,
+// c_B = −(R − U/2)·n (branch_a is unused: the wall has no centre). Returns false if not touching.
+[[gnu::always_inline]] inline bool sphere_wall_geometry(const Wall& wall, const Vec3& x, double r, ContactGeometry& g) {
+  g.overlap = r - wall.side * (x[wall.axis] - wall.position);
+  if (g.overlap <= 0.0) return false;
+  g.normal = wall.normal();
+  g.branch_a = 0.0;
+  g.branch_b = r - 0.5 * g.overlap;
   return true;
 }
 
@@ -93,18 +105,16 @@ struct LawDissipation {
   double rolling = 0.0;   // moment limit: |M_limit|·(|M_trial| − |M_limit|)/K_r [J]
 };
 
-// Eqs. 1, 2, 4, 5, 7. `rel_velocity` is the velocity of B's contact point relative to A's,
-// `rel_spin` = ω_B − ω_A (both at t − dt/2, so ·dt they are exactly the last step's increments).
-// Updates shear and moment (on B) and returns the normal force magnitude K_n·U.
-[[gnu::always_inline]] inline double apply_contact_law(const ContactPhysics& p, const ContactGeometry& g, const Vec3& rel_velocity,
-                                const Vec3& rel_spin, double dt, bool twisting, Vec3& shear, Vec3& moment,
-                                LawDissipation& diss) {
-  const Vec3& n = g.normal;
-  const double fn = p.kn * g.overlap;  // eq. 1; no tension: fn > 0 whenever spheres overlap
-  // Eq. 2: ΔF_s = K_s·ΔX_s, ΔX_s the tangential relative displacement of B, opposed by the force on B.
+// Eq. 1: F_n = K_n·U; no tension: F_n > 0 whenever the bodies overlap.
+[[gnu::always_inline]] inline double normal_force(const ContactPhysics& p, const ContactGeometry& g) { return p.kn * g.overlap; }
+
+// Eqs. 2 and 4: the tangential spring. ΔF_s = K_s·ΔX_s, ΔX_s the tangential relative displacement
+// of B over the step (`rel_velocity`·dt without its normal part), opposed by the force on B; then
+// the Coulomb limit |F_s| ≤ tan μ·F_n, the trial force scaled back onto the cone.
+[[gnu::always_inline]] inline void shear_spring(const ContactPhysics& p, const Vec3& n, double fn, const Vec3& rel_velocity,
+                                                double dt, Vec3& shear, LawDissipation& diss) {
   const Vec3 dxs = (rel_velocity - rel_velocity.dot(n) * n) * dt;
   shear -= p.ks * dxs;
-  // Eq. 4: Coulomb limit, trial force scaled back onto the cone.
   const double fs_max = fn * p.tan_friction;
   const double fs2 = shear.squaredNorm();
   if (fs2 > fs_max * fs_max) {
@@ -112,9 +122,30 @@ struct LawDissipation {
     diss.friction += fs_max * (fs - fs_max) / p.ks;
     shear *= fs_max / fs;
   }
+}
+
+// The law's options that change the per-contact arithmetic, as compile-time parameters: the engine
+// instantiates its step once per combination (Engine::step picks it once per step), so a variant
+// of the law costs no branch in the contact loop. A new option (a rolling-limit radius, another
+// contact kinematics) is a new parameter here and a case in Engine::step.
+template <bool Twisting>
+struct LawOptions {
+  static constexpr bool twisting = Twisting;  // Material::twisting: the moment spring resists twist about n too
+};
+
+// Eqs. 1, 2, 4, 5, 7 for a sphere pair. `rel_velocity` is the velocity of B's contact point
+// relative to A's, `rel_spin` = ω_B − ω_A (both at t − dt/2, so ·dt they are exactly the last
+// step's increments). Updates shear and moment (on B) and returns the normal force magnitude K_n·U.
+template <class Law>
+[[gnu::always_inline]] inline double apply_contact_law(const ContactPhysics& p, const ContactGeometry& g, const Vec3& rel_velocity,
+                                                       const Vec3& rel_spin, double dt, Vec3& shear, Vec3& moment,
+                                                       LawDissipation& diss) {
+  const Vec3& n = g.normal;
+  const double fn = normal_force(p, g);
+  shear_spring(p, n, fn, rel_velocity, dt, shear, diss);
   // Eq. 5: ΔM = K_r·Δω, resisting B's rotation relative to A.
   Vec3 dtheta = rel_spin * dt;
-  if (!twisting) dtheta -= dtheta.dot(n) * n;
+  if constexpr (!Law::twisting) dtheta -= dtheta.dot(n) * n;
   moment -= p.kr * dtheta;
   // Eq. 7: moment limit.
   const double m_max = p.moment_arm * fn;
@@ -125,6 +156,21 @@ struct LawDissipation {
     moment *= m_max / mm;
   }
   return fn;
+}
+
+// The same law for a sphere (B) on a rigid wall (A), the R_A → ∞ limit (normal_force and
+// shear_spring as for pairs; the engine's wall loop applies them): K_n = 2·E_c·R (eq. 3),
+// K_s = ν_c·K_n, the wall's own friction angle, and no moment (K_r of eq. 6 diverges with R_A: a
+// wall takes no rolling resistance). The overlap is along the wall's normal n (wall → sphere);
+// the sphere's branch is c = −(R − U/2)·n.
+inline ContactPhysics sphere_wall_physics(const WallMaterial& m, double r) {
+  ContactPhysics p;
+  p.kn = wall_normal_stiffness(m.young, r);
+  p.ks = m.stiffness_ratio * p.kn;
+  p.kr = 0.0;
+  p.tan_friction = m.friction_angle > 0.0 ? std::tan(m.friction_angle) : 0.0;  // no tan() for the paper's walls
+  p.moment_arm = 0.0;
+  return p;
 }
 
 }  // namespace gh::dem

@@ -11,8 +11,20 @@ namespace gh::dem {
 
 namespace {
 
+inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
+
+// Eq. 8 on one 3-vector: f_k − α·sgn(v_k)·|f_k| with v the velocity predicted at time t.
+// Returns the damped force; adds α·|f_k|·sgn(v_k)·v̄_k·dt to `dissipated` via the caller.
+inline Vec3 cundall_damp(const Vec3& f, const Vec3& v_predicted, double alpha) {
+  Vec3 out;
+  for (int k = 0; k < 3; ++k) out[k] = f[k] - alpha * sign(v_predicted[k]) * std::abs(f[k]);
+  return out;
+}
+
+}  // namespace
+
 // Per-thread accumulators, padded to a cache line so threads do not share one.
-struct alignas(64) ThreadSums {
+struct alignas(64) Engine::ThreadSums {
   double friction = 0, rolling = 0, opening = 0;
   double elastic_normal = 0, elastic_shear = 0, elastic_rolling = 0;
   double kinetic_t = 0, kinetic_r = 0, damping = 0, gravity = 0, driven = 0;
@@ -27,17 +39,11 @@ struct alignas(64) ThreadSums {
   }
 };
 
-inline double sign(double v) { return (v > 0.0) - (v < 0.0); }
-
-// Eq. 8 on one 3-vector: f_k − α·sgn(v_k)·|f_k| with v the velocity predicted at time t.
-// Returns the damped force; adds α·|f_k|·sgn(v_k)·v̄_k·dt to `dissipated` via the caller.
-inline Vec3 cundall_damp(const Vec3& f, const Vec3& v_predicted, double alpha) {
-  Vec3 out;
-  for (int k = 0; k < 3; ++k) out[k] = f[k] - alpha * sign(v_predicted[k]) * std::abs(f[k]);
-  return out;
-}
-
-}  // namespace
+// Each thread's share of each wall's load, slot t·walls + w (summed in thread order).
+struct Engine::WallLoads {
+  std::vector<Vec3> force, moment;
+  std::vector<double> stiffness;
+};
 
 double p_wave_time_step(const Spheres& s, const Material& m) {
   if (s.size() == 0) throw std::invalid_argument("p_wave_time_step: no spheres");
@@ -247,19 +253,67 @@ void Engine::update_neighbours() {
     }
 }
 
-void Engine::step() {
-  if (p_.track_energy)
-    step_impl<true>();
-  else
-    step_impl<false>();
+// After the forces and the integration: the threads' sums and wall loads reduced in thread order
+// (deterministic for a given thread count), the energy bookkeeping, the walls' motion, the clock and
+// the neighbour lists.
+template <bool TrackEnergy>
+void Engine::finish_step(const std::vector<ThreadSums>& sums, const WallLoads& loads) {
+  const int nthreads = threads_;
+  const std::size_t nw = walls_.size();
+  ThreadSums total;
+  for (const auto& a : sums) total += a;
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    Wall& wall = walls_[wi];
+    wall.force.setZero();
+    wall.moment.setZero();
+    wall.stiffness = 0.0;
+    for (int t = 0; t < nthreads; ++t) {
+      wall.force += loads.force[static_cast<std::size_t>(t) * nw + wi];
+      wall.moment += loads.moment[static_cast<std::size_t>(t) * nw + wi];
+      wall.stiffness += loads.stiffness[static_cast<std::size_t>(t) * nw + wi];
+    }
+    wall.normal_force = -wall.side * wall.force[wall.axis];
+  }
+  if constexpr (TrackEnergy) {
+    energy_.kinetic_translational = total.kinetic_t;
+    energy_.kinetic_rotational = total.kinetic_r;
+    energy_.elastic_normal = total.elastic_normal;
+    energy_.elastic_shear = total.elastic_shear;
+    energy_.elastic_rolling = total.elastic_rolling;
+    energy_.friction_dissipation += total.friction;
+    energy_.rolling_dissipation += total.rolling;
+    energy_.damping_dissipation += total.damping;
+    energy_.opening_loss += total.opening;
+    energy_.gravity_work += total.gravity;
+    energy_.boundary_work += total.driven;
+  }
+  update_walls();
+  time_ += p_.dt;
+  ++steps_;
+
+  max_move2_ = total.move2;
+  update_neighbours();
 }
 
-template <bool TrackEnergy>
+void Engine::step() {
+  // The law's compile-time options and the bookkeeping, chosen once per step (contact_law.hpp).
+  const bool twisting = mat_.twisting;
+  if (p_.track_energy)
+    twisting ? step_impl<true, LawOptions<true>>() : step_impl<true, LawOptions<false>>();
+  else
+    twisting ? step_impl<false, LawOptions<true>>() : step_impl<false, LawOptions<false>>();
+}
+
+// One step: the contacts' forces and the integration in one OpenMP region (below), then
+// finish_step. The three loops stay in this one function: written as phases in functions of their
+// own (whole loops, or the body of one contact), all inlined, the step took 3–5 % more
+// instructions on the 10k bench (callgrind; docs/performance.md), the compiler keeping less in
+// registers across the calls.
+template <bool TrackEnergy, class Law>
 void Engine::step_impl() {
   const double dt = p_.dt;
   const double alpha = p_.damping;
   const Vec3 gravity = p_.gravity;
-  const bool twisting = mat_.twisting;
   const Eigen::Index n = static_cast<Eigen::Index>(s_.size());
   const std::size_t np = pairs_.size();
   const std::size_t nwp = wall_pairs_.size();
@@ -267,9 +321,12 @@ void Engine::step_impl() {
   const int nthreads = threads_;
 
   std::vector<ThreadSums> sums(static_cast<std::size_t>(nthreads));
-  std::vector<Vec3> wall_force(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero());
-  std::vector<double> wall_stiffness(static_cast<std::size_t>(nthreads) * nw, 0.0);
-  std::vector<Vec3> wall_moment(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero());
+  WallLoads loads{std::vector<Vec3>(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero()),
+                  std::vector<Vec3>(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero()),
+                  std::vector<double>(static_cast<std::size_t>(nthreads) * nw, 0.0)};
+  std::vector<Vec3>& wall_force = loads.force;
+  std::vector<Vec3>& wall_moment = loads.moment;
+  std::vector<double>& wall_stiffness = loads.stiffness;
 
   const Vec3Array& x = s_.position;
   const Vec3Array& v = s_.velocity;
@@ -323,7 +380,7 @@ void Engine::step_impl() {
       }
       // Velocity of B's contact point relative to A's: v_B + ω_B×c_B − v_A − ω_A×c_A.
       const Vec3 rel_v = v.col(b) - v.col(a) - (g.branch_b * wb + g.branch_a * wa).cross(nrm);
-      const double fn = apply_contact_law(ph, g, rel_v, wb - wa, dt, twisting, fs, mom, diss);
+      const double fn = apply_contact_law<Law>(ph, g, rel_v, wb - wa, dt, fs, mom, diss);
       pairs_.shear_force.col(ck) = fs;
       pairs_.moment.col(ck) = mom;
       pairs_.normal.col(ck) = nrm;
@@ -340,61 +397,52 @@ void Engine::step_impl() {
       }
     }
 
-    // --- sphere–wall contacts (no moment: eq. 6 diverges as R_wall → ∞) ---
+    // --- sphere–wall contacts: the same law in the wall limit (contact_law.hpp: no moment) ---
 #pragma omp for schedule(static) nowait
     for (std::size_t k = 0; k < nwp; ++k) {
       const std::int32_t i = wall_pairs_.pair[k].sphere, wi = wall_pairs_.pair[k].wall;
       const auto ck = static_cast<Eigen::Index>(k);
       const Wall& wall = walls_[static_cast<std::size_t>(wi)];
-      const double overlap = r[i] - wall.side * (x(wall.axis, i) - wall.position);
-      const double ks_ratio = wall.material.stiffness_ratio;
-      if (overlap <= 0.0) {
+      ContactGeometry g;
+      if (!sphere_wall_geometry(wall, x.col(i), r[i], g)) {
         if (wall_pairs_.touching[k]) {
           if constexpr (TrackEnergy) {
-            const double ks = ks_ratio * wall_normal_stiffness(wall.material.young, r[i]);
-            if (ks > 0) acc.opening += wall_pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ks);
+            const ContactPhysics ph = sphere_wall_physics(wall.material, r[i]);
+            if (ph.ks > 0) acc.opening += wall_pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks);
           }
           wall_pairs_.shear_force.col(ck).setZero();
           wall_pairs_.touching[k] = 0;
         }
         continue;
       }
-      const Vec3 nrm = wall.normal();  // wall → sphere
-      const double kn = wall_normal_stiffness(wall.material.young, r[i]);
-      const double fn = kn * overlap;
+      const ContactPhysics ph = sphere_wall_physics(wall.material, r[i]);
+      const Vec3& nrm = g.normal;  // wall → sphere
+      const double fn = normal_force(ph, g);
       Vec3 f = fn * nrm;
       const bool was_touching = wall_pairs_.touching[k];
       wall_pairs_.touching[k] = 1;
-      if (wall.material.friction_angle > 0.0) {
-        // Incremental shear spring as for pairs; the wall is body A (fixed orientation, moving
-        // with its velocity), the sphere body B with branch c = −(R − U/2)·n.
-        const double ks = ks_ratio * kn;
+      if (ph.tan_friction > 0.0) {
+        // The shear spring as for pairs: the wall is body A (fixed orientation, moving with its
+        // velocity), the sphere body B with branch c = −(R − U/2)·n; it turns with the sphere's
+        // spin about n.
         Vec3 fs = was_touching ? Vec3(wall_pairs_.shear_force.col(ck)) : Vec3::Zero();
-        Vec3 unused = Vec3::Zero();
-        if (was_touching) rotate_with_contact(nrm, nrm, 0.5 * dt * w.col(i).dot(nrm), fs, unused);
-        const double branch = r[i] - 0.5 * overlap;
+        Vec3 no_moment = Vec3::Zero();
+        if (was_touching) rotate_with_contact(nrm, nrm, 0.5 * dt * w.col(i).dot(nrm), fs, no_moment);
         Vec3 wall_v = Vec3::Zero();
         wall_v[wall.axis] = wall.velocity;
-        const Vec3 rel_v = v.col(i) - branch * w.col(i).cross(nrm) - wall_v;
-        fs -= ks * (rel_v - rel_v.dot(nrm) * nrm) * dt;
-        const double fs_max = fn * std::tan(wall.material.friction_angle);
-        const double fs2 = fs.squaredNorm();
-        if (fs2 > fs_max * fs_max) {
-          const double fsn = std::sqrt(fs2);
-          diss.friction += fs_max * (fsn - fs_max) / ks;
-          fs *= fs_max / fsn;
-        }
+        const Vec3 rel_v = v.col(i) - g.branch_b * w.col(i).cross(nrm) - wall_v;
+        shear_spring(ph, nrm, fn, rel_v, dt, fs, diss);
         wall_pairs_.shear_force.col(ck) = fs;
         f += fs;
-        T.col(i) -= branch * nrm.cross(fs);
-        if constexpr (TrackEnergy) acc.elastic_shear += fs.squaredNorm() / (2.0 * ks);
+        T.col(i) -= g.branch_b * nrm.cross(fs);
+        if constexpr (TrackEnergy) acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
       }
       F.col(i) += f;
       const std::size_t slot = static_cast<std::size_t>(t) * nw + static_cast<std::size_t>(wi);
       wall_force[slot] -= f;
-      wall_stiffness[slot] += kn;
-      wall_moment[slot] -= (x.col(i) - (r[i] - 0.5 * overlap) * nrm).cross(f);  // at the contact point
-      if constexpr (TrackEnergy) acc.elastic_normal += 0.5 * fn * overlap;
+      wall_stiffness[slot] += ph.kn;
+      wall_moment[slot] -= (x.col(i) - g.branch_b * nrm).cross(f);  // at the contact point
+      if constexpr (TrackEnergy) acc.elastic_normal += 0.5 * fn * g.overlap;
     }
 #pragma omp barrier
 
@@ -452,40 +500,7 @@ void Engine::step_impl() {
     sums[static_cast<std::size_t>(t)].rolling = diss.rolling;
   }
 
-  // Reductions in thread order (deterministic for a given thread count).
-  ThreadSums total;
-  for (const auto& a : sums) total += a;
-  for (std::size_t wi = 0; wi < nw; ++wi) {
-    Wall& wall = walls_[wi];
-    wall.force.setZero();
-    wall.moment.setZero();
-    wall.stiffness = 0.0;
-    for (int t = 0; t < nthreads; ++t) {
-      wall.force += wall_force[static_cast<std::size_t>(t) * nw + wi];
-      wall.moment += wall_moment[static_cast<std::size_t>(t) * nw + wi];
-      wall.stiffness += wall_stiffness[static_cast<std::size_t>(t) * nw + wi];
-    }
-    wall.normal_force = -wall.side * wall.force[wall.axis];
-  }
-  if constexpr (TrackEnergy) {
-    energy_.kinetic_translational = total.kinetic_t;
-    energy_.kinetic_rotational = total.kinetic_r;
-    energy_.elastic_normal = total.elastic_normal;
-    energy_.elastic_shear = total.elastic_shear;
-    energy_.elastic_rolling = total.elastic_rolling;
-    energy_.friction_dissipation += total.friction;
-    energy_.rolling_dissipation += total.rolling;
-    energy_.damping_dissipation += total.damping;
-    energy_.opening_loss += total.opening;
-    energy_.gravity_work += total.gravity;
-    energy_.boundary_work += total.driven;
-  }
-  update_walls();
-  time_ += dt;
-  ++steps_;
-
-  max_move2_ = total.move2;
-  update_neighbours();
+  finish_step<TrackEnergy>(sums, loads);
 }
 
 void Engine::update_walls() {

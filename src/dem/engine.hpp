@@ -119,8 +119,14 @@ class Engine {
  private:
   friend struct CheckpointAccess;
   Engine() = default;  // for load_engine (dem/checkpoint.hpp), which fills in every member
-  template <bool TrackEnergy>
+  // One step (engine.cpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
+  // compile-time parameters, chosen in step().
+  struct ThreadSums;  // one thread's energy and displacement sums during a step
+  struct WallLoads;   // each thread's share of the walls' loads
+  template <bool TrackEnergy, class Law>
   void step_impl();
+  template <bool TrackEnergy>
+  void finish_step(const std::vector<ThreadSums>& sums, const WallLoads& loads);
   void update_neighbours();
   void rebuild_neighbours();
   void refresh_neighbours(const std::vector<std::int32_t>& moved);

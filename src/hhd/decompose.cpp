@@ -3,20 +3,18 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "core/error.hpp"
+#include "hhd/concurrent.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -26,7 +24,6 @@ namespace gh::hhd {
 
 namespace {
 
-using Mask = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>;
 using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -372,41 +369,8 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
     for (std::size_t k = 0; k < s.rhs.size(); ++k) s.x[k] = ds->solve(s.rhs[k].second, s.rhs[k].first, &s.reports[k]);
     if ((refine && (hull || &s != &systems[0])) || (extra.count > 0 && &s == &systems[potential_system])) s.solver = std::move(ds);
   };
-  if (workers <= 1) {
-    for (System& s : systems) run_system(s);
-  } else {
-    // Systems are taken in order by the first free worker; each worker runs its OpenMP regions
-    // (the Dirichlet reduction) on one thread, since the workers already fill the threads.
-    std::atomic<std::size_t> next{0};
-    std::vector<std::exception_ptr> errors(systems.size());
-    auto work = [&] {
-#ifdef _OPENMP
-      omp_set_num_threads(1);
-#endif
-      for (std::size_t k; (k = next.fetch_add(1)) < systems.size();) {
-        try {
-          run_system(systems[k]);
-        } catch (...) {
-          errors[k] = std::current_exception();
-        }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int w = 1; w < workers; ++w) pool.emplace_back(work);
-    {
-      // The calling thread works too; its OpenMP thread count is restored afterwards.
-#ifdef _OPENMP
-      const int saved = omp_get_max_threads();
-#endif
-      work();
-#ifdef _OPENMP
-      omp_set_num_threads(saved);
-#endif
-    }
-    for (auto& t : pool) t.join();
-    for (const auto& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
+  // Systems are taken in order by the first free worker (hhd/concurrent.hpp).
+  run_concurrently(workers, systems.size(), [&](std::size_t k) { run_system(systems[k]); });
   r.u = systems[0].x[0];
   if (d == 2) r.v.row(0) = systems[0].x[1].transpose();
   for (int a = 0; d == 3 && a < 3; ++a)
@@ -432,11 +396,11 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
       second = std::make_unique<DirichletSolver>(L, systems[potential_system].fixed, d, solver);
       solvers[1] = second.get();
     }
+    // The field's own solves are done: the surrogates go to the looser tolerance (solve.hpp).
+    for (DirichletSolver* s : solvers)
+      if (s) s->set_tolerance(solver.null_tolerance);
     std::array<SolveReport, 2> sample;
     auto run_half = [&](int half) {
-#ifdef _OPENMP
-      omp_set_num_threads(1);
-#endif
       for (int k = half; k < extra.count; k += 2) {
         const Eigen::MatrixXd field = extra.cell_field(k);
         if (field.rows() != d || field.cols() != mesh.cell_count() || !field.allFinite())
@@ -451,28 +415,8 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
 #ifdef _OPENMP
     threads = omp_get_max_threads();
 #endif
-    std::array<std::exception_ptr, 2> errors;  // of the even and the odd half
-    std::thread other;                         // the odd half, where there are two threads
-    if (threads > 1 && extra.count > 1)
-      other = std::thread([&] {
-        try {
-          run_half(1);
-        } catch (...) {
-          errors[1] = std::current_exception();
-        }
-      });
-    try {
-      run_half(0);
-      if (!other.joinable()) run_half(1);
-    } catch (...) {
-      errors[0] = std::current_exception();
-    }
-    if (other.joinable()) other.join();
-#ifdef _OPENMP
-    omp_set_num_threads(threads);  // run_half set this thread's count to 1
-#endif
-    for (const auto& e : errors)
-      if (e) std::rethrow_exception(e);
+    // The even and the odd half side by side where there are two threads (hhd/concurrent.hpp).
+    run_concurrently(threads > 1 ? 2 : 1, extra.count > 1 ? 2 : 1, [&](std::size_t half) { run_half(static_cast<int>(half)); });
     r.solves.push_back(sample[0]);  // one as a sample; the others share its set-up
     interpolate_hidden(mesh, r.extra_potential);
     r.seconds["null"] = since(t_extra);

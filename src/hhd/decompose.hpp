@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry.hpp"
 #include "hhd/affine.hpp"
 #include "hhd/field.hpp"
 #include "hhd/operators.hpp"
@@ -29,7 +30,7 @@ namespace gh::hhd {
 // Boundary nodes sorted by the box faces they lie on. A boundary facet belongs to the axis a with
 // the largest |n_a| of its outward normal; face_axes(i) has bit a set if node i is on such a facet.
 struct BoxBoundary {
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> face_axes;
+  Mask face_axes;
   double rms_normal_angle_deg = 0;  // area-weighted RMS angle between facet normals and their axis
 };
 BoxBoundary classify_box_boundary(const mesh::SimplexMesh& mesh);
@@ -37,16 +38,16 @@ BoxBoundary classify_box_boundary(const mesh::SimplexMesh& mesh);
 // Dirichlet sets: u (and 2D ψ) fixed on every boundary node; 3D v_a fixed on the nodes that lie on a
 // face whose axis is not a (there v_a is tangential), free on the a-faces (natural condition).
 // Nodes in no cell are always fixed.
-Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> dirichlet_scalar(const mesh::SimplexMesh& mesh);
-Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> dirichlet_vector_component(const mesh::SimplexMesh& mesh,
+Mask dirichlet_scalar(const mesh::SimplexMesh& mesh);
+Mask dirichlet_vector_component(const mesh::SimplexMesh& mesh,
                                                                           const BoxBoundary& box, int axis);
 
 // The admissible set of a 3D vector potential v ∈ (P1)³ under n×v = 0. Component a of node i is
 // free unless fixed[a](i); a node with normal_dof(i) = 1 instead carries one unknown along its unit
 // normal (v_i = α_i n_i: the tangential part vanishes, the normal part is free).
 struct VectorPotentialSpace {
-  std::array<Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>, 3> fixed;
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> normal_dof;  // empty on a box
+  std::array<Mask, 3> fixed;
+  Mask normal_dof;  // empty on a box
   Eigen::Matrix3Xd normal;                                    // unit normals where normal_dof (else 0)
   void project(Eigen::MatrixXd& w) const;  // onto the admissible set (3 × N, in place)
   Eigen::Index unknowns() const;
@@ -91,7 +92,7 @@ struct Decomposition {
   Eigen::MatrixXd curl_v;     // dim × T
   Eigen::MatrixXd harmonic;   // dim × T
   Eigen::VectorXd volume;     // T
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> true_cell;  // T: 1 if no node is virtual
+  Mask true_cell;  // T: 1 if no node is virtual
   Diagnostics diagnostics;
   std::vector<SolveReport> solves;
   // The out-of-plane potential (3D v_z, 2D ψ) of each further field (PotentialOnly), count × N.

@@ -303,7 +303,7 @@ Eigen::MatrixXd cell_means(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd&
 }
 
 double mass_inner(const Eigen::VectorXd& volume, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
-                  const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& cell_mask) {
+                  const Mask& cell_mask) {
   double s = 0;
   for (Eigen::Index t = 0; t < volume.size(); ++t)
     if (cell_mask.size() == 0 || cell_mask(t)) s += volume(t) * a.col(t).dot(b.col(t));

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include "core/geometry.hpp"
 #include "mesh/simplex_mesh.hpp"
 
 namespace gh::hhd {
@@ -23,7 +24,7 @@ struct P1Geometry {
   Eigen::MatrixXd grad;                // (dim*(dim+1)) × first_patterned: cells before the patterned ones
   Eigen::MatrixXd pattern_grad;        // (dim*(dim+1)) × patterns
   Eigen::Index first_patterned = 0;    // = T without patterned cells
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> pattern;  // pattern of cell first_patterned + i
+  Mask pattern;  // pattern of cell first_patterned + i
 
   const double* gradients(Eigen::Index t) const {
     return t < first_patterned ? grad.col(t).data() : pattern_grad.col(pattern(t - first_patterned)).data();
@@ -69,6 +70,6 @@ Eigen::MatrixXd cell_means(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd&
 
 // ⟨a, b⟩_M = Σ_T w_T |T| a_T·b_T with optional 0/1 cell weights (empty = all cells).
 double mass_inner(const Eigen::VectorXd& volume, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
-                  const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& cell_mask = {});
+                  const Mask& cell_mask = {});
 
 }  // namespace gh::hhd

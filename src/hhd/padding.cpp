@@ -64,7 +64,7 @@ Padded pad_with_virtual_nodes(const Eigen::MatrixXd& points, const Eigen::Matrix
   if (!options.enabled) {
     out.points = points;
     out.displacement = displacement;
-    out.is_virtual = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(n);
+    out.is_virtual = Mask::Zero(n);
     return out;
   }
   if (!(options.distance > 0) || !(options.spacing > 0) || !(options.radius > 0))
@@ -128,7 +128,7 @@ Padded pad_with_virtual_nodes(const Eigen::MatrixXd& points, const Eigen::Matrix
   out.displacement.resize(d, n + out.virtual_count);
   out.points.leftCols(n) = points;
   out.displacement.leftCols(n) = displacement;
-  out.is_virtual = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(n + out.virtual_count);
+  out.is_virtual = Mask::Zero(n + out.virtual_count);
   out.is_virtual.tail(out.virtual_count).setOnes();
   if (d == 3) {
     out.grid.origin = origin;

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "core/geometry.hpp"
 #include "mesh/structured.hpp"
 
 namespace gh::hhd {
@@ -28,7 +29,7 @@ struct VirtualOptions {
 struct Padded {
   Eigen::MatrixXd points;        // dim × (N + V): true nodes first, in input order
   Eigen::MatrixXd displacement;  // dim × (N + V)
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> is_virtual;
+  Mask is_virtual;
   Eigen::Index virtual_count = 0;
   Eigen::Index virtual_without_weight = 0;  // virtual nodes with no true node in reach (vector set to 0)
   Eigen::Vector3i grid_size = Eigen::Vector3i::Ones();

@@ -86,6 +86,7 @@ struct DirichletSolver::Backend {
   virtual ~Backend() = default;
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b, int& iterations) = 0;
   virtual Eigen::VectorXd precondition(const Eigen::VectorXd& b) = 0;
+  virtual void set_tolerance(double) {}  // iterative backends only
   // A x with the backend's own copy of the matrix (the residual check needs no second copy).
   virtual Eigen::VectorXd apply(const Eigen::VectorXd& x) = 0;
 };
@@ -229,6 +230,7 @@ struct HypreBackend final : DirichletSolver::Backend {
     check_hypre(HYPRE_IJVectorGetValues(ij_x, static_cast<HYPRE_Int>(rows.size()), rows.data(), x.data()), "IJVectorGetValues");
     return x;
   }
+  void set_tolerance(double tolerance) override { HYPRE_PCGSetTol(pcg, tolerance); }
   Eigen::VectorXd apply(const Eigen::VectorXd& x) override {
     set_values(ij_x, x.data());
     check_hypre(HYPRE_ParCSRMatrixMatvec(1.0, parcsr, par_x, 0.0, par_b), "ParCSRMatrixMatvec");
@@ -299,7 +301,7 @@ SparseMatrix reduce(const SparseMatrix& L, const Eigen::VectorXi& free_index, Ei
   return a;
 }
 
-DirichletSolver::DirichletSolver(const SparseMatrix& L, const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& fixed,
+DirichletSolver::DirichletSolver(const SparseMatrix& L, const Mask& fixed,
                                  int dim, const SolverOptions& options)
     : options_(options) {
   const auto start = std::chrono::steady_clock::now();
@@ -342,6 +344,12 @@ Eigen::VectorXd DirichletSolver::full_length(const Eigen::VectorXd& xf) const {
 Eigen::VectorXd DirichletSolver::precondition(const Eigen::VectorXd& b) {
   if (free_count_ == 0) return Eigen::VectorXd::Zero(b.size());
   return full_length(backend_->precondition(free_part(b)));
+}
+
+void DirichletSolver::set_tolerance(double tolerance) {
+  if (!(tolerance > 0)) throw InputError("solver tolerance must be > 0");
+  options_.tolerance = tolerance;
+  if (backend_) backend_->set_tolerance(tolerance);
 }
 
 Eigen::VectorXd DirichletSolver::solve(const Eigen::VectorXd& b, const std::string& name, SolveReport* report) {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "core/geometry.hpp"
 #include "hhd/operators.hpp"
 
 namespace gh::hhd {
@@ -21,6 +22,11 @@ struct SolverOptions {
   Eigen::Index direct_limit_3d = 30000;   // CHOLMOD fill grows like N^{4/3} in 3D (docs/performance.md, HHD section)
   Eigen::Index direct_limit_2d = 400000;  // and like N log N in 2D
   double tolerance = 1e-10;               // AMG-PCG: ‖b − Ax‖₂ ≤ tolerance ‖b‖₂
+  // The null model's surrogates (decompose_field's PotentialOnly fields) are solved to this looser
+  // tolerance: they only set a detection threshold, a quantile of their extrema's persistences.
+  // At 1e-6 the surrogates' v_z differ from the 1e-10 solves by < 1e-4 of their range (test:
+  // NullModel.LooserToleranceKeepsTheThreshold) in about half the iterations (docs/performance.md).
+  double null_tolerance = 1e-6;
   int max_iterations = 1000;
   // Systems solved at the same time (3D: u, v_x, v_y, v_z): 0 = OpenMP's thread count, 1 = one
   // after the other. The AMG setups (and CHOLMOD) still run one at a time, the AMG solves overlap;
@@ -56,7 +62,7 @@ struct SolveReport {
 class DirichletSolver {
  public:
   // `fixed` (size N): 1 where x is held at 0. Nodes whose row in L is empty must be fixed.
-  DirichletSolver(const SparseMatrix& L, const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& fixed,
+  DirichletSolver(const SparseMatrix& L, const Mask& fixed,
                   int dim, const SolverOptions& options);
   ~DirichletSolver();
   DirichletSolver(const DirichletSolver&) = delete;
@@ -67,6 +73,9 @@ class DirichletSolver {
   Eigen::VectorXd solve(const Eigen::VectorXd& b, const std::string& name, SolveReport* report);
 
   Eigen::Index unknowns() const { return free_count_; }
+
+  // The relative residual of the following iterative solves (the direct solver ignores it).
+  void set_tolerance(double tolerance);
 
   // An approximate inverse of L_FF applied to the full-length b (fixed entries ignored, zero in the
   // result): exact for CHOLMOD, one AMG V-cycle otherwise. A fixed symmetric positive definite

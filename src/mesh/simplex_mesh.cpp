@@ -65,7 +65,7 @@ void mark_boundary_nodes(SimplexMesh& mesh) {
   const int d = mesh.dim;
   mesh.is_boundary.setOnes(mesh.node_count());
   // A node is interior iff it lies in some cell and on no boundary facet.
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> in_cell = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(mesh.node_count());
+  Mask in_cell = Mask::Zero(mesh.node_count());
   for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
     for (int k = 0; k <= d; ++k) in_cell(mesh.cells(k, t)) = 1;
   for (Eigen::Index i = 0; i < mesh.node_count(); ++i) mesh.is_boundary(i) = in_cell(i) ? 0 : 1;

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/geometry.hpp"
+
 namespace gh::mesh {
 
 // Triangles (dim 2) or tetrahedra (dim 3) over a set of nodes.
@@ -33,11 +35,11 @@ struct SimplexMesh {
   Eigen::MatrixXd points;
   Eigen::MatrixXi cells;
   Eigen::MatrixXi neighbours;
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> is_virtual;
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> is_boundary;
+  Mask is_virtual;
+  Mask is_boundary;
   Eigen::VectorXi host_cell;
   Eigen::Index first_patterned_cell = 0;
-  Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1> cell_pattern;
+  Mask cell_pattern;
 
   Eigen::Index node_count() const { return points.cols(); }
   Eigen::Index cell_count() const { return cells.cols(); }

@@ -13,7 +13,6 @@ namespace gh::mesh {
 
 namespace {
 
-using Mask = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>;
 
 // Corner c (0..7) of a grid cube sits at offset ((c>>0)&1, (c>>1)&1, (c>>2)&1). Face f = 2a + σ is the
 // face whose corners have bit a equal to σ. A cube is split into 6 tetrahedra by coning from one

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry.hpp"
 #include "mesh/simplex_mesh.hpp"
 #include "mesh/triangulate.hpp"
 
@@ -44,7 +45,7 @@ struct PaddedMeshReport {
 // ordered: R's cells first, then 6 per cube. Returns nullopt (with the reason in *why) if the layout
 // is not as described (then the caller triangulates everything instead).
 std::optional<SimplexMesh> triangulate_padded(const Eigen::MatrixXd& points, const Eigen::VectorXd& radii,
-                                              const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& is_virtual,
+                                              const Mask& is_virtual,
                                               const PaddingGrid& grid, const TriangulateOptions& options,
                                               TriangulateReport* report, PaddedMeshReport* padded_report,
                                               std::string* why);

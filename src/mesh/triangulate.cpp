@@ -205,7 +205,7 @@ Eigen::Index peel_hull_slivers(SimplexMesh& mesh, double min_quality, double max
 }
 
 SimplexMesh triangulate(const Eigen::MatrixXd& points, const Eigen::VectorXd& radii,
-                        const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& is_virtual,
+                        const Mask& is_virtual,
                         const TriangulateOptions& options, TriangulateReport* report) {
   const auto start = std::chrono::steady_clock::now();
   const int dim = static_cast<int>(points.rows());
@@ -229,7 +229,7 @@ SimplexMesh triangulate(const Eigen::MatrixXd& points, const Eigen::VectorXd& ra
   else
     mesh = options.kind == Kind::regular ? build<Rt2, 2>(points, radii, options.duplicate_tolerance, hidden)
                                          : build<Dt2, 2>(points, radii, options.duplicate_tolerance, hidden);
-  mesh.is_virtual = is_virtual.size() ? is_virtual : Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>::Zero(points.cols());
+  mesh.is_virtual = is_virtual.size() ? is_virtual : Mask::Zero(points.cols());
   const Eigen::Index peeled = peel_hull_slivers(mesh, options.hull_sliver_quality, options.max_peeled_fraction);
   mark_boundary_nodes(mesh);
 

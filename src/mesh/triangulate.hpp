@@ -2,6 +2,7 @@
 // Delaunay (or regular = weighted Delaunay) triangulation of a node cloud with CGAL.
 #include <Eigen/Core>
 
+#include "core/geometry.hpp"
 #include "mesh/simplex_mesh.hpp"
 
 namespace gh::mesh {
@@ -37,7 +38,7 @@ struct TriangulateReport {
 // Throws InputError for: dim not 2/3, non-finite coordinates, fewer than dim+1 points, all points
 // on one plane (3D) or line (2D), duplicate points (naming both columns), missing radii.
 SimplexMesh triangulate(const Eigen::MatrixXd& points, const Eigen::VectorXd& radii,
-                        const Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>& is_virtual,
+                        const Mask& is_virtual,
                         const TriangulateOptions& options, TriangulateReport* report = nullptr);
 
 // Removes boundary cells with quality below `min_quality`, repeatedly, so that flat slivers on the

@@ -138,7 +138,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   s.consolidation.frictionless = con.boolean("frictionless", s.consolidation.frictionless);
 
   auto servo = cfg.section("servo");
-  s.servo.gain = servo.number("gain", s.servo.gain, {0.0, 1.0, true, false});
+  s.servo.gain = servo.number("gain", s.servo.gain, Range::open_closed(0.0, 1.0));
   s.servo.integral_steps = servo.number("integral_steps", s.servo.integral_steps, Range::closed(1.0, 1e7));
   s.servo.max_inertial_number = servo.number("max_inertial_number", s.servo.max_inertial_number, Range::positive());
 
@@ -148,7 +148,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   s.membrane.update_interval = static_cast<int>(mem.integer("update_interval", s.membrane.update_interval, 1));
 
   auto eng = cfg.section("engine");
-  s.engine.time_step_factor = eng.number("time_step_factor", s.engine.time_step_factor, {0.0, 1.0, true, false});
+  s.engine.time_step_factor = eng.number("time_step_factor", s.engine.time_step_factor, Range::open_closed(0.0, 1.0));
   s.engine.damping = eng.number("damping", s.engine.damping, Range::half_open(0.0, 1.0));
 
   auto out = cfg.section("output");
@@ -184,7 +184,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   o.checkpoint_steps = out.integer("checkpoint_steps", o.checkpoint_steps, 0);
 
   auto wd = cfg.section("watchdog");
-  s.watchdog.max_overlap = wd.number("max_overlap", s.watchdog.max_overlap, {0.0, 1.0, true, true});
+  s.watchdog.max_overlap = wd.number("max_overlap", s.watchdog.max_overlap, Range::open(0.0, 1.0));
   s.watchdog.max_kinetic_ratio = wd.number("max_kinetic_ratio", s.watchdog.max_kinetic_ratio, Range::positive());
 
   check(s, [&](const std::string& p) { cfg.problem(source + ": " + p); });

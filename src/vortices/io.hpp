@@ -20,7 +20,7 @@ struct PotentialField {
   Eigen::MatrixXd points;
   Eigen::MatrixXi cells;
   Eigen::VectorXd potential;
-  NodeFlags is_virtual;
+  Mask is_virtual;
   // The null model's surrogate potentials (HHD_DIR/null.csv, from `grainhodge hhd --null N`):
   // S × N, NaN at nodes the file does not list; empty without surrogates.
   Eigen::MatrixXd null_potential;

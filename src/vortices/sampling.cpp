@@ -20,12 +20,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // gives the same value).
 constexpr double kBarycentricTolerance = 1e-12;
 
-bool is_virtual_node(const NodeFlags& is_virtual, Eigen::Index node) {
+bool is_virtual_node(const Mask& is_virtual, Eigen::Index node) {
   return is_virtual.size() != 0 && is_virtual(node);
 }
 
 template <int N>
-bool all_nodes_virtual(const NodeFlags& is_virtual, const Eigen::Matrix<int, N, 1>& simplex) {
+bool all_nodes_virtual(const Mask& is_virtual, const Eigen::Matrix<int, N, 1>& simplex) {
   if (is_virtual.size() == 0) return false;
   for (int k = 0; k < N; ++k)
     if (!is_virtual(simplex(k))) return false;
@@ -33,7 +33,7 @@ bool all_nodes_virtual(const NodeFlags& is_virtual, const Eigen::Matrix<int, N, 
 }
 
 void check_mesh(Eigen::Index n_points, const Eigen::Ref<const Eigen::MatrixXi>& cells, const Eigen::VectorXd& values,
-                const NodeFlags& is_virtual) {
+                const Mask& is_virtual) {
   if (values.size() != n_points)
     throw InputError("vortex sampling: " + std::to_string(values.size()) + " nodal values for " +
                      std::to_string(n_points) + " nodes");
@@ -94,7 +94,7 @@ bool edge_matrix_inverse(const Eigen::Matrix<double, D, D + 1>& corners, Eigen::
 
 Eigen::Index GridMap::valid_count() const { return values.array().isFinite().count(); }
 
-GridSpec grid_covering_true_nodes(const Eigen::MatrixXd& xy, const NodeFlags& is_virtual, double spacing) {
+GridSpec grid_covering_true_nodes(const Eigen::MatrixXd& xy, const Mask& is_virtual, double spacing) {
   if (!(spacing > 0) || !std::isfinite(spacing)) throw InputError("vortex grid: spacing must be a positive number");
   if (xy.rows() < 2) throw InputError("vortex grid: points need x and y rows");
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
@@ -117,7 +117,7 @@ GridSpec grid_covering_true_nodes(const Eigen::MatrixXd& xy, const NodeFlags& is
   return g;
 }
 
-std::pair<double, double> true_depth_range(const Eigen::Matrix3Xd& points, const NodeFlags& is_virtual) {
+std::pair<double, double> true_depth_range(const Eigen::Matrix3Xd& points, const Mask& is_virtual) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (Eigen::Index n = 0; n < points.cols(); ++n) {
     if (is_virtual_node(is_virtual, n)) continue;
@@ -142,7 +142,7 @@ std::vector<double> even_sections(double z_min, double z_max, int n, double inse
 }
 
 std::vector<GridMap> sample_sections(const Eigen::Matrix3Xd& points, const Tets& tets, const Eigen::VectorXd& values,
-                                     const NodeFlags& is_virtual, const std::vector<double>& depths,
+                                     const Mask& is_virtual, const std::vector<double>& depths,
                                      const GridSpec& grid) {
   check_mesh(points.cols(), tets, values, is_virtual);
   std::vector<GridMap> maps(depths.size());
@@ -202,7 +202,7 @@ std::vector<GridMap> sample_sections(const Eigen::Matrix3Xd& points, const Tets&
 }
 
 GridMap sample_plane(const Eigen::Matrix2Xd& points, const Triangles& triangles, const Eigen::VectorXd& values,
-                     const NodeFlags& is_virtual, const GridSpec& grid) {
+                     const Mask& is_virtual, const GridSpec& grid) {
   check_mesh(points.cols(), triangles, values, is_virtual);
   GridMap map;
   map.grid = grid;
@@ -225,7 +225,7 @@ GridMap sample_plane(const Eigen::Matrix2Xd& points, const Triangles& triangles,
 }
 
 double median_nearest_true_neighbour(const Eigen::MatrixXd& points, const Eigen::MatrixXi& cells,
-                                     const NodeFlags& is_virtual) {
+                                     const Mask& is_virtual) {
   if (cells.size() != 0 && (cells.minCoeff() < 0 || cells.maxCoeff() >= points.cols()))
     throw InputError("vortex grid: a cell refers to a node that does not exist");
   Eigen::VectorXd nearest = Eigen::VectorXd::Constant(points.cols(), std::numeric_limits<double>::infinity());

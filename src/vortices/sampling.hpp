@@ -11,12 +11,14 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/geometry.hpp"
+
 namespace gh::vortices {
 
 using Tets = Eigen::Matrix<int, 4, Eigen::Dynamic>;
 using Triangles = Eigen::Matrix<int, 3, Eigen::Dynamic>;
-// is_virtual(i): node i is a virtual (padding) node. An empty array means "all nodes are true".
-using NodeFlags = Eigen::Array<bool, Eigen::Dynamic, 1>;
+// Node flags are a gh::Mask (core/geometry.hpp): is_virtual(i) = 1 if node i is a virtual (padding)
+// node. An empty mask means "all nodes are true".
 
 // A regular grid in the xy plane: node (i, j) at (x0 + i·spacing, y0 + j·spacing).
 struct GridSpec {
@@ -39,10 +41,10 @@ struct GridMap {
 // The smallest grid of the given spacing whose first node is the lower-left corner of the true nodes'
 // xy bounding box and which covers that box (the last node may lie up to one spacing beyond it).
 // `xy` holds at least the x and y rows of the points. InputError if spacing ≤ 0 or no true node.
-GridSpec grid_covering_true_nodes(const Eigen::MatrixXd& xy, const NodeFlags& is_virtual, double spacing);
+GridSpec grid_covering_true_nodes(const Eigen::MatrixXd& xy, const Mask& is_virtual, double spacing);
 
 // z-range [min, max] of the true nodes. InputError if there is none.
-std::pair<double, double> true_depth_range(const Eigen::Matrix3Xd& points, const NodeFlags& is_virtual);
+std::pair<double, double> true_depth_range(const Eigen::Matrix3Xd& points, const Mask& is_virtual);
 
 // The paper's three sections: front side (z_min + inset), mid-depth, rear side (z_max − inset).
 // "Front" is the smaller z. The inset keeps a section inside the true nodes' hull when there is no
@@ -57,17 +59,17 @@ std::vector<double> even_sections(double z_min, double z_max, int n, double inse
 // grid points of every section it crosses, so the cost is O(#tets + #tet–section crossings·grid points
 // per crossing), without a global point-location structure.
 std::vector<GridMap> sample_sections(const Eigen::Matrix3Xd& points, const Tets& tets, const Eigen::VectorXd& values,
-                                     const NodeFlags& is_virtual, const std::vector<double>& depths,
+                                     const Mask& is_virtual, const std::vector<double>& depths,
                                      const GridSpec& grid);
 
 // 2D: samples `values` on `grid` in the mesh's own plane (result z = 0).
 GridMap sample_plane(const Eigen::Matrix2Xd& points, const Triangles& triangles, const Eigen::VectorXd& values,
-                     const NodeFlags& is_virtual, const GridSpec& grid);
+                     const Mask& is_virtual, const GridSpec& grid);
 
 // Median over true nodes of the distance to the nearest true node joined to it by a mesh edge. On a
 // packing this is about the mean grain diameter d50 (touching grains), so half of it is the default
 // grid spacing d50/2. `cells` has one simplex per column (3 or 4 rows). InputError if no true edge.
 double median_nearest_true_neighbour(const Eigen::MatrixXd& points, const Eigen::MatrixXi& cells,
-                                     const NodeFlags& is_virtual);
+                                     const Mask& is_virtual);
 
 }  // namespace gh::vortices

@@ -182,17 +182,24 @@ TEST_P(CheckpointThreads, ThroughAFile) {
 // positions at the build are the current ones) and one in between (they are not, and decide when
 // the next rebuild comes).
 TEST_P(CheckpointThreads, RightAfterARebuildAndMidSkin) {
+  // Both searches are bounded: a test fails, it does not hang, if the engine rebuilds never or
+  // at every step (the test case rebuilds about every 30 steps).
+  constexpr int kMaxSteps = 20000;
   Engine a = make_engine(GetParam());
   const auto r0 = a.neighbour_rebuilds();
-  while (a.neighbour_rebuilds() == r0) a.step();
+  for (int k = 0; k < kMaxSteps && a.neighbour_rebuilds() == r0; ++k) a.step();
+  ASSERT_GT(a.neighbour_rebuilds(), r0) << "no neighbour rebuild in " << kMaxSteps << " steps";
   expect_resume_identical(a, reader_of(a), 300);
 
-  const auto r1 = a.neighbour_rebuilds();
+  // Mid-skin: five steps since the last rebuild (a rebuild in between starts the count again).
   long since = 0;
-  while (since < 5) {
+  auto last = a.neighbour_rebuilds();
+  for (int k = 0; k < kMaxSteps && since < 5; ++k) {
     a.step();
-    since = a.neighbour_rebuilds() == r1 ? since + 1 : 0;
+    since = a.neighbour_rebuilds() == last ? since + 1 : 0;
+    last = a.neighbour_rebuilds();
   }
+  ASSERT_EQ(since, 5) << "the lists were rebuilt within every 5 steps for " << kMaxSteps << " steps";
   expect_resume_identical(a, reader_of(a), 300);
 }
 

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -83,15 +84,26 @@ int wait_exit(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-// Waits until the run has written a checkpoint after the one at ε1 = 0 (the file changes): the
-// signal then lands somewhere between that checkpoint and the next.
-void wait_for_second_checkpoint(const fs::path& ckpt) {
+// Waits until the run `pid` has written a checkpoint after the one at ε1 = 0 (the file changes):
+// the signal then lands somewhere between that checkpoint and the next. Fails (and kills the run)
+// instead of waiting on if the run ends first or nothing changes within two minutes.
+::testing::AssertionResult wait_for_second_checkpoint(pid_t pid, const fs::path& ckpt) {
   using namespace std::chrono_literals;
-  const auto deadline = std::chrono::steady_clock::now() + 600s;
-  while (!fs::exists(ckpt) && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
-  ASSERT_TRUE(fs::exists(ckpt));
-  const auto first = fs::last_write_time(ckpt);
-  while (fs::last_write_time(ckpt) == first && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  std::optional<fs::file_time_type> first;
+  while (std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid)
+      return ::testing::AssertionFailure() << "the run ended (status " << status << ") before its second checkpoint";
+    std::error_code ec;
+    const auto t = fs::last_write_time(ckpt, ec);
+    if (!ec && !first) first = t;
+    if (!ec && first && t != *first) return ::testing::AssertionSuccess();
+    std::this_thread::sleep_for(5ms);
+  }
+  kill(pid, SIGKILL);
+  wait_exit(pid);
+  return ::testing::AssertionFailure() << ckpt << (first ? " did not change" : " did not appear") << " within 120 s";
 }
 
 }  // namespace
@@ -155,7 +167,7 @@ TEST(Checkpoint, KilledOrTerminatedRunResumesToTheSameResult) {
 
   // SIGKILL: nothing is flushed; the last checkpoint on disk is complete.
   pid_t pid = spawn_cli({"run", (dir / "s.toml").string(), "--out", (dir / "killed").string()});
-  wait_for_second_checkpoint(dir / "killed" / "checkpoint.bin");
+  ASSERT_TRUE(wait_for_second_checkpoint(pid, dir / "killed" / "checkpoint.bin"));
   kill(pid, SIGKILL);
   EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
   EXPECT_FALSE(fs::exists(dir / "killed" / "summary.json"));
@@ -164,7 +176,7 @@ TEST(Checkpoint, KilledOrTerminatedRunResumesToTheSameResult) {
 
   // SIGTERM: the run writes a checkpoint, flushes and exits with the run-time failure code.
   pid = spawn_cli({"run", (dir / "s.toml").string(), "--out", (dir / "term").string()});
-  wait_for_second_checkpoint(dir / "term" / "checkpoint.bin");
+  ASSERT_TRUE(wait_for_second_checkpoint(pid, dir / "term" / "checkpoint.bin"));
   kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid), 1);
   ASSERT_EQ(wait_exit(spawn_cli({"run", "--resume", (dir / "term").string()})), 0);
@@ -172,30 +184,37 @@ TEST(Checkpoint, KilledOrTerminatedRunResumesToTheSameResult) {
   fs::remove_all(dir);
 }
 
+// The message of the InputError that resuming `dir` with scenario `s` throws ("" if none).
+std::string resume_refusal(const Scenario& s, const fs::path& dir) {
+  try {
+    run_compression(s, dir, {.quiet = true, .threads = 1, .resume = true});
+  } catch (const gh::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(Checkpoint, ResumeWithoutACheckpointOrOfAnotherScenarioIsRefused) {
   const fs::path dir = scratch("refuse");
   const Scenario s = scenario(dir, 0);
   fs::create_directories(dir / "empty");
-  EXPECT_THROW(run_compression(s, dir / "empty", {.quiet = true, .threads = 1, .resume = true}), gh::InputError);
+  EXPECT_NE(resume_refusal(s, dir / "empty"), "");
   run_compression(s, dir / "a", {.quiet = true, .threads = 1, .max_steps = 10});
   Scenario other = s;
   other.loading.strain_rate = 10.0;
-  try {
-    run_compression(other, dir / "a", {.quiet = true, .threads = 1, .resume = true});
-    ADD_FAILURE() << "resumed another scenario's run";
-  } catch (const gh::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("another scenario"), std::string::npos) << e.what();
-  }
+  std::string why = resume_refusal(other, dir / "a");
+  EXPECT_NE(why.find("another scenario"), std::string::npos) << why;
+  // An edited setting (here η) is refused, naming the key, instead of being ignored.
+  Scenario edited = s;
+  edited.material.rolling_limit = 0.5;
+  why = resume_refusal(edited, dir / "a");
+  EXPECT_NE(why.find("material.rolling_limit = 0.4; the scenario now gives 0.5"), std::string::npos) << why;
   // A corrupt checkpoint is named as such.
   std::string bytes = gh::read_file(dir / "a" / "checkpoint.bin");
   bytes[bytes.size() / 2] ^= 0x40;
   std::ofstream(dir / "a" / "checkpoint.bin", std::ios::binary) << bytes;
-  try {
-    run_compression(s, dir / "a", {.quiet = true, .threads = 1, .resume = true});
-    ADD_FAILURE() << "resumed from a corrupt checkpoint";
-  } catch (const gh::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
-  }
+  why = resume_refusal(s, dir / "a");
+  EXPECT_NE(why.find("checksum"), std::string::npos) << why;
   fs::remove_all(dir);
 }
 

@@ -125,7 +125,7 @@ vortices::PotentialField potential_of(const hhd::Result& r) {
   f.points = r.mesh.points;
   f.cells = r.mesh.cells;
   f.potential = r.hhd.v.row(2).transpose();
-  f.is_virtual = r.mesh.is_virtual.cast<bool>().array();
+  f.is_virtual = r.mesh.is_virtual;
   f.null_potential = r.hhd.extra_potential;
   f.cell_curl = r.hhd.curl_v.topRows(2);
   f.cell_volume = r.hhd.volume;
@@ -171,6 +171,49 @@ TEST(NullModel, SurrogatesPermuteTheFluctuationsAndKeepTheTrend) {
   }
   // The trend is the affine part: the noise-free field is reproduced to rounding.
   EXPECT_LT((m.trend - affine_compression(p.points, 1e-3)).cwiseAbs().maxCoeff(), 2e-7);
+}
+
+// The surrogates' solves run at the looser null tolerance (solve.hpp): with AMG-PCG forced, their
+// v_z agree with the 1e-10 solves to < 1e-4 of each surrogate's range, so the thresholds they set
+// do not move, in fewer iterations; the field's own v_z is solved at 1e-10 either way.
+TEST(NullModel, LooserToleranceKeepsTheThreshold) {
+  const Packing p = packing_10k();
+  hhd::Input in;
+  in.points = p.points;
+  in.radii = p.radii;
+  in.displacement = affine_compression(p.points, 1e-3);
+  add_noise(in.displacement, 2e-6, 5);
+  hhd::Options o = hhd_options(hhd::FieldKind::local, 4, hhd::mass_median_diameter(p.radii));
+  o.solver.kind = hhd::SolverKind::amg;
+  o.solver.null_tolerance = 1e-10;
+  const hhd::Result tight = hhd::decompose(in, o);
+  o.solver.null_tolerance = 1e-6;
+  const hhd::Result loose = hhd::decompose(in, o);
+  ASSERT_EQ(tight.hhd.extra_potential.rows(), 4);
+  EXPECT_EQ(tight.hhd.v, loose.hhd.v);  // the field itself is unchanged
+  for (Eigen::Index k = 0; k < 4; ++k) {
+    const Eigen::VectorXd a = tight.hhd.extra_potential.row(k).transpose(), b = loose.hhd.extra_potential.row(k).transpose();
+    const double range = a.maxCoeff() - a.minCoeff();
+    ASSERT_GT(range, 0);
+    EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-4 * range) << "surrogate " << k << " " << (a - b).cwiseAbs().maxCoeff() / range;
+  }
+  const auto null_solve = [](const hhd::Result& r) {
+    for (const auto& s : r.hhd.solves)
+      if (s.name == "v_z (null)") return s;
+    throw std::runtime_error("no null solve reported");
+  };
+  EXPECT_LT(null_solve(loose).iterations, null_solve(tight).iterations);
+  EXPECT_LE(null_solve(loose).relative_residual, 1e-4);  // within the 100x margin of solve()
+  // The thresholds the surrogates set on the middle section agree to 1e-3.
+  const auto section_threshold = [&](const hhd::Result& r) {
+    vortices::VortexOptions vo;
+    vo.section_count = 1;
+    vo.line_sections = 2;
+    return vortices::analyse_vortices(potential_of(r), vo).thresholds.at(0);
+  };
+  const double t_tight = section_threshold(tight), t_loose = section_threshold(loose);
+  ASSERT_GT(t_tight, 0);
+  EXPECT_NEAR(t_loose, t_tight, 1e-3 * t_tight);
 }
 
 // The local mean with a cell list equals the brute-force Gaussian sum; an affine field has a zero

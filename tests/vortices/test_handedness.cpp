@@ -13,6 +13,7 @@
 #include "vortices/sampling.hpp"
 
 using namespace gh::vortices;
+using gh::Mask;
 
 namespace {
 
@@ -73,13 +74,13 @@ void expect_single_vortex(const std::vector<Extremum>& found, Handedness kind, d
 TEST(Handedness, ClockwiseSeenFromPlusZIsAMinimumAndRightHanded2D) {
   const Eigen::Matrix2Xd p = planted::random_cloud(2, 6000, 21, Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones());
   const Triangles tris = planted::delaunay_2d(p);
-  const GridSpec grid = grid_covering_true_nodes(p, NodeFlags(), 0.02);
+  const GridSpec grid = grid_covering_true_nodes(p, Mask(), 0.02);
   for (const double omega : {-1.0, 1.0}) {
     // Sanity of the fixture: at c + (a, 0) a clockwise vortex (omega < 0) moves the grains towards −y.
     EXPECT_EQ(rotating_displacement(kCentre + Eigen::Vector2d(0.05, 0), omega).y() < 0, omega < 0);
     Eigen::VectorXd psi(p.cols());
     for (Eigen::Index i = 0; i < p.cols(); ++i) psi(i) = stream_function_by_integration(p.col(i), omega);
-    const GridMap map = sample_plane(p, tris, psi, NodeFlags(), grid);
+    const GridMap map = sample_plane(p, tris, psi, Mask(), grid);
     expect_single_vortex(persistent_extrema(map), omega < 0 ? Handedness::right : Handedness::left, grid.spacing, omega);
   }
 }
@@ -88,11 +89,11 @@ TEST(Handedness, SameConventionOnSectionsOfA3DVectorPotential) {
   // v_z(x, y, z) = ψ(x, y): a straight vortex tube along z, sampled on three sections.
   const Eigen::Matrix3Xd p = planted::random_cloud(3, 8000, 22, Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 1, 0.3));
   const Tets tets = planted::delaunay_3d(p);
-  const GridSpec grid = grid_covering_true_nodes(p, NodeFlags(), 0.04);
+  const GridSpec grid = grid_covering_true_nodes(p, Mask(), 0.04);
   for (const double omega : {-1.0, 1.0}) {
     Eigen::VectorXd vz(p.cols());
     for (Eigen::Index i = 0; i < p.cols(); ++i) vz(i) = stream_function_by_integration(p.col(i).head<2>(), omega);
-    for (const GridMap& map : sample_sections(p, tets, vz, NodeFlags(), {0.05, 0.15, 0.25}, grid))
+    for (const GridMap& map : sample_sections(p, tets, vz, Mask(), {0.05, 0.15, 0.25}, grid))
       expect_single_vortex(persistent_extrema(map), omega < 0 ? Handedness::right : Handedness::left, grid.spacing, omega);
   }
 }

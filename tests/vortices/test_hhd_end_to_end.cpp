@@ -66,7 +66,7 @@ PotentialField potential_of(const gh::hhd::Result& r, int component) {
   f.points = r.mesh.points;
   f.cells = r.mesh.cells;
   f.potential = r.hhd.v.row(component).transpose();
-  f.is_virtual = r.mesh.is_virtual.cast<bool>().array();
+  f.is_virtual = r.mesh.is_virtual;
   return f;
 }
 

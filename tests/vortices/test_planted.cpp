@@ -20,6 +20,7 @@
 #include "vortices/sampling.hpp"
 
 using namespace gh::vortices;
+using gh::Mask;
 using planted::GaussianVortex;
 
 namespace {
@@ -57,7 +58,7 @@ GridMap sample_planted(double eta, unsigned seed) {
   std::uniform_real_distribution<double> noise(-eta * kMaxAmplitude, eta * kMaxAmplitude);
   Eigen::VectorXd psi(f.points.cols());
   for (Eigen::Index i = 0; i < psi.size(); ++i) psi(i) = planted::stream_function(kVortices, f.points.col(i)) + noise(rng);
-  return sample_plane(f.points, f.tris, psi, NodeFlags(), grid_covering_true_nodes(f.points, NodeFlags(), kSpacing));
+  return sample_plane(f.points, f.tris, psi, Mask(), grid_covering_true_nodes(f.points, Mask(), kSpacing));
 }
 
 // Every planted vortex matched by exactly one extremum of its handedness within `tolerance(k)`, and

@@ -10,6 +10,7 @@
 #include "vortices/sampling.hpp"
 
 using namespace gh::vortices;
+using gh::Mask;
 
 namespace {
 
@@ -54,12 +55,12 @@ TEST(Sampling, LinearFieldIsReproducedExactlyAndTheBoxHasNoHoles) {
   auto linear = [](const Eigen::Vector3d& x) { return 1.0 + 2.0 * x.x() - 3.0 * x.y() + 0.5 * x.z(); };
   Eigen::VectorXd f(p.cols());
   for (Eigen::Index i = 0; i < p.cols(); ++i) f(i) = linear(p.col(i));
-  const GridSpec grid = grid_covering_true_nodes(p, NodeFlags(), 0.05);
+  const GridSpec grid = grid_covering_true_nodes(p, Mask(), 0.05);
   ASSERT_EQ(grid.nx, 21);
   ASSERT_EQ(grid.ny, 21);
   // Depths include a face of the box (z = 0) and a plane through many nodes' neighbourhoods.
   const std::vector<double> depths = {0.0, 0.3, 0.71, 1.0};
-  const std::vector<GridMap> maps = sample_sections(p, tets, f, NodeFlags(), depths, grid);
+  const std::vector<GridMap> maps = sample_sections(p, tets, f, Mask(), depths, grid);
   ASSERT_EQ(maps.size(), depths.size());
   for (std::size_t k = 0; k < maps.size(); ++k) {
     EXPECT_EQ(maps[k].z, depths[k]);
@@ -78,8 +79,8 @@ TEST(Sampling, RandomNodalFieldMatchesBruteForceBarycentricInterpolation) {
   std::normal_distribution<double> n01;
   Eigen::VectorXd f(p.cols());
   for (Eigen::Index i = 0; i < f.size(); ++i) f(i) = n01(rng);
-  const GridSpec grid = grid_covering_true_nodes(p, NodeFlags(), 1.0 / 17);
-  const std::vector<GridMap> maps = sample_sections(p, tets, f, NodeFlags(), {0.123, 0.5}, grid);
+  const GridSpec grid = grid_covering_true_nodes(p, Mask(), 1.0 / 17);
+  const std::vector<GridMap> maps = sample_sections(p, tets, f, Mask(), {0.123, 0.5}, grid);
   for (const GridMap& m : maps)
     for (Eigen::Index j = 0; j < grid.ny; ++j)
       for (Eigen::Index i = 0; i < grid.nx; ++i) {
@@ -95,10 +96,10 @@ TEST(Sampling, PlaneSamplingIsExactIn2D) {
   const Triangles tris = planted::delaunay_2d(p);
   Eigen::VectorXd f(p.cols());
   for (Eigen::Index i = 0; i < p.cols(); ++i) f(i) = 4.0 - p(0, i) + 7.0 * p(1, i);
-  const GridSpec grid = grid_covering_true_nodes(p, NodeFlags(), 0.01);
+  const GridSpec grid = grid_covering_true_nodes(p, Mask(), 0.01);
   EXPECT_EQ(grid.nx, 301);
   EXPECT_EQ(grid.ny, 51);
-  const GridMap m = sample_plane(p, tris, f, NodeFlags(), grid);
+  const GridMap m = sample_plane(p, tris, f, Mask(), grid);
   EXPECT_EQ(m.valid_count(), 301 * 51);
   for (Eigen::Index j = 0; j < grid.ny; ++j)
     for (Eigen::Index i = 0; i < grid.nx; ++i) EXPECT_NEAR(m.values(i, j), 4.0 - m.x(i) + 7.0 * m.y(j), 1e-12);
@@ -110,7 +111,7 @@ TEST(Sampling, PointsOutsideTheMeshOrAmongVirtualNodesOnlyAreMasked) {
   const Eigen::Matrix2Xd p = planted::random_cloud(2, 4000, 9, Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones());
   const Triangles tris = planted::delaunay_2d(p);
   const Eigen::Vector2d centre(0.5, 0.5);
-  NodeFlags is_virtual(p.cols());
+  Mask is_virtual(p.cols());
   for (Eigen::Index i = 0; i < p.cols(); ++i) is_virtual(i) = (p.col(i) - centre).norm() > 0.3;
   // Longest edge of a triangle with a true node: only such triangles carry values.
   double longest_edge = 0;
@@ -144,7 +145,7 @@ TEST(Sampling, PointsOutsideTheMeshOrAmongVirtualNodesOnlyAreMasked) {
   q << 0, 1, 1, 0, 0, 1;
   Triangles one(3, 1);
   one << 0, 1, 2;
-  const GridMap tri_map = sample_plane(q, one, Eigen::Vector3d(1, 2, 3), NodeFlags(), grid_covering_true_nodes(q, NodeFlags(), 0.25));
+  const GridMap tri_map = sample_plane(q, one, Eigen::Vector3d(1, 2, 3), Mask(), grid_covering_true_nodes(q, Mask(), 0.25));
   for (Eigen::Index j = 0; j < 5; ++j)
     for (Eigen::Index i = 0; i < 5; ++i) {
       if (j > i) {
@@ -171,7 +172,7 @@ TEST(Sampling, SectionDepths) {
 
   Eigen::Matrix3Xd p(3, 3);
   p << 0, 1, 5, 0, 1, 5, -1, 2, 9;
-  NodeFlags v(3);
+  Mask v(3);
   v << false, false, true;
   EXPECT_EQ(true_depth_range(p, v), std::make_pair(-1.0, 2.0));
   v.setConstant(true);
@@ -181,15 +182,15 @@ TEST(Sampling, SectionDepths) {
 TEST(Sampling, GridCoversTheTrueNodesBoundingBox) {
   Eigen::Matrix2Xd p(2, 3);
   p << 0.1, 1.1, 0.6, 0.2, 0.7, 0.25;
-  const GridSpec g = grid_covering_true_nodes(p, NodeFlags(), 0.1);
+  const GridSpec g = grid_covering_true_nodes(p, Mask(), 0.1);
   EXPECT_DOUBLE_EQ(g.x0, 0.1);
   EXPECT_DOUBLE_EQ(g.y0, 0.2);
   EXPECT_EQ(g.nx, 11);  // 0.1 … 1.1
   EXPECT_EQ(g.ny, 6);   // 0.2 … 0.7
-  const GridSpec g3 = grid_covering_true_nodes(p, NodeFlags(), 0.3);
+  const GridSpec g3 = grid_covering_true_nodes(p, Mask(), 0.3);
   EXPECT_EQ(g3.nx, 5);  // 4 cells of 0.3 are needed to reach 1.1 from 0.1
-  EXPECT_THROW(grid_covering_true_nodes(p, NodeFlags(), 0.0), gh::InputError);
-  EXPECT_THROW(grid_covering_true_nodes(p, NodeFlags(), -1.0), gh::InputError);
+  EXPECT_THROW(grid_covering_true_nodes(p, Mask(), 0.0), gh::InputError);
+  EXPECT_THROW(grid_covering_true_nodes(p, Mask(), -1.0), gh::InputError);
 }
 
 TEST(Sampling, DefaultSpacingFromNearestNeighbours) {
@@ -210,9 +211,9 @@ TEST(Sampling, DefaultSpacingFromNearestNeighbours) {
       tris(0, t) = v0, tris(1, t) = v3, tris(2, t) = v2;
       ++t;
     }
-  EXPECT_NEAR(median_nearest_true_neighbour(p, tris, NodeFlags()), a, 1e-15);
+  EXPECT_NEAR(median_nearest_true_neighbour(p, tris, Mask()), a, 1e-15);
   // With every other column virtual, true nodes have no true neighbour along x, only along y.
-  NodeFlags v(n * n);
+  Mask v(n * n);
   for (int k = 0; k < n * n; ++k) v(k) = (k % n) % 2 == 1;
   EXPECT_NEAR(median_nearest_true_neighbour(p, tris, v), a, 1e-15);
   v.setConstant(true);
@@ -224,8 +225,8 @@ TEST(Sampling, RejectsInconsistentInput) {
   q << 0, 1, 1, 0, 0, 1;
   Triangles one(3, 1);
   one << 0, 1, 3;
-  const GridSpec g = grid_covering_true_nodes(q, NodeFlags(), 0.5);
-  EXPECT_THROW(sample_plane(q, one, Eigen::Vector3d(1, 2, 3), NodeFlags(), g), gh::InputError);
+  const GridSpec g = grid_covering_true_nodes(q, Mask(), 0.5);
+  EXPECT_THROW(sample_plane(q, one, Eigen::Vector3d(1, 2, 3), Mask(), g), gh::InputError);
   one << 0, 1, 2;
-  EXPECT_THROW(sample_plane(q, one, Eigen::Vector2d(1, 2), NodeFlags(), g), gh::InputError);
+  EXPECT_THROW(sample_plane(q, one, Eigen::Vector2d(1, 2), Mask(), g), gh::InputError);
 }

@@ -1,0 +1,156 @@
+#include "scenario/run_checkpoint.hpp"
+
+#include <charconv>
+
+#include "core/archive.hpp"
+#include "core/error.hpp"
+#include "core/units.hpp"
+#include "dem/checkpoint.hpp"
+
+namespace gh::scenario {
+
+namespace {
+
+constexpr const char* kCheckpointKind = "grainhodge-checkpoint";
+// Version 2: a phase flag after the run's identity, so checkpoints are written during consolidation.
+// Version 3: one section per part (progress, shear reference, time series, snapshot schedule).
+constexpr std::uint64_t kCheckpointVersion = 3;
+
+// The shortest text that reads back as the same double: exact, and readable in a message.
+std::string exact(double v) {
+  char buf[32];
+  const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
+  return std::string(buf, end);
+}
+
+template <class T>
+std::string list(const std::vector<T>& values) {
+  std::string s = "[";
+  for (std::size_t k = 0; k < values.size(); ++k) s += (k ? ", " : "") + exact(static_cast<double>(values[k]));
+  return s + "]";
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> fixed_settings(const Scenario& sc) {
+  const dem::Material& m = sc.material;
+  const OutputSpec& o = sc.output;
+  const auto flag = [](bool b) { return std::string(b ? "true" : "false"); };
+  return {
+      {"material.young", exact(m.young)},
+      {"material.stiffness_ratio", exact(m.stiffness_ratio)},
+      {"material.friction_angle_deg", exact(m.friction_angle * kDegreesPerRadian)},
+      {"material.rolling_stiffness", exact(m.rolling_stiffness)},
+      {"material.rolling_limit", exact(m.rolling_limit)},
+      {"material.density", exact(m.density)},
+      {"material.twisting", flag(m.twisting)},
+      {"test.type", to_string(sc.type)},
+      {"test.lateral_boundary", to_string(sc.lateral_boundary)},
+      {"test.confining_stress", exact(sc.loading.confining_stress)},
+      {"test.final_strain", exact(sc.loading.final_strain)},
+      {"consolidation.frictionless", flag(sc.consolidation.frictionless)},
+      {"consolidation.stress_tolerance", exact(sc.consolidation.stress_tolerance)},
+      {"consolidation.unbalanced", exact(sc.consolidation.unbalanced)},
+      {"servo.gain", exact(sc.servo.gain)},
+      {"servo.integral_steps", exact(sc.servo.integral_steps)},
+      {"servo.max_inertial_number", exact(sc.servo.max_inertial_number)},
+      {"membrane.grid_spacing", exact(sc.membrane.grid_spacing)},
+      {"membrane.smoothing", exact(sc.membrane.smoothing)},
+      {"membrane.update_interval", exact(sc.membrane.update_interval)},
+      {"engine.time_step_factor", exact(sc.engine.time_step_factor)},
+      {"engine.damping", exact(sc.engine.damping)},
+      {"output.interval_strain", exact(o.interval_strain)},
+      {"output.snapshot_strains", list(o.snapshot_strains)},
+      {"output.snapshot_interval", exact(o.snapshot_interval)},
+      {"output.increment_window", exact(o.increment_window)},
+      {"output.increment_steps", list(o.increment_steps)},
+      {"output.paraview", flag(o.paraview)},
+      {"output.energy_balance", flag(o.energy_balance)},
+  };
+}
+
+void write_run_checkpoint(const std::filesystem::path& path, const RunState& s, const dem::Engine& engine,
+                          const LateralBoundary& boundary, const ShearOutputs& outputs) {
+  ArchiveWriter w;
+  w.put_tag("run");
+  w.put(s.spheres);
+  w.put(s.strain_rate);
+  w.put(static_cast<std::uint64_t>(s.settings.size()));
+  for (const auto& [key, value] : s.settings) {
+    w.put(key);
+    w.put(value);
+  }
+  w.put(static_cast<std::int64_t>(s.stage));
+  dem::save_engine(engine, w);
+  boundary.save(w);
+  w.put_tag("progress");
+  w.put(s.stage_steps);
+  w.put(s.consolidation_steps);
+  w.put(s.earlier_seconds);
+  if (s.stage == Stage::shearing) {
+    w.put_tag("shear");
+    for (double v : {s.h0, s.t0, s.reference.volume, s.reference.plate_speed}) w.put(v);
+    w.put(s.step0);
+    w.put(s.snapshots);
+    outputs.series.save(w);
+    outputs.schedule.save(w);
+    w.put(outputs.paraview.has_value());
+    if (outputs.paraview) outputs.paraview->save(w);
+  }
+  write_archive_file(path, kCheckpointKind, kCheckpointVersion, w);
+}
+
+dem::Engine read_run_checkpoint(const std::filesystem::path& path, RunState& s, LateralBoundary& boundary,
+                                ShearOutputs& outputs, const std::filesystem::path& snapshot_dir, int threads) {
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError("--resume: no checkpoint '" + path.string() + "' (a run writes one when shearing starts)");
+  ArchiveReader r = read_archive_file(path, kCheckpointKind, kCheckpointVersion);
+  r.expect_tag("run");
+  const std::uint64_t spheres = r.get_uint64();
+  const double rate = r.get_double();
+  if (spheres != s.spheres || rate != s.strain_rate)
+    throw InputError(path.string() + ": written by a run of another scenario (" + std::to_string(spheres) + " spheres at " +
+                     std::to_string(rate) + " 1/s; this one: " + std::to_string(s.spheres) + " at " +
+                     std::to_string(s.strain_rate) + " 1/s)");
+  const std::uint64_t count = r.get_uint64();
+  if (count > r.remaining()) r.fail(r.offset(), "run: bad settings count");
+  std::vector<std::pair<std::string, std::string>> stored;
+  for (std::uint64_t k = 0; k < count; ++k) {
+    std::string key = r.get_string();
+    stored.emplace_back(std::move(key), r.get_string());
+  }
+  for (const auto& [key, value] : s.settings) {
+    std::string before = "(not set)";
+    for (const auto& [k, v] : stored)
+      if (k == key) before = v;
+    if (before != value)
+      throw InputError(path.string() + ": the run was started with " + key + " = " + before + "; the scenario now gives " + value +
+                       ". --resume continues a run with the settings it started with: restore them, or start a new run");
+  }
+  const std::int64_t stage = r.get_int64();
+  if (stage < 0 || stage > 2) r.fail(r.offset(), "run: bad stage");
+  s.stage = static_cast<Stage>(stage);
+  dem::Engine engine = dem::load_engine(r, threads);
+  boundary.load(r);
+  r.expect_tag("progress");
+  s.stage_steps = r.get_int64();
+  s.consolidation_steps = r.get_int64();
+  s.earlier_seconds = r.get_double();
+  if (s.stage == Stage::shearing) {
+    r.expect_tag("shear");
+    for (double* v : {&s.h0, &s.t0, &s.reference.volume, &s.reference.plate_speed}) *v = r.get_double();
+    s.step0 = r.get_int64();
+    s.snapshots = r.get_uint64();
+    outputs.series.load(r);
+    outputs.schedule.load(r);
+    outputs.paraview.reset();
+    if (r.get_bool()) {
+      outputs.paraview.emplace(snapshot_dir);
+      outputs.paraview->load(r);
+    }
+  }
+  r.expect_end();
+  return engine;
+}
+
+}  // namespace gh::scenario
