@@ -9,6 +9,8 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "core/units.hpp"
+#include "specimen/config.hpp"
 #include "specimen/generator.hpp"
 
 namespace {
@@ -19,76 +21,9 @@ struct SpecimenOptions {
   bool force = false;
 };
 
-constexpr double deg = M_PI / 180.0;
-
-// Reads every key (docs/specimen.md lists them with units, defaults and ranges).
-gh::specimen::SpecimenParams read_params(gh::Config& cfg) {
-  gh::specimen::SpecimenParams p;
-  auto root = cfg.root();
-  p.e0 = root.required_number("e0", gh::Range::positive());
-  p.confining_stress = root.number("confining_stress", 200e3, gh::Range::positive());
-  p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
-
-  auto box = cfg.section("box");
-  p.box_size = gh::Vec3(box.required_number("width_x", gh::Range::positive()), box.required_number("height_y", gh::Range::positive()),
-                        box.required_number("depth_z", gh::Range::positive()));
-
-  auto gr = cfg.section("grading");
-  const bool has_curve = gr.has("curve_d") || gr.has("curve_passing");
-  const bool has_range = gr.has("d_min") || gr.has("d_max");
-  if (has_curve && has_range) cfg.problem("grading: give either d_min/d_max (mass-linear) or curve_d/curve_passing, not both");
-  try {
-    if (has_curve) {
-      const auto d = gr.numbers("curve_d", {}, gh::Range::positive());
-      const auto f = gr.numbers("curve_passing", {}, gh::Range::closed(0.0, 1.0));
-      if (d.size() != f.size()) {
-        cfg.problem("grading: curve_d has " + std::to_string(d.size()) + " values but curve_passing " + std::to_string(f.size()));
-      } else {
-        std::vector<gh::specimen::GradingPoint> pts;
-        for (std::size_t k = 0; k < d.size(); ++k) pts.push_back({d[k], f[k]});
-        p.grading = gh::specimen::GradingCurve(pts);
-      }
-    } else {
-      p.grading = gh::specimen::GradingCurve::linear(gr.number("d_min", 1.25e-3, gh::Range::positive()), gr.number("d_max", 3.75e-3, gh::Range::positive()));
-    }
-  } catch (const gh::InputError& e) {
-    cfg.problem(e.what());
-  }
-
-  auto mat = cfg.section("material");
-  p.material.young = mat.number("young", p.material.young, gh::Range::positive());
-  p.material.stiffness_ratio = mat.number("stiffness_ratio", p.material.stiffness_ratio, gh::Range::positive());
-  p.material.friction_angle = mat.number("friction_angle_deg", 18.0, gh::Range::half_open(0.0, 90.0)) * deg;
-  p.material.rolling_stiffness = mat.number("rolling_stiffness", p.material.rolling_stiffness, gh::Range::non_negative());
-  p.material.rolling_limit = mat.number("rolling_limit", p.material.rolling_limit, gh::Range::non_negative());
-  p.material.density = mat.number("density", p.material.density, gh::Range::positive());
-  p.wall_material.young = mat.number("wall_young", p.material.young, gh::Range::positive());
-
-  auto c = cfg.section("compaction");
-  auto& cp = p.compaction;
-  cp.loose_solid_fraction = c.number("loose_solid_fraction", cp.loose_solid_fraction, gh::Range::open_closed(0.0, 0.4));
-  cp.initial_friction = c.number("initial_friction_deg", cp.initial_friction / deg, gh::Range::half_open(0.0, 90.0)) * deg;
-  cp.friction_factor = c.number("friction_factor", cp.friction_factor, gh::Range::open(0.0, 1.0));
-  cp.min_friction = c.number("min_friction_deg", cp.min_friction / deg, gh::Range::non_negative()) * deg;
-  cp.strain_rate = c.number("strain_rate", cp.strain_rate, gh::Range::positive());
-  cp.damping = c.number("damping", cp.damping, gh::Range::half_open(0.0, 1.0));
-  cp.servo_gain = c.number("servo_gain", cp.servo_gain, gh::Range::open_closed(0.0, 1.0));
-  cp.time_step_factor = c.number("time_step_factor", cp.time_step_factor, gh::Range::open_closed(0.0, 1.0));
-  cp.density_scaling = c.boolean("density_scaling", cp.density_scaling);
-  cp.e0_tolerance = c.number("e0_tolerance", cp.e0_tolerance, gh::Range::positive());
-  cp.stress_tolerance = c.number("stress_tolerance", cp.stress_tolerance, gh::Range::positive());
-  cp.stage_unbalanced = c.number("stage_unbalanced", cp.stage_unbalanced, gh::Range::positive());
-  cp.unbalanced_tolerance = c.number("unbalanced_tolerance", cp.unbalanced_tolerance, gh::Range::positive());
-  cp.max_steps = c.integer("max_steps", cp.max_steps, 1);
-  cp.check_interval = c.integer("check_interval", cp.check_interval, 1);
-  cp.progress_interval = c.integer("progress_interval", cp.progress_interval, 1);
-  cfg.finish();
-  return p;
-}
-
 void run_specimen(const SpecimenOptions& o, const gh::cli::Global& global) {
   auto cfg = gh::Config::load(o.config);
-  auto p = read_params(cfg);
+  auto p = gh::specimen::read_specimen_config(cfg);
   p.quiet = global.quiet;
   p.threads = global.threads;
   gh::specimen::validate(p);
@@ -125,7 +60,7 @@ void run_specimen(const SpecimenOptions& o, const gh::cli::Global& global) {
   j["overlap_mean_rel"] = r.mean_overlap;
   j["overlap_max_rel"] = r.max_overlap;
   j["wall_overlap_max_rel"] = r.max_wall_overlap;
-  j["compaction_friction_deg"] = r.compaction_friction / deg;
+  j["compaction_friction_deg"] = r.compaction_friction / gh::kRadiansPerDegree;
   j["densification_stages"] = r.stages;
   j["seed"] = p.seed;
   j["steps"] = r.steps;

@@ -99,12 +99,12 @@ specimen::Packing cut(const specimen::Packing& p, const Box& box) {
   return out;
 }
 
-dem::Wall plate(int axis, bool high, const Box& box) {
+dem::Wall plate(int axis, bool high, const Box& box, const dem::WallMaterial& material) {
   dem::Wall w;
   w.axis = axis;
   w.side = high ? -1 : +1;
   w.position = high ? box.hi[axis] : box.lo[axis];
-  w.material = dem::WallMaterial{};  // frictionless (the paper)
+  w.material = material;  // frictionless (the paper)
   return w;
 }
 
@@ -231,11 +231,11 @@ void Driver::build() {
 
   // --- walls ---
   std::vector<dem::Wall> walls;
-  wall_y_[0] = static_cast<int>(walls.size()), walls.push_back(plate(1, false, box0));
-  wall_y_[1] = static_cast<int>(walls.size()), walls.push_back(plate(1, true, box0));
+  wall_y_[0] = static_cast<int>(walls.size()), walls.push_back(plate(1, false, box0, sc_.wall_material));
+  wall_y_[1] = static_cast<int>(walls.size()), walls.push_back(plate(1, true, box0, sc_.wall_material));
   if (sc_.type == TestType::PlaneStrain) {
-    wall_z_[0] = static_cast<int>(walls.size()), walls.push_back(plate(2, false, box0));
-    wall_z_[1] = static_cast<int>(walls.size()), walls.push_back(plate(2, true, box0));
+    wall_z_[0] = static_cast<int>(walls.size()), walls.push_back(plate(2, false, box0, sc_.wall_material));
+    wall_z_[1] = static_cast<int>(walls.size()), walls.push_back(plate(2, true, box0, sc_.wall_material));
   }
   // Quasi-static bound of every servo wall: it may strain the specimen no faster than the
   // strain rate of the inertial number max_inertial_number, or four times the loading rate if
@@ -255,7 +255,8 @@ void Driver::build() {
     membrane_params_ = mp;
     boundary_ = std::make_unique<Membrane>(lateral_axes, mp);
   } else {
-    boundary_ = std::make_unique<ServoWalls>(lateral_axes, sc_.loading.confining_stress, sc_.servo.gain, sc_.servo.integral_steps, max_speed_);
+    boundary_ = std::make_unique<ServoWalls>(lateral_axes, sc_.loading.confining_stress, sc_.servo.gain, sc_.servo.integral_steps, max_speed_,
+                                            sc_.wall_material);
   }
   // Consolidation: the driver's walls (plates, plane strain z walls) are the engine's
   // proportional servo walls at σc; they need not track a steady motion, so no integral term.

@@ -5,8 +5,10 @@
 
 namespace gh::scenario {
 
-ServoWalls::ServoWalls(std::vector<int> axes, double confining_stress, double gain, double integral_steps, Vec3 max_speed)
-    : axes_(std::move(axes)), sigma_c_(confining_stress), gain_(gain), integral_steps_(integral_steps), max_speed_(max_speed) {
+ServoWalls::ServoWalls(std::vector<int> axes, double confining_stress, double gain, double integral_steps, Vec3 max_speed,
+                       dem::WallMaterial material)
+    : axes_(std::move(axes)), sigma_c_(confining_stress), gain_(gain), integral_steps_(integral_steps), max_speed_(max_speed),
+      material_(material) {
   for (int a : axes_)
     if (a < 0 || a > 2 || a == 1) throw std::invalid_argument("ServoWalls: lateral axes are x (0) and z (2)");
 }
@@ -18,7 +20,7 @@ void ServoWalls::add_walls(const Box& box, std::vector<dem::Wall>& walls) {
       w.axis = a;
       w.side = high ? -1 : +1;
       w.position = high ? box.hi[a] : box.lo[a];
-      w.material = dem::WallMaterial{};  // frictionless (the paper)
+      w.material = material_;  // frictionless (the paper)
       w.control = dem::Wall::Control::Velocity;  // speed set by before_step()
       w.target_force = sigma_c_ * face_area(box, a);
       (high ? high_[a] : low_[a]) = static_cast<int>(walls.size());

@@ -57,7 +57,8 @@ inline double face_area(const Box& b, int axis) {
 // learns that speed and removes the lag. The walls are driven as Control::Velocity walls.
 class ServoWalls : public LateralBoundary {
  public:
-  ServoWalls(std::vector<int> axes, double confining_stress, double gain, double integral_steps, Vec3 max_speed);
+  ServoWalls(std::vector<int> axes, double confining_stress, double gain, double integral_steps, Vec3 max_speed,
+             dem::WallMaterial material = {});
   std::string name() const override { return "servo_walls"; }
   void add_walls(const Box& box, std::vector<dem::Wall>& walls) override;
   void before_step(dem::Engine& engine, const Box& current) override;
@@ -72,6 +73,7 @@ class ServoWalls : public LateralBoundary {
   std::vector<int> axes_;
   double sigma_c_, gain_, integral_steps_;
   Vec3 max_speed_;
+  dem::WallMaterial material_;
   double drift_[6] = {0, 0, 0, 0, 0, 0};  // per wall (2·axis + high), outward displacement per step [m]
   // Index in the engine's wall list of the low and high wall of each axis (−1: not ours).
   int low_[3] = {-1, -1, -1}, high_[3] = {-1, -1, -1};

@@ -44,6 +44,7 @@ std::vector<std::pair<std::string, std::string>> fixed_settings(const Scenario& 
       {"material.rolling_limit", exact(m.rolling_limit)},
       {"material.density", exact(m.density)},
       {"material.twisting", flag(m.twisting)},
+      {"material.wall_young", exact(sc.wall_material.young)},
       {"test.type", to_string(sc.type)},
       {"test.lateral_boundary", to_string(sc.lateral_boundary)},
       {"test.confining_stress", exact(sc.loading.confining_stress)},

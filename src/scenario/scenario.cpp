@@ -9,6 +9,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "dem/material_config.hpp"
 
 namespace gh::scenario {
 
@@ -110,14 +111,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   }
 
   auto mat = cfg.section("material");
-  dem::Material& m = s.material;
-  m.young = mat.number("young", m.young, Range::positive());
-  m.stiffness_ratio = mat.number("stiffness_ratio", m.stiffness_ratio, Range::positive());
-  m.friction_angle = mat.number("friction_angle_deg", m.friction_angle / kRadiansPerDegree, Range::half_open(0.0, 90.0)) * kRadiansPerDegree;
-  m.rolling_stiffness = mat.number("rolling_stiffness", m.rolling_stiffness, Range::non_negative());
-  m.rolling_limit = mat.number("rolling_limit", m.rolling_limit, Range::non_negative());
-  m.density = mat.number("density", m.density, Range::positive());
-  m.twisting = mat.boolean("twisting", m.twisting);
+  dem::read_material(mat, s.material, s.wall_material);
 
   auto test = cfg.section("test");
   const std::string type = test.string("type", "plane_strain", {"plane_strain", "triaxial"});

@@ -103,6 +103,7 @@ struct Scenario {
   LateralBoundaryType lateral_boundary = LateralBoundaryType::Membrane;
   SpecimenSpec specimen;
   dem::Material material;  // the paper's constants unless overridden
+  dem::WallMaterial wall_material;  // plates, z walls and servo walls: frictionless, E_c of the grains unless given
   LoadingSpec loading;
   ConsolidationSpec consolidation;
   ServoSpec servo;

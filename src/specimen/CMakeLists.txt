@@ -1,3 +1,3 @@
 gh_module(specimen
-  SOURCES packing.cpp grading.cpp generator.cpp
+  SOURCES packing.cpp grading.cpp generator.cpp config.cpp
   DEPS gh_core gh_dem)

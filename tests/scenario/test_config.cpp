@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "scenario/compression_test.hpp"
 #include "scenario/scenario.hpp"
+#include "specimen/config.hpp"
 
 namespace fs = std::filesystem;
 using namespace gh::scenario;
@@ -72,6 +73,25 @@ TEST(ScenarioConfig, OverridesAreRead) {
   EXPECT_DOUBLE_EQ(*s.loading.strain_rate, 2.0);
   EXPECT_DOUBLE_EQ(s.output.increment_window, 0.01);
   EXPECT_TRUE(s.output.energy_balance);
+}
+
+// One [material] block for the specimen and the scenario files: the same keys are accepted by
+// both (twisting was the scenario's only, wall_young the specimen's only) and mean the same.
+TEST(ScenarioConfig, MaterialBlockIsTheSpecimens) {
+  const std::string material = "[material]\nyoung = 0.5e9\nrolling_limit = 0.3\ntwisting = false\nwall_young = 0.2e9\n";
+  const Scenario s = parse(kPackingLine + material);
+  gh::Config spec = gh::Config::parse("e0 = 0.6\n[box]\nwidth_x = 0.01\nheight_y = 0.02\ndepth_z = 0.01\n" + material, "spec.toml");
+  const gh::specimen::SpecimenParams p = gh::specimen::read_specimen_config(spec);
+  for (const gh::dem::Material* m : {&s.material, &p.material}) {
+    EXPECT_DOUBLE_EQ(m->young, 0.5e9);
+    EXPECT_DOUBLE_EQ(m->rolling_limit, 0.3);
+    EXPECT_FALSE(m->twisting);
+  }
+  EXPECT_DOUBLE_EQ(s.wall_material.young, 0.2e9);
+  EXPECT_DOUBLE_EQ(p.wall_material.young, 0.2e9);
+  // Without wall_young the walls take the grains' E_c in both.
+  const Scenario plain = parse(kPackingLine + "[material]\nyoung = 0.5e9\n");
+  EXPECT_DOUBLE_EQ(plain.wall_material.young, 0.5e9);
 }
 
 TEST(ScenarioConfig, LoadingRateFromTheInertialNumber) {

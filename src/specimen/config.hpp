@@ -1,0 +1,13 @@
+#pragma once
+// The specimen file (`grainhodge specimen CONFIG.toml`; docs/specimen.md lists every key with its
+// unit, default and range): read into SpecimenParams, every problem collected before any work.
+#include "core/config.hpp"
+#include "specimen/generator.hpp"
+
+namespace gh::specimen {
+
+// Reads the root keys, [box], [grading], [material] (dem/material_config.hpp: the scenario's keys)
+// and [compaction]; unknown keys and range problems are reported by cfg.finish() (InputError).
+SpecimenParams read_specimen_config(Config& cfg);
+
+}  // namespace gh::specimen
