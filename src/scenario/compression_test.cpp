@@ -1,21 +1,15 @@
 #include "scenario/compression_test.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <numeric>
 
-#include "core/archive.hpp"
-#include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
-#include "dem/checkpoint.hpp"
 #include "dem/engine.hpp"
 #include "scenario/lateral_boundary.hpp"
 #include "scenario/membrane.hpp"
