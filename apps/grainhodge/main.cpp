@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "command.hpp"
+#include "core/config.hpp"
 #include "core/error.hpp"
 
 namespace gh::cli {
@@ -15,6 +16,32 @@ std::vector<Entry>& registry() {
   return r;
 }
 }  // namespace gh::cli
+
+namespace {
+
+// For a mistyped subcommand (`grainhodge hdd …`): the first word that is not a global option, if it
+// names no subcommand, and the nearest subcommand name within two edits ("" if none).
+std::pair<std::string, std::string> mistyped_subcommand(CLI::App& app, int argc, char** argv) {
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--threads") {
+      ++k;
+      continue;
+    }
+    if (a.rfind("-", 0) == 0) continue;
+    std::string best;
+    std::size_t best_distance = 3;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      if (sub->get_name() == a) return {};
+      const std::size_t d = gh::edit_distance(a, sub->get_name());
+      if (d < best_distance) best = sub->get_name(), best_distance = d;
+    }
+    return {a, best};
+  }
+  return {};
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"grainhodge: discrete element simulation of sand and Helmholtz-Hodge analysis of its motion"};
@@ -39,6 +66,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (const auto [word, nearest] = mistyped_subcommand(app, argc, argv); !word.empty()) {
+      std::fprintf(stderr, "grainhodge: error: '%s' is not a command%s (grainhodge --help lists them)\n", word.c_str(),
+                   nearest.empty() ? "" : ("; did you mean '" + nearest + "'?").c_str());
+      return 2;
+    }
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   } catch (const gh::InputError& e) {

@@ -30,3 +30,13 @@ TEST(GlobalOptions, ThreadsAndQuietAfterTheSubcommand) {
   }
   EXPECT_NE(output_of("bench --packing " + packing + " --steps 5 --bogus").find("--bogus"), std::string::npos);
 }
+
+// A mistyped subcommand is named, with the nearest one, and exits 2 (bad input).
+TEST(GlobalOptions, MistypedSubcommandGetsASuggestion) {
+  const std::string out = output_of("--threads 1 hdd --input x.csv 2>&1; echo \"exit $?\"");
+  EXPECT_NE(out.find("'hdd' is not a command; did you mean 'hhd'?"), std::string::npos) << out;
+  EXPECT_NE(out.find("exit 2"), std::string::npos) << out;
+  const std::string far = output_of("frobnicate 2>&1; echo \"exit $?\"");
+  EXPECT_NE(far.find("'frobnicate' is not a command (grainhodge --help"), std::string::npos) << far;
+  EXPECT_NE(output_of("--version").find("grainhodge "), std::string::npos);  // no suggestion where none is due
+}
