@@ -84,9 +84,9 @@ void Engine::for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const {
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     const auto [i, wi] = wall_pairs_.pair[k];
     const Wall& wall = walls_[static_cast<std::size_t>(wi)];
-    const double overlap = s_.radius[i] - wall.side * (s_.position(wall.axis, i) - wall.position);
-    if (overlap <= 0) continue;
-    on_wall(static_cast<Eigen::Index>(k), wall, overlap, wall_normal_stiffness(wall.material.young, s_.radius[i]));
+    ContactGeometry g;
+    if (!sphere_wall_geometry(wall, s_.position.col(i), s_.radius[i], g)) continue;
+    on_wall(static_cast<Eigen::Index>(k), g, sphere_wall_physics(wall.material, s_.radius[i]));
   }
 }
 
@@ -102,10 +102,9 @@ Energy Engine::stored_energy() const {
         e.elastic_shear += pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
         e.elastic_rolling += pairs_.moment.col(k).squaredNorm() / (2.0 * ph.kr);
       },
-      [&](Eigen::Index k, const Wall& wall, double overlap, double kn) {
-        e.elastic_normal += 0.5 * kn * overlap * overlap;
-        if (wall.material.stiffness_ratio > 0)
-          e.elastic_shear += wall_pairs_.shear_force.col(k).squaredNorm() / (2.0 * wall.material.stiffness_ratio * kn);
+      [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
+        e.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
+        if (ph.ks > 0) e.elastic_shear += wall_pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
       });
   return e;
 }
@@ -570,8 +569,8 @@ double Engine::unbalanced_force_ratio() const {
         contact_sum += (ph.kn * g.overlap * g.normal + pairs_.shear_force.col(k)).norm();
         ++contacts;
       },
-      [&](Eigen::Index, const Wall&, double overlap, double kn) {
-        contact_sum += kn * overlap;
+      [&](Eigen::Index, const ContactGeometry& g, const ContactPhysics& ph) {
+        contact_sum += ph.kn * g.overlap;
         ++contacts;
       });
   if (contacts == 0 || contact_sum == 0.0) return 0.0;

@@ -133,7 +133,7 @@ class Engine {
   void rebuild_wall_pairs();
   void update_walls();
   // Visits every overlapping sphere pair (index, geometry, physics) and sphere–wall contact
-  // (index, wall, overlap, K_n) at the current positions; for the on-demand diagnostics.
+  // (index, geometry, physics: contact_law.hpp) at the current positions; for the on-demand diagnostics.
   template <class PairFn, class WallFn>
   void for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const;
 

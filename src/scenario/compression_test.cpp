@@ -131,7 +131,7 @@ class Driver {
   void health() const;  // the watchdog at the current step
   void output_row();
   void write_snapshot(const SnapshotTarget& t);
-  void write_summary(const Vec3& max_speed) const;
+  void write_summary() const;
   std::string resume_hint() const { return "continue with 'grainhodge run --resume " + out_.string() + "'"; }
   bool shearing() const { return state_.stage == Stage::shearing; }
   std::int64_t shear_step() const { return engine_->step_count() - state_.step0; }
@@ -289,7 +289,7 @@ RunSummary Driver::run() {
   sum_.peak_eps1 = outputs_.series.peak_eps1();
   sum_.sigma1_at_start = outputs_.series.sigma1_at_start();
   sum_.max_lateral_error = outputs_.series.max_lateral_error();
-  write_summary(max_speed_);
+  write_summary();
   return sum_;
 }
 
@@ -325,7 +325,7 @@ void Driver::run_stages() {
   }
 }
 
-void Driver::write_summary(const Vec3& max_speed) const {
+void Driver::write_summary() const {
   Json j;
   j["scenario"] = sc_.source;
   j["test"] = to_string(sc_.type);
@@ -338,7 +338,7 @@ void Driver::write_summary(const Vec3& max_speed) const {
   j["plate_speed_m_per_s"] = sum_.plate_speed;
   j["servo_gain"] = sc_.servo.gain;
   j["servo_integral_steps"] = sc_.servo.integral_steps;
-  j["servo_max_speed_m_per_s"] = {max_speed[0], max_speed[1], max_speed[2]};
+  j["servo_max_speed_m_per_s"] = {max_speed_[0], max_speed_[1], max_speed_[2]};
   if (membrane_params_) {
     j["membrane_grid_spacing_m"] = membrane_params_->grid_spacing;
     j["membrane_smoothing_m"] = membrane_params_->smoothing;
