@@ -5,11 +5,14 @@ usage: report.py RUN_DIR [--analysis DIR] [--vortices DIR] [--out DIR] [--format
 
 Reads (each figure is skipped with a notice when its input is missing):
   RUN_DIR/timeseries.csv                        Fig. 2: phi and eps_v against eps1
+  RUN_DIR/summary.json, RUN_DIR/specimen/specimen.json (optional)
+                                                Fig. 2's title: the test, sigma_c, e0, I
   ANALYSIS/maps/<label>_{rotation,void_ratio}.csv, ANALYSIS/shear_zone.csv
                                                 Fig. 3: rotation and void-ratio maps with the shear zone
   RUN_DIR/vortices/<label>/maps/section_<z>.csv (x,y,vz; 2D: x,y,v), .../extrema.csv
                                                 Fig. 5: v_z maps with the vortex centres, one per
-                                                section, and fig5_vz_overview (the paper's strains)
+                                                section (fig5_vz_<label>_z<z in mm, 0.1 mm>mm), and
+                                                fig5_vz_overview (the paper's strains, one colour scale)
   RUN_DIR/vortices/<label>/lines.csv            Fig. 4: 3D vortex lines
   ANALYSIS/precursor.csv, ANALYSIS/summary.json the precursor: vortex centres in the final zone
   ANALYSIS/shear_zone.csv                       inclination and thickness of the zone against eps1
@@ -19,6 +22,7 @@ RUN_DIR/figures. Exit status 2 when RUN_DIR does not exist. Needs python3, numpy
 (Debian: python3-numpy python3-matplotlib).
 """
 import argparse
+import functools
 import glob
 import json
 import os
@@ -28,6 +32,7 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
+import matplotlib.lines  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -74,6 +79,19 @@ def read_table(path, text_columns=()):
         column = [r[k] for r in rows]
         table[name] = np.array(column) if name in text_columns else np.array(column, dtype=float)
     return table
+
+
+def read_json(path):
+    """A JSON file as a dict; None if it is missing (quietly: optional input) or unreadable."""
+    if not os.path.isfile(path):
+        return None
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError) as e:
+        say("ignoring %s: %s" % (path, e))
+        return None
+    return data if isinstance(data, dict) else None
 
 
 def save(fig, out_dir, name, formats):
@@ -130,21 +148,72 @@ def clip_line(p, d, lo, hi):
 
 def draw_zone(ax, z, table):
     """Centre line and the two edges of the shear zone (thickness measured across the band), clipped
-    to the map."""
+    to the map. Returns the drawn lines, labelled for a legend (the edges once)."""
     start = np.array([z["x_start"], z["y_start"]])
     end = np.array([z["x_end"], z["y_end"]])
     d = end - start
     if np.linalg.norm(d) == 0:
-        return
+        return []
     d = d / np.linalg.norm(d)
     n = np.array([-d[1], d[0]])
     lo = np.array([table["x"].min(), table["y"].min()])
     hi = np.array([table["x"].max(), table["y"].max()])
-    for shift, style in ((0.0, "w-"), (-0.5, "w--"), (0.5, "w--")):
+    centre = "shear-zone centre line (inclination %.1f deg)" % abs(z["inclination_deg"])
+    edges = "shear-zone edges (thickness %.1f mm)" % (z["thickness"] * MM)
+    if z.get("thickness_truncated") == 1:  # the profile reached the map edge: a lower bound
+        edges = "shear-zone edges (thickness at least %.1f mm: the map ends first)" % (z["thickness"] * MM)
+    drawn = []
+    for shift, style, label in ((0.0, "w-", centre), (-0.5, "w--", edges), (0.5, "w--", edges)):
         seg = clip_line(start + shift * z["thickness"] * n, d, lo, hi)
         if seg is not None:
-            ax.plot([seg[0][0] * MM, seg[1][0] * MM], [seg[0][1] * MM, seg[1][1] * MM], style,
-                    lw=1.2 if shift == 0 else 0.8)
+            if any(line.get_label() == label for line in drawn):
+                label = "_" + label  # the second edge: already in the legend (an edge may miss the map)
+            drawn += ax.plot([seg[0][0] * MM, seg[1][0] * MM], [seg[0][1] * MM, seg[1][1] * MM], style,
+                             lw=1.2 if shift == 0 else 0.8, label=label)
+    return drawn
+
+
+def map_legend(fig, handles):
+    """One legend for the lines drawn on a figure's maps, below the maps. A grey box: the lines are
+    white, to stand out on the colour maps, and would vanish on a white legend."""
+    handles = [h for h in handles if not h.get_label().startswith("_")]
+    if handles:
+        fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=1, fontsize=8,
+                   facecolor="0.45", edgecolor="0.45", framealpha=1.0, labelcolor="white")
+
+
+def test_parameters(run_dir, t):
+    """The test's parameters for Fig. 2's title: what the run's summary.json, the specimen's
+    specimen.json and the timeseries give; a parameter that none of them has is left out."""
+    summary = read_json(os.path.join(run_dir, "summary.json")) or {}
+    specimen = read_json(os.path.join(run_dir, "specimen", "specimen.json")) or {}
+    what = []  # the test itself, e.g. "plane strain, membrane, 2682 spheres"
+    if isinstance(summary.get("test"), str):
+        what.append(summary["test"].replace("_", " "))
+    if isinstance(summary.get("lateral_boundary"), str):
+        what.append(summary["lateral_boundary"].replace("_", " "))
+    spheres = summary.get("spheres", specimen.get("spheres"))
+    if isinstance(spheres, (int, float)):
+        what.append("%d spheres" % spheres)
+    values = []
+    sigma_c = summary.get("confining_stress_pa", specimen.get("confining_stress_pa"))
+    if isinstance(sigma_c, (int, float)):
+        values.append(r"$\sigma_c$ = %.4g kPa" % (sigma_c / 1e3))
+    # e0 of the generated specimen and the void ratio when shearing starts (after consolidation)
+    # can differ: both are given when both are known.
+    e_start = t["void_ratio"][0] if "void_ratio" in t and np.isfinite(t["void_ratio"][0]) else None
+    if isinstance(specimen.get("e0"), (int, float)):
+        values.append(r"$e_0$ = %.3f (specimen)" % specimen["e0"])
+        if e_start is not None:
+            values.append(r"$e$ = %.3f at the start of shearing" % e_start)
+    elif e_start is not None:
+        values.append(r"$e_0$ = %.3f (start of shearing)" % e_start)
+    inertial = summary.get("inertial_number")
+    if isinstance(inertial, (int, float)):
+        values.append(r"$I$ = %.2g" % inertial)
+    elif "inertial_number" in t and np.isfinite(t["inertial_number"]).any():
+        values.append(r"$I$ = %.2g (median)" % np.nanmedian(t["inertial_number"]))
+    return ", ".join(what), ", ".join(values)
 
 
 def figure_2(run_dir, out_dir, formats):
@@ -154,7 +223,7 @@ def figure_2(run_dir, out_dir, formats):
     if "eps1" not in t or "phi_deg" not in t or "epsv" not in t:
         say("skipping Fig. 2: timeseries.csv lacks eps1, phi_deg or epsv")
         return
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")  # no label over the other panel
     a.plot(t["eps1"] * 100, t["phi_deg"], "k-")
     a.set_xlabel(r"vertical strain $\varepsilon_1$ [%]")
     a.set_ylabel(r"mobilised friction angle $\phi$ [deg]")
@@ -163,6 +232,9 @@ def figure_2(run_dir, out_dir, formats):
     b.set_ylabel(r"volumetric strain $\varepsilon_v$ [%]")
     for ax in (a, b):
         ax.grid(alpha=0.3)
+    title = "\n".join(line for line in test_parameters(run_dir, t) if line)
+    if title:
+        fig.suptitle(title, fontsize=10)
     save(fig, out_dir, "fig2_friction_volumetric", formats)
 
 
@@ -184,10 +256,12 @@ def figure_3(analysis, out_dir, formats):
         draw_map(a, rotation, r"mean cumulative rotation $\omega$ [deg]", "viridis")
         draw_map(b, void, "void ratio e [-]", "magma")
         z = zone_row(zones, eps) if eps is not None else None
-        if z is not None:
-            draw_zone(a, z, rotation)
-            draw_zone(b, z, void)
         title = label if eps is None else r"$\varepsilon_1$ = %.1f %%" % (eps * 100)
+        if z is not None:
+            map_legend(fig, draw_zone(a, z, rotation))  # the same lines on both maps: one legend
+            draw_zone(b, z, void)
+        elif zones is not None and eps is not None:
+            title += " (no shear zone found)"
         fig.suptitle(title)
         save(fig, out_dir, "fig3_maps_" + label, formats)
 
@@ -195,26 +269,58 @@ def figure_3(analysis, out_dir, formats):
 PAPER_VORTEX_STRAINS = (0.015, 0.03, 0.05, 0.10, 0.20)  # the strains of the paper's Fig. 5
 
 
-def draw_vz_section(ax, run_dir, path, colorbar=True):
-    """One section's v_z map (2D: the potential v) with its extrema; False if the file is unusable."""
-    label = os.path.basename(os.path.dirname(os.path.dirname(path)))
-    name = os.path.splitext(os.path.basename(path))[0]
+def section_depth(path):
+    """The depth z [m] in a section map's name, section_<z>.csv; None if the name has none."""
+    try:
+        return float(os.path.splitext(os.path.basename(path))[0][len("section_"):])
+    except ValueError:
+        return None
+
+
+def section_tag(path):
+    """A short name for a section in figure names: its depth in mm to 0.1 mm (z10.0mm), not the
+    full-precision depth of the map's file name; the file's own name where that has no depth."""
+    z = section_depth(path)
+    return os.path.splitext(os.path.basename(path))[0] if z is None else "z%.1fmm" % (z * MM)
+
+
+@functools.lru_cache(maxsize=None)  # Fig. 5 reads each map for its own figure and the overview
+def read_vz_section(path):
+    """A section map as (table, column): column is vz (3D) or v (2D snapshots: the scalar
+    potential); None if the file is unusable."""
     table = read_table(path)
-    column = "vz" if table is not None and "vz" in table else "v"  # 3D: v_z; 2D snapshots: scalar v
+    column = "vz" if table is not None and "vz" in table else "v"
     if table is None or column not in table:
         say("skipping %s: no vz (or v) column" % path)
-        return False
+        return None
+    return table, column
+
+
+def vz_label(columns):
+    """The colour bar's label for maps of these columns (vz and/or v)."""
+    if set(columns) == {"v"}:
+        return r"potential $v$ [m$^2$]"
+    return r"vector potential $v_z$ [m$^2$]" + (" (2D: $v$)" if "v" in columns else "")
+
+
+def draw_vz_section(ax, run_dir, path, colorbar=True, vmax=None):
+    """One section's v_z map (2D: the potential v) with its extrema; returns the colour mesh, None
+    if the file is unusable. vmax: the colour scale's bound (default: this map's largest |v_z|)."""
+    label = os.path.basename(os.path.dirname(os.path.dirname(path)))
+    read = read_vz_section(path)
+    if read is None:
+        return None
+    table, column = read
     xs, ys, grid = grid_of(table["x"], table["y"], table[column])
-    vmax = np.nanmax(np.abs(grid)) or 1.0  # symmetric scale: the sign of v_z is the handedness
+    if vmax is None:
+        vmax = np.nanmax(np.abs(grid)) or 1.0  # symmetric scale: the sign of v_z is the handedness
     mesh = ax.pcolormesh(xs * MM, ys * MM, grid, shading="nearest", cmap="coolwarm", vmin=-vmax, vmax=vmax,
                          rasterized=True)  # a raster in the PDF: small and fast
     if colorbar:
-        plt.colorbar(mesh, ax=ax, label=r"vector potential $v_z$ [m$^2$]" if column == "vz" else r"potential $v$ [m$^2$]")
+        plt.colorbar(mesh, ax=ax, label=vz_label([column]))
     extrema = read_table(os.path.join(vortices_dir(run_dir), label, "extrema.csv"), text_columns=("kind",))
-    try:
-        z_section = float(name[len("section_"):])
-    except ValueError:
-        z_section = None
+    z_section = section_depth(path)
+    if z_section is None:
         say("%s: no depth in the file name, extrema not drawn" % path)
     if extrema is not None and z_section is not None:
         depths = np.unique(extrema["section_z"].astype(float))
@@ -225,7 +331,7 @@ def draw_vz_section(ax, run_dir, path, colorbar=True):
                 sel = on & (extrema["kind"] == kind)
                 ax.scatter(extrema["x"][sel].astype(float) * MM, extrema["y"][sel].astype(float) * MM, s=60,
                            facecolors="none", edgecolors=colour, linewidths=1.5,
-                           label="%s-handed (%d)" % (kind, sel.sum()))
+                           label="%s-handed vortex (%d)" % (kind, sel.sum()))
             ax.legend(loc="upper right", fontsize=7)
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
@@ -234,7 +340,7 @@ def draw_vz_section(ax, run_dir, path, colorbar=True):
     ax.set_title(r"$\varepsilon_1$ = %.1f %%, z = %s mm" % (eps * 100 if eps is not None else float("nan"),
                                                              "?" if z_section is None else "%.1f" % (z_section * MM)),
                  fontsize=9)
-    return True
+    return mesh
 
 
 def figure_5(run_dir, out_dir, formats):
@@ -242,12 +348,17 @@ def figure_5(run_dir, out_dir, formats):
     if not sections:
         say("skipping Fig. 5: no vortices/eps_*/maps/section_*.csv (run `grainhodge vortices` first)")
         return
+    used = set()  # the figure names so far
     for path in sections:
         label = os.path.basename(os.path.dirname(os.path.dirname(path)))
-        name = os.path.splitext(os.path.basename(path))[0]
+        name = "fig5_vz_%s_%s" % (label, section_tag(path))
+        if name in used:  # two depths that round alike: the section's index in its folder tells them apart
+            siblings = [q for q in sections if os.path.dirname(q) == os.path.dirname(path)]
+            name += "_%d" % siblings.index(path)
+        used.add(name)
         fig, ax = plt.subplots(figsize=(4, 8))
-        if draw_vz_section(ax, run_dir, path):
-            save(fig, out_dir, "fig5_vz_%s_%s" % (label, name), formats)
+        if draw_vz_section(ax, run_dir, path) is not None:
+            save(fig, out_dir, name, formats)
         else:
             plt.close(fig)
     # The overview, as the paper's Fig. 5: a row per strain of PAPER_VORTEX_STRAINS that was
@@ -255,18 +366,34 @@ def figure_5(run_dir, out_dir, formats):
     rows = []
     for eps in PAPER_VORTEX_STRAINS:
         paths = sorted(glob.glob(os.path.join(vortices_dir(run_dir), "eps_%.4f" % eps, "maps", "section_*.csv")),
-                       key=lambda q: float(os.path.splitext(os.path.basename(q))[0][len("section_"):]))
+                       key=lambda q: (section_depth(q) is None, section_depth(q) or 0.0))
         if paths:
             rows.append(paths)
     if not rows:
         return
+    # One colour scale for all the maps, so that one colour bar reads them all and the growth of v_z
+    # with strain shows; symmetric, as the sign of v_z is the handedness.
+    read = [r for r in (read_vz_section(q) for paths in rows for q in paths) if r is not None]
+    if not read:
+        return
+    vmax = max(np.nanmax(np.abs(table[column])) for table, column in read) or 1.0
     columns = max(len(r) for r in rows)
-    fig, axes = plt.subplots(len(rows), columns, figsize=(2.6 * columns, 4.2 * len(rows)), squeeze=False)
+    # Constrained layout: it makes room for the shared colour bar, which tight_layout does not.
+    fig, axes = plt.subplots(len(rows), columns, figsize=(2.6 * columns + 1.0, 4.2 * len(rows)), squeeze=False,
+                             layout="constrained")
+    mesh = None
     for i, paths in enumerate(rows):
         for j in range(columns):
-            if j >= len(paths) or not draw_vz_section(axes[i][j], run_dir, paths[j], colorbar=False):
+            drawn = draw_vz_section(axes[i][j], run_dir, paths[j], colorbar=False, vmax=vmax) if j < len(paths) else None
+            if drawn is None:
                 axes[i][j].set_visible(False)
-    fig.tight_layout()
+            if mesh is None:
+                mesh = drawn
+    if mesh is None:
+        plt.close(fig)
+        return
+    fig.colorbar(mesh, ax=axes.ravel().tolist(), label=vz_label([column for _, column in read]), shrink=0.5,
+                 aspect=40)
     save(fig, out_dir, "fig5_vz_overview", formats)
 
 
@@ -275,25 +402,35 @@ def figure_4(run_dir, out_dir, formats):
     if not files:
         say("skipping Fig. 4: no vortices/eps_*/lines.csv")
         return
+    colours = {"right": "limegreen", "left": "magenta"}
     for path in files:
         label = os.path.basename(os.path.dirname(path))
         lines = read_table(path, text_columns=("kind",))
         if lines is None:
             continue
-        fig = plt.figure(figsize=(5, 7))
+        fig = plt.figure(figsize=(6, 7))
         ax = fig.add_subplot(projection="3d")
         ids = lines["line_id"].astype(float)
+        count = {kind: 0 for kind in colours}  # lines of each kind, for the legend
         for line_id in np.unique(ids):
             sel = ids == line_id
             kind = lines["kind"][sel][0]
+            count[kind] = count.get(kind, 0) + 1
             ax.plot(lines["x"][sel].astype(float) * MM, lines["z"][sel].astype(float) * MM,
-                    lines["y"][sel].astype(float) * MM, color="limegreen" if kind == "right" else "magenta", lw=2)
-        ax.set_xlabel("x [mm]")
-        ax.set_ylabel("z (depth) [mm]")
-        ax.set_zlabel("y (height) [mm]")
+                    lines["y"][sel].astype(float) * MM, color=colours.get(kind, "grey"), lw=2)
+        # Label pads keep the labels off the tick labels; the zoom shrinks the box inside its axes, as
+        # the tight bounding box of a 3D plot leaves out the axis labels (they were cut off).
+        ax.set_xlabel("x [mm]", labelpad=8)
+        ax.set_ylabel("z (depth) [mm]", labelpad=10)
+        ax.set_zlabel("y (height) [mm]", labelpad=8)
+        ax.set_box_aspect(None, zoom=0.85)
+        ax.legend(handles=[matplotlib.lines.Line2D([], [], color=colours[kind], lw=2,
+                                                   label="%s-handed vortex lines (%d)" % (kind, count[kind]))
+                           for kind in colours],
+                  loc="upper left", fontsize=8)
         eps = eps_of_label(label)
-        ax.set_title(r"vortex lines, $\varepsilon_1$ = %.1f %% (green: right-, magenta: left-handed)"
-                     % (eps * 100 if eps is not None else float("nan")), fontsize=8)
+        ax.set_title(r"vortex lines, $\varepsilon_1$ = %.1f %%" % (eps * 100 if eps is not None else float("nan")),
+                     fontsize=10)
         save(fig, out_dir, "fig4_lines_" + label, formats)
 
 
@@ -329,7 +466,7 @@ def figure_zone(analysis, out_dir, formats):
     if z is None:
         return
     found = z["found"] == 1
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")  # no label over the other panel
     a.plot(z["eps1"][found] * 100, z["inclination_deg"][found], "ko-")
     a.set_ylabel("inclination to the horizontal [deg]")
     b.plot(z["eps1"][found] * 100, z["thickness"][found] * MM, "ko-")

@@ -6,6 +6,7 @@
 
 #include "analysis/report_script.hpp"
 #include "core/atomic_file.hpp"
+#include "core/output_dir.hpp"
 #include "core/error.hpp"
 
 namespace gh::cli {
@@ -70,9 +71,8 @@ void step(const std::filesystem::path& self, const Global& global, std::vector<s
 
 void run_builtin_example(const std::filesystem::path& dir, bool force, const Global& global) {
   namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(dir) && !fs::is_empty(dir, ec) && !force)
-    throw InputError(dir.string() + " exists and is not empty (use --force to write into it)");
+  // Checked, not locked: the steps below are child processes that claim their folders themselves.
+  OutputDir::check(dir, force ? OutputDir::Existing::reuse : OutputDir::Existing::refuse_nonempty);
   fs::create_directories(dir);
   const fs::path self = fs::read_symlink("/proc/self/exe");
   write_file_atomic(dir / "specimen.toml", kSpecimen);

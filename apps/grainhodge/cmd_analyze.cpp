@@ -7,6 +7,7 @@
 #include "analysis/run_analysis.hpp"
 #include "command.hpp"
 #include "core/error.hpp"
+#include "core/output_dir.hpp"
 
 namespace {
 
@@ -65,7 +66,10 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
     if (!global.quiet) o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
     const std::filesystem::path run_dir(args->run_dir);
     const std::filesystem::path out = args->out_dir.empty() ? run_dir / "analysis" : std::filesystem::path(args->out_dir);
+    if (std::error_code ec; !std::filesystem::is_directory(run_dir, ec)) throw gh::InputError(args->run_dir + ": no such run folder (it should hold snapshots/eps_*.csv)");
+    gh::OutputDir out_dir = gh::OutputDir::claim(out, gh::OutputDir::Existing::reuse);
     gh::analysis::analyze_run(run_dir, out, o);
+    out_dir.keep();
     if (!global.quiet) std::fprintf(stderr, "analyze: wrote %s\n", out.c_str());
   });
 }

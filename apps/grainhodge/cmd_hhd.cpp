@@ -11,6 +11,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "core/output_dir.hpp"
 #include "hhd/decompose.hpp"
 #include "hhd/input.hpp"
 #include "hhd/output.hpp"
@@ -68,15 +69,19 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
   if (options.field.kind == gh::hhd::FieldKind::local && options.field.local_sigma == 0 && input.radii.size() == 0)
     throw gh::InputError("--field local: " + args.input + " has no radius column r; give --local-sigma [m]");
   progress("read " + std::to_string(input.points.cols()) + " nodes from " + args.input);
+  const auto estimate = gh::hhd::preflight(input, options, global.limits());
+  gh::OutputDir out_dir = gh::OutputDir::claim(args.out, gh::OutputDir::Existing::reuse);
+  char line[128];
+  std::snprintf(line, sizeof line, "expect about %.3g nodes, memory estimate %s", estimate.nodes,
+                gh::format_bytes(estimate.memory_bytes).c_str());
+  progress(line);
   const gh::hhd::Result result = gh::hhd::decompose(input, options);
+  out_dir.keep();
   progress("decomposed: " + std::to_string(result.mesh.node_count()) + " nodes, " +
            std::to_string(result.mesh.cell_count()) + " cells");
   const double compute_seconds = elapsed();
 
   const std::filesystem::path out(args.out);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw gh::InputError("cannot create output directory " + args.out + ": " + ec.message());
   // The ParaView pair is written on a thread of its own while the CSV files are formatted: its HDF5
   // write is mostly copying into the page cache and syncing, the CSV formatting keeps the OpenMP
   // threads busy (each file still goes to a temporary and is renamed when complete).

@@ -10,7 +10,9 @@
 #include "command.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "core/output_dir.hpp"
 #include "scenario/compression_test.hpp"
+#include "scenario/preflight.hpp"
 
 namespace {
 
@@ -21,17 +23,45 @@ struct RunCliOptions {
   bool force = false;
 };
 
+// What a finished run wrote, one line per kind of file.
+void list_outputs(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  std::size_t snapshots = 0;
+  std::string series;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out / "snapshots", ec)) {
+    if (e.path().extension() == ".csv") ++snapshots;
+    if (e.path().extension() == ".xdmf") series += (series.empty() ? "" : ", ") + e.path().filename().string();
+  }
+  std::printf("wrote into %s:\n", out.c_str());
+  std::printf("  timeseries.csv     stresses, strains, void ratio, coordination per row\n");
+  std::printf("  summary.json       the run's figures (peak, I, steps, timings)\n");
+  std::printf("  run.log            progress and events\n");
+  std::printf("  checkpoint.bin     state for --resume\n");
+  std::printf("  snapshots/         %zu CSV snapshots (eps_<strain>.csv)%s%s\n", snapshots, series.empty() ? "" : "; ParaView: ",
+              series.c_str());
+}
+
 void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
   namespace fs = std::filesystem;
   gh::scenario::RunOptions ro;
   ro.quiet = global.quiet;
   ro.threads = global.threads;
+  ro.limits = global.limits();
   fs::path out(o.out);
   std::string scenario = o.scenario;
   if (!o.resume.empty()) {
     if (!o.out.empty() && fs::path(o.out) != fs::path(o.resume)) throw gh::InputError("--resume DIR continues DIR itself; drop --out");
     out = o.resume;
     if (!fs::is_directory(out)) throw gh::InputError("--resume: no run folder '" + o.resume + "'");
+    if (fs::is_regular_file(out / "summary.json")) {
+      // summary.json is written last: the run is complete, there is nothing to continue.
+      const gh::Json j = gh::read_json(out / "summary.json");
+      std::printf("%s: the run finished already (eps1 = %.4f after %lld shearing steps); nothing to resume "
+                  "(run it again with --force to recompute)\n",
+                  out.c_str(), j.value("final_strain", 0.0), static_cast<long long>(j.value("shear_steps", 0)));
+      return;
+    }
     if (scenario.empty()) {
       if (!fs::is_regular_file(out / "run.json"))
         throw gh::InputError("--resume: '" + (out / "run.json").string() + "' is missing (give the scenario file too)");
@@ -44,24 +74,27 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
     gh::cli::run_builtin_example(o.out, o.force, global);
     return;
   }
+  // Every check that needs no output folder first: a refused input leaves nothing behind.
   const gh::scenario::Scenario sc = gh::scenario::load_scenario(scenario);
-  if (!ro.resume && fs::exists(out)) {
-    if (!fs::is_directory(out)) throw gh::InputError("--out '" + o.out + "' exists and is not a folder");
-    if (!fs::is_empty(out) && !o.force)
-      throw gh::InputError("--out '" + o.out + "' is not empty (use --force to write into it anyway, --resume to continue it)");
-  }
+  gh::scenario::preflight(sc, ro.limits);
+  gh::OutputDir dir = gh::OutputDir::claim(
+      out, ro.resume || o.force ? gh::OutputDir::Existing::reuse : gh::OutputDir::Existing::refuse_nonempty, o.resume.empty() ? "--out" : "--resume",
+      "use --force to write into it anyway, --resume to continue it");
   if (!ro.resume) {
-    fs::create_directories(out);
+    std::error_code ec;
+    fs::remove(out / "summary.json", ec);  // a rerun with --force is not finished until it writes its own
     gh::Json j;
     j["scenario"] = fs::absolute(scenario).lexically_normal().string();
     gh::write_json(out / "run.json", j);
   }
+  dir.keep();
   const auto s = gh::scenario::run_compression(sc, out, ro);
-  std::printf("%s: %zu spheres, eps1 = %.4f after %lld steps (+%lld consolidation), peak phi = %.2f deg at eps1 = %.4f, "
-              "max |sigma_lateral/sigma_c - 1| = %.3f %% after eps1 = 0.1 %%, I = %.3g, %.1f s\n",
+  std::printf("%s: %zu spheres, eps1 = %.4f after %lld steps (+%lld consolidation), peak phi = %.1f deg at eps1 = %.4f, "
+              "max |sigma_lateral/sigma_c - 1| = %.2f %% after eps1 = 0.1 %%, I = %.3g, %.1f s\n",
               out.c_str(), s.spheres, s.final_strain, static_cast<long long>(s.shear_steps),
               static_cast<long long>(s.consolidation_steps), s.peak_phi_deg, s.peak_eps1, 100 * s.max_lateral_error,
               s.inertial_number, s.wall_seconds);
+  if (!global.quiet) list_outputs(out);
 }
 
 void add_run(CLI::App& app, gh::cli::Global& global) {

@@ -9,6 +9,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "core/output_dir.hpp"
 #include "core/units.hpp"
 #include "specimen/config.hpp"
 #include "specimen/generator.hpp"
@@ -27,14 +28,17 @@ void run_specimen(const SpecimenOptions& o, const gh::cli::Global& global) {
   p.quiet = global.quiet;
   p.threads = global.threads;
   gh::specimen::validate(p);
+  const auto estimate = gh::specimen::preflight(p, global.limits());
+  for (const auto& w : estimate.warnings) std::fprintf(stderr, "grainhodge: warning: %s\n", w.c_str());
   const std::filesystem::path dir(o.out);
   const auto csv = dir / "specimen.csv";
-  if (std::filesystem::exists(csv) && !o.force) throw gh::InputError(csv.string() + " exists; use --force to overwrite it");
-  if (std::filesystem::exists(dir) && !std::filesystem::is_directory(dir)) throw gh::InputError(dir.string() + " exists and is not a directory");
+  gh::OutputDir out = gh::OutputDir::claim(dir, o.force ? gh::OutputDir::Existing::reuse : gh::OutputDir::Existing::refuse_nonempty);
+  if (!global.quiet)
+    std::fprintf(stderr, "specimen: about %.0f spheres expected, memory estimate %s\n", estimate.spheres,
+                 gh::format_bytes(estimate.memory_bytes).c_str());
 
   const auto r = gh::specimen::generate(p);
-
-  std::filesystem::create_directories(dir);
+  out.keep();  // a generation that failed leaves no folder; from here on its files are written
   char line[160];
   std::snprintf(line, sizeof line, "e0 %.6f, sigma_c %.6g Pa, seed %llu, grainhodge specimen", r.e0, p.confining_stress,
                 static_cast<unsigned long long>(p.seed));
@@ -82,7 +86,7 @@ void add_specimen(CLI::App& app, gh::cli::Global& global) {
   auto* cmd = app.add_subcommand("specimen", "generate a compacted specimen (x,y,z,r CSV) from a grading curve, e0 and confining stress");
   cmd->add_option("config", opts->config, "specimen TOML file (docs/specimen.md)")->required();
   cmd->add_option("--out", opts->out, "output directory")->required();
-  cmd->add_flag("--force", opts->force, "overwrite an existing DIR/specimen.csv");
+  cmd->add_flag("--force", opts->force, "write into a non-empty output folder (overwrites its specimen files)");
   cmd->callback([opts, &global] { run_specimen(*opts, global); });
 }
 

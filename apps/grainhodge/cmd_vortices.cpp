@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "core/output_dir.hpp"
 #include "core/error.hpp"
 #include "core/atomic_file.hpp"
 #include "vortices/coherence.hpp"
@@ -81,6 +82,7 @@ void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
   options.line_sections = args.line_sections;
   options.link_distance = args.link_distance;
   const gh::vortices::PotentialField field = gh::vortices::read_hhd_potential(args.hhd_dir);
+  gh::OutputDir out_dir = gh::OutputDir::claim(args.out_dir, gh::OutputDir::Existing::reuse);
   const gh::vortices::VortexAnalysis analysis = gh::vortices::analyse_vortices(field, options);
   gh::Json extra = {{"hhd_dir", args.hhd_dir}};
   if (!args.compare.empty()) {
@@ -94,6 +96,7 @@ void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
       std::printf("vortices: %d of %d found again in %s (position-shuffled null: %.2f; p = %.3g)\n", c.matched, c.vortices,
                   args.compare.c_str(), c.null_mean, c.p_value);
   }
+  out_dir.keep();
   gh::vortices::write_vortex_outputs(args.out_dir, analysis, extra);
   warn_about_coverage(field, analysis);
   if (!global.quiet) {

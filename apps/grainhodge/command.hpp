@@ -3,6 +3,8 @@
 // registers it with a static `gh::cli::Register`; main() builds the app from the registry.
 #include <CLI/CLI.hpp>
 #include <functional>
+
+#include "core/guards.hpp"
 #include <string>
 #include <vector>
 
@@ -12,6 +14,10 @@ namespace gh::cli {
 struct Global {
   int threads = 0;     // 0: OpenMP's default
   bool quiet = false;  // no progress lines
+  double memory_limit_gib = 0;     // --memory-limit (0: 80 % of the machine's memory)
+  bool allow_implausible = false;  // --allow-implausible
+
+  GuardLimits limits() const { return {memory_limit_gib * 1024 * 1024 * 1024, allow_implausible}; }
 };
 
 using AddCommand = std::function<void(CLI::App& app, Global& global)>;

@@ -1,9 +1,11 @@
 // grainhodge: DEM of sand with contact moments + Helmholtz–Hodge decomposition of grain motion.
-// Exit codes: 0 success, 1 run-time failure, 2 bad input.
+// Exit codes: core/error.hpp (0 success, 1 failure while working, 2 bad input, 3 output folder
+// unusable, 4 stopped with a checkpoint).
 #include <omp.h>
 
 #include <algorithm>
 #include <csignal>
+#include <new>
 #include <cstdio>
 
 #include "command.hpp"
@@ -24,7 +26,7 @@ namespace {
 std::pair<std::string, std::string> mistyped_subcommand(CLI::App& app, int argc, char** argv) {
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
-    if (a == "--threads") {
+    if (a == "--threads" || a == "--memory-limit") {
       ++k;
       continue;
     }
@@ -54,6 +56,11 @@ int main(int argc, char** argv) {
   app.add_option("--threads", global.threads, "number of OpenMP threads (0: OpenMP default)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", global.quiet, "print no progress lines");
+  app.add_option("--memory-limit", global.memory_limit_gib,
+                 "refuse inputs whose memory estimate exceeds this many GiB (default: 80 % of this machine's memory)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--allow-implausible", global.allow_implausible,
+               "accept values far outside a sand test's range (likely unit slips, refused by default) with a warning");
   app.parse_complete_callback([&] {
     if (global.threads > 0) omp_set_num_threads(global.threads);
   });
@@ -69,19 +76,28 @@ int main(int argc, char** argv) {
     if (const auto [word, nearest] = mistyped_subcommand(app, argc, argv); !word.empty()) {
       std::fprintf(stderr, "grainhodge: error: '%s' is not a command%s (grainhodge --help lists them)\n", word.c_str(),
                    nearest.empty() ? "" : ("; did you mean '" + nearest + "'?").c_str());
-      return 2;
+      return gh::exit_code::input;
     }
     const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    return code == 0 ? gh::exit_code::success : gh::exit_code::input;
   } catch (const gh::InputError& e) {
     std::fprintf(stderr, "grainhodge: error: %s\n", e.what());
-    return 2;
+    return gh::exit_code::input;
+  } catch (const gh::OutputError& e) {
+    std::fprintf(stderr, "grainhodge: error: %s\n", e.what());
+    return gh::exit_code::output;
+  } catch (const gh::Stopped& e) {
+    std::fprintf(stderr, "grainhodge: %s\n", e.what());
+    return gh::exit_code::stopped;
   } catch (const gh::RuntimeFailure& e) {
     std::fprintf(stderr, "grainhodge: failed: %s\n", e.what());
-    return 1;
+    return gh::exit_code::failure;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "grainhodge: failed: out of memory (an estimate below --memory-limit missed; please report the input)\n");
+    return gh::exit_code::failure;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "grainhodge: failed: %s\n", e.what());
-    return 1;
+    return gh::exit_code::failure;
   }
-  return 0;
+  return gh::exit_code::success;
 }

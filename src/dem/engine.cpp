@@ -47,8 +47,10 @@ struct Engine::WallLoads {
 
 double p_wave_time_step(const Spheres& s, const Material& m) {
   if (s.size() == 0) throw std::invalid_argument("p_wave_time_step: no spheres");
-  return s.radius.minCoeff() * std::sqrt(m.density / m.young);
+  return p_wave_time_step(s.radius.minCoeff(), m);
 }
+
+double p_wave_time_step(double smallest_radius, const Material& m) { return smallest_radius * std::sqrt(m.density / m.young); }
 
 Engine::Engine(Spheres spheres, Material material, std::vector<Wall> walls, EngineParams params)
     : s_(std::move(spheres)), mat_(material), walls_(std::move(walls)), p_(params) {

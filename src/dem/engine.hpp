@@ -73,6 +73,7 @@ struct CheckpointAccess;  // dem/checkpoint.cpp: saves and restores the private 
 
 // YADE's PWaveTimeStep: R_min·sqrt(ρ/E_c), the time a P-wave needs to cross the smallest sphere.
 double p_wave_time_step(const Spheres& s, const Material& m);
+double p_wave_time_step(double smallest_radius, const Material& m);
 
 class Engine {
  public:

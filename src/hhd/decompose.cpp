@@ -524,3 +524,37 @@ Result decompose(const Input& input, const Options& options) {
 }
 
 }  // namespace gh::hhd
+
+namespace gh::hhd {
+
+DecomposeEstimate preflight(const Input& input, const Options& options, const GuardLimits& limits) {
+  DecomposeEstimate e;
+  const auto dim = input.points.rows();
+  const auto n = input.points.cols();
+  e.nodes = static_cast<double>(n);
+  if (n > 0 && options.virtual_nodes.enabled) {
+    const double d = options.virtual_nodes.distance, s = options.virtual_nodes.spacing;
+    double outer = 1, inner = 1;
+    for (Eigen::Index a = 0; a < dim; ++a) {
+      const double length = input.points.row(a).maxCoeff() - input.points.row(a).minCoeff();
+      outer *= std::floor((length + 2 * d) / s) + 1;
+      inner *= std::max(0.0, std::floor(length / s) - 1);
+    }
+    e.virtual_nodes = std::max(0.0, outer - inner);
+    e.nodes += e.virtual_nodes;
+  }
+  // Peak bytes per node of a 3D decomposition: 2.2 kB at the paper's padding (5.6 M nodes,
+  // 12.5 GB, docs/performance.md), more at small sizes; the surrogates of the null model add their
+  // potentials. 2D meshes have fewer cells per node.
+  const double per_node = (dim == 3 ? 2600.0 : 1000.0) + 16.0 * options.null_count;
+  e.memory_bytes = 64.0 * 1024 * 1024 + e.nodes * per_node;
+  Guards g(limits);
+  char detail[160];
+  std::snprintf(detail, sizeof detail, "%.3g nodes: %lld true, %.3g virtual at spacing %g m out to %g m", e.nodes,
+                static_cast<long long>(n), e.virtual_nodes, options.virtual_nodes.spacing, options.virtual_nodes.distance);
+  g.memory("the decomposition", e.memory_bytes, detail);
+  g.finish("hhd");
+  return e;
+}
+
+}  // namespace gh::hhd

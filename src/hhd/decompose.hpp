@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/geometry.hpp"
+#include "core/guards.hpp"
 #include "hhd/affine.hpp"
 #include "hhd/field.hpp"
 #include "hhd/operators.hpp"
@@ -155,5 +156,14 @@ struct Result {
 
 // Throws InputError for bad input (shapes, non-finite values, degenerate or duplicate points).
 Result decompose(const Input& input, const Options& options);
+
+// The size of a decomposition, estimated before it starts: true nodes plus the padding grid's
+// nodes (the padded box's grid less the specimen's), and the memory they need. InputError when
+// the estimate exceeds the limit (a padding spacing in mm instead of m).
+struct DecomposeEstimate {
+  double nodes = 0, virtual_nodes = 0;
+  double memory_bytes = 0;
+};
+DecomposeEstimate preflight(const Input& input, const Options& options, const GuardLimits& limits);
 
 }  // namespace gh::hhd

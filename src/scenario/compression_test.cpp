@@ -5,7 +5,10 @@
 #include <csignal>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <memory>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -14,6 +17,7 @@
 #include "scenario/lateral_boundary.hpp"
 #include "scenario/membrane.hpp"
 #include "scenario/output.hpp"
+#include "scenario/preflight.hpp"
 #include "scenario/run_checkpoint.hpp"
 #include "scenario/snapshot_schedule.hpp"
 #include "scenario/timeseries.hpp"
@@ -74,25 +78,6 @@ class StopSignalHandlers {
   struct sigaction old_int_ {}, old_term_ {};
 };
 
-// The spheres lying wholly inside `box`.
-specimen::Packing cut(const specimen::Packing& p, const Box& box) {
-  std::vector<Eigen::Index> keep;
-  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(p.size()); ++i) {
-    const double r = p.radii[i];
-    const Vec3 c = p.centres.col(i);
-    if (((c.array() - r) >= box.lo.array()).all() && ((c.array() + r) <= box.hi.array()).all()) keep.push_back(i);
-  }
-  specimen::Packing out;
-  out.centres.resize(3, static_cast<Eigen::Index>(keep.size()));
-  out.radii.resize(static_cast<Eigen::Index>(keep.size()));
-  for (std::size_t k = 0; k < keep.size(); ++k) {
-    out.centres.col(static_cast<Eigen::Index>(k)) = p.centres.col(keep[k]);
-    out.radii[static_cast<Eigen::Index>(k)] = p.radii[keep[k]];
-  }
-  out.box = box;
-  return out;
-}
-
 dem::Wall plate(int axis, bool high, const Box& box, const dem::WallMaterial& material) {
   dem::Wall w;
   w.axis = axis;
@@ -115,11 +100,21 @@ class Driver {
   RunSummary run();
 
  private:
+  // Progress and events: to stderr (unless quiet) and always to the run's log file.
   void log(const char* fmt, auto... args) {
-    if (opt_.quiet) return;
-    std::fprintf(stderr, fmt, args...);
-    std::fflush(stderr);
+    if (!opt_.quiet) {
+      std::fprintf(stderr, fmt, args...);
+      std::fflush(stderr);
+    }
+    if (log_file_) {
+      std::fprintf(log_file_.get(), fmt, args...);
+      std::fflush(log_file_.get());
+    }
   }
+  struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, FileCloser> log_file_;  // out/run.log, appended to on --resume
   void build();  // specimen, walls, lateral boundary and engine from the scenario
   void run_stages();
   void consolidate_stage(const char* what);
@@ -146,6 +141,7 @@ class Driver {
   std::filesystem::path out_;
   RunOptions opt_;
   RunSummary sum_;
+  RunEstimate estimate_;  // preflight()
   RunState state_;
   ShearOutputs outputs_;
   std::unique_ptr<dem::Engine> engine_;
@@ -199,13 +195,10 @@ void Driver::sort_ids() {
 
 void Driver::build() {
   // --- specimen (read before anything is written, so a bad packing leaves no trace) ---
-  specimen::Packing packing = specimen::read_packing(sc_.specimen.packing);
-  if (sc_.specimen.sub_box) packing = cut(packing, *sc_.specimen.sub_box);
-  if (packing.size() < 10)
-    throw InputError(sc_.source + ": the specimen has " + std::to_string(packing.size()) +
-                     " spheres (at least 10 needed; check specimen.sub_box)");
+  // and checked against what the run will need (unit slips, memory) before anything is allocated.
+  const specimen::Packing packing = load_specimen(sc_);
+  estimate_ = preflight(sc_, packing, opt_.limits);
   const Box box0 = packing.walls();
-  if (!box0.valid()) throw InputError(sc_.specimen.packing.string() + ": the box is empty");
   const dem::Material& mat = sc_.material;
   auto spheres = dem::sort_spatially(dem::make_spheres(packing.centres, packing.radii, mat.density));
   sum_.spheres = packing.size();
@@ -275,9 +268,14 @@ RunSummary Driver::run() {
   start_time_ = last_progress_ = Clock::now();
   build();
   std::filesystem::create_directories(out_ / "snapshots");
-  log("grainhodge run: %s, %s, %zu spheres, d50 = %.3g mm, dt = %.3g s, strain rate %.4g 1/s (I = %.3g)\n",
-      to_string(sc_.type).c_str(), boundary_->name().c_str(), sum_.spheres, sum_.d50 * 1e3, sum_.time_step,
-      sum_.strain_rate, sum_.inertial_number);
+  log_file_.reset(std::fopen((out_ / "run.log").c_str(), "a"));
+  if (!log_file_) throw RuntimeFailure("cannot write " + (out_ / "run.log").string() + ": " + std::strerror(errno));
+  log("grainhodge run%s: %s, %s, %zu spheres, d50 = %.3g mm, dt = %.3g s, strain rate %.4g 1/s (I = %.3g), "
+      "about %lld shearing steps, memory estimate %s\n",
+      opt_.resume ? " (resumed)" : "", to_string(sc_.type).c_str(), boundary_->name().c_str(), sum_.spheres, sum_.d50 * 1e3,
+      sum_.time_step, sum_.strain_rate, sum_.inertial_number, static_cast<long long>(estimate_.shear_steps),
+      format_bytes(estimate_.memory_bytes).c_str());
+  for (const std::string& w : estimate_.warnings) log("warning: %s\n", w.c_str());
   last_checkpoint_ = Clock::now();
   if (opt_.resume) restore_checkpoint();
   run_stages();
@@ -377,6 +375,15 @@ void Driver::checkpoint_if_due(bool stopping) {
 void Driver::consolidate_stage(const char* what) {
   const ConsolidationSpec& c = sc_.consolidation;
   const double sc = sc_.loading.confining_stress;
+  log("consolidation (%s): target every wall stress within %.2f %% of %.1f kPa and unbalanced force ratio < %.3g; "
+      "at most %ld steps\n", what, 100 * c.stress_tolerance, sc / 1e3, c.unbalanced, c.max_steps);
+  // The ETA follows the trend of the distance to the target, max(stress error / tolerance,
+  // unbalanced / limit) (1: reached), between progress lines: consolidation converges roughly
+  // exponentially, so log(distance) is extrapolated to 0 at its latest slope.
+  const auto stage_start = Clock::now();
+  const std::int64_t stage_step0 = state_.stage_steps;
+  double last_distance = 0;
+  std::int64_t last_distance_step = -1;
   while (state_.stage_steps < c.max_steps) {
     set_plate_targets();
     boundary_->before_step(*engine_, current_box());
@@ -387,7 +394,7 @@ void Driver::consolidate_stage(const char* what) {
     const bool stop_for_test = opt_.max_consolidation_steps > 0 && state_.consolidation_steps >= opt_.max_consolidation_steps;
     checkpoint_if_due(signal || stop_for_test);
     if (signal || stop_for_test)
-      throw RuntimeFailure(std::string("stopped by ") + (stop_for_test ? "RunOptions::max_consolidation_steps" : signal == SIGINT ? "SIGINT" : "SIGTERM") +
+      throw Stopped(std::string("stopped by ") + (stop_for_test ? "RunOptions::max_consolidation_steps" : signal == SIGINT ? "SIGINT" : "SIGTERM") +
                            " during consolidation (" + what + ", step " + std::to_string(k) + "); checkpoint written: " + resume_hint());
     if (k % 50 != 0) continue;
     const Box b = current_box();
@@ -404,8 +411,18 @@ void Driver::consolidate_stage(const char* what) {
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds) {
       last_progress_ = now;
-      log("consolidation (%s): step %lld, worst wall stress error %.2f %% (%s), unbalanced %.3g\n", what, static_cast<long long>(k),
-          100 * worst, worst_face, engine_->unbalanced_force_ratio());
+      const double unbalanced = engine_->unbalanced_force_ratio();
+      const double distance = std::max(worst / c.stress_tolerance, unbalanced / c.unbalanced);
+      const double rate = static_cast<double>(k - stage_step0) / std::chrono::duration<double>(now - stage_start).count();
+      char eta[64] = "ETA unknown (not yet converging)";
+      if (last_distance_step >= 0 && distance > 1 && distance < last_distance) {
+        const double slope = std::log(distance / last_distance) / static_cast<double>(k - last_distance_step);
+        const double steps_left = std::min(std::log(distance) / -slope, static_cast<double>(c.max_steps - k));
+        std::snprintf(eta, sizeof eta, "ETA ~%.0f s (trend)", steps_left / rate);
+      }
+      last_distance = distance, last_distance_step = k;
+      log("consolidation (%s): step %lld of at most %ld, %.0f steps/s, worst wall stress error %.2f %% (%s), unbalanced %.3g, %s\n",
+          what, static_cast<long long>(k), c.max_steps, rate, 100 * worst, worst_face, unbalanced, eta);
     }
     if (worst < c.stress_tolerance && engine_->unbalanced_force_ratio() < c.unbalanced) {
       const double e = (b.volume() - state_.reference.solid_volume) / state_.reference.solid_volume;
@@ -464,16 +481,16 @@ void Driver::shear_loop() {
     const int signal = pending_stop_signal();
     checkpoint_if_due(signal != 0);
     if (signal)
-      throw RuntimeFailure(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " at shear step " +
+      throw Stopped(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " at shear step " +
                            std::to_string(shear_step()) + ", eps1 = " + std::to_string(e) +
                            "; outputs flushed and checkpoint written: " + resume_hint());
-    if (!opt_.quiet && std::chrono::duration<double>(now - last_progress_).count() > o.progress_seconds) {
+    if (std::chrono::duration<double>(now - last_progress_).count() > o.progress_seconds) {
       last_progress_ = now;
       const double secs = std::chrono::duration<double>(now - loop_start).count();
       const double rate = static_cast<double>(engine_->step_count() - loop_step0) / secs;
       const double remaining = (final_strain - e) / (sum_.strain_rate * engine_->params().dt) / rate;
-      log("step %lld  eps1 %.4f  sigma1 %.1f kPa  sigma3 %.1f kPa  %.0f steps/s  ETA %.0f s\n",
-          static_cast<long long>(shear_step()), e, stress(1) / 1e3, stress(0) / 1e3, rate, remaining);
+      log("step %lld  eps1 %.4f of %.4f  sigma1 %.1f kPa  sigma3 %.1f kPa  %.0f steps/s  ETA %.0f s\n",
+          static_cast<long long>(shear_step()), e, final_strain, stress(1) / 1e3, stress(0) / 1e3, rate, remaining);
     }
   }
   sum_.shear_steps = shear_step();

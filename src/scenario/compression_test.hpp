@@ -13,6 +13,7 @@
 #include <functional>
 #include <string>
 
+#include "core/guards.hpp"
 #include "scenario/scenario.hpp"
 
 namespace gh::scenario {
@@ -27,6 +28,8 @@ struct RunOptions {
   std::int64_t max_consolidation_steps = 0;
   // Continue from `out`/checkpoint.bin (written by a run of the same scenario) instead of starting.
   bool resume = false;
+  // Plausibility and memory limits of the checks before the run (scenario/preflight.hpp).
+  GuardLimits limits = {};
 };
 
 struct RunSummary {

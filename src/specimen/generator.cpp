@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/xdmf.hpp"
 #include "dem/engine.hpp"
+#include "dem/material_config.hpp"
 
 namespace gh::specimen {
 
@@ -63,6 +64,26 @@ void validate(const SpecimenParams& p) {
     for (std::size_t k = 0; k < problems.size(); ++k) msg += (k ? "; " : "") + problems[k];
     throw InputError(msg);
   }
+}
+
+SpecimenEstimate preflight(const SpecimenParams& p, const GuardLimits& limits) {
+  Guards g(limits);
+  dem::check_material_plausible(g, p.material, p.wall_material);
+  g.plausible("confining_stress", p.confining_stress, 1e3, 1e8, "Pa", Guards::pressure_slips());
+  SpecimenEstimate e;
+  const double volume = p.box_size.prod();
+  e.spheres = volume / (1.0 + p.e0) / p.grading.mean_grain_volume();
+  // Bytes per sphere of a generation: the engine's state, contacts and neighbour lists (as a
+  // run's, scenario/preflight.cpp), the placement grid and the growth stages' copies; the paper's
+  // 64k specimen peaked below this per sphere.
+  constexpr double kBytesPerSphere = 4096, kBaseBytes = 64.0 * 1024 * 1024;
+  e.memory_bytes = kBaseBytes + e.spheres * kBytesPerSphere;
+  char detail[96];
+  std::snprintf(detail, sizeof detail, "about %.3g spheres in a %.3g m³ box", e.spheres, volume);
+  g.memory("the specimen", e.memory_bytes, detail);
+  g.finish("specimen");
+  e.warnings = g.warnings();
+  return e;
 }
 
 Vec3Array place_randomly(const Eigen::VectorXd& radii, const Box& box, std::uint64_t seed) {

@@ -28,8 +28,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "core/geometry.hpp"
+#include "core/guards.hpp"
 #include "dem/material.hpp"
 #include "specimen/grading.hpp"
 #include "specimen/packing.hpp"
@@ -83,6 +85,16 @@ double lowest_reachable_e0(const GradingCurve& g);
 // dimension below d_max; e0 outside [lowest_reachable_e0, 1/loose_solid_fraction − 1); parameters
 // out of range.
 void validate(const SpecimenParams& p);
+
+// The expected size of a generation, checked before it starts (unit slips, memory): the sphere
+// count box volume / (1 + e0) / the grading's mean grain volume, and the memory it needs.
+struct SpecimenEstimate {
+  double spheres = 0;
+  double memory_bytes = 0;
+  std::vector<std::string> warnings;
+};
+// InputError listing every refusal (a box in mm, young in GPa, σc in kPa, memory above the limit).
+SpecimenEstimate preflight(const SpecimenParams& p, const GuardLimits& limits);
 
 struct SpecimenResult {
   Packing packing;              // final centres, radii and wall box

@@ -34,11 +34,11 @@ TEST(ReportCli, DrawsEveryFigureOfASyntheticRun) {
   ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + run.string(), out), 0) << out;
   ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " report " + run.string(), out), 0) << out;
   for (const char* name : {"fig2_friction_volumetric", "fig3_maps_eps_0.0150", "fig3_maps_eps_0.2000",
-                           "fig4_lines_eps_0.0500", "fig5_vz_eps_0.0500_section_0.0100", "fig5_vz_overview", "precursor",
+                           "fig4_lines_eps_0.0500", "fig5_vz_eps_0.0500_z10.0mm", "fig5_vz_overview", "precursor",
                            "shear_zone"})
     for (const char* ext : {".png", ".pdf"}) EXPECT_GT(size_of(run / "figures" / (std::string(name) + ext)), 1000u) << name << ext;
   // The 1.5 % snapshot has extrema but no v_z section map: nothing drawn for it, and no failure.
-  EXPECT_FALSE(fs::exists(run / "figures" / "fig5_vz_eps_0.0150_section_0.0100.png"));
+  EXPECT_FALSE(fs::exists(run / "figures" / "fig5_vz_eps_0.0150_z10.0mm.png"));
   fs::remove_all(run);
 }
 

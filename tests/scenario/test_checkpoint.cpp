@@ -174,11 +174,11 @@ TEST(Checkpoint, KilledOrTerminatedRunResumesToTheSameResult) {
   ASSERT_EQ(wait_exit(spawn_cli({"run", "--resume", (dir / "killed").string()})), 0);
   expect_same_outputs(dir / "ref", dir / "killed");
 
-  // SIGTERM: the run writes a checkpoint, flushes and exits with the run-time failure code.
+  // SIGTERM: the run writes a checkpoint, flushes and exits with the code of a stopped run (4).
   pid = spawn_cli({"run", (dir / "s.toml").string(), "--out", (dir / "term").string()});
   ASSERT_TRUE(wait_for_second_checkpoint(pid, dir / "term" / "checkpoint.bin"));
   kill(pid, SIGTERM);
-  EXPECT_EQ(wait_exit(pid), 1);
+  EXPECT_EQ(wait_exit(pid), 4);
   ASSERT_EQ(wait_exit(spawn_cli({"run", "--resume", (dir / "term").string()})), 0);
   expect_same_outputs(dir / "ref", dir / "term");
   fs::remove_all(dir);

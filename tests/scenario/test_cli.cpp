@@ -1,5 +1,5 @@
 // `grainhodge run` end to end: a tiny run writes its files; a bad scenario or a non-empty --out
-// folder is refused with exit code 2 and nothing run.
+// folder is refused (exit codes 2 and 3) and nothing run.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -57,7 +57,7 @@ TEST(RunCli, TinyRunWritesTheOutputs) {
   const gh::CsvTable t = gh::read_csv(dir / "out" / "timeseries.csv", {"eps1", "sigma1", "sigma3", "phi_deg"});
   EXPECT_GE(t.rows.rows(), 4);
   // A second run into the same (now non-empty) folder is refused, and allowed with --force.
-  EXPECT_EQ(run("run " + (dir / "s.toml").string() + " --out " + (dir / "out").string()), 2);
+  EXPECT_EQ(run("run " + (dir / "s.toml").string() + " --out " + (dir / "out").string()), 3);  // output folder not empty
   EXPECT_EQ(run("run " + (dir / "s.toml").string() + " --out " + (dir / "out").string() + " --force"), 0);
   fs::remove_all(dir);
 }

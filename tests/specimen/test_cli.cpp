@@ -64,7 +64,7 @@ TEST(SpecimenCli, WritesPackingSummaryAndParaviewFiles) {
   ASSERT_EQ(r.values.size(), p.size());
   for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(r.values[i], p.radii[static_cast<Eigen::Index>(i)]);
   // An existing specimen is kept unless --force.
-  EXPECT_EQ(run((d / "tiny.toml").string() + " --out " + (d / "out").string()), 2);
+  EXPECT_EQ(run((d / "tiny.toml").string() + " --out " + (d / "out").string()), 3);  // exit code 3: the output folder is not empty
   EXPECT_EQ(run((d / "tiny.toml").string() + " --out " + (d / "out").string() + " --force"), 0);
   fs::remove_all(d);
 }
