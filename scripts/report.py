@@ -199,15 +199,12 @@ def test_parameters(run_dir, t):
     sigma_c = summary.get("confining_stress_pa", specimen.get("confining_stress_pa"))
     if isinstance(sigma_c, (int, float)):
         values.append(r"$\sigma_c$ = %.4g kPa" % (sigma_c / 1e3))
-    # e0 of the generated specimen and the void ratio when shearing starts (after consolidation)
-    # can differ: both are given when both are known.
-    e_start = t["void_ratio"][0] if "void_ratio" in t and np.isfinite(t["void_ratio"][0]) else None
-    if isinstance(specimen.get("e0"), (int, float)):
-        values.append(r"$e_0$ = %.3f (specimen)" % specimen["e0"])
-        if e_start is not None:
-            values.append(r"$e$ = %.3f at the start of shearing" % e_start)
-    elif e_start is not None:
-        values.append(r"$e_0$ = %.3f (start of shearing)" % e_start)
+    # e0 between the specimen's walls (the generator's measure, also in the run's summary) and the
+    # void ratio the time series gives inside the test's boundary (with a membrane: inside its mean
+    # surface, within the outer grains, so lower) are different measures: only the first is e0.
+    e0 = specimen.get("e0", summary.get("initial_void_ratio"))
+    if isinstance(e0, (int, float)):
+        values.append(r"$e_0$ = %.3f" % e0)
     inertial = summary.get("inertial_number")
     if isinstance(inertial, (int, float)):
         values.append(r"$I$ = %.2g" % inertial)
@@ -260,6 +257,8 @@ def figure_3(analysis, out_dir, formats):
         if z is not None:
             map_legend(fig, draw_zone(a, z, rotation))  # the same lines on both maps: one legend
             draw_zone(b, z, void)
+            if not zone_supported(zones, eps):
+                title += "\n(band not supported: map too small or contrast too low, see analysis/summary.json)"
         elif zones is not None and eps is not None:
             title += " (no shear zone found)"
         fig.suptitle(title)
@@ -461,16 +460,31 @@ def figure_precursor(analysis, out_dir, formats):
     save(fig, out_dir, "precursor", formats)
 
 
+def zone_supported(zones, eps):
+    """Whether the analysis counts the band at eps as a shear zone (older tables have no column: yes)."""
+    if zones is None or "supported" not in zones:
+        return True
+    k = int(np.argmin(np.abs(zones["eps1"] - eps)))
+    return zones["supported"][k] == 1
+
+
 def figure_zone(analysis, out_dir, formats):
     z = read_table(os.path.join(analysis, "shear_zone.csv"))
     if z is None:
         return
     found = z["found"] == 1
+    supported = found & (z["supported"] == 1) if "supported" in z else found
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")  # no label over the other panel
-    a.plot(z["eps1"][found] * 100, z["inclination_deg"][found], "ko-")
+    # Bands the analysis does not support (map too small, contrast too low) as open grey marks.
+    weak = found & ~supported
+    a.plot(z["eps1"][supported] * 100, z["inclination_deg"][supported], "ko-", label="shear zone")
+    a.plot(z["eps1"][weak] * 100, z["inclination_deg"][weak], "o", mfc="none", color="0.5", label="not supported")
     a.set_ylabel("inclination to the horizontal [deg]")
-    b.plot(z["eps1"][found] * 100, z["thickness"][found] * MM, "ko-")
+    b.plot(z["eps1"][supported] * 100, z["thickness"][supported] * MM, "ko-")
+    b.plot(z["eps1"][weak] * 100, z["thickness"][weak] * MM, "o", mfc="none", color="0.5")
     b.set_ylabel("thickness (FWHM of the rotation profile) [mm]")
+    if weak.any():
+        a.legend(fontsize=7)
     for ax in (a, b):
         ax.set_xlabel(r"vertical strain $\varepsilon_1$ [%]")
         ax.grid(alpha=0.3)

@@ -8,6 +8,7 @@ include(GoogleTest)
 set(gh_slow_tests
     "vortices_test_calibrated=CalibratedDetection.*"
     "cli_test_quickstart=*"
+    "cli_test_readme=*"
     "reliability_test_reader_robustness=ReaderRobustness.RandomCorruptionsOfValidFiles"
     "analysis_test_report_cli=ReportCli.DrawsEveryFigureOfASyntheticRun")
 

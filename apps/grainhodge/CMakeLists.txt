@@ -11,3 +11,14 @@ if(GH_JEMALLOC)
   target_sources(grainhodge_cli PRIVATE allocator.cpp)
   target_link_libraries(grainhodge_cli PRIVATE PkgConfig::jemalloc)
 endif()
+
+# The built-in example is the README's walk-through: the two small example files, embedded at
+# configure time (re-embedded when they change), so the two cannot drift apart.
+set(gh_example_files ${PROJECT_SOURCE_DIR}/examples/specimen_small.toml ${PROJECT_SOURCE_DIR}/examples/plane_strain_small.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${gh_example_files})
+list(GET gh_example_files 0 f)
+file(READ ${f} GH_EXAMPLE_SPECIMEN)
+list(GET gh_example_files 1 f)
+file(READ ${f} GH_EXAMPLE_SCENARIO)
+configure_file(builtin_example_files.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_example_files.hpp @ONLY)
+target_include_directories(grainhodge_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR})

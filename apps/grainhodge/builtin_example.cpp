@@ -1,5 +1,7 @@
 #include "builtin_example.hpp"
 
+#include "builtin_example_files.hpp"
+
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -13,47 +15,20 @@ namespace gh::cli {
 
 namespace {
 
-// A few thousand spheres with the paper's grading, material and σc (e0 = 0.53 is out of reach in
-// a box only 8 grains wide: see docs/specimen.md).
-constexpr const char* kSpecimen = R"(# Built-in example specimen (grainhodge run --out DIR)
-e0 = 0.62
-confining_stress = 200e3
-seed = 1
-
-[box]
-width_x = 0.02
-height_y = 0.05
-depth_z = 0.02
-
-[grading]
-d_min = 1.25e-3
-d_max = 3.75e-3
-)";
-
-constexpr const char* kScenario = R"(# Built-in example: plane strain compression with the flexible membrane
-[specimen]
-packing = "specimen/specimen.csv"
-
-[test]
-type = "plane_strain"
-lateral_boundary = "membrane"
-confining_stress = 200e3
-strain_rate = 5.0
-final_strain = 0.10
-
-[consolidation]
-frictionless = false  # the generator made and relaxed the specimen at 200 kPa
-
-[output]
-interval_strain = 0.001
-snapshot_strains = [0.0, 0.015, 0.03, 0.05, 0.10]
-snapshot_interval = 0.05
-increment_window = 0.005
-)";
+// The README's walk-through files (examples/specimen_small.toml, plane_strain_small.toml), with
+// the scenario's packing pointed at the specimen this example makes in its own folder.
+std::string example_scenario() {
+  std::string text = kExampleScenario;
+  const std::size_t at = text.find("\npacking = ");
+  if (at == std::string::npos) throw RuntimeFailure("built-in example: the embedded scenario has no packing line");
+  const std::size_t end = text.find('\n', at + 1);
+  text.replace(at + 1, end - at - 1, "packing = \"specimen/specimen.csv\"");
+  return text;
+}
 
 // HHD padding for a 2 cm wide specimen: the paper's 50 mm at 1 mm would be millions of nodes.
 const std::vector<std::string> kHhdPadding = {"--virtual-distance", "0.01", "--virtual-spacing", "0.002",
-                                              "--virtual-radius", "0.04", "--all-cells"};
+                                              "--virtual-radius", "0.04", "--cells", "specimen"};
 
 void step(const std::filesystem::path& self, const Global& global, std::vector<std::string> args) {
   std::vector<std::string> full;
@@ -75,8 +50,8 @@ void run_builtin_example(const std::filesystem::path& dir, bool force, const Glo
   OutputDir::check(dir, force ? OutputDir::Existing::reuse : OutputDir::Existing::refuse_nonempty);
   fs::create_directories(dir);
   const fs::path self = fs::read_symlink("/proc/self/exe");
-  write_file_atomic(dir / "specimen.toml", kSpecimen);
-  write_file_atomic(dir / "scenario.toml", kScenario);
+  write_file_atomic(dir / "specimen.toml", kExampleSpecimen);
+  write_file_atomic(dir / "scenario.toml", example_scenario());
   step(self, global, {"specimen", (dir / "specimen.toml").string(), "--out", (dir / "specimen").string(), "--force"});
   step(self, global, {"run", (dir / "scenario.toml").string(), "--out", dir.string(), "--force"});
   for (const auto& entry : fs::directory_iterator(dir / "snapshots")) {

@@ -97,25 +97,44 @@ SnapshotResult analyse_snapshot(const Snapshot& snap, const fs::path& run_dir, c
   return r;
 }
 
-void write_shear_zones(const fs::path& path, const std::vector<SnapshotResult>& results) {
+// Why a detected band cannot be taken as a shear zone ("" when it can): a map too few cells
+// across to hold a band and its surroundings, or a band that does not stand out of the map's noise.
+std::string zone_caveat(const ShearZone& z, const Grid2D& g, const AnalysisOptions& o) {
+  if (!z.found) return "";
+  char text[200];
+  if (std::min(g.nx, g.ny) < o.min_cells_across) {
+    std::snprintf(text, sizeof text, "the map is only %d x %d cells (fewer than %d across): too small a specimen to show a band",
+                  g.nx, g.ny, o.min_cells_across);
+    return text;
+  }
+  if (z.contrast < o.match.min_contrast) {
+    std::snprintf(text, sizeof text, "low contrast %.2g (below %.2g): the band does not stand out of the noise", z.contrast,
+                  o.match.min_contrast);
+    return text;
+  }
+  return "";
+}
+
+void write_shear_zones(const fs::path& path, const std::vector<SnapshotResult>& results, const AnalysisOptions& o) {
   CsvWriter w({"eps1", "found", "centre_x", "centre_y", "angle_deg", "inclination_deg", "thickness",
                "thickness_truncated", "peak_rotation_deg", "background_rotation_deg", "contrast", "x_start",
                "y_start", "x_end", "y_end", "rotation_inside_deg", "rotation_outside_deg", "void_ratio_inside",
-               "void_ratio_outside"},
-              {"shear zone from the rotation map of each snapshot; lengths in m; geometry columns are 0 where found = 0"});
+               "void_ratio_outside", "supported"},
+              {"shear zone from the rotation map of each snapshot; lengths in m; geometry columns are 0 where found = 0; "
+               "supported = 0: found, but the map is too small or the band too faint to count (summary.json says why)"});
   for (const auto& r : results) {
     const ShearZone& z = r.rotation_zone;
     const auto rot = zone_means(z, r.maps.grid, r.maps.rotation);
     const auto e = zone_means(z, r.maps.grid, r.maps.void_ratio);
     auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
     if (!z.found) {
-      w.row({r.eps1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, finite(rot.outside) * kDegreesPerRadian, 0, finite(e.outside)});
+      w.row({r.eps1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, finite(rot.outside) * kDegreesPerRadian, 0, finite(e.outside), 0});
       continue;
     }
     w.row({r.eps1, 1, z.centre.x(), z.centre.y(), z.angle * kDegreesPerRadian, std::abs(z.angle) * kDegreesPerRadian, z.thickness,
            z.thickness_truncated ? 1.0 : 0.0, z.peak * kDegreesPerRadian, z.background * kDegreesPerRadian, z.contrast, z.start.x(),
            z.start.y(), z.end.x(), z.end.y(), finite(rot.inside) * kDegreesPerRadian, finite(rot.outside) * kDegreesPerRadian,
-           finite(e.inside), finite(e.outside)});
+           finite(e.inside), finite(e.outside), zone_caveat(z, r.maps.grid, o).empty() ? 1.0 : 0.0});
   }
   w.write(path);
 }
@@ -131,15 +150,18 @@ void write_coordination(const fs::path& path, const std::vector<SnapshotResult>&
   w.write(path);
 }
 
-Json zone_json(const ShearZone& z, double eps1) {
+Json zone_json(const ShearZone& z, double eps1, const std::string& caveat) {
   if (!z.found) return Json{{"eps1", eps1}, {"found", false}};
-  return Json{{"eps1", eps1},
-              {"found", true},
-              {"centre_m", {z.centre.x(), z.centre.y()}},
-              {"angle_deg", z.angle * kDegreesPerRadian},
-              {"thickness_m", z.thickness},
-              {"thickness_truncated", z.thickness_truncated},
-              {"contrast", z.contrast}};
+  Json j{{"eps1", eps1},
+         {"found", true},
+         {"supported", caveat.empty()},
+         {"centre_m", {z.centre.x(), z.centre.y()}},
+         {"angle_deg", z.angle * kDegreesPerRadian},
+         {"thickness_m", z.thickness},
+         {"thickness_truncated", z.thickness_truncated},
+         {"contrast", z.contrast}};
+  if (!caveat.empty()) j["caveat"] = caveat;
+  return j;
 }
 
 Json eps_or_null(const std::vector<SnapshotResult>& results, std::optional<std::size_t> k) {
@@ -175,9 +197,10 @@ void write_precursor_table(const fs::path& path, const std::vector<SnapshotResul
   CsvWriter w({"eps1", "rotation_match", "rotation_angle_diff_deg", "rotation_offset", "void_ratio_match",
                "void_ratio_angle_diff_deg", "void_ratio_offset", "has_vortices", "vortices", "vortices_inside",
                "fraction_inside", "area_share", "enrichment", "p_value", "vortex_match", "vortex_angle_diff_deg",
-               "vortex_offset"},
+               "vortex_offset", "reference"},
               {"final shear zone: rotation map at eps1 " + std::to_string(results.back().eps1) +
-               "; *_match = band detected from that indicator matches the final zone (docs/analysis.md)"});
+               "; *_match = band detected from that indicator matches the final zone (docs/analysis.md); "
+               "reference = 1: the snapshot that defines the final zone (matches itself; not counted)"});
   auto flag = [](bool b) { return b ? 1.0 : 0.0; };
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const PrecursorRow& p = rows[k];
@@ -185,7 +208,7 @@ void write_precursor_table(const fs::path& path, const std::vector<SnapshotResul
            flag(p.void_ratio.matches), p.void_ratio.angle_difference * kDegreesPerRadian, p.void_ratio.offset,
            flag(p.has_vortices), static_cast<double>(p.share.total), static_cast<double>(p.share.inside),
            p.share.fraction, p.share.area_share, p.share.enrichment, p.share.p_value, flag(p.vortex.matches),
-           p.vortex.angle_difference * kDegreesPerRadian, p.vortex.offset});
+           p.vortex.angle_difference * kDegreesPerRadian, p.vortex.offset, flag(k + 1 == rows.size())});
   }
   w.write(path);
 }
@@ -195,15 +218,21 @@ Json precursor(const fs::path& path, const std::vector<SnapshotResult>& results,
   std::vector<PrecursorRow> rows;
   for (const auto& r : results) rows.push_back(precursor_row(r, results.back(), o));
   write_precursor_table(path, results, rows);
+  // The last snapshot defines the final zone and matches it trivially: the earliest
+  // identification is sought among the snapshots before it.
   std::vector<std::optional<bool>> by_rotation, by_void, by_vortex;
-  for (const auto& p : rows) {
+  for (std::size_t k = 0; k + 1 < rows.size(); ++k) {
+    const PrecursorRow& p = rows[k];
     by_rotation.push_back(p.rotation.matches);
     by_void.push_back(p.void_ratio.matches);
     by_vortex.push_back(p.has_vortices ? std::optional<bool>(p.vortex.matches) : std::nullopt);
   }
   const bool any_vortices = std::any_of(rows.begin(), rows.end(), [](const auto& p) { return p.has_vortices; });
   const SnapshotResult& last = results.back();
-  return Json{{"final_zone", zone_json(last.rotation_zone, last.eps1)},
+  const std::string caveat = zone_caveat(last.rotation_zone, last.maps.grid, o);
+  return Json{{"final_zone", zone_json(last.rotation_zone, last.eps1, caveat)},
+              {"final_zone_supported", caveat.empty()},
+              {"reference_snapshot_eps1", last.eps1},
               {"zone_area_share", rows.back().share.area_share},
               {"earliest_identification_eps1",
                {{"vortices", any_vortices ? eps_or_null(results, earliest_persistent(by_vortex)) : Json(nullptr)},
@@ -214,7 +243,8 @@ Json precursor(const fs::path& path, const std::vector<SnapshotResult>& results,
                {{"max_angle_difference_deg", o.match.max_angle_difference * kDegreesPerRadian},
                 {"min_contrast", o.match.min_contrast},
                 {"max_offset", "half the final thickness"},
-                {"persistence", "matches at that snapshot and at every later one with data"}}}};
+                {"persistence", "matches at that snapshot and at every later one with data, the reference snapshot "
+                                "(the last, which defines the final zone) not counted"}}}};
 }
 
 }  // namespace
@@ -236,14 +266,16 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
     results.push_back(analyse_snapshot(snap, run_dir, cells, o));
     SnapshotResult& r = results.back();
     write_maps(out_dir / "maps", r);
-    if (o.progress)
-      o.progress("analyze: " + r.label + ": band " +
-                 (r.rotation_zone.found ? std::to_string(r.rotation_zone.angle * kDegreesPerRadian) + " deg, " +
-                                              std::to_string(r.rotation_zone.thickness * 1e3) + " mm"
-                                        : std::string("not found")) +
+    if (o.progress) {
+      char band[96] = "not found";
+      if (r.rotation_zone.found)
+        std::snprintf(band, sizeof band, "%.1f deg, %.1f mm", r.rotation_zone.angle * kDegreesPerRadian, r.rotation_zone.thickness * 1e3);
+      const std::string caveat = zone_caveat(r.rotation_zone, r.maps.grid, o);
+      o.progress("analyze: " + r.label + ": band " + band + (caveat.empty() ? "" : " (not supported: " + caveat + ")") +
                  (r.vortices ? ", " + std::to_string(r.vortices->size()) + " vortex centres" : ""));
+    }
   }
-  write_shear_zones(out_dir / "shear_zone.csv", results);
+  write_shear_zones(out_dir / "shear_zone.csv", results, o);
   write_coordination(out_dir / "coordination.csv", results);
 
   Json summary{{"run_dir", run_dir.string()},
@@ -260,7 +292,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
                  {"rattler", "fewer than 2 contacts"}}},
                {"vortex_kinds", {{"right", o.right_vortices}, {"left", o.left_vortices}}}};
   Json zones = Json::array();
-  for (const auto& r : results) zones.push_back(zone_json(r.rotation_zone, r.eps1));
+  for (const auto& r : results) zones.push_back(zone_json(r.rotation_zone, r.eps1, zone_caveat(r.rotation_zone, r.maps.grid, o)));
   summary["shear_zones"] = zones;
   summary["coordination"] = {{"first", results.front().coordination.mean},
                              {"last", results.back().coordination.mean}};

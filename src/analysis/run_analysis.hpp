@@ -30,6 +30,9 @@ struct AnalysisOptions {
   double vortex_kernel_cells = 0.5;       // density kernel σ in cell sizes
   ShearZoneOptions zone;
   MatchCriteria match;
+  // A band found in a map narrower than this many cells (along x or y) is reported but flagged as
+  // not supported by the specimen: a strip fit on a few cells finds "a band" in any field.
+  int min_cells_across = 10;
   std::function<void(const std::string&)> progress;  // one line per snapshot; may be empty
 };
 

@@ -211,6 +211,7 @@ void Driver::build() {
   state_.settings = fixed_settings(sc_);
   ShearReference& ref = state_.reference;
   ref.solid_volume = packing.solid_volume();
+  sum_.initial_void_ratio = (box0.volume() - ref.solid_volume) / ref.solid_volume;
   ref.d50 = sum_.d50;
   ref.density = mat.density;
   ref.confining_stress = sc_.loading.confining_stress;
@@ -330,6 +331,7 @@ void Driver::write_summary() const {
   j["lateral_boundary"] = boundary_->name();
   j["spheres"] = sum_.spheres;
   j["d50_m"] = sum_.d50;
+  j["initial_void_ratio"] = sum_.initial_void_ratio;  // between the initial walls, as specimen.json's e0
   j["time_step_s"] = sum_.time_step;
   j["strain_rate_per_s"] = sum_.strain_rate;
   j["inertial_number"] = sum_.inertial_number;

@@ -35,6 +35,10 @@ struct RunOptions {
 struct RunSummary {
   std::size_t spheres = 0;
   double d50 = 0.0;              // mass-median diameter [m]
+  // Void ratio of the specimen between its initial walls (the packing's '# box' or the cut), as
+  // the generator measures e0; the time series' void_ratio is measured inside the current
+  // boundary (with a membrane: inside its mean surface, which lies within the outer grains).
+  double initial_void_ratio = 0.0;
   double time_step = 0.0;        // [s]
   double strain_rate = 0.0;      // ε̇ of the top plate [1/s]
   double inertial_number = 0.0;  // nominal I = ε̇·d50·sqrt(ρ/σc)

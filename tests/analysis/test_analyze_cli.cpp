@@ -88,6 +88,47 @@ TEST_F(AnalyzeCli, PrecursorTableAndEarliestIdentification) {
   EXPECT_DOUBLE_EQ(first["rotation"].get<double>(), 0.05);
   EXPECT_TRUE(first["void_ratio"].is_null());  // the packing never dilates
   EXPECT_DOUBLE_EQ(s["d50_m"].get<double>(), 2.5e-3);
+  // The last snapshot defines the final zone; it is marked and a 16 × 56-cell map supports it.
+  EXPECT_EQ(p.column("reference")(2), 1.0);
+  EXPECT_EQ(p.column("reference")(1), 0.0);
+  EXPECT_TRUE(s["precursor"]["final_zone_supported"].get<bool>());
+  EXPECT_EQ(gh::read_csv(kRun / "analysis" / "shear_zone.csv").column("supported")(2), 1.0);
+}
+
+// The reference snapshot matches the final zone by construction and is not counted: with the 5 %
+// snapshot removed, nothing before the last identifies the band (it used to report 20 %).
+TEST_F(AnalyzeCli, ReferenceSnapshotIsNotItsOwnPrecursor) {
+  ASSERT_EQ(status_, 0) << output_;
+  const fs::path run = kRun.string() + "_two";
+  fs::remove_all(run);
+  fs::create_directories(run);
+  fs::copy(kRun / "snapshots", run / "snapshots", fs::copy_options::recursive);
+  fs::remove(run / "snapshots" / "eps_0.0500.csv");
+  std::string log;
+  ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + run.string(), log), 0) << log;
+  const auto s = gh::read_json(run / "analysis" / "summary.json");
+  EXPECT_TRUE(s["precursor"]["earliest_identification_eps1"]["rotation"].is_null()) << s.dump(1);
+  EXPECT_DOUBLE_EQ(s["precursor"]["reference_snapshot_eps1"].get<double>(), 0.20);
+  fs::remove_all(run);
+}
+
+// A map too few cells across finds "a band" in anything: reported, flagged, with the reason.
+TEST_F(AnalyzeCli, BandInATooSmallMapIsFlagged) {
+  ASSERT_EQ(status_, 0) << output_;
+  const fs::path out = kRun / "coarse";
+  std::string log;
+  ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " analyze " + kRun.string() + " --out " + out.string() +
+                            " --cell-size 0.03 --cell-step 0.005",
+                        log),
+            0)
+      << log;
+  const auto s = gh::read_json(out / "summary.json");
+  const auto& last = s["shear_zones"].back();
+  ASSERT_TRUE(last["found"].get<bool>()) << s.dump(1);
+  EXPECT_FALSE(last["supported"].get<bool>());
+  EXPECT_NE(last["caveat"].get<std::string>().find("3 x 23 cells (fewer than 10 across)"), std::string::npos) << last.dump();
+  EXPECT_NE(log.find("not supported"), std::string::npos) << log;
+  EXPECT_EQ(gh::read_csv(out / "shear_zone.csv").column("supported")(2), 0.0);
 }
 
 TEST_F(AnalyzeCli, CoordinationWithAndWithoutRattlers) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "scenario/compression_test.hpp"
 #include "scenario/scenario.hpp"
@@ -166,9 +167,18 @@ TEST(ScenarioConfig, AllProblemsAtOnce) {
 }
 
 TEST(ScenarioConfig, ExamplesParse) {
-  for (const char* name : {"plane_strain_small.toml", "plane_strain_servo_10k.toml", "triaxial_small.toml"}) {
+  for (const char* name : {"plane_strain_servo_10k.toml", "triaxial_small.toml"}) {
     const fs::path p = fs::path(GH_SOURCE_DIR) / "examples" / name;
     EXPECT_NO_THROW(load_scenario(p)) << p;
+  }
+  // The walk-through's scenario reads the specimen its first step makes (tests/cli/test_readme.cpp
+  // runs both); read alone, it names that file.
+  const std::string text = gh::read_file(fs::path(GH_SOURCE_DIR) / "examples" / "plane_strain_small.toml");
+  try {
+    parse_scenario(text, "plane_strain_small.toml", fs::temp_directory_path() / "gh_nowhere" / "examples");
+    ADD_FAILURE() << "a missing specimen was accepted";
+  } catch (const gh::InputError& e) {
+    EXPECT_TRUE(contains(e.what(), "runs/specimen_small/specimen.csv")) << e.what();
   }
   const Scenario s = load_scenario(fs::path(GH_SOURCE_DIR) / "examples" / "plane_strain_servo_10k.toml");
   EXPECT_DOUBLE_EQ(*s.loading.strain_rate, 2.0);

@@ -1,0 +1,58 @@
+// The README's walk-through, run exactly as written: the shell block between the markers
+// `<!-- walkthrough:begin -->` and `<!-- walkthrough:end -->` of README.md, in a scratch folder
+// holding what a clone has at its root (examples/, tests/data/, build/apps/grainhodge/grainhodge).
+// Each step uses the previous step's output; the test fails when a command fails or a promised
+// file is missing, so the README cannot drift from the program.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "core/atomic_file.hpp"
+#include "core/json.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string walkthrough_block() {
+  const std::string readme = gh::read_file(fs::path(GH_SOURCE_DIR) / "README.md");
+  const std::size_t begin = readme.find("<!-- walkthrough:begin -->"), end = readme.find("<!-- walkthrough:end -->");
+  if (begin == std::string::npos || end == std::string::npos || end < begin) return "";
+  const std::string part = readme.substr(begin, end - begin);
+  const std::size_t open = part.find("```sh\n"), close = part.rfind("```");
+  if (open == std::string::npos || close == std::string::npos || close <= open) return "";
+  return part.substr(open + 6, close - open - 6);
+}
+
+}  // namespace
+
+TEST(Readme, WalkThroughRunsAsWritten) {
+  const std::string block = walkthrough_block();
+  ASSERT_FALSE(block.empty()) << "README.md has no walk-through block between the markers";
+  const fs::path root = fs::temp_directory_path() / ("gh_readme_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "build" / "apps" / "grainhodge");
+  fs::create_directories(root / "tests");
+  // Copies, not links: the examples' relative paths (../runs/...) must resolve inside the scratch root.
+  fs::copy(fs::path(GH_SOURCE_DIR) / "examples", root / "examples", fs::copy_options::recursive);
+  fs::copy(fs::path(GH_SOURCE_DIR) / "tests" / "data", root / "tests" / "data", fs::copy_options::recursive);
+  fs::create_symlink(GH_CLI_PATH, root / "build" / "apps" / "grainhodge" / "grainhodge");
+  gh::write_file_atomic(root / "walkthrough.sh", "set -eu\n" + block);
+  const std::string cmd = "cd " + root.string() + " && OMP_NUM_THREADS=1 bash walkthrough.sh > walkthrough.log 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << block << "\n--- output ---\n" << gh::read_file(root / "walkthrough.log");
+  // What the walk-through promises, each from the step before it.
+  for (const char* f : {"runs/specimen_small/specimen.csv", "runs/small/timeseries.csv", "runs/small/run.log",
+                        "runs/small/snapshots/eps_0.0300.csv", "runs/small/hhd/eps_0.0300/nodes.csv",
+                        "runs/small/vortices/eps_0.0300/extrema.csv", "runs/small/analysis/summary.json",
+                        "runs/small/figures/fig2_friction_volumetric.png"})
+    EXPECT_TRUE(fs::exists(root / f)) << f << "\n" << gh::read_file(root / "walkthrough.log");
+  // The run used the specimen the first step made, not another packing.
+  EXPECT_EQ(gh::read_json(root / "runs" / "small" / "summary.json")["spheres"],
+            gh::read_json(root / "runs" / "specimen_small" / "specimen.json")["spheres"]);
+  fs::remove_all(root);
+}
