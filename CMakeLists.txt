@@ -86,6 +86,16 @@ add_library(grainhodge::grainhodge ALIAS grainhodge)
 
 add_subdirectory(apps/grainhodge)
 
+# `cmake --install build --prefix DIR`: the program, the report script where the program looks for
+# it (<bin>/../share/grainhodge/report.py), the examples with the packing they refer to (same
+# relative paths as in the repository), README and LICENSE. Tested by tests/cli/test_install.cpp.
+include(GNUInstallDirs)
+install(TARGETS grainhodge_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES scripts/report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/grainhodge)
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/grainhodge/examples)
+install(FILES tests/data/packing_10k.csv DESTINATION ${CMAKE_INSTALL_DATADIR}/grainhodge/tests/data)
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
 if(GH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

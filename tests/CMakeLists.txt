@@ -29,7 +29,8 @@ foreach(src ${gh_test_sources})
   endif()
   target_compile_definitions(${target} PRIVATE
     GH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    GH_CLI_PATH="$<TARGET_FILE:grainhodge_cli>")
+    GH_CLI_PATH="$<TARGET_FILE:grainhodge_cli>"
+    GH_BUILD_DIR="${PROJECT_BINARY_DIR}")
   # Labels fast / slow (`ctest -L fast`: under two minutes on 2 cores) and a timeout per test, so
   # a test that hangs fails. The slow ones (10 s or more on one core) are named in gh_slow_tests.
   set(slow_filter "")

@@ -18,8 +18,8 @@ struct AnalyzeArgs {
   double cell_size = 0, cell_step = 0, slice_thickness = 0, d50 = 0;  // 0: default
   std::optional<double> slice_centre;                                 // absent: mid-depth
   std::string vortex_kinds = "both";
-  double max_angle_deg = 10.0;
-  double min_contrast = 2.0;
+  double max_angle_deg = gh::analysis::MatchCriteria{}.max_angle_difference * 180.0 / std::numbers::pi;
+  double min_contrast = gh::analysis::MatchCriteria{}.min_contrast;
   bool no_clip = false;
 };
 
@@ -43,13 +43,13 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--vortices", args->vortices_dir,
                   "folder of the vortex outputs, one <label>/extrema.csv per snapshot (default RUN_DIR/vortices)");
   cmd->add_option("--vortex-kind", args->vortex_kinds, "vortex centres used by the precursor: both, right or left")
-      ->check(CLI::IsMember({"both", "right", "left"}));
+      ->check(CLI::IsMember({"both", "right", "left"}))->capture_default_str();
   cmd->add_option("--max-angle", args->max_angle_deg,
                   "largest angle in degrees between a detected band and the final one that still matches")
-      ->check(CLI::Range(0.0, 90.0));
+      ->check(CLI::Range(0.0, 90.0))->capture_default_str();
   cmd->add_option("--min-contrast", args->min_contrast,
                   "smallest (peak - background)/noise of a detected band that counts as identified")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->callback([args, &global] {
     gh::analysis::AnalysisOptions o;
     if (args->d50 > 0) o.d50 = args->d50;

@@ -148,7 +148,7 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   CLI::App* cmd = app.add_subcommand("hhd", "Helmholtz-Hodge decomposition of a displacement field on the Delaunay mesh");
   cmd->add_option("--input", args->input, "CSV with x,y,z,dx,dy,dz (2D: x,y,dx,dy), or a DEM snapshot")->required();
   cmd->add_option("--out", args->out, "output directory (nodes.csv, cells.csv, summary.json, mesh.xdmf + mesh.h5)")->required();
-  cmd->add_option("--dim", args->dim, "2 or 3")->check(CLI::IsMember({2, 3}));
+  cmd->add_option("--dim", args->dim, "2 or 3")->check(CLI::IsMember({2, 3}))->capture_default_str();
   auto* nv = cmd->add_flag("--no-virtual", args->no_virtual, "no virtual nodes around the specimen");
   auto& vo = args->options.virtual_nodes;
   auto* vd = cmd->add_option("--virtual-distance", vo.distance, "padding distance D [m]")->check(CLI::PositiveNumber)->capture_default_str();
@@ -169,7 +169,7 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--increment", args->increment,
                   "K: decompose the K-step increment dx_K,dy_K,dz_K of a snapshot (output.increment_steps) instead of "
-                  "dx,dy,dz; K:J: dx_K - dx_J, the K-J steps that end J steps before the snapshot");
+                  "dx,dy,dz; K:J: dx_K - dx_J, the K-J steps that end J steps before the snapshot (default: dx,dy,dz, the strain window)");
   cmd->add_option("--field", args->field,
                   "what is decomposed: raw (the increments, the paper's), affine (minus the best-fit affine field) or "
                   "local (minus a Gaussian mean over the grains); padded after the subtraction")
@@ -181,7 +181,7 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--null", args->options.null_count,
                   "decompose this many surrogates (the field's fluctuations permuted among the grains) with the same "
                   "mesh and solvers; their potentials go to null.csv, for the calibrated threshold of `vortices`")
-      ->check(CLI::Range(0, 1000));
+      ->check(CLI::Range(0, 1000))->capture_default_str();
   cmd->add_option("--null-seed", args->options.null_seed, "seed of the first surrogate (surrogate k: seed + k)")->capture_default_str();
   cmd->add_option("--null-tolerance", args->options.solver.null_tolerance,
                   "AMG-PCG relative residual of the surrogates' solves (they only set a threshold)")

@@ -103,8 +103,8 @@ void add_run(CLI::App& app, gh::cli::Global& global) {
                                  "run a compression test (plane strain or triaxial) from a scenario TOML file; without one, "
                                  "the built-in small example end to end (specimen, test, HHD, vortices, analysis, figures)");
   cmd->add_option("scenario", opts->scenario, "scenario file (TOML, docs/scenario.md); omit for the built-in example");
-  cmd->add_option("--out", opts->out, "run folder: timeseries.csv, summary.json, snapshots/, checkpoint.bin");
-  cmd->add_option("--resume", opts->resume, "continue the run in this folder from its last checkpoint (SIGINT/SIGTERM write one)");
+  cmd->add_option("--out", opts->out, "run folder: timeseries.csv, summary.json, run.log, snapshots/, checkpoint.bin (required unless --resume)");
+  cmd->add_option("--resume", opts->resume, "continue the run in this folder from its last checkpoint (SIGINT/SIGTERM write one; default: a new run)");
   cmd->add_flag("--force", opts->force, "write into a non-empty --out folder");
   cmd->callback([opts, &global] { run_cmd(*opts, global); });
 }

@@ -130,14 +130,14 @@ void add_vortices(CLI::App& app, gh::cli::Global& global) {
   auto* sections = cmd->add_option("--sections", args->sections,
                                    "front,mid,rear (default) or N evenly spaced sections through the depth")
                        ->delimiter(',');
-  cmd->add_option("--depths", args->depths, "explicit section depths z1,z2,... in m")
+  cmd->add_option("--depths", args->depths, "explicit section depths z1,z2,... in m (default: the --sections)")
       ->delimiter(',')
       ->excludes(sections);
   cmd->add_option("--spacing", args->spacing, "grid spacing in m (default: median nearest-neighbour distance / 2 ≈ d50/2)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--persistence", args->persistence,
-                  "persistence threshold as a fraction of each section's value range (default 0.05)")
-      ->check(CLI::NonNegativeNumber);
+                  "persistence threshold as a fraction of each section's value range")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--threshold", args->threshold,
                   "persistence threshold: null (set by the surrogates of `hhd --null N`), range (--persistence "
                   "times the section's range) or auto (null when null.csv exists, else range)")
@@ -150,7 +150,7 @@ void add_vortices(CLI::App& app, gh::cli::Global& global) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--compare", args->compare,
                   "vortex folder of another increment window of the same snapshot (e.g. the step before): how many "
-                  "vortices are found again, against a position-shuffled null (summary.json coherence)");
+                  "vortices are found again, against a position-shuffled null (summary.json coherence; default: no comparison)");
   cmd->add_option("--match-radius", args->match_radius, "--compare: largest distance of a match in m (default 2 spacings)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--shuffles", args->shuffles, "--compare: position shuffles of the null")->check(CLI::Range(0, 1000000))

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   gh::cli::Global global;
   app.add_option("--threads", global.threads, "number of OpenMP threads (0: OpenMP default)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_flag("--quiet", global.quiet, "print no progress lines");
   app.add_option("--memory-limit", global.memory_limit_gib,
                  "refuse inputs whose memory estimate exceeds this many GiB (default: 80 % of this machine's memory)")
