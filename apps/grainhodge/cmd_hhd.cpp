@@ -25,7 +25,7 @@ struct HhdArgs {
   gh::hhd::Options options;
   std::string mesh = "delaunay", solver = "auto", padding_mesh = "structured", vector_boundary = "box";
   std::string field = "raw", cells = "true";
-  bool all_cells = false, no_paraview = false, subtract_affine = false;
+  bool all_cells = false, no_paraview = false, subtract_affine = false, cells_csv = false;
   std::string increment;  // "K" or "K:J"; empty: the strain window
 };
 
@@ -97,8 +97,15 @@ void run_hhd(const HhdArgs& args, const gh::cli::Global& global) {
     });
   gh::hhd::write_nodes_csv(out / "nodes.csv", result);
   progress("wrote nodes.csv");
-  gh::hhd::write_cells_csv(out / "cells.csv", result, cells);
-  progress("wrote cells.csv");
+  // The cells are in mesh.h5 (what `vortices` reads); cells.csv, 20 times larger, on request or
+  // when there is no mesh.h5.
+  if (args.cells_csv || args.no_paraview) {
+    gh::hhd::write_cells_csv(out / "cells.csv", result, cells);
+    progress("wrote cells.csv");
+  } else {
+    std::error_code ec;
+    std::filesystem::remove(out / "cells.csv", ec);  // an earlier run's would be read instead of mesh.h5
+  }
   if (options.null_count > 0) {
     gh::hhd::write_null_csv(out / "null.csv", result, cells);
     progress("wrote null.csv (" + std::to_string(options.null_count) + " surrogates)");
@@ -147,7 +154,7 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
   auto args = std::make_shared<HhdArgs>();
   CLI::App* cmd = app.add_subcommand("hhd", "Helmholtz-Hodge decomposition of a displacement field on the Delaunay mesh");
   cmd->add_option("--input", args->input, "CSV with x,y,z,dx,dy,dz (2D: x,y,dx,dy), or a DEM snapshot")->required();
-  cmd->add_option("--out", args->out, "output directory (nodes.csv, cells.csv, summary.json, mesh.xdmf + mesh.h5)")->required();
+  cmd->add_option("--out", args->out, "output directory (nodes.csv, summary.json, mesh.xdmf + mesh.h5 with the cells; cells.csv with --cells-csv)")->required();
   cmd->add_option("--dim", args->dim, "2 or 3")->check(CLI::IsMember({2, 3}))->capture_default_str();
   auto* nv = cmd->add_flag("--no-virtual", args->no_virtual, "no virtual nodes around the specimen");
   auto& vo = args->options.virtual_nodes;
@@ -200,7 +207,9 @@ void add_hhd(CLI::App& app, gh::cli::Global& global) {
                   "cells written: true (no virtual node), specimen (at least one true node: what `vortices` samples) or all")
       ->check(CLI::IsMember({"true", "specimen", "all"}))->capture_default_str();
   cmd->add_flag("--all-cells", args->all_cells, "the same as --cells all");
-  cmd->add_flag("--no-paraview", args->no_paraview, "do not write the ParaView files mesh.xdmf + mesh.h5");
+  cmd->add_flag("--no-paraview", args->no_paraview, "do not write the ParaView files mesh.xdmf + mesh.h5 (cells.csv is written instead)");
+  cmd->add_flag("--cells-csv", args->cells_csv,
+                "also write the cells as cells.csv (the same cells and arrays as mesh.h5, as text; about 20 times larger)");
   cmd->callback([args, &global] { run_hhd(*args, global); });
 }
 

@@ -423,4 +423,39 @@ void Series::add(double time, const StoredGrid& grid) {
   write_file_atomic(path_, t);
 }
 
+
+H5Dataset read_h5_dataset(const std::filesystem::path& h5, const std::string& dataset) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported as InputError below
+  const std::string where = h5.string() + ":" + dataset;
+  if (std::error_code ec; !std::filesystem::is_regular_file(h5, ec)) throw InputError(h5.string() + ": no such file");
+  Handle file(H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (file.get() < 0) throw InputError(h5.string() + ": not a readable HDF5 file");
+  if (H5Lexists(file.get(), dataset.substr(0, dataset.rfind('/')).c_str(), H5P_DEFAULT) <= 0 ||
+      H5Lexists(file.get(), dataset.c_str(), H5P_DEFAULT) <= 0)
+    throw InputError(where + ": no such dataset");
+  Handle set(H5Dopen2(file.get(), dataset.c_str(), H5P_DEFAULT), H5Dclose);
+  if (set.get() < 0) throw InputError(where + ": cannot open the dataset");
+  Handle space(H5Dget_space(set.get()), H5Sclose), type(H5Dget_type(set.get()), H5Tclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0 || rank > 8) throw InputError(where + ": unreadable shape");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  H5Dataset d;
+  std::size_t count = 1;
+  for (const hsize_t n : dims) {
+    d.dims.push_back(static_cast<std::size_t>(n));
+    count *= static_cast<std::size_t>(n);
+  }
+  const H5T_class_t cls = H5Tget_class(type.get());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw InputError(where + ": not a numeric dataset");
+  d.integer = cls == H5T_INTEGER;
+  d.type_size = H5Tget_size(type.get());
+  d.values.resize(count);
+  if (count > 0 && H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.values.data()) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw InputError(where + ": cannot read the data (corrupt file?)");
+  }
+  return d;
+}
+
 }  // namespace gh::xdmf

@@ -143,6 +143,18 @@ class Series {
   std::vector<std::string> steps_;  // <Grid> elements with their <Time>
 };
 
+// One dataset of an .h5 file (as write_h5 stores them: /<grid>/points, /<grid>/cells,
+// /<grid>/<field>), converted to double by HDF5: its shape in HDF5's row-major order and values.
+// InputError naming the file and dataset for a file that is missing, not HDF5 or corrupt, or
+// a dataset that is absent or cannot be read.
+struct H5Dataset {
+  std::vector<std::size_t> dims;
+  bool integer = false;  // stored as integers
+  std::size_t type_size = 0;  // bytes per stored number
+  std::vector<double> values;
+};
+H5Dataset read_h5_dataset(const std::filesystem::path& h5, const std::string& dataset);
+
 // Text safe inside an XML attribute or element (& < > " escaped).
 std::string xml_escape(std::string_view s);
 

@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
+#include "core/xdmf.hpp"
 #include "core/error.hpp"
 
 namespace gh::vortices {
@@ -40,10 +41,20 @@ int handedness_sign(Handedness h) { return h == Handedness::right ? 1 : -1; }
 }  // namespace
 
 PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir) {
-  const std::filesystem::path nodes_path = hhd_dir / "nodes.csv", cells_path = hhd_dir / "cells.csv";
-  // Read, then parse from memory: the parser is what the tests and the fuzzer drive.
-  const std::string nodes_text = read_file(nodes_path), cells_text = read_file(cells_path);
-  PotentialField f = parse_hhd_potential(nodes_text, nodes_path.string(), cells_text, cells_path.string());
+  const std::filesystem::path nodes_path = hhd_dir / "nodes.csv", cells_path = hhd_dir / "cells.csv",
+                              mesh_path = hhd_dir / "mesh.h5";
+  // The cells from cells.csv when `hhd --cells-csv` wrote it, else from the ParaView file mesh.h5
+  // (the same cells and arrays). Read, then parse from memory: the parser is what the tests and
+  // the fuzzer drive.
+  std::error_code ec;
+  PotentialField f;
+  if (std::filesystem::exists(cells_path, ec) || !std::filesystem::exists(mesh_path, ec)) {
+    const std::string nodes_text = read_file(nodes_path), cells_text = read_file(cells_path);
+    f = parse_hhd_potential(nodes_text, nodes_path.string(), cells_text, cells_path.string());
+  } else {
+    f = parse_hhd_nodes(read_file(nodes_path), nodes_path.string());
+    read_mesh_cells(f, mesh_path);
+  }
   const std::filesystem::path null_path = hhd_dir / "null.csv";
   if (std::filesystem::exists(null_path))
     f.null_potential = parse_null_potential(read_file(null_path), null_path.string(), f.points.cols());
@@ -68,6 +79,62 @@ Eigen::MatrixXd parse_null_potential(std::string_view text, const std::string& s
 
 PotentialField parse_hhd_potential(std::string_view nodes_text, const std::string& nodes_source,
                                    std::string_view cells_text, const std::string& cells_source) {
+  PotentialField f = parse_hhd_nodes(nodes_text, nodes_source);
+  const Eigen::Index n = f.points.cols();
+  const CsvTable cells = parse_csv(cells_text, cells_source, {"n0", "n1", "n2"});
+  if (f.dim == 3 && cells.find("n3") < 0)
+    throw InputError(cells_source + ": missing column 'n3' (nodes.csv is 3D, cells must be tetrahedra)");
+  if (f.dim == 2 && cells.find("n3") >= 0)
+    throw InputError(cells_source + ": has a column 'n3' but nodes.csv is 2D (cells must be triangles)");
+  if (cells.rows.rows() == 0) throw InputError(cells_source + ": no cells");
+  f.cells.resize(f.dim + 1, cells.rows.rows());
+  for (int k = 0; k <= f.dim; ++k) f.cells.row(k) = index_column(cells, fmt::format("n{}", k), n).transpose();
+  const char* measure = f.dim == 3 ? "volume" : "area";
+  if (cells.find("curlv_x") >= 0 && cells.find("curlv_y") >= 0 && cells.find(measure) >= 0) {
+    f.cell_curl.resize(2, cells.rows.rows());
+    f.cell_curl.row(0) = cells.column("curlv_x").transpose();
+    f.cell_curl.row(1) = cells.column("curlv_y").transpose();
+    f.cell_volume = cells.column(measure);
+  }
+  return f;
+}
+
+void read_mesh_cells(PotentialField& f, const std::filesystem::path& h5) {
+  const Eigen::Index n = f.points.cols();
+  const auto points = xdmf::read_h5_dataset(h5, "/mesh/points");
+  if (points.dims.size() != 2 || static_cast<Eigen::Index>(points.dims[0]) != n)
+    throw InputError(h5.string() + ":/mesh/points: " + std::to_string(points.dims.empty() ? 0 : points.dims[0]) +
+                     " points, nodes.csv has " + std::to_string(n) + " (files of different runs?)");
+  const auto conn = xdmf::read_h5_dataset(h5, "/mesh/cells");
+  const auto per_cell = static_cast<std::size_t>(f.dim + 1);
+  if (conn.dims.size() != 2 || conn.dims[1] != per_cell || conn.dims[0] == 0)
+    throw InputError(h5.string() + ":/mesh/cells: expected cells of " + std::to_string(per_cell) + " nodes");
+  const auto cells = static_cast<Eigen::Index>(conn.dims[0]);
+  f.cells.resize(f.dim + 1, cells);
+  for (Eigen::Index c = 0; c < cells; ++c)
+    for (int k = 0; k <= f.dim; ++k) {
+      const double v = conn.values[static_cast<std::size_t>(c) * per_cell + static_cast<std::size_t>(k)];
+      if (!(v >= 0 && v < static_cast<double>(n) && v == std::floor(v)))
+        throw InputError(h5.string() + ":/mesh/cells: cell " + std::to_string(c) + " names node " + format_number(v) +
+                         ", outside 0.." + std::to_string(n - 1));
+      f.cells(k, c) = static_cast<int>(v);
+    }
+  const auto curl = xdmf::read_h5_dataset(h5, "/mesh/curl_v");
+  const auto measure = xdmf::read_h5_dataset(h5, f.dim == 3 ? "/mesh/volume" : "/mesh/area");
+  const std::size_t comps = curl.dims.size() == 2 ? curl.dims[1] : 1;
+  if (curl.dims.empty() || static_cast<Eigen::Index>(curl.dims[0]) != cells || comps < 2 ||
+      measure.values.size() != static_cast<std::size_t>(cells))
+    throw InputError(h5.string() + ": curl_v or the cell measure does not match the cells");
+  f.cell_curl.resize(2, cells);
+  f.cell_volume.resize(cells);
+  for (Eigen::Index c = 0; c < cells; ++c) {
+    f.cell_curl(0, c) = curl.values[static_cast<std::size_t>(c) * comps];
+    f.cell_curl(1, c) = curl.values[static_cast<std::size_t>(c) * comps + 1];
+    f.cell_volume(c) = measure.values[static_cast<std::size_t>(c)];
+  }
+}
+
+PotentialField parse_hhd_nodes(std::string_view nodes_text, const std::string& nodes_source) {
   const CsvTable nodes = parse_csv(nodes_text, nodes_source);
   PotentialField f;
   if (nodes.find("vz") >= 0) {
@@ -91,22 +158,6 @@ PotentialField parse_hhd_potential(std::string_view nodes_text, const std::strin
     f.is_virtual(r) = flags(r) == 1;
   }
   if (f.is_virtual.all()) throw InputError(nodes_source + ": every node is virtual (no specimen nodes)");
-
-  const CsvTable cells = parse_csv(cells_text, cells_source, {"n0", "n1", "n2"});
-  if (f.dim == 3 && cells.find("n3") < 0)
-    throw InputError(cells_source + ": missing column 'n3' (nodes.csv is 3D, cells must be tetrahedra)");
-  if (f.dim == 2 && cells.find("n3") >= 0)
-    throw InputError(cells_source + ": has a column 'n3' but nodes.csv is 2D (cells must be triangles)");
-  if (cells.rows.rows() == 0) throw InputError(cells_source + ": no cells");
-  f.cells.resize(f.dim + 1, cells.rows.rows());
-  for (int k = 0; k <= f.dim; ++k) f.cells.row(k) = index_column(cells, fmt::format("n{}", k), n).transpose();
-  const char* measure = f.dim == 3 ? "volume" : "area";
-  if (cells.find("curlv_x") >= 0 && cells.find("curlv_y") >= 0 && cells.find(measure) >= 0) {
-    f.cell_curl.resize(2, cells.rows.rows());
-    f.cell_curl.row(0) = cells.column("curlv_x").transpose();
-    f.cell_curl.row(1) = cells.column("curlv_y").transpose();
-    f.cell_volume = cells.column(measure);
-  }
   return f;
 }
 

@@ -35,7 +35,12 @@ struct PotentialField {
 // (3D n0,n1,n2,n3,volume,…; 2D n0,n1,n2,area,…). The dimension comes from nodes.csv (`vz` → 3D,
 // `v` → 2D). InputError naming the file (and line) for a missing file or column, node indices that are
 // not integers or out of range, `virtual` not 0/1, or a file without rows.
+// Without cells.csv (`hhd` writes it only with --cells-csv) the cells and their curl_v and
+// volume come from HHD_DIR/mesh.h5, the ParaView file, which holds the same cells.
 PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir);
+// The nodes alone (nodes.csv's text), and the cells added from a mesh.h5.
+PotentialField parse_hhd_nodes(std::string_view nodes_text, const std::string& nodes_source);
+void read_mesh_cells(PotentialField& field, const std::filesystem::path& mesh_h5);
 // The same from the two files' text; the sources name them in errors.
 PotentialField parse_hhd_potential(std::string_view nodes_text, const std::string& nodes_source,
                                    std::string_view cells_text, const std::string& cells_source);

@@ -50,6 +50,13 @@ TEST(Quickstart, BuiltInExampleProducesEveryPromisedFile) {
   // Refuses to overwrite the finished run.
   EXPECT_NE(std::system((std::string(GH_CLI_PATH) + " --quiet run --out " + dir.string() + " 2>/dev/null").c_str()), 0);
 
+  // Small enough for a demo (it was 141 MB, 127 MB of it the cells as CSV).
+  std::uintmax_t bytes = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) bytes += e.file_size();
+  EXPECT_LT(bytes, 60u << 20) << bytes << " bytes";
+  EXPECT_TRUE(fs::exists(dir / "run.log"));
+
   // Specimen and test.
   gh::read_csv(dir / "specimen" / "specimen.csv", {"x", "y", "z", "r"});
   gh::read_json(dir / "specimen" / "specimen.json");
@@ -65,7 +72,9 @@ TEST(Quickstart, BuiltInExampleProducesEveryPromisedFile) {
     EXPECT_GT(snap.rows.rows(), 1000) << label;
     // HHD and vortices at every snapshot.
     gh::read_csv(dir / "hhd" / label / "nodes.csv", {"x", "y", "z", "u", "vx", "vy", "vz", "virtual"});
-    gh::read_csv(dir / "hhd" / label / "cells.csv", {"n0", "n1", "n2", "n3", "volume", "curlv_x"});
+    // The cells are in mesh.h5 only (cells.csv is written on request: `hhd --cells-csv`).
+    EXPECT_FALSE(fs::exists(dir / "hhd" / label / "cells.csv")) << label;
+    EXPECT_EQ(gh::xdmf::read_h5_dataset(dir / "hhd" / label / "mesh.h5", "/mesh/cells").dims.at(1), 4u) << label;
     const auto hhd = gh::read_json(dir / "hhd" / label / "summary.json");
     EXPECT_FALSE(hhd.empty());
     EXPECT_NO_THROW(gh::testing::check_xdmf(dir / "hhd" / label / "mesh.xdmf"));

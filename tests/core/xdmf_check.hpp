@@ -22,6 +22,9 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
+#include "core/xdmf.hpp"
+
 namespace gh::testing {
 
 struct XmlNode {
@@ -209,31 +212,19 @@ struct H5Array {
   std::vector<double> values;
 };
 
+// Through the library's reader (core/xdmf.hpp), keeping the stored number class and size.
 inline H5Array read_h5(const std::filesystem::path& file, const std::string& dataset) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const std::string where = file.string() + ":" + dataset;
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) throw std::runtime_error("HDF5 cannot open " + file.string());
-  H5Array a;
-  const hid_t d = H5Dopen2(f, dataset.c_str(), H5P_DEFAULT);
-  if (d < 0) {
-    H5Fclose(f);
-    throw std::runtime_error("no dataset " + where);
+  gh::xdmf::H5Dataset d;
+  try {
+    d = gh::xdmf::read_h5_dataset(file, dataset);
+  } catch (const gh::InputError& e) {
+    throw std::runtime_error(e.what());
   }
-  const hid_t space = H5Dget_space(d), type = H5Dget_type(d);
-  const int rank = H5Sget_simple_extent_ndims(space);
-  a.dims.resize(static_cast<std::size_t>(std::max(rank, 0)));
-  H5Sget_simple_extent_dims(space, a.dims.data(), nullptr);
-  a.type_class = H5Tget_class(type);
-  a.type_size = H5Tget_size(type);
-  a.values.resize(detail::product(a.dims));
-  herr_t rc = 0;
-  if (!a.values.empty()) rc = H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.values.data());
-  H5Tclose(type);
-  H5Sclose(space);
-  H5Dclose(d);
-  H5Fclose(f);
-  if (rc < 0) throw std::runtime_error("HDF5 cannot read " + where);
+  H5Array a;
+  a.dims.assign(d.dims.begin(), d.dims.end());
+  a.type_class = d.integer ? H5T_INTEGER : H5T_FLOAT;
+  a.type_size = d.type_size;
+  a.values = std::move(d.values);
   return a;
 }
 

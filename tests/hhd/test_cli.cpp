@@ -60,7 +60,7 @@ std::string snapshot_csv(int n) {
 TEST(HhdCli, SnapshotWithoutPaddingWritesAllFiles) {
   const fs::path dir = scratch("snapshot");
   write(dir / "snap.csv", snapshot_csv(9));
-  ASSERT_EQ(run("hhd --input " + (dir / "snap.csv").string() + " --out " + (dir / "out").string() + " --no-virtual --curl-curl"), 0);
+  ASSERT_EQ(run("hhd --input " + (dir / "snap.csv").string() + " --out " + (dir / "out").string() + " --no-virtual --curl-curl --cells-csv"), 0);
   const CsvTable nodes = read_csv(dir / "out" / "nodes.csv", {"x", "y", "z", "u", "vx", "vy", "vz", "virtual"});
   EXPECT_EQ(nodes.columns.size(), 8u);
   EXPECT_EQ(nodes.rows.rows(), 9 * 9 * 9);
@@ -112,7 +112,7 @@ TEST(HhdCli, TwoDimensionalWithPaddingAndRegularMesh) {
   }
   write(dir / "in.csv", s);
   ASSERT_EQ(run("hhd --dim 2 --input " + (dir / "in.csv").string() + " --out " + (dir / "out").string() +
-                " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.01 --mesh regular --subtract-affine"),
+                " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.01 --mesh regular --subtract-affine --cells-csv"),
             0);
   const CsvTable nodes = read_csv(dir / "out" / "nodes.csv", {"x", "y", "u", "v", "virtual"});
   const Eigen::VectorXd virt = nodes.column("virtual");
@@ -167,8 +167,8 @@ TEST(HhdCli, DiskFullMidwayLeavesEveryFileOldOrNewAndNamesTheFile) {
   const fs::path dir = scratch("diskfull");
   write(dir / "a.csv", snapshot_csv(9));
   write(dir / "b.csv", snapshot_csv(12));
-  ASSERT_EQ(run("hhd --no-virtual --input " + (dir / "a.csv").string() + " --out " + (dir / "out").string()), 0);
-  ASSERT_EQ(run("hhd --no-virtual --input " + (dir / "b.csv").string() + " --out " + (dir / "ref").string()), 0);
+  ASSERT_EQ(run("hhd --no-virtual --cells-csv --input " + (dir / "a.csv").string() + " --out " + (dir / "out").string()), 0);
+  ASSERT_EQ(run("hhd --no-virtual --cells-csv --input " + (dir / "b.csv").string() + " --out " + (dir / "ref").string()), 0);
   const auto size = [&](const char* name) { return fs::file_size(dir / "ref" / name); };
   ASSERT_LT(size("nodes.csv"), size("cells.csv"));
   std::map<std::string, std::string> old_files;
@@ -182,7 +182,7 @@ TEST(HhdCli, DiskFullMidwayLeavesEveryFileOldOrNewAndNamesTheFile) {
     const rlimit rl{limit, limit};
     const int err = ::open((dir / "stderr.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (::setrlimit(RLIMIT_FSIZE, &rl) != 0 || err < 0 || ::dup2(err, 2) < 0) ::_exit(99);
-    ::execl(GH_CLI_PATH, GH_CLI_PATH, "--quiet", "hhd", "--no-virtual", "--input", (dir / "b.csv").c_str(), "--out",
+    ::execl(GH_CLI_PATH, GH_CLI_PATH, "--quiet", "hhd", "--no-virtual", "--cells-csv", "--input", (dir / "b.csv").c_str(), "--out",
             (dir / "out").c_str(), static_cast<char*>(nullptr));
     ::_exit(98);
   }

@@ -335,3 +335,48 @@ TEST(VortexFiles, SizeColumnsAndTheNullFile) {
                           "node,s0\n0,nan\n"})         // not finite
     EXPECT_THROW(parse_null_potential(bad, "null.csv", 3), gh::InputError) << bad;
 }
+
+// `hhd` writes the cells into mesh.h5 and cells.csv only on request: the reader takes the cells,
+// their curl_v and volumes from either, and both give the same field.
+TEST(VortexFiles, CellsFromMeshH5AreThoseOfCellsCsv) {
+  const fs::path root = fs::temp_directory_path() / ("gh_vortices_h5_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "csv");
+  fs::create_directories(root / "h5");
+  const Eigen::Matrix3Xd p = planted::random_cloud(3, 400, 7, gh::Vec3(0, 0, 0), gh::Vec3(1, 1, 1));
+  const Eigen::MatrixXi tets = planted::delaunay_3d(p).cast<int>();
+  gh::CsvWriter nodes({"x", "y", "z", "u", "vx", "vy", "vz", "virtual"});
+  for (Eigen::Index i = 0; i < p.cols(); ++i) nodes.row({p(0, i), p(1, i), p(2, i), 0.0, 0.0, 0.0, std::sin(3 * p(0, i)), 0.0});
+  nodes.write(root / "csv" / "nodes.csv");
+  nodes.write(root / "h5" / "nodes.csv");
+  Eigen::Matrix3Xd curl(3, tets.cols());
+  Eigen::RowVectorXd volume(tets.cols());
+  gh::CsvWriter cells({"n0", "n1", "n2", "n3", "volume", "curlv_x", "curlv_y", "curlv_z"});
+  for (Eigen::Index t = 0; t < tets.cols(); ++t) {
+    curl.col(t) = gh::Vec3(std::cos(0.1 * t), std::sin(0.2 * t), 0.5);
+    volume(t) = 1e-3 * (1 + t % 7);
+    cells.row({double(tets(0, t)), double(tets(1, t)), double(tets(2, t)), double(tets(3, t)), volume(t), curl(0, t), curl(1, t),
+               curl(2, t)});
+  }
+  cells.write(root / "csv" / "cells.csv");
+  gh::xdmf::Grid g = gh::xdmf::Grid::cells(gh::xdmf::CellType::tetrahedron, p, tets);
+  g.cell_field("curl_v", curl).cell_field("volume", volume);
+  gh::xdmf::write(root / "h5" / "mesh.xdmf", g, "mesh");
+  const auto a = read_hhd_potential(root / "csv");
+  const auto b = read_hhd_potential(root / "h5");
+  EXPECT_EQ(a.cells, b.cells);
+  EXPECT_EQ(a.cell_curl, b.cell_curl);
+  EXPECT_EQ(a.cell_volume, b.cell_volume);
+  EXPECT_EQ(a.potential, b.potential);
+  // A mesh.h5 of another node set is refused, naming it.
+  gh::CsvWriter fewer({"x", "y", "z", "u", "vx", "vy", "vz", "virtual"});
+  for (Eigen::Index i = 0; i + 1 < p.cols(); ++i) fewer.row({p(0, i), p(1, i), p(2, i), 0.0, 0.0, 0.0, 0.0, 0.0});
+  fewer.write(root / "h5" / "nodes.csv");
+  try {
+    read_hhd_potential(root / "h5");
+    ADD_FAILURE() << "a mesh.h5 of more nodes was accepted";
+  } catch (const gh::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("mesh.h5:/mesh/points"), std::string::npos) << e.what();
+  }
+  fs::remove_all(root);
+}
