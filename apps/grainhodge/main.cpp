@@ -46,7 +46,7 @@ std::pair<std::string, std::string> mistyped_subcommand(CLI::App& app, int argc,
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"grainhodge: discrete element simulation of sand and Helmholtz-Hodge analysis of its motion"};
+  CLI::App app{"grainhodge: discrete element simulation of sand and Helmholtz-Hodge analysis of its motion", "grainhodge"};
   app.set_version_flag("--version", std::string("grainhodge ") + GH_VERSION);
   app.require_subcommand(1);
   // Past a file-size limit (ulimit -f) a write would kill us with SIGXFSZ; ignored, it fails with

@@ -56,7 +56,29 @@ Config Config::load(const std::filesystem::path& file) { return parse(read_file(
 
 ConfigSection Config::root() { return ConfigSection(this, table_.get(), ""); }
 
-void Config::mark(const std::string& dotted) { known_.push_back(dotted); }
+void Config::mark(const std::string& dotted, std::string type, std::string fallback, std::string allowed) {
+  known_.push_back(dotted);
+  for (auto& d : described_)
+    if (d.key == dotted) {
+      if (d.type.empty()) d.type = std::move(type), d.fallback = std::move(fallback), d.allowed = std::move(allowed);
+      return;
+    }
+  described_.push_back({dotted, std::move(type), std::move(fallback), std::move(allowed)});
+}
+
+namespace {
+std::string shown(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+std::string shown(const std::vector<double>& v) {
+  std::string t = "[";
+  for (std::size_t k = 0; k < v.size(); ++k) t += (k ? ", " : "") + shown(v[k]);
+  return t + "]";
+}
+std::string range_text(const Range& r) { return r.lo == -std::numeric_limits<double>::infinity() && r.hi == std::numeric_limits<double>::infinity() ? "" : r.describe(); }
+}  // namespace
 
 void Config::problem(const std::string& message) { problems_.push_back(message); }
 
@@ -106,8 +128,18 @@ std::string ConfigSection::where(const std::string& key) const {
 
 bool ConfigSection::has(const std::string& key) const { return table_ && table_->get(key) != nullptr; }
 
+bool ConfigSection::optional(const std::string& key, const std::string& type, const std::string& fallback, const std::string& allowed) {
+  // Recorded as known only when present: the typed read that follows marks it; absent, the
+  // reference still lists it.
+  const std::string dotted = path_.empty() ? key : path_ + "." + key;
+  bool listed = false;
+  for (const auto& d : cfg_->described_) listed = listed || d.key == dotted;
+  if (!listed) cfg_->described_.push_back({dotted, type, fallback, allowed});
+  return has(key);
+}
+
 double ConfigSection::number(const std::string& key, double fallback, Range range) {
-  cfg_->mark(path_.empty() ? key : path_ + "." + key);
+  cfg_->mark(path_.empty() ? key : path_ + "." + key, "number", shown(fallback), range_text(range));
   if (!has(key)) return fallback;
   const auto* node = table_->get(key);
   double v = 0;
@@ -129,8 +161,8 @@ double ConfigSection::number(const std::string& key, double fallback, Range rang
 }
 
 double ConfigSection::required_number(const std::string& key, Range range) {
+  cfg_->mark(path_.empty() ? key : path_ + "." + key, "number", "required", range_text(range));
   if (!has(key)) {
-    cfg_->mark(path_.empty() ? key : path_ + "." + key);
     cfg_->problem(where(key) + " is required");
     return range.contains(range.lo) ? range.lo : 0.0;
   }
@@ -138,7 +170,10 @@ double ConfigSection::required_number(const std::string& key, Range range) {
 }
 
 long ConfigSection::integer(const std::string& key, long fallback, long lo, long hi) {
-  cfg_->mark(path_.empty() ? key : path_ + "." + key);
+  const bool bounded = lo != std::numeric_limits<long>::min() || hi != std::numeric_limits<long>::max();
+  cfg_->mark(path_.empty() ? key : path_ + "." + key, "integer", std::to_string(fallback),
+             !bounded ? "" : "[" + (lo == std::numeric_limits<long>::min() ? std::string("-inf") : std::to_string(lo)) + ", " +
+                                 (hi == std::numeric_limits<long>::max() ? std::string("inf") : std::to_string(hi)) + "]");
   if (!has(key)) return fallback;
   auto i = table_->get(key)->value_exact<int64_t>();
   if (!i) {
@@ -154,7 +189,7 @@ long ConfigSection::integer(const std::string& key, long fallback, long lo, long
 }
 
 bool ConfigSection::boolean(const std::string& key, bool fallback) {
-  cfg_->mark(path_.empty() ? key : path_ + "." + key);
+  cfg_->mark(path_.empty() ? key : path_ + "." + key, "boolean", fallback ? "true" : "false");
   if (!has(key)) return fallback;
   auto b = table_->get(key)->value_exact<bool>();
   if (!b) {
@@ -165,7 +200,9 @@ bool ConfigSection::boolean(const std::string& key, bool fallback) {
 }
 
 std::string ConfigSection::string(const std::string& key, const std::string& fallback, const std::vector<std::string>& allowed) {
-  cfg_->mark(path_.empty() ? key : path_ + "." + key);
+  std::string choices;
+  for (const auto& a : allowed) choices += (choices.empty() ? "" : ", ") + a;
+  cfg_->mark(path_.empty() ? key : path_ + "." + key, "string", fallback.empty() ? "\"\"" : "\"" + fallback + "\"", choices);
   if (!has(key)) return fallback;
   auto s = table_->get(key)->value_exact<std::string>();
   if (!s) {
@@ -182,7 +219,7 @@ std::string ConfigSection::string(const std::string& key, const std::string& fal
 }
 
 std::vector<double> ConfigSection::numbers(const std::string& key, const std::vector<double>& fallback, Range range) {
-  cfg_->mark(path_.empty() ? key : path_ + "." + key);
+  cfg_->mark(path_.empty() ? key : path_ + "." + key, "numbers", shown(fallback), range_text(range));
   if (!has(key)) return fallback;
   const auto* arr = table_->get(key)->as_array();
   if (!arr) {

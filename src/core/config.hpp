@@ -43,10 +43,24 @@ std::size_t edit_distance(const std::string& a, const std::string& b);
 
 class Config;
 
+// A key as the program reads it: its type, the value it takes when absent, the values allowed. The
+// readers' own look-ups record them, so a reference generated from them cannot drift from the code
+// (`grainhodge reference`).
+struct KeyDescription {
+  std::string key;       // dotted: "test.confining_stress"
+  std::string type;      // number, integer, boolean, string, numbers
+  std::string fallback;  // "200000", "required", "absent (optional)"
+  std::string allowed;   // "(0, inf)", "plane_strain, triaxial", ""
+};
+
 // A table of the file (the root or a [section]); keys read through it are marked as known.
 class ConfigSection {
  public:
   bool has(const std::string& key) const;
+  // has(), for a key without a default (read only when present): also lists it in Config::keys().
+  // `fallback` says what absence means.
+  bool optional(const std::string& key, const std::string& type, const std::string& fallback = "absent (optional)",
+                const std::string& allowed = "");
   double number(const std::string& key, double fallback, Range range = {});
   double required_number(const std::string& key, Range range = {});
   long integer(const std::string& key, long fallback, long lo = std::numeric_limits<long>::min(),
@@ -81,14 +95,17 @@ class Config {
   // Throws InputError listing all problems, including keys that were never read.
   void finish();
   const std::string& source() const { return source_; }
+  // Every key read so far, in the order first read.
+  const std::vector<KeyDescription>& keys() const { return described_; }
 
  private:
   friend class ConfigSection;
   Config() = default;
-  void mark(const std::string& dotted_key);
+  void mark(const std::string& dotted_key, std::string type = "", std::string fallback = "", std::string allowed = "");
   std::string source_;
   std::unique_ptr<toml::table> table_;
   std::vector<std::string> known_;     // dotted keys the program read
+  std::vector<KeyDescription> described_;
   std::vector<std::string> problems_;
 };
 

@@ -91,8 +91,10 @@ void validate(const Scenario& s) {
   throw InputError(text);
 }
 
-Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
-  Config cfg = Config::parse(text, source);
+namespace {
+
+// Reads every key (recording problems in cfg, not yet checked as a whole nor finished).
+Scenario read_scenario(Config& cfg, const std::string& source, const std::filesystem::path& base_dir) {
   Scenario s;
   s.source = source;
 
@@ -102,7 +104,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
     std::filesystem::path p(packing);
     s.specimen.packing = p.is_absolute() ? p : base_dir / p;
   }
-  if (sp.has("sub_box")) {
+  if (sp.optional("sub_box", "numbers", "absent: the packing's box", "[x0, y0, z0, x1, y1, z1] in m")) {
     const auto b = sp.numbers("sub_box", {});
     if (b.size() != 6)
       cfg.problem(source + ": 'specimen.sub_box' needs 6 numbers [x0, y0, z0, x1, y1, z1] in m");
@@ -121,8 +123,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   LoadingSpec& l = s.loading;
   l.confining_stress = test.number("confining_stress", l.confining_stress, Range::positive());
   // Read without a range so that a negative speed gets the specific message of check().
-  if (test.has("strain_rate")) l.strain_rate = test.number("strain_rate", 0.0);
-  if (test.has("inertial_number")) l.inertial_number = test.number("inertial_number", 0.0);
+  if (test.optional("strain_rate", "number", "absent: from inertial_number", "(0, inf)")) l.strain_rate = test.number("strain_rate", 0.0);
+  if (test.optional("inertial_number", "number", "absent: 0.001 unless strain_rate", "(0, inf)")) l.inertial_number = test.number("inertial_number", 0.0);
   l.final_strain = test.number("final_strain", l.final_strain);
 
   auto con = cfg.section("consolidation");
@@ -148,7 +150,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   auto out = cfg.section("output");
   OutputSpec& o = s.output;
   o.interval_strain = out.number("interval_strain", o.interval_strain, Range::positive());
-  if (out.has("snapshot_strains")) {
+  if (out.optional("snapshot_strains", "numbers", "[0, 0.015, 0.03, 0.05, 0.1, 0.2, 0.3] up to final_strain")) {
     o.snapshot_strains = out.numbers("snapshot_strains", {});
   } else {
     // The default list, capped by the final strain, which then gets its own snapshot.
@@ -160,7 +162,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   }
   o.snapshot_interval = out.number("snapshot_interval", o.snapshot_interval, Range::non_negative());
   o.increment_window = out.number("increment_window", o.increment_window, Range::positive());
-  if (out.has("increment_steps"))
+  if (out.optional("increment_steps", "numbers", "[] (none)", "whole numbers in [1, 1e7], increasing"))
     for (const double k : out.numbers("increment_steps", {})) {
       if (k != std::floor(k) || !(k >= 1 && k <= 1e7))
         cfg.problem(source + ": output.increment_steps: " + format_number(k) + " is not a whole number of steps in [1, 10^7]");
@@ -181,9 +183,23 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   s.watchdog.max_overlap = wd.number("max_overlap", s.watchdog.max_overlap, Range::open(0.0, 1.0));
   s.watchdog.max_kinetic_ratio = wd.number("max_kinetic_ratio", s.watchdog.max_kinetic_ratio, Range::positive());
 
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir) {
+  Config cfg = Config::parse(text, source);
+  Scenario s = read_scenario(cfg, source, base_dir);
   check(s, [&](const std::string& p) { cfg.problem(source + ": " + p); });
   cfg.finish();
   return s;
+}
+
+std::vector<KeyDescription> scenario_keys() {
+  Config cfg = Config::parse("", "scenario");
+  read_scenario(cfg, "scenario", ".");
+  return cfg.keys();
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {

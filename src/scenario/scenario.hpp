@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config.hpp"
 #include "core/geometry.hpp"
 #include "dem/material.hpp"
 
@@ -120,6 +121,10 @@ struct Scenario {
 // capped at the final strain (and the final strain added).
 Scenario load_scenario(const std::filesystem::path& file);
 Scenario parse_scenario(const std::string& text, const std::string& source, const std::filesystem::path& base_dir);
+
+// Every key of a scenario file, as the reader reads it (type, default, allowed values), for the
+// generated reference (`grainhodge reference`).
+std::vector<KeyDescription> scenario_keys();
 
 // Checks a scenario built in code the same way (InputError listing every problem).
 void validate(const Scenario& s);

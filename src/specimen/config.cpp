@@ -6,7 +6,9 @@
 
 namespace gh::specimen {
 
-SpecimenParams read_specimen_config(Config& cfg) {
+namespace {
+
+SpecimenParams read_keys(Config& cfg) {
   SpecimenParams p;
   auto root = cfg.root();
   p.e0 = root.required_number("e0", Range::positive());
@@ -14,11 +16,15 @@ SpecimenParams read_specimen_config(Config& cfg) {
   p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
 
   auto box = cfg.section("box");
-  p.box_size = Vec3(box.required_number("width_x", Range::positive()), box.required_number("height_y", Range::positive()),
-                    box.required_number("depth_z", Range::positive()));
+  // One statement each: the reference lists keys in the order they are read.
+  p.box_size[0] = box.required_number("width_x", Range::positive());
+  p.box_size[1] = box.required_number("height_y", Range::positive());
+  p.box_size[2] = box.required_number("depth_z", Range::positive());
 
   auto gr = cfg.section("grading");
-  const bool has_curve = gr.has("curve_d") || gr.has("curve_passing");
+  const bool has_d = gr.optional("curve_d", "numbers", "absent: d_min/d_max", "sieve diameters in m, increasing");
+  const bool has_passing = gr.optional("curve_passing", "numbers", "absent: d_min/d_max", "mass fractions passing, [0, 1], increasing");
+  const bool has_curve = has_d || has_passing;
   const bool has_range = gr.has("d_min") || gr.has("d_max");
   if (has_curve && has_range) cfg.problem("grading: give either d_min/d_max (mass-linear) or curve_d/curve_passing, not both");
   try {
@@ -33,7 +39,9 @@ SpecimenParams read_specimen_config(Config& cfg) {
         p.grading = GradingCurve(pts);
       }
     } else {
-      p.grading = GradingCurve::linear(gr.number("d_min", 1.25e-3, Range::positive()), gr.number("d_max", 3.75e-3, Range::positive()));
+      const double d_min = gr.number("d_min", 1.25e-3, Range::positive());
+      const double d_max = gr.number("d_max", 3.75e-3, Range::positive());
+      p.grading = GradingCurve::linear(d_min, d_max);
     }
   } catch (const InputError& e) {
     cfg.problem(e.what());
@@ -60,8 +68,21 @@ SpecimenParams read_specimen_config(Config& cfg) {
   cp.max_steps = c.integer("max_steps", cp.max_steps, 1);
   cp.check_interval = c.integer("check_interval", cp.check_interval, 1);
   cp.progress_interval = c.integer("progress_interval", cp.progress_interval, 1);
+  return p;
+}
+
+}  // namespace
+
+SpecimenParams read_specimen_config(Config& cfg) {
+  SpecimenParams p = read_keys(cfg);
   cfg.finish();
   return p;
+}
+
+std::vector<KeyDescription> specimen_keys() {
+  Config cfg = Config::parse("", "specimen");
+  read_keys(cfg);
+  return cfg.keys();
 }
 
 }  // namespace gh::specimen

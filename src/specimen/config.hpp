@@ -10,4 +10,7 @@ namespace gh::specimen {
 // and [compaction]; unknown keys and range problems are reported by cfg.finish() (InputError).
 SpecimenParams read_specimen_config(Config& cfg);
 
+// Every key of a specimen file as the reader reads it, for the generated reference.
+std::vector<KeyDescription> specimen_keys();
+
 }  // namespace gh::specimen
