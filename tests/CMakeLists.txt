@@ -4,7 +4,7 @@ include(GoogleTest)
 # One test program per file tests/<stage>/test_<name>.cpp, so a stage's tests build and run alone
 # (`ctest -L <stage>`). A stage's tests link only that stage's library (and what it depends on);
 # tests in a folder that is not a stage (e.g. tests/cli) link the whole library.
-# target=gtest filter of its slow tests (measured: docs/reliability.md, "Test labels").
+# target=gtest filter of its slow tests (docs/architecture.md, "Tests": 10 s or more on one core).
 set(gh_slow_tests
     "vortices_test_calibrated=CalibratedDetection.*"
     "cli_test_quickstart=*"

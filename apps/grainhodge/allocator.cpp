@@ -7,7 +7,7 @@
 // extents with transparent huge pages (`thp:always`, i.e. madvise(MADV_HUGEPAGE); the kernel's
 // default THP mode here is `madvise`), which cuts the faults by ~500× per byte and the TLB misses
 // of the sparse kernels with them: the paper-padding command went from 174 s to 128 s, the
-// 56 000-node one from 2.7 to 2.3 s (docs/performance.md, "Memory allocator"). The default decay
+// 56 000-node one from 2.7 to 2.3 s (docs/performance.md, the jemalloc row of "Current code"). The default decay
 // (freed pages go back to the OS after 10 s) is kept: never returning them was 5 % faster again
 // but raised the peak RSS by 20 %, past the 16 GiB budget at the paper's padding.
 //

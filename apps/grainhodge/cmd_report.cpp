@@ -6,6 +6,7 @@
 
 #include "analysis/report_script.hpp"
 #include "command.hpp"
+#include "core/output_dir.hpp"
 #include "core/error.hpp"
 
 namespace {
@@ -37,6 +38,10 @@ void add_report(CLI::App& app, gh::cli::Global& global) {
       for (const auto& c : gh::analysis::report_script_candidates()) message.append(" ").append(c.string());
       throw gh::RuntimeFailure(message);
     }
+    // The figures' folder is checked like every command's output (exit code 3), before Python starts.
+    const std::filesystem::path out =
+        args->out_dir.empty() ? std::filesystem::path(args->run_dir) / "figures" : std::filesystem::path(args->out_dir);
+    gh::OutputDir out_dir = gh::OutputDir::claim(out, gh::OutputDir::Existing::reuse);
     std::vector<std::string> argv = {script->string(), args->run_dir};
     if (!args->analysis_dir.empty()) argv.insert(argv.end(), {"--analysis", args->analysis_dir});
     if (!args->out_dir.empty()) argv.insert(argv.end(), {"--out", args->out_dir});
@@ -46,6 +51,7 @@ void add_report(CLI::App& app, gh::cli::Global& global) {
     if (status == 127) throw gh::RuntimeFailure("cannot run " + args->python + " " + script->string());
     if (status == 2) throw gh::InputError("report.py rejected the input of " + args->run_dir + " (see its message)");
     if (status != 0) throw gh::RuntimeFailure("report.py exited with status " + std::to_string(status));
+    out_dir.keep();
   });
 }
 

@@ -188,6 +188,11 @@ TEST(FirstHour, UnusableOutputFolderIsExitCodeThreeEverywhere) {
   r = run({"hhd", "--input", (d / "in.csv").string(), "--out", blocked, "--no-virtual"});
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_FALSE(has(r.output, "decomposed")) << "refused only after the work:\n" << r.output;
+  fs::create_directories(d / "some_run");
+  r = run({"analyze", (d / "some_run").string(), "--out", blocked});
+  EXPECT_EQ(r.code, 3) << r.output;
+  r = run({"report", (d / "some_run").string(), "--out", blocked});
+  EXPECT_EQ(r.code, 3) << r.output;
   r = run({"run", "--out", blocked});  // the built-in example
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_TRUE(has(r.output, "not a folder")) << r.output;
