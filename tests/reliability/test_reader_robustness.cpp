@@ -29,6 +29,7 @@
 #include "core/error.hpp"
 #include "hhd/input.hpp"
 #include "scenario/scenario.hpp"
+#include "specimen/lammps_dump.hpp"
 #include "specimen/packing.hpp"
 #include "vortices/io.hpp"
 
@@ -82,6 +83,7 @@ const std::vector<Reader>& readers() {
       {"scenario", {"fuzz.toml"},
        [](std::string_view b) { gh::scenario::parse_scenario(std::string(b), "fuzz.toml", scenario_dir()); }},
       {"packing", {"fuzz.csv"}, [](std::string_view b) { gh::specimen::parse_packing(std::string(b), "fuzz.csv"); }},
+      {"lammps_dump", {"fuzz.dump"}, [](std::string_view b) { gh::specimen::parse_lammps_dump(b, "fuzz.dump"); }},
       {"extrema", {"extrema.csv"}, [](std::string_view b) { gh::vortices::parse_extrema_csv(b, "extrema.csv"); }},
       {"hhd_potential", {"nodes.csv", "cells.csv"},
        [](std::string_view b) {

@@ -1,0 +1,64 @@
+// `grainhodge convert FILE --format lammps-dump --out SNAPSHOT.csv`: another code's simulation as a
+// snapshot of ours (scenario/import.hpp; docs/import.md), for `hhd`, `vortices` and `analyze`.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "core/error.hpp"
+#include "core/output_dir.hpp"
+#include "scenario/import.hpp"
+#include "specimen/lammps_dump.hpp"
+
+namespace {
+
+struct ConvertArgs {
+  std::string file, format = "lammps-dump", out, reference;
+  int frame = -1, reference_frame = -1;  // -1: the last frame; the frame before it
+};
+
+void convert(const ConvertArgs& a, const gh::cli::Global& global) {
+  namespace fs = std::filesystem;
+  const auto frames = gh::specimen::read_lammps_dump(a.file);
+  const int k = a.frame >= 0 ? a.frame : static_cast<int>(frames.size()) - 1;
+  if (k >= static_cast<int>(frames.size()))
+    throw gh::InputError("--frame " + std::to_string(k) + ": " + a.file + " has " + std::to_string(frames.size()) + " frames (0.." +
+                         std::to_string(frames.size() - 1) + ")");
+  const auto ref_frames = a.reference.empty() ? frames : gh::specimen::read_lammps_dump(a.reference);
+  const std::string ref_name = a.reference.empty() ? a.file : a.reference;
+  const int j = a.reference_frame >= 0 ? a.reference_frame : (a.reference.empty() ? k - 1 : static_cast<int>(ref_frames.size()) - 1);
+  if (j < 0 || j >= static_cast<int>(ref_frames.size()))
+    throw gh::InputError("reference frame " + std::to_string(j) + ": " + ref_name + " has " + std::to_string(ref_frames.size()) +
+                         " frames" + (j < 0 ? " (frame 0 has no frame before it: give --reference-frame or --reference)" : ""));
+  const fs::path out(a.out);
+  if (out.has_parent_path()) {
+    gh::OutputDir dir = gh::OutputDir::claim(out.parent_path(), gh::OutputDir::Existing::reuse);
+    gh::scenario::write_imported_snapshot(out, frames[static_cast<std::size_t>(k)], ref_frames[static_cast<std::size_t>(j)]);
+    dir.keep();
+  } else {
+    gh::scenario::write_imported_snapshot(out, frames[static_cast<std::size_t>(k)], ref_frames[static_cast<std::size_t>(j)]);
+  }
+  if (!global.quiet)
+    std::fprintf(stderr, "convert: %s: %zu spheres, timestep %lld minus timestep %lld of %s -> %s\n", a.file.c_str(),
+                 frames[static_cast<std::size_t>(k)].size(), static_cast<long long>(frames[static_cast<std::size_t>(k)].timestep),
+                 static_cast<long long>(ref_frames[static_cast<std::size_t>(j)].timestep), ref_name.c_str(), a.out.c_str());
+}
+
+void add_convert(CLI::App& app, gh::cli::Global& global) {
+  auto args = std::make_shared<ConvertArgs>();
+  CLI::App* cmd = app.add_subcommand("convert", "another code's simulation (LAMMPS/LIGGGHTS dump) as a snapshot for hhd, vortices and analyze");
+  cmd->add_option("FILE", args->file, "the dump file (dump custom with id, x y z or xu yu zu, radius or diameter)")->required();
+  cmd->add_option("--format", args->format, "input format")->check(CLI::IsMember({"lammps-dump"}))->capture_default_str();
+  cmd->add_option("--out", args->out, "snapshot CSV to write (the format of a run's snapshots/eps_*.csv)")->required();
+  cmd->add_option("--frame", args->frame, "frame of FILE, counted from 0 in file order (default: the last)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--reference", args->reference, "dump holding the reference frame of the increment (default: FILE itself)");
+  cmd->add_option("--reference-frame", args->reference_frame,
+                  "frame of the reference (default: the frame before --frame in FILE, the last frame of --reference)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->callback([args, &global] { convert(*args, global); });
+}
+
+const gh::cli::Register reg(80, add_convert);
+
+}  // namespace

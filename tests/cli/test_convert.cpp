@@ -1,0 +1,70 @@
+// `grainhodge convert` on a real LAMMPS dump: the snapshot holds the dump's spheres and the
+// increment between two frames matched by id, and the HHD and vortex stages run on it.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "analysis/snapshot.hpp"
+#include "core/atomic_file.hpp"
+#include "core/csv.hpp"
+#include "specimen/lammps_dump.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kDump = fs::path(GH_SOURCE_DIR) / "tests" / "data" / "lammps" / "settle.lammpstrj";
+
+int run(const std::string& args, const fs::path& log) {
+  const int status = std::system((std::string(GH_CLI_PATH) + " --quiet --threads 1 " + args + " > " + log.string() + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
+TEST(Convert, LammpsDumpToSnapshotAndThroughTheHhdAndVortices) {
+  const fs::path d = fs::temp_directory_path() / ("gh_convert_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const fs::path log = d / "log";
+  ASSERT_EQ(run("convert " + kDump.string() + " --frame 3 --reference-frame 1 --out " + (d / "snap.csv").string(), log), 0)
+      << gh::read_file(log);
+  const auto frames = gh::specimen::read_lammps_dump(kDump);
+  const gh::CsvTable t = gh::read_csv(d / "snap.csv", {"id", "x", "y", "z", "r", "vx", "dx", "dy", "dz"});
+  ASSERT_EQ(t.rows.rows(), 221);
+  // Rows in id order; the dump is sorted by id too (dump_modify sort id).
+  for (Eigen::Index i = 0; i < t.rows.rows(); i += 37) {
+    EXPECT_EQ(t.column("id")(i), static_cast<double>(frames[3].id[static_cast<std::size_t>(i)]));
+    EXPECT_EQ(t.column("x")(i), frames[3].position(0, i));
+    EXPECT_EQ(t.column("r")(i), frames[3].radius[i]);
+    EXPECT_EQ(t.column("vx")(i), frames[3].velocity(0, i));
+    EXPECT_EQ(t.column("dy")(i), frames[3].position(1, i) - frames[1].position(1, i));
+  }
+  const auto snap = gh::analysis::read_snapshot(d / "snap.csv");  // a valid snapshot for `analyze`
+  EXPECT_EQ(snap.step, 600);
+  EXPECT_NEAR(snap.box.hi[1], 0.027, 1e-15);
+  ASSERT_EQ(run("hhd --input " + (d / "snap.csv").string() + " --out " + (d / "hhd").string() +
+                    " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.02 --cells specimen",
+                log),
+            0)
+      << gh::read_file(log);
+  ASSERT_EQ(run("vortices --hhd " + (d / "hhd").string() + " --out " + (d / "vortices").string(), log), 0) << gh::read_file(log);
+  EXPECT_TRUE(fs::exists(d / "vortices" / "extrema.csv"));
+
+  // A reference frame without one of the spheres is refused, naming it.
+  std::string text = gh::read_file(kDump);
+  const std::size_t first_atoms = text.find("ITEM: ATOMS");
+  const std::size_t line = text.find('\n', first_atoms) + 1;
+  text.erase(line, text.find('\n', line) - line + 1);                      // drop the first sphere of frame 0
+  text.replace(text.find("221"), 3, "220");                                // and fix its atom count
+  gh::write_file_atomic(d / "ref.dump", text.substr(0, text.find("ITEM: TIMESTEP", 10)));
+  EXPECT_EQ(run("convert " + kDump.string() + " --reference " + (d / "ref.dump").string() + " --out " + (d / "bad.csv").string(), log), 2);
+  EXPECT_NE(gh::read_file(log).find("both must hold the same spheres"), std::string::npos) << gh::read_file(log);
+  EXPECT_FALSE(fs::exists(d / "bad.csv"));
+  EXPECT_EQ(run("convert " + kDump.string() + " --frame 9 --out " + (d / "bad.csv").string(), log), 2);
+  fs::remove_all(d);
+}
