@@ -170,10 +170,15 @@ double ConfigSection::required_number(const std::string& key, Range range) {
 }
 
 long ConfigSection::integer(const std::string& key, long fallback, long lo, long hi) {
-  const bool bounded = lo != std::numeric_limits<long>::min() || hi != std::numeric_limits<long>::max();
-  cfg_->mark(path_.empty() ? key : path_ + "." + key, "integer", std::to_string(fallback),
-             !bounded ? "" : "[" + (lo == std::numeric_limits<long>::min() ? std::string("-inf") : std::to_string(lo)) + ", " +
-                                 (hi == std::numeric_limits<long>::max() ? std::string("inf") : std::to_string(hi)) + "]");
+  // Appended piece by piece: GCC 12 gives a false -Wrestrict on chained operator+ here.
+  std::string allowed;
+  if (lo != std::numeric_limits<long>::min() || hi != std::numeric_limits<long>::max())
+    allowed.append("[")
+        .append(lo == std::numeric_limits<long>::min() ? std::string("-inf") : std::to_string(lo))
+        .append(", ")
+        .append(hi == std::numeric_limits<long>::max() ? std::string("inf") : std::to_string(hi))
+        .append("]");
+  cfg_->mark(path_.empty() ? key : path_ + "." + key, "integer", std::to_string(fallback), allowed);
   if (!has(key)) return fallback;
   auto i = table_->get(key)->value_exact<int64_t>();
   if (!i) {
