@@ -6,6 +6,7 @@
 #include <unordered_set>
 
 #include "core/atomic_file.hpp"
+#include "core/csv.hpp"
 #include "core/error.hpp"
 
 namespace gh::specimen {
@@ -44,31 +45,16 @@ class Lines {
   long number_ = 0;
 };
 
-std::vector<std::string_view> words(std::string_view line) {
-  std::vector<std::string_view> w;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    std::size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
-    if (j > i) w.push_back(line.substr(i, j - i));
-    i = j;
-  }
-  return w;
-}
-
 double number(std::string_view w, const Lines& lines, const char* what) {
   double v = 0;
-  const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
-  if (ec != std::errc() || end != w.data() + w.size() || !std::isfinite(v))
-    lines.fail(std::string(what) + " '" + std::string(w) + "' is not a finite number");
+  if (const NumberParse why = parse_number(w, v); why != NumberParse::ok) lines.fail(std::string(what) + " " + number_problem(w, why));
   return v;
 }
 
 std::int64_t integer(std::string_view w, const Lines& lines, const char* what) {
   std::int64_t v = 0;
   const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
-  if (ec != std::errc() || end != w.data() + w.size()) lines.fail(std::string(what) + " '" + std::string(w) + "' is not an integer");
+  if (ec != std::errc() || end != w.data() + w.size()) lines.fail(std::string(what) + " " + quote(w) + " is not an integer");
   return v;
 }
 
@@ -85,18 +71,18 @@ std::vector<DumpFrame> parse_lammps_dump(std::string_view text, const std::strin
   Lines lines(text, source);
   std::string_view line;
   while (lines.next(line)) {
-    if (line.rfind("ITEM: TIMESTEP", 0) != 0) lines.fail("expected 'ITEM: TIMESTEP', found '" + std::string(line.substr(0, 60)) + "'");
+    if (line.rfind("ITEM: TIMESTEP", 0) != 0) lines.fail("expected 'ITEM: TIMESTEP', found " + quote(line));
     DumpFrame f;
-    f.timestep = integer(words(lines.required("the timestep")).at(0), lines, "timestep");
+    f.timestep = integer(split_words(lines.required("the timestep")).at(0), lines, "timestep");
     if (lines.required("ITEM: NUMBER OF ATOMS").rfind("ITEM: NUMBER OF ATOMS", 0) != 0) lines.fail("expected 'ITEM: NUMBER OF ATOMS'");
-    const std::int64_t count = integer(words(lines.required("the number of atoms")).at(0), lines, "number of atoms");
+    const std::int64_t count = integer(split_words(lines.required("the number of atoms")).at(0), lines, "number of atoms");
     if (count < 1 || count > 1'000'000'000) lines.fail("number of atoms " + std::to_string(count) + " is not in [1, 10^9]");
     const std::string_view bounds = lines.required("ITEM: BOX BOUNDS");
     if (bounds.rfind("ITEM: BOX BOUNDS", 0) != 0) lines.fail("expected 'ITEM: BOX BOUNDS'");
     f.boundary = std::string(bounds.substr(std::min<std::size_t>(bounds.size(), 17)));
     const bool triclinic = f.boundary.find("xy") != std::string::npos;
     for (int a = 0; a < 3; ++a) {
-      const auto w = words(lines.required("a box bounds line"));
+      const auto w = split_words(lines.required("a box bounds line"));
       if (w.size() < (triclinic ? 3u : 2u)) lines.fail("a box bounds line needs " + std::string(triclinic ? "3" : "2") + " numbers");
       f.box.lo[a] = number(w[0], lines, "box bound");
       f.box.hi[a] = number(w[1], lines, "box bound");
@@ -106,7 +92,7 @@ std::vector<DumpFrame> parse_lammps_dump(std::string_view text, const std::strin
     }
     const std::string_view atoms = lines.required("ITEM: ATOMS");
     if (atoms.rfind("ITEM: ATOMS", 0) != 0) lines.fail("expected 'ITEM: ATOMS id x y z radius ...'");
-    const auto names = words(atoms.substr(11));
+    const auto names = split_words(atoms.substr(11));
     const int c_id = column(names, "id");
     int c_x = column(names, "x"), c_y = column(names, "y"), c_z = column(names, "z");
     if (c_x < 0 && c_y < 0 && c_z < 0) c_x = column(names, "xu"), c_y = column(names, "yu"), c_z = column(names, "zu");
@@ -134,7 +120,7 @@ std::vector<DumpFrame> parse_lammps_dump(std::string_view text, const std::strin
       if (row.rfind("ITEM:", 0) == 0)
         lines.fail("frame of timestep " + std::to_string(f.timestep) + " has " + std::to_string(i) + " atom lines, not " +
                    std::to_string(count) + " (truncated)");
-      const auto w = words(row);
+      const auto w = split_words(row);
       if (w.size() != names.size())
         lines.fail(std::to_string(w.size()) + " values, the ATOMS header names " + std::to_string(names.size()));
       f.id[static_cast<std::size_t>(i)] = integer(w[static_cast<std::size_t>(c_id)], lines, "id");

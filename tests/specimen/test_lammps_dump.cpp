@@ -84,7 +84,7 @@ TEST(LammpsDump, BrokenDumpsAreRefusedNamingTheLine) {
   EXPECT_NE(refusal(kHeader + "ITEM: ATOMS id x y z\n1 0 0 0\n2 0 0 0\n").find("radius (or diameter)"), std::string::npos);
   EXPECT_NE(refusal(kHeader + atoms + "1 0.1 0.1 0.1 0.05\n1 0.2 0.2 0.2 0.05\n").find("t.dump:11: id 1 appears twice"), std::string::npos)
       << refusal(kHeader + atoms + "1 0.1 0.1 0.1 0.05\n1 0.2 0.2 0.2 0.05\n");
-  EXPECT_NE(refusal(kHeader + atoms + "1 0.1 0.1 0.1 0.05\n2 0.2 nan 0.2 0.05\n").find("not a finite number"), std::string::npos);
+  EXPECT_NE(refusal(kHeader + atoms + "1 0.1 0.1 0.1 0.05\n2 0.2 nan 0.2 0.05\n").find("t.dump:11: position 'nan' is not finite"), std::string::npos);
   EXPECT_NE(refusal(kHeader + atoms + "1 0.1 0.1 0.1 0.05\n2 0.2 0.2 0.2\n").find("4 values"), std::string::npos);
   EXPECT_NE(refusal(kHeader + atoms + "1 0.1 0.1 0.1 0.05\n2 0.2 0.2 0.2 -1\n").find("radius must be positive"), std::string::npos);
   EXPECT_NE(refusal("ITEM: TIMESTEP\n1\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS xy xz yz ff ff ff\n0 1 0.1\n0 1 0\n0 1 0\n" + atoms +
