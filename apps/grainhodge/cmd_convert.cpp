@@ -1,15 +1,17 @@
-// `grainhodge convert FILE --format lammps-dump --out SNAPSHOT.csv`: another code's simulation as a
+// `grainhodge convert FILE --format lammps-dump|yade-text --out SNAPSHOT.csv`: another code's simulation as a
 // snapshot of ours (scenario/import.hpp; docs/import.md), for `hhd`, `vortices` and `analyze`.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "command.hpp"
 #include "core/error.hpp"
 #include "core/output_dir.hpp"
 #include "scenario/import.hpp"
 #include "specimen/lammps_dump.hpp"
+#include "specimen/yade_text.hpp"
 
 namespace {
 
@@ -18,14 +20,22 @@ struct ConvertArgs {
   int frame = -1, reference_frame = -1;  // -1: the last frame; the frame before it
 };
 
+// The frames of a file: a dump's, or the one frame of a YADE text export.
+std::vector<gh::specimen::DumpFrame> read_frames(const std::string& file, const std::string& format) {
+  if (format == "yade-text") return {gh::specimen::read_yade_text(file)};
+  return gh::specimen::read_lammps_dump(file);
+}
+
 void convert(const ConvertArgs& a, const gh::cli::Global& global) {
   namespace fs = std::filesystem;
-  const auto frames = gh::specimen::read_lammps_dump(a.file);
+  if (a.format == "yade-text" && a.reference.empty())
+    throw gh::InputError("--format yade-text: a YADE export holds one state; give the earlier one as --reference FILE2");
+  const auto frames = read_frames(a.file, a.format);
   const int k = a.frame >= 0 ? a.frame : static_cast<int>(frames.size()) - 1;
   if (k >= static_cast<int>(frames.size()))
     throw gh::InputError("--frame " + std::to_string(k) + ": " + a.file + " has " + std::to_string(frames.size()) + " frames (0.." +
                          std::to_string(frames.size() - 1) + ")");
-  const auto ref_frames = a.reference.empty() ? frames : gh::specimen::read_lammps_dump(a.reference);
+  const auto ref_frames = a.reference.empty() ? frames : read_frames(a.reference, a.format);
   const std::string ref_name = a.reference.empty() ? a.file : a.reference;
   const int j = a.reference_frame >= 0 ? a.reference_frame : (a.reference.empty() ? k - 1 : static_cast<int>(ref_frames.size()) - 1);
   if (j < 0 || j >= static_cast<int>(ref_frames.size()))
@@ -48,8 +58,11 @@ void convert(const ConvertArgs& a, const gh::cli::Global& global) {
 void add_convert(CLI::App& app, gh::cli::Global& global) {
   auto args = std::make_shared<ConvertArgs>();
   CLI::App* cmd = app.add_subcommand("convert", "another code's simulation (LAMMPS/LIGGGHTS dump) as a snapshot for hhd, vortices and analyze");
-  cmd->add_option("FILE", args->file, "the dump file (dump custom with id, x y z or xu yu zu, radius or diameter)")->required();
-  cmd->add_option("--format", args->format, "input format")->check(CLI::IsMember({"lammps-dump"}))->capture_default_str();
+  cmd->add_option("FILE", args->file, "the dump (dump custom with id, x y z or xu yu zu, radius or diameter) or YADE text export")->required();
+  cmd->add_option("--format", args->format,
+                  "lammps-dump (LAMMPS/LIGGGHTS dump custom; frames matched by id) or yade-text (yade.export.text, one "
+                  "state per file, spheres matched by line order; needs --reference)")
+      ->check(CLI::IsMember({"lammps-dump", "yade-text"}))->capture_default_str();
   cmd->add_option("--out", args->out, "snapshot CSV to write (the format of a run's snapshots/eps_*.csv)")->required();
   cmd->add_option("--frame", args->frame, "frame of FILE, counted from 0 in file order (default: the last)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--reference", args->reference, "dump holding the reference frame of the increment (default: FILE itself)");

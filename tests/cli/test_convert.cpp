@@ -68,3 +68,26 @@ TEST(Convert, LammpsDumpToSnapshotAndThroughTheHhdAndVortices) {
   EXPECT_EQ(run("convert " + kDump.string() + " --frame 9 --out " + (d / "bad.csv").string(), log), 2);
   fs::remove_all(d);
 }
+
+// Two YADE text exports of the same spheres (matched by line order): the increment is their
+// difference; one export alone is refused (no reference state).
+TEST(Convert, YadeTextExportsByLineOrder) {
+  const fs::path d = fs::temp_directory_path() / ("gh_convert_yade_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  gh::write_file_atomic(d / "a.txt", "#format x_y_z_r\n0.01 0.01 0.01 0.002\n0.02 0.01 0.01 0.003\n");
+  gh::write_file_atomic(d / "b.txt", "#format x_y_z_r\n0.011 0.01 0.01 0.002\n0.02 0.0095 0.01 0.003\n");
+  const fs::path log = d / "log";
+  ASSERT_EQ(run("convert " + (d / "b.txt").string() + " --format yade-text --reference " + (d / "a.txt").string() + " --out " +
+                    (d / "snap.csv").string(),
+                log),
+            0)
+      << gh::read_file(log);
+  const gh::CsvTable t = gh::read_csv(d / "snap.csv", {"id", "x", "dx", "dy"});
+  ASSERT_EQ(t.rows.rows(), 2);
+  EXPECT_NEAR(t.column("dx")(0), 0.001, 1e-15);
+  EXPECT_NEAR(t.column("dy")(1), -0.0005, 1e-15);
+  EXPECT_EQ(run("convert " + (d / "b.txt").string() + " --format yade-text --out " + (d / "x.csv").string(), log), 2);
+  EXPECT_NE(gh::read_file(log).find("give the earlier one as --reference"), std::string::npos);
+  fs::remove_all(d);
+}

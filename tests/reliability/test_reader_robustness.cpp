@@ -31,6 +31,7 @@
 #include "scenario/scenario.hpp"
 #include "specimen/lammps_dump.hpp"
 #include "specimen/packing.hpp"
+#include "specimen/yade_text.hpp"
 #include "vortices/io.hpp"
 
 namespace fs = std::filesystem;
@@ -84,6 +85,7 @@ const std::vector<Reader>& readers() {
        [](std::string_view b) { gh::scenario::parse_scenario(std::string(b), "fuzz.toml", scenario_dir()); }},
       {"packing", {"fuzz.csv"}, [](std::string_view b) { gh::specimen::parse_packing(std::string(b), "fuzz.csv"); }},
       {"lammps_dump", {"fuzz.dump"}, [](std::string_view b) { gh::specimen::parse_lammps_dump(b, "fuzz.dump"); }},
+      {"yade_text", {"fuzz.txt"}, [](std::string_view b) { gh::specimen::parse_yade_text(b, "fuzz.txt"); }},
       {"extrema", {"extrema.csv"}, [](std::string_view b) { gh::vortices::parse_extrema_csv(b, "extrema.csv"); }},
       {"hhd_potential", {"nodes.csv", "cells.csv"},
        [](std::string_view b) {

@@ -10,6 +10,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "specimen/lammps_dump.hpp"
+#include "specimen/yade_text.hpp"
 
 namespace {
 
@@ -100,4 +101,35 @@ TEST(LammpsDump, ACountTheFileCannotHoldIsRefusedBeforeAllocating) {
   const std::string m = refusal("ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n900000000\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 2\n0 3\n"
                                 "ITEM: ATOMS id x y z radius\n1 0.1 0.1 0.1 0.05\n");
   EXPECT_NE(m.find("more than the rest of the file holds"), std::string::npos) << m;
+}
+
+// YADE's text export (the layout yade.export.text writes: a #format line, comments, x y z r).
+TEST(YadeText, FormatsCommentsAndRefusals) {
+  using gh::specimen::parse_yade_text;
+  const auto f = parse_yade_text("#format x_y_z_r\n# exported by hand in YADE's layout\n0.1 0.2 0.3 0.05\n0.4 0.5 0.6 0.1\n", "y.txt");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f.id[1], 1);  // line order
+  EXPECT_EQ(f.position(2, 1), 0.6);
+  EXPECT_EQ(f.radius[0], 0.05);
+  EXPECT_NEAR(f.box.lo[0], 0.05, 1e-15);
+  EXPECT_NEAR(f.box.hi[2], 0.7, 1e-15);
+  const auto g = parse_yade_text("#format id_x_y_z_r_matId\n7 0 0 0 1 0\n3 5 0 0 1 0\n", "y.txt");
+  EXPECT_EQ(g.id[0], 7);
+  EXPECT_EQ(g.id[1], 3);
+  auto refusal = [](const std::string& text) {
+    try {
+      parse_yade_text(text, "y.txt");
+    } catch (const gh::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refusal("#format x_y_z\n0 0 0\n").find("y.txt:1: unknown YADE text format"), std::string::npos);
+  EXPECT_NE(refusal("0 0 0 1\n").find("y.txt:1: expected YADE's '#format x_y_z_r' line first"), std::string::npos);
+  EXPECT_NE(refusal("#format x_y_z_r\n0 0 0\n").find("y.txt:2: 3 values"), std::string::npos);
+  EXPECT_NE(refusal("#format x_y_z_r\n0 0 0 1 7\n").find("y.txt:2: 5 values; format x_y_z_r has 4"), std::string::npos);
+  EXPECT_NE(refusal("#format x_y_z_r\n0 0 0 1\n0 0 x 1\n").find("y.txt:3:"), std::string::npos);
+  EXPECT_NE(refusal("#format x_y_z_r\n0 0 0 -1\n").find("radius must be positive"), std::string::npos);
+  EXPECT_NE(refusal("#format id_x_y_z_r_matId\n1 0 0 0 1 0\n1 2 0 0 1 0\n").find("appears twice"), std::string::npos);
+  EXPECT_NE(refusal("#format x_y_z_r\n# nothing\n").find("no sphere"), std::string::npos);
 }
