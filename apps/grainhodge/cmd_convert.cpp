@@ -42,13 +42,10 @@ void convert(const ConvertArgs& a, const gh::cli::Global& global) {
     throw gh::InputError("reference frame " + std::to_string(j) + ": " + ref_name + " has " + std::to_string(ref_frames.size()) +
                          " frames" + (j < 0 ? " (frame 0 has no frame before it: give --reference-frame or --reference)" : ""));
   const fs::path out(a.out);
-  if (out.has_parent_path()) {
-    gh::OutputDir dir = gh::OutputDir::claim(out.parent_path(), gh::OutputDir::Existing::reuse);
-    gh::scenario::write_imported_snapshot(out, frames[static_cast<std::size_t>(k)], ref_frames[static_cast<std::size_t>(j)]);
-    dir.keep();
-  } else {
-    gh::scenario::write_imported_snapshot(out, frames[static_cast<std::size_t>(k)], ref_frames[static_cast<std::size_t>(j)]);
-  }
+  // The snapshot's folder (the current one when --out names a bare file) is checked like every output.
+  gh::OutputDir dir = gh::OutputDir::claim(out.has_parent_path() ? out.parent_path() : fs::path("."), gh::OutputDir::Existing::reuse);
+  gh::scenario::write_imported_snapshot(out, frames[static_cast<std::size_t>(k)], ref_frames[static_cast<std::size_t>(j)]);
+  dir.keep();
   if (!global.quiet)
     std::fprintf(stderr, "convert: %s: %zu spheres, timestep %lld minus timestep %lld of %s -> %s\n", a.file.c_str(),
                  frames[static_cast<std::size_t>(k)].size(), static_cast<long long>(frames[static_cast<std::size_t>(k)].timestep),

@@ -30,6 +30,7 @@ struct SnapshotResult {
   CellMaps maps;
   Coordination coordination;
   ShearZone rotation_zone, void_zone;
+  std::string rotation_caveat;  // why the rotation zone is not supported ("" when it is; zone_caveat)
   std::optional<std::vector<Vector2d>> vortices;  // absent: no extrema.csv for this snapshot
 };
 
@@ -83,20 +84,6 @@ CellMapOptions cell_options(const AnalysisOptions& o, double d50) {
   return c;
 }
 
-SnapshotResult analyse_snapshot(const Snapshot& snap, const fs::path& run_dir, const CellMapOptions& cells,
-                                const AnalysisOptions& o) {
-  SnapshotResult r;
-  r.label = snap.label;
-  r.eps1 = snap.eps1;
-  r.section = xy_section(snap.box);
-  r.maps = compute_cell_maps(snap, cells);
-  r.coordination = coordination(snap.contacts);
-  r.rotation_zone = detect_shear_zone(r.maps.grid, r.maps.rotation, o.zone);
-  r.void_zone = detect_shear_zone(r.maps.grid, r.maps.void_ratio, o.zone);
-  r.vortices = read_vortex_centres(run_dir, snap.label, o);
-  return r;
-}
-
 // Why a detected band cannot be taken as a shear zone ("" when it can): a map too few cells
 // across to hold a band and its surroundings, or a band that does not stand out of the map's noise.
 std::string zone_caveat(const ShearZone& z, const Grid2D& g, const AnalysisOptions& o) {
@@ -115,7 +102,22 @@ std::string zone_caveat(const ShearZone& z, const Grid2D& g, const AnalysisOptio
   return "";
 }
 
-void write_shear_zones(const fs::path& path, const std::vector<SnapshotResult>& results, const AnalysisOptions& o) {
+SnapshotResult analyse_snapshot(const Snapshot& snap, const fs::path& run_dir, const CellMapOptions& cells,
+                                const AnalysisOptions& o) {
+  SnapshotResult r;
+  r.label = snap.label;
+  r.eps1 = snap.eps1;
+  r.section = xy_section(snap.box);
+  r.maps = compute_cell_maps(snap, cells);
+  r.coordination = coordination(snap.contacts);
+  r.rotation_zone = detect_shear_zone(r.maps.grid, r.maps.rotation, o.zone);
+  r.rotation_caveat = zone_caveat(r.rotation_zone, r.maps.grid, o);
+  r.void_zone = detect_shear_zone(r.maps.grid, r.maps.void_ratio, o.zone);
+  r.vortices = read_vortex_centres(run_dir, snap.label, o);
+  return r;
+}
+
+void write_shear_zones(const fs::path& path, const std::vector<SnapshotResult>& results) {
   CsvWriter w({"eps1", "found", "centre_x", "centre_y", "angle_deg", "inclination_deg", "thickness",
                "thickness_truncated", "peak_rotation_deg", "background_rotation_deg", "contrast", "x_start",
                "y_start", "x_end", "y_end", "rotation_inside_deg", "rotation_outside_deg", "void_ratio_inside",
@@ -134,7 +136,7 @@ void write_shear_zones(const fs::path& path, const std::vector<SnapshotResult>& 
     w.row({r.eps1, 1, z.centre.x(), z.centre.y(), z.angle * kDegreesPerRadian, std::abs(z.angle) * kDegreesPerRadian, z.thickness,
            z.thickness_truncated ? 1.0 : 0.0, z.peak * kDegreesPerRadian, z.background * kDegreesPerRadian, z.contrast, z.start.x(),
            z.start.y(), z.end.x(), z.end.y(), finite(rot.inside) * kDegreesPerRadian, finite(rot.outside) * kDegreesPerRadian,
-           finite(e.inside), finite(e.outside), zone_caveat(z, r.maps.grid, o).empty() ? 1.0 : 0.0});
+           finite(e.inside), finite(e.outside), r.rotation_caveat.empty() ? 1.0 : 0.0});
   }
   w.write(path);
 }
@@ -229,7 +231,7 @@ Json precursor(const fs::path& path, const std::vector<SnapshotResult>& results,
   }
   const bool any_vortices = std::any_of(rows.begin(), rows.end(), [](const auto& p) { return p.has_vortices; });
   const SnapshotResult& last = results.back();
-  const std::string caveat = zone_caveat(last.rotation_zone, last.maps.grid, o);
+  const std::string& caveat = last.rotation_caveat;
   return Json{{"final_zone", zone_json(last.rotation_zone, last.eps1, caveat)},
               {"final_zone_supported", caveat.empty()},
               {"reference_snapshot_eps1", last.eps1},
@@ -270,12 +272,12 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
       char band[96] = "not found";
       if (r.rotation_zone.found)
         std::snprintf(band, sizeof band, "%.1f deg, %.1f mm", r.rotation_zone.angle * kDegreesPerRadian, r.rotation_zone.thickness * 1e3);
-      const std::string caveat = zone_caveat(r.rotation_zone, r.maps.grid, o);
+      const std::string& caveat = r.rotation_caveat;
       o.progress("analyze: " + r.label + ": band " + band + (caveat.empty() ? "" : " (not supported: " + caveat + ")") +
                  (r.vortices ? ", " + std::to_string(r.vortices->size()) + " vortex centres" : ""));
     }
   }
-  write_shear_zones(out_dir / "shear_zone.csv", results, o);
+  write_shear_zones(out_dir / "shear_zone.csv", results);
   write_coordination(out_dir / "coordination.csv", results);
 
   Json summary{{"run_dir", run_dir.string()},
@@ -292,7 +294,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
                  {"rattler", "fewer than 2 contacts"}}},
                {"vortex_kinds", {{"right", o.right_vortices}, {"left", o.left_vortices}}}};
   Json zones = Json::array();
-  for (const auto& r : results) zones.push_back(zone_json(r.rotation_zone, r.eps1, zone_caveat(r.rotation_zone, r.maps.grid, o)));
+  for (const auto& r : results) zones.push_back(zone_json(r.rotation_zone, r.eps1, r.rotation_caveat));
   summary["shear_zones"] = zones;
   summary["coordination"] = {{"first", results.front().coordination.mean},
                              {"last", results.back().coordination.mean}};

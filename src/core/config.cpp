@@ -58,6 +58,10 @@ ConfigSection Config::root() { return ConfigSection(this, table_.get(), ""); }
 
 void Config::mark(const std::string& dotted, std::string type, std::string fallback, std::string allowed) {
   known_.push_back(dotted);
+  describe(dotted, std::move(type), std::move(fallback), std::move(allowed));
+}
+
+void Config::describe(const std::string& dotted, std::string type, std::string fallback, std::string allowed) {
   for (auto& d : described_)
     if (d.key == dotted) {
       if (d.type.empty()) d.type = std::move(type), d.fallback = std::move(fallback), d.allowed = std::move(allowed);
@@ -129,12 +133,8 @@ std::string ConfigSection::where(const std::string& key) const {
 bool ConfigSection::has(const std::string& key) const { return table_ && table_->get(key) != nullptr; }
 
 bool ConfigSection::optional(const std::string& key, const std::string& type, const std::string& fallback, const std::string& allowed) {
-  // Recorded as known only when present: the typed read that follows marks it; absent, the
-  // reference still lists it.
-  const std::string dotted = path_.empty() ? key : path_ + "." + key;
-  bool listed = false;
-  for (const auto& d : cfg_->described_) listed = listed || d.key == dotted;
-  if (!listed) cfg_->described_.push_back({dotted, type, fallback, allowed});
+  // Marked as read only when present (the typed read that follows marks it); listed either way.
+  cfg_->describe(path_.empty() ? key : path_ + "." + key, type, fallback, allowed);
   return has(key);
 }
 

@@ -102,6 +102,8 @@ class Config {
   friend class ConfigSection;
   Config() = default;
   void mark(const std::string& dotted_key, std::string type = "", std::string fallback = "", std::string allowed = "");
+  // Lists a key in keys() (first description wins) without marking it as read.
+  void describe(const std::string& dotted_key, std::string type, std::string fallback, std::string allowed);
   std::string source_;
   std::unique_ptr<toml::table> table_;
   std::vector<std::string> known_;     // dotted keys the program read

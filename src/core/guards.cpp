@@ -54,7 +54,6 @@ void Guards::plausible(const std::string& key, double value, double lo, double h
 }
 
 void Guards::memory(const std::string& what, double bytes, const std::string& detail) {
-  memory_total_ += bytes;
   const double limit = limits_.memory_bytes > 0 ? limits_.memory_bytes : default_memory_limit();
   if (!(bytes <= limit))
     refusals_.push_back(what + " would need about " + format_bytes(bytes) + " of memory (" + detail + "), more than the limit of " +

@@ -37,6 +37,11 @@ class Guards {
   // allow_implausible) naming the range and the first slip that would bring it into range.
   void plausible(const std::string& key, double value, double lo, double hi, const std::string& unit,
                  const std::vector<UnitSlip>& slips = {}, const std::string& why = "");
+  // A confining stress [Pa]: the range of laboratory sand tests, [1 kPa, 100 MPa] (one place for
+  // the specimen's and the scenario's key).
+  void confining_stress(const std::string& key, double value) {
+    plausible(key, value, 1e3, 1e8, "Pa", pressure_slips());
+  }
   // Always a warning, never a refusal.
   void warn(const std::string& text) { warnings_.push_back(text); }
   // A refusal independent of `allow_implausible` (geometry that cannot be right).
@@ -45,7 +50,6 @@ class Guards {
   void memory(const std::string& what, double bytes, const std::string& detail);
 
   const std::vector<std::string>& warnings() const { return warnings_; }
-  double memory_estimate() const { return memory_total_; }
   // Throws InputError listing every refusal (prefixed with `source`), if any.
   void finish(const std::string& source) const;
 
@@ -56,7 +60,6 @@ class Guards {
  private:
   GuardLimits limits_;
   std::vector<std::string> refusals_, warnings_;
-  double memory_total_ = 0.0;
 };
 
 }  // namespace gh

@@ -99,14 +99,12 @@ OutputDir OutputDir::claim(const fs::path& dir, Existing existing, const std::st
   if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
     // The pid is only for the message of a second command; the lock holds without it.
   }
-  OutputDir out(dir, !existed, fd);
-  out.created_root_ = created_root;
-  return out;
+  return OutputDir(dir, created_root, fd);
 }
 
 OutputDir::OutputDir(OutputDir&& other) noexcept
-    : dir_(std::move(other.dir_)), created_(other.created_), lock_fd_(other.lock_fd_), created_root_(std::move(other.created_root_)) {
-  other.created_ = false;
+    : dir_(std::move(other.dir_)), created_root_(std::move(other.created_root_)), lock_fd_(other.lock_fd_) {
+  other.created_root_.clear();
   other.lock_fd_ = -1;
 }
 
@@ -117,9 +115,9 @@ OutputDir::~OutputDir() {
     ::unlink((dir_ / kLockName).c_str());
     ::close(lock_fd_);
   }
-  if (created_) {
+  if (!created_root_.empty()) {
     std::error_code ec;
-    fs::remove_all(created_root_.empty() ? dir_ : created_root_, ec);
+    fs::remove_all(created_root_, ec);
   }
 }
 

@@ -32,15 +32,15 @@ class OutputDir {
 
   // Marks the work as begun: from now on the folder stays, whatever happens. Until then the
   // destructor removes a folder that claim() created (and only such a folder).
-  void keep() { created_ = false; }
+  void keep() { created_root_.clear(); }
   const std::filesystem::path& path() const { return dir_; }
 
  private:
-  OutputDir(std::filesystem::path dir, bool created, int lock_fd) : dir_(std::move(dir)), created_(created), lock_fd_(lock_fd) {}
+  OutputDir(std::filesystem::path dir, std::filesystem::path created_root, int lock_fd)
+      : dir_(std::move(dir)), created_root_(std::move(created_root)), lock_fd_(lock_fd) {}
   std::filesystem::path dir_;
-  bool created_ = false;
+  std::filesystem::path created_root_;  // outermost folder claim() created (removed unless kept); empty: none
   int lock_fd_ = -1;
-  std::filesystem::path created_root_;  // outermost folder claim() created (removed unless kept)
 };
 
 }  // namespace gh

@@ -202,10 +202,11 @@ void Driver::build() {
   const dem::Material& mat = sc_.material;
   auto spheres = dem::sort_spatially(dem::make_spheres(packing.centres, packing.radii, mat.density));
   sum_.spheres = packing.size();
-  sum_.d50 = mass_median_diameter(packing.radii);
-  sum_.strain_rate = loading_strain_rate(sc_.loading, sum_.d50, mat.density);
+  // d50, the loading rate, I and dt as the preflight computed them (one formula each).
+  sum_.d50 = estimate_.d50;
+  sum_.strain_rate = estimate_.strain_rate;
+  sum_.inertial_number = estimate_.inertial_number;
   const double sqrt_rho_p = std::sqrt(mat.density / sc_.loading.confining_stress);
-  sum_.inertial_number = sum_.strain_rate * sum_.d50 * sqrt_rho_p;
   state_.spheres = sum_.spheres;
   state_.strain_rate = sum_.strain_rate;
   state_.settings = fixed_settings(sc_);
@@ -256,7 +257,7 @@ void Driver::build() {
   boundary_->add_walls(box0, walls);
 
   dem::EngineParams params;
-  params.dt = sc_.engine.time_step_factor * dem::p_wave_time_step(spheres, mat);
+  params.dt = estimate_.time_step;
   params.damping = sc_.engine.damping;
   params.track_energy = sc_.output.energy_balance;
   params.threads = opt_.threads;

@@ -76,7 +76,7 @@ RunEstimate preflight(const Scenario& s, const specimen::Packing& sp, const Guar
 
   // Material and loading.
   dem::check_material_plausible(g, m, s.wall_material);
-  g.plausible("test.confining_stress", s.loading.confining_stress, 1e3, 1e8, "Pa", Guards::pressure_slips());
+  g.confining_stress("test.confining_stress", s.loading.confining_stress);
   e.spheres = sp.size();
   e.d50 = mass_median_diameter(sp.radii);
   e.time_step = s.engine.time_step_factor * dem::p_wave_time_step(r_min, m);

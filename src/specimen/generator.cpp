@@ -69,7 +69,7 @@ void validate(const SpecimenParams& p) {
 SpecimenEstimate preflight(const SpecimenParams& p, const GuardLimits& limits) {
   Guards g(limits);
   dem::check_material_plausible(g, p.material, p.wall_material);
-  g.plausible("confining_stress", p.confining_stress, 1e3, 1e8, "Pa", Guards::pressure_slips());
+  g.confining_stress("confining_stress", p.confining_stress);
   SpecimenEstimate e;
   const double volume = p.box_size.prod();
   e.spheres = volume / (1.0 + p.e0) / p.grading.mean_grain_volume();
