@@ -71,6 +71,7 @@ function(gh_module name)
 endfunction()
 
 add_subdirectory(src/core)
+add_subdirectory(src/io)
 add_subdirectory(src/dem)
 add_subdirectory(src/specimen)
 add_subdirectory(src/scenario)

@@ -18,5 +18,5 @@ gh_fuzz(extrema gh_vortices)
 gh_fuzz(hhd_potential gh_vortices)
 gh_fuzz(snapshot gh_analysis)
 # The HHD input reader alone: linking gh_hhd would pull in CGAL, hypre and MPI for one CSV parser.
-gh_fuzz(hhd_input gh_core)
+gh_fuzz(hhd_input gh_io)
 target_sources(fuzz_hhd_input PRIVATE ${PROJECT_SOURCE_DIR}/src/hhd/input.cpp)

@@ -72,6 +72,7 @@ void run_specimen(const SpecimenOptions& o, const gh::cli::Global& global) {
   j["seconds"] = r.seconds;
   j["threads"] = p.threads;
   j["config"] = o.config;
+  j["parameters"] = gh::specimen::parameters_json(p);  // every key as read
   gh::write_json(dir / "specimen.json", j);
   if (!global.quiet)
     std::fprintf(stderr, "specimen: %zu spheres, e0 = %.4f, Z = %.2f, grading deviation %.2f %%, %ld steps, %.1f s -> %s\n", r.packing.size(), r.e0,

@@ -3,7 +3,7 @@
 gh_module(analysis
   SOURCES sphere_box.cpp snapshot.cpp cell_maps.cpp shear_zone.cpp precursor.cpp
           run_analysis.cpp report_script.cpp
-  DEPS gh_core gh_vortices)  # gh_vortices: the reader of the vortex stage's extrema.csv
+  DEPS gh_core gh_io gh_vortices)  # gh_vortices: the reader of the vortex stage's extrema.csv
 # Where `grainhodge report` finds scripts/report.py when it is not next to the executable.
 set_source_files_properties(report_script.cpp PROPERTIES
   COMPILE_DEFINITIONS GH_REPORT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/scripts/report.py")

@@ -1,7 +1,6 @@
 #include "analysis/snapshot.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <numeric>
 #include <tuple>
@@ -9,53 +8,11 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "io/snapshot_format.hpp"
 
 namespace gh::analysis {
 
 namespace {
-
-bool parse_number(std::string_view word, double& v) { return gh::parse_number(word, v) == NumberParse::ok; }
-
-// Finds the comment starting with `keyword` and returns its words after the keyword; `where`
-// becomes "file:line: " of that comment, for messages about it.
-std::vector<std::string_view> comment_words(const CsvTable& t, std::string_view keyword, std::string& where) {
-  for (std::size_t k = 0; k < t.comments.size(); ++k) {
-    auto words = split_words(t.comments[k]);
-    if (!words.empty() && words.front() == keyword) {
-      where = t.source + ":" + std::to_string(t.line_of_comment[k]) + ": ";
-      return {words.begin() + 1, words.end()};
-    }
-  }
-  throw InputError(t.source + ": missing comment line '# " + std::string(keyword) + " ...'");
-}
-
-Box parse_box(const CsvTable& t) {
-  std::string where;
-  const auto words = comment_words(t, "box", where);
-  double v[6];
-  if (words.size() != 6) throw InputError(where + "'# box' needs 6 numbers x0 y0 z0 x1 y1 z1");
-  for (int i = 0; i < 6; ++i)
-    if (!parse_number(words[i], v[i])) throw InputError(where + "'# box': " + quote(words[i]) + " is not a number");
-  Box box;
-  box.lo = Vec3(v[0], v[1], v[2]);
-  box.hi = Vec3(v[3], v[4], v[5]);
-  if (!box.valid()) throw InputError(where + "'# box' is empty (each upper bound must exceed the lower)");
-  return box;
-}
-
-// `# eps1 <value> step <n> time <t>`
-void parse_state(const CsvTable& t, Snapshot& s) {
-  std::string where;
-  const auto words = comment_words(t, "eps1", where);
-  double eps = 0, step = 0, time = 0;
-  if (words.size() != 5 || words[1] != "step" || words[3] != "time" || !parse_number(words[0], eps) ||
-      !parse_number(words[2], step) || !parse_number(words[4], time) || step != std::floor(step) ||
-      !(step >= 0 && step <= 9e15))  // a step count; beyond 2^53 it would not convert to long exactly
-    throw InputError(where + "malformed '# eps1 <value> step <n> time <t>' line");
-  s.eps1 = eps;
-  s.step = static_cast<long>(step);
-  s.time = time;
-}
 
 Eigen::VectorXi integer_column(const CsvTable& t, std::string_view name) {
   const Eigen::VectorXd v = t.column(name);
@@ -76,8 +33,13 @@ Snapshot parse_snapshot(std::string_view text, const std::string& source) {
   Snapshot s;
   s.source = source;
   s.label = std::filesystem::path(source).stem().string();
-  s.box = parse_box(t);
-  parse_state(t, s);
+  const auto box = io::find_box(t);
+  if (!box) throw InputError(source + ": missing comment line '# box x0 y0 z0 x1 y1 z1'");
+  s.box = *box;
+  const io::RunState state = io::read_state(t);
+  s.eps1 = state.eps1;
+  s.step = state.step;
+  s.time = state.time;
   const Eigen::Index n = t.rows.rows();
   if (n == 0) throw InputError(source + ": no spheres");
   s.id = integer_column(t, "id");
@@ -127,7 +89,7 @@ std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path& r
     if (!entry.is_regular_file() || entry.path().extension() != ".csv" || name.rfind("eps_", 0) != 0) continue;
     const std::string number = entry.path().stem().string().substr(4);
     double eps = 0;
-    if (!parse_number(number, eps)) throw InputError(entry.path().string() + ": snapshot name is not eps_<number>.csv");
+    if (parse_number(number, eps) != NumberParse::ok) throw InputError(entry.path().string() + ": snapshot name is not eps_<number>.csv");
     found.emplace_back(eps, entry.path());
   }
   if (found.empty()) throw InputError(dir.string() + ": no eps_*.csv snapshots");

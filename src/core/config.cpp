@@ -20,7 +20,8 @@ bool Range::contains(double v) const {
 
 std::string Range::describe() const {
   std::ostringstream s;
-  s << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+  // An infinite bound is never included (contains() refuses non-finite values).
+  s << (lo_open || std::isinf(lo) ? "(" : "[") << lo << ", " << hi << (hi_open || std::isinf(hi) ? ")" : "]");
   return s.str();
 }
 
@@ -62,12 +63,15 @@ void Config::mark(const std::string& dotted, std::string type, std::string fallb
 }
 
 void Config::describe(const std::string& dotted, std::string type, std::string fallback, std::string allowed) {
+  KeyDescription& d = description(dotted);
+  if (d.type.empty()) d.type = std::move(type), d.fallback = std::move(fallback), d.allowed = std::move(allowed);
+}
+
+KeyDescription& Config::description(const std::string& dotted) {
   for (auto& d : described_)
-    if (d.key == dotted) {
-      if (d.type.empty()) d.type = std::move(type), d.fallback = std::move(fallback), d.allowed = std::move(allowed);
-      return;
-    }
-  described_.push_back({dotted, std::move(type), std::move(fallback), std::move(allowed)});
+    if (d.key == dotted) return d;
+  described_.push_back({dotted, "", "", "", "", ""});
+  return described_.back();
 }
 
 namespace {
@@ -81,7 +85,7 @@ std::string shown(const std::vector<double>& v) {
   for (std::size_t k = 0; k < v.size(); ++k) t += (k ? ", " : "") + shown(v[k]);
   return t + "]";
 }
-std::string range_text(const Range& r) { return r.lo == -std::numeric_limits<double>::infinity() && r.hi == std::numeric_limits<double>::infinity() ? "" : r.describe(); }
+std::string range_text(const Range& r) { return r.unbounded() ? "" : r.describe(); }
 }  // namespace
 
 void Config::problem(const std::string& message) { problems_.push_back(message); }
@@ -128,6 +132,14 @@ std::string ConfigSection::where(const std::string& key) const {
     if (const auto* node = table_->get(key))
       return cfg_->source_ + ":" + std::to_string(node->source().begin.line) + ": '" + dotted + "'";
   return cfg_->source_ + ": '" + dotted + "'";
+}
+
+void ConfigSection::document(const std::string& key, const std::string& unit, const std::string& help,
+                             const std::string& shown_default) {
+  KeyDescription& d = cfg_->description(path_.empty() ? key : path_ + "." + key);
+  d.unit = unit;
+  d.help = help;
+  if (!shown_default.empty()) d.fallback = shown_default;
 }
 
 bool ConfigSection::has(const std::string& key) const { return table_ && table_->get(key) != nullptr; }

@@ -35,6 +35,7 @@ struct Range {
   static Range open_closed(double a, double b) { return {a, b, true, false}; }  // (a, b]
   static Range open(double a, double b) { return {a, b, true, true}; }  // (a, b)
   bool contains(double v) const;
+  bool unbounded() const { return lo == -std::numeric_limits<double>::infinity() && hi == std::numeric_limits<double>::infinity(); }
   std::string describe() const;
 };
 
@@ -51,6 +52,8 @@ struct KeyDescription {
   std::string type;      // number, integer, boolean, string, numbers
   std::string fallback;  // "200000", "required", "absent (optional)"
   std::string allowed;   // "(0, inf)", "plane_strain, triaxial", ""
+  std::string unit;      // "Pa", "m", "-", ... (schema::Key; empty for keys read without one)
+  std::string help;      // what it means (schema::Key)
 };
 
 // A table of the file (the root or a [section]); keys read through it are marked as known.
@@ -61,6 +64,8 @@ class ConfigSection {
   // `fallback` says what absence means.
   bool optional(const std::string& key, const std::string& type, const std::string& fallback = "absent (optional)",
                 const std::string& allowed = "");
+  // Records a key's unit and meaning for the reference (and, if given, the default to show).
+  void document(const std::string& key, const std::string& unit, const std::string& help, const std::string& shown_default = "");
   double number(const std::string& key, double fallback, Range range = {});
   double required_number(const std::string& key, Range range = {});
   long integer(const std::string& key, long fallback, long lo = std::numeric_limits<long>::min(),
@@ -104,6 +109,7 @@ class Config {
   void mark(const std::string& dotted_key, std::string type = "", std::string fallback = "", std::string allowed = "");
   // Lists a key in keys() (first description wins) without marking it as read.
   void describe(const std::string& dotted_key, std::string type, std::string fallback, std::string allowed);
+  KeyDescription& description(const std::string& dotted_key);
   std::string source_;
   std::unique_ptr<toml::table> table_;
   std::vector<std::string> known_;     // dotted keys the program read

@@ -1,16 +1,30 @@
 #pragma once
-// The [material] block of a specimen file and of a scenario file: one reader, so that both accept
-// the same keys (docs/specimen.md and docs/scenario.md list them with units, defaults and ranges).
-#include "core/config.hpp"
+// The [material] block of a specimen file and of a scenario file: one field list (core/schema.hpp),
+// so that both accept the same keys, and the checkpoint, the summaries and the reference
+// (docs/reference.md) describe them the same way.
 #include "core/guards.hpp"
+#include "core/schema.hpp"
 #include "dem/material.hpp"
 
 namespace gh::dem {
 
-// Reads young, stiffness_ratio, friction_angle_deg, rolling_stiffness, rolling_limit, density,
-// twisting into `material` and wall_young (default: the grains' young) into `wall`; keys that are
-// absent keep the values passed in. Range problems are collected by the section's Config.
-void read_material(ConfigSection& section, Material& material, WallMaterial& wall);
+// young, stiffness_ratio, friction_angle_deg, rolling_stiffness, rolling_limit, density,
+// twisting of the grains, and wall_young (default: the grains' young) of the walls. M, W: Material
+// and WallMaterial, const or not (schema visitors read or write them).
+template <class V, class M, class W>
+void material_fields(V& v, M& m, W& wall) {
+  using schema::Key;
+  v.number(Key{"young", "Pa", "E_c, the modulus of the grain contact: K_n = 2·E_c·R_A·R_B/(R_A+R_B) (eq. 3)", Range::positive()}, m.young);
+  v.number(Key{"stiffness_ratio", "-", "ν_c = K_s/K_n (eq. 3)", Range::positive()}, m.stiffness_ratio);
+  v.angle(Key{"friction_angle_deg", "deg", "μ, the inter-particle friction angle (eq. 4)", Range::half_open(0.0, 90.0)}, m.friction_angle);
+  v.number(Key{"rolling_stiffness", "-", "β: K_r = β·K_s·R_A·R_B (eq. 6)", Range::non_negative()}, m.rolling_stiffness);
+  v.number(Key{"rolling_limit", "-", "η: |M| ≤ η·(R_A+R_B)/2·|F_n| (eq. 7)", Range::non_negative()}, m.rolling_limit);
+  v.number(Key{"density", "kg/m³", "ρ, the grains' density", Range::positive()}, m.density);
+  v.flag(Key{"twisting", "-", "eq. 5 on the whole relative rotation increment (the paper); false: on its bending part only"}, m.twisting);
+  v.number_or(Key{"wall_young", "Pa", "E_c of the plates, z walls and servo walls: K_n = 2·E_c·R (eq. 3, R_B → ∞)",
+                  Range::positive(), schema::OnResume::fixed, "= young"},
+              wall.young, m.young);
+}
 
 // Unit-slip guards of the [material] keys (core/guards.hpp): young and wall_young in Pa (not
 // GPa or MPa), density in kg/m³ (not g/cm³).

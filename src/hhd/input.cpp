@@ -10,6 +10,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "io/snapshot_format.hpp"
 
 namespace gh::hhd {
 
@@ -18,11 +19,7 @@ Input parse_input(std::string_view text, const std::string& source, int dim, boo
   if (dim != 2 && dim != 3) throw InputError(source + ": dimension must be 2 or 3, not " + std::to_string(dim));
   if (increment.steps < 0 || increment.until < 0 || (increment.until > 0 && increment.until >= increment.steps))
     throw InputError("--increment K[:J] needs K > J > 0 (or K > 0 alone)");
-  auto columns = [&](long k) {
-    const std::string suffix = k > 0 ? std::string(1, '_').append(std::to_string(k)) : std::string();
-    return std::array<std::string, 3>{"dx" + suffix, "dy" + suffix, "dz" + suffix};
-  };
-  const auto disp = columns(increment.steps), until = columns(increment.until);
+  const auto disp = io::increment_columns(increment.steps), until = io::increment_columns(increment.until);
   std::vector<std::string> required = {"x", "y"};
   if (dim == 3) required.push_back("z");
   for (int a = 0; a < dim; ++a) required.push_back(disp[a]);
@@ -41,24 +38,8 @@ Input parse_input(std::string_view text, const std::string& source, int dim, boo
     if (increment.until > 0) in.displacement.row(a) -= t.column(until[a]).transpose();
   }
   if (increment_steps) {
-    // The actual steps of window k (0: the strain window) from the line
-    // `# increments window <n> steps <k>:<n_k> ...`; 0 if not given.
-    auto steps_of = [&](long k) -> std::int64_t {
-      for (const std::string& c : t.comments) {
-        const auto words = split_words(c);
-        if (words.size() < 3 || words[0] != "increments" || words[1] != "window") continue;
-        const std::string want = std::to_string(k) + ":";
-        for (std::size_t w = 2; w < words.size(); ++w) {
-          std::string_view number;
-          if (k == 0 && w == 2) number = words[w];
-          else if (k > 0 && words[w].substr(0, want.size()) == want) number = words[w].substr(want.size());
-          double v = 0;
-          if (!number.empty() && parse_number(number, v) == NumberParse::ok && v >= 0 && v == std::floor(v))
-            return static_cast<std::int64_t>(v);
-        }
-      }
-      return 0;
-    };
+    // The actual steps of the window (`# increments` line; 0 if not given).
+    const auto steps_of = [&](long k) { return io::increment_steps(t, k); };
     *increment_steps = steps_of(increment.steps);
     if (increment.until > 0 && *increment_steps > 0) *increment_steps -= steps_of(increment.until);
   }

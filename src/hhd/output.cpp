@@ -7,7 +7,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
-#include "core/xdmf.hpp"
+#include "io/xdmf.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>

@@ -1,6 +1,6 @@
 #pragma once
 // Files written by `grainhodge hhd`: nodes.csv, cells.csv, summary.json and the ParaView pair
-// mesh.xdmf + mesh.h5 (core/xdmf.hpp).
+// mesh.xdmf + mesh.h5 (io/xdmf.hpp).
 #include <filesystem>
 
 #include "core/json.hpp"

@@ -358,6 +358,7 @@ void Driver::write_summary() const {
   j["wall_seconds"] = sum_.wall_seconds;
   j["neighbour_rebuilds"] = engine_->neighbour_rebuilds();
   j["neighbour_refreshes"] = engine_->neighbour_refreshes();
+  j["parameters"] = parameters_json(sc_);  // every scenario key as read
   write_json(out_ / "summary.json", j);
 }
 

@@ -5,41 +5,15 @@
 
 namespace gh::scenario {
 
-namespace {
-
-std::string box_comment(const Box& b) {
-  std::string s = "box";
-  for (int k = 0; k < 3; ++k) s += ' ', append_number(s, b.lo[k]);
-  for (int k = 0; k < 3; ++k) s += ' ', append_number(s, b.hi[k]);
-  return s;
-}
-
-std::vector<std::string> split_header() {
-  std::vector<std::string> cols;
-  std::string h = kSnapshotHeader, cur;
-  for (char c : h) {
-    if (c == ',') cols.push_back(cur), cur.clear();
-    else cur += c;
-  }
-  cols.push_back(cur);
-  return cols;
-}
-
-}  // namespace
-
 void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v) {
-  std::string eps_line = "eps1 ";
-  append_number(eps_line, v.eps1);
-  eps_line += " step " + std::to_string(v.step) + " time ";
-  append_number(eps_line, v.time);
-  std::string windows = "increments window " + std::to_string(v.window_steps);
-  std::vector<std::string> cols = split_header();
-  if (!v.step_windows.empty()) windows += " steps";
+  std::vector<std::string> cols = io::snapshot_columns();
+  std::vector<io::StepWindow> windows;
   for (const auto& sw : v.step_windows) {
-    windows += ' ' + std::to_string(sw.nominal) + ':' + std::to_string(sw.steps);
-    for (const char* c : {"dx_", "dy_", "dz_"}) cols.push_back(std::string(c).append(std::to_string(sw.nominal)));
+    windows.push_back({sw.nominal, sw.steps});
+    for (const std::string& c : io::increment_columns(sw.nominal)) cols.push_back(c);
   }
-  CsvWriter w(cols, {box_comment(v.box), eps_line, windows});
+  CsvWriter w(cols, {io::box_comment(v.box), io::state_comment({v.eps1, static_cast<long>(v.step), v.time}),
+                     io::increments_comment(v.window_steps, windows)});
   const dem::Spheres& s = *v.spheres;
   const Vec3Array& start = *v.window_start;
   std::vector<double> row(cols.size());

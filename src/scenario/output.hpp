@@ -1,16 +1,12 @@
 #pragma once
 // Snapshot files of a compression test.
 //
-// CSV (consumed by the HHD and analysis stages; the format is fixed, see src/analysis/snapshot.hpp):
-//   # box x0 y0 z0 x1 y1 z1          current wall positions [m]
-//   # eps1 <value> step <n> time <t>
-//   # increments window <n> [steps <k>:<n_k> ...]   the steps of each increment window
-//   id,x,y,z,r,vx,vy,vz,wx,wy,wz,rotx,roty,rotz,ux,uy,uz,dx,dy,dz,contacts[,dx_<k>,dy_<k>,dz_<k> ...]
-// rows in id order. dx,dy,dz: the increment over the strain window (n steps); dx_<k>,dy_<k>,dz_<k>:
+// CSV (consumed by the HHD and analysis stages; the format: src/io/snapshot_format.hpp), rows in id
+// order. dx,dy,dz: the increment over the strain window (n steps); dx_<k>,dy_<k>,dz_<k>:
 // over the k steps before the snapshot (output.increment_steps; n_k = k but for a snapshot that
 // came a step earlier or later than predicted, and n_k < k right after ε1 = 0).
 //
-// ParaView (XDMF + HDF5, src/core/xdmf.hpp), series over ε1 (ParaView's time) in snapshots/:
+// ParaView (XDMF + HDF5, src/io/xdmf.hpp), series over ε1 (ParaView's time) in snapshots/:
 //   particles.xdmf  spheres as points: id, radius, contacts, velocity, angular_velocity, rotation
 //                   (cumulative), displacement (from the start of shearing), increment (over the
 //                   snapshot's window Δε1)
@@ -26,12 +22,13 @@
 
 #include "core/geometry.hpp"
 #include "core/archive.hpp"
-#include "core/xdmf.hpp"
+#include "io/snapshot_format.hpp"
+#include "io/xdmf.hpp"
 #include "dem/spheres.hpp"
 
 namespace gh::scenario {
 
-inline const char* kSnapshotHeader = "id,x,y,z,r,vx,vy,vz,wx,wy,wz,rotx,roty,rotz,ux,uy,uz,dx,dy,dz,contacts";
+using io::kSnapshotHeader;
 
 // A surface drawn next to the walls (a membrane): faces are triangles (3 × F) or quadrilaterals
 // (4 × F) of node indices into `nodes` (3 × N) [m].

@@ -1,10 +1,7 @@
 #include "scenario/run_checkpoint.hpp"
 
-#include <charconv>
-
 #include "core/archive.hpp"
 #include "core/error.hpp"
-#include "core/units.hpp"
 #include "dem/checkpoint.hpp"
 
 namespace gh::scenario {
@@ -16,59 +13,7 @@ constexpr const char* kCheckpointKind = "grainhodge-checkpoint";
 // Version 3: one section per part (progress, shear reference, time series, snapshot schedule).
 constexpr std::uint64_t kCheckpointVersion = 3;
 
-// The shortest text that reads back as the same double: exact, and readable in a message.
-std::string exact(double v) {
-  char buf[32];
-  const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
-  return std::string(buf, end);
-}
-
-template <class T>
-std::string list(const std::vector<T>& values) {
-  std::string s = "[";
-  for (std::size_t k = 0; k < values.size(); ++k) s += (k ? ", " : "") + exact(static_cast<double>(values[k]));
-  return s + "]";
-}
-
 }  // namespace
-
-std::vector<std::pair<std::string, std::string>> fixed_settings(const Scenario& sc) {
-  const dem::Material& m = sc.material;
-  const OutputSpec& o = sc.output;
-  const auto flag = [](bool b) { return std::string(b ? "true" : "false"); };
-  return {
-      {"material.young", exact(m.young)},
-      {"material.stiffness_ratio", exact(m.stiffness_ratio)},
-      {"material.friction_angle_deg", exact(m.friction_angle * kDegreesPerRadian)},
-      {"material.rolling_stiffness", exact(m.rolling_stiffness)},
-      {"material.rolling_limit", exact(m.rolling_limit)},
-      {"material.density", exact(m.density)},
-      {"material.twisting", flag(m.twisting)},
-      {"material.wall_young", exact(sc.wall_material.young)},
-      {"test.type", to_string(sc.type)},
-      {"test.lateral_boundary", to_string(sc.lateral_boundary)},
-      {"test.confining_stress", exact(sc.loading.confining_stress)},
-      {"test.final_strain", exact(sc.loading.final_strain)},
-      {"consolidation.frictionless", flag(sc.consolidation.frictionless)},
-      {"consolidation.stress_tolerance", exact(sc.consolidation.stress_tolerance)},
-      {"consolidation.unbalanced", exact(sc.consolidation.unbalanced)},
-      {"servo.gain", exact(sc.servo.gain)},
-      {"servo.integral_steps", exact(sc.servo.integral_steps)},
-      {"servo.max_inertial_number", exact(sc.servo.max_inertial_number)},
-      {"membrane.grid_spacing", exact(sc.membrane.grid_spacing)},
-      {"membrane.smoothing", exact(sc.membrane.smoothing)},
-      {"membrane.update_interval", exact(sc.membrane.update_interval)},
-      {"engine.time_step_factor", exact(sc.engine.time_step_factor)},
-      {"engine.damping", exact(sc.engine.damping)},
-      {"output.interval_strain", exact(o.interval_strain)},
-      {"output.snapshot_strains", list(o.snapshot_strains)},
-      {"output.snapshot_interval", exact(o.snapshot_interval)},
-      {"output.increment_window", exact(o.increment_window)},
-      {"output.increment_steps", list(o.increment_steps)},
-      {"output.paraview", flag(o.paraview)},
-      {"output.energy_balance", flag(o.energy_balance)},
-  };
-}
 
 void write_run_checkpoint(const std::filesystem::path& path, const RunState& s, const dem::Engine& engine,
                           const LateralBoundary& boundary, const ShearOutputs& outputs) {

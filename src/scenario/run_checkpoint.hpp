@@ -27,11 +27,6 @@ namespace gh::scenario {
 // shearing.
 enum class Stage : std::int64_t { consolidation_frictionless = 0, consolidation = 1, shearing = 2 };
 
-// The scenario's settings a run cannot change halfway (material, loading, engine, boundary and
-// output schedule; not the checkpoint and progress intervals), as (TOML key, value) pairs:
-// `--resume` refuses a scenario whose settings differ from the checkpoint's, naming the key.
-std::vector<std::pair<std::string, std::string>> fixed_settings(const Scenario& scenario);
-
 // The driver's own state.
 struct RunState {
   std::uint64_t spheres = 0;  // the run's identity: a checkpoint of another scenario is refused

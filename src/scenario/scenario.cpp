@@ -9,6 +9,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "core/schema.hpp"
 #include "dem/material_config.hpp"
 
 namespace gh::scenario {
@@ -23,8 +24,6 @@ std::string strain_label(double eps) {
 }
 
 namespace {
-
-// degrees → radians: gh::kRadiansPerDegree (core/units.hpp)
 
 // The checks that do not depend on how the scenario was written down; messages go to `problem`.
 template <class Problem>
@@ -93,96 +92,111 @@ void validate(const Scenario& s) {
 
 namespace {
 
+// Every key of a scenario file, once (core/schema.hpp): read, recorded in checkpoints, written to
+// summary.json and listed in the reference from this one list. S: Scenario or const Scenario.
+template <class V, class S>
+void scenario_fields(V& v, S& s) {
+  using schema::Key;
+  using schema::OnResume;
+  v.section("specimen", [&] {
+    v.path(Key{"packing", "path", "the packing: an x,y,z,r CSV with a '# box' line (relative to the scenario file)", {}, OnResume::free, "required"},
+           s.specimen.packing);
+    v.box(Key{"sub_box", "m", "keep only the spheres wholly inside [x0, y0, z0, x1, y1, z1]; this box becomes the walls",
+              {}, OnResume::free, "absent: the packing's box"},
+          s.specimen.sub_box);
+  });
+  v.section("material", [&] { dem::material_fields(v, s.material, s.wall_material); });
+  v.section("test", [&] {
+    v.choice(Key{"type", "-", "plane_strain: z walls fixed (the paper); triaxial: σ2 = σ3 = σc on the four lateral faces"}, s.type,
+             {{"plane_strain", TestType::PlaneStrain}, {"triaxial", TestType::Triaxial}});
+    v.choice(Key{"lateral_boundary", "-", "what keeps σc on the lateral faces: the flexible membrane (the paper) or rigid servo walls"},
+             s.lateral_boundary, {{"membrane", LateralBoundaryType::Membrane}, {"servo_walls", LateralBoundaryType::ServoWalls}});
+    v.number(Key{"confining_stress", "Pa", "σc, the confining stress of consolidation and of the lateral faces", Range::positive()}, s.loading.confining_stress);
+    // Compared by its effect (the plate speed in the checkpoint), so free here.
+    v.optional(Key{"strain_rate", "1/s", "ε̇ of the top plate, v = ε̇·h0; not with inertial_number", Range::positive(), OnResume::free,
+                   "absent: from inertial_number"},
+               s.loading.strain_rate);
+    v.optional(Key{"inertial_number", "-", "I = ε̇·d50·sqrt(ρ/σc), sets ε̇; not with strain_rate", Range::positive(), OnResume::free,
+                   "absent: 0.001 unless strain_rate"},
+               s.loading.inertial_number);
+    v.number(Key{"final_strain", "-", "ε1 at which the test stops, in (0, 0.9)"}, s.loading.final_strain);
+  });
+  v.section("consolidation", [&] {
+    v.number(Key{"stress_tolerance", "-", "every wall stress within this fraction of σc ends a stage", Range::positive()},
+             s.consolidation.stress_tolerance);
+    v.number(Key{"unbalanced", "-", "and the unbalanced force ratio below this", Range::positive()}, s.consolidation.unbalanced);
+    v.integer(Key{"max_steps", "steps", "a stage that has not converged after this many steps fails", Range::closed(1, std::numeric_limits<double>::infinity()),
+                  OnResume::free},
+              s.consolidation.max_steps);
+    v.flag(Key{"frictionless", "-", "first a stage without friction and rolling resistance (as the packing was made)"},
+           s.consolidation.frictionless);
+  });
+  v.section("servo", [&] {
+    v.number(Key{"gain", "-", "fraction of the stiffness-predicted wall correction applied per step", Range::open_closed(0.0, 1.0)}, s.servo.gain);
+    v.number(Key{"integral_steps", "steps", "time constant of the servo's integral (drift) term", Range::closed(1.0, 1e7)}, s.servo.integral_steps);
+    v.number(Key{"max_inertial_number", "-", "a servo wall strains the specimen no faster than at this I (nor slower than 4·ε̇)", Range::positive()},
+             s.servo.max_inertial_number);
+  });
+  v.section("membrane", [&] {
+    v.number(Key{"grid_spacing", "m", "cell size of the membrane's grid on each face; 0: half the smallest radius", Range::non_negative()},
+             s.membrane.grid_spacing);
+    v.number(Key{"smoothing", "m", "width of the moving average that gives the membrane's normal; 0: d50", Range::non_negative()},
+             s.membrane.smoothing);
+    v.integer(Key{"update_interval", "steps", "steps between membrane load updates", Range::closed(1, std::numeric_limits<double>::infinity())},
+              s.membrane.update_interval);
+  });
+  v.section("engine", [&] {
+    v.number(Key{"time_step_factor", "-", "dt = factor·R_min·sqrt(ρ/E_c)", Range::open_closed(0.0, 1.0)}, s.engine.time_step_factor);
+    v.number(Key{"damping", "-", "α, Cundall's local damping (eq. 8)", Range::half_open(0.0, 1.0)}, s.engine.damping);
+  });
+  v.section("output", [&] {
+    auto& o = s.output;
+    v.number(Key{"interval_strain", "-", "a timeseries.csv row every Δε1", Range::positive()}, o.interval_strain);
+    v.numbers(Key{"snapshot_strains", "-", "ε1 of the snapshots, increasing, ≤ final_strain", {}, OnResume::fixed,
+                  "[0, 0.015, 0.03, 0.05, 0.1, 0.2, 0.3] up to final_strain"},
+              o.snapshot_strains);
+    v.number(Key{"snapshot_interval", "-", "further snapshots every Δε1 (0: none)", Range::non_negative()}, o.snapshot_interval);
+    v.number(Key{"increment_window", "-", "Δε1 of the snapshots' displacement increments d", Range::positive()}, o.increment_window);
+    v.integers(Key{"increment_steps", "steps",
+                   "further increments of every snapshot over the last k DEM steps (dx_<k>,dy_<k>,dz_<k>; hhd --increment k), increasing",
+                   Range::closed(1.0, 1e7), OnResume::fixed, "[] (none)"},
+               o.increment_steps);
+    v.flag(Key{"paraview", "-", "ParaView series (XDMF + HDF5) beside the CSV snapshots"}, o.paraview);
+    v.flag(Key{"energy_balance", "-", "the work and dissipation columns of timeseries.csv (about 12 % of a run's time)"}, o.energy_balance);
+    v.number(Key{"progress_seconds", "s", "a progress line every this many seconds", Range::positive(), OnResume::free}, o.progress_seconds);
+    v.number(Key{"checkpoint_seconds", "s", "a checkpoint every this many seconds of wall time (0: not by time)", Range::non_negative(), OnResume::free},
+             o.checkpoint_seconds);
+    v.integer(Key{"checkpoint_steps", "steps", "a checkpoint every this many steps (0: not by steps)", Range::closed(0, std::numeric_limits<double>::infinity()),
+                  OnResume::free},
+              o.checkpoint_steps);
+  });
+  v.section("watchdog", [&] {
+    v.number(Key{"max_overlap", "-", "an overlap beyond this fraction of the smaller radius stops the run", Range::open(0.0, 1.0), OnResume::free},
+             s.watchdog.max_overlap);
+    v.number(Key{"max_kinetic_ratio", "-", "kinetic energy above this multiple of the elastic energy stops the run", Range::positive(), OnResume::free},
+             s.watchdog.max_kinetic_ratio);
+  });
+}
+
 // Reads every key (recording problems in cfg, not yet checked as a whole nor finished).
 Scenario read_scenario(Config& cfg, const std::string& source, const std::filesystem::path& base_dir) {
   Scenario s;
   s.source = source;
-
-  auto sp = cfg.section("specimen");
-  const std::string packing = sp.string("packing", "");
-  if (!packing.empty()) {
-    std::filesystem::path p(packing);
-    s.specimen.packing = p.is_absolute() ? p : base_dir / p;
-  }
-  if (sp.optional("sub_box", "numbers", "absent: the packing's box", "[x0, y0, z0, x1, y1, z1] in m")) {
-    const auto b = sp.numbers("sub_box", {});
-    if (b.size() != 6)
-      cfg.problem(source + ": 'specimen.sub_box' needs 6 numbers [x0, y0, z0, x1, y1, z1] in m");
-    else
-      s.specimen.sub_box = Box{Vec3(b[0], b[1], b[2]), Vec3(b[3], b[4], b[5])};
-  }
-
-  auto mat = cfg.section("material");
-  dem::read_material(mat, s.material, s.wall_material);
-
-  auto test = cfg.section("test");
-  const std::string type = test.string("type", "plane_strain", {"plane_strain", "triaxial"});
-  s.type = type == "triaxial" ? TestType::Triaxial : TestType::PlaneStrain;
-  const std::string lb = test.string("lateral_boundary", "membrane", {"membrane", "servo_walls"});
-  s.lateral_boundary = lb == "membrane" ? LateralBoundaryType::Membrane : LateralBoundaryType::ServoWalls;
-  LoadingSpec& l = s.loading;
-  l.confining_stress = test.number("confining_stress", l.confining_stress, Range::positive());
-  // Read without a range so that a negative speed gets the specific message of check().
-  if (test.optional("strain_rate", "number", "absent: from inertial_number", "(0, inf)")) l.strain_rate = test.number("strain_rate", 0.0);
-  if (test.optional("inertial_number", "number", "absent: 0.001 unless strain_rate", "(0, inf)")) l.inertial_number = test.number("inertial_number", 0.0);
-  l.final_strain = test.number("final_strain", l.final_strain);
-
-  auto con = cfg.section("consolidation");
-  s.consolidation.stress_tolerance = con.number("stress_tolerance", s.consolidation.stress_tolerance, Range::positive());
-  s.consolidation.unbalanced = con.number("unbalanced", s.consolidation.unbalanced, Range::positive());
-  s.consolidation.max_steps = con.integer("max_steps", s.consolidation.max_steps, 1);
-  s.consolidation.frictionless = con.boolean("frictionless", s.consolidation.frictionless);
-
-  auto servo = cfg.section("servo");
-  s.servo.gain = servo.number("gain", s.servo.gain, Range::open_closed(0.0, 1.0));
-  s.servo.integral_steps = servo.number("integral_steps", s.servo.integral_steps, Range::closed(1.0, 1e7));
-  s.servo.max_inertial_number = servo.number("max_inertial_number", s.servo.max_inertial_number, Range::positive());
-
-  auto mem = cfg.section("membrane");
-  s.membrane.grid_spacing = mem.number("grid_spacing", s.membrane.grid_spacing, Range::non_negative());
-  s.membrane.smoothing = mem.number("smoothing", s.membrane.smoothing, Range::non_negative());
-  s.membrane.update_interval = static_cast<int>(mem.integer("update_interval", s.membrane.update_interval, 1));
-
-  auto eng = cfg.section("engine");
-  s.engine.time_step_factor = eng.number("time_step_factor", s.engine.time_step_factor, Range::open_closed(0.0, 1.0));
-  s.engine.damping = eng.number("damping", s.engine.damping, Range::half_open(0.0, 1.0));
-
+  schema::Reader reader(cfg, source, base_dir);
+  scenario_fields(reader, s);
   auto out = cfg.section("output");
-  OutputSpec& o = s.output;
-  o.interval_strain = out.number("interval_strain", o.interval_strain, Range::positive());
-  if (out.optional("snapshot_strains", "numbers", "[0, 0.015, 0.03, 0.05, 0.1, 0.2, 0.3] up to final_strain")) {
-    o.snapshot_strains = out.numbers("snapshot_strains", {});
-  } else {
+  if (!out.has("snapshot_strains")) {
     // The default list, capped by the final strain, which then gets its own snapshot.
     std::vector<double> capped;
-    for (double e : o.snapshot_strains)
-      if (e < l.final_strain - 1e-12) capped.push_back(e);
-    capped.push_back(l.final_strain);
-    o.snapshot_strains = capped;
+    for (double e : s.output.snapshot_strains)
+      if (e < s.loading.final_strain - 1e-12) capped.push_back(e);
+    capped.push_back(s.loading.final_strain);
+    s.output.snapshot_strains = capped;
   }
-  o.snapshot_interval = out.number("snapshot_interval", o.snapshot_interval, Range::non_negative());
-  o.increment_window = out.number("increment_window", o.increment_window, Range::positive());
-  if (out.optional("increment_steps", "numbers", "[] (none)", "whole numbers in [1, 1e7], increasing"))
-    for (const double k : out.numbers("increment_steps", {})) {
-      if (k != std::floor(k) || !(k >= 1 && k <= 1e7))
-        cfg.problem(source + ": output.increment_steps: " + format_number(k) + " is not a whole number of steps in [1, 10^7]");
-      else
-        o.increment_steps.push_back(static_cast<long>(k));
-    }
-  o.paraview = out.boolean("paraview", o.paraview);
-  o.energy_balance = out.boolean("energy_balance", o.energy_balance);
   if (out.has("vtk")) {  // the key before the ParaView files became XDMF + HDF5
     out.boolean("vtk", false);
     cfg.problem(source + ": output.vtk is now output.paraview (ParaView files are XDMF + HDF5)");
   }
-  o.progress_seconds = out.number("progress_seconds", o.progress_seconds, Range::positive());
-  o.checkpoint_seconds = out.number("checkpoint_seconds", o.checkpoint_seconds, Range::non_negative());
-  o.checkpoint_steps = out.integer("checkpoint_steps", o.checkpoint_steps, 0);
-
-  auto wd = cfg.section("watchdog");
-  s.watchdog.max_overlap = wd.number("max_overlap", s.watchdog.max_overlap, Range::open(0.0, 1.0));
-  s.watchdog.max_kinetic_ratio = wd.number("max_kinetic_ratio", s.watchdog.max_kinetic_ratio, Range::positive());
-
   return s;
 }
 
@@ -200,6 +214,19 @@ std::vector<KeyDescription> scenario_keys() {
   Config cfg = Config::parse("", "scenario");
   read_scenario(cfg, "scenario", ".");
   return cfg.keys();
+}
+
+std::vector<std::pair<std::string, std::string>> fixed_settings(const Scenario& s) {
+  schema::Settings settings;
+  scenario_fields(settings, s);
+  return settings.values();
+}
+
+Json parameters_json(const Scenario& s) {
+  Json j = Json::object();
+  schema::JsonWriter writer(j);
+  scenario_fields(writer, s);
+  return j;
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {

@@ -11,6 +11,7 @@
 
 #include "core/config.hpp"
 #include "core/geometry.hpp"
+#include "core/json.hpp"
 #include "dem/material.hpp"
 
 namespace gh::scenario {
@@ -125,6 +126,14 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
 // Every key of a scenario file, as the reader reads it (type, default, allowed values), for the
 // generated reference (`grainhodge reference`).
 std::vector<KeyDescription> scenario_keys();
+
+// The settings a resumed run must keep, as ("section.key", exact value) pairs: the checkpoint
+// stores them and `--resume` refuses a scenario that changed one (material, loading, servo,
+// membrane, engine, output schedule; not the specimen path, progress, checkpoint or watchdog keys).
+std::vector<std::pair<std::string, std::string>> fixed_settings(const Scenario& scenario);
+
+// Every parameter as read (SI units, angles in degrees), one object per section, for summary.json.
+Json parameters_json(const Scenario& scenario);
 
 // Checks a scenario built in code the same way (InputError listing every problem).
 void validate(const Scenario& s);

@@ -2,35 +2,70 @@
 
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "core/schema.hpp"
 #include "dem/material_config.hpp"
 
 namespace gh::specimen {
 
 namespace {
 
-SpecimenParams read_keys(Config& cfg) {
-  SpecimenParams p;
-  auto root = cfg.root();
-  p.e0 = root.required_number("e0", Range::positive());
-  p.confining_stress = root.number("confining_stress", 200e3, Range::positive());
-  p.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0));
+// The grading is either d_min/d_max or a curve: read by hand (below), its keys documented here.
+const schema::Key kDMin{"d_min", "m", "smallest diameter of the mass-linear grading (F = 0)", Range::positive()};
+const schema::Key kDMax{"d_max", "m", "largest diameter of the mass-linear grading (F = 1)", Range::positive()};
+const schema::Key kCurveD{"curve_d", "m", "sieve diameters of a piecewise-linear grading, increasing (instead of d_min/d_max)",
+                          Range::positive(), schema::OnResume::fixed, "absent: d_min/d_max"};
+const schema::Key kCurvePassing{"curve_passing", "-", "mass fraction passing each of curve_d, non-decreasing, first 0, last 1",
+                                Range::closed(0.0, 1.0), schema::OnResume::fixed, "absent: d_min/d_max"};
 
-  auto box = cfg.section("box");
-  // One statement each: the reference lists keys in the order they are read.
-  p.box_size[0] = box.required_number("width_x", Range::positive());
-  p.box_size[1] = box.required_number("height_y", Range::positive());
-  p.box_size[2] = box.required_number("depth_z", Range::positive());
+// Every key of a specimen file but the grading, once (core/schema.hpp). P: SpecimenParams, const or not.
+template <class V, class P>
+void specimen_fields(V& v, P& p) {
+  using schema::Key;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  v.required(Key{"e0", "-", "target void ratio (docs/specimen.md §5 gives the reachable range)", Range::positive()}, p.e0);
+  v.number(Key{"confining_stress", "Pa", "σc, isotropic on all six walls", Range::positive()}, p.confining_stress);
+  v.integer(Key{"seed", "-", "random seed of the grading and the placement", Range::closed(0, inf)}, p.seed);
+  v.section("box", [&] {
+    v.required(Key{"width_x", "m", "target box between the walls' inner faces along x, ≥ d_max", Range::positive()}, p.box_size[0]);
+    v.required(Key{"height_y", "m", "along y (the loading axis), ≥ d_max", Range::positive()}, p.box_size[1]);
+    v.required(Key{"depth_z", "m", "along z (out of plane), ≥ d_max", Range::positive()}, p.box_size[2]);
+  });
+  v.section("material", [&] { dem::material_fields(v, p.material, p.wall_material); });
+  v.section("compaction", [&] {
+    auto& c = p.compaction;
+    v.number(Key{"loose_solid_fraction", "-", "solid fraction of the initial random cloud", Range::open_closed(0.0, 0.4)}, c.loose_solid_fraction);
+    v.angle(Key{"initial_friction_deg", "deg", "friction of the first compaction stage (capped at the material's)", Range::half_open(0.0, 90.0)},
+            c.initial_friction);
+    v.number(Key{"friction_factor", "-", "friction multiplier between densification stages", Range::open(0.0, 1.0)}, c.friction_factor);
+    v.angle(Key{"min_friction_deg", "deg", "below this the next stage is frictionless", Range::non_negative()}, c.min_friction);
+    v.number(Key{"strain_rate", "1/s", "cap on the walls' closing speed / half box length", Range::positive()}, c.strain_rate);
+    v.number(Key{"damping", "-", "Cundall local damping during generation", Range::half_open(0.0, 1.0)}, c.damping);
+    v.number(Key{"servo_gain", "-", "fraction of the stiffness-predicted wall correction per step", Range::open_closed(0.0, 1.0)}, c.servo_gain);
+    v.number(Key{"time_step_factor", "-", "dt / p-wave time step (of R_max with density scaling, else of R_min)", Range::open_closed(0.0, 1.0)},
+             c.time_step_factor);
+    v.flag(Key{"density_scaling", "-", "density ρ·(R_max/R)² during generation (docs/specimen.md §3)"}, c.density_scaling);
+    v.number(Key{"e0_tolerance", "-", "accepted |e − e0|", Range::positive()}, c.e0_tolerance);
+    v.number(Key{"stress_tolerance", "-", "accepted |σ_wall − σc|/σc", Range::positive()}, c.stress_tolerance);
+    v.number(Key{"stage_unbalanced", "-", "equilibrium criterion between densification stages", Range::positive()}, c.stage_unbalanced);
+    v.number(Key{"unbalanced_tolerance", "-", "final equilibrium criterion", Range::positive()}, c.unbalanced_tolerance);
+    v.integer(Key{"max_steps", "steps", "the generation fails beyond this many steps", Range::closed(1, inf)}, c.max_steps);
+    v.integer(Key{"check_interval", "steps", "steps between equilibrium checks", Range::closed(1, inf)}, c.check_interval);
+    v.integer(Key{"progress_interval", "steps", "steps between progress lines on stderr", Range::closed(1, inf)}, c.progress_interval);
+  });
+}
 
+void read_grading(Config& cfg, SpecimenParams& p) {
   auto gr = cfg.section("grading");
-  const bool has_d = gr.optional("curve_d", "numbers", "absent: d_min/d_max", "sieve diameters in m, increasing");
-  const bool has_passing = gr.optional("curve_passing", "numbers", "absent: d_min/d_max", "mass fractions passing, [0, 1], increasing");
+  const bool has_d = gr.optional("curve_d", "numbers", kCurveD.shown_default, kCurveD.range.describe());
+  const bool has_passing = gr.optional("curve_passing", "numbers", kCurvePassing.shown_default, kCurvePassing.range.describe());
+  for (const schema::Key* k : {&kDMin, &kDMax, &kCurveD, &kCurvePassing}) gr.document(k->name, k->unit, k->help);
   const bool has_curve = has_d || has_passing;
   const bool has_range = gr.has("d_min") || gr.has("d_max");
   if (has_curve && has_range) cfg.problem("grading: give either d_min/d_max (mass-linear) or curve_d/curve_passing, not both");
   try {
     if (has_curve) {
-      const auto d = gr.numbers("curve_d", {}, Range::positive());
-      const auto f = gr.numbers("curve_passing", {}, Range::closed(0.0, 1.0));
+      const auto d = gr.numbers(kCurveD.name, {}, kCurveD.range);
+      const auto f = gr.numbers(kCurvePassing.name, {}, kCurvePassing.range);
       if (d.size() != f.size()) {
         cfg.problem("grading: curve_d has " + std::to_string(d.size()) + " values but curve_passing " + std::to_string(f.size()));
       } else {
@@ -39,35 +74,20 @@ SpecimenParams read_keys(Config& cfg) {
         p.grading = GradingCurve(pts);
       }
     } else {
-      const double d_min = gr.number("d_min", 1.25e-3, Range::positive());
-      const double d_max = gr.number("d_max", 3.75e-3, Range::positive());
+      const double d_min = gr.number(kDMin.name, 1.25e-3, kDMin.range);
+      const double d_max = gr.number(kDMax.name, 3.75e-3, kDMax.range);
       p.grading = GradingCurve::linear(d_min, d_max);
     }
   } catch (const InputError& e) {
     cfg.problem(e.what());
   }
+}
 
-  auto mat = cfg.section("material");
-  dem::read_material(mat, p.material, p.wall_material);
-
-  auto c = cfg.section("compaction");
-  auto& cp = p.compaction;
-  cp.loose_solid_fraction = c.number("loose_solid_fraction", cp.loose_solid_fraction, Range::open_closed(0.0, 0.4));
-  cp.initial_friction = c.number("initial_friction_deg", cp.initial_friction / kRadiansPerDegree, Range::half_open(0.0, 90.0)) * kRadiansPerDegree;
-  cp.friction_factor = c.number("friction_factor", cp.friction_factor, Range::open(0.0, 1.0));
-  cp.min_friction = c.number("min_friction_deg", cp.min_friction / kRadiansPerDegree, Range::non_negative()) * kRadiansPerDegree;
-  cp.strain_rate = c.number("strain_rate", cp.strain_rate, Range::positive());
-  cp.damping = c.number("damping", cp.damping, Range::half_open(0.0, 1.0));
-  cp.servo_gain = c.number("servo_gain", cp.servo_gain, Range::open_closed(0.0, 1.0));
-  cp.time_step_factor = c.number("time_step_factor", cp.time_step_factor, Range::open_closed(0.0, 1.0));
-  cp.density_scaling = c.boolean("density_scaling", cp.density_scaling);
-  cp.e0_tolerance = c.number("e0_tolerance", cp.e0_tolerance, Range::positive());
-  cp.stress_tolerance = c.number("stress_tolerance", cp.stress_tolerance, Range::positive());
-  cp.stage_unbalanced = c.number("stage_unbalanced", cp.stage_unbalanced, Range::positive());
-  cp.unbalanced_tolerance = c.number("unbalanced_tolerance", cp.unbalanced_tolerance, Range::positive());
-  cp.max_steps = c.integer("max_steps", cp.max_steps, 1);
-  cp.check_interval = c.integer("check_interval", cp.check_interval, 1);
-  cp.progress_interval = c.integer("progress_interval", cp.progress_interval, 1);
+SpecimenParams read_keys(Config& cfg) {
+  SpecimenParams p;
+  schema::Reader reader(cfg, cfg.source());
+  specimen_fields(reader, p);
+  read_grading(cfg, p);
   return p;
 }
 
@@ -77,6 +97,16 @@ SpecimenParams read_specimen_config(Config& cfg) {
   SpecimenParams p = read_keys(cfg);
   cfg.finish();
   return p;
+}
+
+Json parameters_json(const SpecimenParams& p) {
+  Json j = Json::object();
+  schema::JsonWriter writer(j);
+  specimen_fields(writer, p);
+  Json diameters = Json::array(), passing = Json::array();
+  for (const GradingPoint& g : p.grading.points()) diameters.push_back(g.diameter), passing.push_back(g.passing);
+  j["grading"] = {{"curve_d", diameters}, {"curve_passing", passing}};
+  return j;
 }
 
 std::vector<KeyDescription> specimen_keys() {

@@ -2,6 +2,7 @@
 // The specimen file (`grainhodge specimen CONFIG.toml`; docs/specimen.md lists every key with its
 // unit, default and range): read into SpecimenParams, every problem collected before any work.
 #include "core/config.hpp"
+#include "core/json.hpp"
 #include "specimen/generator.hpp"
 
 namespace gh::specimen {
@@ -9,6 +10,9 @@ namespace gh::specimen {
 // Reads the root keys, [box], [grading], [material] (dem/material_config.hpp: the scenario's keys)
 // and [compaction]; unknown keys and range problems are reported by cfg.finish() (InputError).
 SpecimenParams read_specimen_config(Config& cfg);
+
+// Every parameter as read (SI units, angles in degrees; the grading as its curve), for specimen.json.
+Json parameters_json(const SpecimenParams& p);
 
 // Every key of a specimen file as the reader reads it, for the generated reference.
 std::vector<KeyDescription> specimen_keys();

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "core/xdmf.hpp"
+#include "io/xdmf.hpp"
 #include "dem/engine.hpp"
 #include "dem/material_config.hpp"
 

@@ -124,7 +124,7 @@ Vec3Array place_randomly(const Eigen::VectorXd& radii, const Box& box, std::uint
 // e = (V_box − V_s)/V_s, V_s = Σ 4/3·π·R³, V_box from the packing's box (InputError without one).
 double void_ratio(const Packing& p);
 
-// ParaView file pair `xdmf` + the .h5 next to it (core/xdmf.hpp): one point per sphere with the
+// ParaView file pair `xdmf` + the .h5 next to it (io/xdmf.hpp): one point per sphere with the
 // point array `radius` [m] (ParaView: Glyph → Sphere, scale by radius, factor 2).
 void write_paraview(const std::filesystem::path& xdmf, const Packing& p);
 

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <sstream>
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "io/snapshot_format.hpp"
 
 namespace gh::specimen {
 
@@ -34,26 +34,7 @@ Packing parse_packing(const std::string& text, const std::string& source) {
   for (Eigen::Index i = 0; i < n; ++i)
     if (!(p.radii[i] > 0))
       throw InputError(source + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(i)]) + ": radius must be positive");
-  for (std::size_t k = 0; k < t.comments.size(); ++k) {
-    const std::string& c = t.comments[k];
-    std::istringstream in(c);
-    std::string word;
-    in >> word;
-    if (word != "box") continue;
-    const std::string where = source + ":" + std::to_string(t.line_of_comment[k]) + ": ";
-    // Exactly six numbers, read like every other number in our files (no trailing words).
-    double v[6];
-    int count = 0;
-    for (; in >> word; ++count)
-      if (count >= 6 || parse_number(word, v[count]) != NumberParse::ok) {
-        count = -1;
-        break;
-      }
-    if (count != 6) throw InputError(where + "malformed '# box x0 y0 z0 x1 y1 z1' line: " + quote(c));
-    const Box b{Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])};
-    if (!b.valid()) throw InputError(where + "box has non-positive extent: " + quote(c));
-    p.box = b;
-  }
+  p.box = io::find_box(t);
   // Duplicate centres make contacts undefined (zero normal): refuse them.
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
@@ -71,12 +52,7 @@ Packing read_packing(const std::filesystem::path& path) { return parse_packing(r
 
 void write_packing(const std::filesystem::path& path, const Packing& p, const std::vector<std::string>& comments) {
   std::vector<std::string> head;
-  if (p.box) {
-    std::string line = "box";
-    for (int k = 0; k < 3; ++k) line += " ", append_number(line, p.box->lo[k]);
-    for (int k = 0; k < 3; ++k) line += " ", append_number(line, p.box->hi[k]);
-    head.push_back(line);
-  }
+  if (p.box) head.push_back(io::box_comment(*p.box));
   head.insert(head.end(), comments.begin(), comments.end());
   CsvWriter w({"x", "y", "z", "r"}, head);
   for (Eigen::Index i = 0; i < p.radii.size(); ++i)

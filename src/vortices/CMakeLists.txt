@@ -2,7 +2,7 @@
 # centres), 3D vortex lines, and the stage's files. Plain Eigen arrays in, so it needs no HHD structs.
 gh_module(vortices
   SOURCES sampling.cpp extrema.cpp size.cpp calibration.cpp rotation.cpp coherence.cpp lines.cpp io.cpp pipeline.cpp
-  DEPS gh_core Eigen3::Eigen)
+  DEPS gh_core gh_io Eigen3::Eigen)
 
 # A stage's tests link only its own library (tests/CMakeLists.txt). Two of ours need more: the
 # end-to-end test runs the HHD before this stage, and the CLI test runs the program. Their targets

@@ -10,7 +10,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
-#include "core/xdmf.hpp"
+#include "io/xdmf.hpp"
 #include "core/error.hpp"
 
 namespace gh::vortices {

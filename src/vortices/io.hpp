@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/xdmf.hpp"
+#include "io/xdmf.hpp"
 #include "vortices/lines.hpp"
 #include "vortices/sampling.hpp"
 
@@ -70,7 +70,7 @@ std::string lines_csv(const std::vector<VortexLine>& lines);
 // maps/section_<z>.csv: header `x,y,<value_name>`, the valid (unmasked) grid points only.
 std::string map_csv(const GridMap& map, std::string_view value_name);
 
-// ParaView grids (written as XDMF + HDF5 by write_vortex_outputs, core/xdmf.hpp):
+// ParaView grids (written as XDMF + HDF5 by write_vortex_outputs, io/xdmf.hpp):
 // a map as a one-layer image at its depth z, point arrays `<value_name>` (NaN where masked) and
 // `valid` (0/1, for thresholding);
 xdmf::Grid map_grid(const GridMap& map, std::string_view value_name);

@@ -8,7 +8,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
-#include "core/xdmf.hpp"
+#include "io/xdmf.hpp"
 #include "vortices/size.hpp"
 
 namespace gh::vortices {

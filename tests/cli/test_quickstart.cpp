@@ -11,7 +11,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
-#include "../core/xdmf_check.hpp"
+#include "../io/xdmf_check.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,6 +1,6 @@
 // docs/reference.md is `grainhodge reference`'s output (commands from the option tables, file keys
-// from the readers' own look-ups): the committed file must be what the program prints now, and
-// every key it lists must be explained in its guide.
+// from the parameter schemas): the committed file must be what the program prints now, and every
+// key it lists must carry its unit and meaning.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -26,13 +26,6 @@ std::string program_output(const std::string& args) {
   return out;
 }
 
-// A key is explained when its name appears in code font: `name`, `name = …`, or `section.name`.
-bool explained(const std::string& guide, const std::string& dotted) {
-  const std::string name = dotted.substr(dotted.rfind('.') + 1);
-  return guide.find("`" + name + "`") != std::string::npos || guide.find("`" + name + " ") != std::string::npos ||
-         guide.find("." + name + "`") != std::string::npos || guide.find("`" + dotted) != std::string::npos;
-}
-
 }  // namespace
 
 TEST(Reference, CommittedReferenceIsWhatTheProgramPrints) {
@@ -43,15 +36,18 @@ TEST(Reference, CommittedReferenceIsWhatTheProgramPrints) {
                                "  build/apps/grainhodge/grainhodge reference > docs/reference.md";
 }
 
-TEST(Reference, EveryFileKeyIsExplainedInItsGuide) {
-  const std::string scenario = gh::read_file(fs::path(GH_SOURCE_DIR) / "docs" / "scenario.md");
-  const std::string specimen = gh::read_file(fs::path(GH_SOURCE_DIR) / "docs" / "specimen.md");
+TEST(Reference, EveryFileKeyHasItsUnitAndMeaning) {
+  // Declared once in the schemas (core/schema.hpp); a key read without a Key would show up here.
   const auto scenario_keys = gh::scenario::scenario_keys();
   const auto specimen_keys = gh::specimen::specimen_keys();
   EXPECT_GT(scenario_keys.size(), 30u);
   EXPECT_GT(specimen_keys.size(), 25u);
-  for (const auto& k : scenario_keys) EXPECT_TRUE(explained(scenario, k.key)) << k.key << " is not explained in docs/scenario.md";
-  for (const auto& k : specimen_keys) EXPECT_TRUE(explained(specimen, k.key)) << k.key << " is not explained in docs/specimen.md";
+  for (const auto* keys : {&scenario_keys, &specimen_keys})
+    for (const auto& k : *keys) {
+      EXPECT_FALSE(k.unit.empty()) << k.key << " has no unit";
+      EXPECT_GT(k.help.size(), 3u) << k.key << " has no meaning";
+      EXPECT_FALSE(k.type.empty()) << k.key << " has no type";
+    }
 }
 
 TEST(Reference, KeysCarryTheReadersDefaults) {

@@ -14,7 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "../core/xdmf_check.hpp"
+#include "../io/xdmf_check.hpp"
 #include "../mesh/clouds.hpp"
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"

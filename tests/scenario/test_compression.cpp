@@ -16,7 +16,7 @@
 #include "core/json.hpp"
 #include "scenario/compression_test.hpp"
 #include "scenario/output.hpp"
-#include "../core/xdmf_check.hpp"
+#include "../io/xdmf_check.hpp"
 
 namespace fs = std::filesystem;
 using namespace gh::scenario;

@@ -195,3 +195,43 @@ TEST(ScenarioConfig, RunRefusesAnInvalidScenarioBeforeWritingAnything) {
   EXPECT_THROW(run_compression(s, out, {.quiet = true}), gh::InputError);
   EXPECT_FALSE(fs::exists(out));
 }
+
+// summary.json's "parameters" (the schema's JSON writer) written back as TOML must read as the
+// same scenario: every key reaches the summary under its own name, in the file's units.
+TEST(ScenarioConfig, ParametersInTheSummaryReadBackAsTheSameScenario) {
+  const Scenario a = parse(kPackingLine +
+                           "sub_box = [0.001, 0.002, 0.003, 0.02, 0.03, 0.025]\n"
+                           "[material]\nfriction_angle_deg = 25\nyoung = 1e8\ntwisting = false\nwall_young = 2e8\n"
+                           "[test]\ntype = \"triaxial\"\nlateral_boundary = \"servo_walls\"\nconfining_stress = 1e5\n"
+                           "strain_rate = 3\nfinal_strain = 0.12\n"
+                           "[consolidation]\nmax_steps = 1234\nfrictionless = false\n"
+                           "[servo]\ngain = 0.3\n[membrane]\nupdate_interval = 3\n[engine]\ndamping = 0.1\n"
+                           "[output]\nsnapshot_strains = [0.0, 0.05]\nincrement_steps = [1, 100]\ncheckpoint_steps = 50\n"
+                           "[watchdog]\nmax_overlap = 0.3\n");
+  // The values given (independent of the writer):
+  EXPECT_NEAR(a.material.friction_angle, 25 * std::numbers::pi / 180, 1e-15);
+  EXPECT_EQ(a.wall_material.young, 2e8);
+  EXPECT_EQ(a.type, TestType::Triaxial);
+  ASSERT_TRUE(a.specimen.sub_box.has_value());
+  EXPECT_EQ(a.specimen.sub_box->hi.y(), 0.03);
+  EXPECT_EQ(a.output.increment_steps, (std::vector<long>{1, 100}));
+  EXPECT_EQ(a.consolidation.max_steps, 1234);
+
+  const gh::Json j = parameters_json(a);
+  EXPECT_DOUBLE_EQ(j["material"]["friction_angle_deg"].get<double>(), 25.0);
+  EXPECT_EQ(j["test"]["type"].get<std::string>(), "triaxial");
+  EXPECT_TRUE(j["test"]["inertial_number"].is_null());
+  std::string toml;
+  for (const auto& [section, keys] : j.items()) {
+    toml += "[" + section + "]\n";
+    for (const auto& [key, value] : keys.items())
+      if (!value.is_null()) toml += key + " = " + value.dump() + "\n";
+  }
+  const Scenario b = parse(toml);
+  EXPECT_EQ(fixed_settings(a), fixed_settings(b)) << toml;
+  EXPECT_EQ(parameters_json(b), j) << toml;
+  // And a changed key changes the settings a resume compares.
+  Scenario c = b;
+  c.material.rolling_limit = 0.41;
+  EXPECT_NE(fixed_settings(c), fixed_settings(b));
+}

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "core/json.hpp"
-#include "../core/xdmf_check.hpp"
+#include "../io/xdmf_check.hpp"
 #include "specimen/packing.hpp"
 
 namespace fs = std::filesystem;

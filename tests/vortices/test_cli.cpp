@@ -17,7 +17,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
-#include "../core/xdmf_check.hpp"
+#include "../io/xdmf_check.hpp"
 #include "planted.hpp"
 #include "vortices/io.hpp"
 

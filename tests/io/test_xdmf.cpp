@@ -1,6 +1,6 @@
 // XDMF + HDF5 output: each kind of grid written, read back with the HDF5 C API (shapes and
 // values), and its .xdmf checked against the .h5 by the independent checker in xdmf_check.hpp.
-#include "core/xdmf.hpp"
+#include "io/xdmf.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-#include "core/xdmf.hpp"
+#include "io/xdmf.hpp"
 
 #include <fcntl.h>
 #include <hdf5.h>

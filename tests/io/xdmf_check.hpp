@@ -3,7 +3,7 @@
 // (src/core/xdmf.cpp): the .xdmf is parsed as XML here, and every array it references is opened
 // with the HDF5 C API and compared with what the XML says (dimensions, number type, precision);
 // topologies are read and their node indices checked against the points. Used by the core test
-// and by every stage test that checks ParaView files (#include "../core/xdmf_check.hpp").
+// and by every stage test that checks ParaView files (#include "../io/xdmf_check.hpp").
 //
 //   const auto grids = gh::testing::check_xdmf(dir / "specimen.xdmf");  // throws on any problem
 //   EXPECT_TRUE(grids[0].node_arrays.count("radius"));
@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "core/error.hpp"
-#include "core/xdmf.hpp"
+#include "io/xdmf.hpp"
 
 namespace gh::testing {
 
@@ -212,7 +212,7 @@ struct H5Array {
   std::vector<double> values;
 };
 
-// Through the library's reader (core/xdmf.hpp), keeping the stored number class and size.
+// Through the library's reader (io/xdmf.hpp), keeping the stored number class and size.
 inline H5Array read_h5(const std::filesystem::path& file, const std::string& dataset) {
   gh::xdmf::H5Dataset d;
   try {
