@@ -484,13 +484,13 @@ Result decompose(const Input& input, const Options& options) {
     radii.head(input.points.cols()) = input.radii;
   }
   t0 = Clock::now();
-  std::optional<mesh::SimplexMesh> glued;
-  std::string why;
-  if (structured)
-    glued = mesh::triangulate_padded(padded.points, radii, padded.is_virtual, padded.grid, options.mesh, &out.mesh_report,
-                                     &out.padded_mesh_report, &why);
-  if (glued) {
-    out.mesh = std::move(*glued);
+  mesh::PaddedMesh glued;
+  if (structured) glued = mesh::triangulate_padded(padded.points, radii, padded.is_virtual, padded.grid, options.mesh);
+  const std::string& why = glued.why;
+  if (glued.mesh) {
+    out.mesh = std::move(*glued.mesh);
+    out.mesh_report = glued.report;
+    out.padded_mesh_report = glued.padded;
     out.padding_mesh = "structured";
   } else {
     out.mesh = mesh::triangulate(padded.points, radii, padded.is_virtual, options.mesh, &out.mesh_report);

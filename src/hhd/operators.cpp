@@ -66,6 +66,24 @@ bool cell_p1(const mesh::SimplexMesh& mesh, Eigen::Index t, double& volume, doub
   return mesh.dim == 3 ? cell_p1<3>(mesh, t, volume, g) : cell_p1<2>(mesh, t, volume, g);
 }
 
+// Calls f(t, k, i) for node k (global index i) of every cell t. Serial, in cell order, for sums
+// into the nodes (their order of summation is part of the result); CellLoop::parallel splits the cells
+// among threads, for results per cell only.
+enum class CellLoop { serial, parallel };
+template <CellLoop Loop, class F>
+void for_each_cell_node(const mesh::SimplexMesh& mesh, F&& f) {
+  const int d = mesh.dim;
+  const Eigen::Index cells = mesh.cell_count();
+  if constexpr (Loop == CellLoop::parallel) {
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index t = 0; t < cells; ++t)
+      for (int k = 0; k <= d; ++k) f(t, k, mesh.cells(k, t));
+  } else {
+    for (Eigen::Index t = 0; t < cells; ++t)
+      for (int k = 0; k <= d; ++k) f(t, k, mesh.cells(k, t));
+  }
+}
+
 }  // namespace
 
 P1Geometry p1_geometry(const mesh::SimplexMesh& mesh, bool use_patterns) {
@@ -212,53 +230,48 @@ StiffnessSigns stiffness_signs(const SparseMatrix& L) {
 Eigen::VectorXd weak_divergence(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& xi) {
   const int d = mesh.dim;
   Eigen::VectorXd b = Eigen::VectorXd::Zero(mesh.node_count());
-  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
-    for (int k = 0; k <= d; ++k)
-      b(mesh.cells(k, t)) += geo.volume(t) * Eigen::Map<const Eigen::VectorXd>(geo.gradients(t) + k * d, d).dot(xi.col(t));
+  for_each_cell_node<CellLoop::serial>(mesh, [&](Eigen::Index t, int k, int i) {
+    b(i) += geo.volume(t) * Eigen::Map<const Eigen::VectorXd>(geo.gradients(t) + k * d, d).dot(xi.col(t));
+  });
   return b;
 }
 
 Eigen::MatrixXd weak_curl_rhs(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& xi) {
   const int d = mesh.dim;
   Eigen::MatrixXd b = Eigen::MatrixXd::Zero(d == 3 ? 3 : 1, mesh.node_count());
-  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
-    for (int k = 0; k <= d; ++k) {
-      const int i = mesh.cells(k, t);
-      if (d == 3) {
-        const Eigen::Vector3d g = Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k);
-        b.col(i) += geo.volume(t) * Eigen::Vector3d(xi.col(t)).cross(g);
-      } else {
-        const double gx = geo.gradients(t)[2 * k], gy = geo.gradients(t)[2 * k + 1];
-        b(0, i) += geo.volume(t) * (xi(0, t) * gy - xi(1, t) * gx);
-      }
+  for_each_cell_node<CellLoop::serial>(mesh, [&](Eigen::Index t, int k, int i) {
+    if (d == 3) {
+      const Eigen::Vector3d g = Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k);
+      b.col(i) += geo.volume(t) * Eigen::Vector3d(xi.col(t)).cross(g);
+    } else {
+      const double gx = geo.gradients(t)[2 * k], gy = geo.gradients(t)[2 * k + 1];
+      b(0, i) += geo.volume(t) * (xi(0, t) * gy - xi(1, t) * gx);
     }
+  });
   return b;
 }
 
 Eigen::MatrixXd cell_gradient(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::VectorXd& u) {
   const int d = mesh.dim;
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(d, mesh.cell_count());
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
-    for (int k = 0; k <= d; ++k) g.col(t) += u(mesh.cells(k, t)) * Eigen::Map<const Eigen::VectorXd>(geo.gradients(t) + k * d, d);
+  for_each_cell_node<CellLoop::parallel>(mesh, [&](Eigen::Index t, int k, int i) {
+    g.col(t) += u(i) * Eigen::Map<const Eigen::VectorXd>(geo.gradients(t) + k * d, d);
+  });
   return g;
 }
 
 Eigen::MatrixXd cell_curl(const mesh::SimplexMesh& mesh, const P1Geometry& geo, const Eigen::MatrixXd& v) {
   const int d = mesh.dim;
   Eigen::MatrixXd r = Eigen::MatrixXd::Zero(d, mesh.cell_count());
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t)
-    for (int k = 0; k <= d; ++k) {
-      const int i = mesh.cells(k, t);
-      if (d == 3) {
-        const Eigen::Vector3d g = Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k);
-        r.col(t) += g.cross(Eigen::Vector3d(v.col(i)));  // ∇×(φ_i v_i) = ∇φ_i × v_i
-      } else {
-        r(0, t) += v(0, i) * geo.gradients(t)[2 * k + 1];
-        r(1, t) -= v(0, i) * geo.gradients(t)[2 * k];
-      }
+  for_each_cell_node<CellLoop::parallel>(mesh, [&](Eigen::Index t, int k, int i) {
+    if (d == 3) {
+      const Eigen::Vector3d g = Eigen::Map<const Eigen::Vector3d>(geo.gradients(t) + 3 * k);
+      r.col(t) += g.cross(Eigen::Vector3d(v.col(i)));  // ∇×(φ_i v_i) = ∇φ_i × v_i
+    } else {
+      r(0, t) += v(0, i) * geo.gradients(t)[2 * k + 1];
+      r(1, t) -= v(0, i) * geo.gradients(t)[2 * k];
     }
+  });
   return r;
 }
 
@@ -294,11 +307,10 @@ Eigen::MatrixXd apply_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry&
 Eigen::MatrixXd cell_means(const mesh::SimplexMesh& mesh, const Eigen::MatrixXd& nodal) {
   const int d = mesh.dim;
   Eigen::MatrixXd xi = Eigen::MatrixXd::Zero(nodal.rows(), mesh.cell_count());
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index t = 0; t < mesh.cell_count(); ++t) {
-    for (int k = 0; k <= d; ++k) xi.col(t) += nodal.col(mesh.cells(k, t));
-    xi.col(t) /= d + 1;
-  }
+  for_each_cell_node<CellLoop::parallel>(mesh, [&](Eigen::Index t, int k, int i) {
+    xi.col(t) += nodal.col(i);
+    if (k == d) xi.col(t) /= d + 1;
+  });
   return xi;
 }
 

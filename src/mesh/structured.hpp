@@ -42,13 +42,16 @@ struct PaddedMeshReport {
 //     chose differently is split instead into the 6 tetrahedra of the cone from the diagonal's end
 //     off that face, which matches Kuhn on its other 5 faces and the Delaunay side on the shared one.
 // The mesh is conforming (every interior facet is shared by exactly two cells), and the cells are
-// ordered: R's cells first, then 6 per cube. Returns nullopt (with the reason in *why) if the layout
-// is not as described (then the caller triangulates everything instead).
-std::optional<SimplexMesh> triangulate_padded(const Eigen::MatrixXd& points, const Eigen::VectorXd& radii,
-                                              const Mask& is_virtual,
-                                              const PaddingGrid& grid, const TriangulateOptions& options,
-                                              TriangulateReport* report, PaddedMeshReport* padded_report,
-                                              std::string* why);
+// ordered: R's cells first, then 6 per cube. Returns no mesh (with the reason) if the layout is not
+// as described (then the caller triangulates everything instead).
+struct PaddedMesh {
+  std::optional<SimplexMesh> mesh;  // none if the layout is not as described
+  std::string why;                  // then: the reason
+  TriangulateReport report;         // of the whole mesh (the Delaunay part's hidden and orphan nodes)
+  PaddedMeshReport padded;
+};
+PaddedMesh triangulate_padded(const Eigen::MatrixXd& points, const Eigen::VectorXd& radii, const Mask& is_virtual,
+                              const PaddingGrid& grid, const TriangulateOptions& options);
 
 // Facets shared by other than two cells, or by two cells that are not recorded as neighbours, or
 // boundary facets that are recorded as shared (0 for a conforming mesh with a consistent neighbour

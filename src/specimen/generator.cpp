@@ -177,30 +177,12 @@ struct State {
   double unbalanced = 0.0;
 };
 
-}  // namespace
-
-SpecimenResult generate(const SpecimenParams& p) {
-  validate(p);
-  const auto t0 = std::chrono::steady_clock::now();
+// The engine of the generation: the loose cloud between six walls, with the compaction's friction,
+// density scaling (the time step then that of the largest sphere) and damping.
+dem::Engine compaction_engine(const SpecimenParams& p, const Vec3Array& centres, const Eigen::VectorXd& radii, const Box& loose) {
   const auto& c = p.compaction;
-  const double sc = p.confining_stress;
-
-  // Grain sizes: the solid volume the target box holds at e0.
-  const double target_solid = p.box_size.prod() / (1.0 + p.e0);
-  const GradingSample sample = draw_grading(p.grading, target_solid, p.seed);
-  const Eigen::VectorXd radii = sample.diameters / 2.0;
-
-  // Loose cloud in the box enlarged about the target's centre so its solid fraction is the loose one.
-  const double scale = std::cbrt(sample.solid_volume / c.loose_solid_fraction / p.box_size.prod());
-  Box loose;
-  loose.lo = 0.5 * p.box_size * (1.0 - scale);
-  loose.hi = 0.5 * p.box_size * (1.0 + scale);
-  // A separate stream for placement, so that changing the placement does not change the grading.
-  const Vec3Array centres = place_randomly(radii, loose, p.seed ^ 0x9E3779B97F4A7C15ull);
-
   dem::Material compaction_mat = p.material;
-  double friction = std::min(c.initial_friction, p.material.friction_angle);
-  compaction_mat.friction_angle = friction;
+  compaction_mat.friction_angle = std::min(c.initial_friction, p.material.friction_angle);
   auto spheres = dem::sort_spatially(dem::make_spheres(centres, radii, p.material.density));
   dem::EngineParams ep;
   ep.dt = c.time_step_factor * dem::p_wave_time_step(spheres, p.material);
@@ -216,10 +198,55 @@ SpecimenResult generate(const SpecimenParams& p) {
   ep.track_energy = false;
   ep.threads = p.threads;
   auto walls = dem::box_walls(loose, p.wall_material);
-  for (auto& w : walls) w.servo_gain = c.servo_gain;  // steer_walls sets the control each step
-  dem::Engine engine(std::move(spheres), compaction_mat, std::move(walls), ep);
-  const double solid = sample.solid_volume;
+  for (auto& w : walls) w.servo_gain = c.servo_gain;  // Compaction::steer_walls sets the control each step
+  return dem::Engine(std::move(spheres), compaction_mat, std::move(walls), ep);
+}
 
+// The walls' steering and the equilibrium checks of docs/specimen.md §3, around the engine.
+class Compaction {
+ public:
+  Compaction(const SpecimenParams& p, dem::Engine engine, double solid)
+      : p_(p), c_(p.compaction), engine_(std::move(engine)), solid_(solid),
+        friction_(std::min(p.compaction.initial_friction, p.material.friction_angle)) {}
+
+  dem::Engine& engine() { return engine_; }
+  double friction() const { return friction_; }
+
+  // Densification stages: compact to equilibrium at σc, lower the friction while e is too high.
+  // Returns the number of stages.
+  int densify() {
+    int stages = 1;
+    const double sc = p_.confining_stress;
+    for (;;) {
+      // A stage that reaches the target need not settle first: the relaxation does that.
+      const State s = run_to_equilibrium("compact", c_.stage_unbalanced, p_.e0 + c_.e0_tolerance);
+      if (s.e <= p_.e0 + c_.e0_tolerance) return stages;
+      if (friction_ == 0.0)
+        throw RuntimeFailure("specimen: frictionless compaction under " + std::to_string(sc) + " Pa stops at e = " + std::to_string(s.e) +
+                             ", above the target e0 = " + std::to_string(p_.e0) + "; the method cannot reach it for this grading and box");
+      friction_ *= c_.friction_factor;
+      if (friction_ < c_.min_friction) friction_ = 0.0;
+      dem::Material m = p_.material;
+      m.friction_angle = friction_;
+      engine_.set_material(m);
+      ++stages;
+      if (!p_.quiet)
+        std::fprintf(stderr, "specimen stage %d: e = %.4f > %.4f, friction lowered to %.3f deg\n", stages, s.e, p_.e0 + c_.e0_tolerance,
+                     friction_ * 180.0 / M_PI);
+    }
+  }
+
+  // The paper's friction back, relaxed to the final equilibrium criterion, each wall on its own.
+  State relax() {
+    shape_kept_ = false;
+    engine_.set_material(p_.material);
+    friction_ = p_.material.friction_angle;
+    const State s = run_to_equilibrium("relax", c_.unbalanced_tolerance, -1.0);
+    progress("done", s);
+    return s;
+  }
+
+ private:
   // How the walls move each step. While densifying, the box keeps the target's shape: one
   // isotropic strain increment δε for all walls, the least-squares fit of the six walls' force
   // errors with their contact stiffnesses, δε = gain·Σ_k (σc A_k − F_k) h_k / Σ_k K_k h_k² (h_k the
@@ -227,108 +254,85 @@ SpecimenResult generate(const SpecimenParams& p) {
   // servoes to σc. Independent stress servos on the six walls instead let the box drift to another
   // aspect (measured: height +11 %, width −10 % on the paper specimen). In the final relaxation each
   // wall is servoed to σc on its own, which only evens out the few per cent of stress anisotropy.
-  bool shape_kept = true;
-  auto steer_walls = [&] {
-    const Box b = wall_box(engine.walls());
+  void steer_walls() {
+    const double sc = p_.confining_stress, dt = engine_.params().dt;
+    const Box b = wall_box(engine_.walls());
     const Vec3 len = b.size();
     double num = 0.0, den = 0.0;
-    for (const auto& w : engine.walls()) {
+    for (const auto& w : engine_.walls()) {
       const int a = w.axis;
       const double half = 0.5 * len[a];
       num += (sc * face_area(len, a) - w.normal_force) * half;
       den += w.stiffness * half * half;
     }
-    const double max_strain = c.strain_rate * ep.dt;
-    const double strain = den > 0.0 ? std::clamp(c.servo_gain * num / den, -max_strain, max_strain) : max_strain;
-    for (auto& w : engine.walls()) {
+    const double max_strain = c_.strain_rate * dt;
+    const double strain = den > 0.0 ? std::clamp(c_.servo_gain * num / den, -max_strain, max_strain) : max_strain;
+    for (auto& w : engine_.walls()) {
       const int a = w.axis;
       w.target_force = sc * face_area(len, a);
       // Closing speed proportional to the half length: all walls arrive together (isotropic strain).
-      w.max_speed = c.strain_rate * 0.5 * len[a];
-      w.control = shape_kept ? dem::Wall::Control::Velocity : dem::Wall::Control::Force;
-      if (shape_kept) w.velocity = w.side * strain * 0.5 * len[a] / ep.dt;
+      w.max_speed = c_.strain_rate * 0.5 * len[a];
+      w.control = shape_kept_ ? dem::Wall::Control::Velocity : dem::Wall::Control::Force;
+      if (shape_kept_) w.velocity = w.side * strain * 0.5 * len[a] / dt;
     }
-  };
+  }
+
   // e and the wall stresses now (the unbalanced ratio, costlier, only where a check needs it).
-  auto measure = [&] {
+  State measure() {
+    const double sc = p_.confining_stress;
     State s;
-    const Box b = wall_box(engine.walls());
+    const Box b = wall_box(engine_.walls());
     const Vec3 len = b.size();
-    s.e = (b.volume() - solid) / solid;
+    s.e = (b.volume() - solid_) / solid_;
     for (std::size_t k = 0; k < 6; ++k) {
-      const auto& w = engine.walls()[k];
+      const auto& w = engine_.walls()[k];
       s.stress[k] = w.normal_force / face_area(len, w.axis);
       s.worst_stress = std::max(s.worst_stress, std::abs(s.stress[k] - sc) / sc);
       s.mean_stress += s.stress[k] / 6.0;
     }
     s.mean_stress = std::abs(s.mean_stress - sc) / sc;
     return s;
-  };
-  auto progress = [&](const char* phase, const State& s) {
-    if (p.quiet) return;
+  }
+
+  void progress(const char* phase, const State& s) {
+    if (p_.quiet) return;
     std::fprintf(stderr, "specimen %-8s step %8lld  e=%.4f  sigma[kPa] %.1f %.1f %.1f %.1f %.1f %.1f  unbalanced=%.2e  friction=%.3f deg\n", phase,
-                 static_cast<long long>(engine.step_count()), s.e, s.stress[0] / 1e3, s.stress[1] / 1e3, s.stress[2] / 1e3, s.stress[3] / 1e3,
-                 s.stress[4] / 1e3, s.stress[5] / 1e3, s.unbalanced, friction * 180.0 / M_PI);
-  };
+                 static_cast<long long>(engine_.step_count()), s.e, s.stress[0] / 1e3, s.stress[1] / 1e3, s.stress[2] / 1e3, s.stress[3] / 1e3,
+                 s.stress[4] / 1e3, s.stress[5] / 1e3, s.unbalanced, friction_ * 180.0 / M_PI);
+  }
+
   // Steps until the walls hold σc (within the stress tolerance) and the unbalanced force ratio is
   // below `unbalanced`, or, while the walls hold σc, e has come down to `e_stop`; the state then.
-  auto run_to_equilibrium = [&](const char* phase, double unbalanced, double e_stop) {
+  State run_to_equilibrium(const char* phase, double unbalanced, double e_stop) {
     for (;;) {
       steer_walls();
-      engine.step();
-      if (engine.step_count() >= c.max_steps)
-        throw RuntimeFailure("specimen: no equilibrium within compaction.max_steps = " + std::to_string(c.max_steps) + " steps (e = " +
+      engine_.step();
+      if (engine_.step_count() >= c_.max_steps)
+        throw RuntimeFailure("specimen: no equilibrium within compaction.max_steps = " + std::to_string(c_.max_steps) + " steps (e = " +
                              std::to_string(measure().e) + ")");
-      const long k = static_cast<long>(engine.step_count());
-      if (k % c.check_interval != 0) continue;
+      const long k = static_cast<long>(engine_.step_count());
+      if (k % c_.check_interval != 0) continue;
       State s = measure();
-      const bool stresses_ok = (shape_kept ? s.mean_stress : s.worst_stress) <= c.stress_tolerance;
-      const bool report = k % c.progress_interval == 0;
-      if (stresses_ok || report) s.unbalanced = engine.unbalanced_force_ratio();
+      const bool stresses_ok = (shape_kept_ ? s.mean_stress : s.worst_stress) <= c_.stress_tolerance;
+      const bool report = k % c_.progress_interval == 0;
+      if (stresses_ok || report) s.unbalanced = engine_.unbalanced_force_ratio();
       if (report) progress(phase, s);
       if (stresses_ok && (s.unbalanced < unbalanced || s.e <= e_stop)) return s;
     }
-  };
-
-  // Densification stages: compact to equilibrium at σc, lower the friction while e is too high.
-  int stages = 1;
-  for (;;) {
-    // A stage that reaches the target need not settle first: the relaxation below does that.
-    const State s = run_to_equilibrium("compact", c.stage_unbalanced, p.e0 + c.e0_tolerance);
-    if (s.e <= p.e0 + c.e0_tolerance) break;
-    if (friction == 0.0)
-      throw RuntimeFailure("specimen: frictionless compaction under " + std::to_string(sc) + " Pa stops at e = " + std::to_string(s.e) +
-                           ", above the target e0 = " + std::to_string(p.e0) + "; the method cannot reach it for this grading and box");
-    friction *= c.friction_factor;
-    if (friction < c.min_friction) friction = 0.0;
-    compaction_mat.friction_angle = friction;
-    engine.set_material(compaction_mat);
-    ++stages;
-    if (!p.quiet) std::fprintf(stderr, "specimen stage %d: e = %.4f > %.4f, friction lowered to %.3f deg\n", stages, s.e, p.e0 + c.e0_tolerance, friction * 180.0 / M_PI);
   }
-  const double compaction_friction = friction;
 
-  // The paper's friction back, relaxed to the final equilibrium criterion, each wall on its own.
-  shape_kept = false;
-  engine.set_material(p.material);
-  friction = p.material.friction_angle;
-  const State s = run_to_equilibrium("relax", c.unbalanced_tolerance, -1.0);
-  progress("done", s);
+  const SpecimenParams& p_;
+  const CompactionParams& c_;
+  dem::Engine engine_;
+  double solid_;
+  double friction_;
+  bool shape_kept_ = true;
+};
 
-  SpecimenResult r;
+// Overlaps of every sphere pair in the candidate list (which holds all touching pairs) and of the
+// walls, relative to the smaller radius.
+void measure_overlaps(const dem::Engine& engine, SpecimenResult& r) {
   const auto& sp = engine.spheres();
-  r.packing.centres = sp.position;
-  r.packing.radii = sp.radius;
-  r.packing.box = wall_box(engine.walls());
-  r.e0 = s.e;
-  const double n = static_cast<double>(sp.size());
-  r.coordination = 2.0 * static_cast<double>(engine.touching_pairs()) / n;
-  for (int k = 0; k < 6; ++k) r.wall_stress[k] = s.stress[k];
-  r.grading_deviation = grading_deviation(p.grading, sample.diameters);
-  r.unbalanced = s.unbalanced;
-  r.compaction_friction = compaction_friction;
-  r.stages = stages;
-  // Overlaps of every sphere pair in the candidate list (which holds all touching pairs).
   const auto& pc = engine.pair_contacts();
   double sum = 0.0;
   long touching = 0;
@@ -347,8 +351,47 @@ SpecimenResult generate(const SpecimenParams& p) {
       const double pen = sp.radius[i] - w.side * (sp.position(w.axis, i) - w.position);
       if (pen > 0.0) r.max_wall_overlap = std::max(r.max_wall_overlap, pen / sp.radius[i]);
     }
+}
+
+}  // namespace
+
+SpecimenResult generate(const SpecimenParams& p) {
+  validate(p);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& c = p.compaction;
+
+  // Grain sizes: the solid volume the target box holds at e0.
+  const double target_solid = p.box_size.prod() / (1.0 + p.e0);
+  const GradingSample sample = draw_grading(p.grading, target_solid, p.seed);
+  const Eigen::VectorXd radii = sample.diameters / 2.0;
+
+  // Loose cloud in the box enlarged about the target's centre so its solid fraction is the loose one.
+  const double scale = std::cbrt(sample.solid_volume / c.loose_solid_fraction / p.box_size.prod());
+  Box loose;
+  loose.lo = 0.5 * p.box_size * (1.0 - scale);
+  loose.hi = 0.5 * p.box_size * (1.0 + scale);
+  // A separate stream for placement, so that changing the placement does not change the grading.
+  const Vec3Array centres = place_randomly(radii, loose, p.seed ^ 0x9E3779B97F4A7C15ull);
+
+  Compaction compaction(p, compaction_engine(p, centres, radii, loose), sample.solid_volume);
+  SpecimenResult r;
+  r.stages = compaction.densify();
+  r.compaction_friction = compaction.friction();
+  const State s = compaction.relax();
+
+  const dem::Engine& engine = compaction.engine();
+  const auto& sp = engine.spheres();
+  r.packing.centres = sp.position;
+  r.packing.radii = sp.radius;
+  r.packing.box = wall_box(engine.walls());
+  r.e0 = s.e;
+  r.coordination = 2.0 * static_cast<double>(engine.touching_pairs()) / static_cast<double>(sp.size());
+  for (int k = 0; k < 6; ++k) r.wall_stress[k] = s.stress[k];
+  r.grading_deviation = grading_deviation(p.grading, sample.diameters);
+  r.unbalanced = s.unbalanced;
+  measure_overlaps(engine, r);
   r.steps = static_cast<long>(engine.step_count());
-  r.dt = ep.dt;
+  r.dt = engine.params().dt;
   r.e0_met = std::abs(r.e0 - p.e0) <= c.e0_tolerance;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
