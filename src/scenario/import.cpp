@@ -55,4 +55,13 @@ void write_imported_snapshot(const std::filesystem::path& csv, const specimen::D
   write_snapshot_csv(csv, v);
 }
 
+specimen::DumpFrame frame_before_by_velocity(const specimen::DumpFrame& frame, double dt) {
+  if (!frame.has_velocity)
+    throw InputError("increments from velocities: the frame of timestep " + std::to_string(frame.timestep) + " has no velocities");
+  if (!(dt > 0) || !std::isfinite(dt)) throw InputError("increments from velocities: dt must be a positive time in s");
+  specimen::DumpFrame before = frame;
+  before.position = frame.position - dt * frame.velocity;
+  return before;
+}
+
 }  // namespace gh::scenario

@@ -17,4 +17,9 @@ namespace gh::scenario {
 void write_imported_snapshot(const std::filesystem::path& csv, const specimen::DumpFrame& frame,
                              const specimen::DumpFrame& reference);
 
+// The frame as it was `dt` seconds earlier if every sphere had moved at its velocity: positions
+// x − v·dt, the same timestep (so the increment x(frame) − x(this) is v·dt, for a file with one
+// frame and velocities). InputError if the frame has no velocities or dt is not positive and finite.
+specimen::DumpFrame frame_before_by_velocity(const specimen::DumpFrame& frame, double dt);
+
 }  // namespace gh::scenario

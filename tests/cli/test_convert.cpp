@@ -91,3 +91,47 @@ TEST(Convert, YadeTextExportsByLineOrder) {
   EXPECT_NE(gh::read_file(log).find("give the earlier one as --reference"), std::string::npos);
   fs::remove_all(d);
 }
+
+TEST(Convert, CsvWithIdsByIdOrFromVelocities) {
+  const fs::path d = fs::temp_directory_path() / ("gh_convert_csv_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  // Two states of three grains, listed in different orders: matched by id.
+  gh::write_file_atomic(d / "t0.csv", "# timestep 100\nid,x,y,z,r\n3,0.03,0.01,0.01,0.002\n1,0.01,0.01,0.01,0.002\n2,0.02,0.01,0.01,0.003\n");
+  gh::write_file_atomic(d / "t1.csv",
+                        "# timestep 150\nid,x,y,z,r,vx,vy,vz\n1,0.0105,0.01,0.01,0.002,0.25,0,0\n2,0.02,0.0098,0.01,0.003,0,-2,0\n"
+                        "3,0.03,0.01,0.0101,0.002,0,0,4\n");
+  const fs::path log = d / "log";
+  ASSERT_EQ(run("convert " + (d / "t1.csv").string() + " --format csv --reference " + (d / "t0.csv").string() + " --out " +
+                    (d / "by_id.csv").string(),
+                log),
+            0)
+      << gh::read_file(log);
+  const gh::CsvTable a = gh::read_csv(d / "by_id.csv", {"id", "dx", "dy", "dz"});
+  ASSERT_EQ(a.rows.rows(), 3);
+  EXPECT_EQ(a.column("id")(0), 1.0);  // rows in id order
+  EXPECT_NEAR(a.column("dx")(0), 0.0005, 1e-15);
+  EXPECT_NEAR(a.column("dy")(1), -0.0002, 1e-15);
+  EXPECT_NEAR(a.column("dz")(2), 0.0001, 1e-15);
+  EXPECT_EQ(gh::analysis::read_snapshot(d / "by_id.csv").step, 150);
+  // From the velocities alone: the increment is v·dt.
+  ASSERT_EQ(run("convert " + (d / "t1.csv").string() + " --format csv --velocity-dt 1e-4 --out " + (d / "by_v.csv").string(), log), 0)
+      << gh::read_file(log);
+  const gh::CsvTable v = gh::read_csv(d / "by_v.csv", {"id", "dx", "dy", "dz"});
+  EXPECT_NEAR(v.column("dx")(0), 0.25 * 1e-4, 1e-18);
+  EXPECT_NEAR(v.column("dy")(1), -2 * 1e-4, 1e-18);
+  EXPECT_NEAR(v.column("dz")(2), 4 * 1e-4, 1e-18);
+  EXPECT_EQ(v.column("dx")(1), 0.0);
+  // Refused: velocities the file lacks, a lone state, a grain missing from the reference.
+  EXPECT_EQ(run("convert " + (d / "t0.csv").string() + " --format csv --velocity-dt 1e-4 --out " + (d / "x.csv").string(), log), 2);
+  EXPECT_NE(gh::read_file(log).find("has no velocities"), std::string::npos) << gh::read_file(log);
+  EXPECT_EQ(run("convert " + (d / "t1.csv").string() + " --format csv --out " + (d / "x.csv").string(), log), 2);
+  EXPECT_NE(gh::read_file(log).find("--velocity-dt"), std::string::npos);
+  gh::write_file_atomic(d / "t0b.csv", "id,x,y,z,r\n1,0.01,0.01,0.01,0.002\n2,0.02,0.01,0.01,0.003\n4,0.03,0.01,0.01,0.002\n");
+  EXPECT_EQ(run("convert " + (d / "t1.csv").string() + " --format csv --reference " + (d / "t0b.csv").string() + " --out " +
+                    (d / "x.csv").string(),
+                log),
+            2);
+  EXPECT_NE(gh::read_file(log).find("sphere id 3"), std::string::npos) << gh::read_file(log);
+  fs::remove_all(d);
+}

@@ -31,6 +31,7 @@
 #include "scenario/scenario.hpp"
 #include "specimen/lammps_dump.hpp"
 #include "specimen/packing.hpp"
+#include "specimen/id_csv.hpp"
 #include "specimen/yade_text.hpp"
 #include "vortices/io.hpp"
 
@@ -86,6 +87,7 @@ const std::vector<Reader>& readers() {
       {"packing", {"fuzz.csv"}, [](std::string_view b) { gh::specimen::parse_packing(std::string(b), "fuzz.csv"); }},
       {"lammps_dump", {"fuzz.dump"}, [](std::string_view b) { gh::specimen::parse_lammps_dump(b, "fuzz.dump"); }},
       {"yade_text", {"fuzz.txt"}, [](std::string_view b) { gh::specimen::parse_yade_text(b, "fuzz.txt"); }},
+      {"id_csv", {"fuzz.csv"}, [](std::string_view b) { gh::specimen::parse_id_csv(b, "fuzz.csv"); }},
       {"extrema", {"extrema.csv"}, [](std::string_view b) { gh::vortices::parse_extrema_csv(b, "extrema.csv"); }},
       {"hhd_potential", {"nodes.csv", "cells.csv"},
        [](std::string_view b) {
