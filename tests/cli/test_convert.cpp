@@ -12,6 +12,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "specimen/lammps_dump.hpp"
+#include "specimen/yade_text.hpp"
 
 namespace fs = std::filesystem;
 
@@ -133,5 +134,41 @@ TEST(Convert, CsvWithIdsByIdOrFromVelocities) {
                 log),
             2);
   EXPECT_NE(gh::read_file(log).find("sphere id 3"), std::string::npos) << gh::read_file(log);
+  fs::remove_all(d);
+}
+
+// Two exports written by YADE itself (tests/data/yade/settle.py, Debian's yade 2023.02a): the reader
+// against the file's text, and the whole pipeline on the converted increment.
+TEST(Convert, YadeWrittenExportsThroughTheHhdAndVortices) {
+  const fs::path data = fs::path(GH_SOURCE_DIR) / "tests" / "data" / "yade";
+  const auto a = gh::specimen::read_yade_text(data / "settle_a.txt");
+  const auto b = gh::specimen::read_yade_text(data / "settle_b.txt");
+  ASSERT_EQ(a.size(), 200u);
+  ASSERT_EQ(b.size(), 200u);
+  // The first sphere line of settle_a.txt, as YADE wrote it.
+  EXPECT_EQ(a.position(0, 0), 0.0183943);
+  EXPECT_EQ(a.position(1, 0), 0.0254216);
+  EXPECT_EQ(a.position(2, 0), 0.00372141);
+  EXPECT_EQ(a.radius[0], 0.00155821);
+  const fs::path d = fs::temp_directory_path() / ("gh_convert_yade_real_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const fs::path log = d / "log";
+  ASSERT_EQ(run("convert " + (data / "settle_b.txt").string() + " --format yade-text --reference " + (data / "settle_a.txt").string() +
+                    " --out " + (d / "snap.csv").string(),
+                log),
+            0)
+      << gh::read_file(log);
+  const gh::CsvTable t = gh::read_csv(d / "snap.csv", {"id", "y", "dy"});
+  ASSERT_EQ(t.rows.rows(), 200);
+  for (Eigen::Index i = 0; i < 200; i += 23) EXPECT_EQ(t.column("dy")(i), b.position(1, i) - a.position(1, i));
+  EXPECT_LT(t.column("dy").mean(), 0.0);  // settling under gravity along −y
+  ASSERT_EQ(run("hhd --input " + (d / "snap.csv").string() + " --out " + (d / "hhd").string() +
+                    " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.02 --cells specimen",
+                log),
+            0)
+      << gh::read_file(log);
+  ASSERT_EQ(run("vortices --hhd " + (d / "hhd").string() + " --out " + (d / "vortices").string(), log), 0) << gh::read_file(log);
+  EXPECT_TRUE(fs::exists(d / "vortices" / "extrema.csv"));
   fs::remove_all(d);
 }
