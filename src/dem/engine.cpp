@@ -92,6 +92,32 @@ void Engine::for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const {
   }
 }
 
+std::vector<ContactForce> Engine::contact_forces() const {
+  std::vector<ContactForce> out;
+  for_each_contact(
+      [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
+        const auto [a, b] = pairs_.pair[static_cast<std::size_t>(k)];
+        ContactForce c;
+        c.a = a;
+        c.b = b;
+        c.normal = g.normal;
+        c.force = normal_force(ph, g) * g.normal + pairs_.shear_force.col(k);
+        c.point = s_.position.col(a) + g.branch_a * g.normal;
+        out.push_back(c);
+      },
+      [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
+        const auto [i, wi] = wall_pairs_.pair[static_cast<std::size_t>(k)];
+        ContactForce c;
+        c.a = i;
+        c.b = -1 - wi;
+        c.normal = g.normal;  // wall → sphere
+        c.force = normal_force(ph, g) * g.normal + (ph.tan_friction > 0.0 ? Vec3(wall_pairs_.shear_force.col(k)) : Vec3::Zero());
+        c.point = s_.position.col(i) - g.branch_b * g.normal;
+        out.push_back(c);
+      });
+  return out;
+}
+
 Energy Engine::stored_energy() const {
   // Kinetic from the current (half-step) velocities, elastic from the stored springs and the
   // current overlaps.

@@ -69,6 +69,17 @@ struct WallContacts {
   std::size_t size() const { return pair.size(); }
 };
 
+// A touching contact as the micromechanics sees it (dem/micromechanics.hpp): sphere `a` and sphere
+// `b`, or for a wall contact b = −1 − the wall's index; the force on b (on the sphere a for a wall
+// contact); the contact point on the plane of the overlap; the unit normal a → b (wall → sphere).
+struct ContactForce {
+  std::int32_t a = 0, b = 0;
+  Vec3 force = Vec3::Zero();
+  Vec3 point = Vec3::Zero();
+  Vec3 normal = Vec3::Zero();
+  bool wall() const { return b < 0; }
+};
+
 struct CheckpointAccess;  // dem/checkpoint.cpp: saves and restores the private state
 
 // YADE's PWaveTimeStep: R_min·sqrt(ρ/E_c), the time a P-wave needs to cross the smallest sphere.
@@ -110,6 +121,10 @@ class Engine {
   // Bytes held by the engine's state (spheres, contact lists, thread buffers), for the memory target.
   std::size_t memory_bytes() const;
   void invalidate_neighbours() { rebuild_neighbours(); }
+
+  // Every overlapping contact at the current positions: the normal force from the current overlap
+  // (eq. 2), the shear force as the last step left it (contact moments are not forces: not here).
+  std::vector<ContactForce> contact_forces() const;
 
   // Sphere–sphere contacts currently touching, and each sphere's count of them.
   std::size_t touching_pairs() const;

@@ -1,0 +1,35 @@
+#pragma once
+// Micromechanical measures of a packing's contacts (docs/analysis.md, "Micromechanics"): the
+// Love–Weber stress and the contact-normal fabric. Compression positive, as the time series' σ.
+//
+// Love–Weber: the mean stress of a volume V holding spheres p with contacts c at points x_c and
+// forces f_c on p is σ = −(1/V) Σ_p Σ_c (x_c − x_p) ⊗ f_c, symmetrised. A sphere–sphere contact
+// counts for both its spheres (together: the branch vector x_b − x_a times the force on b), a wall
+// contact for its sphere alone. In static equilibrium (no net force on any sphere)
+// the volume average equals the stress the boundary applies (tested against the walls' σ).
+//
+// Fabric: F = (1/N_c) Σ_c n_c ⊗ n_c over the sphere–sphere contacts (trace 1; I/3 if isotropic)
+// and the anisotropy a = a_1 − a_3 of the second-order contact-normal density
+// φ(n) = (1 + a_ij n_i n_j)/4π, a_ij = (15/2)·F'_ij (F' = F − I/3): 0 for an isotropic fabric,
+// 7.5 for contacts along one axis.
+#include <Eigen/Core>
+#include <vector>
+
+#include "dem/engine.hpp"
+
+namespace gh::dem {
+
+// −(1/V) Σ (x_c − x_p) ⊗ f_c over every contact of `contacts` (both spheres of a pair, the sphere
+// of a wall contact), symmetrised [Pa].
+Eigen::Matrix3d love_weber_stress(const Spheres& spheres, const std::vector<ContactForce>& contacts, double volume);
+
+// The same per sphere, over its own solid volume 4/3·π·R³ (columns: the 9 entries, row-major).
+Eigen::Matrix<double, 9, Eigen::Dynamic> sphere_stresses(const Spheres& spheres, const std::vector<ContactForce>& contacts);
+
+// F over the sphere–sphere contacts (zero if there are none).
+Eigen::Matrix3d fabric_tensor(const std::vector<ContactForce>& contacts);
+
+// (15/2)·(F'_max − F'_min) of the deviator's eigenvalues: 0 for an isotropic fabric.
+double fabric_anisotropy(const Eigen::Matrix3d& fabric);
+
+}  // namespace gh::dem
