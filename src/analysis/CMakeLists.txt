@@ -1,9 +1,10 @@
 # Microstructure of snapshots (exact void ratio, rotation and coordination maps), shear zone
 # detection and the precursor table (issue 6), plus the whole-run driver behind `grainhodge analyze`.
 gh_module(analysis
-  SOURCES sphere_box.cpp snapshot.cpp cell_maps.cpp shear_zone.cpp precursor.cpp
+  SOURCES sphere_box.cpp snapshot.cpp cell_maps.cpp shear_zone.cpp precursor.cpp micromechanics.cpp
           run_analysis.cpp report_script.cpp
-  DEPS gh_core gh_io gh_vortices)  # gh_vortices: the reader of the vortex stage's extrema.csv
+  # gh_vortices: the reader of the vortex stage's extrema.csv; gh_dem: the micromechanics' formulas
+  DEPS gh_core gh_io gh_dem gh_vortices)
 # Where `grainhodge report` finds scripts/report.py when it is not next to the executable.
 set_source_files_properties(report_script.cpp PROPERTIES
   COMPILE_DEFINITIONS GH_REPORT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/scripts/report.py")

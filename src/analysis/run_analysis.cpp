@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "analysis/cell_maps.hpp"
+#include "analysis/micromechanics.hpp"
 #include "analysis/snapshot.hpp"
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
@@ -251,6 +252,31 @@ Json precursor(const fs::path& path, const std::vector<SnapshotResult>& results,
 
 }  // namespace
 
+namespace {
+
+// micromechanics.csv: the Love–Weber stress and the fabric of every snapshot that has a contacts
+// file (output.contacts); the number of rows (0: no file written).
+std::size_t write_micromechanics(const fs::path& run_dir, const fs::path& path, const std::vector<fs::path>& snapshots) {
+  CsvWriter w({"eps1", "sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy", "sigma_xz", "sigma_yz", "fabric_xx", "fabric_yy", "fabric_zz",
+               "anisotropy", "sphere_contacts", "wall_contacts", "external_loads"},
+              {"Love-Weber stress over the snapshot's box [Pa], compression positive; fabric of the sphere-sphere contact normals"});
+  std::size_t rows = 0;
+  for (const fs::path& p : snapshots) {
+    const fs::path file = run_dir / "snapshots" / ("contacts_" + p.filename().string());
+    if (!fs::exists(file)) continue;
+    const Snapshot snap = read_snapshot(p);
+    const Micromechanics m = micromechanics(snap, io::read_contacts_csv(file), file.string());
+    w.row({snap.eps1, m.stress(0, 0), m.stress(1, 1), m.stress(2, 2), m.stress(0, 1), m.stress(0, 2), m.stress(1, 2), m.fabric(0, 0),
+           m.fabric(1, 1), m.fabric(2, 2), m.anisotropy, static_cast<double>(m.sphere_contacts), static_cast<double>(m.wall_contacts),
+           static_cast<double>(m.external_loads)});
+    ++rows;
+  }
+  if (rows) w.write(path);
+  return rows;
+}
+
+}  // namespace
+
 Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const AnalysisOptions& o) {
   const auto paths = list_snapshots(run_dir);
   std::optional<Snapshot> first = read_snapshot(paths.front());  // kept: it also gives the default d50
@@ -279,6 +305,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   }
   write_shear_zones(out_dir / "shear_zone.csv", results);
   write_coordination(out_dir / "coordination.csv", results);
+  const std::size_t micro_rows = write_micromechanics(run_dir, out_dir / "micromechanics.csv", paths);
 
   Json summary{{"run_dir", run_dir.string()},
                {"snapshots", results.size()},
@@ -298,6 +325,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   summary["shear_zones"] = zones;
   summary["coordination"] = {{"first", results.front().coordination.mean},
                              {"last", results.back().coordination.mean}};
+  summary["micromechanics_snapshots"] = micro_rows;  // those with a contacts file
   if (results.back().rotation_zone.found) {
     summary["precursor"] = precursor(out_dir / "precursor.csv", results, o);
   } else {

@@ -8,9 +8,9 @@ namespace gh::dem {
 namespace {
 
 // −(x_c − x_p) ⊗ f_c of the contact for sphere p (the force on p: +f on b, −f on a).
-Eigen::Matrix3d term(const Spheres& s, const ContactForce& c, std::int32_t p) {
+Eigen::Matrix3d term(const Vec3Array& x, const ContactForce& c, std::int32_t p) {
   const Eigen::Vector3d f = c.wall() || p == c.b ? c.force : Eigen::Vector3d(-c.force);
-  const Eigen::Vector3d arm = c.point - s.position.col(p);
+  const Eigen::Vector3d arm = c.point - x.col(p);
   return -arm * f.transpose();
 }
 
@@ -18,7 +18,7 @@ Eigen::Matrix3d sym(const Eigen::Matrix3d& m) { return 0.5 * (m + m.transpose())
 
 }  // namespace
 
-Eigen::Matrix3d love_weber_stress(const Spheres& s, const std::vector<ContactForce>& contacts, double volume) {
+Eigen::Matrix3d love_weber_stress(const Vec3Array& s, const std::vector<ContactForce>& contacts, double volume) {
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
   for (const ContactForce& c : contacts) {
     sum += term(s, c, c.a);
@@ -27,11 +27,12 @@ Eigen::Matrix3d love_weber_stress(const Spheres& s, const std::vector<ContactFor
   return sym(sum) / volume;
 }
 
-Eigen::Matrix<double, 9, Eigen::Dynamic> sphere_stresses(const Spheres& s, const std::vector<ContactForce>& contacts) {
-  const Eigen::Index n = s.position.cols();
+Eigen::Matrix<double, 9, Eigen::Dynamic> sphere_stresses(const Vec3Array& s, const Eigen::VectorXd& radii,
+                                                         const std::vector<ContactForce>& contacts) {
+  const Eigen::Index n = s.cols();
   Eigen::Matrix<double, 9, Eigen::Dynamic> out = Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, n);
   auto add = [&](std::int32_t p, const Eigen::Matrix3d& m) {
-    const double v = 4.0 / 3.0 * M_PI * std::pow(s.radius[p], 3);
+    const double v = 4.0 / 3.0 * M_PI * std::pow(radii[p], 3);
     const Eigen::Matrix3d t = sym(m) / v;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) out(3 * i + j, p) += t(i, j);

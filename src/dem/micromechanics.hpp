@@ -20,11 +20,13 @@
 namespace gh::dem {
 
 // −(1/V) Σ (x_c − x_p) ⊗ f_c over every contact of `contacts` (both spheres of a pair, the sphere
-// of a wall contact), symmetrised [Pa].
-Eigen::Matrix3d love_weber_stress(const Spheres& spheres, const std::vector<ContactForce>& contacts, double volume);
+// of a wall contact or of an external load: any b < 0), symmetrised [Pa]. `centres`: the spheres'
+// centres, indexed by the contacts' a and b.
+Eigen::Matrix3d love_weber_stress(const Vec3Array& centres, const std::vector<ContactForce>& contacts, double volume);
 
 // The same per sphere, over its own solid volume 4/3·π·R³ (columns: the 9 entries, row-major).
-Eigen::Matrix<double, 9, Eigen::Dynamic> sphere_stresses(const Spheres& spheres, const std::vector<ContactForce>& contacts);
+Eigen::Matrix<double, 9, Eigen::Dynamic> sphere_stresses(const Vec3Array& centres, const Eigen::VectorXd& radii,
+                                                         const std::vector<ContactForce>& contacts);
 
 // F over the sphere–sphere contacts (zero if there are none).
 Eigen::Matrix3d fabric_tensor(const std::vector<ContactForce>& contacts);

@@ -162,6 +162,8 @@ void scenario_fields(V& v, S& s) {
                    Range::closed(1.0, 1e7), OnResume::fixed, "[] (none)"},
                o.increment_steps);
     v.flag(Key{"paraview", "-", "ParaView series (XDMF + HDF5) beside the CSV snapshots"}, o.paraview);
+    v.flag(Key{"contacts", "-", "the contact list of every snapshot (snapshots/contacts_eps_<ε1>.csv) for the micromechanics of analyze"},
+           o.contacts);
     v.flag(Key{"energy_balance", "-", "the work and dissipation columns of timeseries.csv (about 12 % of a run's time)"}, o.energy_balance);
     v.number(Key{"progress_seconds", "s", "a progress line every this many seconds", Range::positive(), OnResume::free}, o.progress_seconds);
     v.number(Key{"checkpoint_seconds", "s", "a checkpoint every this many seconds of wall time (0: not by time)", Range::non_negative(), OnResume::free},

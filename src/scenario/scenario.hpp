@@ -89,6 +89,9 @@ struct OutputSpec {
   // (columns dx_<k>,dy_<k>,dz_<k>; 1 = the last iteration, the paper's unit of v_z) [steps].
   std::vector<long> increment_steps;
   bool paraview = true;             // ParaView series (XDMF + HDF5) next to the CSV snapshots
+  // The contact list of every snapshot (snapshots/contacts_eps_<ε1>.csv, io/contacts_csv.hpp):
+  // forces, points and normals of the contacts and external loads, for the micromechanics.
+  bool contacts = false;
   // The work and dissipation columns of the time series: the engine's energy bookkeeping, summed
   // every step (about 12 % of a run's time); without it those columns are left out.
   bool energy_balance = false;

@@ -39,12 +39,12 @@ TEST(Micromechanics, TwoSpheresGiveTheBranchVectorTimesTheForce) {
   const double f = m.young * 2 * ra * rb / (ra + rb) * u;
   EXPECT_NEAR(contacts[0].force.x(), f, 1e-12 * f);
   const double volume = 1e-6;
-  const Eigen::Matrix3d s = love_weber_stress(e.spheres(), contacts, volume);
+  const Eigen::Matrix3d s = love_weber_stress(e.spheres().position, contacts, volume);
   EXPECT_NEAR(s(0, 0), f * (ra + rb - u) / volume, 1e-9 * f * (ra + rb) / volume);
   EXPECT_NEAR(s(1, 1), 0.0, 1e-12);
   EXPECT_NEAR(s(0, 1), 0.0, 1e-12);
   // Per sphere: each sphere's own arm (R − U/2) over its own volume.
-  const auto per = sphere_stresses(e.spheres(), contacts);
+  const auto per = sphere_stresses(e.spheres().position, e.spheres().radius, contacts);
   EXPECT_NEAR(per(0, 0), f * (ra - u / 2) / (4.0 / 3.0 * M_PI * ra * ra * ra), 1e-6 * per(0, 0));
   EXPECT_NEAR(per(0, 1), f * (rb - u / 2) / (4.0 / 3.0 * M_PI * rb * rb * rb), 1e-6 * per(0, 1));
 }
@@ -111,7 +111,7 @@ TEST(Micromechanics, LoveWeberAverageEqualsTheWallsStressAtRest) {
   ASSERT_TRUE(at_rest()) << "unbalanced " << e.unbalanced_force_ratio() << " after " << e.step_count() << " steps";
   const Vec3 len = box();
   const double volume = len.prod();
-  const Eigen::Matrix3d s = love_weber_stress(e.spheres(), e.contact_forces(), volume);
+  const Eigen::Matrix3d s = love_weber_stress(e.spheres().position, e.contact_forces(), volume);
   // The boundary's stress from what the engine recorded on the walls in the step loop (force and
   // moment about the origin; frictionless walls push along their axis only):
   // σ_ij = (1/V)·sym Σ_c x_c,i f_c,j over the walls' contacts, f on the wall.

@@ -10,10 +10,13 @@
 #include <cmath>
 #include <filesystem>
 #include <numeric>
+#include <unordered_map>
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
+#include "dem/micromechanics.hpp"
+#include "io/contacts_csv.hpp"
 #include "scenario/compression_test.hpp"
 #include "scenario/output.hpp"
 #include "../io/xdmf_check.hpp"
@@ -47,6 +50,7 @@ Scenario small_plane_strain(LateralBoundaryType boundary = LateralBoundaryType::
   s.output.increment_window = 0.005;
   s.output.increment_steps = {1, 10};  // checked by IncrementStepsAreTheLastSteps
   s.output.energy_balance = true;  // checked by EnergyBalanceCloses
+  s.output.contacts = true;        // checked by LoveWeberStressIsTheBoundaryLoads
   return s;
 }
 
@@ -78,6 +82,7 @@ class PlaneStrainRun : public ::testing::TestWithParam<LateralBoundaryType> {
   static void EnergyBalanceCloses();
   static void CoordinationAndVoidRatioAreSensible();
   static void SnapshotFilesHaveTheExactFormat();
+  static void LoveWeberStressIsTheBoundaryLoads();
   static void IncrementIsTheDisplacementDifferenceOverTheWindow();
   static void IncrementStepsAreTheLastSteps();
   static inline fs::path dir_;
@@ -229,6 +234,54 @@ void PlaneStrainRun::IncrementIsTheDisplacementDifferenceOverTheWindow() {
 
 // dx_k over the last k steps: dx_1 is the leapfrog step x(n) − x(n−1) = v(n−½)·dt with the velocity
 // the snapshot holds; the comment line names each window's steps, the strain window's too.
+// The contacts file of every snapshot: the Love–Weber stress of the grains (dem/micromechanics.hpp)
+// is the stress of the loads on them from outside, −(1/V) Σ x_c ⊗ f_c over the walls' contacts and
+// the membrane's loads at their points, plus (1/V) Σ_p x_p ⊗ F_p of the grains' net forces (exact:
+// checks the list's points and forces). At ε1 = 0, after consolidation, the grains are at rest and
+// the net-force term vanishes (< 1 %); while shearing at this test's I ≈ 2.5e-3 it was measured at
+// 1–4 % of σ1. With servo walls the stress at rest is the walls' σc.
+void PlaneStrainRun::LoveWeberStressIsTheBoundaryLoads() {
+  for (const char* label : {"0.0000", "0.0150", "0.0500"}) {
+    SCOPED_TRACE(label);
+    const gh::CsvTable snap = gh::read_csv(dir_ / "snapshots" / ("eps_" + std::string(label) + ".csv"), {"id", "x", "y", "z"});
+    const gh::Box box = *gh::io::find_box(snap);
+    const gh::io::ContactTable t = gh::io::read_contacts_csv(dir_ / "snapshots" / ("contacts_eps_" + std::string(label) + ".csv"));
+    std::unordered_map<std::int64_t, std::int32_t> row;
+    for (Eigen::Index i = 0; i < snap.rows.rows(); ++i) row.emplace(static_cast<std::int64_t>(snap.column("id")(i)), static_cast<std::int32_t>(i));
+    gh::Vec3Array x(3, snap.rows.rows());
+    x.row(0) = snap.column("x").transpose(), x.row(1) = snap.column("y").transpose(), x.row(2) = snap.column("z").transpose();
+    std::vector<gh::dem::ContactForce> contacts;
+    Eigen::Matrix3d outside = Eigen::Matrix3d::Zero();
+    gh::Vec3Array net = gh::Vec3Array::Zero(3, x.cols());
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      gh::dem::ContactForce c;
+      c.a = row.at(t.a[k]);
+      c.b = t.kind[k] == gh::io::ContactKind::sphere ? row.at(t.b[k]) : -1;
+      c.force = t.force.col(static_cast<Eigen::Index>(k));
+      c.point = t.point.col(static_cast<Eigen::Index>(k));
+      c.normal = t.normal.col(static_cast<Eigen::Index>(k));
+      contacts.push_back(c);
+      net.col(c.a) += c.b < 0 ? c.force : gh::Vec3(-c.force);
+      if (c.b >= 0) net.col(c.b) += c.force;
+      if (c.b < 0) outside -= c.point * c.force.transpose();
+    }
+    const double volume = box.volume();
+    const Eigen::Matrix3d lw = gh::dem::love_weber_stress(x, contacts, volume);
+    const Eigen::Matrix3d dynamic = x * net.transpose() / volume;
+    outside = 0.5 * (outside + outside.transpose()) / volume;
+    const Eigen::Matrix3d sum = outside + 0.5 * (dynamic + dynamic.transpose());
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(lw(a, a), sum(a, a), 1e-6 * outside(a, a)) << "axis " << a;
+      if (std::string(label) == "0.0000") {
+        EXPECT_NEAR(lw(a, a), outside(a, a), 0.01 * outside(a, a)) << "axis " << a << " at rest";
+        if (GetParam() == LateralBoundaryType::ServoWalls) {
+          EXPECT_NEAR(lw(a, a), kSigmaC, 0.02 * kSigmaC) << "axis " << a;
+        }
+      }
+    }
+  }
+}
+
 void PlaneStrainRun::IncrementStepsAreTheLastSteps() {
   for (const char* label : {"0.0150", "0.0500"}) {
     const fs::path p = dir_ / "snapshots" / ("eps_" + std::string(label) + ".csv");
@@ -302,6 +355,10 @@ TEST_P(PlaneStrainRun, AllChecks) {
   {
     SCOPED_TRACE("IncrementStepsAreTheLastSteps");
     IncrementStepsAreTheLastSteps();
+  }
+  {
+    SCOPED_TRACE("LoveWeberStressIsTheBoundaryLoads");
+    LoveWeberStressIsTheBoundaryLoads();
   }
 }
 
