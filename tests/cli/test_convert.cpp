@@ -25,15 +25,36 @@ int run(const std::string& args, const fs::path& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// An empty scratch folder of this process.
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// `convert ARGS --out OUT`, expected to succeed (the log in the failure message otherwise).
+void convert_ok(const std::string& args, const fs::path& out, const fs::path& log) {
+  ASSERT_EQ(run("convert " + args + " --out " + out.string(), log), 0) << gh::read_file(log);
+}
+
+// The HHD (a padding fitted to these few-centimetre specimens) and the vortices of a converted snapshot.
+void hhd_and_vortices(const fs::path& snapshot, const fs::path& d, const fs::path& log) {
+  ASSERT_EQ(run("hhd --input " + snapshot.string() + " --out " + (d / "hhd").string() +
+                    " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.02 --cells specimen",
+                log),
+            0)
+      << gh::read_file(log);
+  ASSERT_EQ(run("vortices --hhd " + (d / "hhd").string() + " --out " + (d / "vortices").string(), log), 0) << gh::read_file(log);
+  EXPECT_TRUE(fs::exists(d / "vortices" / "extrema.csv"));
+}
+
 }  // namespace
 
 TEST(Convert, LammpsDumpToSnapshotAndThroughTheHhdAndVortices) {
-  const fs::path d = fs::temp_directory_path() / ("gh_convert_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = fresh_dir("gh_convert");
   const fs::path log = d / "log";
-  ASSERT_EQ(run("convert " + kDump.string() + " --frame 3 --reference-frame 1 --out " + (d / "snap.csv").string(), log), 0)
-      << gh::read_file(log);
+  convert_ok(kDump.string() + " --frame 3 --reference-frame 1", d / "snap.csv", log);
   const auto frames = gh::specimen::read_lammps_dump(kDump);
   const gh::CsvTable t = gh::read_csv(d / "snap.csv", {"id", "x", "y", "z", "r", "vx", "dx", "dy", "dz"});
   ASSERT_EQ(t.rows.rows(), 221);
@@ -48,13 +69,7 @@ TEST(Convert, LammpsDumpToSnapshotAndThroughTheHhdAndVortices) {
   const auto snap = gh::analysis::read_snapshot(d / "snap.csv");  // a valid snapshot for `analyze`
   EXPECT_EQ(snap.step, 600);
   EXPECT_NEAR(snap.box.hi[1], 0.027, 1e-15);
-  ASSERT_EQ(run("hhd --input " + (d / "snap.csv").string() + " --out " + (d / "hhd").string() +
-                    " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.02 --cells specimen",
-                log),
-            0)
-      << gh::read_file(log);
-  ASSERT_EQ(run("vortices --hhd " + (d / "hhd").string() + " --out " + (d / "vortices").string(), log), 0) << gh::read_file(log);
-  EXPECT_TRUE(fs::exists(d / "vortices" / "extrema.csv"));
+  hhd_and_vortices(d / "snap.csv", d, log);
 
   // A reference frame without one of the spheres is refused, naming it.
   std::string text = gh::read_file(kDump);
@@ -73,17 +88,11 @@ TEST(Convert, LammpsDumpToSnapshotAndThroughTheHhdAndVortices) {
 // Two YADE text exports of the same spheres (matched by line order): the increment is their
 // difference; one export alone is refused (no reference state).
 TEST(Convert, YadeTextExportsByLineOrder) {
-  const fs::path d = fs::temp_directory_path() / ("gh_convert_yade_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = fresh_dir("gh_convert_yade");
   gh::write_file_atomic(d / "a.txt", "#format x_y_z_r\n0.01 0.01 0.01 0.002\n0.02 0.01 0.01 0.003\n");
   gh::write_file_atomic(d / "b.txt", "#format x_y_z_r\n0.011 0.01 0.01 0.002\n0.02 0.0095 0.01 0.003\n");
   const fs::path log = d / "log";
-  ASSERT_EQ(run("convert " + (d / "b.txt").string() + " --format yade-text --reference " + (d / "a.txt").string() + " --out " +
-                    (d / "snap.csv").string(),
-                log),
-            0)
-      << gh::read_file(log);
+  convert_ok((d / "b.txt").string() + " --format yade-text --reference " + (d / "a.txt").string(), d / "snap.csv", log);
   const gh::CsvTable t = gh::read_csv(d / "snap.csv", {"id", "x", "dx", "dy"});
   ASSERT_EQ(t.rows.rows(), 2);
   EXPECT_NEAR(t.column("dx")(0), 0.001, 1e-15);
@@ -94,20 +103,14 @@ TEST(Convert, YadeTextExportsByLineOrder) {
 }
 
 TEST(Convert, CsvWithIdsByIdOrFromVelocities) {
-  const fs::path d = fs::temp_directory_path() / ("gh_convert_csv_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = fresh_dir("gh_convert_csv");
   // Two states of three grains, listed in different orders: matched by id.
   gh::write_file_atomic(d / "t0.csv", "# timestep 100\nid,x,y,z,r\n3,0.03,0.01,0.01,0.002\n1,0.01,0.01,0.01,0.002\n2,0.02,0.01,0.01,0.003\n");
   gh::write_file_atomic(d / "t1.csv",
                         "# timestep 150\nid,x,y,z,r,vx,vy,vz\n1,0.0105,0.01,0.01,0.002,0.25,0,0\n2,0.02,0.0098,0.01,0.003,0,-2,0\n"
                         "3,0.03,0.01,0.0101,0.002,0,0,4\n");
   const fs::path log = d / "log";
-  ASSERT_EQ(run("convert " + (d / "t1.csv").string() + " --format csv --reference " + (d / "t0.csv").string() + " --out " +
-                    (d / "by_id.csv").string(),
-                log),
-            0)
-      << gh::read_file(log);
+  convert_ok((d / "t1.csv").string() + " --format csv --reference " + (d / "t0.csv").string(), d / "by_id.csv", log);
   const gh::CsvTable a = gh::read_csv(d / "by_id.csv", {"id", "dx", "dy", "dz"});
   ASSERT_EQ(a.rows.rows(), 3);
   EXPECT_EQ(a.column("id")(0), 1.0);  // rows in id order
@@ -116,8 +119,7 @@ TEST(Convert, CsvWithIdsByIdOrFromVelocities) {
   EXPECT_NEAR(a.column("dz")(2), 0.0001, 1e-15);
   EXPECT_EQ(gh::analysis::read_snapshot(d / "by_id.csv").step, 150);
   // From the velocities alone: the increment is v·dt.
-  ASSERT_EQ(run("convert " + (d / "t1.csv").string() + " --format csv --velocity-dt 1e-4 --out " + (d / "by_v.csv").string(), log), 0)
-      << gh::read_file(log);
+  convert_ok((d / "t1.csv").string() + " --format csv --velocity-dt 1e-4", d / "by_v.csv", log);
   const gh::CsvTable v = gh::read_csv(d / "by_v.csv", {"id", "dx", "dy", "dz"});
   EXPECT_NEAR(v.column("dx")(0), 0.25 * 1e-4, 1e-18);
   EXPECT_NEAR(v.column("dy")(1), -2 * 1e-4, 1e-18);
@@ -150,25 +152,13 @@ TEST(Convert, YadeWrittenExportsThroughTheHhdAndVortices) {
   EXPECT_EQ(a.position(1, 0), 0.0254216);
   EXPECT_EQ(a.position(2, 0), 0.00372141);
   EXPECT_EQ(a.radius[0], 0.00155821);
-  const fs::path d = fs::temp_directory_path() / ("gh_convert_yade_real_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
+  const fs::path d = fresh_dir("gh_convert_yade_real");
   const fs::path log = d / "log";
-  ASSERT_EQ(run("convert " + (data / "settle_b.txt").string() + " --format yade-text --reference " + (data / "settle_a.txt").string() +
-                    " --out " + (d / "snap.csv").string(),
-                log),
-            0)
-      << gh::read_file(log);
+  convert_ok((data / "settle_b.txt").string() + " --format yade-text --reference " + (data / "settle_a.txt").string(), d / "snap.csv", log);
   const gh::CsvTable t = gh::read_csv(d / "snap.csv", {"id", "y", "dy"});
   ASSERT_EQ(t.rows.rows(), 200);
   for (Eigen::Index i = 0; i < 200; i += 23) EXPECT_EQ(t.column("dy")(i), b.position(1, i) - a.position(1, i));
   EXPECT_LT(t.column("dy").mean(), 0.0);  // settling under gravity along −y
-  ASSERT_EQ(run("hhd --input " + (d / "snap.csv").string() + " --out " + (d / "hhd").string() +
-                    " --virtual-distance 0.005 --virtual-spacing 0.001 --virtual-radius 0.02 --cells specimen",
-                log),
-            0)
-      << gh::read_file(log);
-  ASSERT_EQ(run("vortices --hhd " + (d / "hhd").string() + " --out " + (d / "vortices").string(), log), 0) << gh::read_file(log);
-  EXPECT_TRUE(fs::exists(d / "vortices" / "extrema.csv"));
+  hhd_and_vortices(d / "snap.csv", d, log);
   fs::remove_all(d);
 }
