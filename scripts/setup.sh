@@ -21,6 +21,7 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev       # micro-benchmarks
   python3 python3-numpy python3-matplotlib  # figures (grainhodge report)
+  paraview python3-paraview  # pvpython: tests/cli/test_paraview.cpp opens our files with ParaView's readers
 )
 compare=0
 for a in "$@"; do

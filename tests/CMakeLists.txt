@@ -10,7 +10,8 @@ set(gh_slow_tests
     "cli_test_quickstart=*"
     "cli_test_readme=*"
     "reliability_test_reader_robustness=ReaderRobustness.RandomCorruptionsOfValidFiles"
-    "analysis_test_report_cli=ReportCli.DrawsEveryFigureOfASyntheticRun")
+    "analysis_test_report_cli=ReportCli.DrawsEveryFigureOfASyntheticRun"
+    "cli_test_paraview=*")
 
 set(gh_test_properties "")
 # Timeouts scale for slower builds (sanitizers: scripts/sanitize.sh sets 20).
