@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
+#include "io/hhd_tables.hpp"
 #include "io/xdmf.hpp"
 
 #ifdef _OPENMP
@@ -91,10 +92,7 @@ void write_csv_parallel(const std::filesystem::path& path, const std::vector<std
 
 void write_nodes_csv(const std::filesystem::path& path, const Result& r) {
   const auto& m = r.mesh;
-  const bool three = m.dim == 3;
-  const auto columns = three ? std::vector<std::string>{"x", "y", "z", "u", "vx", "vy", "vz", "virtual"}
-                             : std::vector<std::string>{"x", "y", "u", "v", "virtual"};
-  write_csv_parallel(path, columns, m.node_count(), [&](Eigen::Index i, double* row) {
+  write_csv_parallel(path, io::node_columns(m.dim), m.node_count(), [&](Eigen::Index i, double* row) {
     int c = 0;
     for (int a = 0; a < m.dim; ++a) row[c++] = m.points(a, i);
     row[c++] = r.hhd.u(i);
@@ -106,19 +104,8 @@ void write_nodes_csv(const std::filesystem::path& path, const Result& r) {
 void write_cells_csv(const std::filesystem::path& path, const Result& r, CellSelection all_cells) {
   const auto& m = r.mesh;
   const auto& h = r.hhd;
-  std::vector<std::string> cols;
-  const char* axes = "xyz";
-  for (int k = 0; k <= m.dim; ++k) cols.push_back(std::string(1, 'n').append(std::to_string(k)));
-  cols.push_back(m.dim == 3 ? "volume" : "area");
-  for (const char* part : {"xi", "gradu", "curlv", "h"})
-    for (int a = 0; a < m.dim; ++a) {
-      std::string name = part;
-      name += '_';
-      name += axes[a];
-      cols.push_back(std::move(name));
-    }
   const auto cells = written_cells(r, all_cells);
-  write_csv_parallel(path, cols, static_cast<Eigen::Index>(cells.size()), [&](Eigen::Index i, double* row) {
+  write_csv_parallel(path, io::cell_columns(m.dim), static_cast<Eigen::Index>(cells.size()), [&](Eigen::Index i, double* row) {
     const Eigen::Index t = cells[static_cast<std::size_t>(i)];
     std::size_t c = 0;
     for (int k = 0; k <= m.dim; ++k) row[c++] = m.cells(k, t);
@@ -137,9 +124,7 @@ void write_null_csv(const std::filesystem::path& path, const Result& r, CellSele
   std::vector<Eigen::Index> nodes;
   for (Eigen::Index i = 0; i < m.node_count(); ++i)
     if (used[static_cast<std::size_t>(i)]) nodes.push_back(i);
-  std::vector<std::string> cols = {"node"};
-  for (Eigen::Index k = 0; k < s.rows(); ++k) cols.push_back(std::string(1, 's').append(std::to_string(k)));
-  write_csv_parallel(path, cols, static_cast<Eigen::Index>(nodes.size()), [&](Eigen::Index i, double* row) {
+  write_csv_parallel(path, io::null_columns(static_cast<long>(s.rows())), static_cast<Eigen::Index>(nodes.size()), [&](Eigen::Index i, double* row) {
     const Eigen::Index node = nodes[static_cast<std::size_t>(i)];
     row[0] = static_cast<double>(node);
     for (Eigen::Index k = 0; k < s.rows(); ++k) row[k + 1] = s(k, node);
@@ -167,9 +152,9 @@ void write_paraview(const std::filesystem::path& xdmf, const Result& r, CellSele
       .cell_field("grad_u", cell_vectors(h.grad_u, cells))
       .cell_field("curl_v", cell_vectors(h.curl_v, cells))
       .cell_field("h", cell_vectors(h.harmonic, cells))
-      .cell_field(m.dim == 3 ? "volume" : "area", volume)
+      .cell_field(io::cell_measure_name(m.dim), volume)
       .cell_field("true_cell", true_cell);
-  xdmf::write(xdmf, g, "mesh");
+  xdmf::write(xdmf, g, io::kMeshGrid);
 }
 
 Json summary_json(const Result& r) {

@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
+#include "io/hhd_tables.hpp"
 #include "io/xdmf.hpp"
 #include "core/error.hpp"
 
@@ -62,10 +63,9 @@ PotentialField read_hhd_potential(const std::filesystem::path& hhd_dir) {
 }
 
 Eigen::MatrixXd parse_null_potential(std::string_view text, const std::string& source, Eigen::Index node_count) {
-  const CsvTable t = parse_csv(text, source, {"node", "s0"});
-  Eigen::Index surrogates = 0;
-  while (t.find(std::string(1, 's').append(std::to_string(surrogates))) >= 0) ++surrogates;
-  if (static_cast<std::size_t>(surrogates) + 1 != t.columns.size())
+  const CsvTable t = parse_csv(text, source, io::null_columns(1));
+  const auto surrogates = static_cast<Eigen::Index>(t.columns.size()) - 1;
+  if (t.columns != io::null_columns(static_cast<long>(surrogates)))
     throw InputError(source + ": columns must be node,s0,s1,... (consecutive surrogates)");
   const Eigen::VectorXi node = index_column(t, "node", node_count);
   Eigen::MatrixXd out = Eigen::MatrixXd::Constant(surrogates, node_count, std::numeric_limits<double>::quiet_NaN());
@@ -81,7 +81,7 @@ PotentialField parse_hhd_potential(std::string_view nodes_text, const std::strin
                                    std::string_view cells_text, const std::string& cells_source) {
   PotentialField f = parse_hhd_nodes(nodes_text, nodes_source);
   const Eigen::Index n = f.points.cols();
-  const CsvTable cells = parse_csv(cells_text, cells_source, {"n0", "n1", "n2"});
+  const CsvTable cells = parse_csv(cells_text, cells_source, {"n0", "n1", "n2"});  // io::cell_columns: n0..n<d> first
   if (f.dim == 3 && cells.find("n3") < 0)
     throw InputError(cells_source + ": missing column 'n3' (nodes.csv is 3D, cells must be tetrahedra)");
   if (f.dim == 2 && cells.find("n3") >= 0)
@@ -89,7 +89,7 @@ PotentialField parse_hhd_potential(std::string_view nodes_text, const std::strin
   if (cells.rows.rows() == 0) throw InputError(cells_source + ": no cells");
   f.cells.resize(f.dim + 1, cells.rows.rows());
   for (int k = 0; k <= f.dim; ++k) f.cells.row(k) = index_column(cells, fmt::format("n{}", k), n).transpose();
-  const char* measure = f.dim == 3 ? "volume" : "area";
+  const char* measure = io::cell_measure_name(f.dim);
   if (cells.find("curlv_x") >= 0 && cells.find("curlv_y") >= 0 && cells.find(measure) >= 0) {
     f.cell_curl.resize(2, cells.rows.rows());
     f.cell_curl.row(0) = cells.column("curlv_x").transpose();
@@ -101,11 +101,11 @@ PotentialField parse_hhd_potential(std::string_view nodes_text, const std::strin
 
 void read_mesh_cells(PotentialField& f, const std::filesystem::path& h5) {
   const Eigen::Index n = f.points.cols();
-  const auto points = xdmf::read_h5_dataset(h5, "/mesh/points");
+  const auto points = xdmf::read_h5_dataset(h5, io::mesh_dataset("points"));
   if (points.dims.size() != 2 || static_cast<Eigen::Index>(points.dims[0]) != n)
     throw InputError(h5.string() + ":/mesh/points: " + std::to_string(points.dims.empty() ? 0 : points.dims[0]) +
                      " points, nodes.csv has " + std::to_string(n) + " (files of different runs?)");
-  const auto conn = xdmf::read_h5_dataset(h5, "/mesh/cells");
+  const auto conn = xdmf::read_h5_dataset(h5, io::mesh_dataset("cells"));
   const auto per_cell = static_cast<std::size_t>(f.dim + 1);
   if (conn.dims.size() != 2 || conn.dims[1] != per_cell || conn.dims[0] == 0)
     throw InputError(h5.string() + ":/mesh/cells: expected cells of " + std::to_string(per_cell) + " nodes");
@@ -119,8 +119,8 @@ void read_mesh_cells(PotentialField& f, const std::filesystem::path& h5) {
                          ", outside 0.." + std::to_string(n - 1));
       f.cells(k, c) = static_cast<int>(v);
     }
-  const auto curl = xdmf::read_h5_dataset(h5, "/mesh/curl_v");
-  const auto measure = xdmf::read_h5_dataset(h5, f.dim == 3 ? "/mesh/volume" : "/mesh/area");
+  const auto curl = xdmf::read_h5_dataset(h5, io::mesh_dataset("curl_v"));
+  const auto measure = xdmf::read_h5_dataset(h5, io::mesh_dataset(io::cell_measure_name(f.dim)));
   const std::size_t comps = curl.dims.size() == 2 ? curl.dims[1] : 1;
   if (curl.dims.empty() || static_cast<Eigen::Index>(curl.dims[0]) != cells || comps < 2 ||
       measure.values.size() != static_cast<std::size_t>(cells))
@@ -137,21 +137,20 @@ void read_mesh_cells(PotentialField& f, const std::filesystem::path& h5) {
 PotentialField parse_hhd_nodes(std::string_view nodes_text, const std::string& nodes_source) {
   const CsvTable nodes = parse_csv(nodes_text, nodes_source);
   PotentialField f;
-  if (nodes.find("vz") >= 0) {
+  if (nodes.find(io::node_potential_column(3)) >= 0) {
     f.dim = 3;
-  } else if (nodes.find("v") >= 0) {
+  } else if (nodes.find(io::node_potential_column(2)) >= 0) {
     f.dim = 2;
   } else {
     throw InputError(nodes_source + ": neither a 'vz' column (3D HHD) nor a 'v' column (2D HHD)");
   }
-  const std::vector<std::string> coords =
-      f.dim == 3 ? std::vector<std::string>{"x", "y", "z"} : std::vector<std::string>{"x", "y"};
+  const std::vector<std::string> columns = io::node_columns(f.dim);  // the coordinates first, `virtual` last
   const Eigen::Index n = nodes.rows.rows();
   if (n == 0) throw InputError(nodes_source + ": no nodes");
   f.points.resize(f.dim, n);
-  for (int a = 0; a < f.dim; ++a) f.points.row(a) = nodes.column(coords[static_cast<std::size_t>(a)]).transpose();
-  f.potential = nodes.column(f.dim == 3 ? "vz" : "v");
-  const Eigen::VectorXd flags = nodes.column("virtual");
+  for (int a = 0; a < f.dim; ++a) f.points.row(a) = nodes.column(columns[static_cast<std::size_t>(a)]).transpose();
+  f.potential = nodes.column(io::node_potential_column(f.dim));
+  const Eigen::VectorXd flags = nodes.column(columns.back());
   f.is_virtual.resize(n);
   for (Eigen::Index r = 0; r < n; ++r) {
     if (flags(r) != 0 && flags(r) != 1) fail_at(nodes, r, "column 'virtual' must be 0 or 1");
