@@ -14,8 +14,8 @@
 //   }
 //   schema::Reader r(cfg); fields(r, params);                 // read
 //   schema::Settings s; fields(s, std::as_const(params));     // record
-#include <charconv>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <initializer_list>
 #include <optional>
@@ -42,13 +42,6 @@ struct Key {
   OnResume resume = OnResume::fixed;
   const char* shown_default = nullptr;  // for the reference when the struct's value is not the story
 };
-
-// The shortest text that reads back as the same double: exact, and readable in a message.
-inline std::string exact(double v) {
-  char buf[32];
-  const auto end = std::to_chars(buf, buf + sizeof buf, v).ptr;
-  return std::string(buf, end);
-}
 
 template <class E>
 using Choices = std::initializer_list<std::pair<const char*, E>>;
@@ -172,13 +165,13 @@ class Settings {
     body();
     prefix_ = outer;
   }
-  void number(const Key& k, const double& x) { add(k, exact(x)); }
-  void required(const Key& k, const double& x) { add(k, exact(x)); }
-  void number_or(const Key& k, const double& x, double) { add(k, exact(x)); }
-  void angle(const Key& k, const double& radians) { add(k, exact(radians * kDegreesPerRadian)); }
-  void optional(const Key& k, const std::optional<double>& x) { add(k, x ? exact(*x) : "(absent)"); }
+  void number(const Key& k, const double& x) { add(k, format_number(x)); }
+  void required(const Key& k, const double& x) { add(k, format_number(x)); }
+  void number_or(const Key& k, const double& x, double) { add(k, format_number(x)); }
+  void angle(const Key& k, const double& radians) { add(k, format_number(radians * kDegreesPerRadian)); }
+  void optional(const Key& k, const std::optional<double>& x) { add(k, x ? format_number(*x) : "(absent)"); }
   template <class I>
-  void integer(const Key& k, const I& x) { add(k, exact(static_cast<double>(x))); }
+  void integer(const Key& k, const I& x) { add(k, format_number(static_cast<double>(x))); }
   void flag(const Key& k, const bool& x) { add(k, x ? "true" : "false"); }
   template <class E>
   void choice(const Key& k, const E& x, Choices<E> choices) { add(k, name_of(x, choices)); }
@@ -197,7 +190,7 @@ class Settings {
   template <class T>
   static std::string list(const std::vector<T>& v) {
     std::string s = "[";
-    for (std::size_t k = 0; k < v.size(); ++k) s.append(k ? ", " : "").append(exact(static_cast<double>(v[k])));
+    for (std::size_t k = 0; k < v.size(); ++k) s.append(k ? ", " : "").append(format_number(static_cast<double>(v[k])));
     return s.append("]");
   }
   void add(const Key& k, std::string value) {

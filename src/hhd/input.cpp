@@ -39,9 +39,8 @@ Input parse_input(std::string_view text, const std::string& source, int dim, boo
   }
   if (increment_steps) {
     // The actual steps of the window (`# increments` line; 0 if not given).
-    const auto steps_of = [&](long k) { return io::increment_steps(t, k); };
-    *increment_steps = steps_of(increment.steps);
-    if (increment.until > 0 && *increment_steps > 0) *increment_steps -= steps_of(increment.until);
+    *increment_steps = io::increment_steps(t, increment.steps);
+    if (increment.until > 0 && *increment_steps > 0) *increment_steps -= io::increment_steps(t, increment.until);
   }
   if (need_radii && t.find("r") < 0) throw InputError(source + ": --mesh regular needs a column 'r' (radius)");
   if (t.find("r") >= 0) {  // read when present: --field local takes its default σ = 5·d50 from the radii

@@ -533,7 +533,7 @@ io::ContactTable contact_table(const dem::Engine& engine) {
     t.b.push_back(-1);
     t.force.col(k) = f;
     t.normal.col(k) = f.normalized();
-    t.point.col(k) = s.position.col(i) - s.radius[i] * f.normalized();  // where a load through the centre enters the grain
+    t.point.col(k) = s.position.col(i) - s.radius[i] * t.normal.col(k);  // where a load through the centre enters the grain
     ++k;
   }
   return t;

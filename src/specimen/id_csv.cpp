@@ -8,6 +8,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "io/snapshot_format.hpp"
+#include "specimen/packing.hpp"
 
 namespace gh::specimen {
 
@@ -52,8 +53,7 @@ DumpFrame parse_id_csv(std::string_view text, const std::string& source) {
     f.box = *box;
     f.boundary = "the file's box";
   } else {
-    f.box.lo = (f.position - f.radius.transpose().replicate(3, 1)).rowwise().minCoeff();
-    f.box.hi = (f.position + f.radius.transpose().replicate(3, 1)).rowwise().maxCoeff();
+    f.box = bounding_box(f.position, f.radius);
     f.boundary = "bounding box of the spheres";
   }
   for (std::size_t k = 0; k < t.comments.size(); ++k) {

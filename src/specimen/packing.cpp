@@ -11,13 +11,14 @@
 
 namespace gh::specimen {
 
-Box Packing::walls() const {
-  if (box) return *box;
+Box bounding_box(const Vec3Array& centres, const Eigen::VectorXd& radii) {
   Box b;
   b.lo = (centres - radii.transpose().replicate(3, 1)).rowwise().minCoeff();
   b.hi = (centres + radii.transpose().replicate(3, 1)).rowwise().maxCoeff();
   return b;
 }
+
+Box Packing::walls() const { return box ? *box : bounding_box(centres, radii); }
 
 double Packing::solid_volume() const { return 4.0 / 3.0 * M_PI * radii.array().cube().sum(); }
 

@@ -25,6 +25,9 @@ struct Packing {
 
 // Reads a packing CSV. Throws InputError naming file and line for missing columns, non-numeric or
 // non-finite fields, non-positive radii, duplicate centres, an invalid box line, or no spheres.
+// The smallest box holding every sphere (centres ± radii): the walls of a file that gives none.
+Box bounding_box(const Vec3Array& centres, const Eigen::VectorXd& radii);
+
 Packing read_packing(const std::filesystem::path& path);
 Packing parse_packing(const std::string& text, const std::string& source);
 

@@ -1,12 +1,12 @@
 #include "specimen/yade_text.hpp"
 
-#include <limits>
 #include <unordered_set>
 #include <vector>
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "specimen/packing.hpp"
 
 namespace gh::specimen {
 
@@ -66,15 +66,12 @@ DumpFrame parse_yade_text(std::string_view text, const std::string& source) {
   f.id = std::move(ids);
   f.position.resize(3, n);
   f.radius.resize(n);
-  f.box.lo = Vec3::Constant(std::numeric_limits<double>::infinity());
-  f.box.hi = Vec3::Constant(-std::numeric_limits<double>::infinity());
   for (Eigen::Index i = 0; i < n; ++i) {
     const double* v = &values[static_cast<std::size_t>(4 * i)];
     f.position.col(i) = Vec3(v[0], v[1], v[2]);
     f.radius[i] = v[3];
-    f.box.lo = f.box.lo.cwiseMin(f.position.col(i) - Vec3::Constant(v[3]));
-    f.box.hi = f.box.hi.cwiseMax(f.position.col(i) + Vec3::Constant(v[3]));
   }
+  f.box = bounding_box(f.position, f.radius);
   f.boundary = "bounding box of the spheres";
   return f;
 }
