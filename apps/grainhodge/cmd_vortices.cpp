@@ -12,6 +12,7 @@
 #include "core/output_dir.hpp"
 #include "core/error.hpp"
 #include "core/atomic_file.hpp"
+#include "io/vortex_tables.hpp"
 #include "vortices/coherence.hpp"
 #include "vortices/pipeline.hpp"
 
@@ -81,13 +82,13 @@ void run_vortices(const VorticesArgs& args, const gh::cli::Global& global) {
   options.face_inset = args.face_inset;
   options.line_sections = args.line_sections;
   options.link_distance = args.link_distance;
-  const gh::vortices::PotentialField field = gh::vortices::read_hhd_potential(args.hhd_dir);
+  const gh::vortices::PotentialField field = gh::io::read_hhd_potential(args.hhd_dir);
   gh::OutputDir out_dir = gh::OutputDir::claim(args.out_dir, gh::OutputDir::Existing::reuse);
   const gh::vortices::VortexAnalysis analysis = gh::vortices::analyse_vortices(field, options);
   gh::Json extra = {{"hhd_dir", args.hhd_dir}};
   if (!args.compare.empty()) {
     const std::filesystem::path other = std::filesystem::path(args.compare) / "extrema.csv";
-    const auto records = gh::vortices::parse_extrema_csv(gh::read_file(other), other.string());
+    const auto records = gh::io::parse_extrema_csv(gh::read_file(other), other.string());
     const double radius = args.match_radius > 0 ? args.match_radius : 2 * analysis.spacing;
     const auto c = gh::vortices::coherence(analysis.maps, analysis.sections, records, radius, args.shuffles, 1);
     extra["coherence"] = {{"other", args.compare}, {"radius_m", radius}, {"vortices", c.vortices}, {"matched", c.matched},

@@ -3,8 +3,8 @@
 gh_module(analysis
   SOURCES sphere_box.cpp snapshot.cpp cell_maps.cpp shear_zone.cpp precursor.cpp micromechanics.cpp
           run_analysis.cpp report_script.cpp
-  # gh_vortices: the reader of the vortex stage's extrema.csv; gh_dem: the micromechanics' formulas
-  DEPS gh_core gh_io gh_dem gh_vortices)
+  # gh_dem: the micromechanics' formulas (the vortex stage's extrema.csv is read through gh_io)
+  DEPS gh_core gh_io gh_dem)
 # Where `grainhodge report` finds scripts/report.py when it is not next to the executable.
 set_source_files_properties(report_script.cpp PROPERTIES
   COMPILE_DEFINITIONS GH_REPORT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/scripts/report.py")

@@ -12,7 +12,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
-#include "vortices/io.hpp"
+#include "io/vortex_tables.hpp"
 
 namespace gh::analysis {
 
@@ -69,8 +69,8 @@ std::optional<std::vector<Vector2d>> read_vortex_centres(const fs::path& run_dir
   std::error_code ec;
   if (!fs::exists(path, ec)) return std::nullopt;
   std::vector<Vector2d> points;
-  for (const auto& [section_z, e] : vortices::parse_extrema_csv(read_file(path), path.string()))
-    if ((e.kind == vortices::Handedness::right && o.right_vortices) || (e.kind == vortices::Handedness::left && o.left_vortices))
+  for (const io::ExtremumRow& e : io::parse_extrema_csv(read_file(path), path.string()))
+    if ((e.kind == io::Handedness::right && o.right_vortices) || (e.kind == io::Handedness::left && o.left_vortices))
       points.emplace_back(e.x, e.y);
   return points;
 }

@@ -22,46 +22,77 @@ namespace {
 
 using I64 = std::int64_t;
 
-void put_material(ArchiveWriter& w, const Material& m) {
-  w.put(m.young);
-  w.put(m.stiffness_ratio);
-  w.put(m.friction_angle);
-  w.put(m.rolling_stiffness);
-  w.put(m.rolling_limit);
-  w.put(m.density);
-  w.put(m.twisting);
+// Each struct's stored members are listed once, in file order, for saving and loading alike: the
+// list is called with Save (writes each member) or Load (reads it back into the member), so the two
+// directions cannot drift apart. Members that need a check or a width conversion on the way in are
+// handled next to the list.
+struct Save {
+  ArchiveWriter& w;
+  template <class T>
+  void operator()(const T& x) { w.put(x); }
+};
+struct Load {
+  ArchiveReader& r;
+  template <class T>
+  void operator()(T& x) { r.get(x); }
+};
+
+// io(x) for each member, in this order.
+template <class IO, class... T>
+void each(IO& io, T&... x) {
+  (io(x), ...);
 }
-Material get_material(ArchiveReader& r) {
-  Material m;
-  r.get(m.young);
-  r.get(m.stiffness_ratio);
-  r.get(m.friction_angle);
-  r.get(m.rolling_stiffness);
-  r.get(m.rolling_limit);
-  r.get(m.density);
-  r.get(m.twisting);
-  return m;
+
+template <class IO, class M>
+void material_members(IO& io, M& m) {
+  each(io, m.young, m.stiffness_ratio, m.friction_angle, m.rolling_stiffness, m.rolling_limit, m.density, m.twisting);
+}
+
+template <class IO, class P>
+void param_members(IO& io, P& p) {  // the thread counts follow, as 64-bit integers
+  each(io, p.dt, p.damping, p.gravity, p.skin, p.track_energy);
+}
+
+// After axis, side, position, velocity and control (checked on load).
+template <class IO, class W>
+void wall_members(IO& io, W& wall) {
+  each(io, wall.material.young, wall.material.stiffness_ratio, wall.material.friction_angle, wall.target_force,
+       wall.servo_gain, wall.max_speed, wall.force, wall.moment, wall.normal_force, wall.stiffness, wall.work);
+}
+
+template <class IO, class S>
+void sphere_members(IO& io, S& s) {
+  each(io, s.id, s.radius, s.mass, s.inertia, s.position, s.velocity, s.angular_velocity, s.orientation, s.rotation,
+       s.reference_position, s.force, s.torque, s.external_force, s.external_torque, s.driven);
+}
+
+template <class IO, class E>
+void energy_members(IO& io, E& e) {
+  each(io, e.kinetic_translational, e.kinetic_rotational, e.elastic_normal, e.elastic_shear, e.elastic_rolling,
+       e.friction_dissipation, e.rolling_dissipation, e.damping_dissipation, e.opening_loss, e.boundary_work,
+       e.gravity_work, e.initial);
+}
+
+template <class IO, class C>
+void pair_contact_members(IO& io, C& c) {
+  each(io, c.pair, c.shear_force, c.moment, c.normal, c.touching);
+}
+
+template <class IO, class C>
+void wall_contact_members(IO& io, C& c) {
+  each(io, c.pair, c.shear_force, c.touching);
 }
 
 void put_wall(ArchiveWriter& w, const Wall& wall) {
+  Save save{w};
   w.put(I64{wall.axis});
   w.put(I64{wall.side});
-  w.put(wall.position);
-  w.put(wall.velocity);
+  each(save, wall.position, wall.velocity);
   w.put(static_cast<I64>(wall.control));
-  w.put(wall.material.young);
-  w.put(wall.material.stiffness_ratio);
-  w.put(wall.material.friction_angle);
-  w.put(wall.target_force);
-  w.put(wall.servo_gain);
-  w.put(wall.max_speed);
-  w.put(wall.force);
-  w.put(wall.moment);
-  w.put(wall.normal_force);
-  w.put(wall.stiffness);
-  w.put(wall.work);
+  wall_members(save, wall);
 }
 Wall get_wall(ArchiveReader& r) {
+  Load load{r};
   const std::size_t at = r.offset();
   Wall wall;
   const I64 axis = r.get_int64(), side = r.get_int64();
@@ -69,39 +100,13 @@ Wall get_wall(ArchiveReader& r) {
     r.fail(at, "wall of axis " + std::to_string(axis) + " and side " + std::to_string(side));
   wall.axis = static_cast<int>(axis);
   wall.side = static_cast<int>(side);
-  r.get(wall.position);
-  r.get(wall.velocity);
+  each(load, wall.position, wall.velocity);
   const I64 control = r.get_int64();
   if (control != static_cast<I64>(Wall::Control::Velocity) && control != static_cast<I64>(Wall::Control::Force))
     r.fail(at, "wall control " + std::to_string(control));
   wall.control = static_cast<Wall::Control>(control);
-  r.get(wall.material.young);
-  r.get(wall.material.stiffness_ratio);
-  r.get(wall.material.friction_angle);
-  r.get(wall.target_force);
-  r.get(wall.servo_gain);
-  r.get(wall.max_speed);
-  r.get(wall.force);
-  r.get(wall.moment);
-  r.get(wall.normal_force);
-  r.get(wall.stiffness);
-  r.get(wall.work);
+  wall_members(load, wall);
   return wall;
-}
-
-void put_energy(ArchiveWriter& w, const Energy& e) {
-  for (double v : {e.kinetic_translational, e.kinetic_rotational, e.elastic_normal, e.elastic_shear, e.elastic_rolling,
-                   e.friction_dissipation, e.rolling_dissipation, e.damping_dissipation, e.opening_loss, e.boundary_work,
-                   e.gravity_work, e.initial})
-    w.put(v);
-}
-Energy get_energy(ArchiveReader& r) {
-  Energy e;
-  for (double* v : {&e.kinetic_translational, &e.kinetic_rotational, &e.elastic_normal, &e.elastic_shear, &e.elastic_rolling,
-                    &e.friction_dissipation, &e.rolling_dissipation, &e.damping_dissipation, &e.opening_loss,
-                    &e.boundary_work, &e.gravity_work, &e.initial})
-    r.get(*v);
-  return e;
 }
 
 // Size checks after a section is read: `at` is the section's start, for the message.
@@ -113,71 +118,52 @@ void expect_size(ArchiveReader& r, std::size_t at, const char* what, Eigen::Inde
 }  // namespace
 
 struct CheckpointAccess {
+  // The engine's own counters and its neighbour lists' build state (private members).
+  template <class IO, class En>
+  static void counter_members(IO& io, En& e) {
+    each(io, e.time_, e.steps_, e.rebuilds_, e.refreshes_);
+  }
+  template <class IO, class En>
+  static void neighbour_build_members(IO& io, En& e) {
+    each(io, e.built_at_, e.wall_built_at_, e.max_move2_, e.grown_since_build_);
+  }
+
   static void save(const Engine& e, ArchiveWriter& w) {
+    Save save{w};
     w.put_tag("dem-engine");
     w.put(kEngineStateVersion);
 
     w.put_tag("dem-params");
-    w.put(e.p_.dt);
-    w.put(e.p_.damping);
-    w.put(e.p_.gravity);
-    w.put(e.p_.skin);
-    w.put(e.p_.track_energy);
+    param_members(save, e.p_);
     w.put(I64{e.p_.threads});
     w.put(I64{e.threads_});  // the resolved count: what bitwise identity depends on
-    put_material(w, e.mat_);
+    material_members(save, e.mat_);
 
-    const Spheres& s = e.s_;
     w.put_tag("dem-spheres");
-    w.put(s.id);
-    w.put(s.radius);
-    w.put(s.mass);
-    w.put(s.inertia);
-    w.put(s.position);
-    w.put(s.velocity);
-    w.put(s.angular_velocity);
-    w.put(s.orientation);
-    w.put(s.rotation);
-    w.put(s.reference_position);
-    w.put(s.force);
-    w.put(s.torque);
-    w.put(s.external_force);
-    w.put(s.external_torque);
-    w.put(s.driven);
+    sphere_members(save, e.s_);
 
     w.put_tag("dem-walls");
     w.put(static_cast<std::uint64_t>(e.walls_.size()));
     for (const Wall& wall : e.walls_) put_wall(w, wall);
 
     w.put_tag("dem-counters");
-    w.put(e.time_);
-    w.put(I64{e.steps_});
-    w.put(I64{e.rebuilds_});
-    w.put(I64{e.refreshes_});
-    put_energy(w, e.energy_);
+    counter_members(save, e);
+    energy_members(save, e.energy_);
 
     w.put_tag("dem-pair-contacts");
-    w.put(e.pairs_.pair);
-    w.put(e.pairs_.shear_force);
-    w.put(e.pairs_.moment);
-    w.put(e.pairs_.normal);
-    w.put(e.pairs_.touching);
+    pair_contact_members(save, e.pairs_);
 
     w.put_tag("dem-wall-contacts");
-    w.put(e.wall_pairs_.pair);
-    w.put(e.wall_pairs_.shear_force);
-    w.put(e.wall_pairs_.touching);
+    wall_contact_members(save, e.wall_pairs_);
 
     w.put_tag("dem-neighbour-build");
-    w.put(e.built_at_);
-    w.put(e.wall_built_at_);
-    w.put(e.max_move2_);
-    w.put(I64{e.grown_since_build_});
+    neighbour_build_members(save, e);
     w.put_tag("dem-engine-end");
   }
 
   static Engine load(ArchiveReader& r, int threads) {
     Engine e;
+    Load load{r};
     std::size_t at = r.offset();
     r.expect_tag("dem-engine");
     const I64 version = r.get_int64();
@@ -187,11 +173,7 @@ struct CheckpointAccess {
 
     at = r.offset();
     r.expect_tag("dem-params");
-    r.get(e.p_.dt);
-    r.get(e.p_.damping);
-    r.get(e.p_.gravity);
-    r.get(e.p_.skin);
-    r.get(e.p_.track_energy);
+    param_members(load, e.p_);
     const I64 requested = r.get_int64(), resolved = r.get_int64();
     // A thread count beyond any machine's is corruption, not a choice.
     if (requested < 0 || requested > 65536 || resolved < 1 || resolved > 65536)
@@ -201,26 +183,12 @@ struct CheckpointAccess {
     if (threads > 0) e.p_.threads = e.threads_ = threads;
     if (!(e.p_.dt > 0) || !(e.p_.skin > 0) || !(e.p_.damping >= 0 && e.p_.damping < 1))
       r.fail(at, "time step, skin or damping out of range");
-    e.mat_ = get_material(r);
+    material_members(load, e.mat_);
 
     at = r.offset();
     Spheres& s = e.s_;
     r.expect_tag("dem-spheres");
-    r.get(s.id);
-    r.get(s.radius);
-    r.get(s.mass);
-    r.get(s.inertia);
-    r.get(s.position);
-    r.get(s.velocity);
-    r.get(s.angular_velocity);
-    r.get(s.orientation);
-    r.get(s.rotation);
-    r.get(s.reference_position);
-    r.get(s.force);
-    r.get(s.torque);
-    r.get(s.external_force);
-    r.get(s.external_torque);
-    r.get(s.driven);
+    sphere_members(load, s);
     const Eigen::Index n = s.radius.size();
     if (n == 0) r.fail(at, "no spheres");
     expect_size(r, at, "id", static_cast<Eigen::Index>(s.id.size()), n);
@@ -238,20 +206,13 @@ struct CheckpointAccess {
     for (std::uint64_t k = 0; k < nw; ++k) e.walls_.push_back(get_wall(r));
 
     r.expect_tag("dem-counters");
-    r.get(e.time_);
-    r.get(e.steps_);
-    r.get(e.rebuilds_);
-    r.get(e.refreshes_);
-    e.energy_ = get_energy(r);
+    counter_members(load, e);
+    energy_members(load, e.energy_);
 
     at = r.offset();
     r.expect_tag("dem-pair-contacts");
     PairContacts& pc = e.pairs_;
-    r.get(pc.pair);
-    r.get(pc.shear_force);
-    r.get(pc.moment);
-    r.get(pc.normal);
-    r.get(pc.touching);
+    pair_contact_members(load, pc);
     const auto np = static_cast<Eigen::Index>(pc.pair.size());
     expect_size(r, at, "shear_force", pc.shear_force.cols(), np);
     expect_size(r, at, "moment", pc.moment.cols(), np);
@@ -266,9 +227,7 @@ struct CheckpointAccess {
     at = r.offset();
     r.expect_tag("dem-wall-contacts");
     WallContacts& wc = e.wall_pairs_;
-    r.get(wc.pair);
-    r.get(wc.shear_force);
-    r.get(wc.touching);
+    wall_contact_members(load, wc);
     const auto nwp = static_cast<Eigen::Index>(wc.pair.size());
     expect_size(r, at, "shear_force", wc.shear_force.cols(), nwp);
     expect_size(r, at, "touching", static_cast<Eigen::Index>(wc.touching.size()), nwp);
@@ -279,10 +238,7 @@ struct CheckpointAccess {
 
     at = r.offset();
     r.expect_tag("dem-neighbour-build");
-    r.get(e.built_at_);
-    r.get(e.wall_built_at_);
-    r.get(e.max_move2_);
-    r.get(e.grown_since_build_);
+    neighbour_build_members(load, e);
     expect_size(r, at, "built_at", e.built_at_.cols(), n);
     expect_size(r, at, "wall_built_at", static_cast<Eigen::Index>(e.wall_built_at_.size()), static_cast<Eigen::Index>(nw));
     r.expect_tag("dem-engine-end");

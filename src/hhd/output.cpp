@@ -1,18 +1,11 @@
 #include "hhd/output.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.hpp"
-#include "core/csv.hpp"
 #include "io/hhd_tables.hpp"
 #include "io/xdmf.hpp"
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace gh::hhd {
 
@@ -37,98 +30,26 @@ Eigen::MatrixXd cell_vectors(const Eigen::MatrixXd& f, const std::vector<Eigen::
   return out;
 }
 
-// Same text as gh::CsvWriter (header line, shortest round-trip decimals), formatted in parallel
-// chunks and written in order straight to the file, a round of chunks at a time: at 10⁵–10⁷ rows
-// the number formatting and the memory for the text dominated the command's output time (the whole
-// text in one string, plus a copy to join the chunks, was ≈2× the file size of fresh pages).
-template <class Fill>
-void write_csv_parallel(const std::filesystem::path& path, const std::vector<std::string>& columns, Eigen::Index rows,
-                        Fill fill) {
-  std::string header;
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    if (c) header += ',';
-    header += columns[c];
-  }
-  header += '\n';
-  AtomicFileWriter file(path);
-  file.append(header);
-  const std::size_t ncols = columns.size();
-  // A shortest round-trip double is at most 24 characters ("-2.2250738585072014e-308"), plus a
-  // separator; each chunk's buffer is sized for its worst case and cut to what was written.
-  const std::size_t max_row = ncols * 25 + 1;
-  const Eigen::Index chunk = 4096;
-  int threads = 1;
-#ifdef _OPENMP
-  threads = omp_get_max_threads();
-#endif
-  const Eigen::Index per_round = 4 * threads;
-  const Eigen::Index chunks = (rows + chunk - 1) / chunk;
-  std::vector<std::string> parts(static_cast<std::size_t>(std::min(per_round, std::max<Eigen::Index>(chunks, 1))));
-  for (Eigen::Index first = 0; first < chunks; first += per_round) {
-    const Eigen::Index last = std::min(chunks, first + per_round);
-#pragma omp parallel for schedule(dynamic, 1)
-    for (Eigen::Index c = first; c < last; ++c) {
-      std::string& part = parts[static_cast<std::size_t>(c - first)];
-      const Eigen::Index lo = c * chunk, hi = std::min(rows, (c + 1) * chunk);
-      part.resize(static_cast<std::size_t>(hi - lo) * max_row);
-      char* out = part.data();
-      std::vector<double> values(ncols);
-      for (Eigen::Index r = lo; r < hi; ++r) {
-        fill(r, values.data());
-        for (std::size_t j = 0; j < ncols; ++j) {
-          if (j) *out++ = ',';
-          out = std::to_chars(out, out + 24, values[j]).ptr;
-        }
-        *out++ = '\n';
-      }
-      part.resize(static_cast<std::size_t>(out - part.data()));
-    }
-    for (Eigen::Index c = first; c < last; ++c) file.append(parts[static_cast<std::size_t>(c - first)]);
-  }
-  file.commit();
-}
-
 }  // namespace
 
 void write_nodes_csv(const std::filesystem::path& path, const Result& r) {
-  const auto& m = r.mesh;
-  write_csv_parallel(path, io::node_columns(m.dim), m.node_count(), [&](Eigen::Index i, double* row) {
-    int c = 0;
-    for (int a = 0; a < m.dim; ++a) row[c++] = m.points(a, i);
-    row[c++] = r.hhd.u(i);
-    for (Eigen::Index a = 0; a < r.hhd.v.rows(); ++a) row[c++] = r.hhd.v(a, i);
-    row[c++] = m.is_virtual(i);
-  });
+  io::write_nodes_csv(path, r.mesh.points, r.hhd.u, r.hhd.v, r.mesh.is_virtual);
 }
 
 void write_cells_csv(const std::filesystem::path& path, const Result& r, CellSelection all_cells) {
-  const auto& m = r.mesh;
   const auto& h = r.hhd;
-  const auto cells = written_cells(r, all_cells);
-  write_csv_parallel(path, io::cell_columns(m.dim), static_cast<Eigen::Index>(cells.size()), [&](Eigen::Index i, double* row) {
-    const Eigen::Index t = cells[static_cast<std::size_t>(i)];
-    std::size_t c = 0;
-    for (int k = 0; k <= m.dim; ++k) row[c++] = m.cells(k, t);
-    row[c++] = h.volume(t);
-    for (const Eigen::MatrixXd* f : {&h.xi, &h.grad_u, &h.curl_v, &h.harmonic})
-      for (int a = 0; a < m.dim; ++a) row[c++] = (*f)(a, t);
-  });
+  io::write_cells_csv(path, r.mesh.cells, written_cells(r, all_cells), h.volume, {&h.xi, &h.grad_u, &h.curl_v, &h.harmonic});
 }
 
 void write_null_csv(const std::filesystem::path& path, const Result& r, CellSelection selection) {
   const auto& m = r.mesh;
-  const Eigen::MatrixXd& s = r.hhd.extra_potential;
   std::vector<char> used(static_cast<std::size_t>(m.node_count()), 0);
   for (const Eigen::Index t : written_cells(r, selection))
     for (int k = 0; k <= m.dim; ++k) used[static_cast<std::size_t>(m.cells(k, t))] = 1;
   std::vector<Eigen::Index> nodes;
   for (Eigen::Index i = 0; i < m.node_count(); ++i)
     if (used[static_cast<std::size_t>(i)]) nodes.push_back(i);
-  write_csv_parallel(path, io::null_columns(static_cast<long>(s.rows())), static_cast<Eigen::Index>(nodes.size()), [&](Eigen::Index i, double* row) {
-    const Eigen::Index node = nodes[static_cast<std::size_t>(i)];
-    row[0] = static_cast<double>(node);
-    for (Eigen::Index k = 0; k < s.rows(); ++k) row[k + 1] = s(k, node);
-  });
+  io::write_null_csv(path, nodes, r.hhd.extra_potential);
 }
 
 void write_paraview(const std::filesystem::path& xdmf, const Result& r, CellSelection all_cells) {

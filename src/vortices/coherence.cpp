@@ -28,7 +28,7 @@ int count_matches(const std::vector<Extremum>& a, const std::vector<Point>& b, d
 }  // namespace
 
 Coherence coherence(const std::vector<GridMap>& maps, const std::vector<SectionExtrema>& sections,
-                    const std::vector<ExtremumRecord>& other, double radius, int shuffles, std::uint64_t seed) {
+                    const std::vector<io::ExtremumRow>& other, double radius, int shuffles, std::uint64_t seed) {
   if (maps.size() != sections.size()) throw std::logic_error("coherence: one map per section");
   if (!(radius > 0) || shuffles < 0) throw InputError("coherence: the radius must be > 0 and the shuffles ≥ 0");
   Coherence c;
@@ -37,8 +37,8 @@ Coherence coherence(const std::vector<GridMap>& maps, const std::vector<SectionE
   std::vector<std::vector<Eigen::Index>> valid(sections.size());
   for (std::size_t s = 0; s < sections.size(); ++s) {
     const double tol = 1e-9 + 1e-6 * maps[s].grid.spacing;
-    for (const ExtremumRecord& r : other)
-      if (std::abs(r.section_z - sections[s].z) <= tol) b[s].push_back({r.extremum.x, r.extremum.y, r.extremum.kind});
+    for (const io::ExtremumRow& r : other)
+      if (std::abs(r.section_z - sections[s].z) <= tol) b[s].push_back({r.x, r.y, r.kind});
     for (Eigen::Index p = 0; p < maps[s].values.size(); ++p)
       if (std::isfinite(maps[s].values(p))) valid[s].push_back(p);
     c.vortices += static_cast<int>(sections[s].extrema.size());

@@ -26,6 +26,6 @@ struct Coherence {
 // `maps[s]` and `sections[s]`: window A's reported sections (the valid points of each map are where
 // B's extrema are shuffled to); `other`: window B's extrema.csv records, matched by section depth.
 Coherence coherence(const std::vector<GridMap>& maps, const std::vector<SectionExtrema>& sections,
-                    const std::vector<ExtremumRecord>& other, double radius, int shuffles, std::uint64_t seed);
+                    const std::vector<io::ExtremumRow>& other, double radius, int shuffles, std::uint64_t seed);
 
 }  // namespace gh::vortices

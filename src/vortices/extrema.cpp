@@ -94,14 +94,6 @@ std::vector<double> sublevel_persistence(const GridMap& map, double sign) {
 
 }  // namespace
 
-std::string_view handedness_name(Handedness h) { return h == Handedness::right ? "right" : "left"; }
-
-Handedness parse_handedness(std::string_view text) {
-  if (text == "right") return Handedness::right;
-  if (text == "left") return Handedness::left;
-  throw InputError("vortex kind must be 'right' or 'left', not " + quote(text));
-}
-
 double value_range(const GridMap& map) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (Eigen::Index p = 0; p < map.values.size(); ++p)

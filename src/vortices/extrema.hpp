@@ -11,16 +11,16 @@
 #include <string_view>
 #include <vector>
 
+#include "io/vortex_tables.hpp"
 #include "vortices/sampling.hpp"
 
 namespace gh::vortices {
 
-enum class Handedness { right, left };
-
-// "right" or "left", as written in extrema.csv and lines.csv.
-std::string_view handedness_name(Handedness h);
-// Inverse of handedness_name; InputError for any other text.
-Handedness parse_handedness(std::string_view text);
+// right | left, with their text in extrema.csv and lines.csv (io/vortex_tables.hpp).
+using io::Handedness;
+using io::handedness_name;
+using io::handedness_sign;
+using io::parse_handedness;
 
 struct Extremum {
   Eigen::Index i = 0, j = 0;  // grid node

@@ -22,10 +22,8 @@ struct SectionExtrema {
   std::vector<Extremum> extrema;
 };
 
-struct VortexLine {
-  Handedness kind = Handedness::right;
-  std::vector<Eigen::Vector3d> points;  // one per section, in increasing z
-};
+// A sense and its points, one per section, in increasing z (the row type of lines.csv).
+using io::VortexLine;
 
 // `sections` in any order (they are visited by increasing z); InputError if max_distance < 0 or two
 // sections share a depth.

@@ -232,9 +232,9 @@ void write_vortex_outputs(const std::filesystem::path& out_dir, const VortexAnal
     blocks.push_back({section_file_stem(m.z), &maps.back()});
   }
   if (!blocks.empty()) xdmf::write(out_dir / "maps.xdmf", blocks);
-  write_file_atomic(out_dir / "extrema.csv", extrema_csv(a.sections));
+  write_file_atomic(out_dir / "extrema.csv", io::extrema_csv(extremum_rows(a.sections)));
   xdmf::write(out_dir / "extrema.xdmf", extrema_grid(a.sections), "extrema");
-  write_file_atomic(out_dir / "lines.csv", lines_csv(a.lines));
+  write_file_atomic(out_dir / "lines.csv", io::lines_csv(a.lines));
   xdmf::write(out_dir / "lines.xdmf", lines_grid(a.lines), "lines");
   Json summary = vortex_summary(a);
   if (extra.is_object())

@@ -16,7 +16,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
-#include "vortices/io.hpp"
+#include "io/vortex_tables.hpp"
 
 namespace fs = std::filesystem;
 
@@ -127,17 +127,17 @@ TEST(ParaView, OpensEveryFileWithWhatTheCsvFilesHold) {
 
   // The vortices: one point per extremum, its persistence; one polyline per line.
   const auto& extrema = pv.at(files[5].string());
-  const auto ex = gh::vortices::parse_extrema_csv(gh::read_file(d / "vortices" / "extrema.csv"), "extrema.csv");
+  const auto ex = gh::io::parse_extrema_csv(gh::read_file(d / "vortices" / "extrema.csv"), "extrema.csv");
   EXPECT_EQ(extrema.at("points").get<long>(), static_cast<long>(ex.size()));
   Eigen::VectorXd persistence(static_cast<Eigen::Index>(ex.size()));
-  for (std::size_t k = 0; k < ex.size(); ++k) persistence(static_cast<Eigen::Index>(k)) = ex[k].extremum.persistence;
+  for (std::size_t k = 0; k < ex.size(); ++k) persistence(static_cast<Eigen::Index>(k)) = ex[k].persistence;
   if (!ex.empty()) expect_range(extrema, "point_arrays", "persistence", persistence);
-  // lines.csv: line_id,kind,x,y,z (kind is text); one polyline per line_id.
-  std::set<std::string> line_ids;
-  const std::string lines = gh::read_file(d / "vortices" / "lines.csv");
-  for (std::size_t at = lines.find('\n'); at != std::string::npos && at + 1 < lines.size(); at = lines.find('\n', at + 1))
-    line_ids.insert(lines.substr(at + 1, lines.find(',', at + 1) - at - 1));
-  EXPECT_EQ(pv.at(files[6].string()).at("cells").get<long>(), static_cast<long>(line_ids.size()));
+  // lines.csv: one polyline per line, as many points as the file's rows.
+  const auto lines = gh::io::parse_lines_csv(gh::read_file(d / "vortices" / "lines.csv"), "lines.csv");
+  long line_points = 0;
+  for (const auto& line : lines) line_points += static_cast<long>(line.points.size());
+  EXPECT_EQ(pv.at(files[6].string()).at("cells").get<long>(), static_cast<long>(lines.size()));
+  EXPECT_EQ(pv.at(files[6].string()).at("points").get<long>(), line_points);
   EXPECT_TRUE(pv.at(files[7].string()).at("point_arrays").contains("vz"));
   fs::remove_all(d);
 }

@@ -33,6 +33,7 @@
 #include "specimen/packing.hpp"
 #include "specimen/id_csv.hpp"
 #include "specimen/yade_text.hpp"
+#include "io/vortex_tables.hpp"
 #include "vortices/io.hpp"
 
 namespace fs = std::filesystem;
@@ -88,11 +89,12 @@ const std::vector<Reader>& readers() {
       {"lammps_dump", {"fuzz.dump"}, [](std::string_view b) { gh::specimen::parse_lammps_dump(b, "fuzz.dump"); }},
       {"yade_text", {"fuzz.txt"}, [](std::string_view b) { gh::specimen::parse_yade_text(b, "fuzz.txt"); }},
       {"id_csv", {"fuzz.csv"}, [](std::string_view b) { gh::specimen::parse_id_csv(b, "fuzz.csv"); }},
-      {"extrema", {"extrema.csv"}, [](std::string_view b) { gh::vortices::parse_extrema_csv(b, "extrema.csv"); }},
+      {"extrema", {"extrema.csv"}, [](std::string_view b) { gh::io::parse_extrema_csv(b, "extrema.csv"); }},
+      {"lines", {"lines.csv"}, [](std::string_view b) { gh::io::parse_lines_csv(b, "lines.csv"); }},
       {"hhd_potential", {"nodes.csv", "cells.csv"},
        [](std::string_view b) {
          const std::size_t cut = b.find('\0');
-         gh::vortices::parse_hhd_potential(b.substr(0, cut), "nodes.csv",
+         gh::io::parse_hhd_potential(b.substr(0, cut), "nodes.csv",
                                            cut == std::string_view::npos ? b : b.substr(cut + 1), "cells.csv");
        }},
       {"hhd_input", {"nodes.csv"},
@@ -354,7 +356,7 @@ TEST(ReaderRobustness, MissingColumns) {
   expect_refused([] { parse_packing("# box 0 0 0 1 1 1\n0.5,0.25,0.75,0.1\n", "p.csv"); },
                  {"p.csv:2: missing column 'x'", "the header line is missing"});
   expect_refused([] { gh::hhd::parse_input("x,y,z,dx,dy\n0,0,0,1,1\n", "n.csv", 3, false); }, {"n.csv:1: missing column 'dz'"});
-  expect_refused([] { gh::vortices::parse_extrema_csv("section_z,x,y,value,persistence\n", "e.csv"); }, {"e.csv:1: header must be"});
+  expect_refused([] { gh::io::parse_extrema_csv("section_z,x,y,value,persistence\n", "e.csv"); }, {"e.csv:1: header must be"});
 }
 
 TEST(ReaderRobustness, NonNumericFieldsNaNAndOverflow) {
@@ -365,7 +367,7 @@ TEST(ReaderRobustness, NonNumericFieldsNaNAndOverflow) {
   expect_refused([] { parse_packing("x,y,z,r\n+-1,2,3,1\n", "p.csv"); }, {"p.csv:2: column 'x': '+-1' is not a number"});
   expect_refused([] { parse_packing("# box 0 0 0 1 1 nan\nx,y,z,r\n1,2,3,1\n", "p.csv"); }, {"p.csv:1: malformed '# box"});
   expect_refused([] { parse_packing("# box 0 0 0 1 1 1 2\nx,y,z,r\n1,2,3,1\n", "p.csv"); }, {"p.csv:1: malformed '# box"});
-  expect_refused([] { gh::vortices::parse_extrema_csv("section_z,x,y,value,kind,persistence\n0,0,0,inf,left,1\n", "e.csv"); },
+  expect_refused([] { gh::io::parse_extrema_csv("section_z,x,y,value,kind,persistence\n0,0,0,inf,left,1\n", "e.csv"); },
                  {"e.csv:2: column 'value': 'inf' is not finite"});
   // A 10 MB field is named, not echoed.
   std::string huge = "x,y,z,r\n1,2,3," + std::string(10u << 20, 'q') + "\n";
@@ -395,8 +397,8 @@ TEST(ReaderRobustness, EmptyAndTruncatedFiles) {
   expect_refused([] { gh::specimen::parse_packing("x,y,z,r\n1,2,3,1\n4,5", "p.csv"); }, {"p.csv:3: row has 2 fields, header has 4"});
   expect_refused([] { gh::analysis::parse_snapshot("", "s.csv"); }, {"s.csv: empty file"});
   expect_refused([] { gh::hhd::parse_input("", "n.csv", 3, false); }, {"n.csv: empty file"});
-  expect_refused([] { gh::vortices::parse_extrema_csv("\n\n", "e.csv"); }, {"e.csv: empty file"});
-  expect_refused([] { gh::vortices::parse_hhd_potential("x,y,u,v,virtual\n0,0,0,0,0\n", "n.csv", "", "c.csv"); }, {"c.csv: empty file"});
+  expect_refused([] { gh::io::parse_extrema_csv("\n\n", "e.csv"); }, {"e.csv: empty file"});
+  expect_refused([] { gh::io::parse_hhd_potential("x,y,u,v,virtual\n0,0,0,0,0\n", "n.csv", "", "c.csv"); }, {"c.csv: empty file"});
   expect_refused([] { gh::Config::parse("[test\nconfining_stress = 1\n", "s.toml"); }, {"s.toml:1: TOML syntax error"});
   expect_refused([] { gh::scenario::parse_scenario("", "s.toml", scenario_dir()); }, {"s.toml: specimen.packing is required"});
   const std::string snap = gh::read_file(kSource / "fuzz/seeds/snapshot/eps_0.0100.csv");

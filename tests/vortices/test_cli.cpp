@@ -93,16 +93,16 @@ TEST_F(VorticesCli, DefaultSectionsFilesAndFormats) {
 
   // extrema.csv: three sections (front, mid, rear of the TRUE nodes, inset by one spacing), each with
   // the right- and the left-handed vortex near its planted axis.
-  const auto records = parse_extrema_csv(gh::read_file(out / "extrema.csv"), "extrema.csv");
+  const auto records = gh::io::parse_extrema_csv(gh::read_file(out / "extrema.csv"), "extrema.csv");
   EXPECT_EQ(lines_of(out / "extrema.csv").front(), "section_z,x,y,value,kind,persistence,diameter,circulation");
   ASSERT_EQ(records.size(), 6u);
   std::set<double> depths;
   for (const auto& rec : records) {
     depths.insert(rec.section_z);
-    const Eigen::Vector2d c = rec.extremum.kind == Handedness::right ? kRightCentre : kLeftCentre;
-    EXPECT_LE((Eigen::Vector2d(rec.extremum.x, rec.extremum.y) - c).norm(), 0.0025);  // ≈ the mesh spacing
-    EXPECT_EQ(rec.extremum.value < 0, rec.extremum.kind == Handedness::right);
-    EXPECT_GT(rec.extremum.persistence, 0.5e-6);
+    const Eigen::Vector2d c = rec.kind == Handedness::right ? kRightCentre : kLeftCentre;
+    EXPECT_LE((Eigen::Vector2d(rec.x, rec.y) - c).norm(), 0.0025);  // ≈ the mesh spacing
+    EXPECT_EQ(rec.value < 0, rec.kind == Handedness::right);
+    EXPECT_GT(rec.persistence, 0.5e-6);
   }
   ASSERT_EQ(depths.size(), 3u);
   EXPECT_GT(*depths.begin(), 0.0);
@@ -212,12 +212,12 @@ TEST_F(VorticesCli, TwoDimensionalHhd) {
   const fs::path out = root_ / "out2";
   const CliResult r = run_cli("--hhd " + (root_ / "hhd2").string() + " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const auto records = parse_extrema_csv(gh::read_file(out / "extrema.csv"), "extrema.csv");
+  const auto records = gh::io::parse_extrema_csv(gh::read_file(out / "extrema.csv"), "extrema.csv");
   ASSERT_EQ(records.size(), 2u);
   for (const auto& rec : records) {
     EXPECT_EQ(rec.section_z, 0.0);
-    const Eigen::Vector2d c = rec.extremum.kind == Handedness::right ? kRightCentre : kLeftCentre;
-    EXPECT_LE((Eigen::Vector2d(rec.extremum.x, rec.extremum.y) - c).norm(), 0.0015);
+    const Eigen::Vector2d c = rec.kind == Handedness::right ? kRightCentre : kLeftCentre;
+    EXPECT_LE((Eigen::Vector2d(rec.x, rec.y) - c).norm(), 0.0015);
   }
   EXPECT_EQ(gh::read_csv(out / "maps" / "section_0.csv").columns, (std::vector<std::string>{"x", "y", "v"}));
   EXPECT_EQ(lines_of(out / "lines.csv").size(), 1u);  // header only: no lines in 2D
@@ -252,76 +252,9 @@ TEST_F(VorticesCli, BadInputExitsWithCode2NamingTheFile) {
   EXPECT_EQ(run_cli(args + " --sections 3").code, 0);  // the valid one-tetrahedron field runs
 }
 
-TEST(VorticesExtremaCsv, RoundTripAndStrictReader) {
-  SectionExtrema s{0.0125, {}};
-  Extremum e;
-  e.x = 0.1;
-  e.y = -2e-3;
-  e.value = -1.5e-7;
-  e.kind = Handedness::left;
-  e.persistence = 3.25e-8;
-  s.extrema.push_back(e);
-  const auto back = parse_extrema_csv(extrema_csv({s}), "mem");
-  ASSERT_EQ(back.size(), 1u);
-  EXPECT_EQ(back[0].section_z, 0.0125);
-  EXPECT_EQ(back[0].extremum.x, 0.1);
-  EXPECT_EQ(back[0].extremum.y, -2e-3);
-  EXPECT_EQ(back[0].extremum.value, -1.5e-7);
-  EXPECT_EQ(back[0].extremum.kind, Handedness::left);
-  EXPECT_EQ(back[0].extremum.persistence, 3.25e-8);
-  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind\n", "f"), gh::InputError);
-  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence\n0,0,0,0,up,1\n", "f"), gh::InputError);
-  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence\n0,0,nan,0,left,1\n", "f"), gh::InputError);
-  EXPECT_THROW(parse_extrema_csv("", "f"), gh::InputError);
-}
-
-// The reader `grainhodge analyze` uses too: comment lines, blanks around fields, an empty table;
-// errors name the file and the line.
-TEST(VortexFiles, ExtremaReaderTakesCommentsAndSpacesAndNamesTheLineOfAnError) {
-  const std::string h = "section_z,x,y,value,kind,persistence\n";
-  const auto e = parse_extrema_csv("# from the vortex stage\n" + h + "0.04,0.01,0.07,-2.5e-9,right,1e-9\n0.04, 0.03 ,0.05,3e-9, left ,2e-9\n",
-                                   "extrema.csv");
-  ASSERT_EQ(e.size(), 2u);
-  EXPECT_EQ(e[0].extremum.kind, Handedness::right);
-  EXPECT_EQ(e[1].extremum.kind, Handedness::left);
-  EXPECT_EQ(e[1].extremum.x, 0.03);
-  EXPECT_EQ(e[1].extremum.persistence, 2e-9);
-  EXPECT_TRUE(parse_extrema_csv(h, "f").empty());
-  auto message = [](const std::string& text) {
-    try {
-      parse_extrema_csv(text, "ex.csv");
-    } catch (const gh::InputError& err) {
-      return std::string(err.what());
-    }
-    return std::string("accepted");
-  };
-  EXPECT_NE(message(h + "0,0,0,0,clockwise,0\n").find("ex.csv:2: "), std::string::npos);
-  EXPECT_NE(message(h + "0,0,0,nan,right,0\n").find("ex.csv:2: column 'value'"), std::string::npos);
-  EXPECT_NE(message(h + "0,0,0,right,0\n").find("ex.csv:2: row has 5 fields"), std::string::npos);
-  EXPECT_NE(message("section_z,x,y,value,persistence\n").find("ex.csv:1: header must be"), std::string::npos);
-}
-
-// The size columns round-trip, `nan` where a size is not resolved; null.csv is read strictly.
-TEST(VortexFiles, SizeColumnsAndTheNullFile) {
-  SectionExtrema s{0.01, {}};
-  Extremum a;
-  a.x = 0.02;
-  a.diameter = 5.25e-3;
-  a.circulation = -1.5e-9;
-  Extremum b = a;
-  b.kind = Handedness::left;
-  b.diameter = b.circulation = std::numeric_limits<double>::quiet_NaN();
-  s.extrema = {a, b};
-  const auto back = parse_extrema_csv(extrema_csv({s}), "mem");
-  ASSERT_EQ(back.size(), 2u);
-  EXPECT_EQ(back[0].extremum.diameter, 5.25e-3);
-  EXPECT_EQ(back[0].extremum.circulation, -1.5e-9);
-  EXPECT_TRUE(std::isnan(back[1].extremum.diameter) && std::isnan(back[1].extremum.circulation));
-  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence,diameter\n", "f"), gh::InputError);
-  EXPECT_THROW(parse_extrema_csv("section_z,x,y,value,kind,persistence,diameter,circulation\n0,0,0,nan,left,1,1,1\n", "f"),
-               gh::InputError);
-
-  const Eigen::MatrixXd n = parse_null_potential("node,s0,s1\n2,1.5,-1\n0,0.25,2\n", "null.csv", 3);
+// null.csv is read strictly.
+TEST(VortexFiles, TheNullFile) {
+  const Eigen::MatrixXd n = gh::io::parse_null_potential("node,s0,s1\n2,1.5,-1\n0,0.25,2\n", "null.csv", 3);
   ASSERT_EQ(n.rows(), 2);
   ASSERT_EQ(n.cols(), 3);
   EXPECT_EQ(n(0, 2), 1.5);
@@ -333,7 +266,7 @@ TEST(VortexFiles, SizeColumnsAndTheNullFile) {
                           "node,s0\n0.5,1\n",          // not an integer
                           "node,s0\n0,1\n0,2\n",       // listed twice
                           "node,s0\n0,nan\n"})         // not finite
-    EXPECT_THROW(parse_null_potential(bad, "null.csv", 3), gh::InputError) << bad;
+    EXPECT_THROW(gh::io::parse_null_potential(bad, "null.csv", 3), gh::InputError) << bad;
 }
 
 // `hhd` writes the cells into mesh.h5 and cells.csv only on request: the reader takes the cells,
@@ -362,8 +295,8 @@ TEST(VortexFiles, CellsFromMeshH5AreThoseOfCellsCsv) {
   gh::xdmf::Grid g = gh::xdmf::Grid::cells(gh::xdmf::CellType::tetrahedron, p, tets);
   g.cell_field("curl_v", curl).cell_field("volume", volume);
   gh::xdmf::write(root / "h5" / "mesh.xdmf", g, "mesh");
-  const auto a = read_hhd_potential(root / "csv");
-  const auto b = read_hhd_potential(root / "h5");
+  const auto a = gh::io::read_hhd_potential(root / "csv");
+  const auto b = gh::io::read_hhd_potential(root / "h5");
   EXPECT_EQ(a.cells, b.cells);
   EXPECT_EQ(a.cell_curl, b.cell_curl);
   EXPECT_EQ(a.cell_volume, b.cell_volume);
@@ -373,7 +306,7 @@ TEST(VortexFiles, CellsFromMeshH5AreThoseOfCellsCsv) {
   for (Eigen::Index i = 0; i + 1 < p.cols(); ++i) fewer.row({p(0, i), p(1, i), p(2, i), 0.0, 0.0, 0.0, 0.0, 0.0});
   fewer.write(root / "h5" / "nodes.csv");
   try {
-    read_hhd_potential(root / "h5");
+    gh::io::read_hhd_potential(root / "h5");
     ADD_FAILURE() << "a mesh.h5 of more nodes was accepted";
   } catch (const gh::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("mesh.h5:/mesh/points"), std::string::npos) << e.what();

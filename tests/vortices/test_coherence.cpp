@@ -23,18 +23,21 @@ Extremum at(double x, double y, Handedness kind) {
   return e;
 }
 
+// A row of another window's extrema.csv at depth z.
+gh::io::ExtremumRow row(double z, double x, double y, Handedness kind) { return {z, x, y, 0, kind, 0}; }
+
 }  // namespace
 
 TEST(Coherence, SameVorticesAreMatchedAndBeatTheShuffledNull) {
   const GridMap map = valid_map(100, 0.001);  // 0.1 m square
   SectionExtrema a{0.02, {}};
-  std::vector<ExtremumRecord> same, moved, flipped;
+  std::vector<gh::io::ExtremumRow> same, moved, flipped;
   for (int k = 0; k < 6; ++k) {
     const Handedness kind = k % 2 ? Handedness::left : Handedness::right;
     a.extrema.push_back(at(0.01 + 0.015 * k, 0.05, kind));
-    same.push_back({0.02, at(0.0105 + 0.015 * k, 0.0505, kind)});  // 0.7 mm away
-    moved.push_back({0.02, at(0.01 + 0.015 * k, 0.09, kind)});     // 40 mm away
-    flipped.push_back({0.02, at(0.01 + 0.015 * k, 0.05, kind == Handedness::left ? Handedness::right : Handedness::left)});
+    same.push_back(row(0.02, 0.0105 + 0.015 * k, 0.0505, kind));  // 0.7 mm away
+    moved.push_back(row(0.02, 0.01 + 0.015 * k, 0.09, kind));    // 40 mm away
+    flipped.push_back(row(0.02, 0.01 + 0.015 * k, 0.05, kind == Handedness::left ? Handedness::right : Handedness::left));
   }
   const Coherence c = coherence({map}, {a}, same, 0.002, 999, 3);
   EXPECT_EQ(c.vortices, 6);
@@ -47,7 +50,7 @@ TEST(Coherence, SameVorticesAreMatchedAndBeatTheShuffledNull) {
   EXPECT_DOUBLE_EQ(far.p_value, 1.0);
   EXPECT_EQ(coherence({map}, {a}, flipped, 0.002, 99, 3).matched, 0);  // kind must agree
   // Another section's records are not compared.
-  std::vector<ExtremumRecord> elsewhere = same;
+  std::vector<gh::io::ExtremumRow> elsewhere = same;
   for (auto& r : elsewhere) r.section_z = 0.03;
   EXPECT_EQ(coherence({map}, {a}, elsewhere, 0.002, 9, 3).matched, 0);
   EXPECT_THROW(coherence({map}, {a}, same, 0, 9, 3), gh::InputError);
