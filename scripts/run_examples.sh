@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Runs every example in examples/ as the README does, from the repository's root, each into
+# runs/<name> (the scenario files find their specimens there), and prints one line per example:
+# exit status, wall time and the result from its summary. Exit 0 only if every example finished.
+#
+#   scripts/run_examples.sh [--quick] [--threads N] [--force]
+#     --quick    leave out the paper's specimen and test (63 628 spheres: about 7 + 19 minutes with
+#                two threads on an idle 2-core machine; 32 minutes for the test on one thread)
+#     --threads  passed to every command (default: the program's default, all cores)
+#     --force    overwrite earlier runs/<name> folders (default: a folder that is not empty is refused)
+# Environment: G (the grainhodge binary, default build/apps/grainhodge/grainhodge).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+quick=0 force=() threads=()
+while [ $# -gt 0 ]; do
+  case $1 in
+    --quick) quick=1 ;;
+    --force) force=(--force) ;;
+    --threads) threads=(--threads "$2"); shift ;;
+    *) sed -n '2,11p' "$0"; exit 2 ;;
+  esac
+  shift
+done
+G=${G:-build/apps/grainhodge/grainhodge}
+[ -x "$G" ] || { echo "no grainhodge binary at $G (build first, or set G)"; exit 2; }
+
+failed=0
+# example: what it is, its folder under runs/, the command's words
+run_one() {
+  local kind=$1 toml=$2 out=$3
+  local start end rc=0
+  start=$(date +%s)
+  "$G" --quiet "${threads[@]}" "$kind" "examples/$toml" --out "runs/$out" "${force[@]}" > "runs/$out.log" 2>&1 || rc=$?
+  end=$(date +%s)
+  local result="see runs/$out.log"
+  if [ "$rc" = 0 ]; then
+    if [ "$kind" = specimen ]; then
+      result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(f"{d[\"spheres\"]} spheres, e0 = {d[\"e0\"]:.4f}")' "runs/$out/specimen.json" 2>/dev/null || echo "no specimen.json")
+    else
+      result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(f"{d[\"spheres\"]} spheres to eps1 = {d[\"final_strain\"]:g}, peak phi {d[\"peak_phi_deg\"]:.2f} deg at {100*d[\"peak_eps1\"]:.2f} %")' "runs/$out/summary.json" 2>/dev/null || echo "no summary.json")
+    fi
+  else
+    failed=1
+  fi
+  printf '%-28s exit %d  %5d s  %s\n' "$toml" "$rc" "$((end - start))" "$result"
+}
+
+mkdir -p runs
+run_one specimen specimen_small.toml specimen_small
+run_one run plane_strain_small.toml small
+run_one run triaxial_small.toml triaxial_small
+run_one run plane_strain_servo_10k.toml servo_10k
+if [ "$quick" = 0 ]; then
+  run_one specimen specimen_paper.toml specimen_paper
+  run_one run plane_strain_paper.toml plane_strain_paper
+fi
+exit "$failed"
