@@ -35,9 +35,9 @@ run_one() {
   local result="see runs/$out.log"
   if [ "$rc" = 0 ]; then
     if [ "$kind" = specimen ]; then
-      result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(f"{d[\"spheres\"]} spheres, e0 = {d[\"e0\"]:.4f}")' "runs/$out/specimen.json" 2>/dev/null || echo "no specimen.json")
+      result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("%d spheres, e0 = %.4f" % (d["spheres"], d["e0"]))' "runs/$out/specimen.json" 2>/dev/null || echo "no specimen.json")
     else
-      result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(f"{d[\"spheres\"]} spheres to eps1 = {d[\"final_strain\"]:g}, peak phi {d[\"peak_phi_deg\"]:.2f} deg at {100*d[\"peak_eps1\"]:.2f} %")' "runs/$out/summary.json" 2>/dev/null || echo "no summary.json")
+      result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("%d spheres to eps1 = %g, peak phi %.2f deg at %.2f %%" % (d["spheres"], d["final_strain"], d["peak_phi_deg"], 100 * d["peak_eps1"]))' "runs/$out/summary.json" 2>/dev/null || echo "no summary.json")
     fi
   else
     failed=1
