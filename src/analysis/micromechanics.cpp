@@ -1,5 +1,8 @@
 #include "analysis/micromechanics.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <unordered_map>
 
 #include "core/error.hpp"
@@ -7,7 +10,7 @@
 
 namespace gh::analysis {
 
-Micromechanics micromechanics(const Snapshot& snap, const io::ContactTable& t, const std::string& source) {
+std::vector<dem::ContactForce> contact_forces(const Snapshot& snap, const io::ContactTable& t, const std::string& source) {
   std::unordered_map<std::int64_t, std::int32_t> row;
   for (Eigen::Index i = 0; i < snap.size(); ++i) row.emplace(snap.id(i), static_cast<std::int32_t>(i));
   auto index = [&](std::int64_t id) {
@@ -15,7 +18,6 @@ Micromechanics micromechanics(const Snapshot& snap, const io::ContactTable& t, c
     if (it == row.end()) throw InputError(source + ": sphere id " + std::to_string(id) + " is not in " + snap.source);
     return it->second;
   };
-  Micromechanics m;
   std::vector<dem::ContactForce> contacts(t.size());
   for (std::size_t k = 0; k < t.size(); ++k) {
     dem::ContactForce& c = contacts[k];
@@ -26,12 +28,118 @@ Micromechanics micromechanics(const Snapshot& snap, const io::ContactTable& t, c
     c.force = t.force.col(col);
     c.point = t.point.col(col);
     c.normal = t.normal.col(col);
-    (t.kind[k] == io::ContactKind::sphere ? m.sphere_contacts : t.kind[k] == io::ContactKind::wall ? m.wall_contacts : m.external_loads)++;
   }
+  return contacts;
+}
+
+Micromechanics micromechanics(const Snapshot& snap, const io::ContactTable& table,
+                              const std::vector<dem::ContactForce>& contacts) {
+  Micromechanics m;
+  for (const io::ContactKind kind : table.kind)
+    (kind == io::ContactKind::sphere ? m.sphere_contacts : kind == io::ContactKind::wall ? m.wall_contacts : m.external_loads)++;
   m.stress = dem::love_weber_stress(snap.centre, contacts, snap.box.volume());
   m.fabric = dem::fabric_tensor(contacts);
   m.anisotropy = dem::fabric_anisotropy(m.fabric);
   return m;
+}
+
+double in_plane_direction(const Eigen::Matrix3d& t) {
+  double angle = 0.5 * std::atan2(2.0 * t(0, 1), t(0, 0) - t(1, 1));
+  if (angle <= -0.5 * M_PI) angle += M_PI;
+  return angle;
+}
+
+MicromechanicsMaps micromechanics_maps(const Snapshot& snap, const std::vector<dem::ContactForce>& contacts,
+                                       const CellMaps& maps) {
+  const Eigen::Index n = snap.size();
+  // Per sphere: σ_p·V_p (Love–Weber over its own contacts) and Σ n⊗n over its sphere contacts.
+  const Eigen::Matrix<double, 9, Eigen::Dynamic> sigma = dem::sphere_stresses(snap.centre, snap.radius, contacts);
+  Eigen::Matrix<double, 9, Eigen::Dynamic> nn = Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, n);
+  Eigen::VectorXd ends = Eigen::VectorXd::Zero(n);
+  for (const dem::ContactForce& c : contacts) {
+    if (c.wall()) continue;
+    const Eigen::Matrix3d t = c.normal * c.normal.transpose();
+    for (const std::int32_t p : {c.a, c.b}) {
+      nn.col(p) += Eigen::Map<const Eigen::Matrix<double, 9, 1>>(t.data());
+      ends(p) += 1;
+    }
+  }
+  const Grid2D& g = maps.grid;
+  const double a = maps.cell_size, half = 0.5 * a;
+  std::vector<Eigen::Matrix3d> stress(static_cast<std::size_t>(g.nx * g.ny), Eigen::Matrix3d::Zero()),
+      fabric(stress.size(), Eigen::Matrix3d::Zero());
+  std::vector<double> count(stress.size(), 0.0);
+  // Cells (i, j) hold [x(i) − a/2, x(i) + a/2) × [y(j) − a/2, y(j) + a/2): those containing x.
+  auto range = [](double x, double first_centre, double step, double h, int cells, int& lo, int& hi) {
+    lo = std::max(0, static_cast<int>(std::floor((x - h - first_centre) / step)));
+    hi = std::min(cells - 1, static_cast<int>(std::ceil((x + h - first_centre) / step)));
+  };
+  for (Eigen::Index p = 0; p < n; ++p) {
+    const Vec3 c = snap.centre.col(p);
+    if (!(c.z() >= maps.slice_z0 && c.z() < maps.slice_z1)) continue;
+    const double volume = 4.0 / 3.0 * M_PI * std::pow(snap.radius(p), 3);
+    const Eigen::Matrix3d sp = Eigen::Map<const Eigen::Matrix3d>(sigma.col(p).data()) * volume;  // symmetric
+    const Eigen::Matrix3d np = Eigen::Map<const Eigen::Matrix3d>(nn.col(p).data());
+    int i0, i1, j0, j1;
+    range(c.x(), g.x0, g.dx, half, g.nx, i0, i1);
+    range(c.y(), g.y0, g.dy, half, g.ny, j0, j1);
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j) {
+        if (!(c.x() >= g.x(i) - half && c.x() < g.x(i) + half && c.y() >= g.y(j) - half && c.y() < g.y(j) + half)) continue;
+        const auto k = static_cast<std::size_t>(i + g.nx * j);
+        stress[k] += sp;
+        fabric[k] += np;
+        count[k] += ends(p);
+      }
+  }
+  const double cell_volume = a * a * (maps.slice_z1 - maps.slice_z0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  MicromechanicsMaps m;
+  for (Eigen::ArrayXXd* field : {&m.mean_stress, &m.deviator_stress, &m.stress_direction, &m.fabric_anisotropy, &m.fabric_direction})
+    *field = Eigen::ArrayXXd::Constant(g.nx, g.ny, nan);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      if (!std::isfinite(maps.coordination(i, j))) continue;
+      const auto k = static_cast<std::size_t>(i + g.nx * j);
+      const Eigen::Matrix3d s = stress[k] / cell_volume;
+      const double p = s.trace() / 3.0;
+      const Eigen::Matrix3d dev = s - p * Eigen::Matrix3d::Identity();
+      m.mean_stress(i, j) = p;
+      m.deviator_stress(i, j) = std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
+      m.stress_direction(i, j) = in_plane_direction(s);
+      if (count[k] > 0) {
+        const Eigen::Matrix3d f = fabric[k] / count[k];
+        m.fabric_anisotropy(i, j) = dem::fabric_anisotropy(f);
+        m.fabric_direction(i, j) = in_plane_direction(f);
+      }
+    }
+  return m;
+}
+
+ForceNetwork strong_force_network(const Snapshot& snap, const std::vector<dem::ContactForce>& contacts) {
+  ForceNetwork net;
+  double sum = 0;
+  for (const dem::ContactForce& c : contacts)
+    if (!c.wall()) {
+      sum += c.force.dot(c.normal);
+      ++net.sphere_contacts;
+    }
+  if (net.sphere_contacts == 0) return net;
+  net.mean_normal_force = sum / static_cast<double>(net.sphere_contacts);
+  std::vector<const dem::ContactForce*> strong;
+  for (const dem::ContactForce& c : contacts)
+    if (!c.wall() && c.force.dot(c.normal) > net.mean_normal_force) strong.push_back(&c);
+  const auto m = static_cast<Eigen::Index>(strong.size());
+  net.from.resize(3, m);
+  net.to.resize(3, m);
+  net.normal_force.resize(m);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const dem::ContactForce& c = *strong[static_cast<std::size_t>(k)];
+    net.from.col(k) = snap.centre.col(c.a);
+    net.to.col(k) = snap.centre.col(c.b);
+    net.normal_force(k) = c.force.dot(c.normal);
+  }
+  return net;
 }
 
 }  // namespace gh::analysis

@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "io/vortex_tables.hpp"
+#include "io/xdmf.hpp"
 
 namespace gh::analysis {
 
@@ -45,14 +46,20 @@ void write_map(const fs::path& path, const Grid2D& g, const Eigen::ArrayXXd& v, 
   w.write(path);
 }
 
-void write_maps(const fs::path& dir, const SnapshotResult& r) {
-  const CellMaps& m = r.maps;
-  auto comments = [&](const std::string& what) {
+// The comment lines of a snapshot's map files: what the value is, the strain, the cells.
+auto map_comments(const SnapshotResult& r) {
+  return [&r](const std::string& what) {
+    const CellMaps& m = r.maps;
     return std::vector<std::string>{
         what, "eps1 " + std::to_string(r.eps1),
         "cell " + std::to_string(m.cell_size) + " m, step " + std::to_string(m.grid.dx) + " m, slice z " +
             std::to_string(m.slice_z0) + " .. " + std::to_string(m.slice_z1) + " m"};
   };
+}
+
+void write_maps(const fs::path& dir, const SnapshotResult& r) {
+  const CellMaps& m = r.maps;
+  const auto comments = map_comments(r);
   write_map(dir / (r.label + "_rotation.csv"), m.grid, m.rotation, kDegreesPerRadian,
             comments("mean resultant cumulative rotation omega [deg], volume-weighted"));
   write_map(dir / (r.label + "_void_ratio.csv"), m.grid, m.void_ratio, 1.0,
@@ -254,26 +261,75 @@ Json precursor(const fs::path& path, const std::vector<SnapshotResult>& results,
 
 namespace {
 
-// micromechanics.csv: the Love–Weber stress and the fabric of every snapshot that has a contacts
-// file (output.contacts); the number of rows (0: no file written).
-std::size_t write_micromechanics(const fs::path& run_dir, const fs::path& path, const std::vector<fs::path>& snapshots) {
-  CsvWriter w({"eps1", "sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy", "sigma_xz", "sigma_yz", "fabric_xx", "fabric_yy", "fabric_zz",
-               "anisotropy", "sphere_contacts", "wall_contacts", "external_loads"},
-              {"Love-Weber stress over the snapshot's box [Pa], compression positive; fabric of the sphere-sphere contact normals"});
-  std::size_t rows = 0;
-  for (const fs::path& p : snapshots) {
-    const fs::path file = run_dir / "snapshots" / ("contacts_" + p.filename().string());
-    if (!fs::exists(file)) continue;
-    const Snapshot snap = read_snapshot(p);
-    const Micromechanics m = micromechanics(snap, io::read_contacts_csv(file), file.string());
-    w.row({snap.eps1, m.stress(0, 0), m.stress(1, 1), m.stress(2, 2), m.stress(0, 1), m.stress(0, 2), m.stress(1, 2), m.fabric(0, 0),
-           m.fabric(1, 1), m.fabric(2, 2), m.anisotropy, static_cast<double>(m.sphere_contacts), static_cast<double>(m.wall_contacts),
-           static_cast<double>(m.external_loads)});
-    ++rows;
+// The micromechanics of the snapshots that have a contacts file (output.contacts):
+// micromechanics.csv (the Love–Weber stress and the fabric over the box, a row per snapshot), the
+// per-cell maps maps/<label>_{mean_stress,deviator_stress,stress_direction,fabric_anisotropy,
+// fabric_direction}.csv and the strong force network network/<label>.xdmf for ParaView.
+class MicromechanicsOutput {
+ public:
+  explicit MicromechanicsOutput(fs::path out_dir)
+      : out_dir_(std::move(out_dir)),
+        table_({"eps1", "sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy", "sigma_xz", "sigma_yz", "fabric_xx", "fabric_yy",
+                "fabric_zz", "anisotropy", "sphere_contacts", "wall_contacts", "external_loads"},
+               {"Love-Weber stress over the snapshot's box [Pa], compression positive; fabric of the sphere-sphere contact normals"}) {}
+
+  // Nothing when the snapshot has no contacts file.
+  void add(const fs::path& run_dir, const Snapshot& snap, const SnapshotResult& r) {
+    const fs::path file = run_dir / "snapshots" / ("contacts_" + snap.label + ".csv");
+    if (!fs::exists(file)) return;
+    const io::ContactTable table = io::read_contacts_csv(file);
+    const std::vector<dem::ContactForce> contacts = contact_forces(snap, table, file.string());
+    const Micromechanics m = micromechanics(snap, table, contacts);
+    table_.row({snap.eps1, m.stress(0, 0), m.stress(1, 1), m.stress(2, 2), m.stress(0, 1), m.stress(0, 2), m.stress(1, 2),
+                m.fabric(0, 0), m.fabric(1, 1), m.fabric(2, 2), m.anisotropy, static_cast<double>(m.sphere_contacts),
+                static_cast<double>(m.wall_contacts), static_cast<double>(m.external_loads)});
+    ++rows_;
+    write_cell_maps(r, micromechanics_maps(snap, contacts, r.maps));
+    write_network(snap.label, strong_force_network(snap, contacts));
   }
-  if (rows) w.write(path);
-  return rows;
-}
+
+  // The number of snapshots with a contacts file (0: micromechanics.csv is not written).
+  std::size_t finish() {
+    if (rows_) table_.write(out_dir_ / "micromechanics.csv");
+    return rows_;
+  }
+
+ private:
+  void write_cell_maps(const SnapshotResult& r, const MicromechanicsMaps& mm) const {
+    const fs::path dir = out_dir_ / "maps";
+    const auto comments = map_comments(r);
+    auto map = [&](const char* name, const Eigen::ArrayXXd& v, double scale, const std::string& what) {
+      write_map(dir / (r.label + "_" + name + ".csv"), r.maps.grid, v, scale, comments(what));
+    };
+    map("mean_stress", mm.mean_stress, 1.0, "Love-Weber mean stress p = tr(sigma)/3 [Pa] of the spheres with centre in cell, over the cell's volume");
+    map("deviator_stress", mm.deviator_stress, 1.0, "Love-Weber deviator q = sqrt(3/2 s:s) [Pa]");
+    map("stress_direction", mm.stress_direction, kDegreesPerRadian,
+        "major principal stress in the x-y plane, angle from +x [deg], (-90, 90]");
+    map("fabric_anisotropy", mm.fabric_anisotropy, 1.0, "contact-normal fabric anisotropy (15/2)(F'1 - F'3) [-]");
+    map("fabric_direction", mm.fabric_direction, kDegreesPerRadian,
+        "major principal direction of the fabric in the x-y plane, angle from +x [deg], (-90, 90]");
+  }
+
+  void write_network(const std::string& label, const ForceNetwork& net) const {
+    std::vector<Eigen::Matrix3Xd> segments(static_cast<std::size_t>(net.from.cols()), Eigen::Matrix3Xd(3, 2));
+    for (Eigen::Index k = 0; k < net.from.cols(); ++k) {
+      segments[static_cast<std::size_t>(k)].col(0) = net.from.col(k);
+      segments[static_cast<std::size_t>(k)].col(1) = net.to.col(k);
+    }
+    std::error_code ec;
+    fs::create_directories(out_dir_ / "network", ec);
+    if (ec) throw RuntimeFailure("cannot create " + (out_dir_ / "network").string() + ": " + ec.message());
+    xdmf::Grid g = xdmf::Grid::polylines(segments);
+    g.cell_field("normal_force", net.normal_force)
+        .cell_field("relative_force", net.mean_normal_force > 0 ? Eigen::RowVectorXd(net.normal_force / net.mean_normal_force)
+                                                                : net.normal_force);
+    xdmf::write(out_dir_ / "network" / (label + ".xdmf"), g, "strong_network");
+  }
+
+  fs::path out_dir_;
+  CsvWriter table_;
+  std::size_t rows_ = 0;
+};
 
 }  // namespace
 
@@ -288,12 +344,14 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   if (ec) throw RuntimeFailure("cannot create " + (out_dir / "maps").string() + ": " + ec.message());
 
   std::vector<SnapshotResult> results;
+  MicromechanicsOutput micro(out_dir);
   for (const auto& path : paths) {
     const Snapshot snap = first ? std::move(*first) : read_snapshot(path);
     first.reset();
     results.push_back(analyse_snapshot(snap, run_dir, cells, o));
     SnapshotResult& r = results.back();
     write_maps(out_dir / "maps", r);
+    micro.add(run_dir, snap, r);
     if (o.progress) {
       char band[96] = "not found";
       if (r.rotation_zone.found)
@@ -305,7 +363,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   }
   write_shear_zones(out_dir / "shear_zone.csv", results);
   write_coordination(out_dir / "coordination.csv", results);
-  const std::size_t micro_rows = write_micromechanics(run_dir, out_dir / "micromechanics.csv", paths);
+  const std::size_t micro_rows = micro.finish();
 
   Json summary{{"run_dir", run_dir.string()},
                {"snapshots", results.size()},

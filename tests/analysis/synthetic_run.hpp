@@ -2,12 +2,14 @@
 // A small synthetic run directory in the DEM and vortex stages' formats, with a planted shear band:
 // a simple cubic packing (void ratio 6/π - 1 everywhere) 40 × 140 × 20 mm, d50 = 2.5 mm, whose grain
 // rotations are large inside a band of known inclination, position and thickness.
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
 #include <random>
 #include <string>
 
+#include "io/contacts_csv.hpp"
 #include "synthetic.hpp"
 
 namespace gh::analysis::testing {
@@ -27,10 +29,43 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
   write_file_atomic(path, text);
 }
 
+// The contact list of a simple cubic snapshot: every touching pair along the axes, the force on the
+// upper sphere F_k·e_k (compression) at the pair's middle; the count of contacts per axis.
+inline std::array<long, 3> write_lattice_contacts(const std::filesystem::path& path, const Snapshot& s, double a,
+                                                  const Vec3& force) {
+  io::ContactTable t;
+  std::array<long, 3> along{0, 0, 0};
+  std::vector<Vec3> point, normal, f;
+  for (Eigen::Index p = 0; p < s.size(); ++p)
+    for (Eigen::Index q = 0; q < s.size(); ++q) {
+      const Vec3 d = s.centre.col(q) - s.centre.col(p);
+      for (int k = 0; k < 3; ++k) {
+        if (std::abs(d(k) - a) > 1e-9 * a || std::abs(d.norm() - a) > 1e-9 * a) continue;
+        t.a.push_back(s.id(p));
+        t.b.push_back(s.id(q));
+        t.kind.push_back(io::ContactKind::sphere);
+        point.push_back(0.5 * (s.centre.col(p) + s.centre.col(q)));
+        normal.push_back(Vec3::Unit(k));
+        f.push_back(force(k) * Vec3::Unit(k));
+        ++along[static_cast<std::size_t>(k)];
+      }
+    }
+  const auto n = static_cast<Eigen::Index>(point.size());
+  t.force.resize(3, n), t.point.resize(3, n), t.normal.resize(3, n);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    t.force.col(c) = f[static_cast<std::size_t>(c)];
+    t.point.col(c) = point[static_cast<std::size_t>(c)];
+    t.normal.col(c) = normal[static_cast<std::size_t>(c)];
+  }
+  io::write_contacts_csv(path, t, {s.eps1, s.step, s.time});
+  return along;
+}
+
 // Snapshots at ε1 = 1.5 % (band in a wrong place: mirrored), 5 % and 20 % (planted band, growing
 // rotation); vortex extrema at 1.5 % and 5 % (six along the planted band, one far from it); a
-// timeseries; at 5 % also a v_z section map and vortex lines for the report.
-inline void make_synthetic_run(const std::filesystem::path& dir, const PlantedBand& band) {
+// timeseries; at 5 % also a v_z section map, vortex lines for the report and the contact list
+// (forces 1, 3, 2 N along x, y, z; the contacts per axis are returned).
+inline std::array<long, 3> make_synthetic_run(const std::filesystem::path& dir, const PlantedBand& band) {
   namespace fs = std::filesystem;
   fs::remove_all(dir);
   const double d50 = 2.5e-3;
@@ -41,6 +76,7 @@ inline void make_synthetic_run(const std::filesystem::path& dir, const PlantedBa
     bool mirrored;
   };
   const Stage stages[] = {{0.015, 4.0, 0.5, true}, {0.05, 10.0, 1.0, false}, {0.20, 40.0, 2.0, false}};
+  std::array<long, 3> contacts_along{0, 0, 0};
   PlantedBand mirror = band;
   mirror.angle_deg = -band.angle_deg;
   std::mt19937 rng(42);
@@ -60,6 +96,8 @@ inline void make_synthetic_run(const std::filesystem::path& dir, const PlantedBa
     char name[32];
     std::snprintf(name, sizeof name, "eps_%.4f", st.eps1);
     write_text(dir / "snapshots" / (std::string(name) + ".csv"), snapshot_text(s));
+    if (st.eps1 == 0.05)
+      contacts_along = write_lattice_contacts(dir / "snapshots" / ("contacts_" + std::string(name) + ".csv"), s, d50, Vec3(1, 3, 2));
     if (st.eps1 > 0.1) continue;
     std::string extrema = "section_z,x,y,value,kind,persistence\n";
     const double a = band.angle_deg * std::numbers::pi / 180.0;
@@ -93,6 +131,7 @@ inline void make_synthetic_run(const std::filesystem::path& dir, const PlantedBa
           std::to_string(phi) + "," + std::to_string(-0.2 * eps + 0.01 * std::min(eps, 0.02)) + ",0.53,5\n";
   }
   write_text(dir / "timeseries.csv", ts);
+  return contacts_along;
 }
 
 // Runs a command line through the shell, capturing stdout and stderr together; returns the exit status.

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -10,6 +11,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/json.hpp"
+#include "../io/xdmf_check.hpp"
 #include "synthetic_run.hpp"
 
 using namespace gh::analysis::testing;
@@ -23,13 +25,14 @@ const fs::path kRun = fs::temp_directory_path() / ("gh_analysis_cli_run_" + std:
 class AnalyzeCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    make_synthetic_run(kRun, PlantedBand{});
+    contacts_along_ = make_synthetic_run(kRun, PlantedBand{});
     std::string out;
     status_ = run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + kRun.string(), out);
     output_ = out;
   }
   static void TearDownTestSuite() { fs::remove_all(kRun); }
   static inline int status_ = -1;
+  static inline std::array<long, 3> contacts_along_{};
   static inline std::string output_;
 };
 
@@ -41,6 +44,47 @@ TEST_F(AnalyzeCli, WritesAllTables) {
                         "maps/eps_0.0150_rotation.csv", "maps/eps_0.2000_void_ratio.csv",
                         "maps/eps_0.0500_coordination.csv", "maps/eps_0.0500_coordination_no_rattlers.csv"})
     EXPECT_TRUE(fs::is_regular_file(kRun / "analysis" / f)) << f;
+}
+
+// The 5 % snapshot has a contact list (forces 1, 3, 2 N along x, y, z on the lattice of spacing
+// d50): micromechanics.csv has its row, the cell maps the lattice's stress σ_kk = F_k/d50² where a
+// cell holds five layers of centres in z, and the strong network is the vertical contacts.
+TEST_F(AnalyzeCli, MicromechanicsOfTheSnapshotWithContacts) {
+  ASSERT_EQ(status_, 0) << output_;
+  const fs::path a = kRun / "analysis";
+  const auto micro = gh::read_csv(a / "micromechanics.csv", {"eps1", "sigma_yy", "sphere_contacts", "anisotropy"});
+  ASSERT_EQ(micro.rows.rows(), 1);
+  EXPECT_EQ(micro.column("eps1")(0), 0.05);
+  EXPECT_EQ(micro.column("sphere_contacts")(0), static_cast<double>(contacts_along_[0] + contacts_along_[1] + contacts_along_[2]));
+  // F = diag(N_x, N_y, N_z)/N for contacts along the axes: the anisotropy 7.5·(max − min)/N.
+  const auto [lo, hi] = std::minmax({contacts_along_[0], contacts_along_[1], contacts_along_[2]});
+  EXPECT_NEAR(micro.column("anisotropy")(0), 7.5 * static_cast<double>(hi - lo) / micro.column("sphere_contacts")(0), 1e-12);
+  const double d50 = 2.5e-3, face = d50 * d50;
+  for (const char* name : {"mean_stress", "deviator_stress", "stress_direction", "fabric_anisotropy", "fabric_direction"})
+    EXPECT_TRUE(fs::is_regular_file(a / "maps" / ("eps_0.0500_" + std::string(name) + ".csv"))) << name;
+  EXPECT_FALSE(fs::exists(a / "maps" / "eps_0.2000_mean_stress.csv"));  // no contact list there
+  // The slice's faces fall on a layer of centres, so a cell holds 4 to 6 layers: p = 2/d50² · layers/5
+  // in the cells whose spheres all have both neighbours along x and y (away from the lattice's edges).
+  const auto p = gh::read_csv(a / "maps" / "eps_0.0500_mean_stress.csv", {"x", "y", "value"});
+  const auto dir = gh::read_csv(a / "maps" / "eps_0.0500_stress_direction.csv", {"value"}).column("value");
+  long interior = 0;
+  for (Eigen::Index k = 0; k < p.rows.rows(); ++k) {
+    EXPECT_NEAR(dir(k), 90.0, 1e-9);  // σ_yy the major stress; degrees in the file
+    const double x = p.column("x")(k), y = p.column("y")(k);
+    if (x < 0.01 || x > 0.03 || y < 0.01 || y > 0.13) continue;
+    const double layers = p.column("value")(k) * face / 2.0 * 5.0;
+    EXPECT_NEAR(layers, std::round(layers), 1e-6) << x << "," << y;
+    EXPECT_GE(std::round(layers), 4.0);
+    EXPECT_LE(std::round(layers), 6.0);
+    ++interior;
+  }
+  EXPECT_GT(interior, 100);
+  // ParaView's strong network: one segment per vertical contact, each 3 N.
+  const auto grids = gh::testing::check_xdmf(a / "network" / "eps_0.0500.xdmf");
+  ASSERT_EQ(grids.size(), 1u);
+  const auto f = gh::testing::read_h5(a / "network" / "eps_0.0500.h5", "/strong_network/normal_force");
+  EXPECT_EQ(static_cast<long>(f.values.size()), contacts_along_[1]);
+  for (const double v : f.values) EXPECT_EQ(v, 3.0);
 }
 
 TEST_F(AnalyzeCli, VoidRatioOfTheSimpleCubicPackingIsExact) {
