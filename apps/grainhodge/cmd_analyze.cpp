@@ -21,6 +21,7 @@ struct AnalyzeArgs {
   double max_angle_deg = gh::analysis::MatchCriteria{}.max_angle_difference * 180.0 / std::numbers::pi;
   double min_contrast = gh::analysis::MatchCriteria{}.min_contrast;
   bool no_clip = false;
+  bool strain_mesh = false;
 };
 
 void add_analyze(CLI::App& app, gh::cli::Global& global) {
@@ -50,6 +51,8 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--min-contrast", args->min_contrast,
                   "smallest (peak - background)/noise of a detected band that counts as identified")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_flag("--strain-mesh", args->strain_mesh,
+                "also write each snapshot's Delaunay-cell strain for ParaView (strain/<label>.xdmf, about 0.7 kB per sphere)");
   cmd->callback([args, &global] {
     gh::analysis::AnalysisOptions o;
     if (args->d50 > 0) o.d50 = args->d50;
@@ -58,6 +61,7 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
     if (args->slice_thickness > 0) o.slice_thickness = args->slice_thickness;
     o.slice_centre = args->slice_centre;
     o.clip_to_material = !args->no_clip;
+    o.strain_mesh = args->strain_mesh;
     o.vortices_dir = args->vortices_dir;
     o.right_vortices = args->vortex_kinds != "left";
     o.left_vortices = args->vortex_kinds != "right";

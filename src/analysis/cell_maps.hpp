@@ -2,6 +2,8 @@
 // Averaging-cell maps of a snapshot (paper, section 3): cells a × a × t (default a = t = 5·d50) moved by
 // a step s (default d50) in x and y inside a slice of thickness t normal to z, giving 2D grids.
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "analysis/snapshot.hpp"
@@ -60,6 +62,20 @@ struct Coordination {
   double mean = 0.0;                // sum of contacts / spheres
   double mean_no_rattlers = 0.0;    // sum of contacts of non-rattlers / non-rattlers (NaN if none)
 };
+
+// Calls f(i, j) for every averaging cell of `grid` (cells of size a centred on its points:
+// [x(i) − a/2, x(i) + a/2) × [y(j) − a/2, y(j) + a/2)) that contains the point (x, y).
+template <class F>
+void for_each_cell_containing(const Grid2D& grid, double a, double x, double y, F&& f) {
+  const double h = 0.5 * a;
+  const int i0 = std::max(0, static_cast<int>(std::floor((x - h - grid.x0) / grid.dx)));
+  const int i1 = std::min(grid.nx - 1, static_cast<int>(std::ceil((x + h - grid.x0) / grid.dx)));
+  const int j0 = std::max(0, static_cast<int>(std::floor((y - h - grid.y0) / grid.dy)));
+  const int j1 = std::min(grid.ny - 1, static_cast<int>(std::ceil((y + h - grid.y0) / grid.dy)));
+  for (int i = i0; i <= i1; ++i)
+    for (int j = j0; j <= j1; ++j)
+      if (x >= grid.x(i) - h && x < grid.x(i) + h && y >= grid.y(j) - h && y < grid.y(j) + h) f(i, j);
+}
 
 // Whole-specimen coordination number from per-sphere contact counts.
 Coordination coordination(const Eigen::VectorXi& contacts);

@@ -65,32 +65,22 @@ MicromechanicsMaps micromechanics_maps(const Snapshot& snap, const std::vector<d
     }
   }
   const Grid2D& g = maps.grid;
-  const double a = maps.cell_size, half = 0.5 * a;
+  const double a = maps.cell_size;
   std::vector<Eigen::Matrix3d> stress(static_cast<std::size_t>(g.nx * g.ny), Eigen::Matrix3d::Zero()),
       fabric(stress.size(), Eigen::Matrix3d::Zero());
   std::vector<double> count(stress.size(), 0.0);
-  // Cells (i, j) hold [x(i) − a/2, x(i) + a/2) × [y(j) − a/2, y(j) + a/2): those containing x.
-  auto range = [](double x, double first_centre, double step, double h, int cells, int& lo, int& hi) {
-    lo = std::max(0, static_cast<int>(std::floor((x - h - first_centre) / step)));
-    hi = std::min(cells - 1, static_cast<int>(std::ceil((x + h - first_centre) / step)));
-  };
   for (Eigen::Index p = 0; p < n; ++p) {
     const Vec3 c = snap.centre.col(p);
     if (!(c.z() >= maps.slice_z0 && c.z() < maps.slice_z1)) continue;
     const double volume = 4.0 / 3.0 * M_PI * std::pow(snap.radius(p), 3);
     const Eigen::Matrix3d sp = Eigen::Map<const Eigen::Matrix3d>(sigma.col(p).data()) * volume;  // symmetric
     const Eigen::Matrix3d np = Eigen::Map<const Eigen::Matrix3d>(nn.col(p).data());
-    int i0, i1, j0, j1;
-    range(c.x(), g.x0, g.dx, half, g.nx, i0, i1);
-    range(c.y(), g.y0, g.dy, half, g.ny, j0, j1);
-    for (int i = i0; i <= i1; ++i)
-      for (int j = j0; j <= j1; ++j) {
-        if (!(c.x() >= g.x(i) - half && c.x() < g.x(i) + half && c.y() >= g.y(j) - half && c.y() < g.y(j) + half)) continue;
-        const auto k = static_cast<std::size_t>(i + g.nx * j);
-        stress[k] += sp;
-        fabric[k] += np;
-        count[k] += ends(p);
-      }
+    for_each_cell_containing(g, a, c.x(), c.y(), [&](int i, int j) {
+      const auto k = static_cast<std::size_t>(i + g.nx * j);
+      stress[k] += sp;
+      fabric[k] += np;
+      count[k] += ends(p);
+    });
   }
   const double cell_volume = a * a * (maps.slice_z1 - maps.slice_z0);
   const double nan = std::numeric_limits<double>::quiet_NaN();

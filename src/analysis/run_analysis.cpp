@@ -8,6 +8,7 @@
 #include "analysis/cell_maps.hpp"
 #include "analysis/micromechanics.hpp"
 #include "analysis/snapshot.hpp"
+#include "analysis/strain_field.hpp"
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
@@ -46,6 +47,10 @@ void write_map(const fs::path& path, const Grid2D& g, const Eigen::ArrayXXd& v, 
   w.write(path);
 }
 
+// The strain of the Delaunay cells (analysis/strain_field.hpp) of a snapshot with displacements:
+// maps/<label>_{volumetric,shear}_strain.csv and, with `mesh`, strain/<label>.xdmf for ParaView.
+void write_strain(const fs::path& out_dir, const Snapshot& snap, const SnapshotResult& r, bool mesh);
+
 // The comment lines of a snapshot's map files: what the value is, the strain, the cells.
 auto map_comments(const SnapshotResult& r) {
   return [&r](const std::string& what) {
@@ -68,6 +73,31 @@ void write_maps(const fs::path& dir, const SnapshotResult& r) {
             comments("mean contacts per sphere (centre in cell) [-]"));
   write_map(dir / (r.label + "_coordination_no_rattlers.csv"), m.grid, m.coordination_no_rattlers, 1.0,
             comments("mean contacts per sphere with >= 2 contacts (centre in cell) [-]"));
+}
+
+void write_strain(const fs::path& out_dir, const Snapshot& snap, const SnapshotResult& r, bool mesh) {
+  if (snap.displacement.cols() != snap.size()) return;
+  const StrainField f = delaunay_strain(snap);
+  const StrainMaps m = strain_maps(f, r.maps);
+  const auto comments = map_comments(r);
+  write_map(out_dir / "maps" / (r.label + "_volumetric_strain.csv"), r.maps.grid, m.volumetric, 1.0,
+            comments("volumetric strain tr(eps) [-], dilation positive: Delaunay cells of the centres, volume-weighted"));
+  write_map(out_dir / "maps" / (r.label + "_shear_strain.csv"), r.maps.grid, m.shear, 1.0,
+            comments("in-plane shear strain sqrt((eps_xx - eps_yy)^2 + (2 eps_xy)^2) [-]: Delaunay cells, volume-weighted"));
+  if (!mesh) return;
+  Eigen::RowVectorXd volumetric(f.volume.size()), shear(f.volume.size());
+  for (Eigen::Index t = 0; t < f.volume.size(); ++t) {
+    const Eigen::Matrix3d e = Eigen::Map<const Eigen::Matrix3d>(f.strain.col(t).data()).transpose();
+    volumetric(t) = volumetric_strain(e);
+    shear(t) = in_plane_shear_strain(e);
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir / "strain", ec);
+  if (ec) throw RuntimeFailure("cannot create " + (out_dir / "strain").string() + ": " + ec.message());
+  xdmf::Grid g = xdmf::Grid::cells(xdmf::CellType::tetrahedron, f.mesh.points, f.mesh.cells);
+  g.cell_field("strain", f.strain).cell_field("volumetric_strain", volumetric).cell_field("shear_strain", shear);
+  g.point_field("displacement", snap.displacement);
+  xdmf::write(out_dir / "strain" / (r.label + ".xdmf"), g, "strain");
 }
 
 std::optional<std::vector<Vector2d>> read_vortex_centres(const fs::path& run_dir, const std::string& label,
@@ -352,6 +382,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
     SnapshotResult& r = results.back();
     write_maps(out_dir / "maps", r);
     micro.add(run_dir, snap, r);
+    write_strain(out_dir, snap, r, o.strain_mesh);
     if (o.progress) {
       char band[96] = "not found";
       if (r.rotation_zone.found)

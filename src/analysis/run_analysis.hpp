@@ -33,6 +33,9 @@ struct AnalysisOptions {
   // A band found in a map narrower than this many cells (along x or y) is reported but flagged as
   // not supported by the specimen: a strip fit on a few cells finds "a band" in any field.
   int min_cells_across = 10;
+  // Also write the Delaunay cells' strain of every snapshot for ParaView (strain/<label>.xdmf; about
+  // 0.7 kB per sphere and snapshot). The strain maps are written either way.
+  bool strain_mesh = false;
   std::function<void(const std::string&)> progress;  // one line per snapshot; may be empty
 };
 

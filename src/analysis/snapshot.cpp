@@ -53,6 +53,12 @@ Snapshot parse_snapshot(std::string_view text, const std::string& source) {
   s.rotation.row(0) = t.column("rotx").transpose();
   s.rotation.row(1) = t.column("roty").transpose();
   s.rotation.row(2) = t.column("rotz").transpose();
+  if (t.find("ux") >= 0 && t.find("uy") >= 0 && t.find("uz") >= 0) {
+    s.displacement.resize(3, n);
+    s.displacement.row(0) = t.column("ux").transpose();
+    s.displacement.row(1) = t.column("uy").transpose();
+    s.displacement.row(2) = t.column("uz").transpose();
+  }
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::string where = source + ":" + std::to_string(t.line_of_row[i]) + ": ";
     if (!(s.radius(i) > 0)) throw InputError(where + "radius must be positive");

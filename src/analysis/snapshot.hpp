@@ -27,6 +27,7 @@ struct Snapshot {
   Eigen::VectorXd radius;    // m
   Vec3Array rotation;        // cumulative rotation vector, rad
   Eigen::VectorXi contacts;  // sphere–sphere contacts of each sphere
+  Vec3Array displacement;    // x − x_ref since the run's reference state, m (columns ux,uy,uz; empty without them)
   Eigen::Index size() const { return radius.size(); }
 };
 

@@ -70,8 +70,9 @@ inline std::string snapshot_text(const Snapshot& s) {
               comments);
   for (Eigen::Index p = 0; p < s.size(); ++p) {
     const Vec3 c = s.centre.col(p), rot = s.rotation.col(p);
+    const Vec3 u = s.displacement.cols() == s.size() ? Vec3(s.displacement.col(p)) : Vec3::Zero();
     const double row[21] = {double(s.id(p)), c.x(), c.y(), c.z(), s.radius(p), 0, 0, 0, 0, 0, 0, rot.x(), rot.y(),
-                            rot.z(), 0, 0, 0, 0, 0, 0, double(s.contacts(p))};
+                            rot.z(), u.x(), u.y(), u.z(), 0, 0, 0, double(s.contacts(p))};
     w.row(row, 21);
   }
   return w.text();

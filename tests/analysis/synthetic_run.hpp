@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
@@ -36,19 +37,24 @@ inline std::array<long, 3> write_lattice_contacts(const std::filesystem::path& p
   io::ContactTable t;
   std::array<long, 3> along{0, 0, 0};
   std::vector<Vec3> point, normal, f;
+  // The lattice's spheres by their integer coordinates (centres at lo + a·(i + 1/2), lo = 0), to
+  // find each one's upper neighbours.
+  std::map<std::array<long, 3>, Eigen::Index> at;
+  auto key = [&](const Vec3& x) {
+    return std::array<long, 3>{std::lround(x.x() / a - 0.5), std::lround(x.y() / a - 0.5), std::lround(x.z() / a - 0.5)};
+  };
+  for (Eigen::Index p = 0; p < s.size(); ++p) at[key(s.centre.col(p))] = p;
   for (Eigen::Index p = 0; p < s.size(); ++p)
-    for (Eigen::Index q = 0; q < s.size(); ++q) {
-      const Vec3 d = s.centre.col(q) - s.centre.col(p);
-      for (int k = 0; k < 3; ++k) {
-        if (std::abs(d(k) - a) > 1e-9 * a || std::abs(d.norm() - a) > 1e-9 * a) continue;
-        t.a.push_back(s.id(p));
-        t.b.push_back(s.id(q));
-        t.kind.push_back(io::ContactKind::sphere);
-        point.push_back(0.5 * (s.centre.col(p) + s.centre.col(q)));
-        normal.push_back(Vec3::Unit(k));
-        f.push_back(force(k) * Vec3::Unit(k));
-        ++along[static_cast<std::size_t>(k)];
-      }
+    for (int k = 0; k < 3; ++k) {
+      const auto q = at.find(key(s.centre.col(p) + a * Vec3::Unit(k)));
+      if (q == at.end()) continue;
+      t.a.push_back(s.id(p));
+      t.b.push_back(s.id(q->second));
+      t.kind.push_back(io::ContactKind::sphere);
+      point.push_back(0.5 * (s.centre.col(p) + s.centre.col(q->second)));
+      normal.push_back(Vec3::Unit(k));
+      f.push_back(force(k) * Vec3::Unit(k));
+      ++along[static_cast<std::size_t>(k)];
     }
   const auto n = static_cast<Eigen::Index>(point.size());
   t.force.resize(3, n), t.point.resize(3, n), t.normal.resize(3, n);
@@ -64,7 +70,8 @@ inline std::array<long, 3> write_lattice_contacts(const std::filesystem::path& p
 // Snapshots at ε1 = 1.5 % (band in a wrong place: mirrored), 5 % and 20 % (planted band, growing
 // rotation); vortex extrema at 1.5 % and 5 % (six along the planted band, one far from it); a
 // timeseries; at 5 % also a v_z section map, vortex lines for the report and the contact list
-// (forces 1, 3, 2 N along x, y, z; the contacts per axis are returned).
+// (forces 1, 3, 2 N along x, y, z; the contacts per axis are returned); displacements zero but
+// at 20 %: a simple shear u_x = 0.1·y.
 inline std::array<long, 3> make_synthetic_run(const std::filesystem::path& dir, const PlantedBand& band) {
   namespace fs = std::filesystem;
   fs::remove_all(dir);
@@ -93,6 +100,9 @@ inline std::array<long, 3> make_synthetic_run(const std::filesystem::path& dir, 
       s.rotation.col(p) = deg * std::numbers::pi / 180.0 * Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
       s.contacts(p) = p % 10 == 0 ? 1 : 5;  // every tenth sphere a rattler
     }
+    // At 20 % a simple shear u_x = 0.1·y (the strain maps: γ = 0.1, no volume change).
+    s.displacement = Vec3Array::Zero(3, s.size());
+    if (st.eps1 > 0.1) s.displacement.row(0) = 0.1 * s.centre.row(1);
     char name[32];
     std::snprintf(name, sizeof name, "eps_%.4f", st.eps1);
     write_text(dir / "snapshots" / (std::string(name) + ".csv"), snapshot_text(s));

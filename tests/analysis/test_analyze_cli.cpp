@@ -203,6 +203,31 @@ TEST_F(AnalyzeCli, CellOptionsAndOutputFolder) {
   EXPECT_NE(log.find("analyze: eps_0.0150"), std::string::npos) << log;  // progress lines without --quiet
 }
 
+// The strain of the Delaunay cells: the 20 % snapshot's simple shear u_x = 0.1·y is γ = 0.1 in every
+// cell of the maps; --strain-mesh writes the cells for ParaView.
+TEST_F(AnalyzeCli, StrainOfTheDelaunayCells) {
+  ASSERT_EQ(status_, 0) << output_;
+  const auto shear = gh::read_csv(kRun / "analysis" / "maps" / "eps_0.2000_shear_strain.csv", {"value"}).column("value");
+  const auto volumetric = gh::read_csv(kRun / "analysis" / "maps" / "eps_0.2000_volumetric_strain.csv", {"value"}).column("value");
+  ASSERT_GT(shear.size(), 100);
+  EXPECT_LT((shear.array() - 0.1).abs().maxCoeff(), 1e-9);
+  EXPECT_LT(volumetric.cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(gh::read_csv(kRun / "analysis" / "maps" / "eps_0.0500_shear_strain.csv", {"value"}).column("value").cwiseAbs().maxCoeff(),
+            1e-15);
+  EXPECT_FALSE(fs::exists(kRun / "analysis" / "strain"));  // only with --strain-mesh
+  const fs::path out = kRun / "strain_mesh";
+  std::string log;
+  ASSERT_EQ(run_command(std::string(GH_CLI_PATH) + " --quiet analyze " + kRun.string() + " --out " + out.string() + " --strain-mesh", log),
+            0)
+      << log;
+  const auto grids = gh::testing::check_xdmf(out / "strain" / "eps_0.2000.xdmf");
+  ASSERT_EQ(grids.size(), 1u);
+  EXPECT_EQ(grids[0].topology, "Tetrahedron");
+  const auto gamma = gh::testing::read_h5(out / "strain" / "eps_0.2000.h5", "/strain/shear_strain");
+  ASSERT_FALSE(gamma.values.empty());
+  for (const double g : gamma.values) ASSERT_NEAR(g, 0.1, 1e-9);
+}
+
 TEST_F(AnalyzeCli, VortexKindSelectsTheExtrema) {
   ASSERT_EQ(status_, 0) << output_;
   // The synthetic extrema: along the band 4 right- and 2 left-handed, 1 right-handed far away.
