@@ -92,7 +92,7 @@ add_subdirectory(apps/grainhodge)
 # relative paths as in the repository), README and LICENSE. Tested by tests/cli/test_install.cpp.
 include(GNUInstallDirs)
 install(TARGETS grainhodge_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES scripts/report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/grainhodge)
+install(FILES scripts/report.py scripts/paraview_render.py DESTINATION ${CMAKE_INSTALL_DATADIR}/grainhodge)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/grainhodge/examples)
 install(FILES tests/data/packing_10k.csv DESTINATION ${CMAKE_INSTALL_DATADIR}/grainhodge/tests/data)
 install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Figures of a grainhodge run (PNG and PDF), in the manner of the paper's Figs. 2-5.
 
-usage: report.py RUN_DIR [--analysis DIR] [--vortices DIR] [--out DIR] [--formats png,pdf] [--quiet]
+usage: report.py RUN_DIR [--analysis DIR] [--vortices DIR] [--out DIR] [--formats png,pdf] [--paraview] [--quiet]
 
 Reads (each figure is skipped with a notice when its input is missing):
   RUN_DIR/timeseries.csv                        Fig. 2: phi and eps_v against eps1
@@ -16,6 +16,10 @@ Reads (each figure is skipped with a notice when its input is missing):
   RUN_DIR/vortices/<label>/lines.csv            Fig. 4: 3D vortex lines
   ANALYSIS/precursor.csv, ANALYSIS/summary.json the precursor: vortex centres in the final zone
   ANALYSIS/shear_zone.csv                       inclination and thickness of the zone against eps1
+With --paraview, also two pictures rendered by ParaView itself (scripts/paraview_render.py, run by
+pvbatch, under xvfb-run when there is no display): paraview_particles.png (the last snapshot's
+grains of RUN_DIR/snapshots/particles.xdmf, rear half, coloured by rotation) and paraview_vz.png (the
+middle section of the last snapshot's VORTICES/<label>/maps.xdmf with its vortex centres).
 VORTICES (--vortices; e.g. a field and window of scripts/vortex_study.sh) replaces RUN_DIR/vortices.
 ANALYSIS defaults to RUN_DIR/analysis (written by `grainhodge analyze`), the figures go to
 RUN_DIR/figures. Exit status 2 when RUN_DIR does not exist. Needs python3, numpy, matplotlib
@@ -491,6 +495,48 @@ def figure_zone(analysis, out_dir, formats):
     save(fig, out_dir, "shear_zone", formats)
 
 
+def paraview_pictures(run_dir, out_dir):
+    """Renders the two ParaView pictures; returns 0, or 1 (with a message) when ParaView cannot."""
+    import shutil
+    import subprocess
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "paraview_render.py")
+    pvbatch = shutil.which("pvbatch")
+    if not pvbatch or not os.path.exists(script):
+        print("report: error: --paraview needs pvbatch (Debian: paraview) and %s" % script, file=sys.stderr)
+        return 1
+    command = [pvbatch, script, "--out", out_dir]
+    particles = os.path.join(run_dir, "snapshots", "particles.xdmf")
+    if os.path.exists(particles):
+        command += ["--particles", particles]
+    else:
+        say("skipped paraview_particles: no %s (the run's output.paraview was off)" % particles)
+    vortices = vortices_dir(run_dir)
+    with_maps = [os.path.dirname(p) for p in glob.glob(os.path.join(vortices, "*", "maps.xdmf"))]
+    with_maps = [d for d in with_maps if eps_of_label(os.path.basename(d)) is not None]
+    if with_maps:
+        command += ["--vortices", max(with_maps, key=lambda d: eps_of_label(os.path.basename(d)))]
+    else:
+        say("skipped paraview_vz: no %s/eps_<strain>/maps.xdmf" % vortices)
+    if len(command) == 4:
+        return 0
+    if not os.environ.get("DISPLAY"):
+        xvfb = shutil.which("xvfb-run")
+        if not xvfb:
+            print("report: error: --paraview without a display needs xvfb-run (Debian: xvfb)", file=sys.stderr)
+            return 1
+        command = [xvfb, "-a", "-s", "-screen 0 1280x1024x24"] + command
+    os.makedirs(out_dir, exist_ok=True)
+    for attempt in range(2):  # xvfb-run's server is now and then not ready for the first client
+        done = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        if done.returncode == 0:
+            for line in done.stdout.splitlines():
+                if line.startswith("paraview_render.py: "):
+                    say("wrote " + line[len("paraview_render.py: "):])
+            return 0
+    print("report: error: ParaView failed (status %d):\n%s" % (done.returncode, done.stdout[-3000:]), file=sys.stderr)
+    return 1
+
+
 def main():
     global QUIET, VORTICES
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -499,6 +545,7 @@ def main():
     parser.add_argument("--out", help="folder for the figures (default RUN_DIR/figures)")
     parser.add_argument("--vortices", help="folder of the vortex outputs, <label>/... (default RUN_DIR/vortices)")
     parser.add_argument("--formats", default="png,pdf", help="comma-separated matplotlib formats")
+    parser.add_argument("--paraview", action="store_true", help="also render pictures with ParaView (pvbatch)")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args()
     QUIET = args.quiet
@@ -515,7 +562,7 @@ def main():
     figure_5(args.run_dir, out_dir, formats)
     figure_precursor(analysis, out_dir, formats)
     figure_zone(analysis, out_dir, formats)
-    return 0
+    return paraview_pictures(args.run_dir, out_dir) if args.paraview else 0
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ packages=(
   libbenchmark-dev       # micro-benchmarks
   python3 python3-numpy python3-matplotlib  # figures (grainhodge report)
   paraview python3-paraview  # pvpython: tests/cli/test_paraview.cpp opens our files with ParaView's readers
+  xvfb                   # a virtual display for `grainhodge report --paraview` on a machine without one
 )
 compare=0
 for a in "$@"; do

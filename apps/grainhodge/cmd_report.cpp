@@ -17,6 +17,7 @@ struct ReportArgs {
   std::string vortices_dir;  // empty: RUN_DIR/vortices
   std::string out_dir;       // empty: RUN_DIR/figures
   std::string python = "/usr/bin/python3";
+  bool paraview = false;
 };
 
 void add_report(CLI::App& app, gh::cli::Global& global) {
@@ -27,6 +28,9 @@ void add_report(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--out", args->out_dir, "folder for the figures (default RUN_DIR/figures)");
   cmd->add_option("--vortices", args->vortices_dir, "folder of the vortex outputs (default RUN_DIR/vortices)");
   cmd->add_option("--python", args->python, "Python interpreter with numpy and matplotlib (default /usr/bin/python3)");
+  cmd->add_flag("--paraview", args->paraview,
+                "also render the particles by rotation and a v_z section with its vortices through ParaView (pvbatch; "
+                "xvfb-run without a display)");
   cmd->callback([args, &global] {
     std::error_code ec;
     if (!std::filesystem::is_directory(args->run_dir, ec))
@@ -46,6 +50,7 @@ void add_report(CLI::App& app, gh::cli::Global& global) {
     if (!args->analysis_dir.empty()) argv.insert(argv.end(), {"--analysis", args->analysis_dir});
     if (!args->out_dir.empty()) argv.insert(argv.end(), {"--out", args->out_dir});
     if (!args->vortices_dir.empty()) argv.insert(argv.end(), {"--vortices", args->vortices_dir});
+    if (args->paraview) argv.push_back("--paraview");
     if (global.quiet) argv.push_back("--quiet");
     const int status = gh::analysis::run_program(args->python, argv);
     if (status == 127) throw gh::RuntimeFailure("cannot run " + args->python + " " + script->string());

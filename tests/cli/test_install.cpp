@@ -27,7 +27,7 @@ TEST(Install, InstalledProgramFindsItsScriptAndExamples) {
   fs::remove_all(prefix);
   ASSERT_EQ(sh("cmake --install " + std::string(GH_BUILD_DIR) + " --prefix " + prefix.string(), log), 0) << gh::read_file(log);
   const fs::path exe = prefix / "bin" / "grainhodge", share = prefix / "share" / "grainhodge";
-  for (const fs::path& f : {exe, share / "report.py", share / "examples" / "plane_strain_paper.toml",
+  for (const fs::path& f : {exe, share / "report.py", share / "paraview_render.py", share / "examples" / "plane_strain_paper.toml",
                             share / "tests" / "data" / "packing_10k.csv", prefix / "share" / "doc" / "grainhodge" / "LICENSE"})
     EXPECT_TRUE(fs::is_regular_file(f)) << f;
   ASSERT_EQ(sh(exe.string() + " --version", log), 0) << gh::read_file(log);

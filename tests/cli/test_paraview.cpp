@@ -139,5 +139,27 @@ TEST(ParaView, OpensEveryFileWithWhatTheCsvFilesHold) {
   EXPECT_EQ(pv.at(files[6].string()).at("cells").get<long>(), static_cast<long>(lines.size()));
   EXPECT_EQ(pv.at(files[6].string()).at("points").get<long>(), line_points);
   EXPECT_TRUE(pv.at(files[7].string()).at("point_arrays").contains("vz"));
+
+  // `report --paraview` renders the run's particles and a v_z section with its centres through
+  // ParaView: two pictures of the requested size that are not blank.
+  fs::create_directories(d / "vort");
+  fs::copy(d / "vortices", d / "vort" / "eps_0.0150", fs::copy_options::recursive);
+  ASSERT_EQ(gh_run("report " + (d / "run").string() + " --vortices " + (d / "vort").string() + " --out " + (d / "fig").string() +
+                       " --paraview",
+                   log),
+            0)
+      << gh::read_file(log);
+  const std::string look = "/usr/bin/python3 -c \"import sys, matplotlib.image as m; a = m.imread(sys.argv[1]); "
+                           "print(a.shape[1], a.shape[0], float(a[..., :3].std()))\" ";
+  for (const char* picture : {"paraview_particles.png", "paraview_vz.png"}) {
+    ASSERT_TRUE(fs::exists(d / "fig" / picture)) << picture << "\n" << gh::read_file(log);
+    ASSERT_EQ(shell(look + (d / "fig" / picture).string(), d / "look.txt"), 0) << gh::read_file(d / "look.txt");
+    int width = 0, height = 0;
+    double spread = 0;
+    ASSERT_EQ(std::sscanf(gh::read_file(d / "look.txt").c_str(), "%d %d %lf", &width, &height, &spread), 3);
+    EXPECT_EQ(width, 1000) << picture;
+    EXPECT_EQ(height, 1400) << picture;
+    EXPECT_GT(spread, 0.05) << picture;  // colours, not an empty (white) view
+  }
   fs::remove_all(d);
 }
