@@ -63,7 +63,7 @@ TEST(ParaView, OpensEveryFileWithWhatTheCsvFilesHold) {
   };
   replace_line("packing", "packing = \"" + (d / "specimen" / "specimen.csv").string() + "\"");
   replace_line("final_strain", "final_strain = 0.015");
-  replace_line("snapshot_strains", "snapshot_strains = [0.0, 0.01, 0.015]");
+  replace_line("snapshot_strains", "snapshot_strains = [0.0, 0.01, 0.015]\ncontacts = true");
   gh::write_file_atomic(d / "run.toml", scenario);
   ASSERT_EQ(gh_run("run " + (d / "run.toml").string() + " --out " + (d / "run").string(), log), 0) << gh::read_file(log);
   // The HHD and the vortices of the committed LAMMPS dump (small and quick).
@@ -77,11 +77,14 @@ TEST(ParaView, OpensEveryFileWithWhatTheCsvFilesHold) {
             0)
       << gh::read_file(log);
   ASSERT_EQ(gh_run("vortices --hhd " + (d / "hhd").string() + " --out " + (d / "vortices").string(), log), 0) << gh::read_file(log);
+  // The analysis' strong force network and Delaunay strain of the last snapshot.
+  ASSERT_EQ(gh_run("analyze " + (d / "run").string() + " --strain-mesh", log), 0) << gh::read_file(log);
 
   const std::vector<fs::path> files = {d / "specimen" / "specimen.xdmf", d / "run" / "snapshots" / "particles.xdmf",
                                        d / "run" / "snapshots" / "walls.xdmf", d / "run" / "snapshots" / "membrane.xdmf",
                                        d / "hhd" / "mesh.xdmf", d / "vortices" / "extrema.xdmf", d / "vortices" / "lines.xdmf",
-                                       d / "vortices" / "maps.xdmf"};
+                                       d / "vortices" / "maps.xdmf", d / "run" / "analysis" / "network" / "eps_0.0150.xdmf",
+                                       d / "run" / "analysis" / "strain" / "eps_0.0150.xdmf"};
   std::string command = "pvpython " + (kSource / "scripts" / "paraview_check.py").string();
   for (const auto& f : files) command += " " + f.string();
   ASSERT_EQ(shell(command + " 2> " + (d / "pv.err").string(), d / "pv.json"), 0) << gh::read_file(d / "pv.err");
@@ -139,6 +142,15 @@ TEST(ParaView, OpensEveryFileWithWhatTheCsvFilesHold) {
   EXPECT_EQ(pv.at(files[6].string()).at("cells").get<long>(), static_cast<long>(lines.size()));
   EXPECT_EQ(pv.at(files[6].string()).at("points").get<long>(), line_points);
   EXPECT_TRUE(pv.at(files[7].string()).at("point_arrays").contains("vz"));
+  // The strong network: one segment per strong contact; the strain mesh: one point per sphere.
+  const auto& network = pv.at(files[8].string());
+  const auto strong = gh::read_csv(d / "run" / "analysis" / "micromechanics.csv", {"sphere_contacts"});
+  EXPECT_GT(network.at("cells").get<long>(), 0);
+  EXPECT_LT(network.at("cells").get<long>(), static_cast<long>(strong.column("sphere_contacts")(2)));  // the last snapshot's row
+  EXPECT_GT(range(network, "cell_arrays", "relative_force").first, 1.0);  // all above the mean
+  const auto& strain = pv.at(files[9].string());
+  EXPECT_EQ(strain.at("points").get<long>(), last.rows.rows());
+  for (const char* name : {"strain", "volumetric_strain", "shear_strain"}) EXPECT_TRUE(strain.at("cell_arrays").contains(name)) << name;
 
   // `report --paraview` renders the run's particles and a v_z section with its centres through
   // ParaView: two pictures of the requested size that are not blank.
