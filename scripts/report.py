@@ -526,7 +526,10 @@ def paraview_pictures(run_dir, out_dir):
             return 1
         command = [xvfb, "-a", "-s", "-screen 0 1280x1024x24"] + command
     os.makedirs(out_dir, exist_ok=True)
-    for attempt in range(2):  # xvfb-run's server is now and then not ready for the first client
+    import time
+    for attempt in range(3):  # xvfb-run's server is now and then not ready for its first client
+        if attempt:
+            time.sleep(1.0)
         done = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         if done.returncode == 0:
             for line in done.stdout.splitlines():
