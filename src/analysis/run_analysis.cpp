@@ -47,6 +47,13 @@ void write_map(const fs::path& path, const Grid2D& g, const Eigen::ArrayXXd& v, 
   w.write(path);
 }
 
+// A folder of the outputs; RuntimeFailure naming it when it cannot be made.
+void make_folder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw RuntimeFailure("cannot create " + dir.string() + ": " + ec.message());
+}
+
 // The strain of the Delaunay cells (analysis/strain_field.hpp) of a snapshot with displacements:
 // maps/<label>_{volumetric,shear}_strain.csv and, with `mesh`, strain/<label>.xdmf for ParaView.
 void write_strain(const fs::path& out_dir, const Snapshot& snap, const SnapshotResult& r, bool mesh);
@@ -91,9 +98,7 @@ void write_strain(const fs::path& out_dir, const Snapshot& snap, const SnapshotR
     volumetric(t) = volumetric_strain(e);
     shear(t) = in_plane_shear_strain(e);
   }
-  std::error_code ec;
-  fs::create_directories(out_dir / "strain", ec);
-  if (ec) throw RuntimeFailure("cannot create " + (out_dir / "strain").string() + ": " + ec.message());
+  make_folder(out_dir / "strain");
   xdmf::Grid g = xdmf::Grid::cells(xdmf::CellType::tetrahedron, f.mesh.points, f.mesh.cells);
   g.cell_field("strain", f.strain).cell_field("volumetric_strain", volumetric).cell_field("shear_strain", shear);
   g.point_field("displacement", snap.displacement);
@@ -346,9 +351,7 @@ class MicromechanicsOutput {
       segments[static_cast<std::size_t>(k)].col(0) = net.from.col(k);
       segments[static_cast<std::size_t>(k)].col(1) = net.to.col(k);
     }
-    std::error_code ec;
-    fs::create_directories(out_dir_ / "network", ec);
-    if (ec) throw RuntimeFailure("cannot create " + (out_dir_ / "network").string() + ": " + ec.message());
+    make_folder(out_dir_ / "network");
     xdmf::Grid g = xdmf::Grid::polylines(segments);
     g.cell_field("normal_force", net.normal_force)
         .cell_field("relative_force", net.mean_normal_force > 0 ? Eigen::RowVectorXd(net.normal_force / net.mean_normal_force)
@@ -369,9 +372,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   if (o.d50 && !(*o.d50 > 0)) throw InputError("--d50 must be positive");
   const double d50 = o.d50 ? *o.d50 : mass_median_diameter(first->radius);
   const CellMapOptions cells = cell_options(o, d50);
-  std::error_code ec;
-  fs::create_directories(out_dir / "maps", ec);
-  if (ec) throw RuntimeFailure("cannot create " + (out_dir / "maps").string() + ": " + ec.message());
+  make_folder(out_dir / "maps");
 
   std::vector<SnapshotResult> results;
   MicromechanicsOutput micro(out_dir);
