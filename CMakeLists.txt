@@ -18,6 +18,7 @@ option(GH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(GH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GH_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(GH_JEMALLOC "Link the grainhodge program with jemalloc backed by transparent huge pages (apps/grainhodge/allocator.cpp)" ON)
+option(GH_BUILD_PYTHON "Build the Python module grainhodge (pybind11; python/, docs/python.md)" ON)
 option(GH_BUILD_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; docs/reliability.md)" OFF)
 if(GH_BUILD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GH_BUILD_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
@@ -29,6 +30,16 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
+if(GH_BUILD_PYTHON)
+  # Debian's /usr/bin/python3 and its numpy, not whichever python3 comes first on PATH.
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 REQUIRED CONFIG)
+  # The module is a shared object that links the stage libraries: they are compiled as position-
+  # independent code. -fno-semantic-interposition keeps calls between our own functions direct
+  # (as in an executable), so the DEM loop compiles as it did (docs/performance.md measures it).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 if(GH_SANITIZE OR GH_BUILD_FUZZ)
   set(GH_JEMALLOC OFF)  # the sanitizers bring their own allocator
 endif()
@@ -42,6 +53,9 @@ add_library(gh_flags INTERFACE)
 target_compile_options(gh_flags INTERFACE -Wall -Wextra -Wpedantic)
 # No errno from sqrt: lets the compiler emit a bare sqrtsd (results are unchanged).
 target_compile_options(gh_flags INTERFACE -fno-math-errno)
+if(GH_BUILD_PYTHON)
+  target_compile_options(gh_flags INTERFACE -fno-semantic-interposition)
+endif()
 target_compile_options(gh_flags INTERFACE $<$<CONFIG:Release>:-O3>)
 if(GH_NATIVE)
   target_compile_options(gh_flags INTERFACE -march=native)
@@ -86,6 +100,9 @@ target_link_libraries(grainhodge INTERFACE ${gh_all_modules})
 add_library(grainhodge::grainhodge ALIAS grainhodge)
 
 add_subdirectory(apps/grainhodge)
+if(GH_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # `cmake --install build --prefix DIR`: the program, the report script where the program looks for
 # it (<bin>/../share/grainhodge/report.py), the examples with the packing they refer to (same

@@ -39,41 +39,7 @@ void run_specimen(const SpecimenOptions& o, const gh::cli::Global& global) {
 
   const auto r = gh::specimen::generate(p);
   out.keep();  // a generation that failed leaves no folder; from here on its files are written
-  char line[160];
-  std::snprintf(line, sizeof line, "e0 %.6f, sigma_c %.6g Pa, seed %llu, grainhodge specimen", r.e0, p.confining_stress,
-                static_cast<unsigned long long>(p.seed));
-  gh::specimen::write_packing(csv, r.packing, {line});
-  gh::specimen::write_paraview(dir / "specimen.xdmf", r.packing);
-
-  const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
-  gh::Json j;
-  j["spheres"] = r.packing.size();
-  j["box"] = {{"lo", {r.packing.box->lo[0], r.packing.box->lo[1], r.packing.box->lo[2]}},
-              {"hi", {r.packing.box->hi[0], r.packing.box->hi[1], r.packing.box->hi[2]}}};
-  j["e0"] = r.e0;
-  j["e0_target"] = p.e0;
-  j["e0_within_tolerance"] = r.e0_met;
-  j["coordination_number"] = r.coordination;
-  gh::Json ws;
-  for (int k = 0; k < 6; ++k) ws[names[k]] = r.wall_stress[k];
-  j["wall_stress_pa"] = ws;
-  j["confining_stress_pa"] = p.confining_stress;
-  j["grading_deviation_percent"] = 100.0 * r.grading_deviation;
-  j["d50_target_m"] = p.grading.diameter_at_mass(0.5);
-  j["unbalanced_force_ratio"] = r.unbalanced;
-  j["overlap_mean_rel"] = r.mean_overlap;
-  j["overlap_max_rel"] = r.max_overlap;
-  j["wall_overlap_max_rel"] = r.max_wall_overlap;
-  j["compaction_friction_deg"] = r.compaction_friction / gh::kRadiansPerDegree;
-  j["densification_stages"] = r.stages;
-  j["seed"] = p.seed;
-  j["steps"] = r.steps;
-  j["dt_s"] = r.dt;
-  j["seconds"] = r.seconds;
-  j["threads"] = p.threads;
-  j["config"] = o.config;
-  j["parameters"] = gh::specimen::parameters_json(p);  // every key as read
-  gh::write_json(dir / "specimen.json", j);
+  gh::specimen::write_specimen_outputs(dir, p, r, o.config);
   if (!global.quiet)
     std::fprintf(stderr, "specimen: %zu spheres, e0 = %.4f, Z = %.2f, grading deviation %.2f %%, %ld steps, %.1f s -> %s\n", r.packing.size(), r.e0,
                  r.coordination, 100.0 * r.grading_deviation, r.steps, r.seconds, csv.string().c_str());

@@ -92,6 +92,13 @@ void Engine::for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const {
   }
 }
 
+namespace {
+// The shear force was capped at μ·F_n by the last step (eq. 4) with the overlap before that step's
+// move; F_n here is from the current overlap, which differs by a step's motion (relative changes
+// of about 1e-4 in a quasi-static test): a contact counts as sliding within 0.1 % of the limit.
+bool at_coulomb_limit(double shear, double limit) { return limit > 0.0 && shear >= limit * (1.0 - kSlidingTolerance); }
+}  // namespace
+
 std::vector<ContactForce> Engine::contact_forces() const {
   std::vector<ContactForce> out;
   for_each_contact(
@@ -101,8 +108,11 @@ std::vector<ContactForce> Engine::contact_forces() const {
         c.a = a;
         c.b = b;
         c.normal = g.normal;
-        c.force = normal_force(ph, g) * g.normal + pairs_.shear_force.col(k);
+        const double fn = normal_force(ph, g);
+        c.force = fn * g.normal + pairs_.shear_force.col(k);
         c.point = s_.position.col(a) + g.branch_a * g.normal;
+        c.moment = pairs_.moment.col(k);
+        c.sliding = at_coulomb_limit(pairs_.shear_force.col(k).norm(), ph.tan_friction * fn);
         out.push_back(c);
       },
       [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
@@ -111,8 +121,11 @@ std::vector<ContactForce> Engine::contact_forces() const {
         c.a = i;
         c.b = -1 - wi;
         c.normal = g.normal;  // wall → sphere
-        c.force = normal_force(ph, g) * g.normal + (ph.tan_friction > 0.0 ? Vec3(wall_pairs_.shear_force.col(k)) : Vec3::Zero());
+        const double fn = normal_force(ph, g);
+        const Vec3 fs = ph.tan_friction > 0.0 ? Vec3(wall_pairs_.shear_force.col(k)) : Vec3::Zero();
+        c.force = fn * g.normal + fs;
         c.point = s_.position.col(i) - g.branch_b * g.normal;
+        c.sliding = ph.tan_friction > 0.0 && at_coulomb_limit(fs.norm(), ph.tan_friction * fn);
         out.push_back(c);
       });
   return out;

@@ -71,12 +71,17 @@ struct WallContacts {
 
 // A touching contact as the micromechanics sees it (dem/micromechanics.hpp): sphere `a` and sphere
 // `b`, or for a wall contact b = −1 − the wall's index; the force on b (on the sphere a for a wall
-// contact); the contact point on the plane of the overlap; the unit normal a → b (wall → sphere).
+// contact); the contact point on the plane of the overlap; the unit normal a → b (wall → sphere);
+// the contact moment on b (eqs. 5–7; zero for a wall contact) and whether the shear force is at
+// the Coulomb limit (eq. 4: sliding, |F_s| ≥ (1 − kSlidingTolerance)·tan μ·F_n at the current overlap).
+inline constexpr double kSlidingTolerance = 1e-3;
 struct ContactForce {
   std::int32_t a = 0, b = 0;
   Vec3 force = Vec3::Zero();
   Vec3 point = Vec3::Zero();
   Vec3 normal = Vec3::Zero();
+  Vec3 moment = Vec3::Zero();
+  bool sliding = false;
   bool wall() const { return b < 0; }
 };
 

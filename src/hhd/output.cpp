@@ -1,6 +1,7 @@
 #include "hhd/output.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,35 @@ void write_null_csv(const std::filesystem::path& path, const Result& r, CellSele
   for (Eigen::Index i = 0; i < m.node_count(); ++i)
     if (used[static_cast<std::size_t>(i)]) nodes.push_back(i);
   io::write_null_csv(path, nodes, r.hhd.extra_potential);
+}
+
+io::HhdPotential potential_field(const Result& r, CellSelection selection) {
+  const auto& m = r.mesh;
+  const auto& h = r.hhd;
+  const auto cells = written_cells(r, selection);
+  const auto n = static_cast<Eigen::Index>(cells.size());
+  io::HhdPotential f;
+  f.dim = m.dim;
+  f.points = m.points;
+  f.potential = h.v.row(m.dim == 3 ? 2 : 0).transpose();
+  f.is_virtual = m.is_virtual;
+  f.cells.resize(m.dim + 1, n);
+  f.cell_curl.resize(2, n);
+  f.cell_volume.resize(n);
+  std::vector<char> used(static_cast<std::size_t>(m.node_count()), 0);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Index t = cells[static_cast<std::size_t>(k)];
+    f.cells.col(k) = m.cells.col(t);
+    f.cell_curl.col(k) = h.curl_v.col(t).head<2>();
+    f.cell_volume(k) = h.volume(t);
+    for (int i = 0; i <= m.dim; ++i) used[static_cast<std::size_t>(m.cells(i, t))] = 1;
+  }
+  if (h.extra_potential.rows() > 0) {  // as null.csv holds them: at the nodes of the selected cells
+    f.null_potential = Eigen::MatrixXd::Constant(h.extra_potential.rows(), m.node_count(), std::numeric_limits<double>::quiet_NaN());
+    for (Eigen::Index i = 0; i < m.node_count(); ++i)
+      if (used[static_cast<std::size_t>(i)]) f.null_potential.col(i) = h.extra_potential.col(i);
+  }
+  return f;
 }
 
 void write_paraview(const std::filesystem::path& xdmf, const Result& r, CellSelection all_cells) {

@@ -5,6 +5,7 @@
 
 #include "core/json.hpp"
 #include "hhd/decompose.hpp"
+#include "io/hhd_tables.hpp"
 
 namespace gh::hhd {
 
@@ -27,6 +28,11 @@ void write_null_csv(const std::filesystem::path& path, const Result& r, CellSele
 // (tetrahedra; 2D: triangles at z = 0) on all nodes. Point arrays u, v (2D: psi), virtual (0/1);
 // cell arrays xi, grad_u, curl_v, h (3-vectors, z = 0 in 2D), volume (2D: area), true_cell (0/1).
 void write_paraview(const std::filesystem::path& xdmf, const Result& r, CellSelection cells);
+
+// What the vortex stage reads back from these files, without the files: the nodes, the selected
+// cells with their curl and measure, and the surrogates' potentials at those cells' nodes (NaN
+// elsewhere), exactly as io::read_hhd_potential returns them for a folder written with `cells`.
+io::HhdPotential potential_field(const Result& r, CellSelection cells);
 
 // Counts, norms, orthogonality, energy gap, mesh quality, solver reports and timings.
 Json summary_json(const Result& r);

@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <functional>
+#include <limits>
 #include <memory>
 #include <numeric>
 
@@ -88,6 +90,8 @@ dem::Wall plate(int axis, bool high, const Box& box, const dem::WallMaterial& ma
   return w;
 }
 
+}  // namespace
+
 // The test as a stage machine (run_checkpoint.hpp: Stage): each stage runs to its end and hands
 // over to the next; a run resumed from a checkpoint enters the stage it was stopped in. The
 // outputs of the shearing stage (time series, snapshot schedule, ParaView series), the watchdog
@@ -98,7 +102,20 @@ class Driver {
   Driver(const Scenario& sc, const std::filesystem::path& out, const RunOptions& opt)
       : sc_(sc), out_(out), opt_(opt), outputs_{TimeSeries(sc.output.energy_balance, sc.output.interval_strain), {}, {}} {}
 
-  RunSummary run();
+  // Builds the test (and restores its checkpoint with RunOptions::resume); nothing is run.
+  void start();
+  // Runs the stages until ε1 reaches `until_strain` or the final strain, calling `on_row` after
+  // every time series row of the shearing stage; returns the summary so far. summary.json, which
+  // marks a run as complete (`run --resume` refuses to continue one that has it), is written when
+  // the final strain is reached, or always with `write_summary_json`.
+  RunSummary advance(double until_strain, const std::function<void()>& on_row, bool write_summary_json);
+
+  bool finished() const { return finished_; }
+  double strain() const { return eps1(); }
+  const dem::Engine& engine() const { return *engine_; }
+  const std::string& time_series_text() const { return outputs_.series.text(); }
+  const std::vector<std::size_t>& id_order() const { return id_order_; }
+  void checkpoint() { write_checkpoint(); }
 
  private:
   // Progress and events: to stderr (unless quiet) and always to the run's log file.
@@ -117,10 +134,10 @@ class Driver {
   };
   std::unique_ptr<std::FILE, FileCloser> log_file_;  // out/run.log, appended to on --resume
   void build();  // specimen, walls, lateral boundary and engine from the scenario
-  void run_stages();
+  void run_stages(double until_strain);
   void consolidate_stage(const char* what);
   void begin_shear();
-  void shear_loop();
+  void shear_loop(double until_strain);
   void checkpoint_if_due(bool stopping);
   void write_checkpoint();
   void restore_checkpoint();
@@ -152,6 +169,8 @@ class Driver {
   int wall_y_[2] = {-1, -1}, wall_z_[2] = {-1, -1};  // driver-owned walls (z only in plane strain)
   std::vector<std::size_t> id_order_;
   Clock::time_point start_time_, last_progress_, last_checkpoint_;
+  std::function<void()> on_row_;  // advance()'s callback
+  bool finished_ = false;         // the final strain is reached
 };
 
 Box Driver::current_box() const {
@@ -267,7 +286,7 @@ void Driver::build() {
   sort_ids();
 }
 
-RunSummary Driver::run() {
+void Driver::start() {
   start_time_ = last_progress_ = Clock::now();
   build();
   std::filesystem::create_directories(out_ / "snapshots");
@@ -281,7 +300,16 @@ RunSummary Driver::run() {
   for (const std::string& w : estimate_.warnings) log("warning: %s\n", w.c_str());
   last_checkpoint_ = Clock::now();
   if (opt_.resume) restore_checkpoint();
-  run_stages();
+  finished_ = shearing() && eps1() >= sc_.loading.final_strain;
+}
+
+RunSummary Driver::advance(double until_strain, const std::function<void()>& on_row, bool write_summary_json) {
+  struct Forget {  // the callback is the caller's: never kept past this call, even when it throws
+    std::function<void()>& f;
+    ~Forget() { f = nullptr; }
+  } forget{on_row_};
+  on_row_ = on_row;
+  if (!finished_) run_stages(until_strain);
   sum_.wall_seconds = state_.earlier_seconds + std::chrono::duration<double>(Clock::now() - start_time_).count();
   sum_.consolidation_steps = state_.consolidation_steps;
   sum_.snapshots = state_.snapshots;
@@ -290,11 +318,11 @@ RunSummary Driver::run() {
   sum_.peak_eps1 = outputs_.series.peak_eps1();
   sum_.sigma1_at_start = outputs_.series.sigma1_at_start();
   sum_.max_lateral_error = outputs_.series.max_lateral_error();
-  write_summary();
+  if (finished_ || write_summary_json) write_summary();
   return sum_;
 }
 
-void Driver::run_stages() {
+void Driver::run_stages(double until_strain) {
   for (;;) {
     switch (state_.stage) {
       case Stage::consolidation_frictionless:
@@ -320,7 +348,7 @@ void Driver::run_stages() {
         write_checkpoint();  // at ε1 = 0: a stopped run never has to consolidate again
         break;
       case Stage::shearing:
-        shear_loop();
+        shear_loop(until_strain);
         return;
     }
   }
@@ -468,13 +496,14 @@ void Driver::begin_shear() {
   output_row();
 }
 
-void Driver::shear_loop() {
+void Driver::shear_loop(double until_strain) {
   const OutputSpec& o = sc_.output;
   const double final_strain = sc_.loading.final_strain;
+  const double stop_strain = std::min(until_strain, final_strain);
   const auto loop_start = Clock::now();
   const std::int64_t loop_step0 = engine_->step_count();
   const auto write = [&](const SnapshotTarget& t) { write_snapshot(t); };
-  while (eps1() < final_strain) {
+  while (eps1() < stop_strain) {
     if (opt_.max_steps > 0 && shear_step() >= opt_.max_steps) break;
     boundary_->before_step(*engine_, current_box());
     engine_->step();
@@ -501,7 +530,10 @@ void Driver::shear_loop() {
   sum_.shear_steps = shear_step();
   sum_.final_strain = eps1();
   // Rounding can leave the final target a hair above the last strain reached.
-  if (eps1() >= final_strain) outputs_.schedule.finish(write);
+  if (eps1() >= final_strain) {
+    outputs_.schedule.finish(write);
+    finished_ = true;
+  }
 }
 
 namespace {
@@ -596,6 +628,7 @@ void Driver::output_row() {
   now.stress = stresses();
   outputs_.series.add_row(*engine_, state_.reference, now);
   outputs_.series.write(out_ / "timeseries.csv");
+  if (on_row_) on_row_();
 }
 
 void Driver::health() const {
@@ -620,13 +653,34 @@ void Driver::restore_checkpoint() {
   else
     log("resumed from %s during consolidation (step %lld)\n", path.c_str(), static_cast<long long>(state_.consolidation_steps));
 }
-}  // namespace
+CompressionTest::CompressionTest(Scenario scenario, std::filesystem::path out, RunOptions options)
+    : scenario_(std::make_unique<Scenario>(std::move(scenario))), out_(std::move(out)), options_(options) {
+  validate(*scenario_);
+  driver_ = std::make_unique<Driver>(*scenario_, out_, options_);
+  driver_->start();
+}
+
+CompressionTest::~CompressionTest() = default;
+CompressionTest::CompressionTest(CompressionTest&&) noexcept = default;
+
+RunSummary CompressionTest::run(double until_strain, const std::function<void()>& on_row) {
+  const StopSignalHandlers handlers;
+  return driver_->advance(until_strain, on_row, false);
+}
+
+bool CompressionTest::finished() const { return driver_->finished(); }
+double CompressionTest::strain() const { return driver_->strain(); }
+const dem::Engine& CompressionTest::engine() const { return driver_->engine(); }
+const std::string& CompressionTest::time_series_csv() const { return driver_->time_series_text(); }
+void CompressionTest::write_checkpoint() { driver_->checkpoint(); }
 
 RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options) {
   validate(scenario);
   const StopSignalHandlers handlers;
   Driver d(scenario, out, options);
-  return d.run();
+  d.start();
+  // Also when RunOptions::max_steps ended it early: the tests read that summary.
+  return d.advance(std::numeric_limits<double>::infinity(), {}, true);
 }
 
 }  // namespace gh::scenario

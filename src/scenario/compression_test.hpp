@@ -11,9 +11,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "core/guards.hpp"
+#include "dem/engine.hpp"
 #include "scenario/scenario.hpp"
 
 namespace gh::scenario {
@@ -55,8 +57,45 @@ struct RunSummary {
 
 // Runs the test, writing into `out` (created if needed; existing files are overwritten).
 // InputError for an invalid scenario or packing (before anything is written), RuntimeFailure if
-// consolidation does not converge or a sphere leaves the specimen.
+// consolidation does not converge or a sphere leaves the specimen; Stopped (a RuntimeFailure) after
+// SIGINT/SIGTERM, with the checkpoint written.
 RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options = {});
+
+class Driver;  // compression_test.cpp: the stage machine
+
+// The same test as an object that runs in pieces (the Python module's CompressionTest): run(a)
+// then run(b) does exactly the steps one run(b) does, so the outputs are the same to the last bit
+// as run_compression's. The files are written into `out` as the test goes, as by run_compression.
+class CompressionTest {
+ public:
+  // Validates the scenario, reads the specimen, builds walls, boundary and engine (InputError
+  // before anything is written); with options.resume restores out/checkpoint.bin. Nothing is run.
+  CompressionTest(Scenario scenario, std::filesystem::path out, RunOptions options = {});
+  ~CompressionTest();
+  CompressionTest(CompressionTest&&) noexcept;
+  CompressionTest(const CompressionTest&) = delete;
+  CompressionTest& operator=(const CompressionTest&) = delete;
+
+  // Runs (consolidating first, if that is not done) until ε1 ≥ until_strain or the final strain,
+  // calling `on_row` after every time series row (every output.interval_strain of ε1, and ε1 = 0);
+  // returns the summary so far (summary.json is written when the final strain is reached). SIGINT/SIGTERM during the call stop it at
+  // the next step with a checkpoint written (Stopped); exceptions thrown by on_row pass through.
+  RunSummary run(double until_strain, const std::function<void()>& on_row = {});
+
+  bool finished() const;   // the final strain is reached
+  double strain() const;   // ε1 now (0 before shearing)
+  const dem::Engine& engine() const;
+  const std::string& time_series_csv() const;  // timeseries.csv's text so far
+  const Scenario& scenario() const { return *scenario_; }
+  const std::filesystem::path& out() const { return out_; }
+  void write_checkpoint();  // out/checkpoint.bin now (run(..., resume) continues from it)
+
+ private:
+  std::unique_ptr<Scenario> scenario_;  // the driver refers to it: its address must not change
+  std::filesystem::path out_;
+  RunOptions options_;
+  std::unique_ptr<Driver> driver_;
+};
 
 // Mass-median diameter: the diameter below which half of the solid volume lies [m].
 double mass_median_diameter(const Eigen::VectorXd& radius);

@@ -57,6 +57,7 @@ class TimeSeries {
   // with a finite bandwidth records; the first row takes `now.stress`).
   void add_row(const dem::Engine& engine, const ShearReference& ref, const RowState& now);
   void write(const std::filesystem::path& path) const { csv_.write(path); }
+  const std::string& text() const { return csv_.text(); }  // the file's text so far
 
   double peak_phi_deg() const { return peak_phi_deg_; }
   double peak_eps1() const { return peak_eps1_; }

@@ -1,9 +1,13 @@
 #include "specimen/config.hpp"
 
+#include <cstdio>
+
+
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "core/schema.hpp"
 #include "dem/material_config.hpp"
+#include "specimen/packing.hpp"
 
 namespace gh::specimen {
 
@@ -113,6 +117,46 @@ std::vector<KeyDescription> specimen_keys() {
   Config cfg = Config::parse("", "specimen");
   read_keys(cfg);
   return cfg.keys();
+}
+
+
+void write_specimen_outputs(const std::filesystem::path& dir, const SpecimenParams& p, const SpecimenResult& r,
+                            const std::string& config) {
+  char line[160];
+  std::snprintf(line, sizeof line, "e0 %.6f, sigma_c %.6g Pa, seed %llu, grainhodge specimen", r.e0, p.confining_stress,
+                static_cast<unsigned long long>(p.seed));
+  write_packing(dir / "specimen.csv", r.packing, {line});
+  write_paraview(dir / "specimen.xdmf", r.packing);
+
+  const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  Json j;
+  j["spheres"] = r.packing.size();
+  j["box"] = {{"lo", {r.packing.box->lo[0], r.packing.box->lo[1], r.packing.box->lo[2]}},
+              {"hi", {r.packing.box->hi[0], r.packing.box->hi[1], r.packing.box->hi[2]}}};
+  j["e0"] = r.e0;
+  j["e0_target"] = p.e0;
+  j["e0_within_tolerance"] = r.e0_met;
+  j["coordination_number"] = r.coordination;
+  Json ws;
+  for (int k = 0; k < 6; ++k) ws[names[k]] = r.wall_stress[k];
+  j["wall_stress_pa"] = ws;
+  j["confining_stress_pa"] = p.confining_stress;
+  j["grading_deviation_percent"] = 100.0 * r.grading_deviation;
+  j["d50_target_m"] = p.grading.diameter_at_mass(0.5);
+  j["unbalanced_force_ratio"] = r.unbalanced;
+  j["overlap_mean_rel"] = r.mean_overlap;
+  j["overlap_max_rel"] = r.max_overlap;
+  j["wall_overlap_max_rel"] = r.max_wall_overlap;
+  j["compaction_friction_deg"] = r.compaction_friction / kRadiansPerDegree;
+  j["densification_stages"] = r.stages;
+  j["seed"] = p.seed;
+  j["steps"] = r.steps;
+  j["dt_s"] = r.dt;
+  j["seconds"] = r.seconds;
+  j["threads"] = p.threads;
+  j["config"] = config;
+  j["parameters"] = parameters_json(p);  // every key as read
+  write_json(dir / "specimen.json", j);
 }
 
 }  // namespace gh::specimen
