@@ -71,3 +71,18 @@ endforeach()
 
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake "${gh_test_properties}")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake)
+
+# The Python module's tests (pytest, tests/python/test_*.py; docs/python.md): one ctest entry per
+# file, with the module on PYTHONPATH, the CLI and the C++ reference program to compare against.
+if(GH_BUILD_PYTHON)
+  add_executable(python_reference python/reference.cpp)
+  target_link_libraries(python_reference PRIVATE grainhodge)
+  file(GLOB gh_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(t ${gh_python_tests})
+    get_filename_component(name ${t} NAME_WE)
+    add_test(NAME python.${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+    math(EXPR timeout "300 * ${GH_TEST_TIMEOUT_SCALE}")
+    set_tests_properties(python.${name} PROPERTIES LABELS "python;fast" TIMEOUT ${timeout} ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GH_CLI=$<TARGET_FILE:grainhodge_cli>;GH_PYTHON_REFERENCE=$<TARGET_FILE:python_reference>;GH_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
+  endforeach()
+endif()

@@ -17,11 +17,11 @@ from pathlib import Path
 
 from . import _core
 from ._core import (Engine, EngineState, HhdResult, InputError, Material, OutputError, RuntimeFailure, Stopped, Wall,
-                    WallMaterial, box_walls, read_packing, read_snapshot, read_table, set_threads, threads)
+                    WallMaterial, box_walls, read_extrema, read_packing, read_snapshot, read_table, set_threads, threads)
 
 __version__ = _core.__version__
 __all__ = ["Engine", "EngineState", "HhdResult", "InputError", "Material", "OutputError", "RuntimeFailure", "Stopped",
-           "Wall", "WallMaterial", "box_walls", "read_packing", "read_snapshot", "read_table", "set_threads", "threads",
+           "Wall", "WallMaterial", "box_walls", "read_extrema", "read_packing", "read_snapshot", "read_table", "set_threads", "threads",
            "material", "wall_material", "to_toml", "CompressionTest", "specimen", "hhd", "vortices", "cell_maps", "analyze"]
 
 

@@ -1,6 +1,7 @@
 // The DEM engine from Python: materials, walls, an Engine built from arrays, numpy views of its
 // state, its contacts and energies, checkpoints (docs/python.md, "Engine").
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include <chrono>
 #include <set>
@@ -141,13 +142,16 @@ void add_state(Class& cls, Get get) {
 }
 
 // Checks the arrays and builds the spheres; ids default to the row numbers.
-dem::Spheres spheres_from(const py::handle& positions, const py::handle& radii, const py::handle& ids, double density, bool sort) {
+dem::Spheres spheres_from(const py::handle& positions, const py::handle& radii, const py::handle& ids, const py::handle& velocities,
+                          const py::handle& angular_velocities, double density, bool sort) {
   const Eigen::MatrixXd x = matrix_from_rows(positions, 3, "positions");
   const Eigen::VectorXd r = vector_from(radii, "radii", x.cols());
   if (x.cols() == 0) throw InputError("positions: no spheres");
   for (Eigen::Index i = 0; i < r.size(); ++i)
     if (!(r(i) > 0)) throw InputError("radii: sphere " + std::to_string(i) + " has radius " + std::to_string(r(i)) + " (must be > 0)");
   dem::Spheres s = dem::make_spheres(x, r, density);
+  if (!velocities.is_none()) s.velocity = matrix_from_rows(velocities, 3, "velocities", x.cols());
+  if (!angular_velocities.is_none()) s.angular_velocity = matrix_from_rows(angular_velocities, 3, "angular_velocities", x.cols());
   if (!ids.is_none()) {
     const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> id(py::array::ensure(ids));
     if (!id || id.ndim() != 1 || id.shape(0) != x.cols())
@@ -239,13 +243,14 @@ void register_engine(py::module_& m) {
   py::class_<dem::Engine> engine(m, "Engine", "the DEM engine (docs/python.md)");
   engine
       .def(py::init([](const py::handle& positions, const py::handle& radii, const dem::Material& material,
-                       std::vector<dem::Wall> walls, const py::handle& ids, double dt, double damping,
+                       std::vector<dem::Wall> walls, const py::handle& ids, const py::handle& velocities,
+                       const py::handle& angular_velocities, double dt, double damping,
                        std::array<double, 3> gravity, double skin, bool track_energy, int threads, bool sort) {
              if (!(damping >= 0 && damping < 1)) throw InputError("damping must lie in [0, 1), not " + std::to_string(damping));
              if (!(dt >= 0)) throw InputError("dt must be >= 0 (0: half the P-wave time step), not " + std::to_string(dt));
              if (!(skin >= 0)) throw InputError("skin must be >= 0, not " + std::to_string(skin));
              if (threads < 0) throw InputError("threads must be >= 0 (0: the default), not " + std::to_string(threads));
-             dem::Spheres s = spheres_from(positions, radii, ids, material.density, sort);
+             dem::Spheres s = spheres_from(positions, radii, ids, velocities, angular_velocities, material.density, sort);
              dem::EngineParams p;
              p.dt = dt > 0 ? dt : 0.5 * dem::p_wave_time_step(s, material);
              p.damping = damping;
@@ -256,7 +261,8 @@ void register_engine(py::module_& m) {
              return std::make_unique<dem::Engine>(std::move(s), material, std::move(walls), p);
            }),
            py::arg("positions"), py::arg("radii"), py::arg("material") = dem::Material{}, py::arg("walls") = std::vector<dem::Wall>{},
-           py::kw_only(), py::arg("ids") = py::none(), py::arg("dt") = 0.0, py::arg("damping") = 0.08,
+           py::kw_only(), py::arg("ids") = py::none(), py::arg("velocities") = py::none(),
+           py::arg("angular_velocities") = py::none(), py::arg("dt") = 0.0, py::arg("damping") = 0.08,
            py::arg("gravity") = std::array<double, 3>{0, 0, 0}, py::arg("skin") = 0.0, py::arg("track_energy") = true,
            py::arg("threads") = 0, py::arg("sort") = true)
       .def("step", &step_engine, py::arg("n") = 1, "n time steps (the GIL is released; Ctrl-C stops at a step boundary)")
@@ -266,6 +272,12 @@ void register_engine(py::module_& m) {
       .def_property_readonly("external_torques", [](py::object self) {
         return rows_view(self.cast<dem::Engine&>().spheres_mutable().external_torque, self, true);
       }, "[N m], N × 3 (writable view)")
+      .def("set_velocities", [](dem::Engine& e, const py::handle& v) {
+        e.spheres_mutable().velocity = matrix_from_rows(v, 3, "velocities", static_cast<Eigen::Index>(e.spheres().size()));
+      }, py::arg("velocities"), "v [m/s] of every sphere, in the engine's order (N × 3, copied in)")
+      .def("set_angular_velocities", [](dem::Engine& e, const py::handle& w) {
+        e.spheres_mutable().angular_velocity = matrix_from_rows(w, 3, "angular_velocities", static_cast<Eigen::Index>(e.spheres().size()));
+      }, py::arg("angular_velocities"), "ω [rad/s] of every sphere, in the engine's order (N × 3, copied in)")
       .def_property_readonly("walls", [](py::object self) {
         auto& w = self.cast<dem::Engine&>().walls();
         py::list out;
@@ -276,12 +288,12 @@ void register_engine(py::module_& m) {
       .def("reset_reference", [](dem::Engine& e) { e.spheres_mutable().reset_reference(); },
            "the current positions become the reference of displacements; cumulative rotations restart at 0")
       .def("reset_energy", &dem::Engine::reset_energy)
-      .def("save", [](const dem::Engine& e, const std::string& path) {
+      .def("save", [](const dem::Engine& e, const std::filesystem::path& path) {
         ArchiveWriter w;
         dem::save_engine(e, w);
         write_archive_file(path, "grainhodge-engine", 1, w);
       }, py::arg("path"), "the complete state (written to a temporary, then renamed)")
-      .def_static("load", [](const std::string& path, int threads) {
+      .def_static("load", [](const std::filesystem::path& path, int threads) {
         ArchiveReader r = read_archive_file(path, "grainhodge-engine", 1);
         auto e = std::make_unique<dem::Engine>(dem::load_engine(r, threads));
         r.expect_end();

@@ -12,6 +12,7 @@
 #include "analysis/cell_maps.hpp"
 #include "analysis/run_analysis.hpp"
 #include "bind.hpp"
+#include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/guards.hpp"
@@ -288,6 +289,8 @@ void register_hhd(py::module_& m) {
          "the files of `grainhodge hhd` (nodes.csv, mesh.xdmf + mesh.h5 or cells.csv, null.csv, summary.json)");
   m.def("_hhd", &run_hhd, py::arg("points"), py::arg("increments"), py::arg("options"));
   m.def("_vortices", &run_vortices, py::arg("source"), py::arg("options"));
+  m.def("read_extrema", [](const fs::path& path) { return extrema_dict(io::parse_extrema_csv(read_file(path), path.string())); },
+        py::arg("path"), "extrema.csv of `grainhodge vortices` as arrays (kind: 'right' / 'left'), as vortices()['extrema']");
 
   m.def("_cell_maps", [](const py::handle& centres, const py::handle& radii, std::array<double, 3> lo, std::array<double, 3> hi,
                          const py::handle& rotations, const py::handle& contacts, double cell_size, double cell_step,
