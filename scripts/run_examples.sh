@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs every example in examples/ as the README does, from the repository's root, each into
+# Runs every example in examples/ (and examples/python/, with Debian's python3) as the README does, from the repository's root, each into
 # runs/<name> (the scenario files find their specimens there), and prints one line per example:
 # exit status, wall time and the result from its summary. Exit 0 only if every example finished.
 #
@@ -45,7 +45,19 @@ run_one() {
   printf '%-28s exit %d  %5d s  %s\n' "$toml" "$rc" "$((end - start))" "$result"
 }
 
+# A Python example (examples/python/NAME.py) into runs/python_NAME (always overwritten).
+run_python() {
+  local name=$1 start end rc=0
+  start=$(date +%s)
+  /usr/bin/python3 "examples/python/$name.py" "runs/python_$name" > "runs/python_$name.log" 2>&1 || rc=$?
+  end=$(date +%s)
+  [ "$rc" = 0 ] || failed=1
+  printf '%-28s exit %d  %5d s  %s\n' "python/$name.py" "$rc" "$((end - start))" "$(tail -n 1 "runs/python_$name.log")"
+}
+
 mkdir -p runs
+run_python demo
+run_python friction_sweep
 run_one specimen specimen_small.toml specimen_small
 run_one run plane_strain_small.toml small
 run_one run triaxial_small.toml triaxial_small

@@ -21,6 +21,7 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev       # micro-benchmarks
   python3 python3-numpy python3-matplotlib  # figures (grainhodge report)
+  python3-dev pybind11-dev python3-pytest    # the Python module grainhodge and its tests (docs/python.md)
   paraview python3-paraview  # pvpython: tests/cli/test_paraview.cpp opens our files with ParaView's readers
   xvfb                   # a virtual display for `grainhodge report --paraview` on a machine without one
 )
@@ -44,3 +45,14 @@ fi
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 echo "setup.sh: built build/apps/grainhodge/grainhodge"
+# `import grainhodge` for Debian's python3 without further steps: a .pth file in its site folder
+# names build/python (a rebuild updates the module in place).
+python_path="$(pwd)/build/python"
+if [ "$(id -u)" = 0 ]; then
+  site="$(/usr/bin/python3 -c 'import site; print(site.getsitepackages()[0])')"
+  mkdir -p "$site"
+  echo "$python_path" > "$site/grainhodge.pth"
+  echo "setup.sh: /usr/bin/python3 finds the module grainhodge ($site/grainhodge.pth -> $python_path)"
+else
+  echo "setup.sh: not root; for the Python module: export PYTHONPATH=$python_path" >&2
+fi

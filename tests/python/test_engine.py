@@ -141,3 +141,36 @@ def test_material_keys_are_the_files():
 def test_step_rejects_negative_counts():
     with pytest.raises(gh.InputError):
         two_spheres().step(-1)
+
+
+def packing_engine():
+    from conftest import PACKING_10K
+    p = gh.read_packing(PACKING_10K)
+    return gh.Engine(p["positions"], p["radii"], gh.material(), gh.box_walls(p["box"]["lo"], p["box"]["hi"]), threads=1)
+
+
+def test_step_releases_the_gil():
+    import threading
+    e = packing_engine()
+    t = threading.Thread(target=e.step, args=(150,))
+    count = 0
+    t.start()
+    while t.is_alive():  # runs only while the stepping thread does not hold the GIL
+        count += 1
+    t.join()
+    assert e.step_count == 150
+    assert count > 1000
+
+
+def test_ctrl_c_stops_step_at_a_step_boundary():
+    import os
+    import signal
+    import threading
+    e = packing_engine()
+    threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    with pytest.raises(KeyboardInterrupt):
+        e.step(10**7)
+    done = e.step_count
+    assert 0 < done < 10**7
+    e.step(1)  # the engine is at a step boundary and goes on
+    assert e.step_count == done + 1
