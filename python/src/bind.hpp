@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "core/geometry.hpp"
@@ -66,7 +67,9 @@ Eigen::MatrixXd matrix_from_rows(const py::handle& array, int d, const std::stri
 Eigen::VectorXd vector_from(const py::handle& array, const std::string& what, Eigen::Index n = -1);
 
 // The engine inside a running CompressionTest, seen from Python (engine.cpp: read-only views).
+// `keep` owns what holds the engine, so views stay valid after the test object is closed.
 struct EngineState {
+  std::shared_ptr<const void> keep;
   const gh::dem::Engine* engine;
 };
 

@@ -67,11 +67,16 @@ py::dict summary_dict(const scenario::RunSummary& s) {
   return d;
 }
 
-// A test and the output folder it holds (locked against a second grainhodge writing there).
+// A test and the output folder it holds (locked against a second grainhodge writing there). The
+// test is shared with the EngineState objects (and so the numpy views) handed out from it.
 struct PyCompressionTest {
   std::optional<OutputDir> dir;
-  std::optional<scenario::CompressionTest> test;
+  std::shared_ptr<scenario::CompressionTest> test;
   scenario::RunSummary last;
+  scenario::CompressionTest& get() const {
+    if (!test) throw InputError("the CompressionTest was closed");
+    return *test;
+  }
 };
 
 std::unique_ptr<PyCompressionTest> make_test(const std::optional<fs::path>& file, const std::string& text, const std::string& source,
@@ -101,7 +106,7 @@ std::unique_ptr<PyCompressionTest> make_test(const std::optional<fs::path>& file
       write_json(out / "run.json", j);
     }
   }
-  t->test.emplace(std::move(sc), out, ro);
+  t->test = std::make_shared<scenario::CompressionTest>(std::move(sc), out, ro);
   t->dir->keep();
   return t;
 }
@@ -137,31 +142,33 @@ void register_compression(py::module_& m) {
            py::arg("file"), py::arg("text"), py::arg("source"), py::arg("base_dir"), py::arg("out"), py::arg("threads"),
            py::arg("quiet"), py::arg("resume"), py::arg("force"), py::arg("allow_implausible"))
       // The GIL is released while the test runs and taken again for the callback at each row.
+      // The run holds its own reference: a callback that closes the test does not pull it away.
       .def("run", [](PyCompressionTest& t, double until_strain, double every, const std::function<void()>& callback) {
-        double next = t.test->strain();
+        const std::shared_ptr<scenario::CompressionTest> test = t.test;
+        if (!test) throw InputError("the CompressionTest was closed");
+        double next = test->strain();
         std::function<void()> on_row;
         if (callback)
           on_row = [&] {
-            const double e = t.test->strain();
+            const double e = test->strain();
             if (e + 1e-12 < next) return;
             next = every > 0 ? (std::floor(e / every + 1e-9) + 1) * every : e;
             py::gil_scoped_acquire acquire;
             callback();
           };
         py::gil_scoped_release release;
-        t.last = t.test->run(until_strain, on_row);
+        t.last = test->run(until_strain, on_row);
       }, py::arg("until_strain"), py::arg("every"), py::arg("callback"))
-      .def_property_readonly("finished", [](const PyCompressionTest& t) { return t.test->finished(); })
-      .def_property_readonly("strain", [](const PyCompressionTest& t) { return t.test->strain(); })
-      .def_property_readonly("out", [](const PyCompressionTest& t) { return t.test->out(); })
-      .def_property_readonly("engine", [](const PyCompressionTest& t) { return EngineState{&t.test->engine()}; },
-                             py::keep_alive<0, 1>())
+      .def_property_readonly("finished", [](const PyCompressionTest& t) { return t.get().finished(); })
+      .def_property_readonly("strain", [](const PyCompressionTest& t) { return t.get().strain(); })
+      .def_property_readonly("out", [](const PyCompressionTest& t) { return t.get().out(); })
+      .def_property_readonly("engine", [](const PyCompressionTest& t) { return EngineState{t.test, &t.get().engine()}; })
       .def("summary", [](const PyCompressionTest& t) { return summary_dict(t.last); })
       .def("time_series", [](const PyCompressionTest& t) {
-        const std::string& text = t.test->time_series_csv();
-        return table_dict(parse_csv(text, (t.test->out() / "timeseries.csv").string()));
+        const std::string& text = t.get().time_series_csv();
+        return table_dict(parse_csv(text, (t.get().out() / "timeseries.csv").string()));
       })
-      .def("write_checkpoint", [](PyCompressionTest& t) { t.test->write_checkpoint(); })
+      .def("write_checkpoint", [](PyCompressionTest& t) { t.get().write_checkpoint(); })
       .def("close", [](PyCompressionTest& t) {
         t.test.reset();
         t.dir.reset();

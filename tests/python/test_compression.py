@@ -131,3 +131,15 @@ def test_a_specimen_from_a_dict_equals_the_clis(tmp):
     assert abs(r["e0"] - 0.8) <= 0.005 and r["e0_met"]
     with pytest.raises(gh.InputError, match="seed"):
         gh.specimen({"seed": -1})
+
+
+def test_views_outlive_a_closed_test(tmp):
+    t = gh.CompressionTest(scenario(), tmp / "t", threads=1)
+    t.run(until_strain=0.001)
+    x = t.engine.positions
+    first = x.copy()
+    t.close()
+    assert np.array_equal(x, first)  # still the engine's memory, kept alive by the view
+    with pytest.raises(gh.InputError, match="closed"):
+        t.run()
+    gh.CompressionTest(scenario(), tmp / "t", threads=1, force=True)  # the folder's lock is released
