@@ -1,5 +1,7 @@
 #include "dem/checkpoint.hpp"
 
+#include <type_traits>
+
 #include <algorithm>
 #include <string>
 
@@ -9,8 +11,8 @@ namespace gh::dem {
 // bumped), or a resumed run silently differs. The sizes make the compiler say so; update them
 // once the field is handled. (Checked on 64-bit hosts, the only ones the project builds for.)
 static_assert(sizeof(void*) != 8 || sizeof(Material) == 56, "Material changed: update dem/checkpoint.cpp");
-static_assert(sizeof(void*) != 8 || sizeof(WallMaterial) == 24, "WallMaterial changed: update dem/checkpoint.cpp");
-static_assert(sizeof(void*) != 8 || sizeof(Wall) == 152, "Wall changed: update dem/checkpoint.cpp");
+static_assert(sizeof(void*) != 8 || sizeof(WallMaterial) == 32, "WallMaterial changed: update dem/checkpoint.cpp");
+static_assert(sizeof(void*) != 8 || sizeof(Wall) == 160, "Wall changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(EngineParams) == 56, "EngineParams changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(Energy) == 96, "Energy changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(Spheres) == 256, "Spheres changed: update dem/checkpoint.cpp");
@@ -26,15 +28,30 @@ using I64 = std::int64_t;
 // list is called with Save (writes each member) or Load (reads it back into the member), so the two
 // directions cannot drift apart. Members that need a check or a width conversion on the way in are
 // handled next to the list.
+// The law's two-valued options (enums) are stored as integers 0 and 1, checked on the way in.
 struct Save {
   ArchiveWriter& w;
   template <class T>
-  void operator()(const T& x) { w.put(x); }
+  void operator()(const T& x) {
+    if constexpr (std::is_enum_v<T>)
+      w.put(static_cast<I64>(x));
+    else
+      w.put(x);
+  }
 };
 struct Load {
   ArchiveReader& r;
   template <class T>
-  void operator()(T& x) { r.get(x); }
+  void operator()(T& x) {
+    if constexpr (std::is_enum_v<T>) {
+      const std::size_t at = r.offset();
+      const I64 v = r.get_int64();
+      if (v != 0 && v != 1) r.fail(at, "law option " + std::to_string(v));
+      x = static_cast<T>(v);
+    } else {
+      r.get(x);
+    }
+  }
 };
 
 // io(x) for each member, in this order.
@@ -45,7 +62,8 @@ void each(IO& io, T&... x) {
 
 template <class IO, class M>
 void material_members(IO& io, M& m) {
-  each(io, m.young, m.stiffness_ratio, m.friction_angle, m.rolling_stiffness, m.rolling_limit, m.density, m.twisting);
+  each(io, m.young, m.stiffness_ratio, m.friction_angle, m.rolling_stiffness, m.rolling_limit, m.density, m.twisting,
+       m.rolling_limit_radius);
 }
 
 template <class IO, class P>
@@ -56,7 +74,7 @@ void param_members(IO& io, P& p) {  // the thread counts follow, as 64-bit integ
 // After axis, side, position, velocity and control (checked on load).
 template <class IO, class W>
 void wall_members(IO& io, W& wall) {
-  each(io, wall.material.young, wall.material.stiffness_ratio, wall.material.friction_angle, wall.target_force,
+  each(io, wall.material.young, wall.material.stiffness_ratio, wall.material.friction_angle, wall.material.stiffness, wall.target_force,
        wall.servo_gain, wall.max_speed, wall.force, wall.moment, wall.normal_force, wall.stiffness, wall.work);
 }
 

@@ -28,7 +28,7 @@
 namespace gh::dem {
 
 // Version of the engine section's layout, stored in it; load_engine refuses any other.
-inline constexpr std::int64_t kEngineStateVersion = 2;
+inline constexpr std::int64_t kEngineStateVersion = 3;  // 3: the law options rolling_limit_radius, wall stiffness
 
 // Appends the engine's state to `out` as one section (tag "dem-engine" ... "dem-engine-end").
 void save_engine(const Engine& engine, ArchiveWriter& out);

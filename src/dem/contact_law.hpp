@@ -6,6 +6,7 @@
 // shear force F_s and moment M are those acting ON B (A receives −F_s, −M); the contact point
 // lies at x_A + (R_A − U/2)·n, so the branch vectors are c_A = (R_A − U/2)·n, c_B = −(R_B − U/2)·n.
 // Everything is inline: this runs once per contact per time step.
+#include <algorithm>
 #include <cmath>
 
 #include "core/geometry.hpp"
@@ -65,13 +66,19 @@ struct PairMaterial {
         tan_friction(std::tan(m.friction_angle)) {}
 };
 
+// MinRollingRadius: eq. 7 with r = min(R_A, R_B) (Material::rolling_limit_radius) instead of the
+// paper's mean radius; a compile-time choice (LawOptions), the engine picks it once per step.
+template <bool MinRollingRadius>
 inline ContactPhysics sphere_sphere_physics(const PairMaterial& m, double ra, double rb) {
   ContactPhysics p;
   p.kn = normal_stiffness(m.young, ra, rb);
   p.ks = m.stiffness_ratio * p.kn;
   p.kr = m.rolling_stiffness * p.ks * ra * rb;
   p.tan_friction = m.tan_friction;
-  p.moment_arm = m.rolling_limit * 0.5 * (ra + rb);
+  if constexpr (MinRollingRadius)
+    p.moment_arm = m.rolling_limit * std::min(ra, rb);
+  else
+    p.moment_arm = m.rolling_limit * 0.5 * (ra + rb);
   return p;
 }
 
@@ -128,9 +135,10 @@ struct LawDissipation {
 // instantiates its step once per combination (Engine::step picks it once per step), so a variant
 // of the law costs no branch in the contact loop. A new option (a rolling-limit radius, another
 // contact kinematics) is a new parameter here and a case in Engine::step.
-template <bool Twisting>
+template <bool Twisting, bool MinRollingRadius = false>
 struct LawOptions {
   static constexpr bool twisting = Twisting;  // Material::twisting: the moment spring resists twist about n too
+  static constexpr bool min_rolling_radius = MinRollingRadius;  // Material::rolling_limit_radius == min
 };
 
 // Eqs. 1, 2, 4, 5, 7 for a sphere pair. `rel_velocity` is the velocity of B's contact point
@@ -165,7 +173,7 @@ template <class Law>
 // the sphere's branch is c = −(R − U/2)·n.
 inline ContactPhysics sphere_wall_physics(const WallMaterial& m, double r) {
   ContactPhysics p;
-  p.kn = wall_normal_stiffness(m.young, r);
+  p.kn = wall_normal_stiffness(m.young, r, m.stiffness);
   p.ks = m.stiffness_ratio * p.kn;
   p.kr = 0.0;
   p.tan_friction = m.friction_angle > 0.0 ? std::tan(m.friction_angle) : 0.0;  // no tan() for the paper's walls

@@ -5,6 +5,18 @@
 
 namespace gh::dem {
 
+// The radius r of eq. 7's limit |M| ≤ η·r·|F_n| (docs/physics.md, "The law's open choices").
+enum class RollingLimitRadius {
+  mean,  // r = (R_A + R_B)/2: the paper's eq. 7
+  min,   // r = min(R_A, R_B): YADE's CohFrictPhys (maxRollPl), with which the paper's runs were made
+};
+
+// K_n of a sphere on a rigid wall.
+enum class WallStiffness {
+  sphere_limit,  // K_n = 2·E_c·R: eq. 3 with R_B → ∞
+  yade,          // K_n = E_c·R: YADE's wall contact (the harmonic mean of eq. 3 with the wall given the sphere's R)
+};
+
 struct Material {
   double young = 0.3e9;             // E_c: modulus of elasticity of the grain contact [Pa]
   double stiffness_ratio = 0.3;     // ν_c = K_s / K_n (eq. 3) [-]
@@ -15,6 +27,7 @@ struct Material {
   // Eq. 5 acts on the whole relative rotation increment Δω (the paper). With `twisting` off only
   // the bending part (Δω minus its component along the contact normal) loads the moment spring.
   bool twisting = true;
+  RollingLimitRadius rolling_limit_radius = RollingLimitRadius::mean;
 };
 
 // Wall material: a rigid plane. Its stiffness is the R_wall → ∞ limit of eq. 3.
@@ -22,11 +35,14 @@ struct WallMaterial {
   double young = 0.3e9;          // E_c used with the sphere's radius: K_n = 2·E_c·R
   double stiffness_ratio = 0.3;  // K_s = ν_c·K_n
   double friction_angle = 0.0;   // the paper's plates, walls and membrane are frictionless
+  WallStiffness stiffness = WallStiffness::sphere_limit;
 };
 
 // Eq. 3 for two spheres: K_n = E_c·2·R_A·R_B/(R_A+R_B).
 inline double normal_stiffness(double young, double ra, double rb) { return young * 2.0 * ra * rb / (ra + rb); }
-// Eq. 3, R_B → ∞: K_n = 2·E_c·R_A.
-inline double wall_normal_stiffness(double young, double r) { return 2.0 * young * r; }
+// Eq. 3, R_B → ∞: K_n = 2·E_c·R_A; or YADE's E_c·R_A.
+inline double wall_normal_stiffness(double young, double r, WallStiffness rule = WallStiffness::sphere_limit) {
+  return (rule == WallStiffness::yade ? 1.0 : 2.0) * young * r;
+}
 
 }  // namespace gh::dem

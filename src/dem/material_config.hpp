@@ -21,6 +21,12 @@ void material_fields(V& v, M& m, W& wall) {
   v.number(Key{"rolling_limit", "-", "η: |M| ≤ η·(R_A+R_B)/2·|F_n| (eq. 7)", Range::non_negative()}, m.rolling_limit);
   v.number(Key{"density", "kg/m³", "ρ, the grains' density", Range::positive()}, m.density);
   v.flag(Key{"twisting", "-", "eq. 5 on the whole relative rotation increment (the paper); false: on its bending part only"}, m.twisting);
+  v.choice(Key{"rolling_limit_radius", "-",
+               "r of eq. 7's limit |M| ≤ η·r·|F_n|: mean = (R_A+R_B)/2 (the paper), min = min(R_A, R_B) (YADE's CohFrictPhys)"},
+           m.rolling_limit_radius, {{"mean", RollingLimitRadius::mean}, {"min", RollingLimitRadius::min}});
+  v.choice(Key{"wall_stiffness", "-",
+               "K_n of a sphere on a plate or wall: sphere_limit = 2·E_c·R (eq. 3, R_B → ∞), yade = E_c·R (YADE's wall contact)"},
+           wall.stiffness, {{"sphere_limit", WallStiffness::sphere_limit}, {"yade", WallStiffness::yade}});
   v.number_or(Key{"wall_young", "Pa", "E_c of the plates, z walls and servo walls: K_n = 2·E_c·R (eq. 3, R_B → ∞)",
                   Range::positive(), schema::OnResume::fixed, "= young"},
               wall.young, m.young);

@@ -251,7 +251,7 @@ TEST(Checkpoint, DamagedStateIsAnInputError) {
   ArchiveWriter future;
   future.put_tag("dem-engine");
   future.put(kEngineStateVersion + 1);
-  expect_error(future.bytes(), "layout version 3, this build reads version 2");
+  expect_error(future.bytes(), ("layout version " + std::to_string(kEngineStateVersion + 1) + ", this build reads version " + std::to_string(kEngineStateVersion)).c_str());
   // A contact naming a sphere that does not exist: the first pair's b (after the vector's type
   // code, count and element size, and a) set to n + 5.
   const std::string tag = "dem-pair-contacts";

@@ -245,3 +245,49 @@ TEST(TwoSpheres, RollingResistanceSlopeAndLimit) {
   EXPECT_GT(rotation_past_limit, 20 * limit / kr);  // rolled away past the limit
   EXPECT_GT(e.energy().rolling_dissipation, 0);
 }
+
+// The rolling limit's radius (eq. 7, Material::rolling_limit_radius): two unequal spheres held at a
+// fixed overlap (F_n = K_n·U exactly), B spun about a tangent axis at a constant rate: the moment
+// grows by K_r·ω·dt per step and stops at η·r·F_n, r = (R_A+R_B)/2 (the paper) or min(R_A, R_B)
+// (YADE).
+TEST(TwoSpheres, RollingLimitRadiusIsTheMeanOrTheSmallerRadius) {
+  for (const RollingLimitRadius rule : {RollingLimitRadius::mean, RollingLimitRadius::min}) {
+    Material mat;
+    mat.friction_angle = std::atan(10.0);
+    mat.rolling_limit_radius = rule;
+    const double ra = 1e-3, rb = 0.5e-3, overlap = 2e-6;
+    Spheres s = two_spheres(ra, rb, -overlap, mat);
+    s.driven[0] = s.driven[1] = 1;
+    s.angular_velocity.col(1) = Vec3(0, 0, 0.5);
+    Engine e(s, mat, {}, no_damping(0.2 * p_wave_time_step(s, mat)));
+    const double fn = normal_stiffness(mat.young, ra, rb) * overlap;
+    const double r = rule == RollingLimitRadius::min ? rb : 0.5 * (ra + rb);
+    const double limit = mat.rolling_limit * r * fn;
+    const double kr = mat.rolling_stiffness * mat.stiffness_ratio * normal_stiffness(mat.young, ra, rb) * ra * rb;
+    const long to_limit = static_cast<long>(std::ceil(limit / (kr * 0.5 * e.params().dt)));
+    e.run(to_limit / 2);
+    EXPECT_NEAR(e.pair_contacts().moment.col(0).norm(), kr * 0.5 * e.params().dt * static_cast<double>(to_limit / 2), 1e-9 * limit);
+    e.run(to_limit);
+    EXPECT_NEAR(e.pair_contacts().moment.col(0).norm(), limit, 1e-12 * limit) << (rule == RollingLimitRadius::min ? "min" : "mean");
+  }
+}
+
+// The wall's stiffness (WallMaterial::stiffness): a sphere held at a fixed overlap U on a plate
+// loads it with K_n·U, K_n = 2·E_c·R (eq. 3 with R_B → ∞) or E_c·R (YADE).
+TEST(TwoSpheres, WallStiffnessIsTheSphereLimitOrYades) {
+  for (const WallStiffness rule : {WallStiffness::sphere_limit, WallStiffness::yade}) {
+    Material mat;
+    const double r = 1e-3, overlap = 3e-6;
+    Vec3Array x(3, 1);
+    x.col(0) = Vec3(0, r - overlap, 0);
+    Spheres s = make_spheres(x, Eigen::VectorXd::Constant(1, r), mat.density);
+    s.driven[0] = 1;
+    Wall floor;
+    floor.axis = 1, floor.side = +1, floor.position = 0.0;
+    floor.material.stiffness = rule;
+    Engine e(s, mat, {floor}, no_damping(0.2 * p_wave_time_step(s, mat)));
+    e.step();
+    const double kn = (rule == WallStiffness::yade ? 1.0 : 2.0) * mat.young * r;
+    EXPECT_NEAR(e.walls()[0].normal_force, kn * overlap, 1e-9 * kn * overlap);
+  }
+}

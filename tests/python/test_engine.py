@@ -174,3 +174,11 @@ def test_ctrl_c_stops_step_at_a_step_boundary():
     assert 0 < done < 10**7
     e.step(1)  # the engine is at a step boundary and goes on
     assert e.step_count == done + 1
+
+
+def test_the_laws_open_choices_are_material_keys():
+    assert gh.material(rolling_limit_radius="min") is not None
+    with pytest.raises(gh.InputError, match="rolling_limit_radius"):
+        gh.material(rolling_limit_radius="middle")
+    with pytest.raises(gh.InputError, match="wall_stiffness"):
+        gh.material(wall_stiffness="soft")
