@@ -135,11 +135,26 @@ struct LawDissipation {
 // instantiates its step once per combination (Engine::step picks it once per step), so a variant
 // of the law costs no branch in the contact loop. A new option (a rolling-limit radius, another
 // contact kinematics) is a new parameter here and a case in Engine::step.
-template <bool Twisting, bool MinRollingRadius = false>
+template <bool Twisting, bool MinRollingRadius = false, bool YadeKinematics = false>
 struct LawOptions {
   static constexpr bool twisting = Twisting;  // Material::twisting: the moment spring resists twist about n too
   static constexpr bool min_rolling_radius = MinRollingRadius;  // Material::rolling_limit_radius == min
+  static constexpr bool yade_kinematics = YadeKinematics;       // Material::kinematics == yade
 };
+
+// Velocity of B's contact point relative to A's (eq. 2's ΔX_s = its tangential part · dt), for the
+// pair at geometry g with radii ra, rb, velocities va, vb and spins wa, wb (contact_point:
+// v_B + ω_B×c_B − v_A − ω_A×c_A; yade: ContactKinematics::yade).
+template <class Law>
+[[gnu::always_inline]] inline Vec3 contact_velocity(const ContactGeometry& g, double ra, double rb, const Vec3& va, const Vec3& vb,
+                                                    const Vec3& wa, const Vec3& wb) {
+  if constexpr (Law::yade_kinematics) {
+    const double alpha = (ra + rb) / (ra + rb - g.overlap);
+    return alpha * (vb - va) - (rb * wb + ra * wa).cross(g.normal);
+  } else {
+    return vb - va - (g.branch_b * wb + g.branch_a * wa).cross(g.normal);
+  }
+}
 
 // Eqs. 1, 2, 4, 5, 7 for a sphere pair. `rel_velocity` is the velocity of B's contact point
 // relative to A's, `rel_spin` = ω_B − ω_A (both at t − dt/2, so ·dt they are exactly the last

@@ -342,11 +342,15 @@ void Engine::step() {
   // The law's compile-time options and the bookkeeping, chosen once per step (contact_law.hpp).
   const bool twisting = mat_.twisting;
   const bool min_radius = mat_.rolling_limit_radius == RollingLimitRadius::min;
+  const bool yade_kinematics = mat_.kinematics == ContactKinematics::yade;
+  const auto pick = [&]<bool E, bool T, bool R>() {
+    yade_kinematics ? step_impl<E, LawOptions<T, R, true>>() : step_impl<E, LawOptions<T, R, false>>();
+  };
   const auto with_energy = [&]<bool E>() {
     if (twisting)
-      min_radius ? step_impl<E, LawOptions<true, true>>() : step_impl<E, LawOptions<true, false>>();
+      min_radius ? pick.template operator()<E, true, true>() : pick.template operator()<E, true, false>();
     else
-      min_radius ? step_impl<E, LawOptions<false, true>>() : step_impl<E, LawOptions<false, false>>();
+      min_radius ? pick.template operator()<E, false, true>() : pick.template operator()<E, false, false>();
   };
   p_.track_energy ? with_energy.template operator()<true>() : with_energy.template operator()<false>();
 }
@@ -425,8 +429,8 @@ void Engine::step_impl() {
         mom.setZero();
         pairs_.touching[k] = 1;
       }
-      // Velocity of B's contact point relative to A's: v_B + ω_B×c_B − v_A − ω_A×c_A.
-      const Vec3 rel_v = v.col(b) - v.col(a) - (g.branch_b * wb + g.branch_a * wa).cross(nrm);
+      // Velocity of B's contact point relative to A's (v_B + ω_B×c_B − v_A − ω_A×c_A by default).
+      const Vec3 rel_v = contact_velocity<Law>(g, r[a], r[b], v.col(a), v.col(b), wa, wb);
       const double fn = apply_contact_law<Law>(ph, g, rel_v, wb - wa, dt, fs, mom, diss);
       pairs_.shear_force.col(ck) = fs;
       pairs_.moment.col(ck) = mom;

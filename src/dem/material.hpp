@@ -17,6 +17,13 @@ enum class WallStiffness {
   yade,          // K_n = E_c·R: YADE's wall contact (the harmonic mean of eq. 3 with the wall given the sphere's R)
 };
 
+// The relative velocity of the contact points that loads the shear spring (eq. 2).
+enum class ContactKinematics {
+  contact_point,  // v_B + ω_B×c_B − v_A − ω_A×c_A with the branches c = ±(R − U/2)·n to the contact point
+  yade,           // YADE's default (avoidGranularRatcheting, McNamara et al.): α·(v_B − v_A) − ω_B×R_B·n − ω_A×R_A·n,
+                  // α = (R_A+R_B)/(R_A+R_B−U)
+};
+
 struct Material {
   double young = 0.3e9;             // E_c: modulus of elasticity of the grain contact [Pa]
   double stiffness_ratio = 0.3;     // ν_c = K_s / K_n (eq. 3) [-]
@@ -28,6 +35,7 @@ struct Material {
   // the bending part (Δω minus its component along the contact normal) loads the moment spring.
   bool twisting = true;
   RollingLimitRadius rolling_limit_radius = RollingLimitRadius::mean;
+  ContactKinematics kinematics = ContactKinematics::contact_point;
 };
 
 // Wall material: a rigid plane. Its stiffness is the R_wall → ∞ limit of eq. 3.

@@ -24,6 +24,10 @@ void material_fields(V& v, M& m, W& wall) {
   v.choice(Key{"rolling_limit_radius", "-",
                "r of eq. 7's limit |M| ≤ η·r·|F_n|: mean = (R_A+R_B)/2 (the paper), min = min(R_A, R_B) (YADE's CohFrictPhys)"},
            m.rolling_limit_radius, {{"mean", RollingLimitRadius::mean}, {"min", RollingLimitRadius::min}});
+  v.choice(Key{"kinematics", "-",
+               "relative velocity of eq. 2: contact_point = v_B + ω_B×c_B − v_A − ω_A×c_A (c to the contact point), "
+               "yade = YADE's avoidGranularRatcheting: α·(v_B − v_A) − ω_B×R_B·n − ω_A×R_A·n, α = (R_A+R_B)/(R_A+R_B−U)"},
+           m.kinematics, {{"contact_point", ContactKinematics::contact_point}, {"yade", ContactKinematics::yade}});
   v.choice(Key{"wall_stiffness", "-",
                "K_n of a sphere on a plate or wall: sphere_limit = 2·E_c·R (eq. 3, R_B → ∞), yade = E_c·R (YADE's wall contact)"},
            wall.stiffness, {{"sphere_limit", WallStiffness::sphere_limit}, {"yade", WallStiffness::yade}});

@@ -291,3 +291,30 @@ TEST(TwoSpheres, WallStiffnessIsTheSphereLimitOrYades) {
     EXPECT_NEAR(e.walls()[0].normal_force, kn * overlap, 1e-9 * kn * overlap);
   }
 }
+
+// The contact kinematics of eq. 2 (Material::kinematics): a new contact at overlap U, B sliding
+// tangentially at v and spinning at ω about a tangent axis, A fixed; after one step the shear force
+// is −K_s·(tangential relative velocity)·dt, with the branches R − U/2 and no factor (contact
+// point) or the full radii and the factor α = (R_A+R_B)/(R_A+R_B−U) on the translation (YADE).
+TEST(TwoSpheres, ContactKinematicsIsTheContactPointsOrYades) {
+  for (const ContactKinematics rule : {ContactKinematics::contact_point, ContactKinematics::yade}) {
+    Material mat;
+    mat.friction_angle = std::atan(100.0);
+    mat.kinematics = rule;
+    const double ra = 1e-3, rb = 0.6e-3, overlap = 4e-6, vt = 0.01, w = 20.0;
+    Spheres s = two_spheres(ra, rb, -overlap, mat);
+    s.driven[0] = s.driven[1] = 1;
+    s.velocity.col(1) = Vec3(0, vt, 0);
+    s.angular_velocity.col(1) = Vec3(0, 0, w);  // ω_B × (−c_B) with c_B along −x: along −y
+    Engine e(s, mat, {}, no_damping(0.1 * p_wave_time_step(s, mat)));
+    e.step();
+    const double ks = mat.stiffness_ratio * normal_stiffness(mat.young, ra, rb);
+    const double dt = e.params().dt;
+    // B's contact point moves at v_t + ω·(branch) along y: ω e_z × (−b e_x) = −ω·b e_y.
+    const double branch = rule == ContactKinematics::yade ? rb : rb - 0.5 * overlap;
+    const double alpha = rule == ContactKinematics::yade ? (ra + rb) / (ra + rb - overlap) : 1.0;
+    const double rel = alpha * vt - w * branch;
+    EXPECT_NEAR(e.pair_contacts().shear_force(1, 0), -ks * rel * dt, 1e-12 * ks * std::abs(rel) * dt)
+        << (rule == ContactKinematics::yade ? "yade" : "contact point");
+  }
+}
