@@ -6,7 +6,7 @@ run through the Python module into OUT/<variant>/, and a Markdown table of the r
 
     /usr/bin/python3 scripts/law_options_study.py [SCENARIO=examples/plane_strain_servo_10k.toml] [OUT=runs/law_options] [PROCESSES=2]
 
-One thread per test, PROCESSES tests at a time. A variant whose folder already holds a finished
+One thread per test (two for the noise reference "paper, 2 threads"), PROCESSES tests at a time. A variant whose folder already holds a finished
 run (summary.json) is not run again.
 """
 import json
@@ -24,6 +24,9 @@ processes = int(sys.argv[3]) if len(sys.argv) > 3 else 2
 
 VARIANTS = {
     "paper (defaults)": {},
+    # The same test with two threads: another summation order of the forces, so another trajectory
+    # of a chaotic system; its difference from the one-thread run is the spread a change must exceed.
+    "paper, 2 threads": {},
     "rolling limit min(R)": {"rolling_limit_radius": "min"},
     "walls K_n = E R": {"wall_stiffness": "yade"},
     "no twisting": {"twisting": False},
@@ -34,7 +37,7 @@ VARIANTS = {
 
 
 def folder(name):
-    return out / name.replace(" ", "_").replace("(", "").replace(")", "").replace("'", "").replace("=", "")
+    return out / name.replace(",", "").replace(" ", "_").replace("(", "").replace(")", "").replace("'", "").replace("=", "")
 
 
 def run(name):
@@ -48,7 +51,7 @@ def run(name):
     d = folder(name)
     if (d / "summary.json").exists():
         return name
-    gh.CompressionTest(sc, d, threads=1, force=True).run()
+    gh.CompressionTest(sc, d, threads=2 if "2 threads" in name else 1, force=True).run()
     return name
 
 

@@ -58,27 +58,28 @@ struct ContactPhysics {
 // The material constants the per-contact rules need, with tan μ evaluated once.
 struct PairMaterial {
   double young, stiffness_ratio, rolling_stiffness, rolling_limit, tan_friction;
+  bool min_rolling_radius;  // Material::rolling_limit_radius == min
+  bool yade_kinematics;     // Material::kinematics == yade
   explicit PairMaterial(const Material& m)
       : young(m.young),
         stiffness_ratio(m.stiffness_ratio),
         rolling_stiffness(m.rolling_stiffness),
         rolling_limit(m.rolling_limit),
-        tan_friction(std::tan(m.friction_angle)) {}
+        tan_friction(std::tan(m.friction_angle)),
+        min_rolling_radius(m.rolling_limit_radius == RollingLimitRadius::min),
+        yade_kinematics(m.kinematics == ContactKinematics::yade) {}
 };
 
-// MinRollingRadius: eq. 7 with r = min(R_A, R_B) (Material::rolling_limit_radius) instead of the
-// paper's mean radius; a compile-time choice (LawOptions), the engine picks it once per step.
-template <bool MinRollingRadius>
-inline ContactPhysics sphere_sphere_physics(const PairMaterial& m, double ra, double rb) {
+// Eq. 7's radius: the paper's mean radius, or min(R_A, R_B) (Material::rolling_limit_radius). A
+// run-time choice, the same for every contact of a step: the branch costs nothing measurable, where
+// a compile-time one doubled the step's instantiations and slowed the step by 3 % (docs/performance.md).
+[[gnu::always_inline]] inline ContactPhysics sphere_sphere_physics(const PairMaterial& m, double ra, double rb) {
   ContactPhysics p;
   p.kn = normal_stiffness(m.young, ra, rb);
   p.ks = m.stiffness_ratio * p.kn;
   p.kr = m.rolling_stiffness * p.ks * ra * rb;
   p.tan_friction = m.tan_friction;
-  if constexpr (MinRollingRadius)
-    p.moment_arm = m.rolling_limit * std::min(ra, rb);
-  else
-    p.moment_arm = m.rolling_limit * 0.5 * (ra + rb);
+  p.moment_arm = m.min_rolling_radius ? m.rolling_limit * std::min(ra, rb) : m.rolling_limit * 0.5 * (ra + rb);
   return p;
 }
 
@@ -135,25 +136,22 @@ struct LawDissipation {
 // instantiates its step once per combination (Engine::step picks it once per step), so a variant
 // of the law costs no branch in the contact loop. A new option (a rolling-limit radius, another
 // contact kinematics) is a new parameter here and a case in Engine::step.
-template <bool Twisting, bool MinRollingRadius = false, bool YadeKinematics = false>
+template <bool Twisting>
 struct LawOptions {
   static constexpr bool twisting = Twisting;  // Material::twisting: the moment spring resists twist about n too
-  static constexpr bool min_rolling_radius = MinRollingRadius;  // Material::rolling_limit_radius == min
-  static constexpr bool yade_kinematics = YadeKinematics;       // Material::kinematics == yade
 };
 
 // Velocity of B's contact point relative to A's (eq. 2's ΔX_s = its tangential part · dt), for the
-// pair at geometry g with radii ra, rb, velocities va, vb and spins wa, wb (contact_point:
-// v_B + ω_B×c_B − v_A − ω_A×c_A; yade: ContactKinematics::yade).
-template <class Law>
-[[gnu::always_inline]] inline Vec3 contact_velocity(const ContactGeometry& g, double ra, double rb, const Vec3& va, const Vec3& vb,
-                                                    const Vec3& wa, const Vec3& wb) {
-  if constexpr (Law::yade_kinematics) {
+// pair at geometry g with radii ra, rb, velocities va, vb and spins wa, wb: v_B + ω_B×c_B − v_A −
+// ω_A×c_A, or YADE's (Material::kinematics; a run-time choice as the rolling radius above).
+template <class VA, class VB, class WA, class WB>
+[[gnu::always_inline]] inline Vec3 contact_velocity(const PairMaterial& m, const ContactGeometry& g, double ra, double rb,
+                                                    const VA& va, const VB& vb, const WA& wa, const WB& wb) {
+  if (m.yade_kinematics) [[unlikely]] {
     const double alpha = (ra + rb) / (ra + rb - g.overlap);
     return alpha * (vb - va) - (rb * wb + ra * wa).cross(g.normal);
-  } else {
-    return vb - va - (g.branch_b * wb + g.branch_a * wa).cross(g.normal);
   }
+  return vb - va - (g.branch_b * wb + g.branch_a * wa).cross(g.normal);
 }
 
 // Eqs. 1, 2, 4, 5, 7 for a sphere pair. `rel_velocity` is the velocity of B's contact point

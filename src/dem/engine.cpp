@@ -81,10 +81,7 @@ void Engine::for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const {
     const auto [a, b] = pairs_.pair[k];
     ContactGeometry g;
     if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
-    const double ra = s_.radius[a], rb = s_.radius[b];
-    on_pair(static_cast<Eigen::Index>(k), g,
-            mat_.rolling_limit_radius == RollingLimitRadius::min ? sphere_sphere_physics<true>(mat, ra, rb)
-                                                                 : sphere_sphere_physics<false>(mat, ra, rb));
+    on_pair(static_cast<Eigen::Index>(k), g, sphere_sphere_physics(mat, s_.radius[a], s_.radius[b]));
   }
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     const auto [i, wi] = wall_pairs_.pair[k];
@@ -341,18 +338,10 @@ void Engine::finish_step(const std::vector<ThreadSums>& sums, const WallLoads& l
 void Engine::step() {
   // The law's compile-time options and the bookkeeping, chosen once per step (contact_law.hpp).
   const bool twisting = mat_.twisting;
-  const bool min_radius = mat_.rolling_limit_radius == RollingLimitRadius::min;
-  const bool yade_kinematics = mat_.kinematics == ContactKinematics::yade;
-  const auto pick = [&]<bool E, bool T, bool R>() {
-    yade_kinematics ? step_impl<E, LawOptions<T, R, true>>() : step_impl<E, LawOptions<T, R, false>>();
-  };
-  const auto with_energy = [&]<bool E>() {
-    if (twisting)
-      min_radius ? pick.template operator()<E, true, true>() : pick.template operator()<E, true, false>();
-    else
-      min_radius ? pick.template operator()<E, false, true>() : pick.template operator()<E, false, false>();
-  };
-  p_.track_energy ? with_energy.template operator()<true>() : with_energy.template operator()<false>();
+  if (p_.track_energy)
+    twisting ? step_impl<true, LawOptions<true>>() : step_impl<true, LawOptions<false>>();
+  else
+    twisting ? step_impl<false, LawOptions<true>>() : step_impl<false, LawOptions<false>>();
 }
 
 // One step: the contacts' forces and the integration in one OpenMP region (below), then
@@ -406,7 +395,7 @@ void Engine::step_impl() {
           // Opening: whatever the springs still hold is released (it is tiny, since the limits
           // shrink with F_n to zero before the spheres separate).
           if constexpr (TrackEnergy) {
-            const ContactPhysics ph = sphere_sphere_physics<Law::min_rolling_radius>(mat, r[a], r[b]);
+            const ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
             acc.opening += pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
                            pairs_.moment.col(ck).squaredNorm() / (2.0 * ph.kr);
           }
@@ -416,7 +405,7 @@ void Engine::step_impl() {
         }
         continue;
       }
-      const ContactPhysics ph = sphere_sphere_physics<Law::min_rolling_radius>(mat, r[a], r[b]);
+      const ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
       const Vec3& nrm = g.normal;
       const Vec3 wa = w.col(a), wb = w.col(b);
       Vec3 fs, mom;
@@ -430,7 +419,7 @@ void Engine::step_impl() {
         pairs_.touching[k] = 1;
       }
       // Velocity of B's contact point relative to A's (v_B + ω_B×c_B − v_A − ω_A×c_A by default).
-      const Vec3 rel_v = contact_velocity<Law>(g, r[a], r[b], v.col(a), v.col(b), wa, wb);
+      const Vec3 rel_v = contact_velocity(mat, g, r[a], r[b], v.col(a), v.col(b), wa, wb);
       const double fn = apply_contact_law<Law>(ph, g, rel_v, wb - wa, dt, fs, mom, diss);
       pairs_.shear_force.col(ck) = fs;
       pairs_.moment.col(ck) = mom;
