@@ -93,12 +93,14 @@ def material(**keys):
     return _core._material_from_toml(to_toml({"material": keys}))[0]
 
 
-def wall_material(young=0.3e9, stiffness_ratio=0.3, friction_angle_deg=0.0):
-    """A rigid wall's material: K_n = 2·young·R, K_s = stiffness_ratio·K_n, friction in degrees."""
-    if not (young > 0 and stiffness_ratio > 0 and 0 <= friction_angle_deg < 90):
-        raise InputError("wall_material: young and stiffness_ratio must be > 0 and friction_angle_deg in [0, 90)")
-    w = WallMaterial()
-    w.young, w.stiffness_ratio, w.friction_angle = float(young), float(stiffness_ratio), math.radians(friction_angle_deg)
+def wall_material(young=0.3e9, stiffness_ratio=0.3, friction_angle_deg=0.0, stiffness="sphere_limit"):
+    """A rigid wall's material, as the files' wall keys: K_n = 2·young·R (stiffness="sphere_limit",
+    eq. 3 with R_B → ∞) or young·R ("yade"), K_s = stiffness_ratio·K_n, friction in degrees."""
+    keys = {"wall_young": young, "wall_stiffness": stiffness}
+    w = _core._material_from_toml(to_toml({"material": keys}))[1]
+    if not (stiffness_ratio > 0 and 0 <= friction_angle_deg < 90):
+        raise InputError("wall_material: stiffness_ratio must be > 0 and friction_angle_deg in [0, 90)")
+    w.stiffness_ratio, w.friction_angle = float(stiffness_ratio), math.radians(friction_angle_deg)
     return w
 
 

@@ -33,11 +33,11 @@ inline py::array rows_view(const Vec3Array& m, py::handle owner, bool writeable 
   if (!writeable) a.attr("setflags")(py::arg("write") = false);
   return a;
 }
-// A view of a vector (N) or of any contiguous array of scalars.
+// A view of a vector (N) or of any contiguous array of scalars; read-only unless `writeable`.
 template <class T>
-py::array vector_view(const T* data, Eigen::Index n, py::handle owner) {
+py::array vector_view(const T* data, Eigen::Index n, py::handle owner, bool writeable = false) {
   py::array a(py::dtype::of<T>(), {static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(sizeof(T))}, data, owner);
-  a.attr("setflags")(py::arg("write") = false);
+  if (!writeable) a.attr("setflags")(py::arg("write") = false);
   return a;
 }
 

@@ -201,7 +201,10 @@ void register_engine(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("young", &dem::WallMaterial::young, "E_c [Pa]")
       .def_readwrite("stiffness_ratio", &dem::WallMaterial::stiffness_ratio)
-      .def_readwrite("friction_angle", &dem::WallMaterial::friction_angle, "[rad]");
+      .def_readwrite("friction_angle", &dem::WallMaterial::friction_angle, "[rad]")
+      .def_property_readonly("stiffness", [](const dem::WallMaterial& w) {
+        return std::string(w.stiffness == dem::WallStiffness::yade ? "yade" : "sphere_limit");
+      }, "K_n rule: sphere_limit (2·E_c·R) or yade (E_c·R)");
   m.def("_material_from_toml", &material_from_toml, py::arg("text"));
 
   py::class_<dem::Wall> wall(m, "Wall", "a rigid plane normal to axis 0 (x), 1 (y) or 2 (z)");
@@ -272,6 +275,11 @@ void register_engine(py::module_& m) {
       .def_property_readonly("external_torques", [](py::object self) {
         return rows_view(self.cast<dem::Engine&>().spheres_mutable().external_torque, self, true);
       }, "[N m], N × 3 (writable view)")
+      .def_property_readonly("driven", [](py::object self) {
+        auto& d = self.cast<dem::Engine&>().spheres_mutable().driven;
+        return vector_view(d.data(), static_cast<Eigen::Index>(d.size()), self, true);
+      }, "1 for a kinematically driven sphere: forces do not change its velocity and spin, which you set "
+         "(set_velocities); writable view (uint8)")
       .def("set_velocities", [](dem::Engine& e, const py::handle& v) {
         e.spheres_mutable().velocity = matrix_from_rows(v, 3, "velocities", static_cast<Eigen::Index>(e.spheres().size()));
       }, py::arg("velocities"), "v [m/s] of every sphere, in the engine's order (N × 3, copied in)")

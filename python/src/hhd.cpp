@@ -46,6 +46,13 @@ class Options {
       throw InputError(what_ + ": " + name + " has the wrong type (" + std::string(py::str(py::type::of(kw_[name]).attr("__name__"))) + ")");
     }
   }
+  long whole(const char* name, long fallback, long lo, long hi) {
+    const double v = get<double>(name, static_cast<double>(fallback));
+    if (!(v == std::floor(v)) || v < static_cast<double>(lo) || v > static_cast<double>(hi))
+      throw InputError(what_ + ": " + name + " must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " +
+                       std::to_string(v));
+    return static_cast<long>(v);
+  }
   double number(const char* name, double fallback, Range range) {
     const double v = get<double>(name, fallback);
     if (!std::isfinite(v) || !range.contains(v))
@@ -120,7 +127,7 @@ HhdResult run_hhd(const py::handle& points, const py::handle& increments, const 
   opt.field.kind = hhd::parse_field(o.choice("field", "raw", {"raw", "affine", "local"}));
   if (o.has("local_sigma")) opt.field.local_sigma = o.number("local_sigma", 0.0, Range::positive());
   else o.raw("local_sigma");
-  opt.null_count = static_cast<int>(o.number("null", 0, Range::closed(0, 1000)));
+  opt.null_count = static_cast<int>(o.whole("null", 0, 0, 1000));
   opt.null_seed = o.get<std::uint64_t>("null_seed", opt.null_seed);
   opt.solver.null_tolerance = o.number("null_tolerance", opt.solver.null_tolerance, Range::positive());
   const std::string solver = o.choice("solver", "auto", {"auto", "direct", "amg"});
@@ -170,8 +177,11 @@ py::dict run_vortices(const py::object& source, const py::dict& kwargs) {
   const std::string cells = o.choice("cells", "specimen", {"true", "specimen", "all"});
   if (py::isinstance<HhdResult>(source)) {
     field = hhd::potential_field(source.cast<const HhdResult&>().r, cell_selection(cells));
-  } else {
+  } else if (py::isinstance<py::str>(source) || py::hasattr(source, "__fspath__")) {
     field = io::read_hhd_potential(source.cast<fs::path>());  // an HHD folder of `grainhodge hhd`
+  } else {
+    throw InputError("vortices: expected an HhdResult or an HHD folder's path, got " +
+                     std::string(py::str(py::type::of(source).attr("__name__"))));
   }
   vortices::VortexOptions v;
   const py::object sections = o.raw("sections");
@@ -193,7 +203,7 @@ py::dict run_vortices(const py::object& source, const py::dict& kwargs) {
   v.null_false = o.number("null_false", v.null_false, Range::non_negative());
   v.size_radius = o.has("size_radius") ? o.number("size_radius", 0, Range::positive()) : (o.raw("size_radius"), 0.0);
   v.face_inset = o.has("face_inset") ? o.number("face_inset", 0, Range::non_negative()) : (o.raw("face_inset"), -1.0);
-  v.line_sections = o.has("line_sections") ? static_cast<int>(o.number("line_sections", 0, Range::closed(2, 1e6))) : (o.raw("line_sections"), 0);
+  v.line_sections = o.has("line_sections") ? static_cast<int>(o.whole("line_sections", 0, 2, 1000000)) : (o.raw("line_sections"), 0);
   v.link_distance = o.has("link_distance") ? o.number("link_distance", 0, Range::positive()) : (o.raw("link_distance"), 0.0);
   const py::object out = o.raw("out");
   o.finish();

@@ -182,3 +182,20 @@ def test_the_laws_open_choices_are_material_keys():
         gh.material(rolling_limit_radius="middle")
     with pytest.raises(gh.InputError, match="wall_stiffness"):
         gh.material(wall_stiffness="soft")
+
+
+def test_driven_spheres_keep_the_velocity_they_are_given_and_walls_their_stiffness_rule():
+    r, overlap = 0.001, 3e-6
+    for rule, factor in (("sphere_limit", 2.0), ("yade", 1.0)):
+        floor = gh.Wall(axis=1, side=+1, position=0.0, material=gh.wall_material(stiffness=rule))
+        e = gh.Engine([[0.0, r - overlap, 0.0]], [r], gh.material(), [floor], threads=1)
+        assert e.walls[0].material.stiffness == rule
+        d = e.driven
+        assert d.flags.writeable and np.shares_memory(d, e.driven)
+        d[0] = 1
+        e.set_velocities([[0.01, 0.0, 0.0]])  # sliding along the frictionless floor, held at its overlap
+        e.step(20)
+        assert e.velocities[0, 0] == 0.01 and e.velocities[0, 1] == 0.0
+        np.testing.assert_allclose(e.walls[0].normal_force, factor * gh.material().young * r * overlap, rtol=1e-9)
+    with pytest.raises(gh.InputError, match="wall_stiffness"):
+        gh.wall_material(stiffness="soft")

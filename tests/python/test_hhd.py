@@ -94,6 +94,10 @@ def test_bad_options_and_arrays_raise_input_error():
     bad[3, 1] = np.inf
     with pytest.raises(gh.InputError, match="Inf"):
         gh.hhd(x, bad)
+    with pytest.raises(gh.InputError, match="whole number"):
+        gh.hhd(x, d, null=2.5)
+    with pytest.raises(gh.InputError, match="HhdResult"):
+        gh.vortices(42)
     with pytest.raises(gh.InputError, match="did you mean 'persistence'"):
         gh.vortices(gh.hhd(x, d, virtual=False), persistance=0.1)
 
