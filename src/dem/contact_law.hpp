@@ -71,8 +71,9 @@ struct PairMaterial {
 };
 
 // Eq. 7's radius: the paper's mean radius, or min(R_A, R_B) (Material::rolling_limit_radius). A
-// run-time choice, the same for every contact of a step: the branch costs nothing measurable, where
-// a compile-time one doubled the step's instantiations and slowed the step by 3 % (docs/performance.md).
+// run-time choice, the same for every contact of a step (about 2 % more instructions per step);
+// as compile-time options the step's instantiations multiplied and lost inlining cost 13 %
+// (docs/performance.md, "The law's open choices").
 [[gnu::always_inline]] inline ContactPhysics sphere_sphere_physics(const PairMaterial& m, double ra, double rb) {
   ContactPhysics p;
   p.kn = normal_stiffness(m.young, ra, rb);

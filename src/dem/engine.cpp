@@ -125,7 +125,7 @@ std::vector<ContactForce> Engine::contact_forces() const {
         const Vec3 fs = ph.tan_friction > 0.0 ? Vec3(wall_pairs_.shear_force.col(k)) : Vec3::Zero();
         c.force = fn * g.normal + fs;
         c.point = s_.position.col(i) - g.branch_b * g.normal;
-        c.sliding = ph.tan_friction > 0.0 && at_coulomb_limit(fs.norm(), ph.tan_friction * fn);
+        c.sliding = at_coulomb_limit(fs.norm(), ph.tan_friction * fn);  // false on frictionless walls (limit 0)
         out.push_back(c);
       });
   return out;
