@@ -312,7 +312,11 @@ void register_engine(py::module_& m) {
 
   // The engine of a running compression test: the same views, nothing that changes it.
   py::class_<EngineState> state(m, "EngineState", "read-only state of the engine inside a CompressionTest");
-  add_state(state, [](py::handle self) -> const dem::Engine& { return *self.cast<const EngineState&>().engine; });
+  auto engine_of = [](py::handle self) -> const dem::Engine& { return *self.cast<const EngineState&>().engine; };
+  add_state(state, engine_of);
+  // The test's own loads (the membrane's pressure, held between its updates): seen, not changed.
+  state.def_property_readonly("external_forces", [engine_of](py::object self) { return rows_view(engine_of(self).spheres().external_force, self); },
+                              "the scenario's loads on the spheres (the membrane's pressure) [N], N × 3 (read-only view)");
 }
 
 }  // namespace gh::python

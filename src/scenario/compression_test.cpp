@@ -261,6 +261,9 @@ void Driver::build() {
     mp.grid_spacing = sc_.membrane.grid_spacing > 0 ? sc_.membrane.grid_spacing : 0.5 * packing.radii.minCoeff();
     mp.smoothing = sc_.membrane.smoothing > 0 ? sc_.membrane.smoothing : sum_.d50;
     mp.update_interval = sc_.membrane.update_interval;
+    mp.guide_loose_grains = sc_.membrane.loose_grains == LooseGrains::Guided;
+    // Default: the plate speed (ε̇·h; h before consolidation, known already).
+    mp.loose_grain_speed = sc_.membrane.loose_grain_speed > 0 ? sc_.membrane.loose_grain_speed : sum_.strain_rate * box0.size()[1];
     membrane_params_ = mp;
     boundary_ = std::make_unique<Membrane>(lateral_axes, mp);
   } else {

@@ -45,6 +45,8 @@ Membrane::Membrane(std::vector<int> axes, MembraneParams params) : axes_(std::mo
     if (a != 0 && a != 2) throw std::invalid_argument("Membrane: lateral axes are x (0) and z (2)");
   if (!(p_.confining_stress > 0) || !(p_.grid_spacing > 0) || !(p_.smoothing >= 0) || p_.update_interval < 1)
     throw std::invalid_argument("Membrane: needs σc > 0, grid_spacing > 0, smoothing ≥ 0, update_interval ≥ 1");
+  if (p_.guide_loose_grains && !(p_.loose_grain_speed > 0))
+    throw std::invalid_argument("Membrane: guided loose grains need loose_grain_speed > 0");
   for (int a : axes_)
     for (int side : {-1, +1}) {
       Face f;
@@ -66,11 +68,17 @@ void Membrane::before_step(dem::Engine& engine, const Box& current) {
   if (updates_ == 0 || engine.step_count() % p_.update_interval == 0) update(engine, current);
 }
 
-void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {
+void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all, bool second) const {
   const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
   const double lo1 = f.grid.lo[f.t1], lo2 = f.grid.lo[f.t2];
   std::fill(f.height.begin(), f.height.end(), kNone);
   std::fill(f.owner.begin(), f.owner.end(), -1);
+  if (second) {
+    f.support.assign(f.owner.size(), -1);
+    f.support_height.assign(f.owner.size(), kNone);
+  } else {
+    f.support.clear(), f.support_height.clear();
+  }
   for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
     const double r = s.radius[i];
     const double h_centre = f.side * s.position(f.axis, i);
@@ -90,10 +98,15 @@ void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {
         const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
         // Most cells are already hit higher: skip the square root where q shows it, with a
         // margin (1e-15 m) far above the rounding of the heights, so the result is unchanged.
-        const double below = f.height[cell] - h_centre - 1e-15;
+        const double below = (second ? f.support_height[cell] : f.height[cell]) - h_centre - 1e-15;
         if (below > 0 && q < below * below) continue;
         const double h = h_centre + std::sqrt(q);
-        if (h > f.height[cell]) f.height[cell] = h, f.owner[cell] = static_cast<int>(i);
+        if (h > f.height[cell]) {
+          if (second) f.support_height[cell] = f.height[cell], f.support[cell] = f.owner[cell];
+          f.height[cell] = h, f.owner[cell] = static_cast<int>(i);
+        } else if (second && h > f.support_height[cell]) {
+          f.support_height[cell] = h, f.support[cell] = static_cast<int>(i);
+        }
       }
     }
   }
@@ -110,6 +123,7 @@ bool Membrane::fill_gaps(Face& f) const {
   if (queue.empty()) return false;
   if (queue.size() == f.owner.size()) return true;
   const auto n2 = static_cast<std::size_t>(f.n2), cells = f.owner.size();
+  const bool supports = !f.support.empty();
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const std::size_t c = queue[head];
     const std::size_t j = c / n2, k = c % n2;
@@ -119,6 +133,7 @@ bool Membrane::fill_gaps(Face& f) const {
       if (m < cells && f.owner[m] < 0) {
         f.owner[m] = f.owner[c];
         f.height[m] = f.height[c];
+        if (supports) f.support[m] = f.support[c], f.support_height[m] = f.support_height[c];
         queue.push_back(m);
       }
   }
@@ -137,6 +152,8 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   if (updates_ == 0) r_max_ = s.radius.maxCoeff();
   for (std::size_t i : loaded_) s.external_force.col(static_cast<Eigen::Index>(i)).setZero();
   loaded_.clear();
+  is_loaded_.assign(s.size(), 0);
+  if (p_.guide_loose_grains && reducible_.size() != s.size()) reducible_.assign(s.size(), 0), fixed_ = share_ = reducible_;
   // The faces' surveys on the engine's threads (each face on one thread: the same result for
   // any thread count), the loads then in face order.
   const int nf = static_cast<int>(faces_.size());
@@ -152,7 +169,7 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   }
   for (const auto& e : failed)
     if (e) std::rethrow_exception(e);
-  for (Face& f : faces_) apply_loads(s, f);
+  for (Face& f : faces_) apply_loads(s, f, engine.params().dt);
   equilibrate(s);
   ++updates_;
 }
@@ -179,9 +196,16 @@ void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool f
   // the motion since and for grains coming up) are rasterized; every sphere the first time. A
   // cell whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray
   // hits at all (a membrane does not dip into a hole deeper than a grain).
-  rasterize(s, f, first);
-  for (std::size_t c = 0; c < cells; ++c)
+  const bool supports = p_.guide_loose_grains;
+  rasterize(s, f, first, supports);
+  for (std::size_t c = 0; c < cells; ++c) {
     if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
+    // A guided grain's load goes to the grain it would press on, one it nearly touches: a second
+    // hit more than a largest diameter below the first grain (two below the first hit) is a hole
+    // behind it, and the load stays with the first.
+    if (supports && (f.owner[c] < 0 || f.support_height[c] < std::max(f.threshold, f.height[c] - 4 * r_max_)))
+      f.support[c] = -1, f.support_height[c] = kNone;
+  }
   const double c2 = size[f.t2] / f.n2;
   // Whether column k (along t2) lies in the box part of the grid rather than in a margin.
   f.in_box.assign(static_cast<std::size_t>(f.n2), 0);
@@ -203,12 +227,13 @@ void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool f
     for (std::size_t c = 0; c < cells; ++c) {
       if (f.in_box[c % n2]) continue;
       if (f.owner[c] >= 0 && f.height[c] < near) f.owner[c] = -1, f.height[c] = kNone;
+      if (supports && (f.owner[c] < 0 || f.support_height[c] < near)) f.support[c] = -1, f.support_height[c] = kNone;
       f.outside[c] = f.owner[c] < 0;
     }
   }
   double lowest_hit = std::numeric_limits<double>::infinity();
   for (std::size_t c = 0; c < cells; ++c)
-    if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, f.height[c]);
+    if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, supports && f.support[c] >= 0 ? f.support_height[c] : f.height[c]);
   if (!fill_gaps(f))
     throw RuntimeFailure("membrane: no grain under the " + std::string(f.side > 0 ? "high" : "low") + " face normal to axis " +
                          std::to_string(f.axis));
@@ -216,13 +241,49 @@ void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool f
   smooth(f);
 }
 
-void Membrane::apply_loads(dem::Spheres& s, Face& f) {
+// Guided grains: each first hit's share α of its reducible load (the cells with a second hit) is
+// what lets its net inward force — contacts (the last step's), the fixed part and α·reducible —
+// bring its inward speed v_in at most to the guide speed by the next update (the loads are held for
+// N = update_interval steps): α = (m·(v_guide − v_in)/(N·dt) − F_contacts − F_fixed)/F_reducible in
+// [0, 1]. A grain held by its contacts gets α = 1, a loose one what brings it in at v_guide; the
+// rest of each cell's load goes to its second hit.
+void Membrane::guide(dem::Spheres& s, const Face& f, double dt) {
+  for (std::size_t i : guided_) {
+    const auto c = static_cast<Eigen::Index>(i);
+    const double v_in = -f.side * s.velocity(f.axis, c), contact_in = -f.side * s.force(f.axis, c);
+    const double allowed = s.mass[c] * (p_.loose_grain_speed - v_in) / (p_.update_interval * dt);
+    share_[i] = reducible_[i] > 0 ? std::clamp((allowed - contact_in - fixed_[i]) / reducible_[i], 0.0, 1.0) : 1.0;
+  }
+  for (const auto& [cell, load] : cell_loads_) {
+    const int o = f.owner[cell], second = f.support[cell];
+    if (second < 0) {
+      add_load(s, o, load);
+      continue;
+    }
+    const double a = share_[static_cast<std::size_t>(o)];
+    add_load(s, o, a * load);
+    add_load(s, second, (1.0 - a) * load);
+  }
+  for (std::size_t i : guided_) reducible_[i] = fixed_[i] = 0;
+  guided_.clear();
+}
+
+void Membrane::add_load(dem::Spheres& s, int sphere, const Vec3& load) {
+  if (load.isZero()) return;
+  const auto i = static_cast<std::size_t>(sphere);
+  if (!is_loaded_[i]) is_loaded_[i] = 1, loaded_.push_back(i);
+  s.external_force.col(static_cast<Eigen::Index>(i)) += load;
+}
+
+void Membrane::apply_loads(dem::Spheres& s, Face& f, double dt) {
   const Vec3 size = f.grid.size();
   const double c1 = size[f.t1] / f.n1, c2 = size[f.t2] / f.n2;
   const double load = p_.confining_stress * c1 * c2;
   double sum_h = 0;
   std::size_t box_cells = 0, loaded_cells = 0;
   f.normal_force = 0;
+  const bool guided = !f.support.empty();
+  cell_loads_.clear();
   for (int j = 0; j < f.n1; ++j)
     for (int k = 0; k < f.n2; ++k) {
       const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
@@ -241,11 +302,18 @@ void Membrane::apply_loads(dem::Spheres& s, Face& f) {
       n[f.axis] = f.side;
       n[f.t1] = -d1;
       n[f.t2] = -d2;
-      const auto i = static_cast<Eigen::Index>(f.owner[cell]);
-      if (s.external_force.col(i).isZero()) loaded_.push_back(static_cast<std::size_t>(i));
-      s.external_force.col(i) -= load * n;
       f.normal_force += load;
+      const int o = f.owner[cell];
+      if (!guided) {
+        add_load(s, o, -load * n);
+        continue;
+      }
+      cell_loads_.emplace_back(cell, -load * n);
+      const auto i = static_cast<std::size_t>(o);
+      if (reducible_[i] == 0 && fixed_[i] == 0) guided_.push_back(i);
+      (f.support[cell] >= 0 ? reducible_ : fixed_)[i] += load;
     }
+  if (guided) guide(s, f, dt);
   f.mean_height = sum_h / static_cast<double>(std::max<std::size_t>(box_cells, 1));
   f.area = static_cast<double>(loaded_cells) * c1 * c2;
 }

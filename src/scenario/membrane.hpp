@@ -23,6 +23,16 @@
 // pushed back, so no grain can pass through; `containment_problem()` still checks that no grain
 // sticks out of the smoothed surface by more than one largest diameter.
 //
+// A first hit that its contacts do not hold against the load (a surface grain that has come loose,
+// or one whose one or two contacts do not face the membrane) is pushed with its cells' full load,
+// about σc·πR², and shot across the gap at metres per second (measured: up to 13 m/s against the
+// bulk's 0.3 m/s), putting dynamic noise into the increments the HHD decomposes. With
+// `guide_loose_grains` each first hit gets the share of its load that, with its contact forces,
+// brings its inward speed at most to `loose_grain_speed` by the next update (a grain held by its
+// contacts keeps the full load; guide() says how), and the rest of each of its cells' load goes to
+// the cell's second hit, the grain it would press on: every cell still carries σc·c₁·c₂, so the
+// faces' resultants are unchanged.
+//
 // Loads are refreshed every `update_interval` steps (a grain moves < 1 µm per step in a
 // quasi-static test, so the owner map barely changes between updates) and held constant in
 // between as the spheres' external forces.
@@ -39,6 +49,8 @@ struct MembraneParams {
   double grid_spacing = 0.0;        // target grid cell size [m] (must be > 0)
   double smoothing = 0.0;           // width of the moving average that gives the surface normal [m] (≥ 0)
   int update_interval = 10;          // steps between load updates (≥ 1)
+  bool guide_loose_grains = false;   // first hits guided in (above) instead of pushed
+  double loose_grain_speed = 0.0;    // the most inward speed the load gives them [m/s] (> 0 when guided)
 };
 
 class Membrane : public LateralBoundary {
@@ -65,6 +77,8 @@ class Membrane : public LateralBoundary {
     std::vector<double> height;   // outward coordinate s·x_a of the first hit, n1·n2 (row-major in t2)
     std::vector<double> surface;  // the smoothed surface S
     std::vector<int> owner;       // sphere index of each cell
+    std::vector<int> support;     // guided grains only: each cell's second hit (-1: none within 2·R_max)
+    std::vector<double> support_height;  // its outward coordinate
     double mean_height = 0.0;     // outward coordinate of the face's mean position
     double normal_force = 0.0;    // Σ of the applied forces' inward normal components [N]
     double area = 0.0;            // projected area of the loaded cells [m²]
@@ -81,9 +95,13 @@ class Membrane : public LateralBoundary {
  private:
   // The face's surface from the spheres (everything but the loads); faces are independent.
   void survey(const dem::Spheres& s, Face& f, const Box& current, bool first) const;
-  // σc over the loaded cells onto their owners.
-  void apply_loads(dem::Spheres& s, Face& f);
-  void rasterize(const dem::Spheres& s, Face& f, bool all) const;
+  // σc over the loaded cells onto their owners (guided: shared with the second hits); dt is the
+  // engine's time step.
+  void apply_loads(dem::Spheres& s, Face& f, double dt);
+  void guide(dem::Spheres& s, const Face& f, double dt);
+  void add_load(dem::Spheres& s, int sphere, const Vec3& load);
+  // The first hit of every cell (and with `second` the second, another grain).
+  void rasterize(const dem::Spheres& s, Face& f, bool all, bool second) const;
   bool fill_gaps(Face& f) const;
   void smooth(Face& f) const;
   void equilibrate(dem::Spheres& s) const;
@@ -92,6 +110,12 @@ class Membrane : public LateralBoundary {
   MembraneParams p_;
   std::vector<Face> faces_;
   std::vector<std::size_t> loaded_;  // spheres carrying a membrane load
+  std::vector<char> is_loaded_;      // per sphere: in loaded_
+  // Guided grains' scratch of one face's loads: (cell, load) and per sphere Σ inward load over
+  // its cells with / without a second hit, its share, and the spheres with entries.
+  std::vector<std::pair<std::size_t, Vec3>> cell_loads_;
+  std::vector<double> reducible_, fixed_, share_;
+  std::vector<std::size_t> guided_;
   std::int64_t updates_ = 0;
   double r_max_ = 0.0;
 };

@@ -144,6 +144,12 @@ void scenario_fields(V& v, S& s) {
              s.membrane.smoothing);
     v.integer(Key{"update_interval", "steps", "steps between membrane load updates", Range::closed(1, std::numeric_limits<double>::infinity())},
               s.membrane.update_interval);
+    v.choice(Key{"loose_grains", "-",
+                 "a first-hit grain with no contacts: pushed with its cells' full load, or guided in at loose_grain_speed with the rest on the "
+                 "grain in contact beneath"},
+             s.membrane.loose_grains, {{"pushed", LooseGrains::Pushed}, {"guided", LooseGrains::Guided}});
+    v.number(Key{"loose_grain_speed", "m/s", "inward speed a guided loose grain is brought to; 0: the plate speed", Range::non_negative()},
+             s.membrane.loose_grain_speed);
   });
   v.section("engine", [&] {
     v.number(Key{"time_step_factor", "-", "dt = factor·R_min·sqrt(ρ/E_c)", Range::open_closed(0.0, 1.0)}, s.engine.time_step_factor);

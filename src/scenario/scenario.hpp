@@ -57,11 +57,18 @@ struct ServoSpec {
   double max_inertial_number = 1e-3;
 };
 
+// A membrane cell's first hit that has no contacts (a surface grain that has come loose): pushed
+// with the cell's full load (shot across the gap at metres per second), or guided in at a set
+// speed, the rest of the load on the grain in contact beneath (src/scenario/membrane.hpp).
+enum class LooseGrains { Pushed, Guided };
+
 struct MembraneSpec {
   // Grid of the membrane's faces (src/scenario/membrane.hpp); 0 picks the default.
   double grid_spacing = 0.0;  // [m]; default: half the smallest radius
   double smoothing = 0.0;     // [m]; default: d50
   int update_interval = 10;    // steps between load updates
+  LooseGrains loose_grains = LooseGrains::Pushed;
+  double loose_grain_speed = 0.0;  // [m/s]; default: the plate speed
 };
 
 // The numerical watchdog, checked at every time series row and before every checkpoint: NaN or

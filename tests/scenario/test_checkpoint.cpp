@@ -40,18 +40,18 @@ fs::path scratch(const std::string& name) {
 
 // A small membrane test (the default boundary, the one with the most controller state), with a
 // snapshot whose increment window starts before and ends after the middle of the run.
-std::string scenario_text(long checkpoint_steps, double final_strain = 0.008) {
+std::string scenario_text(long checkpoint_steps, double final_strain = 0.008, const std::string& extra = "") {
   return "[specimen]\npacking = \"" + kPacking.string() +
          "\"\nsub_box = [0.0, 0.0, 0.0, 0.0135, 0.027, 0.009]\n"
          "[test]\nstrain_rate = 20.0\nfinal_strain = " + std::to_string(final_strain) + "\n"
          "[consolidation]\nfrictionless = false\nstress_tolerance = 0.05\nunbalanced = 0.05\n"
          "[output]\ninterval_strain = 0.0005\nsnapshot_strains = [0.0, 0.006, 0.008]\nsnapshot_interval = 0.0\n"
          "increment_window = 0.004\nincrement_steps = [1, 50, 400]\ncheckpoint_steps = " +
-         std::to_string(checkpoint_steps) + "\n";
+         std::to_string(checkpoint_steps) + "\n" + extra;
 }
 
-Scenario scenario(const fs::path& dir, long checkpoint_steps) {
-  std::ofstream(dir / "s.toml") << scenario_text(checkpoint_steps);
+Scenario scenario(const fs::path& dir, long checkpoint_steps, const std::string& extra = "") {
+  std::ofstream(dir / "s.toml") << scenario_text(checkpoint_steps, 0.008, extra);
   return load_scenario(dir / "s.toml");
 }
 
@@ -108,10 +108,15 @@ int wait_exit(pid_t pid) {
 
 }  // namespace
 
-TEST(Checkpoint, RunStoppedAfterNStepsAndResumedEqualsRunOf2NSteps) {
-  const fs::path dir = scratch("lib");
+// Also with the membrane's guided loose grains, whose loads depend on the last step's contact
+// forces and velocities (both in the checkpoint).
+class CheckpointMembrane : public ::testing::TestWithParam<const char*> {};
+INSTANTIATE_TEST_SUITE_P(LooseGrains, CheckpointMembrane, ::testing::Values("pushed", "guided"));
+
+TEST_P(CheckpointMembrane, RunStoppedAfterNStepsAndResumedEqualsRunOf2NSteps) {
+  const fs::path dir = scratch(std::string("lib_") + GetParam());
   const long n = 150;
-  const Scenario s = scenario(dir, n);
+  const Scenario s = scenario(dir, n, std::string("[membrane]\nloose_grains = \"") + GetParam() + "\"\n");
   RunOptions whole{.quiet = true, .threads = 1, .max_steps = 2 * n};
   run_compression(s, dir / "whole", whole);
   RunOptions first{.quiet = true, .threads = 1, .max_steps = n};

@@ -150,8 +150,13 @@ TEST(ScenarioConfig, StrainTargetsOutOfOrderOrBeyondTheEnd) {
 
 TEST(ScenarioConfig, MembraneKeysAndTheirLimits) {
   const Scenario s = parse(kPackingLine + "[test]\nlateral_boundary = \"servo_walls\"\n[membrane]\ngrid_spacing = 2e-4\n"
-                                          "smoothing = 3e-3\nupdate_interval = 4\n");
+                                          "smoothing = 3e-3\nupdate_interval = 4\nloose_grains = \"guided\"\nloose_grain_speed = 0.2\n");
   EXPECT_EQ(s.lateral_boundary, LateralBoundaryType::ServoWalls);
+  EXPECT_EQ(s.membrane.loose_grains, LooseGrains::Guided);
+  EXPECT_DOUBLE_EQ(s.membrane.loose_grain_speed, 0.2);
+  EXPECT_EQ(parse(kPackingLine).membrane.loose_grains, LooseGrains::Pushed);
+  EXPECT_TRUE(contains(refusal(kPackingLine + "[membrane]\nloose_grains = \"gently\"\n"), "is not one of"));
+  EXPECT_TRUE(contains(refusal(kPackingLine + "[membrane]\nloose_grain_speed = -0.1\n"), "loose_grain_speed"));
   EXPECT_DOUBLE_EQ(s.membrane.grid_spacing, 2e-4);
   EXPECT_DOUBLE_EQ(s.membrane.smoothing, 3e-3);
   EXPECT_EQ(s.membrane.update_interval, 4);

@@ -240,3 +240,109 @@ TEST(Membrane, RefusesImpossibleParameters) {
   EXPECT_THROW(Membrane({0}, p), std::invalid_argument);
   EXPECT_THROW(Membrane({1}, params()), std::invalid_argument);
 }
+
+// A loose surface grain (no contacts) outside the flat face of an overlapping lattice: pushed, it
+// carries its cells' full load (at least σc × its cross-section); guided, it gets exactly the load
+// that brings its inward speed to the guide speed over one update interval (checked by running
+// that interval without damping), the grain beneath it carries the rest, the lattice's face grains,
+// held by their contacts, keep their full loads, and the face's resultant stays σc × its area; a
+// loose grain already moving in faster gets no load at all.
+namespace {
+
+struct LooseCase {
+  dem::Engine engine;
+  Box box;
+  Eigen::Index loose = 0;
+};
+
+LooseCase lattice_with_loose_grain(int n) {
+  const int m = n * n * n;
+  Vec3Array c(3, m + 1);
+  Eigen::VectorXd r = Eigen::VectorXd::Constant(m + 1, kR);
+  // Overlapping neighbours (δ = 0.004·R): after the first step the face grains are pushed out by
+  // E·R·δ = 1.2 N, more than the membrane's σc·(2R)² = 0.8 N, so their contacts hold them.
+  r.head(m).array() *= 1.002;
+  int k = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < n; ++l) c.col(k++) = Vec3((2 * i + 1) * kR, (2 * j + 1) * kR, (2 * l + 1) * kR);
+  // Out of the x+ face by 0.3 R, over the centre of a face grain (not over a corner: the simple
+  // cubic lattice's straight channels there would let the low face's rays reach it), touching
+  // nothing.
+  c.col(m) = Vec3((2 * n + 1.3) * kR, (n - 1) * kR, (n - 1) * kR);
+  dem::Engine e(dem::make_spheres(c, r, 2650.0), dem::Material{}, {}, {.dt = 1e-7, .damping = 0.0, .threads = 1});
+  e.step();  // the contact flags
+  return {std::move(e), lattice_box(n), m};
+}
+
+// Σ over the spheres of the loads' x components on the high face's side (x > the box's middle).
+double high_face_load_x(const dem::Spheres& s, const Box& box) {
+  double fx = 0;
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+    if (s.position(0, i) > 0.5 * box.hi[0]) fx += s.external_force(0, i);
+  return fx;
+}
+
+}  // namespace
+
+TEST(Membrane, LooseGrainPushedCarriesItsCellsFullLoad) {
+  LooseCase lc = lattice_with_loose_grain(6);
+  ASSERT_EQ(lc.engine.contacts_per_sphere()[static_cast<std::size_t>(lc.loose)], 0);
+  Membrane m({0}, params());
+  m.update(lc.engine, lc.box);
+  const auto& s = lc.engine.spheres();
+  const double area = lc.box.size()[1] * lc.box.size()[2];
+  // At least its cross-section; the gaps the membrane spans next to it (the lattice's channels at
+  // the square's corners) add to it, up to the square σc·(2R)² of the grain beneath.
+  EXPECT_GT(-s.external_force(0, lc.loose) / (kSigma * M_PI * kR * kR), 0.95);
+  EXPECT_LT(-s.external_force(0, lc.loose) / (kSigma * 4 * kR * kR), 1.0 + 1e-12);
+  EXPECT_NEAR(-high_face_load_x(s, lc.box) / (kSigma * area), 1.0, 1e-12);
+}
+
+TEST(Membrane, LooseGrainGuidedGetsTheLoadThatBringsItToTheGuideSpeed) {
+  LooseCase lc = lattice_with_loose_grain(6);
+  MembraneParams p = params();
+  p.guide_loose_grains = true;
+  p.loose_grain_speed = 0.01;  // m/s; the full load would bring it to ≈ 0.06 m/s in one interval
+  Membrane m({0}, p);
+  m.update(lc.engine, lc.box);
+  const auto& s = lc.engine.spheres();
+  const double area = lc.box.size()[1] * lc.box.size()[2];
+  const double dt = lc.engine.params().dt, mass = s.mass[lc.loose];
+  const double expected = mass * p.loose_grain_speed / (p.update_interval * dt);  // it is at rest
+  ASSERT_LT(expected, 0.9 * kSigma * M_PI * kR * kR);                              // a partial share
+  EXPECT_NEAR(-s.external_force(0, lc.loose) / expected, 1.0, 1e-9);
+  EXPECT_NEAR(-high_face_load_x(s, lc.box) / (kSigma * area), 1.0, 1e-12);
+  // The rest sits on the face grain beneath it: the two carry that grain's square σc·(2R)²
+  // (its footprint lies inside the square; the square is a whole number of cells).
+  double beneath = 0;
+  for (Eigen::Index i = 0; i < lc.loose; ++i)
+    if (s.position(0, i) > (2 * 6 - 2) * kR && std::abs(s.position(1, i) - 5 * kR) < kR && std::abs(s.position(2, i) - 5 * kR) < kR)
+      beneath -= s.external_force(0, i);
+  EXPECT_GT(beneath, 0.0);
+  EXPECT_NEAR((beneath - s.external_force(0, lc.loose)) / (kSigma * 4 * kR * kR), 1.0, 1e-12);
+  // The low face's grains are held: each its square, as pushed.
+  for (Eigen::Index i = 0; i < lc.loose; ++i)
+    if (s.position(0, i) < 2 * kR) {
+      EXPECT_NEAR(s.external_force(0, i) / (kSigma * 4 * kR * kR), 1.0, 0.05) << "sphere " << i;
+    }
+  // One update interval later, without damping, it moves in at the guide speed.
+  for (int k = 0; k < p.update_interval; ++k) lc.engine.step();
+  EXPECT_NEAR(-s.velocity(0, lc.loose) / p.loose_grain_speed, 1.0, 1e-9);
+}
+
+TEST(Membrane, LooseGrainGuidedMovingInFasterGetsNoLoad) {
+  LooseCase lc = lattice_with_loose_grain(6);
+  lc.engine.spheres_mutable().velocity(0, lc.loose) = -0.05;  // inward, faster than the guide
+  MembraneParams p = params();
+  p.guide_loose_grains = true;
+  p.loose_grain_speed = 0.01;
+  Membrane m({0}, p);
+  m.update(lc.engine, lc.box);
+  const auto& s = lc.engine.spheres();
+  EXPECT_EQ(s.external_force.col(lc.loose).norm(), 0.0);
+  EXPECT_NEAR(-high_face_load_x(s, lc.box) / (kSigma * lc.box.size()[1] * lc.box.size()[2]), 1.0, 1e-12);
+  MembraneParams bad = params();
+  bad.guide_loose_grains = true;  // no speed
+  EXPECT_THROW(Membrane({0}, bad), std::invalid_argument);
+}

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The paper's test on an ensemble of specimens (issue 20; docs/validation.md "Ensemble"):
+#   bash scripts/ensemble_study.sh [OUT]            (default runs/ensemble)
+# For each seed in SEEDS (default "1 2 3 4"): the specimen of examples/specimen_paper.toml with
+# that seed (OUT/seed_N/specimen; seed 1 reuses runs/specimen_paper when it exists, which is the
+# same file's specimen), the test of examples/plane_strain_paper.toml on it (OUT/seed_N/run, to
+# ε1 = 30 %; an interrupted run is resumed from its checkpoint) and `grainhodge analyze` on the
+# run. A seed whose step is done (its specimen.csv, summary.json, analysis/summary.json) is not
+# redone. Then scripts/ensemble_table.py writes OUT/ensemble.md (the table) and
+# OUT/ensemble.png (every curve).
+# Environment: GH (the program, default build/apps/grainhodge/grainhodge), SEEDS, JOBS (seeds
+# run at the same time, one thread each; default 2), PYTHON (default /usr/bin/python3).
+# Time: about 45 min per seed with one thread on an idle core (specimen 12 min, test 32 min).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export GH=${GH:-build/apps/grainhodge/grainhodge}
+SEEDS=${SEEDS:-1 2 3 4}
+JOBS=${JOBS:-2}
+PYTHON=${PYTHON:-/usr/bin/python3}
+export OUT=${1:-runs/ensemble}
+mkdir -p "$OUT"
+
+one_seed() {
+  local seed=$1 dir="$OUT/seed_$1"
+  mkdir -p "$dir"
+  if [ ! -f "$dir/specimen/specimen.csv" ]; then
+    if [ "$seed" = 1 ] && [ -f runs/specimen_paper/specimen.csv ]; then
+      mkdir -p "$dir/specimen" && cp runs/specimen_paper/specimen.* "$dir/specimen/"
+    else
+      sed "s/^seed = .*/seed = $seed/" examples/specimen_paper.toml > "$dir/specimen.toml"
+      "$GH" --threads 1 --quiet specimen "$dir/specimen.toml" --out "$dir/specimen" --force
+    fi
+  fi
+  if [ ! -f "$dir/run/summary.json" ]; then
+    if [ -f "$dir/run/checkpoint.bin" ]; then
+      "$GH" --threads 1 --quiet run --resume "$dir/run"
+    else
+      # The example's packing path, relative to the example, replaced by this seed's.
+      sed "s|^packing = .*|packing = \"specimen/specimen.csv\"|" examples/plane_strain_paper.toml > "$dir/test.toml"
+      "$GH" --threads 1 --quiet run "$dir/test.toml" --out "$dir/run" --force
+    fi
+  fi
+  [ -f "$dir/run/analysis/summary.json" ] || "$GH" --threads 1 --quiet analyze "$dir/run"
+  echo "ensemble_study: seed $seed done"
+}
+export -f one_seed
+for s in $SEEDS; do echo "$s"; done | xargs -P "$JOBS" -I{} bash -c 'one_seed {} > "$OUT/seed_{}.log" 2>&1 || { echo "ensemble_study: seed {} failed (see $OUT/seed_{}.log)"; exit 255; }'
+"$PYTHON" scripts/ensemble_table.py "$OUT"
