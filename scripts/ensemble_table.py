@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""The ensemble's table and figure (issue 20; scripts/ensemble_study.sh runs the tests):
+
+    /usr/bin/python3 scripts/ensemble_table.py [OUT=runs/ensemble]
+
+Reads OUT/seed_*/ (specimen/specimen.json, run/summary.json, run/timeseries.csv and
+run/analysis/shear_zone.csv) and writes OUT/ensemble.md — one row per quantity: each seed's value,
+the mean ± the sample standard deviation, and the paper's — and OUT/ensemble.png, every seed's
+φ and εv against ε1 (the paper's Fig. 2). Residual φ is the mean over ε1 = 25–30 %; the band is
+the rotation map's at the last snapshot (docs/analysis.md).
+"""
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[1] / "runs" / "ensemble"
+seeds = sorted((p for p in out.glob("seed_*") if (p / "run" / "summary.json").exists()), key=lambda p: int(p.name.split("_")[1]))
+if not seeds:
+    sys.exit(f"ensemble_table: no finished run under {out}/seed_*/run")
+
+
+def table(path):
+    lines = [l for l in Path(path).read_text().splitlines() if not l.startswith("#")]
+    names = lines[0].split(",")
+    data = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
+    return {n: data[:, k] for k, n in enumerate(names)}
+
+
+def at(ts, strain, column):
+    return float(np.interp(strain, ts["eps1"], ts[column]))
+
+
+def snapshot(path):
+    """The '# box' line and the x, y, z, r columns of a snapshot."""
+    with open(path) as f:
+        box = np.array([float(x) for x in f.readline().split()[2:]])
+        head = 2  # the '# box' line and the column names, and the other '#' lines between
+        while f.readline().startswith("#"):
+            head += 1
+    return box, np.loadtxt(path, delimiter=",", skiprows=head, usecols=(1, 2, 3, 4))
+
+
+def geometry(run, label, zone_row, sigma1, sigma3):
+    """Post-peak geometry at one snapshot: the top plate's contact width (grains within 5 % of their
+    radius of it), φ with σ1 over that width instead of the membrane's mean width, how far grains
+    stand beyond the box of ε1 = 0, and which boundaries the band's centre line meets."""
+    box0, first = snapshot(run / "snapshots" / "eps_0.0000.csv")
+    box, d = snapshot(run / "snapshots" / f"eps_{label}.csv")
+    x, y, r = d[:, 0], d[:, 1], d[:, 3]
+    layers = {"top": y + r > box[4] - 0.05 * r, "bottom": y - r < box[1] + 0.05 * r}
+    span = {k: ((x - r)[m].min(), (x + r)[m].max()) for k, m in layers.items()}
+    w_top = span["top"][1] - span["top"][0]
+    s1_top = sigma1 * (box[3] - box[0]) / w_top  # the plate's force over its contact width
+    phi_top = np.degrees(np.arcsin((s1_top - sigma3) / (s1_top + sigma3)))
+    x0, x1 = (first[:, 0] - first[:, 3]).min(), (first[:, 0] + first[:, 3]).max()
+    overhang = max(0.0, x0 - (x - r).min()) + max(0.0, (x + r).max() - x1)
+    ends = "–"
+    if zone_row is not None:
+        cx, cy, angle = zone_row["centre_x"], zone_row["centre_y"], np.radians(zone_row["angle_deg"])
+        where = []
+        for plate, yp in (("bottom", box[1]), ("top", box[4])):
+            xp = cx + (yp - cy) / np.tan(angle)
+            lo, hi = span[plate]
+            where.append(f"{plate} plate" if lo <= xp <= hi else ("left face" if xp < lo else "right face"))
+        ends = " – ".join(where)
+    return w_top, box[3] - box[0], phi_top, overhang, ends
+
+
+rows = {}  # quantity -> list over seeds
+curves = []
+for d in seeds:
+    run = d / "run"
+    ts = table(run / "timeseries.csv")
+    summary = json.loads((run / "summary.json").read_text())
+    specimen = json.loads((d / "specimen" / "specimen.json").read_text())
+    shear = ts["eps1"] > 0
+    eps, phi, epsv = ts["eps1"][shear], ts["phi_deg"][shear], ts["epsv"][shear]
+    k = int(np.argmax(phi))
+    late = (eps >= 0.25) & (eps <= 0.30 + 1e-9)
+    zone = table(run / "analysis" / "shear_zone.csv")
+    last = int(np.argmax(zone["eps1"]))
+    band = bool(zone["found"][last]) and bool(zone["supported"][last])
+    start = 0  # the time series' first row: ε1 = 0 after consolidation
+    zrow = {n: zone[n][last] for n in zone} if band else None
+    w_top, w_membrane, phi_top, overhang, ends = geometry(run, f"{zone['eps1'][last]:.4f}", zrow, ts["sigma1"][-1], ts["sigma3"][-1])
+    values = {
+        "spheres": summary["spheres"],
+        "e0 (between the generator's walls)": specimen["e0"],
+        "Z0 of the specimen": specimen["coordination_number"],
+        "peak φ [°]": phi[k],
+        "ε1 at the peak [%]": 100 * eps[k],
+        "φ at ε1 = 10 % [°]": at(ts, 0.10, "phi_deg"),
+        "φ at ε1 = 20 % [°]": at(ts, 0.20, "phi_deg"),
+        "residual φ, mean over 25–30 % [°]": phi[late].mean() if late.any() else np.nan,
+        "εv minimum [%]": 100 * epsv.min(),
+        "ε1 at the εv minimum [%]": 100 * eps[int(np.argmin(epsv))],
+        "εv at 30 % [%]": 100 * at(ts, 0.30, "epsv"),
+        "Z at 0 / 30 %": (ts["coordination"][start], at(ts, 0.30, "coordination")),
+        "Z without rattlers at 0 / 30 %": (ts["coordination_no_rattlers"][start], at(ts, 0.30, "coordination_no_rattlers")),
+        "band inclination at the last snapshot [°]": zone["inclination_deg"][last] if band else np.nan,
+        "band thickness at the last snapshot [mm]": 1e3 * zone["thickness"][last] if band else np.nan,
+        "e in / outside the band": (zone["void_ratio_inside"][last], zone["void_ratio_outside"][last]) if band else (np.nan, np.nan),
+        "the band's centre line meets (last snapshot)": ends,
+        "top plate's contact width / membrane's mean width [mm]": (1e3 * w_top, 1e3 * w_membrane),
+        "φ at the end with σ1 over the top plate's contact width [°]": phi_top,
+        "grains beyond the box of ε1 = 0, both sides together [mm]": 1e3 * overhang,
+    }
+    for q, v in values.items():
+        rows.setdefault(q, []).append(v)
+    curves.append((d.name, eps, phi, epsv))
+
+paper = {
+    "e0 (between the generator's walls)": "0.53",
+    "Z0 of the specimen": "≈ 5",
+    "peak φ [°]": "≈ 46",
+    "ε1 at the peak [%]": "≈ 5",
+    "residual φ, mean over 25–30 % [°]": "≈ 30",
+    "Z at 0 / 30 %": "≈ 5 / 3.8",
+    "band thickness at the last snapshot [mm]": "≈ 25",
+    "e in / outside the band": "0.70–0.80 / 0.53–0.60",
+}
+
+
+def fmt(x):
+    if isinstance(x, str):
+        return x
+    if isinstance(x, tuple):
+        return " / ".join(fmt(y) for y in x)
+    if isinstance(x, (int, np.integer)):
+        return str(x)
+    return "–" if np.isnan(x) else (f"{x:.3f}" if abs(x) < 1 else f"{x:.2f}")
+
+
+def stats(vals):
+    if isinstance(vals[0], str):
+        return "–"
+    if isinstance(vals[0], tuple):
+        return " / ".join(stats([v[j] for v in vals]) for j in range(len(vals[0])))
+    a = np.array(vals, dtype=float)
+    a = a[~np.isnan(a)]
+    if a.size == 0:
+        return "–"
+    if a.size == 1:
+        return fmt(float(a[0]))
+    return f"{fmt(float(a.mean()))} ± {fmt(float(a.std(ddof=1)))}"
+
+
+names = [d.name.replace("seed_", "seed ") for d in seeds]
+md = [f"| quantity | {' | '.join(names)} | mean ± s.d. (n = {len(seeds)}) | paper |",
+      "|---|" + "---|" * len(seeds) + "---|---|"]
+for q, vals in rows.items():
+    md.append(f"| {q} | {' | '.join(fmt(v) for v in vals)} | {stats(vals) if q != 'spheres' else '–'} | {paper.get(q, '–')} |")
+(out / "ensemble.md").write_text("\n".join(md) + "\n")
+print("\n".join(md))
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+for name, eps, phi, epsv in curves:
+    a1.plot(100 * eps, phi, lw=1, label=name.replace("seed_", "seed "))
+    a2.plot(100 * eps, 100 * epsv, lw=1, label=name.replace("seed_", "seed "))
+a1.plot([5], [46], "k*", ms=10, label="paper's peak")
+a1.axhline(30, color="k", ls=":", lw=1, label="paper's residual")
+a1.set(xlabel="ε1 [%]", ylabel="mobilised friction angle φ [°]", title="φ against ε1")
+a2.set(xlabel="ε1 [%]", ylabel="volumetric strain εv [%] (dilation > 0)", title="εv against ε1")
+for a in (a1, a2):
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8)
+fig.suptitle(f"The paper's test on {len(curves)} specimens (different seeds; σc = 200 kPa, I = 1e-3)")
+fig.tight_layout()
+fig.savefig(out / "ensemble.png", dpi=120)
+print(f"ensemble_table: {out / 'ensemble.md'}, {out / 'ensemble.png'}")
