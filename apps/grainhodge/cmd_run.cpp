@@ -77,16 +77,8 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
   // Every check that needs no output folder first: a refused input leaves nothing behind.
   const gh::scenario::Scenario sc = gh::scenario::load_scenario(scenario);
   gh::scenario::preflight(sc, ro.limits);
-  gh::OutputDir dir = gh::OutputDir::claim(
-      out, ro.resume || o.force ? gh::OutputDir::Existing::reuse : gh::OutputDir::Existing::refuse_nonempty, o.resume.empty() ? "--out" : "--resume",
-      "use --force to write into it anyway, --resume to continue it");
-  if (!ro.resume) {
-    std::error_code ec;
-    fs::remove(out / "summary.json", ec);  // a rerun with --force is not finished until it writes its own
-    gh::Json j;
-    j["scenario"] = fs::absolute(scenario).lexically_normal().string();
-    gh::write_json(out / "run.json", j);
-  }
+  gh::OutputDir dir = gh::scenario::claim_run_folder(out, ro.resume, o.force, scenario, o.resume.empty() ? "--out" : "--resume",
+                                                      "use --force to write into it anyway, --resume to continue it");
   dir.keep();
   const auto s = gh::scenario::run_compression(sc, out, ro);
   std::printf("%s: %zu spheres, eps1 = %.4f after %lld steps (+%lld consolidation), peak phi = %.1f deg at eps1 = %.4f, "

@@ -95,17 +95,8 @@ std::unique_ptr<PyCompressionTest> make_test(const std::optional<fs::path>& file
   if (resume && !fs::is_regular_file(out / "checkpoint.bin"))
     throw InputError("resume: '" + (out / "checkpoint.bin").string() + "' is missing");
   auto t = std::make_unique<PyCompressionTest>();
-  t->dir.emplace(OutputDir::claim(out, resume || force ? OutputDir::Existing::reuse : OutputDir::Existing::refuse_nonempty, "out",
-                                  "pass force=True to write into it anyway, resume=True to continue it"));
-  if (!resume) {
-    std::error_code ec;
-    fs::remove(out / "summary.json", ec);
-    if (file) {  // so that `grainhodge run --resume OUT` continues it too
-      Json j;
-      j["scenario"] = fs::absolute(*file).lexically_normal().string();
-      write_json(out / "run.json", j);
-    }
-  }
+  t->dir.emplace(scenario::claim_run_folder(out, resume, force, file ? *file : fs::path(), "out",
+                                            "pass force=True to write into it anyway, resume=True to continue it"));
   t->test = std::make_shared<scenario::CompressionTest>(std::move(sc), out, ro);
   t->dir->keep();
   return t;

@@ -677,6 +677,21 @@ const dem::Engine& CompressionTest::engine() const { return driver_->engine(); }
 const std::string& CompressionTest::time_series_csv() const { return driver_->time_series_text(); }
 void CompressionTest::write_checkpoint() { driver_->checkpoint(); }
 
+OutputDir claim_run_folder(const std::filesystem::path& out, bool resume, bool force, const std::filesystem::path& scenario_file,
+                           const std::string& what, const std::string& hint) {
+  OutputDir dir = OutputDir::claim(out, resume || force ? OutputDir::Existing::reuse : OutputDir::Existing::refuse_nonempty, what, hint);
+  if (!resume) {
+    std::error_code ec;
+    std::filesystem::remove(out / "summary.json", ec);
+    if (!scenario_file.empty()) {
+      Json j;
+      j["scenario"] = std::filesystem::absolute(scenario_file).lexically_normal().string();
+      write_json(out / "run.json", j);
+    }
+  }
+  return dir;
+}
+
 RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options) {
   validate(scenario);
   const StopSignalHandlers handlers;

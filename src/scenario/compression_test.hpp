@@ -15,6 +15,7 @@
 #include <string>
 
 #include "core/guards.hpp"
+#include "core/output_dir.hpp"
 #include "dem/engine.hpp"
 #include "scenario/scenario.hpp"
 
@@ -60,6 +61,13 @@ struct RunSummary {
 // consolidation does not converge or a sphere leaves the specimen; Stopped (a RuntimeFailure) after
 // SIGINT/SIGTERM, with the checkpoint written.
 RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options = {});
+
+// Claims `out` for a compression run before its work begins (core/output_dir.hpp: writable,
+// locked, empty unless `resume` or `force`; `what` and `hint` word the refusal). A new run's folder
+// loses a stale summary.json (a run is finished when it writes its own) and records the scenario
+// file, when there is one, in run.json, so that a later `grainhodge run --resume OUT` finds it.
+OutputDir claim_run_folder(const std::filesystem::path& out, bool resume, bool force, const std::filesystem::path& scenario_file,
+                           const std::string& what, const std::string& hint);
 
 class Driver;  // compression_test.cpp: the stage machine
 
