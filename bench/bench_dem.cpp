@@ -43,7 +43,7 @@ void BM_ContactLaw(benchmark::State& state) {
   for (auto _ : state) {
     const ContactPhysics ph = sphere_sphere_physics(mat, 1.25e-3, 1.25e-3);
     rotate_with_contact(n_old, g.normal, 1e-7, fs, mom);
-    benchmark::DoNotOptimize(apply_contact_law<LawOptions<true>>(ph, g, Vec3(1e-4, 2e-4, 0), Vec3(0, 0, 0.1), 1e-7, fs, mom, diss));
+    benchmark::DoNotOptimize(apply_contact_law<LawOptions<Twist::shared>>(ph, g, Vec3(1e-4, 2e-4, 0), Vec3(0, 0, 0.1), 1e-7, fs, mom, diss));
     benchmark::ClobberMemory();
   }
 }

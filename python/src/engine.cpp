@@ -194,6 +194,8 @@ void register_engine(py::module_& m) {
       .def_readwrite("rolling_limit", &dem::Material::rolling_limit, "η")
       .def_readwrite("density", &dem::Material::density, "ρ [kg/m³]")
       .def_readwrite("twisting", &dem::Material::twisting)
+      .def_readwrite("twisting_stiffness", &dem::Material::twisting_stiffness, "α_tw of a separate twisting spring (0: the paper's one spring)")
+      .def_readwrite("twisting_limit", &dem::Material::twisting_limit, "η_tw of a separate twisting spring")
       .def("__repr__", [](const dem::Material& x) {
         return "Material(young=" + std::to_string(x.young) + ", friction_angle=" + std::to_string(x.friction_angle) + " rad, ...)";
       });

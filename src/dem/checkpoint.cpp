@@ -10,7 +10,7 @@ namespace gh::dem {
 // A new field in one of these structs must be saved and loaded below (and kEngineStateVersion
 // bumped), or a resumed run silently differs. The sizes make the compiler say so; update them
 // once the field is handled. (Checked on 64-bit hosts, the only ones the project builds for.)
-static_assert(sizeof(void*) != 8 || sizeof(Material) == 64, "Material changed: update dem/checkpoint.cpp");
+static_assert(sizeof(void*) != 8 || sizeof(Material) == 80, "Material changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(WallMaterial) == 32, "WallMaterial changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(Wall) == 160, "Wall changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(EngineParams) == 56, "EngineParams changed: update dem/checkpoint.cpp");
@@ -18,7 +18,7 @@ static_assert(sizeof(void*) != 8 || sizeof(Energy) == 96, "Energy changed: updat
 static_assert(sizeof(void*) != 8 || sizeof(Spheres) == 256, "Spheres changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(PairContacts) == 96, "PairContacts changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(WallContacts) == 64, "WallContacts changed: update dem/checkpoint.cpp");
-static_assert(sizeof(void*) != 8 || sizeof(Engine) == 800, "Engine changed: update dem/checkpoint.cpp");
+static_assert(sizeof(void*) != 8 || sizeof(Engine) == 816, "Engine changed: update dem/checkpoint.cpp");
 
 namespace {
 
@@ -63,7 +63,7 @@ void each(IO& io, T&... x) {
 template <class IO, class M>
 void material_members(IO& io, M& m) {
   each(io, m.young, m.stiffness_ratio, m.friction_angle, m.rolling_stiffness, m.rolling_limit, m.density, m.twisting,
-       m.rolling_limit_radius, m.kinematics);
+       m.twisting_stiffness, m.twisting_limit, m.rolling_limit_radius, m.kinematics);
 }
 
 template <class IO, class P>

@@ -28,7 +28,7 @@
 namespace gh::dem {
 
 // Version of the engine section's layout, stored in it; load_engine refuses any other.
-inline constexpr std::int64_t kEngineStateVersion = 4;  // 3: rolling_limit_radius, the walls' stiffness rule; 4: kinematics
+inline constexpr std::int64_t kEngineStateVersion = 5;  // 3: rolling_limit_radius, the walls' stiffness rule; 4: kinematics; 5: twisting spring
 
 // Appends the engine's state to `out` as one section (tag "dem-engine" ... "dem-engine-end").
 void save_engine(const Engine& engine, ArchiveWriter& out);

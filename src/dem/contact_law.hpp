@@ -53,11 +53,13 @@ struct ContactPhysics {
   double kr;            // eq. 6: β·K_s·R_A·R_B
   double tan_friction;  // eq. 4
   double moment_arm;    // eq. 7: η·(R_A + R_B)/2, so |M| ≤ moment_arm·|F_n|
+  double ktw;           // a separate twisting spring: α_tw·K_s·R_A·R_B (Twist::spring only)
+  double twist_arm;     // its limit: η_tw·r, so |M·n| ≤ twist_arm·|F_n| (Twist::spring only)
 };
 
 // The material constants the per-contact rules need, with tan μ evaluated once.
 struct PairMaterial {
-  double young, stiffness_ratio, rolling_stiffness, rolling_limit, tan_friction;
+  double young, stiffness_ratio, rolling_stiffness, rolling_limit, tan_friction, twisting_stiffness, twisting_limit;
   bool min_rolling_radius;  // Material::rolling_limit_radius == min
   bool yade_kinematics;     // Material::kinematics == yade
   explicit PairMaterial(const Material& m)
@@ -66,6 +68,8 @@ struct PairMaterial {
         rolling_stiffness(m.rolling_stiffness),
         rolling_limit(m.rolling_limit),
         tan_friction(std::tan(m.friction_angle)),
+        twisting_stiffness(m.twisting_stiffness),
+        twisting_limit(m.twisting_limit),
         min_rolling_radius(m.rolling_limit_radius == RollingLimitRadius::min),
         yade_kinematics(m.kinematics == ContactKinematics::yade) {}
 };
@@ -80,7 +84,10 @@ struct PairMaterial {
   p.ks = m.stiffness_ratio * p.kn;
   p.kr = m.rolling_stiffness * p.ks * ra * rb;
   p.tan_friction = m.tan_friction;
-  p.moment_arm = m.min_rolling_radius ? m.rolling_limit * std::min(ra, rb) : m.rolling_limit * 0.5 * (ra + rb);
+  const double r = m.min_rolling_radius ? std::min(ra, rb) : 0.5 * (ra + rb);
+  p.moment_arm = m.rolling_limit * r;
+  p.ktw = m.twisting_stiffness * p.ks * ra * rb;
+  p.twist_arm = m.twisting_limit * r;
   return p;
 }
 
@@ -137,10 +144,18 @@ struct LawDissipation {
 // instantiates its step once per combination (Engine::step picks it once per step), so a variant
 // of the law costs no branch in the contact loop. A new option (a rolling-limit radius, another
 // contact kinematics) is a new parameter here and a case in Engine::step.
-template <bool Twisting>
+// How eq. 5 treats the twist part of Δω (along n): none (Material::twisting off), in the one
+// moment spring with eq. 7's one limit (the paper), or a separate spring and limit
+// (Material::twisting_stiffness > 0).
+enum class Twist { none, shared, spring };
+
+template <Twist T>
 struct LawOptions {
-  static constexpr bool twisting = Twisting;  // Material::twisting: the moment spring resists twist about n too
+  static constexpr Twist twist = T;
 };
+
+// The law's twist option of a material.
+inline Twist twist_of(const Material& m) { return !m.twisting ? Twist::none : m.twisting_stiffness > 0 ? Twist::spring : Twist::shared; }
 
 // Velocity of B's contact point relative to A's (eq. 2's ΔX_s = its tangential part · dt), for the
 // pair at geometry g with radii ra, rb, velocities va, vb and spins wa, wb: v_B + ω_B×c_B − v_A −
@@ -167,7 +182,21 @@ template <class Law>
   shear_spring(p, n, fn, rel_velocity, dt, shear, diss);
   // Eq. 5: ΔM = K_r·Δω, resisting B's rotation relative to A.
   Vec3 dtheta = rel_spin * dt;
-  if constexpr (!Law::twisting) dtheta -= dtheta.dot(n) * n;
+  double twist = 0.0;  // Twist::spring: the twisting moment M·n, kept apart from eq. 7's limit
+  if constexpr (Law::twist != Twist::shared) {
+    const double dtw = dtheta.dot(n);
+    dtheta -= dtw * n;
+    if constexpr (Law::twist == Twist::spring) {
+      twist = moment.dot(n);
+      moment -= twist * n;
+      twist -= p.ktw * dtw;
+      const double tw_max = p.twist_arm * normal_force(p, g);
+      if (std::abs(twist) > tw_max) {
+        diss.rolling += tw_max * (std::abs(twist) - tw_max) / p.ktw;
+        twist = std::copysign(tw_max, twist);
+      }
+    }
+  }
   moment -= p.kr * dtheta;
   // Eq. 7: moment limit.
   const double m_max = p.moment_arm * fn;
@@ -177,6 +206,7 @@ template <class Law>
     diss.rolling += m_max * (mm - m_max) / p.kr;
     moment *= m_max / mm;
   }
+  if constexpr (Law::twist == Twist::spring) moment += twist * n;
   return fn;
 }
 

@@ -7,6 +7,8 @@
 #include <optional>
 #include <stdexcept>
 
+#include "dem/material_config.hpp"
+
 namespace gh::dem {
 
 namespace {
@@ -56,6 +58,7 @@ Engine::Engine(Spheres spheres, Material material, std::vector<Wall> walls, Engi
     : s_(std::move(spheres)), mat_(material), walls_(std::move(walls)), p_(params) {
   if (s_.size() == 0) throw std::invalid_argument("Engine: no spheres");
   if (!(p_.damping >= 0.0 && p_.damping < 1.0)) throw std::invalid_argument("Engine: damping must be in [0, 1)");
+  if (const std::string m = material_problem(mat_); !m.empty()) throw std::invalid_argument("Engine: " + m);
   if (p_.dt <= 0.0) p_.dt = 0.5 * p_wave_time_step(s_, mat_);
   if (p_.skin <= 0.0) p_.skin = 0.1 * s_.radius.minCoeff();
   threads_ = p_.threads > 0 ? p_.threads : omp_get_max_threads();
@@ -337,11 +340,14 @@ void Engine::finish_step(const std::vector<ThreadSums>& sums, const WallLoads& l
 
 void Engine::step() {
   // The law's compile-time options and the bookkeeping, chosen once per step (contact_law.hpp).
-  const bool twisting = mat_.twisting;
-  if (p_.track_energy)
-    twisting ? step_impl<true, LawOptions<true>>() : step_impl<true, LawOptions<false>>();
-  else
-    twisting ? step_impl<false, LawOptions<true>>() : step_impl<false, LawOptions<false>>();
+  auto run = [this]<bool TrackEnergy>() {
+    switch (twist_of(mat_)) {
+      case Twist::shared: return step_impl<TrackEnergy, LawOptions<Twist::shared>>();
+      case Twist::none: return step_impl<TrackEnergy, LawOptions<Twist::none>>();
+      case Twist::spring: return step_impl<TrackEnergy, LawOptions<Twist::spring>>();
+    }
+  };
+  p_.track_energy ? run.template operator()<true>() : run.template operator()<false>();
 }
 
 // One step: the contacts' forces and the integration in one OpenMP region (below), then

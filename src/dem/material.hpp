@@ -34,6 +34,11 @@ struct Material {
   // Eq. 5 acts on the whole relative rotation increment Δω (the paper). With `twisting` off only
   // the bending part (Δω minus its component along the contact normal) loads the moment spring.
   bool twisting = true;
+  // A separate twisting spring and limit (YADE's alphaKtw, etaTwist), with `twisting` on and
+  // twisting_stiffness > 0: the twist part of Δω (along n) loads K_tw = α_tw·K_s·R_A·R_B and its
+  // moment stops at η_tw·r·|F_n| (r as for eq. 7); K_r and eq. 7 then act on the bending part only.
+  double twisting_stiffness = 0.0;  // α_tw [-]; 0: twist in eq. 5's one spring (the paper)
+  double twisting_limit = 0.0;      // η_tw [-]; > 0 with a separate spring
   RollingLimitRadius rolling_limit_radius = RollingLimitRadius::mean;
   ContactKinematics kinematics = ContactKinematics::contact_point;
 };

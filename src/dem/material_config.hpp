@@ -4,6 +4,8 @@
 // (docs/reference.md) describe them the same way.
 #include "core/guards.hpp"
 #include "core/schema.hpp"
+#include <string>
+
 #include "dem/material.hpp"
 
 namespace gh::dem {
@@ -21,6 +23,14 @@ void material_fields(V& v, M& m, W& wall) {
   v.number(Key{"rolling_limit", "-", "η: |M| ≤ η·(R_A+R_B)/2·|F_n| (eq. 7)", Range::non_negative()}, m.rolling_limit);
   v.number(Key{"density", "kg/m³", "ρ, the grains' density", Range::positive()}, m.density);
   v.flag(Key{"twisting", "-", "eq. 5 on the whole relative rotation increment (the paper); false: on its bending part only"}, m.twisting);
+  v.number(Key{"twisting_stiffness", "-",
+               "α_tw: a separate twisting spring K_tw = α_tw·K_s·R_A·R_B for the twist part of Δω (YADE's alphaKtw); 0: twist in eq. 5's "
+               "one spring (the paper)",
+               Range::non_negative()},
+           m.twisting_stiffness);
+  v.number(Key{"twisting_limit", "-", "η_tw: the separate spring's twisting moment stops at η_tw·r·|F_n|, r as for eq. 7 (YADE's etaTwist)",
+               Range::non_negative()},
+           m.twisting_limit);
   v.choice(Key{"rolling_limit_radius", "-",
                "r of eq. 7's limit |M| ≤ η·r·|F_n|: mean = (R_A+R_B)/2 (the paper), min = min(R_A, R_B) (YADE's CohFrictPhys)"},
            m.rolling_limit_radius, {{"mean", RollingLimitRadius::mean}, {"min", RollingLimitRadius::min}});
@@ -35,6 +45,10 @@ void material_fields(V& v, M& m, W& wall) {
                   Range::positive(), schema::OnResume::fixed, "= young"},
               wall.young, m.young);
 }
+
+// What the [material] keys cannot be together ("" if nothing): a separate twisting spring needs
+// its limit and twisting on.
+std::string material_problem(const Material& material);
 
 // Unit-slip guards of the [material] keys (core/guards.hpp): young and wall_young in Pa (not
 // GPa or MPa), density in kg/m³ (not g/cm³).

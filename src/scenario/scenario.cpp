@@ -76,6 +76,7 @@ void check(const Scenario& s, Problem&& problem) {
   if (!(s.consolidation.stress_tolerance > 0)) problem("consolidation.stress_tolerance must be > 0");
   if (!(s.consolidation.unbalanced > 0)) problem("consolidation.unbalanced must be > 0");
   if (s.consolidation.max_steps <= 0) problem("consolidation.max_steps must be > 0");
+  if (const std::string m = dem::material_problem(s.material); !m.empty()) problem(m);
 }
 
 }  // namespace

@@ -40,6 +40,7 @@ void validate(const SpecimenParams& p) {
   if (!(p.material.density > 0.0)) problems.push_back("material density = " + num(p.material.density) + " kg/m³ must be positive");
   if (!(p.material.young > 0.0)) problems.push_back("material young = " + num(p.material.young) + " Pa must be positive");
   if (!(p.wall_material.young > 0.0)) problems.push_back("wall young = " + num(p.wall_material.young) + " Pa must be positive");
+  if (const std::string m = dem::material_problem(p.material); !m.empty()) problems.push_back(m);
   const auto& c = p.compaction;
   if (!(c.loose_solid_fraction > 0.0 && c.loose_solid_fraction <= 0.4))
     problems.push_back("compaction loose_solid_fraction = " + num(c.loose_solid_fraction) + " must lie in (0, 0.4] (random placement jams above)");

@@ -318,3 +318,44 @@ TEST(TwoSpheres, ContactKinematicsIsTheContactPointsOrYades) {
         << (rule == ContactKinematics::yade ? "yade" : "contact point");
   }
 }
+
+// A separate twisting spring (Material::twisting_stiffness, twisting_limit; YADE's alphaKtw,
+// etaTwist): two spheres held at a fixed overlap, B spun about the contact normal: the twisting
+// moment M·n grows by K_tw·ω·dt per step, K_tw = α_tw·K_s·R_A·R_B, and stops at η_tw·r·F_n,
+// whatever eq. 7's limit; spun about a tangent instead, the bending moment grows with K_r and
+// stops at eq. 7's η·r·F_n and no twisting moment appears. With the paper's one spring the twist
+// grows with K_r and stops at eq. 7's limit.
+TEST(TwoSpheres, TwistingSpringSlopeAndLimit) {
+  const double ra = 1e-3, rb = 0.5e-3, overlap = 2e-6, spin = 0.5;
+  for (const bool separate : {true, false}) {
+    for (const bool about_normal : {true, false}) {
+      Material mat;
+      mat.friction_angle = std::atan(10.0);
+      if (separate) mat.twisting_stiffness = 0.2, mat.twisting_limit = 0.1;  // η_tw < η: the twist stops first
+      Spheres s = two_spheres(ra, rb, -overlap, mat);
+      s.driven[0] = s.driven[1] = 1;
+      s.angular_velocity.col(1) = about_normal ? Vec3(spin, 0, 0) : Vec3(0, 0, spin);  // the normal is x
+      Engine e(s, mat, {}, no_damping(0.2 * p_wave_time_step(s, mat)));
+      const double kn = normal_stiffness(mat.young, ra, rb), ks = mat.stiffness_ratio * kn, fn = kn * overlap;
+      const double r = 0.5 * (ra + rb);
+      const bool twist_spring = separate && about_normal;
+      const double k = twist_spring ? mat.twisting_stiffness * ks * ra * rb : mat.rolling_stiffness * ks * ra * rb;
+      const double limit = (twist_spring ? mat.twisting_limit : mat.rolling_limit) * r * fn;
+      const double per_step = k * spin * e.params().dt;
+      const long to_limit = static_cast<long>(std::ceil(limit / per_step));
+      const std::string what = std::string(separate ? "separate" : "one spring") + (about_normal ? ", twist" : ", bending");
+      e.run(to_limit / 2);
+      const Vec3 m_half = e.pair_contacts().moment.col(0);
+      EXPECT_NEAR(m_half.norm(), per_step * static_cast<double>(to_limit / 2), 1e-9 * limit) << what;
+      e.run(to_limit);
+      const Vec3 m = e.pair_contacts().moment.col(0);
+      EXPECT_NEAR(m.norm(), limit, 1e-12 * limit) << what;
+      // The moment lies along the spin axis: twist along n, bending without a part along n.
+      EXPECT_NEAR(std::abs(m[0]), about_normal ? limit : 0.0, 1e-12 * limit) << what;
+      EXPECT_GT(e.energy().rolling_dissipation, 0) << what;
+    }
+  }
+  Material bad;
+  bad.twisting_stiffness = 0.2;  // no limit
+  EXPECT_THROW(Engine(two_spheres(ra, rb, -overlap, bad), bad, {}, no_damping(1e-8)), std::invalid_argument);
+}
