@@ -43,6 +43,9 @@ STUDIES = {
         "kinematics of YADE": {"material": {"kinematics": "yade"}},
         "min(R) and walls E R": {"material": {"rolling_limit_radius": "min", "wall_stiffness": "yade"}},
         "YADE's readings": {"material": {"rolling_limit_radius": "min", "wall_stiffness": "yade", "kinematics": "yade"}},
+        # The twist part in a spring of its own with the rolling spring's constants: only the
+        # limits are separate (|M_bend| ≤ η·r·F_n and |M_twist| ≤ η·r·F_n instead of |M| ≤ η·r·F_n).
+        "twisting spring (alpha_tw = beta, eta_tw = eta)": {"material": {"twisting_stiffness": 0.7, "twisting_limit": 0.4}},
     },
     "inertial": {
         "I = 1e-3": {"test": {"inertial_number": 1e-3}},
