@@ -3,10 +3,13 @@
 // unusable, 4 stopped with a checkpoint).
 #include <omp.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <csignal>
-#include <new>
 #include <cstdio>
+#include <cstdlib>
+#include <new>
 
 #include "command.hpp"
 #include "core/config.hpp"
@@ -43,9 +46,24 @@ std::pair<std::string, std::string> mistyped_subcommand(CLI::App& app, int argc,
   return {};
 }
 
+// OpenMP's threads wait for each other at the end of every parallel loop. libgomp's default is to
+// spin; while another process holds a core, the spinning takes turns from the thread that still
+// works, and two threads ran 1.7× slower than one on the 10k benchmark. Waiting passively (in the
+// kernel) keeps two threads within a few % of one there and costs little on an idle machine
+// (docs/performance.md, "Threads beside a busy process"). libgomp reads OMP_WAIT_POLICY when it
+// is loaded, before main, so the program sets it and starts itself once more; a policy the user
+// set (OMP_WAIT_POLICY or GOMP_SPINCOUNT) is kept.
+void wait_passively_unless_told(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
+  ::setenv("OMP_WAIT_POLICY", "passive", 1);
+  ::execv("/proc/self/exe", argv);  // returns only if it failed: then go on with the default policy
+  ::unsetenv("OMP_WAIT_POLICY");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  wait_passively_unless_told(argv);
   CLI::App app{"grainhodge: discrete element simulation of sand and Helmholtz-Hodge analysis of its motion", "grainhodge"};
   app.set_version_flag("--version", std::string("grainhodge ") + GH_VERSION);
   app.require_subcommand(1);

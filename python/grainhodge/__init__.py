@@ -15,6 +15,12 @@ import math
 import os
 from pathlib import Path
 
+# OpenMP's threads wait passively unless told otherwise, as with the command line (docs/performance.md,
+# "Threads beside a busy process"); libgomp reads this when it is loaded, so only an OpenMP runtime
+# that no module imported before grainhodge has loaded yet takes it.
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["OMP_WAIT_POLICY"] = "passive"
+
 from . import _core
 from ._core import (Engine, EngineState, HhdResult, InputError, Material, OutputError, RuntimeFailure, Stopped, Wall,
                     WallMaterial, box_walls, read_extrema, read_packing, read_snapshot, read_table, set_threads, threads)
