@@ -15,75 +15,60 @@ from pathlib import Path
 
 import numpy as np
 
+import grainhodge as gh  # the project's readers of its tables and snapshots
+
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[1] / "runs" / "ensemble"
 seeds = sorted((p for p in out.glob("seed_*") if (p / "run" / "summary.json").exists()), key=lambda p: int(p.name.split("_")[1]))
 if not seeds:
     sys.exit(f"ensemble_table: no finished run under {out}/seed_*/run")
 
 
-def table(path):
-    lines = [l for l in Path(path).read_text().splitlines() if not l.startswith("#")]
-    names = lines[0].split(",")
-    data = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
-    return {n: data[:, k] for k, n in enumerate(names)}
-
-
 def at(ts, strain, column):
     return float(np.interp(strain, ts["eps1"], ts[column]))
-
-
-def snapshot(path):
-    """The '# box' line and the x, y, z, r columns of a snapshot."""
-    with open(path) as f:
-        box = np.array([float(x) for x in f.readline().split()[2:]])
-        head = 2  # the '# box' line and the column names, and the other '#' lines between
-        while f.readline().startswith("#"):
-            head += 1
-    return box, np.loadtxt(path, delimiter=",", skiprows=head, usecols=(1, 2, 3, 4))
 
 
 def geometry(run, label, zone_row, sigma1, sigma3):
     """Post-peak geometry at one snapshot: the top plate's contact width (grains within 5 % of their
     radius of it), φ with σ1 over that width instead of the membrane's mean width, how far grains
     stand beyond the box of ε1 = 0, and which boundaries the band's centre line meets."""
-    box0, first = snapshot(run / "snapshots" / "eps_0.0000.csv")
-    box, d = snapshot(run / "snapshots" / f"eps_{label}.csv")
-    x, y, r = d[:, 0], d[:, 1], d[:, 3]
-    layers = {"top": y + r > box[4] - 0.05 * r, "bottom": y - r < box[1] + 0.05 * r}
+    first = gh.read_snapshot(str(run / "snapshots" / "eps_0.0000.csv"))
+    snap = gh.read_snapshot(str(run / "snapshots" / f"eps_{label}.csv"))
+    lo, hi = snap["#box"]["lo"], snap["#box"]["hi"]
+    x, y, r = snap["x"], snap["y"], snap["r"]
+    layers = {"top": y + r > hi[1] - 0.05 * r, "bottom": y - r < lo[1] + 0.05 * r}
     span = {k: ((x - r)[m].min(), (x + r)[m].max()) for k, m in layers.items()}
     w_top = span["top"][1] - span["top"][0]
-    s1_top = sigma1 * (box[3] - box[0]) / w_top  # the plate's force over its contact width
+    s1_top = sigma1 * (hi[0] - lo[0]) / w_top  # the plate's force over its contact width
     phi_top = np.degrees(np.arcsin((s1_top - sigma3) / (s1_top + sigma3)))
-    x0, x1 = (first[:, 0] - first[:, 3]).min(), (first[:, 0] + first[:, 3]).max()
+    x0, x1 = (first["x"] - first["r"]).min(), (first["x"] + first["r"]).max()
     overhang = max(0.0, x0 - (x - r).min()) + max(0.0, (x + r).max() - x1)
     ends = "–"
     if zone_row is not None:
         cx, cy, angle = zone_row["centre_x"], zone_row["centre_y"], np.radians(zone_row["angle_deg"])
         where = []
-        for plate, yp in (("bottom", box[1]), ("top", box[4])):
+        for plate, yp in (("bottom", lo[1]), ("top", hi[1])):
             xp = cx + (yp - cy) / np.tan(angle)
-            lo, hi = span[plate]
-            where.append(f"{plate} plate" if lo <= xp <= hi else ("left face" if xp < lo else "right face"))
+            a, b = span[plate]
+            where.append(f"{plate} plate" if a <= xp <= b else ("left face" if xp < a else "right face"))
         ends = " – ".join(where)
-    return w_top, box[3] - box[0], phi_top, overhang, ends
+    return w_top, hi[0] - lo[0], phi_top, overhang, ends
 
 
 rows = {}  # quantity -> list over seeds
 curves = []
 for d in seeds:
     run = d / "run"
-    ts = table(run / "timeseries.csv")
+    ts = gh.read_table(str(run / "timeseries.csv"))
     summary = json.loads((run / "summary.json").read_text())
     specimen = json.loads((d / "specimen" / "specimen.json").read_text())
     shear = ts["eps1"] > 0
     eps, phi, epsv = ts["eps1"][shear], ts["phi_deg"][shear], ts["epsv"][shear]
     k = int(np.argmax(phi))
     late = (eps >= 0.25) & (eps <= 0.30 + 1e-9)
-    zone = table(run / "analysis" / "shear_zone.csv")
+    zone = gh.read_table(str(run / "analysis" / "shear_zone.csv"))
     last = int(np.argmax(zone["eps1"]))
     band = bool(zone["found"][last]) and bool(zone["supported"][last])
-    start = 0  # the time series' first row: ε1 = 0 after consolidation
-    zrow = {n: zone[n][last] for n in zone} if band else None
+    zrow = {n: zone[n][last] for n in zone if not n.startswith("#")} if band else None
     w_top, w_membrane, phi_top, overhang, ends = geometry(run, f"{zone['eps1'][last]:.4f}", zrow, ts["sigma1"][-1], ts["sigma3"][-1])
     values = {
         "spheres": summary["spheres"],
@@ -97,8 +82,8 @@ for d in seeds:
         "εv minimum [%]": 100 * epsv.min(),
         "ε1 at the εv minimum [%]": 100 * eps[int(np.argmin(epsv))],
         "εv at 30 % [%]": 100 * at(ts, 0.30, "epsv"),
-        "Z at 0 / 30 %": (ts["coordination"][start], at(ts, 0.30, "coordination")),
-        "Z without rattlers at 0 / 30 %": (ts["coordination_no_rattlers"][start], at(ts, 0.30, "coordination_no_rattlers")),
+        "Z at 0 / 30 %": (ts["coordination"][0], at(ts, 0.30, "coordination")),
+        "Z without rattlers at 0 / 30 %": (ts["coordination_no_rattlers"][0], at(ts, 0.30, "coordination_no_rattlers")),
         "band inclination at the last snapshot [°]": zone["inclination_deg"][last] if band else np.nan,
         "band thickness at the last snapshot [mm]": 1e3 * zone["thickness"][last] if band else np.nan,
         "e in / outside the band": (zone["void_ratio_inside"][last], zone["void_ratio_outside"][last]) if band else (np.nan, np.nan),
