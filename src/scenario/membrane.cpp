@@ -68,16 +68,17 @@ void Membrane::before_step(dem::Engine& engine, const Box& current) {
   if (updates_ == 0 || engine.step_count() % p_.update_interval == 0) update(engine, current);
 }
 
-void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all, bool second) const {
+void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {
+  const bool second = p_.guide_loose_grains;
   const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
   const double lo1 = f.grid.lo[f.t1], lo2 = f.grid.lo[f.t2];
   std::fill(f.height.begin(), f.height.end(), kNone);
   std::fill(f.owner.begin(), f.owner.end(), -1);
   if (second) {
-    f.support.assign(f.owner.size(), -1);
-    f.support_height.assign(f.owner.size(), kNone);
+    f.second_owner.assign(f.owner.size(), -1);
+    f.second_height.assign(f.owner.size(), kNone);
   } else {
-    f.support.clear(), f.support_height.clear();
+    f.second_owner.clear(), f.second_height.clear();
   }
   for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
     const double r = s.radius[i];
@@ -98,14 +99,14 @@ void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all, bool second) 
         const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
         // Most cells are already hit higher: skip the square root where q shows it, with a
         // margin (1e-15 m) far above the rounding of the heights, so the result is unchanged.
-        const double below = (second ? f.support_height[cell] : f.height[cell]) - h_centre - 1e-15;
+        const double below = (second ? f.second_height[cell] : f.height[cell]) - h_centre - 1e-15;
         if (below > 0 && q < below * below) continue;
         const double h = h_centre + std::sqrt(q);
         if (h > f.height[cell]) {
-          if (second) f.support_height[cell] = f.height[cell], f.support[cell] = f.owner[cell];
+          if (second) f.second_height[cell] = f.height[cell], f.second_owner[cell] = f.owner[cell];
           f.height[cell] = h, f.owner[cell] = static_cast<int>(i);
-        } else if (second && h > f.support_height[cell]) {
-          f.support_height[cell] = h, f.support[cell] = static_cast<int>(i);
+        } else if (second && h > f.second_height[cell]) {
+          f.second_height[cell] = h, f.second_owner[cell] = static_cast<int>(i);
         }
       }
     }
@@ -123,7 +124,7 @@ bool Membrane::fill_gaps(Face& f) const {
   if (queue.empty()) return false;
   if (queue.size() == f.owner.size()) return true;
   const auto n2 = static_cast<std::size_t>(f.n2), cells = f.owner.size();
-  const bool supports = !f.support.empty();
+  const bool second = p_.guide_loose_grains;
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const std::size_t c = queue[head];
     const std::size_t j = c / n2, k = c % n2;
@@ -133,7 +134,7 @@ bool Membrane::fill_gaps(Face& f) const {
       if (m < cells && f.owner[m] < 0) {
         f.owner[m] = f.owner[c];
         f.height[m] = f.height[c];
-        if (supports) f.support[m] = f.support[c], f.support_height[m] = f.support_height[c];
+        if (second) f.second_owner[m] = f.second_owner[c], f.second_height[m] = f.second_height[c];
         queue.push_back(m);
       }
   }
@@ -196,15 +197,15 @@ void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool f
   // the motion since and for grains coming up) are rasterized; every sphere the first time. A
   // cell whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray
   // hits at all (a membrane does not dip into a hole deeper than a grain).
-  const bool supports = p_.guide_loose_grains;
-  rasterize(s, f, first, supports);
+  const bool second = p_.guide_loose_grains;
+  rasterize(s, f, first);
   for (std::size_t c = 0; c < cells; ++c) {
     if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
     // A guided grain's load goes to the grain it would press on, one it nearly touches: a second
     // hit more than a largest diameter below the first grain (two below the first hit) is a hole
     // behind it, and the load stays with the first.
-    if (supports && (f.owner[c] < 0 || f.support_height[c] < std::max(f.threshold, f.height[c] - 4 * r_max_)))
-      f.support[c] = -1, f.support_height[c] = kNone;
+    if (second && (f.owner[c] < 0 || f.second_height[c] < std::max(f.threshold, f.height[c] - 4 * r_max_)))
+      f.second_owner[c] = -1, f.second_height[c] = kNone;
   }
   const double c2 = size[f.t2] / f.n2;
   // Whether column k (along t2) lies in the box part of the grid rather than in a margin.
@@ -227,13 +228,13 @@ void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool f
     for (std::size_t c = 0; c < cells; ++c) {
       if (f.in_box[c % n2]) continue;
       if (f.owner[c] >= 0 && f.height[c] < near) f.owner[c] = -1, f.height[c] = kNone;
-      if (supports && (f.owner[c] < 0 || f.support_height[c] < near)) f.support[c] = -1, f.support_height[c] = kNone;
+      if (second && (f.owner[c] < 0 || f.second_height[c] < near)) f.second_owner[c] = -1, f.second_height[c] = kNone;
       f.outside[c] = f.owner[c] < 0;
     }
   }
   double lowest_hit = std::numeric_limits<double>::infinity();
   for (std::size_t c = 0; c < cells; ++c)
-    if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, supports && f.support[c] >= 0 ? f.support_height[c] : f.height[c]);
+    if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, second && f.second_owner[c] >= 0 ? f.second_height[c] : f.height[c]);
   if (!fill_gaps(f))
     throw RuntimeFailure("membrane: no grain under the " + std::string(f.side > 0 ? "high" : "low") + " face normal to axis " +
                          std::to_string(f.axis));
@@ -255,14 +256,14 @@ void Membrane::guide(dem::Spheres& s, const Face& f, double dt) {
     share_[i] = reducible_[i] > 0 ? std::clamp((allowed - contact_in - fixed_[i]) / reducible_[i], 0.0, 1.0) : 1.0;
   }
   for (const auto& [cell, load] : cell_loads_) {
-    const int o = f.owner[cell], second = f.support[cell];
-    if (second < 0) {
+    const int o = f.owner[cell], below = f.second_owner[cell];
+    if (below < 0) {
       add_load(s, o, load);
       continue;
     }
     const double a = share_[static_cast<std::size_t>(o)];
     add_load(s, o, a * load);
-    add_load(s, second, (1.0 - a) * load);
+    add_load(s, below, (1.0 - a) * load);
   }
   for (std::size_t i : guided_) reducible_[i] = fixed_[i] = 0;
   guided_.clear();
@@ -282,7 +283,7 @@ void Membrane::apply_loads(dem::Spheres& s, Face& f, double dt) {
   double sum_h = 0;
   std::size_t box_cells = 0, loaded_cells = 0;
   f.normal_force = 0;
-  const bool guided = !f.support.empty();
+  const bool guided = p_.guide_loose_grains;
   cell_loads_.clear();
   for (int j = 0; j < f.n1; ++j)
     for (int k = 0; k < f.n2; ++k) {
@@ -311,7 +312,7 @@ void Membrane::apply_loads(dem::Spheres& s, Face& f, double dt) {
       cell_loads_.emplace_back(cell, -load * n);
       const auto i = static_cast<std::size_t>(o);
       if (reducible_[i] == 0 && fixed_[i] == 0) guided_.push_back(i);
-      (f.support[cell] >= 0 ? reducible_ : fixed_)[i] += load;
+      (f.second_owner[cell] >= 0 ? reducible_ : fixed_)[i] += load;
     }
   if (guided) guide(s, f, dt);
   f.mean_height = sum_h / static_cast<double>(std::max<std::size_t>(box_cells, 1));

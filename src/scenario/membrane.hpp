@@ -77,8 +77,8 @@ class Membrane : public LateralBoundary {
     std::vector<double> height;   // outward coordinate s·x_a of the first hit, n1·n2 (row-major in t2)
     std::vector<double> surface;  // the smoothed surface S
     std::vector<int> owner;       // sphere index of each cell
-    std::vector<int> support;     // guided grains only: each cell's second hit (-1: none within 2·R_max)
-    std::vector<double> support_height;  // its outward coordinate
+    std::vector<int> second_owner;       // guided grains only: each cell's second hit (-1: none within 2 largest diameters)
+    std::vector<double> second_height;   // its outward coordinate
     double mean_height = 0.0;     // outward coordinate of the face's mean position
     double normal_force = 0.0;    // Σ of the applied forces' inward normal components [N]
     double area = 0.0;            // projected area of the loaded cells [m²]
@@ -100,8 +100,8 @@ class Membrane : public LateralBoundary {
   void apply_loads(dem::Spheres& s, Face& f, double dt);
   void guide(dem::Spheres& s, const Face& f, double dt);
   void add_load(dem::Spheres& s, int sphere, const Vec3& load);
-  // The first hit of every cell (and with `second` the second, another grain).
-  void rasterize(const dem::Spheres& s, Face& f, bool all, bool second) const;
+  // The first hit of every cell (and, guided, the second: another grain).
+  void rasterize(const dem::Spheres& s, Face& f, bool all) const;
   bool fill_gaps(Face& f) const;
   void smooth(Face& f) const;
   void equilibrate(dem::Spheres& s) const;
