@@ -53,8 +53,8 @@ struct ContactPhysics {
   double kr;            // eq. 6: β·K_s·R_A·R_B
   double tan_friction;  // eq. 4
   double moment_arm;    // eq. 7: η·(R_A + R_B)/2, so |M| ≤ moment_arm·|F_n|
-  double ktw;           // a separate twisting spring: α_tw·K_s·R_A·R_B (Twist::spring only)
-  double twist_arm;     // its limit: η_tw·r, so |M·n| ≤ twist_arm·|F_n| (Twist::spring only)
+  double ktw = 0.0;        // a separate twisting spring: α_tw·K_s·R_A·R_B (Twist::spring only;
+  double twist_arm = 0.0;  // add_twisting_spring) and its limit η_tw·r: |M·n| ≤ twist_arm·|F_n|
 };
 
 // The material constants the per-contact rules need, with tan μ evaluated once.
@@ -84,11 +84,25 @@ struct PairMaterial {
   p.ks = m.stiffness_ratio * p.kn;
   p.kr = m.rolling_stiffness * p.ks * ra * rb;
   p.tan_friction = m.tan_friction;
-  const double r = m.min_rolling_radius ? std::min(ra, rb) : 0.5 * (ra + rb);
-  p.moment_arm = m.rolling_limit * r;
-  p.ktw = m.twisting_stiffness * p.ks * ra * rb;
-  p.twist_arm = m.twisting_limit * r;
+  p.moment_arm = m.min_rolling_radius ? m.rolling_limit * std::min(ra, rb) : m.rolling_limit * 0.5 * (ra + rb);
   return p;
+}
+
+// The separate twisting spring's constants (Material::twisting_stiffness > 0), set apart from
+// sphere_sphere_physics so that the other laws' contacts do not compute them.
+[[gnu::always_inline]] inline void add_twisting_spring(const PairMaterial& m, double ra, double rb, ContactPhysics& p) {
+  p.ktw = m.twisting_stiffness * p.ks * ra * rb;
+  p.twist_arm = m.twisting_limit * (m.min_rolling_radius ? std::min(ra, rb) : 0.5 * (ra + rb));
+}
+
+// Energy held by the moment springs of a contact with normal n: |M|²/(2·K_r), or with a separate
+// twisting spring the bending part's over K_r and the twist's (M·n)²/(2·K_tw).
+[[gnu::always_inline]] inline double moment_spring_energy(const ContactPhysics& p, const Vec3& n, const Vec3& moment) {
+  if (p.ktw > 0.0) {
+    const double t = moment.dot(n);
+    return (moment.squaredNorm() - t * t) / (2.0 * p.kr) + t * t / (2.0 * p.ktw);
+  }
+  return moment.squaredNorm() / (2.0 * p.kr);
 }
 
 // Rotates a vector by the unnormalised quaternion (w, u) whose squared norm is q2:
@@ -190,7 +204,7 @@ template <class Law>
       twist = moment.dot(n);
       moment -= twist * n;
       twist -= p.ktw * dtw;
-      const double tw_max = p.twist_arm * normal_force(p, g);
+      const double tw_max = p.twist_arm * fn;
       if (std::abs(twist) > tw_max) {
         diss.rolling += tw_max * (std::abs(twist) - tw_max) / p.ktw;
         twist = std::copysign(tw_max, twist);

@@ -78,13 +78,16 @@ void Engine::set_time_step(double dt) {
 template <class PairFn, class WallFn>
 void Engine::for_each_contact(PairFn&& on_pair, WallFn&& on_wall) const {
   const PairMaterial mat(mat_);
+  const bool twist_spring = twist_of(mat_) == Twist::spring;
   // By overlap, not by the `touching` flag of the last step: a packing loaded from a file overlaps
   // before any step, and its normal springs hold energy already (their shear springs are still 0).
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const auto [a, b] = pairs_.pair[k];
     ContactGeometry g;
     if (!sphere_sphere_geometry(s_.position.col(a), s_.position.col(b), s_.radius[a], s_.radius[b], g)) continue;
-    on_pair(static_cast<Eigen::Index>(k), g, sphere_sphere_physics(mat, s_.radius[a], s_.radius[b]));
+    ContactPhysics ph = sphere_sphere_physics(mat, s_.radius[a], s_.radius[b]);
+    if (twist_spring) add_twisting_spring(mat, s_.radius[a], s_.radius[b], ph);
+    on_pair(static_cast<Eigen::Index>(k), g, ph);
   }
   for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
     const auto [i, wi] = wall_pairs_.pair[k];
@@ -144,7 +147,7 @@ Energy Engine::stored_energy() const {
       [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
         e.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
         e.elastic_shear += pairs_.shear_force.col(k).squaredNorm() / (2.0 * ph.ks);
-        e.elastic_rolling += pairs_.moment.col(k).squaredNorm() / (2.0 * ph.kr);
+        e.elastic_rolling += moment_spring_energy(ph, g.normal, pairs_.moment.col(k));
       },
       [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
         e.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
@@ -401,9 +404,10 @@ void Engine::step_impl() {
           // Opening: whatever the springs still hold is released (it is tiny, since the limits
           // shrink with F_n to zero before the spheres separate).
           if constexpr (TrackEnergy) {
-            const ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+            ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+            if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
             acc.opening += pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
-                           pairs_.moment.col(ck).squaredNorm() / (2.0 * ph.kr);
+                           moment_spring_energy(ph, pairs_.normal.col(ck), pairs_.moment.col(ck));
           }
           pairs_.shear_force.col(ck).setZero();
           pairs_.moment.col(ck).setZero();
@@ -411,7 +415,8 @@ void Engine::step_impl() {
         }
         continue;
       }
-      const ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+      ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+      if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
       const Vec3& nrm = g.normal;
       const Vec3 wa = w.col(a), wb = w.col(b);
       Vec3 fs, mom;
@@ -439,7 +444,7 @@ void Engine::step_impl() {
       if constexpr (TrackEnergy) {
         acc.elastic_normal += 0.5 * fn * g.overlap;
         acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
-        acc.elastic_rolling += mom.squaredNorm() / (2.0 * ph.kr);
+        acc.elastic_rolling += moment_spring_energy(ph, nrm, mom);
       }
     }
 
