@@ -131,9 +131,21 @@ struct PairMaterial {
 
 // Dissipation of one law evaluation, for the energy balance.
 struct LawDissipation {
-  double friction = 0.0;  // Coulomb slip: |F_s,limit|·(|F_s,trial| − |F_s,limit|)/K_s [J]
-  double rolling = 0.0;   // moment limit: |M_limit|·(|M_trial| − |M_limit|)/K_r [J]
+  double friction = 0.0;  // Coulomb slip (plastic_work below) [J]
+  double rolling = 0.0;   // moment limit [J]
 };
+
+// Work lost when a spring of stiffness k, holding `before` at the step's start (carried with the
+// contact) and `trial` after the elastic increment, is returned onto a limit of magnitude `limit`
+// along trial's direction t̂: (|trial| − limit)·(limit + t̂·before)/(2k), the plastic slip times
+// the mean of the spring's force before and after. This is what closes the leapfrog balance: the
+// bodies' kinetic energy changes by the returned force times the mean of the half-step
+// velocities, the spring's by the trial increment, and the difference of the two over a step is
+// exactly this (less terms that telescope over steps). While the limit holds steady (before on the
+// limit) it is limit·(|trial| − limit)/k; when the limit drops with the normal force it is more.
+[[gnu::always_inline]] inline double plastic_work(double k, const Vec3& before, const Vec3& trial, double trial_norm, double limit) {
+  return (trial_norm - limit) * (limit + before.dot(trial) / trial_norm) / (2.0 * k);
+}
 
 // Eq. 1: F_n = K_n·U; no tension: F_n > 0 whenever the bodies overlap.
 [[gnu::always_inline]] inline double normal_force(const ContactPhysics& p, const ContactGeometry& g) { return p.kn * g.overlap; }
@@ -144,12 +156,13 @@ struct LawDissipation {
 [[gnu::always_inline]] inline void shear_spring(const ContactPhysics& p, const Vec3& n, double fn, const Vec3& rel_velocity,
                                                 double dt, Vec3& shear, LawDissipation& diss) {
   const Vec3 dxs = (rel_velocity - rel_velocity.dot(n) * n) * dt;
+  const Vec3 before = shear;
   shear -= p.ks * dxs;
   const double fs_max = fn * p.tan_friction;
   const double fs2 = shear.squaredNorm();
   if (fs2 > fs_max * fs_max) {
     const double fs = std::sqrt(fs2);
-    diss.friction += fs_max * (fs - fs_max) / p.ks;
+    diss.friction += plastic_work(p.ks, before, shear, fs, fs_max);
     shear *= fs_max / fs;
   }
 }
@@ -203,21 +216,23 @@ template <class Law>
     if constexpr (Law::twist == Twist::spring) {
       twist = moment.dot(n);
       moment -= twist * n;
+      const double twist_before = twist;
       twist -= p.ktw * dtw;
       const double tw_max = p.twist_arm * fn;
       if (std::abs(twist) > tw_max) {
-        diss.rolling += tw_max * (std::abs(twist) - tw_max) / p.ktw;
+        diss.rolling += (std::abs(twist) - tw_max) * (tw_max + (twist > 0.0 ? twist_before : -twist_before)) / (2.0 * p.ktw);
         twist = std::copysign(tw_max, twist);
       }
     }
   }
+  const Vec3 before = moment;
   moment -= p.kr * dtheta;
   // Eq. 7: moment limit.
   const double m_max = p.moment_arm * fn;
   const double m2 = moment.squaredNorm();
   if (m2 > m_max * m_max) {
     const double mm = std::sqrt(m2);
-    diss.rolling += m_max * (mm - m_max) / p.kr;
+    diss.rolling += plastic_work(p.kr, before, moment, mm, m_max);
     moment *= m_max / mm;
   }
   if constexpr (Law::twist == Twist::spring) moment += twist * n;

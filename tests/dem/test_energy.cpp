@@ -100,26 +100,34 @@ TEST(Energy, ConservedWithoutDampingAndFriction) {
 }
 
 // With friction, rolling resistance, damping and moving walls the balance
-// (kinetic + elastic + dissipated = initial + work of boundaries) still closes.
+// (kinetic + elastic + dissipated = initial + work of boundaries) still closes: the slip at the
+// Coulomb and moment limits is booked with the spring's mean force over the step (contact_law.hpp,
+// plastic_work), which is exact for leapfrog up to terms that telescope; booked with the limit's
+// force alone it left 1–2 % of this gas's energy unaccounted (contacts whose limit drops as they
+// open). For each of the law's twist options (none, the paper's shared spring, a separate spring).
 TEST(Energy, BalanceClosesWithFrictionRollingDampingAndMovingWalls) {
-  GasBox st = random_gas(300, 5, 0.2);
-  Material mat;  // the paper's μ = 18°, β = 0.7, η = 0.4
-  EngineParams p;
-  p.damping = 0.08;
-  p.threads = 1;
-  p.dt = 0.2 * p_wave_time_step(st.spheres, mat);
-  p.gravity = Vec3(0, -9.81, 0);
-  auto walls = box_walls(st.box, WallMaterial{0.3e9, 0.3, 0.2});  // rough walls
-  walls[3].velocity = -0.05;  // top plate (y+) moves down, compressing the gas
-  Engine e(st.spheres, mat, walls, p);
-  e.run(60000);
-  const Energy& en = e.energy();
-  EXPECT_GT(en.friction_dissipation, 0.0);
-  EXPECT_GT(en.rolling_dissipation, 0.0);
-  EXPECT_GT(en.damping_dissipation, 0.0);
-  EXPECT_GT(en.boundary_work, 0.0);
-  const double scale = en.initial + std::abs(en.boundary_work) + std::abs(en.gravity_work);
-  EXPECT_NEAR(en.balance_error(), 0.0, 1e-2 * scale);
+  for (int option = 0; option < 3; ++option) {
+    GasBox st = random_gas(300, 5, 0.2);
+    Material mat;  // the paper's μ = 18°, β = 0.7, η = 0.4
+    mat.twisting = option > 0;
+    if (option == 2) mat.twisting_stiffness = 0.5, mat.twisting_limit = 0.3;
+    EngineParams p;
+    p.damping = 0.08;
+    p.threads = 1;
+    p.dt = 0.2 * p_wave_time_step(st.spheres, mat);
+    p.gravity = Vec3(0, -9.81, 0);
+    auto walls = box_walls(st.box, WallMaterial{0.3e9, 0.3, 0.2});  // rough walls
+    walls[3].velocity = -0.05;  // top plate (y+) moves down, compressing the gas
+    Engine e(st.spheres, mat, walls, p);
+    e.run(60000);
+    const Energy& en = e.energy();
+    EXPECT_GT(en.friction_dissipation, 0.0);
+    EXPECT_GT(en.rolling_dissipation, 0.0);
+    EXPECT_GT(en.damping_dissipation, 0.0);
+    EXPECT_GT(en.boundary_work, 0.0);
+    const double scale = en.initial + std::abs(en.boundary_work) + std::abs(en.gravity_work);
+    EXPECT_NEAR(en.balance_error(), 0.0, 1e-3 * scale) << "twist option " << option << ": " << en.balance_error() / scale;
+  }
 }
 
 // Same input and thread count → bitwise identical state.
