@@ -250,7 +250,7 @@ void register_engine(py::module_& m) {
       .def(py::init([](const py::handle& positions, const py::handle& radii, const dem::Material& material,
                        std::vector<dem::Wall> walls, const py::handle& ids, const py::handle& velocities,
                        const py::handle& angular_velocities, double dt, double damping,
-                       std::array<double, 3> gravity, double skin, bool track_energy, int threads, bool sort) {
+                       std::array<double, 3> gravity, double skin, bool track_energy, int threads, bool sort, bool planar) {
              if (!(damping >= 0 && damping < 1)) throw InputError("damping must lie in [0, 1), not " + std::to_string(damping));
              if (!(dt >= 0)) throw InputError("dt must be >= 0 (0: half the P-wave time step), not " + std::to_string(dt));
              if (!(skin >= 0)) throw InputError("skin must be >= 0, not " + std::to_string(skin));
@@ -263,13 +263,14 @@ void register_engine(py::module_& m) {
              p.skin = skin;
              p.track_energy = track_energy;
              p.threads = threads;
+             p.planar = planar;
              return std::make_unique<dem::Engine>(std::move(s), material, std::move(walls), p);
            }),
            py::arg("positions"), py::arg("radii"), py::arg("material") = dem::Material{}, py::arg("walls") = std::vector<dem::Wall>{},
            py::kw_only(), py::arg("ids") = py::none(), py::arg("velocities") = py::none(),
            py::arg("angular_velocities") = py::none(), py::arg("dt") = 0.0, py::arg("damping") = 0.08,
            py::arg("gravity") = std::array<double, 3>{0, 0, 0}, py::arg("skin") = 0.0, py::arg("track_energy") = true,
-           py::arg("threads") = 0, py::arg("sort") = true)
+           py::arg("threads") = 0, py::arg("sort") = true, py::arg("planar") = false)
       .def("step", &step_engine, py::arg("n") = 1, "n time steps (the GIL is released; Ctrl-C stops at a step boundary)")
       .def_property_readonly("external_forces", [](py::object self) {
         return rows_view(self.cast<dem::Engine&>().spheres_mutable().external_force, self, true);

@@ -68,7 +68,7 @@ void material_members(IO& io, M& m) {
 
 template <class IO, class P>
 void param_members(IO& io, P& p) {  // the thread counts follow, as 64-bit integers
-  each(io, p.dt, p.damping, p.gravity, p.skin, p.track_energy);
+  each(io, p.dt, p.damping, p.gravity, p.skin, p.track_energy, p.planar);
 }
 
 // After axis, side, position, velocity and control (checked on load).

@@ -28,7 +28,7 @@
 namespace gh::dem {
 
 // Version of the engine section's layout, stored in it; load_engine refuses any other.
-inline constexpr std::int64_t kEngineStateVersion = 5;  // 3: rolling_limit_radius, the walls' stiffness rule; 4: kinematics; 5: twisting spring
+inline constexpr std::int64_t kEngineStateVersion = 6;  // 3: rolling_limit_radius, the walls' stiffness rule; 4: kinematics; 5: twisting spring; 6: planar
 
 // Appends the engine's state to `out` as one section (tag "dem-engine" ... "dem-engine-end").
 void save_engine(const Engine& engine, ArchiveWriter& out);

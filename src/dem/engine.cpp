@@ -62,6 +62,11 @@ Engine::Engine(Spheres spheres, Material material, std::vector<Wall> walls, Engi
   if (p_.dt <= 0.0) p_.dt = 0.5 * p_wave_time_step(s_, mat_);
   if (p_.skin <= 0.0) p_.skin = 0.1 * s_.radius.minCoeff();
   threads_ = p_.threads > 0 ? p_.threads : omp_get_max_threads();
+  if (p_.planar) {
+    // The motions the plane forbids are removed from the start (the step keeps them zero).
+    s_.velocity.row(2).setZero();
+    s_.angular_velocity.topRows<2>().setZero();
+  }
   for (int t = 1; t < threads_; ++t) {
     thread_force_.emplace_back(Vec3Array::Zero(3, static_cast<Eigen::Index>(s_.size())));
     thread_torque_.emplace_back(Vec3Array::Zero(3, static_cast<Eigen::Index>(s_.size())));
@@ -368,6 +373,7 @@ void Engine::step_impl() {
   const std::size_t nwp = wall_pairs_.size();
   const std::size_t nw = walls_.size();
   const int nthreads = threads_;
+  const bool planar = p_.planar;
 
   std::vector<ThreadSums> sums(static_cast<std::size_t>(nthreads));
   WallLoads loads{std::vector<Vec3>(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero()),
@@ -516,8 +522,14 @@ void Engine::step_impl() {
       } else {
         const Vec3 f_total = f + m * gravity + s_.external_force.col(i);
         const Vec3 t_total = tq + s_.external_torque.col(i);
-        const Vec3 f_damped = cundall_damp(f_total, v_old + (0.5 * dt / m) * f_total, alpha);
-        const Vec3 t_damped = cundall_damp(t_total, w_old + (0.5 * dt / inertia) * t_total, alpha);
+        Vec3 f_damped = cundall_damp(f_total, v_old + (0.5 * dt / m) * f_total, alpha);
+        Vec3 t_damped = cundall_damp(t_total, w_old + (0.5 * dt / inertia) * t_total, alpha);
+        if (planar) {
+          // The plane's reaction cancels what would move the sphere out of it (it does no work:
+          // v_z = ω_x = ω_y = 0, so the damping and work sums below are unchanged by it).
+          f_damped[2] = 0.0;
+          t_damped[0] = t_damped[1] = 0.0;
+        }
         v_new += (dt / m) * f_damped;
         w_new += (dt / inertia) * t_damped;
         if constexpr (TrackEnergy) {

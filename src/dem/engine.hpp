@@ -31,6 +31,11 @@ struct EngineParams {
   Vec3 gravity = Vec3::Zero();  // [m/s²]
   double skin = 0.0;         // Verlet skin [m]; 0: 0.1 · smallest radius
   bool track_energy = true;  // accumulate the energy balance every step (costs a few % of speed)
+  // 2D (plane motion): every centre keeps its z (v_z = 0) and spheres turn about z only (ω_x =
+  // ω_y = 0); the forces' z parts and the moments' x, y parts are the plane's reactions and do not
+  // act. Spheres keep their 3D mass and inertia. The contact law is unchanged: with the centres in
+  // one plane its normals lie in the plane and its moments along z (no twisting arises).
+  bool planar = false;
   int threads = 0;           // 0: omp_get_max_threads()
 };
 
