@@ -55,6 +55,17 @@ std::optional<Box> find_box(const CsvTable& t) {
   return box;
 }
 
+std::string dimension_comment(int dimension) { return "dimension " + std::to_string(dimension); }
+
+int find_dimension(const CsvTable& t) {
+  std::string where;
+  const auto words = comment_words(t, "dimension", where);
+  if (!words) return 3;
+  if (words->size() != 1 || ((*words)[0] != "2" && (*words)[0] != "3"))
+    throw InputError(where + "malformed '# dimension' line: it needs one value, 2 or 3");
+  return (*words)[0] == "2" ? 2 : 3;
+}
+
 std::string state_comment(const RunState& s) {
   std::string line = "eps1 ";
   append_number(line, s.eps1);

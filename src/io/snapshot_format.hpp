@@ -5,6 +5,8 @@
 // line, the analysis the box and the state).
 //
 //   # box x0 y0 z0 x1 y1 z1                        walls (or the packing's box) [m]
+//   # dimension 2                                  2D only: a layer of spheres in plane motion,
+//                                                  the box's z range is the layer's thickness
 //   # eps1 <value> step <n> time <t>               the run's state
 //   # increments window <n> [steps <k>:<n_k> ...]  steps of each increment window
 //   id,x,y,z,r,vx,vy,vz,wx,wy,wz,rotx,roty,rotz,ux,uy,uz,dx,dy,dz,contacts[,dx_<k>,dy_<k>,dz_<k> ...]
@@ -34,6 +36,11 @@ std::array<std::string, 3> increment_columns(long k);
 std::string box_comment(const Box& box);
 // The `# box` line of a table: none if it has none; InputError if malformed or empty.
 std::optional<Box> find_box(const CsvTable& table);
+
+// `dimension 2` (written for 2D only: absent means 3).
+std::string dimension_comment(int dimension);
+// The `# dimension` line's value, 3 without one; InputError if it is not 2 or 3.
+int find_dimension(const CsvTable& table);
 
 struct RunState {
   double eps1 = 0;

@@ -26,13 +26,16 @@ template <class V, class P>
 void specimen_fields(V& v, P& p) {
   using schema::Key;
   constexpr double inf = std::numeric_limits<double>::infinity();
-  v.required(Key{"e0", "-", "target void ratio (docs/specimen.md §5 gives the reachable range)", Range::positive()}, p.e0);
+  v.integer(Key{"dimension", "-", "3, or 2: a layer of spheres in plane motion (four walls; depth_z is the layer's thickness)",
+                Range::closed(2, 3)}, p.dimension);
+  v.required(Key{"e0", "-", "target void ratio (docs/specimen.md §5 gives the reachable range; in 2D of the discs in the plane)", Range::positive()}, p.e0);
   v.number(Key{"confining_stress", "Pa", "σc, isotropic on all six walls", Range::positive()}, p.confining_stress);
   v.integer(Key{"seed", "-", "random seed of the grading and the placement", Range::closed(0, inf)}, p.seed);
   v.section("box", [&] {
     v.required(Key{"width_x", "m", "target box between the walls' inner faces along x, ≥ d_max", Range::positive()}, p.box_size[0]);
     v.required(Key{"height_y", "m", "along y (the loading axis), ≥ d_max", Range::positive()}, p.box_size[1]);
-    v.required(Key{"depth_z", "m", "along z (out of plane), ≥ d_max", Range::positive()}, p.box_size[2]);
+    v.required(Key{"depth_z", "m", "along z (out of plane), ≥ d_max; in 2D the layer's thickness (stress = force / (length × it))",
+                   Range::positive()}, p.box_size[2]);
   });
   v.section("material", [&] { dem::material_fields(v, p.material, p.wall_material); });
   v.section("compaction", [&] {
@@ -130,6 +133,7 @@ void write_specimen_outputs(const std::filesystem::path& dir, const SpecimenPara
 
   const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
   Json j;
+  j["dimension"] = p.dimension;
   j["spheres"] = r.packing.size();
   j["box"] = {{"lo", {r.packing.box->lo[0], r.packing.box->lo[1], r.packing.box->lo[2]}},
               {"hi", {r.packing.box->hi[0], r.packing.box->hi[1], r.packing.box->hi[2]}}};
@@ -138,7 +142,7 @@ void write_specimen_outputs(const std::filesystem::path& dir, const SpecimenPara
   j["e0_within_tolerance"] = r.e0_met;
   j["coordination_number"] = r.coordination;
   Json ws;
-  for (int k = 0; k < 6; ++k) ws[names[k]] = r.wall_stress[k];
+  for (int k = 0; k < (p.dimension == 2 ? 4 : 6); ++k) ws[names[k]] = r.wall_stress[k];
   j["wall_stress_pa"] = ws;
   j["confining_stress_pa"] = p.confining_stress;
   j["grading_deviation_percent"] = 100.0 * r.grading_deviation;

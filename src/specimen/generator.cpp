@@ -16,11 +16,12 @@
 
 namespace gh::specimen {
 
-double lowest_reachable_e0(const GradingCurve& g) {
+double lowest_reachable_e0(const GradingCurve& g, int dimension) {
   const double ratio = g.d_max() / g.d_min();
-  if (ratio <= 3.0) return 0.50;
+  const double bound = dimension == 2 ? 0.18 : 0.50, widest = dimension == 2 ? 0.05 : 0.10;
+  if (ratio <= 3.0) return bound;
   const double t = std::min(1.0, std::log(ratio / 3.0) / std::log(10.0 / 3.0));
-  return 0.50 - 0.10 * t;
+  return bound - widest * t;
 }
 
 void validate(const SpecimenParams& p) {
@@ -31,9 +32,10 @@ void validate(const SpecimenParams& p) {
     return s.str();
   };
   const char* axis_name[3] = {"width_x", "height_y", "depth_z"};
+  if (p.dimension != 2 && p.dimension != 3) problems.push_back("dimension = " + std::to_string(p.dimension) + " must be 2 or 3");
   for (int a = 0; a < 3; ++a) {
     if (!(p.box_size[a] > 0.0)) problems.push_back(std::string("box ") + axis_name[a] + " = " + num(p.box_size[a]) + " m must be positive");
-    else if (p.box_size[a] < p.grading.d_max())
+    else if (p.box_size[a] < p.grading.d_max() && !(a == 2 && p.dimension == 2))  // 2D: z is the layer's thickness
       problems.push_back(std::string("box ") + axis_name[a] + " = " + num(p.box_size[a]) + " m is smaller than the largest grain d_max = " + num(p.grading.d_max()) + " m");
   }
   if (!(p.confining_stress > 0.0)) problems.push_back("confining_stress = " + num(p.confining_stress) + " Pa must be positive");
@@ -44,10 +46,10 @@ void validate(const SpecimenParams& p) {
   const auto& c = p.compaction;
   if (!(c.loose_solid_fraction > 0.0 && c.loose_solid_fraction <= 0.4))
     problems.push_back("compaction loose_solid_fraction = " + num(c.loose_solid_fraction) + " must lie in (0, 0.4] (random placement jams above)");
-  const double lowest = lowest_reachable_e0(p.grading);
+  const double lowest = lowest_reachable_e0(p.grading, p.dimension);
   if (!(p.e0 >= lowest))
     problems.push_back("e0 = " + num(p.e0) + " is below " + num(lowest) + ", the lowest void ratio reduced-friction compaction can reach for d_max/d_min = " +
-                       num(p.grading.d_max() / p.grading.d_min()));
+                       num(p.grading.d_max() / p.grading.d_min()) + (p.dimension == 2 ? " in 2D" : ""));
   else if (c.loose_solid_fraction > 0.0 && !(p.e0 < 1.0 / c.loose_solid_fraction - 1.0))
     problems.push_back("e0 = " + num(p.e0) + " is not denser than the loose cloud (e = " + num(1.0 / c.loose_solid_fraction - 1.0) + ")");
   if (!(c.friction_factor > 0.0 && c.friction_factor < 1.0)) problems.push_back("compaction friction_factor must lie in (0, 1)");
@@ -73,7 +75,8 @@ SpecimenEstimate preflight(const SpecimenParams& p, const GuardLimits& limits) {
   g.confining_stress("confining_stress", p.confining_stress);
   SpecimenEstimate e;
   const double volume = p.box_size.prod();
-  e.spheres = volume / (1.0 + p.e0) / p.grading.mean_grain_volume();
+  e.spheres = p.dimension == 2 ? p.box_size[0] * p.box_size[1] / (1.0 + p.e0) / p.grading.mean_grain_area()
+                               : volume / (1.0 + p.e0) / p.grading.mean_grain_volume();
   // Bytes per sphere of a generation: the engine's state, contacts and neighbour lists (as a
   // run's, scenario/preflight.cpp), the placement grid and the growth stages' copies; the paper's
   // 64k specimen peaked below this per sphere.
@@ -87,7 +90,7 @@ SpecimenEstimate preflight(const SpecimenParams& p, const GuardLimits& limits) {
   return e;
 }
 
-Vec3Array place_randomly(const Eigen::VectorXd& radii, const Box& box, std::uint64_t seed) {
+Vec3Array place_randomly(const Eigen::VectorXd& radii, const Box& box, std::uint64_t seed, bool planar) {
   const auto n = static_cast<std::size_t>(radii.size());
   std::mt19937_64 rng(seed);
   auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
@@ -115,6 +118,7 @@ Vec3Array place_randomly(const Eigen::VectorXd& radii, const Box& box, std::uint
     for (int attempt = 0; attempt < 10000 && !placed; ++attempt) {
       Vec3 p;
       for (int a = 0; a < 3; ++a) p[a] = box.lo[a] + r + uniform() * (box.size()[a] - 2.0 * r);
+      if (planar) p[2] = 0.5 * (box.lo[2] + box.hi[2]);
       const Eigen::Vector3i c = cell_of(p);
       bool free = true;
       for (int dz = -1; dz <= 1 && free; ++dz)
@@ -157,13 +161,11 @@ void write_paraview(const std::filesystem::path& xdmf, const Packing& p) {
 
 namespace {
 
-// The walls' box: lengths between opposite walls (order x−, x+, y−, y+, z−, z+).
-Box wall_box(const std::vector<dem::Wall>& w) {
-  Box b;
-  for (int a = 0; a < 3; ++a) {
-    b.lo[a] = w[static_cast<std::size_t>(2 * a)].position;
-    b.hi[a] = w[static_cast<std::size_t>(2 * a + 1)].position;
-  }
+// The walls' box: lengths between opposite walls (order x−, x+, y−, y+, z−, z+); in 2D (four
+// walls) the z range is `layer`'s.
+Box wall_box(const std::vector<dem::Wall>& w, const Box& layer) {
+  Box b = layer;
+  for (std::size_t k = 0; k < w.size(); ++k) (w[k].side > 0 ? b.lo : b.hi)[w[k].axis] = w[k].position;
   return b;
 }
 
@@ -198,7 +200,9 @@ dem::Engine compaction_engine(const SpecimenParams& p, const Vec3Array& centres,
   ep.damping = c.damping;
   ep.track_energy = false;
   ep.threads = p.threads;
+  ep.planar = p.dimension == 2;
   auto walls = dem::box_walls(loose, p.wall_material);
+  if (ep.planar) walls.resize(4);  // x and y: the plane holds the layer in z
   for (auto& w : walls) w.servo_gain = c.servo_gain;  // Compaction::steer_walls sets the control each step
   return dem::Engine(std::move(spheres), compaction_mat, std::move(walls), ep);
 }
@@ -206,8 +210,8 @@ dem::Engine compaction_engine(const SpecimenParams& p, const Vec3Array& centres,
 // The walls' steering and the equilibrium checks of docs/specimen.md §3, around the engine.
 class Compaction {
  public:
-  Compaction(const SpecimenParams& p, dem::Engine engine, double solid)
-      : p_(p), c_(p.compaction), engine_(std::move(engine)), solid_(solid),
+  Compaction(const SpecimenParams& p, dem::Engine engine, double solid, const Box& layer)
+      : p_(p), c_(p.compaction), engine_(std::move(engine)), solid_(solid), layer_(layer),
         friction_(std::min(p.compaction.initial_friction, p.material.friction_angle)) {}
 
   dem::Engine& engine() { return engine_; }
@@ -257,7 +261,7 @@ class Compaction {
   // wall is servoed to σc on its own, which only evens out the few per cent of stress anisotropy.
   void steer_walls() {
     const double sc = p_.confining_stress, dt = engine_.params().dt;
-    const Box b = wall_box(engine_.walls());
+    const Box b = wall_box(engine_.walls(), layer_);
     const Vec3 len = b.size();
     double num = 0.0, den = 0.0;
     for (const auto& w : engine_.walls()) {
@@ -282,14 +286,15 @@ class Compaction {
   State measure() {
     const double sc = p_.confining_stress;
     State s;
-    const Box b = wall_box(engine_.walls());
+    const Box b = wall_box(engine_.walls(), layer_);
     const Vec3 len = b.size();
     s.e = (b.volume() - solid_) / solid_;
-    for (std::size_t k = 0; k < 6; ++k) {
+    const std::size_t nw = engine_.walls().size();
+    for (std::size_t k = 0; k < nw; ++k) {
       const auto& w = engine_.walls()[k];
       s.stress[k] = w.normal_force / face_area(len, w.axis);
       s.worst_stress = std::max(s.worst_stress, std::abs(s.stress[k] - sc) / sc);
-      s.mean_stress += s.stress[k] / 6.0;
+      s.mean_stress += s.stress[k] / static_cast<double>(nw);
     }
     s.mean_stress = std::abs(s.mean_stress - sc) / sc;
     return s;
@@ -297,9 +302,14 @@ class Compaction {
 
   void progress(const char* phase, const State& s) {
     if (p_.quiet) return;
-    std::fprintf(stderr, "specimen %-8s step %8lld  e=%.4f  sigma[kPa] %.1f %.1f %.1f %.1f %.1f %.1f  unbalanced=%.2e  friction=%.3f deg\n", phase,
-                 static_cast<long long>(engine_.step_count()), s.e, s.stress[0] / 1e3, s.stress[1] / 1e3, s.stress[2] / 1e3, s.stress[3] / 1e3,
-                 s.stress[4] / 1e3, s.stress[5] / 1e3, s.unbalanced, friction_ * 180.0 / M_PI);
+    std::string stresses;
+    for (std::size_t k = 0; k < engine_.walls().size(); ++k) {
+      char v[24];
+      std::snprintf(v, sizeof v, " %.1f", s.stress[k] / 1e3);
+      stresses += v;
+    }
+    std::fprintf(stderr, "specimen %-8s step %8lld  e=%.4f  sigma[kPa]%s  unbalanced=%.2e  friction=%.3f deg\n", phase,
+                 static_cast<long long>(engine_.step_count()), s.e, stresses.c_str(), s.unbalanced, friction_ * 180.0 / M_PI);
   }
 
   // Steps until the walls hold σc (within the stress tolerance) and the unbalanced force ratio is
@@ -325,7 +335,8 @@ class Compaction {
   const SpecimenParams& p_;
   const CompactionParams& c_;
   dem::Engine engine_;
-  double solid_;
+  double solid_;  // Σ grain volumes (2D: disc areas × thickness)
+  Box layer_;     // 2D: the layer's z range
   double friction_;
   bool shape_kept_ = true;
 };
@@ -361,20 +372,29 @@ SpecimenResult generate(const SpecimenParams& p) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& c = p.compaction;
 
-  // Grain sizes: the solid volume the target box holds at e0.
-  const double target_solid = p.box_size.prod() / (1.0 + p.e0);
-  const GradingSample sample = draw_grading(p.grading, target_solid, p.seed);
+  // Grain sizes: the solid volume the target box holds at e0 (2D: the discs' area in the plane).
+  const bool planar = p.dimension == 2;
+  const double thickness = p.box_size[2];
+  const double target_solid = (planar ? p.box_size[0] * p.box_size[1] : p.box_size.prod()) / (1.0 + p.e0);
+  const GradingSample sample = draw_grading(p.grading, target_solid, p.seed, p.dimension);
   const Eigen::VectorXd radii = sample.diameters / 2.0;
 
-  // Loose cloud in the box enlarged about the target's centre so its solid fraction is the loose one.
-  const double scale = std::cbrt(sample.solid_volume / c.loose_solid_fraction / p.box_size.prod());
+  // Loose cloud in the box enlarged about the target's centre so its solid fraction is the loose
+  // one (2D: enlarged in x and y only, the layer keeps its thickness).
   Box loose;
-  loose.lo = 0.5 * p.box_size * (1.0 - scale);
-  loose.hi = 0.5 * p.box_size * (1.0 + scale);
+  if (planar) {
+    const double scale = std::sqrt(sample.solid / c.loose_solid_fraction / (p.box_size[0] * p.box_size[1]));
+    loose.lo = Vec3(0.5 * p.box_size[0] * (1.0 - scale), 0.5 * p.box_size[1] * (1.0 - scale), 0.0);
+    loose.hi = Vec3(0.5 * p.box_size[0] * (1.0 + scale), 0.5 * p.box_size[1] * (1.0 + scale), thickness);
+  } else {
+    const double scale = std::cbrt(sample.solid / c.loose_solid_fraction / p.box_size.prod());
+    loose.lo = 0.5 * p.box_size * (1.0 - scale);
+    loose.hi = 0.5 * p.box_size * (1.0 + scale);
+  }
   // A separate stream for placement, so that changing the placement does not change the grading.
-  const Vec3Array centres = place_randomly(radii, loose, p.seed ^ 0x9E3779B97F4A7C15ull);
+  const Vec3Array centres = place_randomly(radii, loose, p.seed ^ 0x9E3779B97F4A7C15ull, planar);
 
-  Compaction compaction(p, compaction_engine(p, centres, radii, loose), sample.solid_volume);
+  Compaction compaction(p, compaction_engine(p, centres, radii, loose), planar ? sample.solid * thickness : sample.solid, loose);
   SpecimenResult r;
   r.stages = compaction.densify();
   r.compaction_friction = compaction.friction();
@@ -384,7 +404,8 @@ SpecimenResult generate(const SpecimenParams& p) {
   const auto& sp = engine.spheres();
   r.packing.centres = sp.position;
   r.packing.radii = sp.radius;
-  r.packing.box = wall_box(engine.walls());
+  r.packing.box = wall_box(engine.walls(), loose);
+  r.packing.dimension = p.dimension;
   r.e0 = s.e;
   r.coordination = 2.0 * static_cast<double>(engine.touching_pairs()) / static_cast<double>(sp.size());
   for (int k = 0; k < 6; ++k) r.wall_stress[k] = s.stress[k];

@@ -61,7 +61,11 @@ struct CompactionParams {
 };
 
 struct SpecimenParams {
-  Vec3 box_size = Vec3(0.04, 0.14, 0.08);  // target final box (x width, y height, z depth) [m]
+  // 2: a layer of spheres in plane motion (docs/specimen.md, "2D"): four walls in x and y, every
+  // centre on the mid-plane of the box's z range, which is the layer's thickness (the depth over
+  // which wall forces make stresses); void ratio and coordination of the discs in the plane.
+  int dimension = 3;
+  Vec3 box_size = Vec3(0.04, 0.14, 0.08);  // target final box (x width, y height, z depth or 2D thickness) [m]
   GradingCurve grading = GradingCurve::linear(1.25e-3, 3.75e-3);
   double e0 = 0.53;                        // target void ratio [-]
   double confining_stress = 200e3;         // σc [Pa]
@@ -79,7 +83,10 @@ struct SpecimenParams {
 // looser layer against the walls raises the void ratio of a walled box above that; wider gradings
 // pack denser (smaller grains fill the voids). The bound is therefore 0.50 for d_max/d_min ≤ 3 and
 // lowered to 0.40 for the widest gradings, interpolated in log(d_max/d_min) up to a ratio of 10.
-double lowest_reachable_e0(const GradingCurve& g);
+// In 2D the same for the discs in the plane: frictionless compaction of the paper's grading in a
+// 4 × 14 cm layer stops at e = 0.193 (area fraction 0.838, measured); the bound is 0.18, lowered
+// to 0.13 for the widest gradings in the same way.
+double lowest_reachable_e0(const GradingCurve& g, int dimension = 3);
 
 // Throws InputError listing every problem: non-positive sizes, stresses, densities, moduli; a box
 // dimension below d_max; e0 outside [lowest_reachable_e0, 1/loose_solid_fraction − 1); parameters
@@ -100,7 +107,7 @@ struct SpecimenResult {
   Packing packing;              // final centres, radii and wall box
   double e0 = 0.0;              // measured void ratio
   double coordination = 0.0;    // 2 · sphere–sphere contacts / spheres
-  double wall_stress[6] = {};   // x−, x+, y−, y+, z−, z+ [Pa], compressive positive
+  double wall_stress[6] = {};   // x−, x+, y−, y+, z−, z+ [Pa], compressive positive (2D: no z walls, 0)
   double grading_deviation = 0.0;  // max |ΔF| (mass fraction)
   double unbalanced = 0.0;      // final unbalanced force ratio
   double compaction_friction = 0.0;  // friction of the last densification stage [rad]
@@ -119,9 +126,11 @@ SpecimenResult generate(const SpecimenParams& p);
 
 // Places the spheres (diameters) without overlap uniformly at random in `box`, largest first
 // (random sequential addition on a cell grid); RuntimeFailure if one finds no room in 10 000 tries.
-Vec3Array place_randomly(const Eigen::VectorXd& radii, const Box& box, std::uint64_t seed);
+// `planar`: every centre on the box's mid-plane in z (a 2D layer).
+Vec3Array place_randomly(const Eigen::VectorXd& radii, const Box& box, std::uint64_t seed, bool planar = false);
 
-// e = (V_box − V_s)/V_s, V_s = Σ 4/3·π·R³, V_box from the packing's box (InputError without one).
+// e = (V_box − V_s)/V_s, V_s = Σ 4/3·π·R³ (2D: (A − Σ π·R²)/Σ π·R²), V_box from the packing's box
+// (InputError without one).
 double void_ratio(const Packing& p);
 
 // ParaView file pair `xdmf` + the .h5 next to it (io/xdmf.hpp): one point per sphere with the

@@ -11,10 +11,6 @@
 
 namespace gh::specimen {
 
-namespace {
-double grain_volume(double d) { return std::numbers::pi / 6.0 * d * d * d; }
-}  // namespace
-
 GradingCurve::GradingCurve(std::vector<GradingPoint> points) : pts_(std::move(points)) {
   std::ostringstream err;
   if (pts_.size() < 2) err << "a grading curve needs at least 2 points (got " << pts_.size() << "); ";
@@ -108,14 +104,29 @@ double GradingCurve::mean_grain_volume() const {
   return std::numbers::pi / 6.0 / z;
 }
 
-GradingSample draw_grading(const GradingCurve& curve, double target_volume, std::uint64_t seed) {
-  if (!(target_volume > 0.0)) throw InputError("grading: target solid volume must be positive");
+double GradingCurve::mean_grain_area() const {
+  // E[a] = ∫ π/4·d²·slope/d³ dd / Z = π/4 · Σ slope·ln(b/a) / Z, Z as above.
+  double z = 0.0, area = 0.0;
+  for (std::size_t k = 1; k < pts_.size(); ++k) {
+    const double a = pts_[k - 1].diameter, b = pts_[k].diameter;
+    const double slope = (pts_[k].passing - pts_[k - 1].passing) / (b - a);
+    z += slope * (1.0 / (a * a) - 1.0 / (b * b)) / 2.0;
+    area += slope * std::log(b / a);
+  }
+  return std::numbers::pi / 4.0 * area / z;
+}
+
+GradingSample draw_grading(const GradingCurve& curve, double target, std::uint64_t seed, int dimension) {
+  if (dimension != 2 && dimension != 3) throw InputError("grading: dimension must be 2 or 3");
+  if (!(target > 0.0)) throw InputError("grading: target solid volume must be positive");
+  // The measure summed: a grain's volume, or in 2D the area of its central section.
+  auto grain_measure = [dimension](double d) { return dimension == 3 ? std::numbers::pi / 6.0 * d * d * d : std::numbers::pi / 4.0 * d * d; };
   std::mt19937_64 rng(seed);
   // Uniform in [0, 1) from the raw 64-bit output: std::uniform_real_distribution's algorithm is
   // left to the library, this keeps packings identical across standard libraries.
   auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
 
-  const double expected = target_volume / curve.mean_grain_volume();
+  const double expected = target / (dimension == 3 ? curve.mean_grain_volume() : curve.mean_grain_area());
   const auto n = static_cast<std::size_t>(std::max(1.0, std::round(expected)));
   std::vector<double> d(n);
   for (std::size_t k = 0; k < n; ++k) d[k] = curve.diameter_at_number((static_cast<double>(k) + uniform()) / static_cast<double>(n));
@@ -124,22 +135,22 @@ GradingSample draw_grading(const GradingCurve& curve, double target_volume, std:
     std::swap(d[k], d[std::min(j, k)]);
   }
   double volume = 0.0;
-  for (double di : d) volume += grain_volume(di);
+  for (double di : d) volume += grain_measure(di);
   // Fine adjustment of the total volume: independent draws appended while that brings the total
   // closer to the target, or trailing spheres dropped while that does.
-  while (volume < target_volume) {
+  while (volume < target) {
     const double next = curve.diameter_at_number(uniform());
-    if (volume + grain_volume(next) - target_volume > target_volume - volume) break;
+    if (volume + grain_measure(next) - target > target - volume) break;
     d.push_back(next);
-    volume += grain_volume(next);
+    volume += grain_measure(next);
   }
-  while (d.size() > 1 && volume - target_volume > 0.5 * grain_volume(d.back())) {
-    volume -= grain_volume(d.back());
+  while (d.size() > 1 && volume - target > 0.5 * grain_measure(d.back())) {
+    volume -= grain_measure(d.back());
     d.pop_back();
   }
   GradingSample out;
   out.diameters = Eigen::Map<const Eigen::VectorXd>(d.data(), static_cast<Eigen::Index>(d.size()));
-  out.solid_volume = volume;
+  out.solid = volume;
   return out;
 }
 

@@ -46,6 +46,8 @@ class GradingCurve {
   double diameter_at_number(double u) const;
   // Mean grain volume E[π d³/6] under the number distribution [m³].
   double mean_grain_volume() const;
+  // Mean area of the grains' central sections E[π d²/4] (a layer of spheres in 2D) [m²].
+  double mean_grain_area() const;
 
  private:
   std::vector<GradingPoint> pts_;
@@ -54,17 +56,19 @@ class GradingCurve {
 
 struct GradingSample {
   Eigen::VectorXd diameters;  // [m], in random order
-  double solid_volume = 0.0;  // Σ π d³/6 [m³]
+  double solid = 0.0;         // Σ π d³/6 [m³] (dimension 3) or Σ π d²/4 [m²] (dimension 2)
 };
 
-// Draws diameters until their solid volume reaches `target_volume`, reproducibly for a seed.
+// Draws diameters until their solid volume (dimension 3), or in 2D the area of their central
+// sections, reaches `target`, reproducibly for a seed. The grading stays a mass grading of spheres
+// in 2D (a layer of spheres: d50 by mass as in 3D); only the count follows the area.
 // Stratified inverse-transform sampling: the expected count n = target/E[v] is computed first, the
 // number-CDF is cut into n equal strata and one uniform draw (std::mt19937_64 seeded with `seed`)
 // is taken in each, then the diameters are shuffled (Fisher–Yates with the same generator). Spheres
 // are added or dropped at the end so that the total volume is the closest to the target. Compared
 // with independent draws this keeps the random character but makes the mass-passing curve follow
 // the target to O(1/n) instead of O(1/√n).
-GradingSample draw_grading(const GradingCurve& curve, double target_volume, std::uint64_t seed);
+GradingSample draw_grading(const GradingCurve& curve, double target, std::uint64_t seed, int dimension = 3);
 
 // Largest |F_generated(d) − F_target(d)| over all diameters, as a fraction of mass (×100 for %).
 // F_generated jumps at each drawn diameter; both sides of every jump and every curve point are

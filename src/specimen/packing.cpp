@@ -20,7 +20,10 @@ Box bounding_box(const Vec3Array& centres, const Eigen::VectorXd& radii) {
 
 Box Packing::walls() const { return box ? *box : bounding_box(centres, radii); }
 
-double Packing::solid_volume() const { return 4.0 / 3.0 * M_PI * radii.array().cube().sum(); }
+double Packing::solid_volume() const {
+  if (dimension == 2) return M_PI * radii.array().square().sum() * walls().size()[2];
+  return 4.0 / 3.0 * M_PI * radii.array().cube().sum();
+}
 
 Packing parse_packing(const std::string& text, const std::string& source) {
   const CsvTable t = parse_csv(text, source, {"x", "y", "z", "r"});
@@ -36,6 +39,16 @@ Packing parse_packing(const std::string& text, const std::string& source) {
     if (!(p.radii[i] > 0))
       throw InputError(source + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(i)]) + ": radius must be positive");
   p.box = io::find_box(t);
+  p.dimension = io::find_dimension(t);
+  if (p.dimension == 2) {
+    if (!p.box) throw InputError(source + ": a 2D packing needs a '# box' line (its z range is the layer's thickness)");
+    const double z = p.centres(2, 0);
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (p.centres(2, i) != z)
+        throw InputError(source + ":" + std::to_string(t.line_of_row[static_cast<std::size_t>(i)]) +
+                         ": a 2D packing has every centre at one z (the first has " + std::to_string(z) + ")");
+    if (!(z >= p.box->lo[2] && z <= p.box->hi[2])) throw InputError(source + ": the 2D layer's plane z = " + std::to_string(z) + " lies outside the box");
+  }
   // Duplicate centres make contacts undefined (zero normal): refuse them.
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
@@ -54,6 +67,7 @@ Packing read_packing(const std::filesystem::path& path) { return parse_packing(r
 void write_packing(const std::filesystem::path& path, const Packing& p, const std::vector<std::string>& comments) {
   std::vector<std::string> head;
   if (p.box) head.push_back(io::box_comment(*p.box));
+  if (p.dimension == 2) head.push_back(io::dimension_comment(2));
   head.insert(head.end(), comments.begin(), comments.end());
   CsvWriter w({"x", "y", "z", "r"}, head);
   for (Eigen::Index i = 0; i < p.radii.size(); ++i)

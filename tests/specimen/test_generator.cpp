@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <numbers>
 
 #include "core/error.hpp"
 #include "specimen/generator.hpp"
+#include "specimen/packing.hpp"
 
 namespace sp = gh::specimen;
 
@@ -165,4 +167,51 @@ TEST(Compaction, ElongatedBoxKeepsItsShape) {
     for (double s : r.wall_stress) EXPECT_NEAR(s, 200e3, 0.02 * 200e3);
     EXPECT_LT(drift, 0.003);  // servoing each wall on its own drifts by 0.5–1.3 % here
   }
+}
+
+// 2D: a layer of discs compacted by four walls to a 2D void ratio, checked from the packing with
+// the discs' areas (A − Σ π·R²)/Σ π·R², every centre on the layer's mid-plane, the four walls at
+// σc over length × thickness; written and read back as a 2D packing.
+TEST(Compaction, PlanarLayerReachesTargetVoidRatioOfTheDiscs) {
+  sp::SpecimenParams p = small_compaction(gh::Vec3(0.02, 0.04, 0.0012), 0.22, 0.01, 4);
+  p.dimension = 2;
+  const auto r = sp::generate(p);
+  EXPECT_EQ(r.packing.dimension, 2);
+  const gh::Box box = *r.packing.box;
+  EXPECT_EQ(box.lo[2], 0.0);
+  EXPECT_EQ(box.hi[2], 0.0012);
+  double discs = 0;
+  for (Eigen::Index i = 0; i < r.packing.radii.size(); ++i) {
+    ASSERT_EQ(r.packing.centres(2, i), 0.0006);
+    discs += std::numbers::pi * r.packing.radii[i] * r.packing.radii[i];
+  }
+  const double area = box.size()[0] * box.size()[1];
+  EXPECT_NEAR((area - discs) / discs, p.e0, 0.01);
+  EXPECT_NEAR(sp::void_ratio(r.packing), (area - discs) / discs, 1e-12);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(r.wall_stress[k], 200e3, 0.02 * 200e3) << k;
+  EXPECT_EQ(r.wall_stress[4], 0.0);
+  EXPECT_GT(r.coordination, 3.0);  // frictional discs: about 3–4
+  EXPECT_LT(r.coordination, 4.5);
+  const auto dir = std::filesystem::temp_directory_path() / "gh_planar_packing";
+  std::filesystem::create_directories(dir);
+  sp::write_packing(dir / "p.csv", r.packing);
+  const sp::Packing back = sp::read_packing(dir / "p.csv");
+  EXPECT_EQ(back.dimension, 2);
+  EXPECT_EQ(back.centres, r.packing.centres);
+  EXPECT_NEAR(sp::void_ratio(back), sp::void_ratio(r.packing), 1e-12);
+  std::filesystem::remove_all(dir);
+  EXPECT_DOUBLE_EQ(sp::lowest_reachable_e0(sp::GradingCurve::linear(1.25e-3, 3.75e-3), 2), 0.18);
+  p.e0 = 0.15;
+  EXPECT_THROW(sp::validate(p), gh::InputError);
+}
+
+// A 2D packing file must name its box and keep every centre on one plane inside it.
+TEST(Packing, PlanarFilesRefusedOffThePlane) {
+  const std::string head = "# box 0 0 0 0.01 0.01 0.002\n# dimension 2\nx,y,z,r\n";
+  EXPECT_EQ(sp::parse_packing(head + "0.002,0.002,0.001,0.001\n0.005,0.002,0.001,0.001\n", "ok").dimension, 2);
+  EXPECT_THROW(sp::parse_packing(head + "0.002,0.002,0.001,0.001\n0.005,0.002,0.0011,0.001\n", "off"), gh::InputError);
+  EXPECT_THROW(sp::parse_packing(head + "0.002,0.002,0.003,0.001\n", "outside"), gh::InputError);
+  EXPECT_THROW(sp::parse_packing("# dimension 2\nx,y,z,r\n0.002,0.002,0.001,0.001\n", "no box"), gh::InputError);
+  EXPECT_THROW(sp::parse_packing("# dimension 4\nx,y,z,r\n0.002,0.002,0.001,0.001\n", "bad"), gh::InputError);
+  EXPECT_EQ(sp::parse_packing("x,y,z,r\n0.002,0.002,0.001,0.001\n", "3d").dimension, 3);
 }

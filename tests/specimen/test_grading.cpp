@@ -50,7 +50,7 @@ TEST(Grading, SampleFollowsMassCurve) {
   const double target = 20000 * g.mean_grain_volume();
   const auto s = gh::specimen::draw_grading(g, target, 42);
   EXPECT_NEAR(s.diameters.size(), 20000, 5);
-  EXPECT_NEAR(s.solid_volume, target, std::numbers::pi / 6 * b * b * b);
+  EXPECT_NEAR(s.solid, target, std::numbers::pi / 6 * b * b * b);
   EXPECT_GE(s.diameters.minCoeff(), a);
   EXPECT_LE(s.diameters.maxCoeff(), b);
   EXPECT_LT(gh::specimen::grading_deviation(g, s.diameters), 0.005);
@@ -61,6 +61,32 @@ TEST(Grading, SampleFollowsMassCurve) {
   std::vector<double> d(s.diameters.data(), s.diameters.data() + s.diameters.size());
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
   EXPECT_NEAR(d[d.size() / 2], 1.677e-3, 0.01e-3);
+}
+
+// 2D (a layer of spheres): the count follows the area of the central sections. Hand value for the
+// paper's curve: E[d²] = ln(b/a) / ((a⁻² − b⁻²)/2) = 1.098612 / 0.284444 mm⁻² = 3.862309 mm², so the
+// mean section is π/4 of it, 3.033450 mm²; a sample's total area hits the target within one grain
+// and its mass curve is the same as in 3D.
+TEST(Grading, PlanarSampleFollowsAreaCountAndMassCurve) {
+  const auto g = GradingCurve::linear(a, b);
+  EXPECT_NEAR(g.mean_grain_area(), 3.033450e-6, 1e-11);
+  // On a two-segment curve: Simpson integration of (π d²/4)·f_n against f_n, f_n = slope/d³.
+  const GradingCurve two({{1e-3, 0.0}, {2e-3, 0.7}, {4e-3, 1.0}});
+  double num = 0, den = 0;
+  const int n = 4000;
+  for (int k = 0; k <= n; ++k) {
+    const double d = 1e-3 + 3e-3 * k / n;
+    const double w = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+    const double fn = (d <= 2e-3 ? 0.7 / 1e-3 : 0.3 / 2e-3) / (d * d * d);
+    num += w * std::numbers::pi / 4.0 * d * d * fn, den += w * fn;
+  }
+  EXPECT_NEAR(two.mean_grain_area(), num / den, 2e-3 * num / den);  // the kink at 2 mm limits Simpson
+  const double target = 20000 * g.mean_grain_area();
+  const auto s = gh::specimen::draw_grading(g, target, 42, 2);
+  EXPECT_NEAR(s.diameters.size(), 20000, 5);
+  EXPECT_NEAR(s.solid, target, std::numbers::pi / 4 * b * b);
+  EXPECT_LT(gh::specimen::grading_deviation(g, s.diameters), 0.005);
+  EXPECT_THROW(gh::specimen::draw_grading(g, target, 42, 1), gh::InputError);
 }
 
 TEST(Grading, DeviationDetectsNumberLinearSample) {
