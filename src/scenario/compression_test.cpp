@@ -166,7 +166,8 @@ class Driver {
   std::unique_ptr<LateralBoundary> boundary_;
   std::optional<MembraneParams> membrane_params_;
   Vec3 max_speed_ = Vec3::Zero();                    // of every servo wall [m/s]
-  int wall_y_[2] = {-1, -1}, wall_z_[2] = {-1, -1};  // driver-owned walls (z only in plane strain)
+  int wall_y_[2] = {-1, -1}, wall_z_[2] = {-1, -1};  // driver-owned walls (z only in 3D plane strain)
+  std::optional<Box> layer_;                         // 2D: the packing's box, whose z range is the layer
   std::vector<std::size_t> id_order_;
   Clock::time_point start_time_, last_progress_, last_checkpoint_;
   std::function<void()> on_row_;  // advance()'s callback
@@ -182,6 +183,7 @@ Box Driver::current_box() const {
     b.lo[2] = w[static_cast<std::size_t>(wall_z_[0])].position;
     b.hi[2] = w[static_cast<std::size_t>(wall_z_[1])].position;
   }
+  if (layer_) b.lo[2] = layer_->lo[2], b.hi[2] = layer_->hi[2];
   boundary_->extents(*engine_, b);
   return b;
 }
@@ -194,6 +196,7 @@ double Driver::stress(int axis) const {
   if (axis == 2 && wall_z_[0] >= 0)
     return 0.5 * (w[static_cast<std::size_t>(wall_z_[0])].normal_force + w[static_cast<std::size_t>(wall_z_[1])].normal_force) /
            face_area(b, 2);
+  if (axis == 2 && layer_) return 0.0;  // 2D: nothing confines the layer out of its plane (docs/scenario.md, "2D")
   return boundary_->stress(*engine_, axis, b);
 }
 
@@ -237,12 +240,14 @@ void Driver::build() {
   ref.density = mat.density;
   ref.confining_stress = sc_.loading.confining_stress;
   ref.triaxial = sc_.type == TestType::Triaxial;
+  ref.planar = packing.dimension == 2;
+  if (ref.planar) layer_ = box0;
 
   // --- walls ---
   std::vector<dem::Wall> walls;
   wall_y_[0] = static_cast<int>(walls.size()), walls.push_back(plate(1, false, box0, sc_.wall_material));
   wall_y_[1] = static_cast<int>(walls.size()), walls.push_back(plate(1, true, box0, sc_.wall_material));
-  if (sc_.type == TestType::PlaneStrain) {
+  if (sc_.type == TestType::PlaneStrain && !layer_) {
     wall_z_[0] = static_cast<int>(walls.size()), walls.push_back(plate(2, false, box0, sc_.wall_material));
     wall_z_[1] = static_cast<int>(walls.size()), walls.push_back(plate(2, true, box0, sc_.wall_material));
   }
@@ -262,6 +267,7 @@ void Driver::build() {
     mp.smoothing = sc_.membrane.smoothing > 0 ? sc_.membrane.smoothing : sum_.d50;
     mp.update_interval = sc_.membrane.update_interval;
     mp.guide_loose_grains = sc_.membrane.loose_grains == LooseGrains::Guided;
+    mp.planar = ref.planar;
     // Default: the plate speed (ε̇·h; h before consolidation, known already).
     mp.loose_grain_speed = sc_.membrane.loose_grain_speed > 0 ? sc_.membrane.loose_grain_speed : sum_.strain_rate * box0.size()[1];
     membrane_params_ = mp;
@@ -284,6 +290,7 @@ void Driver::build() {
   params.damping = sc_.engine.damping;
   params.track_energy = sc_.output.energy_balance;
   params.threads = opt_.threads;
+  params.planar = ref.planar;
   sum_.time_step = params.dt;
   engine_ = std::make_unique<dem::Engine>(std::move(spheres), mat, std::move(walls), params);
   sort_ids();
@@ -443,7 +450,7 @@ void Driver::consolidate_stage(const char* what) {
     consider(w[static_cast<std::size_t>(wall_y_[0])].normal_force / face_area(b, 1), "bottom plate");
     consider(w[static_cast<std::size_t>(wall_y_[1])].normal_force / face_area(b, 1), "top plate");
     consider(stress(0), "x faces");
-    consider(stress(2), "z faces");
+    if (!layer_) consider(stress(2), "z faces");
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds) {
       last_progress_ = now;
@@ -579,6 +586,8 @@ io::ContactTable contact_table(const dem::Engine& engine) {
 void Driver::write_snapshot(const SnapshotTarget& t) {
   const std::vector<int> contacts = engine_->contacts_per_sphere();
   SnapshotView v;
+  v.dimension = layer_ ? 2 : 3;
+  if (layer_) v.wall_faces[4] = v.wall_faces[5] = false;  // no z walls: the plane holds the layer
   v.eps1 = eps1();
   v.step = shear_step();
   v.time = engine_->time() - state_.t0;

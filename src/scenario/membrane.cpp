@@ -189,7 +189,7 @@ void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool f
   f.grid.hi[f.t2] += margin;
   const Vec3 size = f.grid.size();
   f.n1 = std::max(1, static_cast<int>(std::ceil(size[f.t1] / p_.grid_spacing)));
-  f.n2 = std::max(1, static_cast<int>(std::ceil(size[f.t2] / p_.grid_spacing)));
+  f.n2 = p_.planar ? 1 : std::max(1, static_cast<int>(std::ceil(size[f.t2] / p_.grid_spacing)));
   const std::size_t cells = static_cast<std::size_t>(f.n1) * static_cast<std::size_t>(f.n2);
   f.height.resize(cells);
   f.owner.resize(cells);
@@ -458,14 +458,16 @@ bool Membrane::surface(SurfaceMesh& mesh) const {
   std::vector<Eigen::Vector4i> quads;
   for (const Face& f : faces_) {
     const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
-    const int m1 = (f.n1 - 1) / kStride + 1, m2 = (f.n2 - 1) / kStride + 1;
+    // One column of cells (2D): a strip through the column's two edges, so that it has faces.
+    const bool strip = f.n2 == 1;
+    const int m1 = (f.n1 - 1) / kStride + 1, m2 = strip ? 2 : (f.n2 - 1) / kStride + 1;
     const int base = static_cast<int>(nodes.size());
     for (int a = 0; a < m1; ++a)
       for (int b = 0; b < m2; ++b) {
-        const int j = std::min(f.n1 - 1, a * kStride), k = std::min(f.n2 - 1, b * kStride);
+        const int j = std::min(f.n1 - 1, a * kStride), k = strip ? 0 : std::min(f.n2 - 1, b * kStride);
         Vec3 p;
         p[f.t1] = f.grid.lo[f.t1] + (j + 0.5) * c1;
-        p[f.t2] = f.grid.lo[f.t2] + (k + 0.5) * c2;
+        p[f.t2] = f.grid.lo[f.t2] + (strip ? b : k + 0.5) * c2;
         p[f.axis] = f.side * f.surface[static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k)];
         nodes.push_back(p);
       }

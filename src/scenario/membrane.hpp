@@ -4,7 +4,7 @@
 //
 // Method: pressure on the envelope of the outermost grains. Each membrane face (normal ±x in
 // plane strain; ±x and ±z in triaxial) carries a fine grid over its current projected area
-// (the plates' height × the other lateral extent). A ray from outside along the face's inward
+// (the plates' height × the other lateral extent; in 2D one column as deep as the layer). A ray from outside along the face's inward
 // normal through each grid point hits one grain first: that grain owns the grid cell, and the hit
 // point's outward coordinate is the membrane's height H at that point. The membrane surface is
 // the height field H smoothed over `smoothing` (a membrane spans between grains; below a grain
@@ -51,6 +51,9 @@ struct MembraneParams {
   int update_interval = 10;          // steps between load updates (≥ 1)
   bool guide_loose_grains = false;   // first hits guided in (above) instead of pushed
   double loose_grain_speed = 0.0;    // the most inward speed the load gives them [m/s] (> 0 when guided)
+  // 2D (a layer in plane motion): each face's grid is one column of cells along y, as deep as the
+  // layer, its rays in the layer's plane: the first disc hit along each ray carries σc·c₁·t.
+  bool planar = false;
 };
 
 class Membrane : public LateralBoundary {

@@ -12,8 +12,10 @@ void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v
     windows.push_back({sw.nominal, sw.steps});
     for (const std::string& c : io::increment_columns(sw.nominal)) cols.push_back(c);
   }
-  CsvWriter w(cols, {io::box_comment(v.box), io::state_comment({v.eps1, static_cast<long>(v.step), v.time}),
-                     io::increments_comment(v.window_steps, windows)});
+  std::vector<std::string> head = {io::box_comment(v.box), io::state_comment({v.eps1, static_cast<long>(v.step), v.time}),
+                                   io::increments_comment(v.window_steps, windows)};
+  if (v.dimension == 2) head.insert(head.begin() + 1, io::dimension_comment(2));
+  CsvWriter w(cols, head);
   const dem::Spheres& s = *v.spheres;
   const Vec3Array& start = *v.window_start;
   std::vector<double> row(cols.size());

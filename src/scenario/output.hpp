@@ -38,6 +38,7 @@ struct SurfaceMesh {
 };
 
 struct SnapshotView {
+  int dimension = 3;  // 2: a layer in plane motion (the box's z range is the layer; no z walls)
   double eps1 = 0.0;
   std::int64_t step = 0;
   double time = 0.0;

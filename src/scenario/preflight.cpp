@@ -32,15 +32,21 @@ std::string box_text(const Box& b) {
 
 specimen::Packing load_specimen(const Scenario& s) {
   specimen::Packing p = specimen::read_packing(s.specimen.packing);
+  const bool planar = p.dimension == 2;
+  if (planar && s.type != TestType::PlaneStrain)
+    throw InputError(s.source + ": " + s.specimen.packing.string() + " is a 2D packing: only test.type = \"plane_strain\" runs in 2D");
   if (s.specimen.sub_box) {
-    const Box& box = *s.specimen.sub_box;
+    Box box = *s.specimen.sub_box;
+    if (planar) box.lo[2] = p.box->lo[2], box.hi[2] = p.box->hi[2];  // 2D: cut in the plane, the layer kept
     std::vector<Eigen::Index> keep;
     for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(p.size()); ++i) {
       const double r = p.radii[i];
       const Vec3 c = p.centres.col(i);
-      if (((c.array() - r) >= box.lo.array()).all() && ((c.array() + r) <= box.hi.array()).all()) keep.push_back(i);
+      const int axes = planar ? 2 : 3;
+      if (((c.array() - r) >= box.lo.array()).head(axes).all() && ((c.array() + r) <= box.hi.array()).head(axes).all()) keep.push_back(i);
     }
     specimen::Packing out;
+    out.dimension = p.dimension;
     out.centres.resize(3, static_cast<Eigen::Index>(keep.size()));
     out.radii.resize(static_cast<Eigen::Index>(keep.size()));
     for (std::size_t k = 0; k < keep.size(); ++k) {
@@ -99,7 +105,8 @@ RunEstimate preflight(const Scenario& s, const specimen::Packing& sp, const Guar
     const double spacing = s.membrane.grid_spacing > 0 ? s.membrane.grid_spacing : 0.5 * r_min;
     const Vec3 size = box.size();
     auto cells = [&](double a, double b) { return std::ceil(a / spacing) * std::ceil(b / spacing); };
-    double c = 2 * cells(size[1], size[2] + (s.type == TestType::Triaxial ? 4 * r_max : 0.0));
+    // 2D: one column of cells through the plane per face.
+    double c = sp.dimension == 2 ? 2 * std::ceil(size[1] / spacing) : 2 * cells(size[1], size[2] + (s.type == TestType::Triaxial ? 4 * r_max : 0.0));
     if (s.type == TestType::Triaxial) c += 2 * cells(size[1], size[0] + 4 * r_max);
     e.membrane_cells = c < 1e18 ? static_cast<std::size_t>(c) : std::size_t(-1);
     bytes += c * kBytesPerMembraneCell;

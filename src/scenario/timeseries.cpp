@@ -62,7 +62,7 @@ void TimeSeries::add_row(const dem::Engine& engine, const ShearReference& ref, c
   const auto per_sphere = engine.contacts_per_sphere();
   const Coordination c = coordination(engine, per_sphere);
   // Inertial number of the actual deformation: current axial strain rate v/h, mean stress p.
-  const double p = (s1 + s2 + s3) / 3.0;
+  const double p = ref.planar ? 0.5 * (s1 + s3) : (s1 + s2 + s3) / 3.0;
   const double rate = ref.plate_speed / b.size()[1];
   const double inertial = p > 0 ? rate * ref.d50 * std::sqrt(ref.density / p) : 0.0;
   // The stored energies computed now; work and dissipation only with the bookkeeping.

@@ -33,6 +33,7 @@ struct ShearReference {
   double density = 0;       // grain density [kg/m³]
   double confining_stress = 0;  // σc [Pa]
   bool triaxial = false;        // σ2 is held at σc too
+  bool planar = false;          // 2D: σ2 is 0 and the mean stress p = (σ1 + σ3)/2
 };
 
 // The state of one row: where the run is and the stresses on the x, y, z faces now [Pa].

@@ -346,3 +346,60 @@ TEST(Membrane, LooseGrainGuidedMovingInFasterGetsNoLoad) {
   bad.guide_loose_grains = true;  // no speed
   EXPECT_THROW(Membrane({0}, bad), std::invalid_argument);
 }
+
+// 2D: a square lattice of discs in one layer of thickness t = 2R. Each face is one column of
+// cells in the layer's plane: every disc of an outer column carries σc over its own segment of the
+// edge times t, nothing acts inside or out of the plane, and the resultant is σc × the edge length
+// × t exactly; with the outer column tilted, the loads follow the edge's normal.
+TEST(Membrane, PlanarEdgeLoadsEachEdgeDiscWithSigmaTimesItsSegmentTimesThickness) {
+  for (double tilt : {0.0, 0.2}) {
+    const int n = 6;
+    Vec3Array c(3, n * n);
+    Eigen::VectorXd r = Eigen::VectorXd::Constant(n * n, kR);
+    int k = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double y = (2 * j + 1) * kR;
+        c.col(k++) = Vec3((2 * i + 1) * kR + (i == n - 1 ? tilt * y : 0.0), y, kR);
+      }
+    dem::Engine e(dem::make_spheres(c, r, 2650.0), dem::Material{}, {}, {.dt = 1e-7, .planar = true, .threads = 1});
+    MembraneParams p = params();
+    p.planar = true;
+    Membrane m({0}, p);
+    const Box box{Vec3::Zero(), Vec3(2 * n * kR, 2 * n * kR, 2 * kR)};
+    m.update(e, box);
+    ASSERT_EQ(m.faces()[0].n2, 1);
+    const auto& s = e.spheres();
+    const double edge = box.size()[1] * box.size()[2];  // length × thickness
+    double fx_high = 0, fx_low = 0, fy_high = 0;
+    for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+      const Vec3 f = s.external_force.col(i);
+      EXPECT_EQ(f[2], 0.0) << "disc " << i;
+      const int column = static_cast<int>(i) / n;
+      if (column == n - 1) {
+        fx_high += f[0], fy_high += f[1];
+        if (tilt == 0.0) {
+          EXPECT_NEAR(-f[0] / (kSigma * 2 * kR * 2 * kR), 1.0, 0.05) << "disc " << i;
+        }
+      } else if (column == 0) {
+        fx_low += f[0];
+        EXPECT_NEAR(f[0] / (kSigma * 2 * kR * 2 * kR), 1.0, 0.05) << "disc " << i;
+      } else {
+        EXPECT_EQ(f.norm(), 0.0) << "interior disc " << i << " loaded";
+      }
+    }
+    EXPECT_NEAR(-fx_high / (kSigma * edge), 1.0, 1e-12);
+    EXPECT_NEAR(fx_low / (kSigma * edge), 1.0, 1e-12);
+    // The tilted edge: the outward normal leans down by the slope, so its discs are pushed up by
+    // σc·(edge × t)·tilt, less the correction that removes the membrane's vertical resultant (split
+    // evenly over both faces' discs: half of it here), and less where the smoothing flattens the
+    // slope at the edge's ends (measured 5/12 instead of 1/2); the whole membrane pushes nothing
+    // along y.
+    if (tilt > 0) {
+      EXPECT_GT(fy_high / (kSigma * edge * tilt), 0.35);
+      EXPECT_LE(fy_high / (kSigma * edge * tilt), 0.5);
+    }
+    EXPECT_NEAR(s.external_force.row(1).sum(), 0.0, 1e-12 * kSigma * edge);
+    EXPECT_NEAR(m.stress(e, 0, box), kSigma, 1e-9 * kSigma);
+  }
+}
