@@ -129,22 +129,26 @@ struct PairMaterial {
   moment = rotate_by(w, u, q2, moment);
 }
 
-// Dissipation of one law evaluation, for the energy balance.
+// Dissipation of one law evaluation, for the energy balance; booked only when the law is called
+// with Book = true (the engine's energy bookkeeping), so a step without it does no such arithmetic.
 struct LawDissipation {
   double friction = 0.0;  // Coulomb slip (plastic_work below) [J]
   double rolling = 0.0;   // moment limit [J]
 };
 
 // Work lost when a spring of stiffness k, holding `before` at the step's start (carried with the
-// contact) and `trial` after the elastic increment, is returned onto a limit of magnitude `limit`
-// along trial's direction t̂: (|trial| − limit)·(limit + t̂·before)/(2k), the plastic slip times
-// the mean of the spring's force before and after. This is what closes the leapfrog balance: the
-// bodies' kinetic energy changes by the returned force times the mean of the half-step
-// velocities, the spring's by the trial increment, and the difference of the two over a step is
-// exactly this (less terms that telescope over steps). While the limit holds steady (before on the
-// limit) it is limit·(|trial| − limit)/k; when the limit drops with the normal force it is more.
-[[gnu::always_inline]] inline double plastic_work(double k, const Vec3& before, const Vec3& trial, double trial_norm, double limit) {
-  return (trial_norm - limit) * (limit + before.dot(trial) / trial_norm) / (2.0 * k);
+// contact) and trial = before − k·increment after the elastic increment, is returned onto a limit
+// of magnitude `limit` along trial's direction t̂: (|trial| − limit)·(limit + t̂·before)/(2k), the
+// plastic slip times the mean of the spring's force before and after. This is what closes the
+// leapfrog balance: the bodies' kinetic energy changes by the returned force times the mean of the
+// half-step velocities, the spring's by the trial increment, and the difference of the two over a
+// step is exactly this (less terms that telescope over steps). While the limit holds steady
+// (before on the limit) it is limit·(|trial| − limit)/k; when the limit drops with the normal
+// force it is more. t̂·before is formed from the increment (before = trial + k·increment), so
+// that `before` need not be kept through every contact's update: that copy cost 3 % of the step.
+[[gnu::always_inline]] inline double plastic_work(double k, const Vec3& increment, const Vec3& trial, double trial_norm, double limit) {
+  const double along_before = trial_norm + k * trial.dot(increment) / trial_norm;
+  return (trial_norm - limit) * (limit + along_before) / (2.0 * k);
 }
 
 // Eq. 1: F_n = K_n·U; no tension: F_n > 0 whenever the bodies overlap.
@@ -153,16 +157,16 @@ struct LawDissipation {
 // Eqs. 2 and 4: the tangential spring. ΔF_s = K_s·ΔX_s, ΔX_s the tangential relative displacement
 // of B over the step (`rel_velocity`·dt without its normal part), opposed by the force on B; then
 // the Coulomb limit |F_s| ≤ tan μ·F_n, the trial force scaled back onto the cone.
+template <bool Book = true>
 [[gnu::always_inline]] inline void shear_spring(const ContactPhysics& p, const Vec3& n, double fn, const Vec3& rel_velocity,
                                                 double dt, Vec3& shear, LawDissipation& diss) {
   const Vec3 dxs = (rel_velocity - rel_velocity.dot(n) * n) * dt;
-  const Vec3 before = shear;
   shear -= p.ks * dxs;
   const double fs_max = fn * p.tan_friction;
   const double fs2 = shear.squaredNorm();
   if (fs2 > fs_max * fs_max) {
     const double fs = std::sqrt(fs2);
-    diss.friction += plastic_work(p.ks, before, shear, fs, fs_max);
+    if constexpr (Book) diss.friction += plastic_work(p.ks, dxs, shear, fs, fs_max);
     shear *= fs_max / fs;
   }
 }
@@ -170,7 +174,8 @@ struct LawDissipation {
 // The law's options that change the per-contact arithmetic, as compile-time parameters: the engine
 // instantiates its step once per combination (Engine::step picks it once per step), so a variant
 // of the law costs no branch in the contact loop. A new option (a rolling-limit radius, another
-// contact kinematics) is a new parameter here and a case in Engine::step.
+// contact kinematics) is a new parameter here and a case in Engine::step, its instantiations in a
+// translation unit of their own (dem/engine_step.hpp says why).
 // How eq. 5 treats the twist part of Δω (along n): none (Material::twisting off), in the one
 // moment spring with eq. 7's one limit (the paper), or a separate spring and limit
 // (Material::twisting_stiffness > 0).
@@ -200,13 +205,13 @@ template <class VA, class VB, class WA, class WB>
 // Eqs. 1, 2, 4, 5, 7 for a sphere pair. `rel_velocity` is the velocity of B's contact point
 // relative to A's, `rel_spin` = ω_B − ω_A (both at t − dt/2, so ·dt they are exactly the last
 // step's increments). Updates shear and moment (on B) and returns the normal force magnitude K_n·U.
-template <class Law>
+template <class Law, bool Book = true>
 [[gnu::always_inline]] inline double apply_contact_law(const ContactPhysics& p, const ContactGeometry& g, const Vec3& rel_velocity,
                                                        const Vec3& rel_spin, double dt, Vec3& shear, Vec3& moment,
                                                        LawDissipation& diss) {
   const Vec3& n = g.normal;
   const double fn = normal_force(p, g);
-  shear_spring(p, n, fn, rel_velocity, dt, shear, diss);
+  shear_spring<Book>(p, n, fn, rel_velocity, dt, shear, diss);
   // Eq. 5: ΔM = K_r·Δω, resisting B's rotation relative to A.
   Vec3 dtheta = rel_spin * dt;
   double twist = 0.0;  // Twist::spring: the twisting moment M·n, kept apart from eq. 7's limit
@@ -220,19 +225,18 @@ template <class Law>
       twist -= p.ktw * dtw;
       const double tw_max = p.twist_arm * fn;
       if (std::abs(twist) > tw_max) {
-        diss.rolling += (std::abs(twist) - tw_max) * (tw_max + (twist > 0.0 ? twist_before : -twist_before)) / (2.0 * p.ktw);
+        if constexpr (Book) diss.rolling += (std::abs(twist) - tw_max) * (tw_max + (twist > 0.0 ? twist_before : -twist_before)) / (2.0 * p.ktw);
         twist = std::copysign(tw_max, twist);
       }
     }
   }
-  const Vec3 before = moment;
   moment -= p.kr * dtheta;
   // Eq. 7: moment limit.
   const double m_max = p.moment_arm * fn;
   const double m2 = moment.squaredNorm();
   if (m2 > m_max * m_max) {
     const double mm = std::sqrt(m2);
-    diss.rolling += plastic_work(p.kr, before, moment, mm, m_max);
+    if constexpr (Book) diss.rolling += plastic_work(p.kr, dtheta, moment, mm, m_max);
     moment *= m_max / mm;
   }
   if constexpr (Law::twist == Twist::spring) moment += twist * n;

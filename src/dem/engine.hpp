@@ -145,7 +145,7 @@ class Engine {
  private:
   friend struct CheckpointAccess;
   Engine() = default;  // for load_engine (dem/checkpoint.hpp), which fills in every member
-  // One step (engine.cpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
+  // One step (engine_step.hpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
   // compile-time parameters, chosen in step().
   struct ThreadSums;  // one thread's energy and displacement sums during a step
   struct WallLoads;   // each thread's share of the walls' loads
