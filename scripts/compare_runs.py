@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Side-by-side figure and table of several grainhodge runs (issue 9's boundary comparison).
 
-usage: compare_runs.py --out DIR RUN_DIR... [--residual-window 0.05] [--formats png,pdf]
+usage: compare_runs.py --out DIR RUN_DIR... [--labels A,B,...] [--residual-window 0.05] [--formats png,pdf]
 
 For each RUN_DIR (its timeseries.csv and run.json; summary.json if the run finished, else the last
 line of RUN_DIR.log, the reason it stopped): the test and lateral boundary, peak phi and
@@ -10,7 +10,8 @@ run that stopped early or is shorter than twice the window), eps_v at
 its minimum (largest contraction) and at the end, the largest |sigma3/sigma_c - 1| (and sigma2 in
 triaxial) after eps1 = 0.1 %, and the shear steps and wall time. Writes DIR/comparison.json, the same
 as a Markdown table in DIR/comparison.md, and the figure DIR/comparison.{png,pdf}: phi and eps_v
-against eps1, one curve per run. Exit status 2 when a run lacks its timeseries.csv or run.json.
+against eps1, one curve per run, named by --labels (default: the test and boundary; runs with the
+same default name get a colour each). Exit status 2 when a run lacks its timeseries.csv or run.json.
 """
 import argparse
 import json
@@ -84,8 +85,8 @@ def markdown(rows):
     for r in rows:
         residual = "–" if r["residual_phi_deg"] is None else "%.1f (%.0f–%.0f %%)" % (
             r["residual_phi_deg"], 100 * r["residual_window"][0], 100 * r["residual_window"][1])
-        body += "| %s, %s | %.1f at %.1f %% | %s | %.2f %% at %.1f %% | %.1f %% | %.3f %% | %d | %s |\n" % (
-            r["test"].replace("_", " "), r["lateral_boundary"].replace("_", " "), r["peak_phi_deg"], 100 * r["peak_eps1"],
+        body += "| %s | %.1f at %.1f %% | %s | %.2f %% at %.1f %% | %.1f %% | %.3f %% | %d | %s |\n" % (
+            r["label"], r["peak_phi_deg"], 100 * r["peak_eps1"],
             residual, 100 * r["min_epsv"],
             100 * r["eps1_at_min_epsv"], 100 * r["final_epsv"], 100 * r["max_lateral_stress_error"], r["shear_steps"],
             "at ε1 = %.1f %%" % (100 * r["final_strain"]) if r["stopped"] is None else "stopped at ε1 = %.1f %% (see below)" % (100 * r["final_strain"]))
@@ -98,7 +99,12 @@ def main():
     parser.add_argument("--out", required=True)
     parser.add_argument("--residual-window", type=float, default=0.05)
     parser.add_argument("--formats", default="png,pdf")
+    parser.add_argument("--labels", default="", help="comma-separated names of the runs, in order")
     args = parser.parse_args()
+    labels = [x for x in args.labels.split(",")] if args.labels else []
+    if labels and len(labels) != len(args.runs):
+        print("compare_runs: error: %d labels for %d runs" % (len(labels), len(args.runs)), file=sys.stderr)
+        return 2
     rows, tables = [], []
     for run in args.runs:
         try:
@@ -106,6 +112,7 @@ def main():
         except (FileNotFoundError, KeyError) as e:
             print("compare_runs: error: %s" % e, file=sys.stderr)
             return 2
+        row["label"] = labels[len(rows)] if labels else "%s, %s" % (row["test"].replace("_", " "), row["lateral_boundary"].replace("_", " "))
         rows.append(row)
         tables.append(table)
     os.makedirs(args.out, exist_ok=True)
@@ -116,9 +123,12 @@ def main():
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     styles = {"membrane": "-", "servo_walls": "--"}
     colours = {"plane_strain": "k", "triaxial": "tab:red"}
-    for r, t in zip(rows, tables):
-        label = "%s, %s" % (r["test"].replace("_", " "), r["lateral_boundary"].replace("_", " "))
-        style = dict(ls=styles.get(r["lateral_boundary"], ":"), color=colours.get(r["test"], "tab:blue"), label=label)
+    names = labels or ["%s, %s" % (r["test"].replace("_", " "), r["lateral_boundary"].replace("_", " ")) for r in rows]
+    distinct = len(set(names)) == len(names) and not labels
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, (r, t) in enumerate(zip(rows, tables)):
+        colour = colours.get(r["test"], "tab:blue") if distinct else cycle[k % len(cycle)]
+        style = dict(ls=styles.get(r["lateral_boundary"], ":"), color=colour, label=names[k])
         a.plot(t["eps1"] * 100, t["phi_deg"], **style)
         b.plot(t["eps1"] * 100, t["epsv"] * 100, **style)
     a.set_ylabel(r"mobilised friction angle $\phi$ [deg]")

@@ -62,6 +62,8 @@ run_one specimen specimen_small.toml specimen_small
 run_one run plane_strain_small.toml small
 run_one run triaxial_small.toml triaxial_small
 run_one run plane_strain_servo_10k.toml servo_10k
+run_one specimen specimen_2d.toml specimen_2d
+run_one run plane_strain_2d.toml plane_strain_2d
 if [ "$quick" = 0 ]; then
   run_one specimen specimen_paper.toml specimen_paper
   run_one run plane_strain_paper.toml plane_strain_paper

@@ -369,6 +369,11 @@ class MicromechanicsOutput {
 Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const AnalysisOptions& o) {
   const auto paths = list_snapshots(run_dir);
   std::optional<Snapshot> first = read_snapshot(paths.front());  // kept: it also gives the default d50
+  // The maps average over cubic cells of spheres' volumes: for the discs of a 2D layer they would
+  // be wrong, so a 2D run is refused until the maps have their 2D form (areas of discs in squares).
+  if (first->dimension == 2)
+    throw InputError(paths.front().string() + " is a 2D snapshot: `analyze` has no 2D maps yet (the time series, `hhd --dim 2` and "
+                     "`vortices` do work in 2D; docs/analysis.md)");
   if (o.d50 && !(*o.d50 > 0)) throw InputError("--d50 must be positive");
   const double d50 = o.d50 ? *o.d50 : mass_median_diameter(first->radius);
   const CellMapOptions cells = cell_options(o, d50);

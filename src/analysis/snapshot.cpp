@@ -36,6 +36,7 @@ Snapshot parse_snapshot(std::string_view text, const std::string& source) {
   const auto box = io::find_box(t);
   if (!box) throw InputError(source + ": missing comment line '# box x0 y0 z0 x1 y1 z1'");
   s.box = *box;
+  s.dimension = io::find_dimension(t);
   const io::RunState state = io::read_state(t);
   s.eps1 = state.eps1;
   s.step = state.step;

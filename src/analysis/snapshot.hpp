@@ -22,6 +22,7 @@ struct Snapshot {
   long step = 0;
   double time = 0.0;         // s
   Box box;                   // current bounding box of walls/membrane, m
+  int dimension = 3;         // 2: a layer in plane motion ('# dimension 2'; the box's z range is the layer)
   Eigen::VectorXi id;        // sphere ids
   Vec3Array centre;          // m
   Eigen::VectorXd radius;    // m

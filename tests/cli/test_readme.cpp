@@ -18,9 +18,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string walkthrough_block() {
+// The shell block between `<!-- NAME:begin -->` and `<!-- NAME:end -->`.
+std::string walkthrough_block(const std::string& name = "walkthrough") {
   const std::string readme = gh::read_file(fs::path(GH_SOURCE_DIR) / "README.md");
-  const std::size_t begin = readme.find("<!-- walkthrough:begin -->"), end = readme.find("<!-- walkthrough:end -->");
+  const std::size_t begin = readme.find("<!-- " + name + ":begin -->"), end = readme.find("<!-- " + name + ":end -->");
   if (begin == std::string::npos || end == std::string::npos || end < begin) return "";
   const std::string part = readme.substr(begin, end - begin);
   const std::size_t open = part.find("```sh\n"), close = part.rfind("```");
@@ -30,29 +31,52 @@ std::string walkthrough_block() {
 
 }  // namespace
 
+// A scratch folder holding what a clone has at its root, with `block` as walkthrough.sh, run there.
+struct Scratch {
+  fs::path root;
+  int status = -1;
+  explicit Scratch(const std::string& block) : root(fs::temp_directory_path() / ("gh_readme_" + std::to_string(::getpid()))) {
+    fs::remove_all(root);
+    fs::create_directories(root / "build" / "apps" / "grainhodge");
+    fs::create_directories(root / "tests");
+    // Copies, not links: the examples' relative paths (../runs/...) must resolve inside the scratch root.
+    fs::copy(fs::path(GH_SOURCE_DIR) / "examples", root / "examples", fs::copy_options::recursive);
+    fs::copy(fs::path(GH_SOURCE_DIR) / "tests" / "data", root / "tests" / "data", fs::copy_options::recursive);
+    fs::create_symlink(GH_CLI_PATH, root / "build" / "apps" / "grainhodge" / "grainhodge");
+    gh::write_file_atomic(root / "walkthrough.sh", "set -eu\n" + block);
+    const std::string cmd = "cd " + root.string() + " && OMP_NUM_THREADS=1 bash walkthrough.sh > walkthrough.log 2>&1";
+    status = std::system(cmd.c_str());
+  }
+  ~Scratch() { fs::remove_all(root); }
+  bool ok() const { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+  std::string log() const { return gh::read_file(root / "walkthrough.log"); }
+};
+
 TEST(Readme, WalkThroughRunsAsWritten) {
   const std::string block = walkthrough_block();
   ASSERT_FALSE(block.empty()) << "README.md has no walk-through block between the markers";
-  const fs::path root = fs::temp_directory_path() / ("gh_readme_" + std::to_string(::getpid()));
-  fs::remove_all(root);
-  fs::create_directories(root / "build" / "apps" / "grainhodge");
-  fs::create_directories(root / "tests");
-  // Copies, not links: the examples' relative paths (../runs/...) must resolve inside the scratch root.
-  fs::copy(fs::path(GH_SOURCE_DIR) / "examples", root / "examples", fs::copy_options::recursive);
-  fs::copy(fs::path(GH_SOURCE_DIR) / "tests" / "data", root / "tests" / "data", fs::copy_options::recursive);
-  fs::create_symlink(GH_CLI_PATH, root / "build" / "apps" / "grainhodge" / "grainhodge");
-  gh::write_file_atomic(root / "walkthrough.sh", "set -eu\n" + block);
-  const std::string cmd = "cd " + root.string() + " && OMP_NUM_THREADS=1 bash walkthrough.sh > walkthrough.log 2>&1";
-  const int status = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << block << "\n--- output ---\n" << gh::read_file(root / "walkthrough.log");
+  const Scratch run(block);
+  const fs::path& root = run.root;
+  ASSERT_TRUE(run.ok()) << block << "\n--- output ---\n" << run.log();
   // What the walk-through promises, each from the step before it.
   for (const char* f : {"runs/specimen_small/specimen.csv", "runs/small/timeseries.csv", "runs/small/run.log",
                         "runs/small/snapshots/eps_0.0300.csv", "runs/small/hhd/eps_0.0300/nodes.csv",
                         "runs/small/vortices/eps_0.0300/extrema.csv", "runs/small/analysis/summary.json",
                         "runs/small/figures/fig2_friction_volumetric.png"})
-    EXPECT_TRUE(fs::exists(root / f)) << f << "\n" << gh::read_file(root / "walkthrough.log");
+    EXPECT_TRUE(fs::exists(root / f)) << f << "\n" << run.log();
   // The run used the specimen the first step made, not another packing.
   EXPECT_EQ(gh::read_json(root / "runs" / "small" / "summary.json")["spheres"],
             gh::read_json(root / "runs" / "specimen_small" / "specimen.json")["spheres"]);
-  fs::remove_all(root);
+}
+
+// The README's 2D block (the paper's test of a layer) the same way.
+TEST(Readme, TwoDimensionalWalkThroughRunsAsWritten) {
+  const std::string block = walkthrough_block("walkthrough-2d");
+  ASSERT_FALSE(block.empty()) << "README.md has no 2D block between the markers";
+  const Scratch run(block);
+  ASSERT_TRUE(run.ok()) << block << "\n--- output ---\n" << run.log();
+  for (const char* f : {"runs/specimen_2d/specimen.csv", "runs/plane_strain_2d/timeseries.csv",
+                        "runs/plane_strain_2d/hhd_0.05/nodes.csv", "runs/plane_strain_2d/vortices_0.05/extrema.csv"})
+    EXPECT_TRUE(fs::exists(run.root / f)) << f << "\n" << run.log();
+  EXPECT_EQ(gh::read_json(run.root / "runs" / "specimen_2d" / "specimen.json")["dimension"], 2);
 }
