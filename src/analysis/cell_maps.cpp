@@ -81,8 +81,10 @@ bool inside(const Envelope& env, double x0, double x1, double y0, double y1, dou
 CellMaps compute_cell_maps(const Snapshot& snap, const CellMapOptions& o) {
   check_options(o);
   const Box& box = snap.box;
-  const double a = o.cell_size, s = o.cell_step, t = o.slice_thickness;
-  const double zc = o.slice_centre.value_or(0.5 * (box.lo.z() + box.hi.z()));
+  // 2D: the slice is the whole layer, and a disc holds its area in a cell times the layer's thickness.
+  const bool planar = snap.dimension == 2;
+  const double a = o.cell_size, s = o.cell_step, t = planar ? box.size().z() : o.slice_thickness;
+  const double zc = planar ? 0.5 * (box.lo.z() + box.hi.z()) : o.slice_centre.value_or(0.5 * (box.lo.z() + box.hi.z()));
   CellMaps m;
   m.cell_size = a;
   m.slice_z0 = zc - 0.5 * t;
@@ -131,7 +133,8 @@ CellMaps compute_cell_maps(const Snapshot& snap, const CellMapOptions& o) {
         Box cell;
         cell.lo = Vec3(first_x + i * s, first_y + j * s, m.slice_z0);
         cell.hi = Vec3(cell.lo.x() + a, cell.lo.y() + a, m.slice_z1);
-        const double v = sphere_box_volume(c, r, cell);
+        const double v = planar ? t * disc_rectangle_area(c.x(), c.y(), r, cell.lo.x(), cell.hi.x(), cell.lo.y(), cell.hi.y())
+                                : sphere_box_volume(c, r, cell);
         solid(i, j) += v;
         rot_weighted(i, j) += v * omega;
         // Coordination is a property of the whole sphere: count it once, in the cells holding its centre.

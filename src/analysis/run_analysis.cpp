@@ -369,11 +369,9 @@ class MicromechanicsOutput {
 Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const AnalysisOptions& o) {
   const auto paths = list_snapshots(run_dir);
   std::optional<Snapshot> first = read_snapshot(paths.front());  // kept: it also gives the default d50
-  // The maps average over cubic cells of spheres' volumes: for the discs of a 2D layer they would
-  // be wrong, so a 2D run is refused until the maps have their 2D form (areas of discs in squares).
-  if (first->dimension == 2)
-    throw InputError(paths.front().string() + " is a 2D snapshot: `analyze` has no 2D maps yet (the time series, `hhd --dim 2` and "
-                     "`vortices` do work in 2D; docs/analysis.md)");
+  // 2D (a layer of discs): the cell maps and the shear zone have their 2D form (areas of discs in
+  // squares); the strain of Delaunay tetrahedra and the contacts' micromechanics are 3D only.
+  const bool planar = first->dimension == 2;
   if (o.d50 && !(*o.d50 > 0)) throw InputError("--d50 must be positive");
   const double d50 = o.d50 ? *o.d50 : mass_median_diameter(first->radius);
   const CellMapOptions cells = cell_options(o, d50);
@@ -387,8 +385,10 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
     results.push_back(analyse_snapshot(snap, run_dir, cells, o));
     SnapshotResult& r = results.back();
     write_maps(out_dir / "maps", r);
-    micro.add(run_dir, snap, r);
-    write_strain(out_dir, snap, r, o.strain_mesh);
+    if (!planar) {
+      micro.add(run_dir, snap, r);
+      write_strain(out_dir, snap, r, o.strain_mesh);
+    }
     if (o.progress) {
       char band[96] = "not found";
       if (r.rotation_zone.found)
@@ -403,12 +403,13 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   const std::size_t micro_rows = micro.finish();
 
   Json summary{{"run_dir", run_dir.string()},
+               {"dimension", planar ? 2 : 3},
                {"snapshots", results.size()},
                {"d50_m", d50},
                {"cells",
                 {{"size_m", cells.cell_size},
                  {"step_m", cells.cell_step},
-                 {"slice_thickness_m", cells.slice_thickness},
+                 {"slice_thickness_m", planar ? results.back().maps.slice_z1 - results.back().maps.slice_z0 : cells.slice_thickness},
                  {"slice_centre_m", cells.slice_centre ? Json(*cells.slice_centre) : Json("mid-depth")},
                  {"rotation_average", "volume-weighted"},
                  {"clip_to_material", cells.clip_to_material},
@@ -421,6 +422,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   summary["coordination"] = {{"first", results.front().coordination.mean},
                              {"last", results.back().coordination.mean}};
   summary["micromechanics_snapshots"] = micro_rows;  // those with a contacts file
+  if (planar) summary["not_in_2d"] = "strain maps (Delaunay tetrahedra) and micromechanics: 3D only";
   if (results.back().rotation_zone.found) {
     summary["precursor"] = precursor(out_dir / "precursor.csv", results, o);
   } else {

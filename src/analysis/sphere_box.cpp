@@ -104,4 +104,30 @@ double sphere_box_volume(const Vec3& centre, double radius, const Box& box) {
   return std::max(sum, 0.0) * r3;
 }
 
+namespace {
+// ∫_{-1}^{u} sqrt(1 − t²) dt for u in [−1, 1]: the unit disc's area left of x = u, halved.
+double half_disc_left_of(double u) { return 0.5 * (u * std::sqrt(std::max(0.0, 1.0 - u * u)) + std::asin(u)) + 0.25 * kPi; }
+}  // namespace
+
+double unit_disc_corner_region(double a, double b) {
+  if (a >= 1.0 || b >= 1.0) return 0.0;
+  a = std::max(a, -1.0), b = std::max(b, -1.0);
+  // Over x in [a, 1] the column of the disc is [−h, h], h = sqrt(1 − x²); the part above y = b is
+  // h − b long where h > |b| (|x| < c, c = sqrt(1 − b²)) and, for b < 0, the whole 2h elsewhere.
+  const double c = std::sqrt(1.0 - b * b);
+  const double lo = std::max(a, -c), hi = c;
+  const double middle = lo < hi ? half_disc_left_of(hi) - half_disc_left_of(lo) : 0.0;  // ∫ h over |x| < c
+  const double width = lo < hi ? hi - lo : 0.0;
+  if (b >= 0.0) return middle - b * width;
+  return 2.0 * (0.5 * kPi - half_disc_left_of(a)) - (middle + b * width);
+}
+
+double disc_rectangle_area(double cx, double cy, double radius, double x0, double x1, double y0, double y1) {
+  if (!(radius > 0.0) || !(x1 > x0) || !(y1 > y0)) return 0.0;
+  const double u0 = (x0 - cx) / radius, u1 = (x1 - cx) / radius, v0 = (y0 - cy) / radius, v1 = (y1 - cy) / radius;
+  const double unit = unit_disc_corner_region(u0, v0) - unit_disc_corner_region(u1, v0) - unit_disc_corner_region(u0, v1) +
+                      unit_disc_corner_region(u1, v1);
+  return std::max(0.0, unit) * radius * radius;
+}
+
 }  // namespace gh::analysis

@@ -225,3 +225,33 @@ TEST(CellMaps, RejectsImpossibleGeometry) {
   EXPECT_THROW(compute_cell_maps(s, {5e-3, 1e-3, 0.02, std::nullopt}), gh::InputError);  // slice > box
   EXPECT_THROW(compute_cell_maps(s, {5e-3, 0.0, 5e-3, std::nullopt}), gh::InputError);
 }
+
+// 2D: a square lattice of touching discs (constant a, radius a/2) in one layer of thickness t: the
+// area fraction is π/4 in any cell spanning whole periods, so e = 4/π − 1 in every cell, at any
+// offset, and the slice is the whole layer (whatever the 3D slice options say).
+TEST(CellMaps, SquareLatticeOfDiscsHasTheTwoDimensionalVoidRatioInEveryCell) {
+  const double a = d50, t = 0.7 * d50;
+  for (double offset : {0.0, 0.37 * a}) {
+    Snapshot s;
+    s.dimension = 2;
+    s.box = make_box(Vec3(offset, offset, 0), Vec3(offset + 16 * a, offset + 24 * a, t));
+    std::vector<Vec3> centres;
+    for (int i = -1; i <= 16; ++i)
+      for (int j = -1; j <= 24; ++j) centres.push_back(Vec3(offset + (i + 0.5) * a, offset + (j + 0.5) * a, 0.5 * t));
+    const auto m = static_cast<Eigen::Index>(centres.size());
+    s.id = Eigen::VectorXi::LinSpaced(m, 0, static_cast<int>(m) - 1);
+    s.centre.resize(3, m);
+    for (Eigen::Index p = 0; p < m; ++p) s.centre.col(p) = centres[static_cast<std::size_t>(p)];
+    s.radius = Eigen::VectorXd::Constant(m, 0.5 * a);
+    s.rotation = gh::Vec3Array::Zero(3, m);
+    s.rotation.row(2).setConstant(0.1);
+    s.contacts = Eigen::VectorXi::Constant(m, 4);
+    CellMapOptions o = CellMapOptions::paper(d50);
+    o.cell_step = 0.5 * a;  // cells at half-period offsets too
+    o.clip_to_material = false;
+    const CellMaps maps = compute_cell_maps(s, o);
+    EXPECT_NEAR(maps.slice_z1 - maps.slice_z0, t, 1e-15);
+    EXPECT_GT(expect_uniform(maps.void_ratio, 4.0 / kPi - 1.0, 1e-12), 100);
+    expect_uniform(maps.rotation, 0.1, 1e-12);
+  }
+}

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <functional>
 
-#include "analysis/run_analysis.hpp"
 #include "analysis/snapshot.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -84,17 +83,12 @@ TEST(SnapshotReader, MassMedianDiameter) {
   EXPECT_DOUBLE_EQ(mass_median_diameter(Eigen::VectorXd::Constant(10, 1.25e-3)), 2.5e-3);
 }
 
-// A 2D run's snapshot says so; `analyze` refuses it (its maps are of spheres in cubic cells)
-// before writing anything, naming what does work in 2D.
-TEST(SnapshotReader, TwoDimensionalSnapshotIsReadAndItsAnalysisRefused) {
+// A 2D run's snapshot says so (`# dimension 2`); one without the line is 3D.
+TEST(SnapshotReader, TwoDimensionalSnapshotIsMarked) {
   const std::string text = snapshot("# box 0 0 0 0.04 0.14 0.0025\n# dimension 2\n# eps1 0.015 step 1200 time 0.36\n",
                                     "7,0.01,0.02,0.00125,0.00125,0,0,0,0,0,0,0,0,-0.2,0,0,0,0,0,0,4\n");
   EXPECT_EQ(parse_snapshot(text, "2d.csv").dimension, 2);
   EXPECT_EQ(parse_snapshot(snapshot(kComments, kRow), "3d.csv").dimension, 3);
-  const std::filesystem::path run = std::filesystem::temp_directory_path() / ("gh_2d_run_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(run / "snapshots");
-  gh::write_file_atomic(run / "snapshots" / "eps_0.0150.csv", text);
-  expect_input_error([&] { analyze_run(run, run / "analysis", AnalysisOptions{}); }, "2D snapshot");
-  EXPECT_FALSE(std::filesystem::exists(run / "analysis"));
-  std::filesystem::remove_all(run);
+  expect_input_error([&] { parse_snapshot(snapshot("# box 0 0 0 1 1 1\n# dimension 5\n# eps1 0 step 1 time 0\n", kRow), "x.csv"); },
+                     "dimension");
 }

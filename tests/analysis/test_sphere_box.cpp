@@ -11,6 +11,7 @@
 using gh::Box;
 using gh::Vec3;
 using gh::analysis::sphere_box_volume;
+using gh::analysis::disc_rectangle_area;
 
 namespace {
 
@@ -162,4 +163,40 @@ TEST(SphereBox, ScalesAsRadiusCubedAndIsTranslationInvariant) {
   const Box scaled = make_box(unit.lo * s + shift, unit.hi * s + shift);
   EXPECT_NEAR(sphere_box_volume(shift, s, scaled), v1 * s * s * s, 1e-12 * s * s * s);
   EXPECT_GT(v1, 0.0);
+}
+
+// 2D: the disc's area cut by rectangles, against the disc's own geometry (whole, half, quarter,
+// a circular segment) and a quadrature of the exact chord length on random rectangles.
+TEST(DiscRectangle, WholeHalfQuarterSegmentAndQuadrature) {
+  const double r = 1.25e-3, pi = std::numbers::pi;
+  EXPECT_NEAR(disc_rectangle_area(0.3, -0.2, r, -1, 1, -1, 1), pi * r * r, 1e-15);
+  EXPECT_NEAR(disc_rectangle_area(0.3, -0.2, r, 0.3, 1, -1, 1), 0.5 * pi * r * r, 1e-15);
+  EXPECT_NEAR(disc_rectangle_area(0.3, -0.2, r, -1, 0.3, -0.2, 1), 0.25 * pi * r * r, 1e-15);
+  EXPECT_EQ(disc_rectangle_area(0.3, -0.2, r, 0.3 + r, 1, -1, 1), 0.0);
+  EXPECT_EQ(disc_rectangle_area(0.3, -0.2, 0.0, -1, 1, -1, 1), 0.0);
+  // The segment beyond x = h·r: r²·(acos(h) − h·sqrt(1 − h²)).
+  for (double h : {-0.7, -0.1, 0.0, 0.35, 0.9}) {
+    EXPECT_NEAR(disc_rectangle_area(0, 0, 1, h, 5, -5, 5), std::acos(h) - h * std::sqrt(1 - h * h), 1e-14) << h;
+    EXPECT_NEAR(disc_rectangle_area(0, 0, 1, -5, 5, h, 5), std::acos(h) - h * std::sqrt(1 - h * h), 1e-14) << h;
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> corner(-1.3, 0.9), size(0.05, 1.6);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double x0 = corner(rng), y0 = corner(rng), x1 = x0 + size(rng), y1 = y0 + size(rng);
+    // Midpoint rule over x of the exact chord length inside [y0, y1].
+    const int n = 200000;
+    double q = 0;
+    for (int k = 0; k < n; ++k) {
+      const double x = std::max(x0, -1.0) + (std::min(x1, 1.0) - std::max(x0, -1.0)) * (k + 0.5) / n;
+      const double h = std::sqrt(std::max(0.0, 1 - x * x));
+      q += std::max(0.0, std::min(h, y1) - std::max(-h, y0));
+    }
+    q *= std::max(0.0, std::min(x1, 1.0) - std::max(x0, -1.0)) / n;
+    EXPECT_NEAR(disc_rectangle_area(0, 0, 1, x0, x1, y0, y1), q, 1e-8) << x0 << " " << x1 << " " << y0 << " " << y1;
+    // Four rectangles around an inner point tile the disc.
+    const double px = 0.5 * (x0 + x1) * 0.5, py = 0.5 * (y0 + y1) * 0.5;
+    const double sum = disc_rectangle_area(0, 0, 1, -2, px, -2, py) + disc_rectangle_area(0, 0, 1, px, 2, -2, py) +
+                       disc_rectangle_area(0, 0, 1, -2, px, py, 2) + disc_rectangle_area(0, 0, 1, px, 2, py, 2);
+    EXPECT_NEAR(sum, pi, 1e-13);
+  }
 }

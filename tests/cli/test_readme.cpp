@@ -76,7 +76,9 @@ TEST(Readme, TwoDimensionalWalkThroughRunsAsWritten) {
   const Scratch run(block);
   ASSERT_TRUE(run.ok()) << block << "\n--- output ---\n" << run.log();
   for (const char* f : {"runs/specimen_2d/specimen.csv", "runs/plane_strain_2d/timeseries.csv",
-                        "runs/plane_strain_2d/hhd_0.05/nodes.csv", "runs/plane_strain_2d/vortices_0.05/extrema.csv"})
+                        "runs/plane_strain_2d/hhd_0.05/nodes.csv", "runs/plane_strain_2d/vortices_0.05/extrema.csv",
+                        "runs/plane_strain_2d/analysis/shear_zone.csv", "runs/plane_strain_2d/analysis/maps/eps_0.2000_void_ratio.csv"})
     EXPECT_TRUE(fs::exists(run.root / f)) << f << "\n" << run.log();
   EXPECT_EQ(gh::read_json(run.root / "runs" / "specimen_2d" / "specimen.json")["dimension"], 2);
+  EXPECT_EQ(gh::read_json(run.root / "runs" / "plane_strain_2d" / "analysis" / "summary.json")["dimension"], 2);
 }
