@@ -9,7 +9,10 @@
 # redone. Then scripts/ensemble_table.py writes OUT/ensemble.md (the table) and
 # OUT/ensemble.png (every curve).
 # Environment: GH (the program, default build/apps/grainhodge/grainhodge), SEEDS, JOBS (seeds
-# run at the same time, one thread each; default 2), PYTHON (default /usr/bin/python3).
+# run at the same time, one thread each; default 2), PYTHON (default /usr/bin/python3), SPECIMEN
+# and TEST (the specimen and scenario files, default examples/specimen_paper.toml and
+# examples/plane_strain_paper.toml; the 2D ensemble: examples/specimen_2d.toml and
+# examples/plane_strain_2d.toml, about 30 s per seed).
 # Time: about 45 min per seed with one thread on an idle core (specimen 12 min, test 32 min).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,6 +20,7 @@ export GH=${GH:-build/apps/grainhodge/grainhodge}
 SEEDS=${SEEDS:-1 2 3 4}
 JOBS=${JOBS:-2}
 PYTHON=${PYTHON:-/usr/bin/python3}
+export SPECIMEN=${SPECIMEN:-examples/specimen_paper.toml} TEST=${TEST:-examples/plane_strain_paper.toml}
 export OUT=${1:-runs/ensemble}
 mkdir -p "$OUT"
 
@@ -24,10 +28,10 @@ one_seed() {
   local seed=$1 dir="$OUT/seed_$1"
   mkdir -p "$dir"
   if [ ! -f "$dir/specimen/specimen.csv" ]; then
-    if [ "$seed" = 1 ] && [ -f runs/specimen_paper/specimen.csv ]; then
+    if [ "$seed" = 1 ] && [ "$SPECIMEN" = examples/specimen_paper.toml ] && [ -f runs/specimen_paper/specimen.csv ]; then
       mkdir -p "$dir/specimen" && cp runs/specimen_paper/specimen.* "$dir/specimen/"
     else
-      sed "s/^seed = .*/seed = $seed/" examples/specimen_paper.toml > "$dir/specimen.toml"
+      sed "s/^seed = .*/seed = $seed/" "$SPECIMEN" > "$dir/specimen.toml"
       "$GH" --threads 1 --quiet specimen "$dir/specimen.toml" --out "$dir/specimen" --force
     fi
   fi
@@ -36,7 +40,7 @@ one_seed() {
       "$GH" --threads 1 --quiet run --resume "$dir/run"
     else
       # The example's packing path, relative to the example, replaced by this seed's.
-      sed "s|^packing = .*|packing = \"specimen/specimen.csv\"|" examples/plane_strain_paper.toml > "$dir/test.toml"
+      sed "s|^packing = .*|packing = \"specimen/specimen.csv\"|" "$TEST" > "$dir/test.toml"
       "$GH" --threads 1 --quiet run "$dir/test.toml" --out "$dir/run" --force
     fi
   fi

@@ -12,6 +12,7 @@
 #   WINDOWS  increments: step counts of output.increment_steps, or 0 for the strain window (default "1")
 #   FIELDS   raw, affine, local (default "local")
 #   NULL_N   surrogates (default 20); GH, THREADS (default 2), HHD_PADDING (default the paper's)
+#   DIM      3 (default), or 2 for the run of a 2D layer (`hhd --dim 2`; one section)
 #   COHERENCE  1 (default): for a window of k steps, also the k steps before it (`--increment 2k:k`,
 #            which needs 2k in output.increment_steps) and the share of vortices found again there
 #            against a position-shuffled null (`vortices --compare`); 0: not
@@ -26,6 +27,7 @@ WINDOWS=${WINDOWS:-1}
 FIELDS=${FIELDS:-local}
 NULL_N=${NULL_N:-20}
 COHERENCE=${COHERENCE:-1}
+DIM=${DIM:-3}
 read -r -a PADDING <<< "${HHD_PADDING:---virtual-distance 0.05 --virtual-spacing 0.001 --virtual-radius 0.08}"
 gh() { "$GH" --threads "$THREADS" "$@"; }
 for field in $FIELDS; do
@@ -40,13 +42,13 @@ for field in $FIELDS; do
       if [ "$COHERENCE" = 1 ] && [ "$w" != 0 ]; then
         prev="$dir/before/$label"
         gh --quiet hhd --input "$RUN/snapshots/$label.csv" --out "$prev/hhd" --increment "$((2 * w)):$w" --field "$field" \
-          --null "$NULL_N" --cells specimen --no-paraview "${PADDING[@]}"
+          --null "$NULL_N" --cells specimen --no-paraview --dim "$DIM" "${PADDING[@]}"
         gh --quiet vortices --hhd "$prev/hhd" --out "$prev/vortices"
         rm -f "$prev/hhd/cells.csv" "$prev/hhd/nodes.csv" "$prev/hhd/null.csv"
         compare=(--compare "$prev/vortices")
       fi
       gh --quiet hhd --input "$RUN/snapshots/$label.csv" --out "$dir/hhd/$label" "${inc[@]}" --field "$field" \
-        --null "$NULL_N" --cells specimen --no-paraview "${PADDING[@]}"
+        --null "$NULL_N" --cells specimen --no-paraview --dim "$DIM" "${PADDING[@]}"
       gh --quiet vortices --hhd "$dir/hhd/$label" --out "$dir/vortices/$label" "${compare[@]}"
       rm -f "$dir/hhd/$label/cells.csv" "$dir/hhd/$label/nodes.csv" "$dir/hhd/$label/null.csv"  # GBs at the paper's padding
     done
