@@ -5,7 +5,8 @@
 #
 #   scripts/run_examples.sh [--quick] [--threads N] [--force]
 #     --quick    leave out the paper's specimen and test (63 628 spheres: about 7 + 19 minutes with
-#                two threads on an idle 2-core machine; 32 minutes for the test on one thread)
+#                two threads on an idle 2-core machine; 32 minutes for the test on one thread) and
+#                the large 2D specimen (44 091 spheres, about 25 minutes on one thread)
 #     --threads  passed to every command (default: the program's default, all cores)
 #     --force    overwrite earlier runs/<name> folders (default: a folder that is not empty is refused)
 # Environment: G (the grainhodge binary, default build/apps/grainhodge/grainhodge).
@@ -67,5 +68,6 @@ run_one run plane_strain_2d.toml plane_strain_2d
 if [ "$quick" = 0 ]; then
   run_one specimen specimen_paper.toml specimen_paper
   run_one run plane_strain_paper.toml plane_strain_paper
+  run_one specimen specimen_2d_large.toml specimen_2d_large
 fi
 exit "$failed"
