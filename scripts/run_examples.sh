@@ -18,7 +18,7 @@ while [ $# -gt 0 ]; do
     --quick) quick=1 ;;
     --force) force=(--force) ;;
     --threads) threads=(--threads "$2"); shift ;;
-    *) sed -n '2,11p' "$0"; exit 2 ;;
+    *) sed -n '2,12p' "$0"; exit 2 ;;
   esac
   shift
 done
