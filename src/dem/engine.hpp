@@ -33,7 +33,9 @@ struct EngineParams {
   bool track_energy = true;  // accumulate the energy balance every step (costs a few % of speed)
   // 2D (plane motion): every centre keeps its z (v_z = 0) and spheres turn about z only (ω_x =
   // ω_y = 0); the forces' z parts and the moments' x, y parts are the plane's reactions and do not
-  // act. Spheres keep their 3D mass and inertia. The contact law is unchanged: with the centres in
+  // act. Spheres keep their 3D mass and inertia. The engine removes out-of-plane velocities it is
+  // built with; a caller that writes velocities between steps must keep them in the plane (zeroing
+  // them in the step instead was measured at +0.5 % instructions of every step). The contact law is unchanged: with the centres in
   // one plane its normals lie in the plane and its moments along z (no twisting arises).
   bool planar = false;
   int threads = 0;           // 0: omp_get_max_threads()

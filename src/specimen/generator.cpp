@@ -16,6 +16,11 @@
 
 namespace gh::specimen {
 
+namespace {
+// The space the specimen fills: the target box's volume, or in 2D its area in the plane.
+double target_space(const SpecimenParams& p) { return p.dimension == 2 ? p.box_size[0] * p.box_size[1] : p.box_size.prod(); }
+}  // namespace
+
 double lowest_reachable_e0(const GradingCurve& g, int dimension) {
   const double ratio = g.d_max() / g.d_min();
   const double bound = dimension == 2 ? 0.18 : 0.50, widest = dimension == 2 ? 0.05 : 0.10;
@@ -75,8 +80,7 @@ SpecimenEstimate preflight(const SpecimenParams& p, const GuardLimits& limits) {
   g.confining_stress("confining_stress", p.confining_stress);
   SpecimenEstimate e;
   const double volume = p.box_size.prod();
-  e.spheres = p.dimension == 2 ? p.box_size[0] * p.box_size[1] / (1.0 + p.e0) / p.grading.mean_grain_area()
-                               : volume / (1.0 + p.e0) / p.grading.mean_grain_volume();
+  e.spheres = target_space(p) / (1.0 + p.e0) / (p.dimension == 2 ? p.grading.mean_grain_area() : p.grading.mean_grain_volume());
   // Bytes per sphere of a generation: the engine's state, contacts and neighbour lists (as a
   // run's, scenario/preflight.cpp), the placement grid and the growth stages' copies; the paper's
   // 64k specimen peaked below this per sphere.
@@ -375,22 +379,19 @@ SpecimenResult generate(const SpecimenParams& p) {
   // Grain sizes: the solid volume the target box holds at e0 (2D: the discs' area in the plane).
   const bool planar = p.dimension == 2;
   const double thickness = p.box_size[2];
-  const double target_solid = (planar ? p.box_size[0] * p.box_size[1] : p.box_size.prod()) / (1.0 + p.e0);
+  const double space = target_space(p);
+  const double target_solid = space / (1.0 + p.e0);
   const GradingSample sample = draw_grading(p.grading, target_solid, p.seed, p.dimension);
   const Eigen::VectorXd radii = sample.diameters / 2.0;
 
   // Loose cloud in the box enlarged about the target's centre so its solid fraction is the loose
   // one (2D: enlarged in x and y only, the layer keeps its thickness).
+  const double grow = sample.solid / c.loose_solid_fraction / space;
+  const double scale = planar ? std::sqrt(grow) : std::cbrt(grow);
   Box loose;
-  if (planar) {
-    const double scale = std::sqrt(sample.solid / c.loose_solid_fraction / (p.box_size[0] * p.box_size[1]));
-    loose.lo = Vec3(0.5 * p.box_size[0] * (1.0 - scale), 0.5 * p.box_size[1] * (1.0 - scale), 0.0);
-    loose.hi = Vec3(0.5 * p.box_size[0] * (1.0 + scale), 0.5 * p.box_size[1] * (1.0 + scale), thickness);
-  } else {
-    const double scale = std::cbrt(sample.solid / c.loose_solid_fraction / p.box_size.prod());
-    loose.lo = 0.5 * p.box_size * (1.0 - scale);
-    loose.hi = 0.5 * p.box_size * (1.0 + scale);
-  }
+  loose.lo = 0.5 * p.box_size * (1.0 - scale);
+  loose.hi = 0.5 * p.box_size * (1.0 + scale);
+  if (planar) loose.lo[2] = 0.0, loose.hi[2] = thickness;
   // A separate stream for placement, so that changing the placement does not change the grading.
   const Vec3Array centres = place_randomly(radii, loose, p.seed ^ 0x9E3779B97F4A7C15ull, planar);
 
