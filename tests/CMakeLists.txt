@@ -11,7 +11,8 @@ set(gh_slow_tests
     "cli_test_readme=*"
     "reliability_test_reader_robustness=ReaderRobustness.RandomCorruptionsOfValidFiles"
     "analysis_test_report_cli=ReportCli.DrawsEveryFigureOfASyntheticRun"
-    "cli_test_paraview=*")
+    "cli_test_paraview=*"
+    "scenario_test_passive_wall=PassiveWall.FrictionlessWallGivesRankinesPassiveCoefficient")
 
 set(gh_test_properties "")
 # Timeouts scale for slower builds (sanitizers: scripts/sanitize.sh sets 20).

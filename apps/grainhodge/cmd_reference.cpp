@@ -7,6 +7,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "scenario/passive_wall.hpp"
 #include "scenario/scenario.hpp"
 #include "specimen/config.hpp"
 
@@ -47,6 +48,8 @@ void print_reference(const CLI::App& app) {
     out.append("\n### ").append(name).append("\n\n```\n").append(help_page(*sub, name)).append("```\n");
   }
   out.append("\n## Scenario files (`grainhodge run SCENARIO.toml`)\n\n").append(key_table(gh::scenario::scenario_keys()));
+  out.append("\n## Passive wall files (`grainhodge run SCENARIO.toml` with `[test] type = \"passive_wall\"`)\n\n")
+      .append(key_table(gh::scenario::passive_wall_keys()));
   out.append("\n## Specimen files (`grainhodge specimen CONFIG.toml`)\n\n").append(key_table(gh::specimen::specimen_keys()));
   std::fputs(out.c_str(), stdout);
 }

@@ -12,6 +12,7 @@
 #include "core/json.hpp"
 #include "core/output_dir.hpp"
 #include "scenario/compression_test.hpp"
+#include "scenario/passive_wall.hpp"
 #include "scenario/preflight.hpp"
 
 namespace {
@@ -40,6 +41,20 @@ void list_outputs(const std::filesystem::path& out) {
   std::printf("  checkpoint.bin     state for --resume\n");
   std::printf("  snapshots/         %zu CSV snapshots (eps_<strain>.csv)%s%s\n", snapshots, series.empty() ? "" : "; ParaView: ",
               series.c_str());
+}
+
+// The passive wall test (scenario/passive_wall.hpp): the scenario read and checked before the
+// folder is claimed; the packing is read before anything is written into it.
+void run_passive(const std::string& scenario, const std::filesystem::path& out, const RunCliOptions& o, const gh::scenario::RunOptions& ro) {
+  const gh::scenario::PassiveWallScenario sc = gh::scenario::load_passive_wall(scenario);
+  gh::OutputDir dir = gh::scenario::claim_run_folder(out, ro.resume, o.force, scenario, o.resume.empty() ? "--out" : "--resume",
+                                                      "use --force to write into it anyway, --resume to continue it");
+  dir.keep();
+  const auto s = gh::scenario::run_passive_wall(sc, out, ro);
+  std::printf("%s: passive wall, %zu spheres, H = %.4g m, K0 = %.3f, peak K = %.3f at u/H = %.4f (Rankine's phi %.1f deg), "
+              "u/H = %.4f after %lld steps (+%lld preparation), I = %.3g, %.1f s\n",
+              out.c_str(), s.spheres, s.height, s.k0, s.kp, s.kp_displacement, s.phi_rankine_deg, s.final_displacement,
+              static_cast<long long>(s.push_steps), static_cast<long long>(s.preparation_steps), s.inertial_number, s.wall_seconds);
 }
 
 void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
@@ -74,6 +89,10 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
     gh::cli::run_builtin_example(o.out, o.force, global);
     return;
   }
+  if (gh::scenario::is_passive_wall_file(scenario)) {
+    run_passive(scenario, out, o, ro);
+    return;
+  }
   // Every check that needs no output folder first: a refused input leaves nothing behind.
   const gh::scenario::Scenario sc = gh::scenario::load_scenario(scenario);
   gh::scenario::preflight(sc, ro.limits);
@@ -92,7 +111,7 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
 void add_run(CLI::App& app, gh::cli::Global& global) {
   auto opts = std::make_shared<RunCliOptions>();
   auto* cmd = app.add_subcommand("run",
-                                 "run a compression test (plane strain or triaxial) from a scenario TOML file; without one, "
+                                 "run a compression test (plane strain or triaxial) or a 2D passive wall test from a scenario TOML file; without one, "
                                  "the built-in small example end to end (specimen, test, HHD, vortices, analysis, figures)");
   cmd->add_option("scenario", opts->scenario, "scenario file (TOML, docs/scenario.md); omit for the built-in example");
   cmd->add_option("--out", opts->out, "run folder: timeseries.csv, summary.json, run.log, snapshots/, checkpoint.bin (required unless --resume)");

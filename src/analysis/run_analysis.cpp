@@ -99,7 +99,11 @@ void write_strain(const fs::path& out_dir, const Snapshot& snap, const SnapshotR
     shear(t) = in_plane_shear_strain(e);
   }
   make_folder(out_dir / "strain");
-  xdmf::Grid g = xdmf::Grid::cells(xdmf::CellType::tetrahedron, f.mesh.points, f.mesh.cells);
+  const bool planar = f.mesh.points.rows() == 2;
+  Eigen::MatrixXd points = Eigen::MatrixXd::Zero(3, f.mesh.points.cols());  // ParaView's points are 3D: a 2D mesh at z = 0
+  points.topRows(f.mesh.points.rows()) = f.mesh.points;
+  if (planar) points.row(2).setConstant(0.5 * (snap.box.lo.z() + snap.box.hi.z()));
+  xdmf::Grid g = xdmf::Grid::cells(planar ? xdmf::CellType::triangle : xdmf::CellType::tetrahedron, points, f.mesh.cells);
   g.cell_field("strain", f.strain).cell_field("volumetric_strain", volumetric).cell_field("shear_strain", shear);
   g.point_field("displacement", snap.displacement);
   xdmf::write(out_dir / "strain" / (r.label + ".xdmf"), g, "strain");
@@ -370,7 +374,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   const auto paths = list_snapshots(run_dir);
   std::optional<Snapshot> first = read_snapshot(paths.front());  // kept: it also gives the default d50
   // 2D (a layer of discs): the cell maps and the shear zone have their 2D form (areas of discs in
-  // squares); the strain of Delaunay tetrahedra and the contacts' micromechanics are 3D only.
+  // squares), the strain of the Delaunay triangles; the contacts' micromechanics is 3D only.
   const bool planar = first->dimension == 2;
   if (o.d50 && !(*o.d50 > 0)) throw InputError("--d50 must be positive");
   const double d50 = o.d50 ? *o.d50 : mass_median_diameter(first->radius);
@@ -385,10 +389,8 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
     results.push_back(analyse_snapshot(snap, run_dir, cells, o));
     SnapshotResult& r = results.back();
     write_maps(out_dir / "maps", r);
-    if (!planar) {
-      micro.add(run_dir, snap, r);
-      write_strain(out_dir, snap, r, o.strain_mesh);
-    }
+    if (!planar) micro.add(run_dir, snap, r);
+    write_strain(out_dir, snap, r, o.strain_mesh);
     if (o.progress) {
       char band[96] = "not found";
       if (r.rotation_zone.found)
@@ -422,7 +424,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   summary["coordination"] = {{"first", results.front().coordination.mean},
                              {"last", results.back().coordination.mean}};
   summary["micromechanics_snapshots"] = micro_rows;  // those with a contacts file
-  if (planar) summary["not_in_2d"] = "strain maps (Delaunay tetrahedra) and micromechanics: 3D only";
+  if (planar) summary["not_in_2d"] = "micromechanics (contact fabric and force chains): 3D only";
   if (results.back().rotation_zone.found) {
     summary["precursor"] = precursor(out_dir / "precursor.csv", results, o);
   } else {

@@ -14,23 +14,30 @@ StrainField delaunay_strain(const Snapshot& snap) {
   if (snap.displacement.cols() != snap.size())
     throw InputError(snap.source + ": no displacement columns ux,uy,uz for the strain field");
   StrainField f;
-  f.mesh = mesh::triangulate(snap.centre, snap.radius, {}, mesh::TriangulateOptions{});
+  // 2D: the triangles of the centres in the layer's plane; ε has its in-plane block only (the
+  // layer cannot strain out of its plane) and a triangle's "volume" is its area × the thickness.
+  const bool planar = snap.dimension == 2;
+  const int d = planar ? 2 : 3;
+  const Eigen::MatrixXd points = snap.centre.topRows(d);
+  f.mesh = mesh::triangulate(points, snap.radius, {}, mesh::TriangulateOptions{});
+  const double thickness = planar ? snap.box.size().z() : 1.0;
   const Eigen::Index cells = f.mesh.cell_count();
   f.strain.resize(9, cells);
   f.volume.resize(cells);
   for (Eigen::Index t = 0; t < cells; ++t) {
-    Eigen::Matrix3d dx, du;  // edges from node 0, as columns
+    Eigen::MatrixXd dx(d, d), du(d, d);  // edges from node 0, as columns
     const int n0 = f.mesh.cells(0, t);
-    for (int k = 1; k <= 3; ++k) {
+    for (int k = 1; k <= d; ++k) {
       const int nk = f.mesh.cells(k, t);
-      dx.col(k - 1) = snap.centre.col(nk) - snap.centre.col(n0);
-      du.col(k - 1) = snap.displacement.col(nk) - snap.displacement.col(n0);
+      dx.col(k - 1) = (snap.centre.col(nk) - snap.centre.col(n0)).head(d);
+      du.col(k - 1) = (snap.displacement.col(nk) - snap.displacement.col(n0)).head(d);
     }
-    // u(x) linear: du = G·dx for the three edges, so G = du·dx⁻¹.
-    const Eigen::Matrix3d g = du * dx.inverse();
+    // u(x) linear: du = G·dx for the edges, so G = du·dx⁻¹.
+    Eigen::Matrix3d g = Eigen::Matrix3d::Zero();
+    g.topLeftCorner(d, d) = du * dx.inverse();
     const Eigen::Matrix3d e = 0.5 * (g + g.transpose());
     f.strain.col(t) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Eigen::Matrix3d(e.transpose()).data());
-    f.volume(t) = std::abs(dx.determinant()) / 6.0;
+    f.volume(t) = planar ? std::abs(dx.determinant()) / 2.0 * thickness : std::abs(dx.determinant()) / 6.0;
   }
   return f;
 }
@@ -43,10 +50,11 @@ StrainMaps strain_maps(const StrainField& f, const CellMaps& maps) {
   std::vector<Eigen::Matrix3d> sum(n, Eigen::Matrix3d::Zero());
   std::vector<double> weight(n, 0.0);
   for (Eigen::Index t = 0; t < f.mesh.cell_count(); ++t) {
+    const int corners = static_cast<int>(f.mesh.cells.rows());  // 3 in 2D, 4 in 3D
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 4; ++k) c += f.mesh.points.col(f.mesh.cells(k, t));
-    c /= 4.0;
-    if (!(c.z() >= maps.slice_z0 && c.z() < maps.slice_z1)) continue;
+    for (int k = 0; k < corners; ++k) c.head(f.mesh.points.rows()) += f.mesh.points.col(f.mesh.cells(k, t));
+    c /= corners;
+    if (f.mesh.points.rows() == 3 && !(c.z() >= maps.slice_z0 && c.z() < maps.slice_z1)) continue;  // 2D: every cell is in the layer
     const Eigen::Matrix3d e = Eigen::Map<const Eigen::Matrix3d>(f.strain.col(t).data()).transpose();
     for_each_cell_containing(g, maps.cell_size, c.x(), c.y(), [&](int i, int j) {
       const auto k = static_cast<std::size_t>(i + g.nx * j);

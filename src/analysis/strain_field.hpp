@@ -3,7 +3,9 @@
 // centres (docs/analysis.md, "Strain of the Delaunay cells"): in each tetrahedron the displacement
 // u = x − x_ref of its four centres is interpolated linearly, so its gradient G = ∂u/∂x is constant
 // there, and ε = ½(G + Gᵀ) (small strain, extension positive). The hull's flat slivers are peeled
-// as for the HHD (mesh/triangulate.hpp), so they do not carry enormous gradients.
+// as for the HHD (mesh/triangulate.hpp), so they do not carry enormous gradients. A 2D snapshot
+// (a layer in plane motion) is triangulated in its plane: ε has its in-plane block only, and a
+// triangle's volume is its area × the layer's thickness.
 #include <Eigen/Core>
 
 #include "analysis/cell_maps.hpp"

@@ -1,7 +1,6 @@
 #include "scenario/compression_test.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <csignal>
 #include <chrono>
 #include <cmath>
@@ -23,6 +22,7 @@
 #include "scenario/preflight.hpp"
 #include "scenario/run_checkpoint.hpp"
 #include "scenario/snapshot_schedule.hpp"
+#include "scenario/stop_signal.hpp"
 #include "scenario/timeseries.hpp"
 #include "scenario/watchdog.hpp"
 #include "specimen/packing.hpp"
@@ -51,35 +51,6 @@ double loading_strain_rate(const LoadingSpec& l, double d50, double density) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// SIGINT / SIGTERM only raise a flag (all a signal handler may safely do); the shearing loop
-// looks at it after every step, writes a checkpoint and stops. SA_RESETHAND: a second signal
-// takes the default action, so a second Ctrl-C still kills a run that does not react.
-std::atomic<int> g_stop_signal{0};
-extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig, std::memory_order_relaxed); }
-int pending_stop_signal() { return g_stop_signal.load(std::memory_order_relaxed); }
-
-class StopSignalHandlers {
- public:
-  StopSignalHandlers() {
-    g_stop_signal.store(0);
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopSignalHandlers() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopSignalHandlers(const StopSignalHandlers&) = delete;
-  StopSignalHandlers& operator=(const StopSignalHandlers&) = delete;
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
 
 dem::Wall plate(int axis, bool high, const Box& box, const dem::WallMaterial& material) {
   dem::Wall w;

@@ -11,6 +11,7 @@
 #include "core/units.hpp"
 #include "core/schema.hpp"
 #include "dem/material_config.hpp"
+#include "scenario/schema_sections.hpp"
 
 namespace gh::scenario {
 
@@ -152,10 +153,7 @@ void scenario_fields(V& v, S& s) {
     v.number(Key{"loose_grain_speed", "m/s", "inward speed a guided loose grain is brought to; 0: the plate speed", Range::non_negative()},
              s.membrane.loose_grain_speed);
   });
-  v.section("engine", [&] {
-    v.number(Key{"time_step_factor", "-", "dt = factor·R_min·sqrt(ρ/E_c)", Range::open_closed(0.0, 1.0)}, s.engine.time_step_factor);
-    v.number(Key{"damping", "-", "α, Cundall's local damping (eq. 8)", Range::half_open(0.0, 1.0)}, s.engine.damping);
-  });
+  v.section("engine", [&] { engine_fields(v, s.engine); });
   v.section("output", [&] {
     auto& o = s.output;
     v.number(Key{"interval_strain", "-", "a timeseries.csv row every Δε1", Range::positive()}, o.interval_strain);
@@ -172,19 +170,9 @@ void scenario_fields(V& v, S& s) {
     v.flag(Key{"contacts", "-", "the contact list of every snapshot (snapshots/contacts_eps_<ε1>.csv) for the micromechanics of analyze"},
            o.contacts);
     v.flag(Key{"energy_balance", "-", "the work and dissipation columns of timeseries.csv (about 12 % of a run's time)"}, o.energy_balance);
-    v.number(Key{"progress_seconds", "s", "a progress line every this many seconds", Range::positive(), OnResume::free}, o.progress_seconds);
-    v.number(Key{"checkpoint_seconds", "s", "a checkpoint every this many seconds of wall time (0: not by time)", Range::non_negative(), OnResume::free},
-             o.checkpoint_seconds);
-    v.integer(Key{"checkpoint_steps", "steps", "a checkpoint every this many steps (0: not by steps)", Range::closed(0, std::numeric_limits<double>::infinity()),
-                  OnResume::free},
-              o.checkpoint_steps);
+    run_control_fields(v, o);
   });
-  v.section("watchdog", [&] {
-    v.number(Key{"max_overlap", "-", "an overlap beyond this fraction of the smaller radius stops the run", Range::open(0.0, 1.0), OnResume::free},
-             s.watchdog.max_overlap);
-    v.number(Key{"max_kinetic_ratio", "-", "kinetic energy above this multiple of the elastic energy stops the run", Range::positive(), OnResume::free},
-             s.watchdog.max_kinetic_ratio);
-  });
+  v.section("watchdog", [&] { watchdog_fields(v, s.watchdog); });
 }
 
 // Reads every key (recording problems in cfg, not yet checked as a whole nor finished).

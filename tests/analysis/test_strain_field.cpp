@@ -102,6 +102,67 @@ TEST(StrainField, PlantedShearBandShowsItsShearInsideAndNoneOutside) {
   EXPECT_GT(outside, 0);
 }
 
+// 2D: a jittered square layer of discs (one layer of thickness t, '# dimension 2') displaced by an
+// in-plane linear field: every Delaunay triangle carries exactly its ε (the in-plane block; nothing
+// out of the plane), its volume is area × t, and the maps show the field's εv and γ everywhere;
+// a rigid rotation about z has no strain.
+gh::analysis::Snapshot displaced_layer(const Eigen::Matrix2d& g, double omega) {
+  const double t = 0.8 * kA;
+  gh::analysis::Snapshot s;
+  s.dimension = 2;
+  s.source = "synthetic layer";
+  s.box = gh::analysis::testing::make_box(Vec3::Zero(), Vec3(0.03, 0.07, t));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.1 * kA, 0.1 * kA);
+  std::vector<Vec3> centres;
+  for (int i = 0; i < 15; ++i)
+    for (int j = 0; j < 35; ++j) centres.push_back(Vec3((i + 0.5) * kA + jitter(rng), (j + 0.5) * kA + jitter(rng), 0.5 * t));
+  const auto m = static_cast<Eigen::Index>(centres.size());
+  s.id = Eigen::VectorXi::LinSpaced(m, 0, static_cast<int>(m) - 1);
+  s.centre.resize(3, m);
+  s.displacement.resize(3, m);
+  for (Eigen::Index p = 0; p < m; ++p) {
+    const Vec3 x = centres[static_cast<std::size_t>(p)];
+    s.centre.col(p) = x;
+    const Eigen::Vector2d u = g * x.head<2>() + omega * Eigen::Vector2d(-x.y(), x.x()) + Eigen::Vector2d(2e-5, -1e-5);
+    s.displacement.col(p) = Vec3(u.x(), u.y(), 0.0);
+  }
+  s.radius = Eigen::VectorXd::Constant(m, 0.4 * kA);
+  s.rotation = gh::Vec3Array::Zero(3, m);
+  s.contacts = Eigen::VectorXi::Constant(m, 4);
+  return s;
+}
+
+TEST(StrainField, TwoDimensionalLayerReproducesALinearFieldOnItsTriangles) {
+  Eigen::Matrix2d g;
+  g << -0.02, 0.013,  //
+      -0.004, 0.015;
+  const gh::analysis::Snapshot s = displaced_layer(g, 0.0);
+  const auto f = gh::analysis::delaunay_strain(s);
+  ASSERT_EQ(f.mesh.cells.rows(), 3);  // triangles
+  ASSERT_GT(f.mesh.cell_count(), s.size());
+  Eigen::Matrix3d expected = Eigen::Matrix3d::Zero();
+  expected.topLeftCorner<2, 2>() = 0.5 * (g + g.transpose());
+  double worst = 0, area = 0;
+  for (Eigen::Index t = 0; t < f.mesh.cell_count(); ++t) worst = std::max(worst, (cell_strain(f, t) - expected).norm()), area += f.volume(t);
+  EXPECT_LT(worst, 1e-9);
+  // The triangles tile the centres' convex hull (up to the peeled slivers): area × t.
+  EXPECT_NEAR(area / s.box.size().z(), 14 * kA * 34 * kA, 0.03 * 14 * kA * 34 * kA);
+  const auto cells = gh::analysis::compute_cell_maps(s, gh::analysis::CellMapOptions::paper(kA));
+  const auto m = gh::analysis::strain_maps(f, cells);
+  int defined = 0;
+  for (int i = 0; i < cells.grid.nx; ++i)
+    for (int j = 0; j < cells.grid.ny; ++j) {
+      if (!std::isfinite(m.volumetric(i, j))) continue;
+      EXPECT_NEAR(m.volumetric(i, j), g.trace(), 1e-10);
+      EXPECT_NEAR(m.shear(i, j), std::hypot(g(0, 0) - g(1, 1), g(0, 1) + g(1, 0)), 1e-10);
+      ++defined;
+    }
+  EXPECT_GT(defined, 20);
+  const auto rotated = gh::analysis::delaunay_strain(displaced_layer(Eigen::Matrix2d::Zero(), 0.01));
+  for (Eigen::Index t = 0; t < rotated.mesh.cell_count(); ++t) ASSERT_LT(cell_strain(rotated, t).norm(), 1e-11) << t;
+}
+
 TEST(StrainField, ASnapshotWithoutDisplacementsIsRefused) {
   gh::analysis::Snapshot s = displaced_lattice([](const Vec3&) { return Vec3::Zero(); });
   s.displacement.resize(3, 0);

@@ -1,0 +1,182 @@
+// The 2D passive earth pressure test (issue 24): a layer of discs in a box under gravity, its left
+// wall pushed into the fill. At rest the floor carries the fill's weight (statics, with
+// frictionless side walls); a stopped run resumes bit for bit; a frictionless wall's peak
+// coefficient K_p agrees with Rankine's (1 + sin φ)/(1 − sin φ), φ the peak of a 2D plane strain
+// test of the same grains at the same stress level; a rough wall's K_p lies above it (Coulomb).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "core/atomic_file.hpp"
+#include "core/csv.hpp"
+#include "core/error.hpp"
+#include "core/json.hpp"
+#include "scenario/compression_test.hpp"
+#include "scenario/passive_wall.hpp"
+#include "specimen/generator.hpp"
+#include "specimen/packing.hpp"
+
+namespace fs = std::filesystem;
+using namespace gh;
+using namespace gh::scenario;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("gh_passive_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+specimen::Packing make_layer(const Vec3& size, double d_min, double d_max, double e0) {
+  specimen::SpecimenParams sp;
+  sp.dimension = 2;
+  sp.box_size = size;
+  sp.grading = specimen::GradingCurve::linear(d_min, d_max);
+  sp.e0 = e0;
+  sp.compaction.e0_tolerance = 0.01;
+  sp.quiet = true;
+  sp.threads = 1;
+  return specimen::generate(sp).packing;
+}
+
+// A 4 × 1.5 cm box of about 400 discs (0.8–1.6 mm), 1 mm thick, dense.
+const specimen::Packing& small_box() {
+  static const specimen::Packing p = make_layer(Vec3(0.04, 0.015, 0.001), 0.8e-3, 1.6e-3, 0.22);
+  return p;
+}
+
+PassiveWallScenario passive(const fs::path& dir, const specimen::Packing& packing, const std::string& test_keys,
+                            const std::string& output_keys = "") {
+  specimen::write_packing(dir / "box.csv", packing);
+  std::ofstream(dir / "s.toml") << "[specimen]\npacking = \"box.csv\"\n[test]\ntype = \"passive_wall\"\n" << test_keys
+                                << "\n[output]\nprogress_seconds = 1000\n" << output_keys << "\n";
+  return load_passive_wall(dir / "s.toml");
+}
+
+std::string refusal(const std::string& text) {
+  try {
+    parse_passive_wall(text, "s.toml", fs::temp_directory_path());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(PassiveWall, BadScenariosAreRefusedNamingTheKey) {
+  const fs::path dir = scratch("refuse");
+  specimen::write_packing(dir / "box.csv", small_box());
+  const std::string head = "[specimen]\npacking = \"" + (dir / "box.csv").string() + "\"\n[test]\ntype = \"passive_wall\"\n";
+  EXPECT_EQ(refusal(head), "");
+  EXPECT_NE(refusal(head + "wall_sped = 0.1\n").find("wall_sped"), std::string::npos);
+  EXPECT_NE(refusal(head + "wall_speed = 0.1\ninertial_number = 1e-3\n").find("not both"), std::string::npos);
+  EXPECT_NE(refusal(head + "final_displacement = 0.1\n[output]\nsnapshots = [0.0, 0.2]\n").find("beyond test.final_displacement"),
+            std::string::npos);
+  EXPECT_NE(refusal(head + "wall_friction_angle = 90.0\n").find("wall_friction_angle"), std::string::npos);
+  EXPECT_NE(refusal(head + "gravity = -9.81\n").find("gravity"), std::string::npos);
+  EXPECT_NE(refusal("[specimen]\npacking = \"nope.csv\"\n[test]\ntype = \"passive_wall\"\n").find("no such file"), std::string::npos);
+  // The file is recognised by its test type; a compression test's file is not one.
+  std::ofstream(dir / "p.toml") << head;
+  std::ofstream(dir / "c.toml") << "[test]\ntype = \"plane_strain\"\n";
+  EXPECT_TRUE(is_passive_wall_file(dir / "p.toml"));
+  EXPECT_FALSE(is_passive_wall_file(dir / "c.toml"));
+  fs::remove_all(dir);
+}
+
+// The example reads the box its specimen step makes; read alone, that file is its only problem.
+TEST(PassiveWall, TheExampleParsesButForItsSpecimen) {
+  const std::string text = read_file(fs::path(GH_SOURCE_DIR) / "examples" / "passive_wall_2d.toml");
+  try {
+    parse_passive_wall(text, "passive_wall_2d.toml", fs::temp_directory_path() / "gh_nowhere" / "examples");
+    ADD_FAILURE() << "a missing specimen was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("runs/specimen_passive_2d/specimen.csv"), std::string::npos) << m;
+    EXPECT_EQ(m.find("problems"), std::string::npos) << m;
+  }
+}
+
+TEST(PassiveWall, A3DPackingIsRefusedBeforeAnythingIsWritten) {
+  const fs::path dir = scratch("three_d");
+  specimen::Packing p = small_box();
+  p.dimension = 3;
+  p.box->hi[2] = p.box->lo[2] + 0.01;
+  const PassiveWallScenario s = passive(dir, p, "");
+  try {
+    run_passive_wall(s, dir / "out", {.quiet = true, .threads = 1});
+    FAIL() << "a 3D packing ran";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("runs in 2D"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "out" / "snapshots"));
+  fs::remove_all(dir);
+}
+
+// Statics: with frictionless side walls nothing but the floor holds the fill up, so at rest it
+// carries the weight Σ ρ·(4/3)πR³·g; the run then stays in its plane and K grows from K0.
+TEST(PassiveWall, AtRestTheFloorCarriesTheWeightAndTheWallLoadsTheFill) {
+  const fs::path dir = scratch("rest");
+  const PassiveWallScenario s = passive(dir, small_box(), "gravity = 981.0\nfinal_displacement = 0.03\n",
+                                        "interval = 0.005\nsnapshots = [0.0, 0.03]\n");
+  const PassiveWallSummary r = run_passive_wall(s, dir / "out", {.quiet = true, .threads = 1});
+  EXPECT_NEAR(r.floor_load_at_rest, 1.0, 0.01);
+  EXPECT_GT(r.k0, 0.2);
+  EXPECT_LT(r.k0, 1.5);
+  EXPECT_GT(r.kp, 1.5 * r.k0);
+  const CsvTable t = read_csv(dir / "out" / "timeseries.csv");
+  EXPECT_NEAR(t.column("u_over_h").tail(1)(0), 0.03, 0.001);
+  const CsvTable sn = read_csv(dir / "out" / "snapshots" / "u_0.0300.csv");
+  const double z = small_box().box->lo[2] + 0.5e-3;
+  for (Eigen::Index i = 0; i < sn.rows.rows(); ++i) ASSERT_EQ(sn.column("z")(i), z);
+  const Json j = read_json(dir / "out" / "summary.json");
+  EXPECT_EQ(j.value("test", std::string()), "passive_wall");
+  fs::remove_all(dir);
+}
+
+TEST(PassiveWall, RunStoppedAndResumedEqualsTheWholeRun) {
+  const fs::path dir = scratch("resume");
+  const PassiveWallScenario s = passive(dir, small_box(), "gravity = 981.0\nfinal_displacement = 0.02\n",
+                                        "interval = 0.005\nsnapshots = [0.0, 0.02]\nincrement_steps = [10]\n");
+  const PassiveWallSummary whole = run_passive_wall(s, dir / "whole", {.quiet = true, .threads = 1});
+  run_passive_wall(s, dir / "split", {.quiet = true, .threads = 1, .max_steps = whole.push_steps / 2});
+  run_passive_wall(s, dir / "split", {.quiet = true, .threads = 1, .resume = true});
+  EXPECT_EQ(read_file(dir / "whole" / "timeseries.csv"), read_file(dir / "split" / "timeseries.csv"));
+  EXPECT_EQ(read_file(dir / "whole" / "snapshots" / "u_0.0200.csv"), read_file(dir / "split" / "snapshots" / "u_0.0200.csv"));
+  fs::remove_all(dir);
+}
+
+// Rankine: behind a frictionless wall the passive state is σh = K_p·σv with K_p = (1 + sin φ)/(1 −
+// sin φ). φ comes from a 2D plane strain test of the same grading and density at σc = γ·H/2, the
+// fill's mean overburden (its minor principal stress in the passive state). Gravity 100 g: the
+// stresses stay far below E_c (rigid grains either way, σ/E_c ≈ 1e-4), so K does not depend on g,
+// and the quasi-static wall may move 10 × faster than at 1 g (docs/validation.md has both).
+TEST(PassiveWall, FrictionlessWallGivesRankinesPassiveCoefficient) {
+  const fs::path dir = scratch("rankine");
+  const specimen::Packing box = make_layer(Vec3(0.12, 0.04, 0.0025), 1.25e-3, 3.75e-3, 0.20);
+  const PassiveWallScenario smooth = passive(dir, box, "gravity = 981.0\nfinal_displacement = 0.2\n", "interval = 0.0025\nsnapshots = [0.0]\n");
+  const PassiveWallSummary wall = run_passive_wall(smooth, dir / "smooth", {.quiet = true, .threads = 1});
+  const double overburden = 0.5 * wall.unit_weight * wall.height;
+
+  specimen::write_packing(dir / "column.csv", make_layer(Vec3(0.04, 0.14, 0.0025), 1.25e-3, 3.75e-3, 0.20));
+  std::ofstream(dir / "ps.toml") << "[specimen]\npacking = \"column.csv\"\n[test]\ntype = \"plane_strain\"\nconfining_stress = "
+                                 << overburden << "\nfinal_strain = 0.12\n[consolidation]\nfrictionless = false\n"
+                                 << "[output]\nsnapshot_strains = [0.0]\nsnapshot_interval = 0.0\nparaview = false\n";
+  const RunSummary ps = run_compression(load_scenario(dir / "ps.toml"), dir / "ps", {.quiet = true, .threads = 1});
+  const double sin_phi = std::sin(ps.peak_phi_deg * std::numbers::pi / 180);
+  const double rankine = (1 + sin_phi) / (1 - sin_phi);
+  RecordProperty("kp", std::to_string(wall.kp));
+  RecordProperty("rankine", std::to_string(rankine));
+  EXPECT_NEAR(wall.kp / rankine, 1.0, 0.2) << "K_p " << wall.kp << " at u/H = " << wall.kp_displacement << "; phi " << ps.peak_phi_deg
+                                           << " deg at " << overburden << " Pa gives " << rankine;
+  // Rankine's K0 < 1 < K_p and the line of action near H/3 (a triangular pressure).
+  EXPECT_LT(wall.k0, 1.0);
+  EXPECT_NEAR(wall.resultant_height_at_peak, 1.0 / 3.0, 0.08);
+  fs::remove_all(dir);
+}
