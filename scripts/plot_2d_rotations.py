@@ -23,6 +23,20 @@ from matplotlib.patches import Circle  # noqa: E402
 import grainhodge as gh  # noqa: E402
 
 
+def draw_rotations(ax, s, limit_deg):
+    """Every disc of snapshot `s` (gh.read_snapshot) at its radius, in mm, coloured by rot_z in
+    degrees clipped at ±limit_deg; the y axis from 0 to the top grain, equal aspect. Returns the
+    collection (for a colour bar)."""
+    discs = [Circle((x * 1e3, y * 1e3), r * 1e3) for x, y, r in zip(s["x"], s["y"], s["r"])]
+    col = PatchCollection(discs, cmap="coolwarm", linewidths=0)
+    col.set_array(np.clip(np.degrees(s["rotz"]), -limit_deg, limit_deg))
+    col.set_clim(-limit_deg, limit_deg)
+    ax.add_collection(col)
+    ax.set_ylim(0, (s["y"] + s["r"]).max() * 1e3 + 2)
+    ax.set_aspect("equal")
+    return col
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run")
@@ -39,15 +53,8 @@ def main():
             print("plot_2d_rotations: no snapshot %s" % path, file=sys.stderr)
             return 2
         s = gh.read_snapshot(path)
-        discs = [Circle((x * 1e3, y * 1e3), r * 1e3) for x, y, r in zip(s["x"], s["y"], s["r"])]
-        col = PatchCollection(discs, cmap="coolwarm", linewidths=0)
-        col.set_array(np.clip(np.degrees(s["rotz"]), -a.limit_deg, a.limit_deg))
-        col.set_clim(-a.limit_deg, a.limit_deg)
-        ax.add_collection(col)
-        mappable = col
+        mappable = draw_rotations(ax, s, a.limit_deg)
         ax.set_xlim((s["x"] - s["r"]).min() * 1e3 - 2, (s["x"] + s["r"]).max() * 1e3 + 2)
-        ax.set_ylim(0, (s["y"] + s["r"]).max() * 1e3 + 2)
-        ax.set_aspect("equal")
         ax.set_title(r"$\varepsilon_1$ = %g %%" % (100 * e), fontsize=9)
         ax.set_xlabel("x [mm]")
     axes[0][0].set_ylabel("y [mm]")

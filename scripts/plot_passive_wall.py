@@ -1,16 +1,19 @@
 #!/usr/bin/python3
 """The 2D passive wall test (issue 24): K against u/H, and the shear zones behind the wall.
 
-usage: plot_passive_wall.py OUT.png RUN_DIR [RUN_DIR ...] [--labels a,b] [--rankine-phi-deg 38.9]
-                            [--maps 0.05,0.15] [--limit-deg 30]
+usage: plot_passive_wall.py OUT.png RUN_DIR [RUN_DIR ...] [--labels "a;b"] [--rankine-phi-deg 38.9]
+                            [--maps 0.05,0.15] [--limit-deg 30] [--vortices DIR]
 
 Top: K = 2E/(γH²) of every run's timeseries.csv against the wall's displacement u/H, with
 Rankine's K_p = (1 + sin φ)/(1 − sin φ) as a line when --rankine-phi-deg is given. Below: the
 discs of the first run's snapshots/u_<u/H>.csv coloured by their rotation about z since the push
 began (clipped at ±--limit-deg), one panel per --maps value: the rotations show where the grains
-shear without any averaging.
+shear without any averaging. With --vortices, the vortex centres of DIR/u_<u/H>/extrema.csv
+(`grainhodge vortices` on the snapshot's decomposition) are marked on the maps: + right-handed
+(clockwise), x left-handed.
 """
 import argparse
+import csv
 import os
 import sys
 
@@ -19,10 +22,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import PatchCollection  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
 
 import grainhodge as gh  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_2d_rotations import draw_rotations  # noqa: E402  (the discs, one way for both figures)
 
 
 def main():
@@ -33,8 +37,9 @@ def main():
     p.add_argument("--rankine-phi-deg", type=float, default=None)
     p.add_argument("--maps", default="")
     p.add_argument("--limit-deg", type=float, default=30.0)
+    p.add_argument("--vortices", default="")
     a = p.parse_args()
-    labels = a.labels.split(",") if a.labels else [os.path.basename(os.path.normpath(r)) for r in a.runs]
+    labels = a.labels.split(";") if a.labels else [os.path.basename(os.path.normpath(r)) for r in a.runs]
     maps = [float(x) for x in a.maps.split(",") if x]
     fig, axes = plt.subplots(1 + len(maps), 1, figsize=(7.5, 3.0 + 2.4 * len(maps)), squeeze=False,
                              gridspec_kw={"height_ratios": [1.3] + [1.0] * len(maps)})
@@ -58,16 +63,17 @@ def main():
             print("plot_passive_wall: no snapshot %s" % path, file=sys.stderr)
             return 2
         s = gh.read_snapshot(path)
-        discs = [Circle((x * 1e3, y * 1e3), r * 1e3) for x, y, r in zip(s["x"], s["y"], s["r"])]
-        col = PatchCollection(discs, cmap="coolwarm", linewidths=0)
-        col.set_array(np.clip(np.degrees(s["rotz"]), -a.limit_deg, a.limit_deg))
-        col.set_clim(-a.limit_deg, a.limit_deg)
-        ax.add_collection(col)
-        mappable = col
+        mappable = draw_rotations(ax, s, a.limit_deg)
         xlim = [min(xlim[0], (s["x"] - s["r"]).min() * 1e3 - 2), max(xlim[1], (s["x"] + s["r"]).max() * 1e3 + 2)]
-        ax.set_ylim(0, (s["y"] + s["r"]).max() * 1e3 + 2)
-        ax.set_aspect("equal")
         ax.set_title("u/H = %g %%" % (100 * u), fontsize=9)
+        extrema = os.path.join(a.vortices, "u_%.4f" % u, "extrema.csv") if a.vortices else ""
+        if extrema and os.path.isfile(extrema):
+            with open(extrema) as f:  # the kind column is text: the csv module, not gh.read_table
+                rows = list(csv.DictReader(f))
+            for kind, marker in (("right", "+"), ("left", "x")):
+                xy = np.array([(float(r["x"]), float(r["y"])) for r in rows if r["kind"] == kind]).reshape(-1, 2)
+                if len(xy):
+                    ax.scatter(xy[:, 0] * 1e3, xy[:, 1] * 1e3, marker=marker, s=90, c="k", lw=1.5, zorder=3)
         ax.set_ylabel("y [mm]")
     for ax in axes[1:, 0]:
         ax.set_xlim(*xlim)

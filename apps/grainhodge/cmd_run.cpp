@@ -43,13 +43,21 @@ void list_outputs(const std::filesystem::path& out) {
               series.c_str());
 }
 
+// Claims the run folder once every input check has passed (a refused input leaves nothing behind);
+// it stays, with what the run wrote, whatever happens next, and is locked while the result lives.
+gh::OutputDir claim(const std::filesystem::path& out, const RunCliOptions& o, const gh::scenario::RunOptions& ro, const std::string& scenario) {
+  gh::OutputDir dir = gh::scenario::claim_run_folder(out, ro.resume, o.force, scenario, o.resume.empty() ? "--out" : "--resume",
+                                                      "use --force to write into it anyway, --resume to continue it");
+  dir.keep();
+  return dir;
+}
+
 // The passive wall test (scenario/passive_wall.hpp): the scenario read and checked before the
 // folder is claimed; the packing is read before anything is written into it.
 void run_passive(const std::string& scenario, const std::filesystem::path& out, const RunCliOptions& o, const gh::scenario::RunOptions& ro) {
   const gh::scenario::PassiveWallScenario sc = gh::scenario::load_passive_wall(scenario);
-  gh::OutputDir dir = gh::scenario::claim_run_folder(out, ro.resume, o.force, scenario, o.resume.empty() ? "--out" : "--resume",
-                                                      "use --force to write into it anyway, --resume to continue it");
-  dir.keep();
+  gh::scenario::preflight(sc, ro.limits);
+  const gh::OutputDir dir = claim(out, o, ro, scenario);
   const auto s = gh::scenario::run_passive_wall(sc, out, ro);
   std::printf("%s: passive wall, %zu spheres, H = %.4g m, K0 = %.3f, peak K = %.3f at u/H = %.4f (Rankine's phi %.1f deg), "
               "u/H = %.4f after %lld steps (+%lld preparation), I = %.3g, %.1f s\n",
@@ -96,9 +104,7 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
   // Every check that needs no output folder first: a refused input leaves nothing behind.
   const gh::scenario::Scenario sc = gh::scenario::load_scenario(scenario);
   gh::scenario::preflight(sc, ro.limits);
-  gh::OutputDir dir = gh::scenario::claim_run_folder(out, ro.resume, o.force, scenario, o.resume.empty() ? "--out" : "--resume",
-                                                      "use --force to write into it anyway, --resume to continue it");
-  dir.keep();
+  const gh::OutputDir dir = claim(out, o, ro, scenario);
   const auto s = gh::scenario::run_compression(sc, out, ro);
   std::printf("%s: %zu spheres, eps1 = %.4f after %lld steps (+%lld consolidation), peak phi = %.1f deg at eps1 = %.4f, "
               "max |sigma_lateral/sigma_c - 1| = %.2f %% after eps1 = 0.1 %%, I = %.3g, %.1f s\n",

@@ -565,11 +565,8 @@ void Driver::write_snapshot(const SnapshotTarget& t) {
   v.box = current_box();
   v.spheres = &engine_->spheres();
   v.contacts = &contacts;
-  v.window_start = &t.start_position;
   v.id_order = &id_order_;
-  v.window_steps = v.step - t.start_step;
-  for (const auto& w : t.step_windows)
-    if (w.captured_at >= 0) v.step_windows.push_back({w.nominal, v.step - w.captured_at, &w.position});
+  set_windows(v, t);
   SurfaceMesh membrane;
   if (boundary_->surface(membrane)) {
     v.membrane = &membrane;

@@ -137,4 +137,12 @@ void ParaviewSeries::load(ArchiveReader& in) {
   }
 }
 
+void set_windows(SnapshotView& v, const SnapshotTarget& t) {
+  v.window_start = &t.start_position;
+  v.window_steps = v.step - t.start_step;
+  v.step_windows.clear();
+  for (const auto& w : t.step_windows)
+    if (w.captured_at >= 0) v.step_windows.push_back({w.nominal, v.step - w.captured_at, &w.position});
+}
+
 }  // namespace gh::scenario

@@ -24,6 +24,7 @@
 #include "core/archive.hpp"
 #include "io/snapshot_format.hpp"
 #include "io/xdmf.hpp"
+#include "scenario/snapshot_schedule.hpp"
 #include "dem/spheres.hpp"
 
 namespace gh::scenario {
@@ -62,6 +63,10 @@ struct SnapshotView {
 };
 
 void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v);
+
+// The view's increments from a reached snapshot target: its strain window (start positions and
+// steps) and the step windows it captured, with v.step already set.
+void set_windows(SnapshotView& v, const SnapshotTarget& t);
 
 // The grids of one snapshot, as written to the ParaView series.
 xdmf::Grid particles_grid(const SnapshotView& v);

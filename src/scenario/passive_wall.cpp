@@ -22,6 +22,8 @@
 #include "dem/engine.hpp"
 #include "dem/material_config.hpp"
 #include "scenario/output.hpp"
+#include "scenario/preflight.hpp"
+#include "scenario/run_checkpoint.hpp"
 #include "scenario/schema_sections.hpp"
 #include "scenario/snapshot_schedule.hpp"
 #include "scenario/stop_signal.hpp"
@@ -198,6 +200,39 @@ std::vector<KeyDescription> passive_wall_keys() {
 
 namespace {
 
+// What the run derives from the scenario and its packing, with every check before work.
+struct PassivePlan {
+  double d50 = 0, weight = 0, speed = 0, inertial = 0, time_step = 0;
+};
+
+PassivePlan plan_passive_wall(const PassiveWallScenario& sc, const specimen::Packing& p, const GuardLimits& limits) {
+  if (p.dimension != 2)
+    throw InputError(sc.source + ": " + sc.packing.string() + " is a 3D packing: the passive wall test runs in 2D (make the packing with dimension = 2)");
+  if (p.size() < 10) throw InputError(sc.source + ": " + sc.packing.string() + " has " + std::to_string(p.size()) + " spheres; at least 10 are needed");
+  const Box box = p.walls();
+  const dem::Material& m = sc.material;
+  Guards g(limits);
+  dem::check_material_plausible(g, m, sc.wall_material);
+  g.plausible("test.gravity", sc.gravity, 0.1, 1e4, "m/s²", {}, "Earth's is 9.81; a centrifuge's up to a few thousand");
+  PassivePlan plan;
+  plan.d50 = mass_median_diameter(p.radii);
+  // The weight of the spheres (Packing::solid_volume of a 2D packing is the discs' area × thickness).
+  plan.weight = 4.0 / 3.0 * std::numbers::pi * p.radii.array().cube().sum() * m.density * sc.gravity;
+  // The quasi-static speed from the fill as the packing gives it (H, W of its box).
+  const double h = box.size()[1], w = box.size()[0];
+  const double p_mean = 0.5 * plan.weight / (w * box.size()[2]);  // γ·H/2
+  const double rate_per_i = 1.0 / (plan.d50 * std::sqrt(m.density / p_mean));
+  plan.speed = sc.wall_speed ? *sc.wall_speed : (sc.inertial_number ? *sc.inertial_number : 1e-3) * rate_per_i * h;
+  plan.inertial = plan.speed / h / rate_per_i;
+  g.plausible("the inertial number I", plan.inertial, 1e-6, 0.05, "", {}, "from test.wall_speed, d50 and γ·H/2; quasi-static tests keep I ≤ 1e-3");
+  plan.time_step = sc.engine.time_step_factor * dem::p_wave_time_step(p.radii.minCoeff(), m);
+  g.plausible("the time step", plan.time_step, 1e-10, 1e-4, "s", {},
+              "time_step_factor · R_min·sqrt(density/young): check material.young, material.density and the radii");
+  g.memory("the run", run_memory_bytes(p.size(), sc.output.increment_steps.size()), std::to_string(p.size()) + " spheres");
+  g.finish(sc.source);
+  return plan;
+}
+
 // The test as a stage machine, as the compression test's driver: each stage runs to its end and
 // hands over; a resumed run enters the stage it was stopped in.
 class PassiveDriver {
@@ -271,29 +306,12 @@ class PassiveDriver {
 
 void PassiveDriver::build() {
   const specimen::Packing p = specimen::read_packing(sc_.packing);
-  if (p.dimension != 2)
-    throw InputError(sc_.source + ": " + sc_.packing.string() + " is a 3D packing: the passive wall test runs in 2D (make the packing with dimension = 2)");
-  if (p.size() < 10) throw InputError(sc_.source + ": " + sc_.packing.string() + " has " + std::to_string(p.size()) + " spheres; at least 10 are needed");
+  const PassivePlan plan = plan_passive_wall(sc_, p, opt_.limits);
   box0_ = p.walls();
   thickness_ = box0_.size()[2];
+  d50_ = plan.d50, weight_ = plan.weight, speed_ = plan.speed, inertial_ = plan.inertial;
   const dem::Material& m = sc_.material;
-  Guards g(opt_.limits);
-  dem::check_material_plausible(g, m, sc_.wall_material);
-  g.plausible("test.gravity", sc_.gravity, 0.1, 1e4, "m/s²", {}, "Earth's is 9.81; a centrifuge's up to a few thousand");
-  // The quasi-static speed from the fill as the packing gives it (H, W of its box).
-  d50_ = mass_median_diameter(p.radii);
-  // The weight of the spheres (Packing::solid_volume of a 2D packing is the discs' area × thickness).
-  weight_ = 4.0 / 3.0 * std::numbers::pi * p.radii.array().cube().sum() * m.density * sc_.gravity;
-  const double h = box0_.size()[1], w = box0_.size()[0];
-  const double p_mean = 0.5 * weight_ / (w * thickness_);  // γ·H/2
-  const double rate_per_i = 1.0 / (d50_ * std::sqrt(m.density / p_mean));
-  speed_ = sc_.wall_speed ? *sc_.wall_speed : (sc_.inertial_number ? *sc_.inertial_number : 1e-3) * rate_per_i * h;
-  inertial_ = speed_ / h / rate_per_i;
-  g.plausible("the inertial number I", inertial_, 1e-6, 0.05, "", {}, "from test.wall_speed, d50 and γ·H/2; quasi-static tests keep I ≤ 1e-3");
-  const double dt = sc_.engine.time_step_factor * dem::p_wave_time_step(p.radii.minCoeff(), m);
-  g.plausible("the time step", dt, 1e-10, 1e-4, "s", {}, "time_step_factor · R_min·sqrt(density/young): check material.young, material.density and the radii");
-  g.finish(sc_.source);
-
+  const double dt = plan.time_step;
   std::vector<dem::Wall> walls(4);
   auto make = [&](dem::Wall& wl, int axis, bool high) {
     wl.axis = axis, wl.side = high ? -1 : +1, wl.position = high ? box0_.hi[axis] : box0_.lo[axis];
@@ -482,11 +500,8 @@ void PassiveDriver::write_snapshot(const SnapshotTarget& t) {
   v.box = current_box();
   v.spheres = &engine_->spheres();
   v.contacts = &contacts;
-  v.window_start = &t.start_position;
   v.id_order = &id_order_;
-  v.window_steps = v.step - t.start_step;
-  for (const auto& w : t.step_windows)
-    if (w.captured_at >= 0) v.step_windows.push_back({w.nominal, v.step - w.captured_at, &w.position});
+  set_windows(v, t);
   const std::string stem = "u_" + t.label;
   write_snapshot_csv(out_ / "snapshots" / (stem + ".csv"), v);
   if (sc_.output.paraview) {
@@ -514,8 +529,7 @@ void PassiveDriver::write_checkpoint() {
   ArchiveWriter w;
   w.put_tag("passive-wall");
   w.put(static_cast<std::uint64_t>(engine_->spheres().size()));
-  w.put(static_cast<std::uint64_t>(settings_.size()));
-  for (const auto& [key, value] : settings_) w.put(key), w.put(value);
+  put_settings(w, settings_);
   w.put(static_cast<std::int64_t>(stage_));
   dem::save_engine(*engine_, w);
   w.put_tag("progress");
@@ -542,22 +556,7 @@ void PassiveDriver::restore_checkpoint() {
   ArchiveReader r = read_archive_file(path, kPassiveCheckpointKind, kPassiveCheckpointVersion);
   r.expect_tag("passive-wall");
   if (r.get_uint64() != engine_->spheres().size()) throw InputError(path.string() + ": written by a run of another packing");
-  const std::uint64_t count = r.get_uint64();
-  if (count > r.remaining()) r.fail(r.offset(), "passive-wall: bad settings count");
-  std::vector<std::pair<std::string, std::string>> stored;
-  for (std::uint64_t k = 0; k < count; ++k) {
-    std::string key = r.get_string();
-    stored.emplace_back(std::move(key), r.get_string());
-  }
-  if (stored != settings_)
-    for (const auto& [key, value] : settings_) {
-      std::string before = "(not set)";
-      for (const auto& [k, v] : stored)
-        if (k == key) before = v;
-      if (before != value)
-        throw InputError(path.string() + ": the run was started with " + key + " = " + before + "; the scenario now gives " + value +
-                         ". --resume continues a run with the settings it started with: restore them, or start a new run");
-    }
+  check_settings(path, r, settings_);
   const std::int64_t stage = r.get_int64();
   if (stage < 0 || stage > 2) r.fail(r.offset(), "passive-wall: bad stage");
   stage_ = static_cast<PassiveStage>(stage);
@@ -650,6 +649,10 @@ PassiveWallSummary PassiveDriver::run() {
 }
 
 }  // namespace
+
+void preflight(const PassiveWallScenario& scenario, const GuardLimits& limits) {
+  plan_passive_wall(scenario, specimen::read_packing(scenario.packing), limits);
+}
 
 PassiveWallSummary run_passive_wall(const PassiveWallScenario& scenario, const std::filesystem::path& out, const RunOptions& options) {
   std::vector<std::string> problems;

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "core/guards.hpp"
 #include "core/json.hpp"
 #include "dem/material.hpp"
 #include "scenario/compression_test.hpp"
@@ -70,6 +71,11 @@ bool is_passive_wall_file(const std::filesystem::path& file);
 PassiveWallScenario load_passive_wall(const std::filesystem::path& file);
 PassiveWallScenario parse_passive_wall(const std::string& text, const std::string& source, const std::filesystem::path& base_dir);
 std::vector<KeyDescription> passive_wall_keys();  // for `grainhodge reference`
+
+// Reads the packing and checks the scenario against it (a 2D packing of at least 10 spheres, the
+// material, gravity, inertial number, time step and memory plausible): InputError listing every
+// refusal. The run makes the same checks; the CLI calls this before it claims the output folder.
+void preflight(const PassiveWallScenario& scenario, const GuardLimits& limits);
 
 struct PassiveWallSummary {
   std::size_t spheres = 0;

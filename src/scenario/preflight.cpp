@@ -30,6 +30,11 @@ std::string box_text(const Box& b) {
 
 }  // namespace
 
+double run_memory_bytes(std::size_t spheres, std::size_t increment_steps) {
+  const double windows = 1.0 + static_cast<double>(increment_steps);  // the strain window and each step window
+  return kBaseBytes + static_cast<double>(spheres) * (kBytesPerSphere + 24.0 * windows);
+}
+
 specimen::Packing load_specimen(const Scenario& s) {
   specimen::Packing p = specimen::read_packing(s.specimen.packing);
   const bool planar = p.dimension == 2;
@@ -98,8 +103,7 @@ RunEstimate preflight(const Scenario& s, const specimen::Packing& sp, const Guar
   e.shear_steps = strain_per_step > 0 ? static_cast<std::int64_t>(std::ceil(s.loading.final_strain / strain_per_step)) : 0;
 
   // Memory: spheres, snapshot windows, and the membrane's grids (one per lateral face).
-  const double windows = 1.0 + static_cast<double>(s.output.increment_steps.size());
-  double bytes = kBaseBytes + static_cast<double>(e.spheres) * (kBytesPerSphere + 24.0 * windows);
+  double bytes = run_memory_bytes(e.spheres, s.output.increment_steps.size());
   std::string detail = std::to_string(e.spheres) + " spheres";
   if (s.lateral_boundary == LateralBoundaryType::Membrane) {
     const double spacing = s.membrane.grid_spacing > 0 ? s.membrane.grid_spacing : 0.5 * r_min;

@@ -31,6 +31,10 @@ struct RunEstimate {
 // spheres.
 specimen::Packing load_specimen(const Scenario& s);
 
+// The memory a run of `spheres` needs without a membrane (engine state, contacts, neighbour lists,
+// the snapshot windows: the strain window and `increment_steps` step windows) [bytes].
+double run_memory_bytes(std::size_t spheres, std::size_t increment_steps);
+
 // Reads the specimen and checks the scenario against it: InputError listing every refusal.
 RunEstimate preflight(const Scenario& s, const GuardLimits& limits);
 // The same for a specimen already loaded.

@@ -15,17 +15,39 @@ constexpr std::uint64_t kCheckpointVersion = 3;
 
 }  // namespace
 
+void put_settings(ArchiveWriter& w, const std::vector<std::pair<std::string, std::string>>& settings) {
+  w.put(static_cast<std::uint64_t>(settings.size()));
+  for (const auto& [key, value] : settings) {
+    w.put(key);
+    w.put(value);
+  }
+}
+
+void check_settings(const std::filesystem::path& path, ArchiveReader& r, const std::vector<std::pair<std::string, std::string>>& settings) {
+  const std::uint64_t count = r.get_uint64();
+  if (count > r.remaining()) r.fail(r.offset(), "bad settings count");
+  std::vector<std::pair<std::string, std::string>> stored;
+  for (std::uint64_t k = 0; k < count; ++k) {
+    std::string key = r.get_string();
+    stored.emplace_back(std::move(key), r.get_string());
+  }
+  for (const auto& [key, value] : settings) {
+    std::string before = "(not set)";
+    for (const auto& [k, v] : stored)
+      if (k == key) before = v;
+    if (before != value)
+      throw InputError(path.string() + ": the run was started with " + key + " = " + before + "; the scenario now gives " + value +
+                       ". --resume continues a run with the settings it started with: restore them, or start a new run");
+  }
+}
+
 void write_run_checkpoint(const std::filesystem::path& path, const RunState& s, const dem::Engine& engine,
                           const LateralBoundary& boundary, const ShearOutputs& outputs) {
   ArchiveWriter w;
   w.put_tag("run");
   w.put(s.spheres);
   w.put(s.strain_rate);
-  w.put(static_cast<std::uint64_t>(s.settings.size()));
-  for (const auto& [key, value] : s.settings) {
-    w.put(key);
-    w.put(value);
-  }
+  put_settings(w, s.settings);
   w.put(static_cast<std::int64_t>(s.stage));
   dem::save_engine(engine, w);
   boundary.save(w);
@@ -58,21 +80,7 @@ dem::Engine read_run_checkpoint(const std::filesystem::path& path, RunState& s, 
     throw InputError(path.string() + ": written by a run of another scenario (" + std::to_string(spheres) + " spheres at " +
                      std::to_string(rate) + " 1/s; this one: " + std::to_string(s.spheres) + " at " +
                      std::to_string(s.strain_rate) + " 1/s)");
-  const std::uint64_t count = r.get_uint64();
-  if (count > r.remaining()) r.fail(r.offset(), "run: bad settings count");
-  std::vector<std::pair<std::string, std::string>> stored;
-  for (std::uint64_t k = 0; k < count; ++k) {
-    std::string key = r.get_string();
-    stored.emplace_back(std::move(key), r.get_string());
-  }
-  for (const auto& [key, value] : s.settings) {
-    std::string before = "(not set)";
-    for (const auto& [k, v] : stored)
-      if (k == key) before = v;
-    if (before != value)
-      throw InputError(path.string() + ": the run was started with " + key + " = " + before + "; the scenario now gives " + value +
-                       ". --resume continues a run with the settings it started with: restore them, or start a new run");
-  }
+  check_settings(path, r, s.settings);
   const std::int64_t stage = r.get_int64();
   if (stage < 0 || stage > 2) r.fail(r.offset(), "run: bad stage");
   s.stage = static_cast<Stage>(stage);

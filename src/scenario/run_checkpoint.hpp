@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/archive.hpp"
 #include "dem/engine.hpp"
 #include "scenario/lateral_boundary.hpp"
 #include "scenario/output.hpp"
@@ -50,6 +51,12 @@ struct ShearOutputs {
   SnapshotSchedule schedule;
   std::optional<ParaviewSeries> paraview;  // snapshots/*.xdmf, from the first snapshot on
 };
+
+// The settings a resumed run must keep (fixed_settings() of its scenario), as the checkpoints of
+// every test store them, and their check on --resume: InputError naming the first key whose value
+// differs from the stored one (read from `r`, a checkpoint of `path`).
+void put_settings(ArchiveWriter& w, const std::vector<std::pair<std::string, std::string>>& settings);
+void check_settings(const std::filesystem::path& path, ArchiveReader& r, const std::vector<std::pair<std::string, std::string>>& settings);
 
 // Writes `path` atomically (the previous checkpoint stays until the new one is complete).
 // `outputs` is read only while shearing.
