@@ -80,9 +80,14 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
     if (fs::is_regular_file(out / "summary.json")) {
       // summary.json is written last: the run is complete, there is nothing to continue.
       const gh::Json j = gh::read_json(out / "summary.json");
-      std::printf("%s: the run finished already (eps1 = %.4f after %lld shearing steps); nothing to resume "
-                  "(run it again with --force to recompute)\n",
-                  out.c_str(), j.value("final_strain", 0.0), static_cast<long long>(j.value("shear_steps", 0)));
+      if (j.value("test", std::string()) == "passive_wall")
+        std::printf("%s: the run finished already (u/H = %.4f after %lld push steps); nothing to resume "
+                    "(run it again with --force to recompute)\n",
+                    out.c_str(), j.value("final_u_over_h", 0.0), static_cast<long long>(j.value("push_steps", 0)));
+      else
+        std::printf("%s: the run finished already (eps1 = %.4f after %lld shearing steps); nothing to resume "
+                    "(run it again with --force to recompute)\n",
+                    out.c_str(), j.value("final_strain", 0.0), static_cast<long long>(j.value("shear_steps", 0)));
       return;
     }
     if (scenario.empty()) {

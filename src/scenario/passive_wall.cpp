@@ -478,8 +478,13 @@ void PassiveDriver::row() {
   double sum = 0;
   int count = 0;
   for (std::size_t j = row_u_.size(); j-- > 0 && row_u_[j] > row_u_.back() - sc_.peak_window + 1e-12;) sum += row_k_[j], ++count;
-  // The running mean counts once its window is full (the first rows would give a short one).
-  if (row_u_.back() >= sc_.peak_window - 1e-12 && sum / count > kp_) kp_ = sum / count, kp_u_ = row_u_.back() - 0.5 * sc_.peak_window, kp_height_ = y_res;
+  // The running mean counts once its window is full (the first rows would give a short one); a
+  // run shorter than the window reports the mean of all its rows.
+  const auto full = [&](std::size_t j) { return row_u_[j] >= sc_.peak_window - 1e-12; };
+  const std::size_t last = row_u_.size() - 1;
+  const bool first_full = full(last) && (last == 0 || !full(last - 1));
+  if (!full(last) || first_full || sum / count > kp_)
+    kp_ = sum / count, kp_u_ = row_u_.back() - 0.5 * std::min(sc_.peak_window, row_u_.back()), kp_height_ = y_res;
   const dem::Energy en = engine_->stored_energy();
   const Coordination z = coordination(*engine_, engine_->contacts_per_sphere());
   series_.row({static_cast<double>(push_step()), engine_->time() - t0_, u(), u() / height_, fx / thickness_, fy / thickness_, k, y_res,
@@ -605,6 +610,7 @@ void PassiveDriver::write_summary() {
   j["kp"] = kp_;
   j["kp_u_over_h"] = kp_u_;
   j["kp_window_u_over_h"] = sc_.peak_window;
+  j["kp_window_full"] = !row_u_.empty() && row_u_.back() >= sc_.peak_window - 1e-12;  // false: the run was shorter than the window
   j["k_max_row"] = k_max_row_;
   j["resultant_height_over_h_at_peak"] = kp_height_;
   j["phi_rankine_deg"] = std::asin((kp_ - 1) / (kp_ + 1)) * kDegreesPerRadian;

@@ -4,7 +4,10 @@
 // coefficient K_p agrees with Rankine's (1 + sin φ)/(1 − sin φ), φ the peak of a 2D plane strain
 // test of the same grains at the same stress level; a rough wall's K_p lies above it (Coulomb).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdlib>
 
 #include <cmath>
 #include <filesystem>
@@ -149,6 +152,32 @@ TEST(PassiveWall, RunStoppedAndResumedEqualsTheWholeRun) {
   run_passive_wall(s, dir / "split", {.quiet = true, .threads = 1, .resume = true});
   EXPECT_EQ(read_file(dir / "whole" / "timeseries.csv"), read_file(dir / "split" / "timeseries.csv"));
   EXPECT_EQ(read_file(dir / "whole" / "snapshots" / "u_0.0200.csv"), read_file(dir / "split" / "snapshots" / "u_0.0200.csv"));
+  fs::remove_all(dir);
+}
+
+// Through the CLI: the test is told by its file's type; the run writes its files and the folder's
+// resume says it is finished; a refused packing leaves no folder behind.
+TEST(PassiveWall, TheCliRunsItAndRefusesA3DPackingWithoutAFolder) {
+  const fs::path dir = scratch("cli");
+  passive(dir, small_box(), "gravity = 981.0\nfinal_displacement = 0.01\n", "interval = 0.005\nsnapshots = [0.0, 0.01]\n");
+  const std::string cli = GH_CLI_PATH;
+  ASSERT_EQ(std::system((cli + " --quiet --threads 1 run " + (dir / "s.toml").string() + " --out " + (dir / "out").string() + " > " +
+                         (dir / "stdout.txt").string()).c_str()),
+            0);
+  for (const char* f : {"timeseries.csv", "summary.json", "run.log", "run.json", "snapshots/u_0.0100.csv", "snapshots/particles.xdmf"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  EXPECT_NE(read_file(dir / "stdout.txt").find("peak K"), std::string::npos) << read_file(dir / "stdout.txt");
+  // Shorter than the peak window (0.02): K_p is the mean of every row, above K0.
+  const Json j = read_json(dir / "out" / "summary.json");
+  EXPECT_FALSE(j.value("kp_window_full", true));
+  EXPECT_GT(j.value("kp", 0.0), j.value("k0", 1e9));
+  ASSERT_EQ(std::system((cli + " run --resume " + (dir / "out").string() + " > " + (dir / "resume.txt").string()).c_str()), 0);
+  EXPECT_NE(read_file(dir / "resume.txt").find("finished already (u/H = 0.01"), std::string::npos) << read_file(dir / "resume.txt");
+  specimen::Packing p = small_box();
+  p.dimension = 3;
+  specimen::write_packing(dir / "box.csv", p);
+  EXPECT_EQ(WEXITSTATUS(std::system((cli + " --quiet run " + (dir / "s.toml").string() + " --out " + (dir / "refused").string() + " 2> /dev/null").c_str())), 2);
+  EXPECT_FALSE(fs::exists(dir / "refused"));
   fs::remove_all(dir);
 }
 
