@@ -53,7 +53,7 @@ def main():
                    label=r"Rankine, $\varphi$ = %.1f$^\circ$" % a.rankine_phi_deg)
     ax.set_xlabel("u/H [%]")
     ax.set_ylabel(r"K = 2E/($\gamma$H$^2$)")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7, loc="lower right", ncol=2)
     ax.grid(alpha=0.3)
     mappable = None
     xlim = [np.inf, -np.inf]
