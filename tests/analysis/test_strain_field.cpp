@@ -37,6 +37,22 @@ Eigen::Matrix3d cell_strain(const gh::analysis::StrainField& f, Eigen::Index t) 
   return Eigen::Map<const Eigen::Matrix3d>(f.strain.col(t).data()).transpose();
 }
 
+// Every defined cell of the snapshot's strain maps shows εv = `volumetric` and γ = `shear`; returns
+// how many cells are defined.
+int expect_uniform_maps(const gh::analysis::Snapshot& s, const gh::analysis::StrainField& f, double volumetric, double shear) {
+  const auto cells = gh::analysis::compute_cell_maps(s, gh::analysis::CellMapOptions::paper(kA));
+  const auto m = gh::analysis::strain_maps(f, cells);
+  int defined = 0;
+  for (int i = 0; i < cells.grid.nx; ++i)
+    for (int j = 0; j < cells.grid.ny; ++j) {
+      if (!std::isfinite(m.volumetric(i, j))) continue;
+      EXPECT_NEAR(m.volumetric(i, j), volumetric, 1e-10);
+      EXPECT_NEAR(m.shear(i, j), shear, 1e-10);
+      ++defined;
+    }
+  return defined;
+}
+
 TEST(StrainField, LinearDisplacementIsReproducedByEveryCell) {
   Eigen::Matrix3d g;
   g << -0.02, 0.013, 0.001,  //
@@ -50,17 +66,7 @@ TEST(StrainField, LinearDisplacementIsReproducedByEveryCell) {
   for (Eigen::Index t = 0; t < f.mesh.cell_count(); ++t) worst = std::max(worst, (cell_strain(f, t) - expected).norm());
   EXPECT_LT(worst, 1e-9);  // rounding, amplified by the flattest cells left after peeling
   // The maps: the same strain in every defined cell.
-  const auto cells = gh::analysis::compute_cell_maps(s, gh::analysis::CellMapOptions::paper(kA));
-  const auto m = gh::analysis::strain_maps(f, cells);
-  int defined = 0;
-  for (int i = 0; i < cells.grid.nx; ++i)
-    for (int j = 0; j < cells.grid.ny; ++j) {
-      if (!std::isfinite(m.volumetric(i, j))) continue;
-      EXPECT_NEAR(m.volumetric(i, j), g.trace(), 1e-10);
-      EXPECT_NEAR(m.shear(i, j), std::hypot(g(0, 0) - g(1, 1), g(0, 1) + g(1, 0)), 1e-10);
-      ++defined;
-    }
-  EXPECT_GT(defined, 50);
+  EXPECT_GT(expect_uniform_maps(s, f, g.trace(), std::hypot(g(0, 0) - g(1, 1), g(0, 1) + g(1, 0))), 50);
 }
 
 TEST(StrainField, RigidRotationHasNoStrain) {
@@ -148,17 +154,7 @@ TEST(StrainField, TwoDimensionalLayerReproducesALinearFieldOnItsTriangles) {
   EXPECT_LT(worst, 1e-9);
   // The triangles tile the centres' convex hull (up to the peeled slivers): area × t.
   EXPECT_NEAR(area / s.box.size().z(), 14 * kA * 34 * kA, 0.03 * 14 * kA * 34 * kA);
-  const auto cells = gh::analysis::compute_cell_maps(s, gh::analysis::CellMapOptions::paper(kA));
-  const auto m = gh::analysis::strain_maps(f, cells);
-  int defined = 0;
-  for (int i = 0; i < cells.grid.nx; ++i)
-    for (int j = 0; j < cells.grid.ny; ++j) {
-      if (!std::isfinite(m.volumetric(i, j))) continue;
-      EXPECT_NEAR(m.volumetric(i, j), g.trace(), 1e-10);
-      EXPECT_NEAR(m.shear(i, j), std::hypot(g(0, 0) - g(1, 1), g(0, 1) + g(1, 0)), 1e-10);
-      ++defined;
-    }
-  EXPECT_GT(defined, 20);
+  EXPECT_GT(expect_uniform_maps(s, f, g.trace(), std::hypot(g(0, 0) - g(1, 1), g(0, 1) + g(1, 0))), 20);
   const auto rotated = gh::analysis::delaunay_strain(displaced_layer(Eigen::Matrix2d::Zero(), 0.01));
   for (Eigen::Index t = 0; t < rotated.mesh.cell_count(); ++t) ASSERT_LT(cell_strain(rotated, t).norm(), 1e-11) << t;
 }
