@@ -361,8 +361,15 @@ double Engine::unbalanced_force_ratio() const {
   // pressure balances the contacts of the surface grains).
   Vec3Array net = s_.force + s_.external_force;
   for (Eigen::Index i = 0; i < net.cols(); ++i) net.col(i) += s_.mass[i] * p_.gravity;
-  const double mean_net = net.colwise().norm().sum() / static_cast<double>(net.cols());
-  return mean_net / (contact_sum / static_cast<double>(contacts));
+  // Driven spheres are held by their driver: their net force is not out of balance. (Without any,
+  // the sum is the one it always was, so results do not change by a bit.)
+  const auto driven = static_cast<std::size_t>(std::count(s_.driven.begin(), s_.driven.end(), std::uint8_t{1}));
+  if (driven == 0) return net.colwise().norm().sum() / static_cast<double>(net.cols()) / (contact_sum / static_cast<double>(contacts));
+  if (driven == s_.size()) return 0.0;
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < net.cols(); ++i)
+    if (!s_.driven[static_cast<std::size_t>(i)]) sum += net.col(i).norm();
+  return sum / static_cast<double>(s_.size() - driven) / (contact_sum / static_cast<double>(contacts));
 }
 
 }  // namespace gh::dem

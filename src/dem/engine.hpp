@@ -141,7 +141,8 @@ class Engine {
   // Sphere–sphere contacts currently touching, and each sphere's count of them.
   std::size_t touching_pairs() const;
   std::vector<int> contacts_per_sphere() const;
-  // Mean |net force| on spheres over the mean |contact force| (YADE's unbalancedForce).
+  // Mean |net force| on the free (not driven) spheres over the mean |contact force| (YADE's
+  // unbalancedForce).
   double unbalanced_force_ratio() const;
 
  private:

@@ -52,9 +52,15 @@ void passive_fields(V& v, S& s) {
     PassiveTestType type = PassiveTestType::PassiveWall;
     v.choice(Key{"type", "-", "passive_wall: a wall pushed into a granular box under gravity (2D)"}, type,
              {{"passive_wall", PassiveTestType::PassiveWall}});
-    v.angle(Key{"wall_friction_angle", "deg", "friction angle between the moving wall and the grains; 0: frictionless (Rankine's case)",
+    v.choice(Key{"wall", "-",
+                 "the moving wall: plane (frictionless or with wall_friction_angle; grains roll on it), or grains: a column of touching "
+                 "grains fixed to the wall (very rough: the grains' own friction and rolling resistance)"},
+             s.wall, {{"plane", PassiveWallScenario::Wall::plane}, {"grains", PassiveWallScenario::Wall::grains}});
+    v.angle(Key{"wall_friction_angle", "deg", "friction angle between the moving plane and the grains; 0: frictionless (Rankine's case)",
                 Range::half_open(0.0, 90.0)},
             s.wall_friction_angle);
+    v.number(Key{"wall_grain_diameter", "m", "diameter of the grains of a wall of grains; 0: d50 of the packing", Range::non_negative()},
+             s.wall_grain_diameter);
     v.number(Key{"gravity", "m/s²", "acceleration of gravity, along −y", Range::positive()}, s.gravity);
     v.optional(Key{"wall_speed", "m/s", "speed of the wall into the fill; not with inertial_number", Range::positive(), OnResume::fixed,
                    "absent: from inertial_number"},
@@ -119,6 +125,10 @@ void check(const PassiveWallScenario& s, Problem&& problem) {
   else if (std::error_code ec; !std::filesystem::is_regular_file(s.packing, ec))
     problem("specimen.packing: no such file '" + s.packing.string() + "'");
   if (s.wall_speed && s.inertial_number) problem("test: give either wall_speed or inertial_number, not both (they set the same speed)");
+  if (s.wall == PassiveWallScenario::Wall::grains && s.wall_friction_angle > 0)
+    problem("test: wall_friction_angle is the plane's; a wall of grains has the grains' friction (drop one of the two)");
+  if (s.wall == PassiveWallScenario::Wall::plane && s.wall_grain_diameter > 0)
+    problem("test: wall_grain_diameter is for wall = \"grains\"");
   const OutputSpec& o = s.output;
   for (std::size_t i = 0; i < o.snapshot_strains.size(); ++i) {
     const double u = o.snapshot_strains[i];
@@ -147,6 +157,7 @@ double fill_height(const dem::Spheres& s, double x0, double x1, double floor, do
   const int n = std::max(1, static_cast<int>((x1 - x0) / column));
   std::vector<double> top(static_cast<std::size_t>(n), -std::numeric_limits<double>::infinity());
   for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+    if (s.position(0, i) < x0 || s.position(0, i) > x1) continue;  // a wall's grains are not the fill
     const int k = std::clamp(static_cast<int>((s.position(0, i) - x0) / (x1 - x0) * n), 0, n - 1);
     top[static_cast<std::size_t>(k)] = std::max(top[static_cast<std::size_t>(k)], s.position(1, i) + s.radius[i]);
   }
@@ -161,14 +172,11 @@ enum class PassiveStage : std::int64_t { unload = 0, settle = 1, push = 2 };
 
 // The wall's loads averaged over the steps since the last row (a load cell's finite bandwidth:
 // the force of a rigid wall touched by a few dozen grains fluctuates step by step).
+// `lever` is Σ y·(normal load) of the wall's contacts: lever/normal is the height of the line of
+// action.
 struct WallLoads {
-  double normal = 0, shear = 0, moment = 0, far = 0, floor = 0;
+  double normal = 0, shear = 0, lever = 0, far = 0, floor = 0;
   long steps = 0;
-  void add(const dem::Wall& wall, const dem::Wall& far_wall, const dem::Wall& floor_wall) {
-    normal += wall.normal_force, shear += wall.force[1], moment += wall.moment[2];
-    far += far_wall.normal_force, floor += floor_wall.normal_force;
-    ++steps;
-  }
 };
 
 }  // namespace
@@ -265,11 +273,15 @@ class PassiveDriver {
   void stop_if_signalled(const std::string& where);
   dem::Wall& wall(int k) { return engine_->walls()[static_cast<std::size_t>(k)]; }
   double u() const { return engine_->walls()[kLeft].position - x0_; }
+  void add_loads();            // this step's loads of the moving wall, far wall and floor into loads_
+  void find_wall_grains();     // engine indices of the wall's grains (ids from first_wall_id_ on)
+  void move_wall(double v);    // the moving wall (and its grains) at speed v
   Box current_box() const;
   std::int64_t push_step() const { return engine_->step_count() - step0_; }
   std::string resume_hint() const { return "continue with 'grainhodge run --resume " + out_.string() + "'"; }
 
   static constexpr std::size_t kFloor = 0, kLeft = 1, kRight = 2, kTop = 3;
+  bool grains_wall() const { return sc_.wall == PassiveWallScenario::Wall::grains; }
 
   const PassiveWallScenario& sc_;
   std::filesystem::path out_;
@@ -277,6 +289,12 @@ class PassiveDriver {
   std::unique_ptr<dem::Engine> engine_;
   Box box0_;
   double thickness_ = 0, weight_ = 0, d50_ = 0, speed_ = 0, inertial_ = 0;
+  // A wall of grains: the plane kLeft sits behind a column of driven grains whose front face is
+  // front_offset_ ahead of it (0 for a plane wall); the fill's spheres have ids below first_wall_id_.
+  double front_offset_ = 0;
+  int first_wall_id_ = 0;
+  std::size_t fill_spheres_ = 0;
+  std::vector<Eigen::Index> wall_grains_;
   std::vector<std::size_t> id_order_;
   std::vector<std::pair<std::string, std::string>> settings_;
   // The driver's state (checkpointed).
@@ -322,6 +340,24 @@ void PassiveDriver::build() {
   make(walls[kRight], 0, true);
   make(walls[kTop], 1, true);
   walls[kLeft].material.friction_angle = sc_.wall_friction_angle;
+  // A wall of grains: touching spheres in a column just outside the fill's left face, from a hair
+  // above the floor to a hair below the top wall of the unloading (so neither loads them), the
+  // plane a hair behind them; driven, they neither roll nor slide with respect to the wall.
+  Vec3Array centres = p.centres;
+  Eigen::VectorXd radii = p.radii;
+  fill_spheres_ = p.size();
+  first_wall_id_ = static_cast<int>(p.size());
+  if (grains_wall()) {
+    const double r = 0.5 * (sc_.wall_grain_diameter > 0 ? sc_.wall_grain_diameter : d50_), gap = 0.05 * r;
+    std::vector<Vec3> column;
+    for (double y = box0_.lo[1] + r + gap; y + r + gap <= box0_.hi[1]; y += 2 * r) column.emplace_back(box0_.lo[0] - r, y, 0.5 * (box0_.lo[2] + box0_.hi[2]));
+    const auto n0 = centres.cols(), n = static_cast<Eigen::Index>(column.size());
+    centres.conservativeResize(3, n0 + n);
+    radii.conservativeResize(n0 + n);
+    for (Eigen::Index k = 0; k < n; ++k) centres.col(n0 + k) = column[static_cast<std::size_t>(k)], radii[n0 + k] = r;
+    front_offset_ = 2 * r + gap;
+    walls[kLeft].position = box0_.lo[0] - front_offset_;
+  }
   dem::EngineParams params;
   params.dt = dt;
   params.damping = sc_.engine.damping;
@@ -329,12 +365,47 @@ void PassiveDriver::build() {
   params.threads = opt_.threads;
   params.planar = true;
   params.track_energy = false;
-  engine_ = std::make_unique<dem::Engine>(dem::sort_spatially(dem::make_spheres(p.centres, p.radii, m.density)), m, std::move(walls), params);
+  dem::Spheres spheres = dem::make_spheres(centres, radii, m.density);  // ids: the row numbers, the column's after the fill's
+  for (Eigen::Index i = first_wall_id_; i < radii.size(); ++i) spheres.driven[static_cast<std::size_t>(i)] = 1;
+  engine_ = std::make_unique<dem::Engine>(dem::sort_spatially(spheres), m, std::move(walls), params);
+  find_wall_grains();
   const auto& s = engine_->spheres();
   id_order_.resize(s.size());
   std::iota(id_order_.begin(), id_order_.end(), std::size_t{0});
   std::sort(id_order_.begin(), id_order_.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
   settings_ = fixed_passive_settings(sc_);
+}
+
+void PassiveDriver::find_wall_grains() {
+  const auto& s = engine_->spheres();
+  wall_grains_.clear();
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(s.size()); ++i)
+    if (s.id[static_cast<std::size_t>(i)] >= first_wall_id_) wall_grains_.push_back(i);
+}
+
+void PassiveDriver::move_wall(double v) {
+  wall(kLeft).velocity = v;
+  auto& s = engine_->spheres_mutable();
+  for (const Eigen::Index i : wall_grains_) s.velocity.col(i) = Vec3(v, 0, 0), s.angular_velocity.col(i).setZero();
+}
+
+// The moving wall's load: the plane's recorded force, or the sum of the contact forces on its grains
+// (the forces between two of them cancel; they touch neither the floor nor the plane).
+void PassiveDriver::add_loads() {
+  WallLoads& l = loads_;
+  if (grains_wall()) {
+    const auto& s = engine_->spheres();
+    for (const Eigen::Index i : wall_grains_) {
+      const double fx = -s.force(0, i);  // the fill pushes the wall towards −x
+      l.normal += fx, l.shear += s.force(1, i), l.lever += s.position(1, i) * fx;
+    }
+  } else {
+    const dem::Wall& w = wall(kLeft);
+    // The wall's moment about z, M = Σ (x·f_y − y·f_x), with its contacts at x = x_w: Σ y·(−f_x) = M − x_w·f_y.
+    l.normal += w.normal_force, l.shear += w.force[1], l.lever += w.moment[2] - w.position * w.force[1];
+  }
+  l.far += wall(kRight).normal_force, l.floor += wall(kFloor).normal_force;
+  ++l.steps;
 }
 
 Box PassiveDriver::current_box() const {
@@ -359,13 +430,14 @@ void PassiveDriver::unload() {
   if (stage_steps_ == 0) {  // the stress the packing brings: its walls' after one step at rest
     engine_->step();
     const Box b = current_box();
-    sigma0_ = 0.25 * (wall(kLeft).normal_force + wall(kRight).normal_force) / (b.size()[1] * thickness_) +
-              0.5 * wall(kTop).normal_force / (b.size()[0] * thickness_);
+    sigma0_ = 0.5 * wall(kRight).normal_force / (b.size()[1] * thickness_) + 0.5 * wall(kTop).normal_force / (b.size()[0] * thickness_);
     sigma0_ = std::max(sigma0_, sigma_end);
     ++stage_steps_, ++preparation_steps_;
     log("unload: from %.4g kPa on the walls to the mean overburden %.4g kPa in %ld steps\n", sigma0_ / 1e3, sigma_end / 1e3, n);
   }
+  // A wall of grains stays where it is; the far and the top wall unload the fill against it.
   for (std::size_t k : {kLeft, kRight, kTop}) {
+    if (k == kLeft && grains_wall()) continue;
     wall(static_cast<int>(k)).control = dem::Wall::Control::Force;
     wall(static_cast<int>(k)).max_speed = 4 * speed_;
   }
@@ -415,11 +487,14 @@ void PassiveDriver::settle() {
 void PassiveDriver::begin_push() {
   const auto& s = engine_->spheres();
   x0_ = wall(kLeft).position;
-  width_ = wall(kRight).position - x0_;
-  height_ = fill_height(s, x0_, wall(kRight).position, wall(kFloor).position, 2 * d50_);
+  const double face = x0_ + front_offset_;
+  width_ = wall(kRight).position - face;
+  height_ = fill_height(s, face, wall(kRight).position, wall(kFloor).position, 2 * d50_);
   floor_at_rest_ = wall(kFloor).normal_force / weight_;
-  k0_ = 2 * wall(kLeft).normal_force * width_ / (weight_ * height_);
-  wall(kLeft).velocity = speed_;
+  loads_ = {};
+  add_loads();
+  k0_ = 2 * loads_.normal * width_ / (weight_ * height_);
+  move_wall(speed_);
   stage_ = PassiveStage::push;
   engine_->spheres_mutable().reset_reference();
   t0_ = engine_->time();
@@ -428,8 +503,6 @@ void PassiveDriver::begin_push() {
       height_, width_, weight_ / (width_ * height_ * thickness_), k0_, floor_at_rest_, speed_, inertial_, sc_.final_displacement);
   schedule_ = SnapshotSchedule(sc_.output, sc_.final_displacement, speed_ * engine_->params().dt / height_);
   schedule_.advance(0.0, 0, s.position, [&](const SnapshotTarget& t) { write_snapshot(t); });
-  loads_ = {};
-  loads_.add(wall(kLeft), wall(kRight), wall(kFloor));
   row();
   write_checkpoint();  // at u = 0: a stopped run never prepares again
 }
@@ -442,7 +515,7 @@ void PassiveDriver::push() {
   while (u() / height_ < final_u) {
     if (opt_.max_steps > 0 && push_step() >= opt_.max_steps) return;
     engine_->step();
-    loads_.add(wall(kLeft), wall(kRight), wall(kFloor));
+    add_loads();
     const double un = u() / height_;
     schedule_.advance(un, push_step(), engine_->spheres().position, write);
     if (un >= next_row_ || un >= final_u) row();
@@ -453,7 +526,7 @@ void PassiveDriver::push() {
       const double rate = static_cast<double>(engine_->step_count() - loop_step0) / std::chrono::duration<double>(now - loop_start).count();
       const double left = (final_u - un) * height_ / (speed_ * engine_->params().dt) / rate;
       log("step %lld  u/H %.4f of %.4f  K %.3f (peak %.3f)  %.0f steps/s  ETA %.0f s\n", static_cast<long long>(push_step()), un, final_u,
-          2 * wall(kLeft).normal_force * width_ / (weight_ * height_), kp_, rate, left);
+          2 * (loads_.normal / std::max(1L, loads_.steps)) * width_ / (weight_ * height_), kp_, rate, left);
     }
   }
   schedule_.finish(write);
@@ -467,12 +540,10 @@ void PassiveDriver::row() {
   if (const std::string out = sphere_outside(engine_->spheres(), current_box(), {0}); !out.empty())
     throw RuntimeFailure(out + at + " (unstable run: lower engine.time_step_factor or the wall speed)");
   const double n = static_cast<double>(std::max(1L, loads_.steps));
-  const double fx = loads_.normal / n, fy = loads_.shear / n, mz = loads_.moment / n;
+  const double fx = loads_.normal / n, fy = loads_.shear / n;
   const double k = 2 * fx * width_ / (weight_ * height_);
-  // The line of action of the wall's load: the wall force on the wall is (−fx, fy) at x = x_w,
-  // its moment about z, M = Σ (x·f_y − y·f_x), so y = (M − x_w·f_y)/fx above the origin.
-  const double xw = wall(kLeft).position;
-  const double y_res = fx > 0 ? ((mz - xw * fy) / fx - wall(kFloor).position) / height_ : 0.0;
+  // The line of action of the wall's load, above the floor.
+  const double y_res = fx > 0 ? (loads_.lever / loads_.normal - wall(kFloor).position) / height_ : 0.0;
   row_u_.push_back(u() / height_), row_k_.push_back(k);
   k_max_row_ = std::max(k_max_row_, k);
   double sum = 0;
@@ -527,7 +598,7 @@ void PassiveDriver::checkpoint_if_due(bool stopping) {
 }
 
 constexpr const char* kPassiveCheckpointKind = "grainhodge-passive-wall-checkpoint";
-constexpr std::uint64_t kPassiveCheckpointVersion = 1;
+constexpr std::uint64_t kPassiveCheckpointVersion = 2;  // 2: the wall's lever sum instead of its moment
 
 void PassiveDriver::write_checkpoint() {
   check_health(*engine_, sc_.watchdog, false, " before a checkpoint");  // the last one on disk is of a healthy state
@@ -544,7 +615,7 @@ void PassiveDriver::write_checkpoint() {
     w.put_tag("push");
     for (double v : {height_, width_, x0_, t0_, k0_, floor_at_rest_, next_row_, kp_, kp_u_, kp_height_, k_max_row_}) w.put(v);
     w.put(row_u_), w.put(row_k_);
-    for (double v : {loads_.normal, loads_.shear, loads_.moment, loads_.far, loads_.floor}) w.put(v);
+    for (double v : {loads_.normal, loads_.shear, loads_.lever, loads_.far, loads_.floor}) w.put(v);
     w.put(static_cast<std::int64_t>(loads_.steps));
     w.put(step0_), w.put(snapshots_);
     w.put(series_.text());
@@ -566,6 +637,7 @@ void PassiveDriver::restore_checkpoint() {
   if (stage < 0 || stage > 2) r.fail(r.offset(), "passive-wall: bad stage");
   stage_ = static_cast<PassiveStage>(stage);
   engine_ = std::make_unique<dem::Engine>(dem::load_engine(r, opt_.threads));
+  find_wall_grains();
   r.expect_tag("progress");
   stage_steps_ = r.get_int64(), preparation_steps_ = r.get_int64(), sigma0_ = r.get_double(), earlier_seconds_ = r.get_double();
   if (stage_ == PassiveStage::push) {
@@ -573,7 +645,7 @@ void PassiveDriver::restore_checkpoint() {
     for (double* v : {&height_, &width_, &x0_, &t0_, &k0_, &floor_at_rest_, &next_row_, &kp_, &kp_u_, &kp_height_, &k_max_row_}) *v = r.get_double();
     row_u_ = r.get<std::vector<double>>(), row_k_ = r.get<std::vector<double>>();
     if (row_u_.size() != row_k_.size()) r.fail(r.offset(), "push: rows of u and K differ in number");
-    for (double* v : {&loads_.normal, &loads_.shear, &loads_.moment, &loads_.far, &loads_.floor}) *v = r.get_double();
+    for (double* v : {&loads_.normal, &loads_.shear, &loads_.lever, &loads_.far, &loads_.floor}) *v = r.get_double();
     loads_.steps = static_cast<long>(r.get_int64());
     step0_ = r.get_int64(), snapshots_ = r.get_uint64();
     try {
@@ -596,7 +668,9 @@ void PassiveDriver::write_summary() {
   Json j;
   j["scenario"] = sc_.source;
   j["test"] = "passive_wall";
-  j["spheres"] = engine_->spheres().size();
+  j["spheres"] = fill_spheres_;
+  j["wall"] = grains_wall() ? "grains" : "plane";
+  j["wall_grains"] = wall_grains_.size();
   j["d50_m"] = d50_;
   j["time_step_s"] = engine_->params().dt;
   j["wall_speed_m_per_s"] = speed_;
@@ -632,16 +706,16 @@ PassiveWallSummary PassiveDriver::run() {
   std::filesystem::create_directories(out_ / "snapshots");
   log_file_ = std::fopen((out_ / "run.log").c_str(), "a");
   if (!log_file_) throw RuntimeFailure("cannot write " + (out_ / "run.log").string() + ": " + std::strerror(errno));
-  log("grainhodge run%s: passive wall, %zu spheres, d50 = %.3g mm, dt = %.3g s, wall friction %.1f deg, gravity %.4g m/s2, "
+  log("grainhodge run%s: passive wall, %zu spheres (%zu of them the wall's grains), d50 = %.3g mm, dt = %.3g s, wall friction %.1f deg, gravity %.4g m/s2, "
       "wall speed %.4g m/s (I = %.3g), to u/H = %.3f\n",
-      opt_.resume ? " (resumed)" : "", engine_->spheres().size(), d50_ * 1e3, engine_->params().dt, sc_.wall_friction_angle * kDegreesPerRadian,
+      opt_.resume ? " (resumed)" : "", engine_->spheres().size(), wall_grains_.size(), d50_ * 1e3, engine_->params().dt, sc_.wall_friction_angle * kDegreesPerRadian,
       sc_.gravity, speed_, inertial_, sc_.final_displacement);
   if (opt_.resume) restore_checkpoint();
   if (stage_ == PassiveStage::unload) unload();
   if (stage_ == PassiveStage::settle) settle();
   push();
   PassiveWallSummary s;
-  s.spheres = engine_->spheres().size();
+  s.spheres = fill_spheres_;
   s.d50 = d50_, s.time_step = engine_->params().dt, s.wall_speed = speed_, s.inertial_number = inertial_;
   s.height = height_, s.width = width_, s.unit_weight = weight_ / (width_ * height_ * thickness_);
   s.floor_load_at_rest = floor_at_rest_, s.k0 = k0_, s.kp = kp_, s.kp_displacement = kp_u_, s.k_max_row = k_max_row_, s.resultant_height_at_peak = kp_height_;

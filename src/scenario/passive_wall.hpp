@@ -37,8 +37,13 @@ struct PassiveWallScenario {
   std::filesystem::path packing;   // a 2D packing (`dimension = 2`): its box is the granular box
   dem::Material material;          // the grains (the paper's constants unless overridden)
   dem::WallMaterial wall_material;  // the floor, the far wall and the top wall of the unloading
-  // The moving wall: its friction angle with the grains [rad]; 0: frictionless (Rankine's case).
-  double wall_friction_angle = 0.0;
+  // The moving wall: a plane (frictionless, or with a friction angle), or a column of touching
+  // grains that neither roll nor slide relative to it (kinematically driven, interacting with the
+  // fill through the grains' own law: friction and rolling resistance) — the authors' very rough
+  // wall, which a plane cannot be because spheres roll on it (walls carry no contact moment).
+  enum class Wall { plane, grains } wall = Wall::plane;
+  double wall_friction_angle = 0.0;  // of the plane [rad]; 0: frictionless (Rankine's case)
+  double wall_grain_diameter = 0.0;  // of the column's grains [m]; 0: d50 of the packing
   double gravity = 9.81;  // [m/s²], along −y
   // Exactly one sets the wall's speed; with neither, I = 1e-3, where I = (v/H)·d50·sqrt(ρ/p) with
   // the fill's mean overburden p = γ·H/2 (H, γ of the packing's box).

@@ -26,3 +26,25 @@ TEST(UnbalancedForce, ExternalLoadBalancedByAWallIsEquilibrium) {
   e.spheres_mutable().external_force.setZero();
   EXPECT_NEAR(e.unbalanced_force_ratio(), 1.0, 1e-6);
 }
+
+// A driven sphere is held by its driver: its net force is not out of balance. Two spheres pressed
+// onto the floor, one driven: at rest the ratio is that of the free one alone (0); counting the
+// driven one, whose load the floor does not balance, it would be 1/2.
+TEST(UnbalancedForce, DrivenSpheresAreHeldNotUnbalanced) {
+  const double r = 1e-3;
+  Vec3Array c(3, 2);
+  c.col(0) = Vec3(0.0, 0.0, r);
+  c.col(1) = Vec3(0.01, 0.0, 0.9 * r);  // driven, pressed 0.1 r into the floor
+  Spheres s = make_spheres(c, Eigen::VectorXd::Constant(2, r), 2650.0);
+  s.external_force.col(0) = Vec3(0, 0, -0.5);
+  s.driven[1] = 1;
+  Wall floor;
+  floor.axis = 2;
+  floor.side = +1;
+  floor.position = 0.0;
+  Engine e(std::move(s), Material{}, {floor}, {.dt = 0.0, .damping = 0.7});
+  e.run(4000);
+  EXPECT_LT(e.unbalanced_force_ratio(), 1e-6);
+  e.spheres_mutable().driven[1] = 0;  // the same forces with both counted: the pressed one's is unbalanced
+  EXPECT_GT(e.unbalanced_force_ratio(), 0.3);
+}

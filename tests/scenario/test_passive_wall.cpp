@@ -84,6 +84,9 @@ TEST(PassiveWall, BadScenariosAreRefusedNamingTheKey) {
             std::string::npos);
   EXPECT_NE(refusal(head + "wall_friction_angle = 90.0\n").find("wall_friction_angle"), std::string::npos);
   EXPECT_NE(refusal(head + "gravity = -9.81\n").find("gravity"), std::string::npos);
+  EXPECT_NE(refusal(head + "wall = \"grains\"\nwall_friction_angle = 30.0\n").find("the plane's"), std::string::npos);
+  EXPECT_NE(refusal(head + "wall_grain_diameter = 0.002\n").find("wall_grain_diameter is for"), std::string::npos);
+  EXPECT_NE(refusal(head + "wall = \"glue\"\n").find("is not one of"), std::string::npos);
   EXPECT_NE(refusal("[specimen]\npacking = \"nope.csv\"\n[test]\ntype = \"passive_wall\"\n").find("no such file"), std::string::npos);
   // The file is recognised by its test type; a compression test's file is not one.
   std::ofstream(dir / "p.toml") << head;
@@ -143,9 +146,38 @@ TEST(PassiveWall, AtRestTheFloorCarriesTheWeightAndTheWallLoadsTheFill) {
   fs::remove_all(dir);
 }
 
-TEST(PassiveWall, RunStoppedAndResumedEqualsTheWholeRun) {
-  const fs::path dir = scratch("resume");
-  const PassiveWallScenario s = passive(dir, small_box(), "gravity = 981.0\nfinal_displacement = 0.02\n",
+// A wall of grains (the very rough wall): a column of touching driven grains outside the fill's
+// left face; they stay in their column, in the plane, without turning, and move by exactly the
+// wall's displacement; the fill settles against them and loads them.
+TEST(PassiveWall, AWallOfGrainsMovesAsOneWithoutTurningAndLoadsTheFill) {
+  const fs::path dir = scratch("grains");
+  const PassiveWallScenario s = passive(dir, small_box(), "gravity = 981.0\nwall = \"grains\"\nfinal_displacement = 0.02\n",
+                                        "interval = 0.005\nsnapshots = [0.0, 0.02]\n");
+  const PassiveWallSummary r = run_passive_wall(s, dir / "out", {.quiet = true, .threads = 1});
+  EXPECT_GT(r.kp, 1.5 * r.k0);
+  EXPECT_GT(r.floor_load_at_rest, 0.8);  // the rest hangs on the wall's grains by friction
+  EXPECT_LT(r.floor_load_at_rest, 1.0 + 1e-3);
+  const Json j = read_json(dir / "out" / "summary.json");
+  const auto grains = static_cast<Eigen::Index>(j.value("wall_grains", 0));
+  EXPECT_GE(grains, 8);  // 15 mm of 1.2 mm grains (d50 of 0.8–1.6 mm)
+  const CsvTable a = read_csv(dir / "out" / "snapshots" / "u_0.0000.csv"), b = read_csv(dir / "out" / "snapshots" / "u_0.0200.csv");
+  const Eigen::Index n = a.rows.rows();
+  const double u = 0.02 * r.height;
+  for (Eigen::Index i = n - grains; i < n; ++i) {  // rows in id order: the wall's grains come last
+    EXPECT_NEAR(b.column("x")(i) - a.column("x")(i), b.column("x")(n - 1) - a.column("x")(n - 1), 1e-15);
+    EXPECT_NEAR(b.column("x")(i) - a.column("x")(i), u, 0.02 * u);  // the last row reaches u/H = 0.02 within a step
+    EXPECT_EQ(b.column("y")(i), a.column("y")(i));
+    EXPECT_EQ(b.column("rotz")(i), 0.0);
+    EXPECT_LT(b.column("x")(i), small_box().box->lo[0] + u);  // outside the fill's initial face, moved by u
+  }
+  fs::remove_all(dir);
+}
+
+class PassiveWallResume : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PassiveWallResume, RunStoppedAndResumedEqualsTheWholeRun) {
+  const fs::path dir = scratch("resume_" + GetParam());
+  const PassiveWallScenario s = passive(dir, small_box(), "gravity = 981.0\nfinal_displacement = 0.02\nwall = \"" + GetParam() + "\"\n",
                                         "interval = 0.005\nsnapshots = [0.0, 0.02]\nincrement_steps = [10]\n");
   const PassiveWallSummary whole = run_passive_wall(s, dir / "whole", {.quiet = true, .threads = 1});
   run_passive_wall(s, dir / "split", {.quiet = true, .threads = 1, .max_steps = whole.push_steps / 2});
@@ -154,6 +186,8 @@ TEST(PassiveWall, RunStoppedAndResumedEqualsTheWholeRun) {
   EXPECT_EQ(read_file(dir / "whole" / "snapshots" / "u_0.0200.csv"), read_file(dir / "split" / "snapshots" / "u_0.0200.csv"));
   fs::remove_all(dir);
 }
+
+INSTANTIATE_TEST_SUITE_P(Walls, PassiveWallResume, ::testing::Values("plane", "grains"));
 
 // Through the CLI: the test is told by its file's type; the run writes its files and the folder's
 // resume says it is finished; a refused packing leaves no folder behind.
