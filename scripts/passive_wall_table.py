@@ -47,6 +47,7 @@ def main():
         t = gh.read_table(os.path.join(r, "timeseries.csv"))
         near = np.abs(t["u_over_h"] - j["kp_u_over_h"]) <= 0.5 * j["kp_window_u_over_h"]
         delta = math.degrees(math.atan(t["wall_shear_per_m"][near].mean() / t["wall_force_per_m"][near].mean()))
+        line = t["resultant_height_over_h"][near].mean()  # over the peak's window
         packing = j["parameters"]["specimen"]["packing"]  # as the reader resolved it
         e0 = ""
         spec_json = os.path.join(os.path.dirname(packing), "specimen.json")
@@ -56,7 +57,7 @@ def main():
             kp_100g.append(j["kp"])
         print("| %s | %d | %s | %.1f | %.4g | %.3g | %.0f° | %.3f | %.2f at %.1f %% | %.2f | %.1f° |" % (
             name, j["spheres"], e0, 1e3 * j["fill_height_m"], p["gravity"], j["inertial_number"], p["wall_friction_angle"],
-            j["k0"], j["kp"], 100 * j["kp_u_over_h"], j["resultant_height_over_h_at_peak"], delta))
+            j["k0"], j["kp"], 100 * j["kp_u_over_h"], line, delta))
     print()
     print("| plane strain test | σc | peak φ at ε1 | Rankine's K_p |")
     print("|---|---|---|---|")

@@ -309,7 +309,7 @@ class PassiveDriver {
   double next_row_ = 0;
   WallLoads loads_;
   double kp_ = 0, kp_u_ = 0, kp_height_ = 0, k_max_row_ = 0;
-  std::vector<double> row_u_, row_k_;  // every row's u/H and K, for the running mean
+  std::vector<double> row_u_, row_k_, row_h_;  // every row's u/H, K and line of action, for the running means
   SnapshotSchedule schedule_;
   std::optional<ParaviewSeries> paraview_;
   Clock::time_point start_, last_progress_, last_checkpoint_;
@@ -544,18 +544,18 @@ void PassiveDriver::row() {
   const double k = 2 * fx * width_ / (weight_ * height_);
   // The line of action of the wall's load, above the floor.
   const double y_res = fx > 0 ? (loads_.lever / loads_.normal - wall(kFloor).position) / height_ : 0.0;
-  row_u_.push_back(u() / height_), row_k_.push_back(k);
+  row_u_.push_back(u() / height_), row_k_.push_back(k), row_h_.push_back(y_res);
   k_max_row_ = std::max(k_max_row_, k);
-  double sum = 0;
+  double sum = 0, sum_h = 0;
   int count = 0;
-  for (std::size_t j = row_u_.size(); j-- > 0 && row_u_[j] > row_u_.back() - sc_.peak_window + 1e-12;) sum += row_k_[j], ++count;
+  for (std::size_t j = row_u_.size(); j-- > 0 && row_u_[j] > row_u_.back() - sc_.peak_window + 1e-12;) sum += row_k_[j], sum_h += row_h_[j], ++count;
   // The running mean counts once its window is full (the first rows would give a short one); a
   // run shorter than the window reports the mean of all its rows.
   const auto full = [&](std::size_t j) { return row_u_[j] >= sc_.peak_window - 1e-12; };
   const std::size_t last = row_u_.size() - 1;
   const bool first_full = full(last) && (last == 0 || !full(last - 1));
   if (!full(last) || first_full || sum / count > kp_)
-    kp_ = sum / count, kp_u_ = row_u_.back() - 0.5 * std::min(sc_.peak_window, row_u_.back()), kp_height_ = y_res;
+    kp_ = sum / count, kp_u_ = row_u_.back() - 0.5 * std::min(sc_.peak_window, row_u_.back()), kp_height_ = sum_h / count;
   const dem::Energy en = engine_->stored_energy();
   const Coordination z = coordination(*engine_, engine_->contacts_per_sphere());
   series_.row({static_cast<double>(push_step()), engine_->time() - t0_, u(), u() / height_, fx / thickness_, fy / thickness_, k, y_res,
@@ -598,7 +598,7 @@ void PassiveDriver::checkpoint_if_due(bool stopping) {
 }
 
 constexpr const char* kPassiveCheckpointKind = "grainhodge-passive-wall-checkpoint";
-constexpr std::uint64_t kPassiveCheckpointVersion = 2;  // 2: the wall's lever sum instead of its moment
+constexpr std::uint64_t kPassiveCheckpointVersion = 3;  // 2: the wall's lever sum instead of its moment; 3: rows' line of action
 
 void PassiveDriver::write_checkpoint() {
   check_health(*engine_, sc_.watchdog, false, " before a checkpoint");  // the last one on disk is of a healthy state
@@ -614,7 +614,7 @@ void PassiveDriver::write_checkpoint() {
   if (stage_ == PassiveStage::push) {
     w.put_tag("push");
     for (double v : {height_, width_, x0_, t0_, k0_, floor_at_rest_, next_row_, kp_, kp_u_, kp_height_, k_max_row_}) w.put(v);
-    w.put(row_u_), w.put(row_k_);
+    w.put(row_u_), w.put(row_k_), w.put(row_h_);
     for (double v : {loads_.normal, loads_.shear, loads_.lever, loads_.far, loads_.floor}) w.put(v);
     w.put(static_cast<std::int64_t>(loads_.steps));
     w.put(step0_), w.put(snapshots_);
@@ -643,8 +643,8 @@ void PassiveDriver::restore_checkpoint() {
   if (stage_ == PassiveStage::push) {
     r.expect_tag("push");
     for (double* v : {&height_, &width_, &x0_, &t0_, &k0_, &floor_at_rest_, &next_row_, &kp_, &kp_u_, &kp_height_, &k_max_row_}) *v = r.get_double();
-    row_u_ = r.get<std::vector<double>>(), row_k_ = r.get<std::vector<double>>();
-    if (row_u_.size() != row_k_.size()) r.fail(r.offset(), "push: rows of u and K differ in number");
+    row_u_ = r.get<std::vector<double>>(), row_k_ = r.get<std::vector<double>>(), row_h_ = r.get<std::vector<double>>();
+    if (row_u_.size() != row_k_.size() || row_u_.size() != row_h_.size()) r.fail(r.offset(), "push: rows of u, K and height differ in number");
     for (double* v : {&loads_.normal, &loads_.shear, &loads_.lever, &loads_.far, &loads_.floor}) *v = r.get_double();
     loads_.steps = static_cast<long>(r.get_int64());
     step0_ = r.get_int64(), snapshots_ = r.get_uint64();

@@ -91,7 +91,7 @@ struct PassiveWallSummary {
   double k0 = 0;                 // K at rest (u = 0)
   double kp = 0, kp_displacement = 0;  // the peak of K's running mean (peak_window) and u/H there
   double k_max_row = 0;                // the largest single row's K
-  double resultant_height_at_peak = 0;  // height of the wall force's line of action / H there
+  double resultant_height_at_peak = 0;  // height of the wall force's line of action / H, mean over the peak's window
   double phi_rankine_deg = 0;    // φ of Rankine's K_p = (1 + sin φ)/(1 − sin φ) for the peak K
   double final_displacement = 0;  // u/H reached
   std::int64_t preparation_steps = 0, push_steps = 0;
