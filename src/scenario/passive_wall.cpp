@@ -270,11 +270,19 @@ class PassiveDriver {
   void checkpoint_if_due(bool stopping);
   void write_checkpoint();
   void restore_checkpoint();
-  void stop_if_signalled(const std::string& where);
+  // After every step: on SIGINT/SIGTERM a checkpoint and Stopped, `where()` naming the step (built
+  // only then, not every step); otherwise a checkpoint if one is due.
+  template <class Where>
+  void stop_if_signalled(const Where& where) {
+    const int signal = pending_stop_signal();
+    checkpoint_if_due(signal != 0);
+    if (signal)
+      throw Stopped(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " " + where() + "; checkpoint written: " + resume_hint());
+  }
   dem::Wall& wall(int k) { return engine_->walls()[static_cast<std::size_t>(k)]; }
   double u() const { return engine_->walls()[kLeft].position - x0_; }
   void add_loads();            // this step's loads of the moving wall, far wall and floor into loads_
-  void find_wall_grains();     // engine indices of the wall's grains (ids from first_wall_id_ on)
+  void find_wall_grains();     // engine indices of the wall's grains (ids from fill_spheres_ on)
   void move_wall(double v);    // the moving wall (and its grains) at speed v
   Box current_box() const;
   std::int64_t push_step() const { return engine_->step_count() - step0_; }
@@ -282,6 +290,7 @@ class PassiveDriver {
 
   static constexpr std::size_t kFloor = 0, kLeft = 1, kRight = 2, kTop = 3;
   bool grains_wall() const { return sc_.wall == PassiveWallScenario::Wall::grains; }
+  double k_max_row() const { return row_k_.empty() ? 0.0 : *std::max_element(row_k_.begin(), row_k_.end()); }
 
   const PassiveWallScenario& sc_;
   std::filesystem::path out_;
@@ -290,9 +299,9 @@ class PassiveDriver {
   Box box0_;
   double thickness_ = 0, weight_ = 0, d50_ = 0, speed_ = 0, inertial_ = 0;
   // A wall of grains: the plane kLeft sits behind a column of driven grains whose front face is
-  // front_offset_ ahead of it (0 for a plane wall); the fill's spheres have ids below first_wall_id_.
+  // front_offset_ ahead of it (0 for a plane wall); the fill's spheres have the ids below
+  // fill_spheres_, the wall's grains the ones from it on.
   double front_offset_ = 0;
-  int first_wall_id_ = 0;
   std::size_t fill_spheres_ = 0;
   std::vector<Eigen::Index> wall_grains_;
   std::vector<std::size_t> id_order_;
@@ -308,7 +317,7 @@ class PassiveDriver {
   CsvWriter series_;
   double next_row_ = 0;
   WallLoads loads_;
-  double kp_ = 0, kp_u_ = 0, kp_height_ = 0, k_max_row_ = 0;
+  double kp_ = 0, kp_u_ = 0, kp_height_ = 0;
   std::vector<double> row_u_, row_k_, row_h_;  // every row's u/H, K and line of action, for the running means
   SnapshotSchedule schedule_;
   std::optional<ParaviewSeries> paraview_;
@@ -346,7 +355,6 @@ void PassiveDriver::build() {
   Vec3Array centres = p.centres;
   Eigen::VectorXd radii = p.radii;
   fill_spheres_ = p.size();
-  first_wall_id_ = static_cast<int>(p.size());
   if (grains_wall()) {
     const double r = 0.5 * (sc_.wall_grain_diameter > 0 ? sc_.wall_grain_diameter : d50_), gap = 0.05 * r;
     std::vector<Vec3> column;
@@ -366,7 +374,7 @@ void PassiveDriver::build() {
   params.planar = true;
   params.track_energy = false;
   dem::Spheres spheres = dem::make_spheres(centres, radii, m.density);  // ids: the row numbers, the column's after the fill's
-  for (Eigen::Index i = first_wall_id_; i < radii.size(); ++i) spheres.driven[static_cast<std::size_t>(i)] = 1;
+  for (auto i = fill_spheres_; i < spheres.size(); ++i) spheres.driven[i] = 1;
   engine_ = std::make_unique<dem::Engine>(dem::sort_spatially(spheres), m, std::move(walls), params);
   find_wall_grains();
   const auto& s = engine_->spheres();
@@ -380,7 +388,7 @@ void PassiveDriver::find_wall_grains() {
   const auto& s = engine_->spheres();
   wall_grains_.clear();
   for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(s.size()); ++i)
-    if (s.id[static_cast<std::size_t>(i)] >= first_wall_id_) wall_grains_.push_back(i);
+    if (static_cast<std::size_t>(s.id[static_cast<std::size_t>(i)]) >= fill_spheres_) wall_grains_.push_back(i);
 }
 
 void PassiveDriver::move_wall(double v) {
@@ -416,13 +424,6 @@ Box PassiveDriver::current_box() const {
   return b;
 }
 
-void PassiveDriver::stop_if_signalled(const std::string& where) {
-  const int signal = pending_stop_signal();
-  checkpoint_if_due(signal != 0);
-  if (signal)
-    throw Stopped(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " " + where + "; checkpoint written: " + resume_hint());
-}
-
 // The top and side walls are servo walls whose target stress falls geometrically to γ·H/2.
 void PassiveDriver::unload() {
   const long n = sc_.preparation.unload_steps;
@@ -430,7 +431,9 @@ void PassiveDriver::unload() {
   if (stage_steps_ == 0) {  // the stress the packing brings: its walls' after one step at rest
     engine_->step();
     const Box b = current_box();
-    sigma0_ = 0.5 * wall(kRight).normal_force / (b.size()[1] * thickness_) + 0.5 * wall(kTop).normal_force / (b.size()[0] * thickness_);
+    // The mean of the side walls that unload (both, or the far one beside a wall of grains) and the top wall.
+    const double sides = grains_wall() ? 0.5 * wall(kRight).normal_force : 0.25 * (wall(kLeft).normal_force + wall(kRight).normal_force);
+    sigma0_ = sides / (b.size()[1] * thickness_) + 0.5 * wall(kTop).normal_force / (b.size()[0] * thickness_);
     sigma0_ = std::max(sigma0_, sigma_end);
     ++stage_steps_, ++preparation_steps_;
     log("unload: from %.4g kPa on the walls to the mean overburden %.4g kPa in %ld steps\n", sigma0_ / 1e3, sigma_end / 1e3, n);
@@ -448,7 +451,7 @@ void PassiveDriver::unload() {
     wall(kTop).target_force = sigma * b.size()[0] * thickness_;
     engine_->step();
     ++stage_steps_, ++preparation_steps_;
-    stop_if_signalled("while unloading (step " + std::to_string(stage_steps_) + ")");
+    stop_if_signalled([&] { return "while unloading (step " + std::to_string(stage_steps_) + ")"; });
   }
   stage_ = PassiveStage::settle;
   stage_steps_ = 0;
@@ -466,7 +469,7 @@ void PassiveDriver::settle() {
   while (stage_steps_ < pr.max_steps) {
     engine_->step();
     ++stage_steps_, ++preparation_steps_;
-    stop_if_signalled("while settling (step " + std::to_string(stage_steps_) + ")");
+    stop_if_signalled([&] { return "while settling (step " + std::to_string(stage_steps_) + ")"; });
     if (stage_steps_ % 50 != 0) continue;
     const double unbalanced = engine_->unbalanced_force_ratio();
     if (std::chrono::duration<double>(Clock::now() - last_progress_).count() > sc_.output.progress_seconds) {
@@ -519,7 +522,7 @@ void PassiveDriver::push() {
     const double un = u() / height_;
     schedule_.advance(un, push_step(), engine_->spheres().position, write);
     if (un >= next_row_ || un >= final_u) row();
-    stop_if_signalled("at push step " + std::to_string(push_step()) + ", u/H = " + std::to_string(un));
+    stop_if_signalled([&] { return "at push step " + std::to_string(push_step()) + ", u/H = " + std::to_string(un); });
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds) {
       last_progress_ = now;
@@ -545,7 +548,6 @@ void PassiveDriver::row() {
   // The line of action of the wall's load, above the floor.
   const double y_res = fx > 0 ? (loads_.lever / loads_.normal - wall(kFloor).position) / height_ : 0.0;
   row_u_.push_back(u() / height_), row_k_.push_back(k), row_h_.push_back(y_res);
-  k_max_row_ = std::max(k_max_row_, k);
   double sum = 0, sum_h = 0;
   int count = 0;
   for (std::size_t j = row_u_.size(); j-- > 0 && row_u_[j] > row_u_.back() - sc_.peak_window + 1e-12;) sum += row_k_[j], sum_h += row_h_[j], ++count;
@@ -598,7 +600,7 @@ void PassiveDriver::checkpoint_if_due(bool stopping) {
 }
 
 constexpr const char* kPassiveCheckpointKind = "grainhodge-passive-wall-checkpoint";
-constexpr std::uint64_t kPassiveCheckpointVersion = 3;  // 2: the wall's lever sum instead of its moment; 3: rows' line of action
+constexpr std::uint64_t kPassiveCheckpointVersion = 4;  // 2: the wall's lever sum; 3: rows' line of action; 4: no stored row maximum
 
 void PassiveDriver::write_checkpoint() {
   check_health(*engine_, sc_.watchdog, false, " before a checkpoint");  // the last one on disk is of a healthy state
@@ -613,7 +615,7 @@ void PassiveDriver::write_checkpoint() {
   w.put(earlier_seconds_ + std::chrono::duration<double>(Clock::now() - start_).count());
   if (stage_ == PassiveStage::push) {
     w.put_tag("push");
-    for (double v : {height_, width_, x0_, t0_, k0_, floor_at_rest_, next_row_, kp_, kp_u_, kp_height_, k_max_row_}) w.put(v);
+    for (double v : {height_, width_, x0_, t0_, k0_, floor_at_rest_, next_row_, kp_, kp_u_, kp_height_}) w.put(v);
     w.put(row_u_), w.put(row_k_), w.put(row_h_);
     for (double v : {loads_.normal, loads_.shear, loads_.lever, loads_.far, loads_.floor}) w.put(v);
     w.put(static_cast<std::int64_t>(loads_.steps));
@@ -642,7 +644,7 @@ void PassiveDriver::restore_checkpoint() {
   stage_steps_ = r.get_int64(), preparation_steps_ = r.get_int64(), sigma0_ = r.get_double(), earlier_seconds_ = r.get_double();
   if (stage_ == PassiveStage::push) {
     r.expect_tag("push");
-    for (double* v : {&height_, &width_, &x0_, &t0_, &k0_, &floor_at_rest_, &next_row_, &kp_, &kp_u_, &kp_height_, &k_max_row_}) *v = r.get_double();
+    for (double* v : {&height_, &width_, &x0_, &t0_, &k0_, &floor_at_rest_, &next_row_, &kp_, &kp_u_, &kp_height_}) *v = r.get_double();
     row_u_ = r.get<std::vector<double>>(), row_k_ = r.get<std::vector<double>>(), row_h_ = r.get<std::vector<double>>();
     if (row_u_.size() != row_k_.size() || row_u_.size() != row_h_.size()) r.fail(r.offset(), "push: rows of u, K and height differ in number");
     for (double* v : {&loads_.normal, &loads_.shear, &loads_.lever, &loads_.far, &loads_.floor}) *v = r.get_double();
@@ -685,7 +687,7 @@ void PassiveDriver::write_summary() {
   j["kp_u_over_h"] = kp_u_;
   j["kp_window_u_over_h"] = sc_.peak_window;
   j["kp_window_full"] = !row_u_.empty() && row_u_.back() >= sc_.peak_window - 1e-12;  // false: the run was shorter than the window
-  j["k_max_row"] = k_max_row_;
+  j["k_max_row"] = k_max_row();
   j["resultant_height_over_h_at_peak"] = kp_height_;
   j["phi_rankine_deg"] = std::asin((kp_ - 1) / (kp_ + 1)) * kDegreesPerRadian;
   j["final_u_over_h"] = u() / height_;
@@ -718,7 +720,7 @@ PassiveWallSummary PassiveDriver::run() {
   s.spheres = fill_spheres_;
   s.d50 = d50_, s.time_step = engine_->params().dt, s.wall_speed = speed_, s.inertial_number = inertial_;
   s.height = height_, s.width = width_, s.unit_weight = weight_ / (width_ * height_ * thickness_);
-  s.floor_load_at_rest = floor_at_rest_, s.k0 = k0_, s.kp = kp_, s.kp_displacement = kp_u_, s.k_max_row = k_max_row_, s.resultant_height_at_peak = kp_height_;
+  s.floor_load_at_rest = floor_at_rest_, s.k0 = k0_, s.kp = kp_, s.kp_displacement = kp_u_, s.k_max_row = k_max_row(), s.resultant_height_at_peak = kp_height_;
   s.phi_rankine_deg = std::asin((kp_ - 1) / (kp_ + 1)) * kDegreesPerRadian;
   s.final_displacement = u() / height_;
   s.preparation_steps = preparation_steps_, s.push_steps = push_step(), s.snapshots = snapshots_;

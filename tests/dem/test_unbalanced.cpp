@@ -7,17 +7,23 @@
 using namespace gh;
 using namespace gh::dem;
 
+namespace {
+Wall floor_at_zero() {  // the plane z = 0, spheres above it
+  Wall w;
+  w.axis = 2;
+  w.side = +1;
+  w.position = 0.0;
+  return w;
+}
+}  // namespace
+
 TEST(UnbalancedForce, ExternalLoadBalancedByAWallIsEquilibrium) {
   const double r = 1e-3;
   Vec3Array c(3, 1);
   c.col(0) = Vec3(0.0, 0.0, r);  // touching the floor z = 0
   Spheres s = make_spheres(c, Eigen::VectorXd::Constant(1, r), 2650.0);
   s.external_force.col(0) = Vec3(0, 0, -0.5);  // pressed onto the floor [N]
-  Wall floor;
-  floor.axis = 2;
-  floor.side = +1;
-  floor.position = 0.0;
-  Engine e(std::move(s), Material{}, {floor}, {.dt = 0.0, .damping = 0.7});
+  Engine e(std::move(s), Material{}, {floor_at_zero()}, {.dt = 0.0, .damping = 0.7});
   e.run(4000);
   // At rest the wall's reaction equals the load, so nothing is unbalanced.
   EXPECT_NEAR(e.walls()[0].normal_force, 0.5, 1e-6);
@@ -38,11 +44,7 @@ TEST(UnbalancedForce, DrivenSpheresAreHeldNotUnbalanced) {
   Spheres s = make_spheres(c, Eigen::VectorXd::Constant(2, r), 2650.0);
   s.external_force.col(0) = Vec3(0, 0, -0.5);
   s.driven[1] = 1;
-  Wall floor;
-  floor.axis = 2;
-  floor.side = +1;
-  floor.position = 0.0;
-  Engine e(std::move(s), Material{}, {floor}, {.dt = 0.0, .damping = 0.7});
+  Engine e(std::move(s), Material{}, {floor_at_zero()}, {.dt = 0.0, .damping = 0.7});
   e.run(4000);
   EXPECT_LT(e.unbalanced_force_ratio(), 1e-6);
   e.spheres_mutable().driven[1] = 0;  // the same forces with both counted: the pressed one's is unbalanced
