@@ -7,7 +7,8 @@
 #     --quick    leave out the paper's specimen and test (63 628 spheres: about 7 + 19 minutes with
 #                two threads on an idle 2-core machine; 32 minutes for the test on one thread) and
 #                the large 2D specimen (44 091 spheres, about 25 minutes on one thread) and the
-#                2D passive wall test (about 12 minutes on one thread)
+#                2D passive wall tests (the small box about 12 minutes on one thread, the large
+#                box's specimen about 20 and its test about 10)
 #     --threads  passed to every command (default: the program's default, all cores)
 #     --force    overwrite earlier runs/<name> folders (default: a folder that is not empty is refused)
 # Environment: G (the grainhodge binary, default build/apps/grainhodge/grainhodge).
@@ -38,7 +39,7 @@ run_one() {
   if [ "$rc" = 0 ]; then
     if [ "$kind" = specimen ]; then
       result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("%d spheres, e0 = %.4f" % (d["spheres"], d["e0"]))' "runs/$out/specimen.json" 2>/dev/null || echo "no specimen.json")
-    elif [ "$toml" = passive_wall_2d.toml ]; then
+    elif [[ "$toml" == passive_wall_2d*.toml ]]; then
       result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("%d spheres to u/H = %g, K0 %.3f, K_p %.3f at u/H = %.3f" % (d["spheres"], d["final_u_over_h"], d["k0"], d["kp"], d["kp_u_over_h"]))' "runs/$out/summary.json" 2>/dev/null || echo "no summary.json")
     else
       result=$(/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("%d spheres to eps1 = %g, peak phi %.2f deg at %.2f %%" % (d["spheres"], d["final_strain"], d["peak_phi_deg"], 100 * d["peak_eps1"]))' "runs/$out/summary.json" 2>/dev/null || echo "no summary.json")
@@ -74,5 +75,7 @@ if [ "$quick" = 0 ]; then
   run_one specimen specimen_2d_large.toml specimen_2d_large
   run_one specimen specimen_passive_2d.toml specimen_passive_2d
   run_one run passive_wall_2d.toml passive_wall_2d
+  run_one specimen specimen_passive_2d_large.toml specimen_passive_2d_large
+  run_one run passive_wall_2d_large.toml passive_wall_2d_large
 fi
 exit "$failed"

@@ -39,7 +39,7 @@ Micromechanics micromechanics(const Snapshot& snap, const io::ContactTable& tabl
     (kind == io::ContactKind::sphere ? m.sphere_contacts : kind == io::ContactKind::wall ? m.wall_contacts : m.external_loads)++;
   m.stress = dem::love_weber_stress(snap.centre, contacts, snap.box.volume());
   m.fabric = dem::fabric_tensor(contacts);
-  m.anisotropy = dem::fabric_anisotropy(m.fabric);
+  m.anisotropy = dem::fabric_anisotropy(m.fabric, snap.dimension);
   return m;
 }
 
@@ -64,6 +64,7 @@ MicromechanicsMaps micromechanics_maps(const Snapshot& snap, const std::vector<d
       ends(p) += 1;
     }
   }
+  const bool planar = snap.dimension == 2;
   const Grid2D& g = maps.grid;
   const double a = maps.cell_size;
   std::vector<Eigen::Matrix3d> stress(static_cast<std::size_t>(g.nx * g.ny), Eigen::Matrix3d::Zero()),
@@ -92,14 +93,20 @@ MicromechanicsMaps micromechanics_maps(const Snapshot& snap, const std::vector<d
       if (!std::isfinite(maps.coordination(i, j))) continue;
       const auto k = static_cast<std::size_t>(i + g.nx * j);
       const Eigen::Matrix3d s = stress[k] / cell_volume;
-      const double p = s.trace() / 3.0;
-      const Eigen::Matrix3d dev = s - p * Eigen::Matrix3d::Identity();
-      m.mean_stress(i, j) = p;
-      m.deviator_stress(i, j) = std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
+      if (planar) {
+        // The layer's in-plane stress (σ_zz = 0): p = (σ_1 + σ_3)/2, q = σ_1 − σ_3 (docs/analysis.md).
+        m.mean_stress(i, j) = 0.5 * (s(0, 0) + s(1, 1));
+        m.deviator_stress(i, j) = std::hypot(s(0, 0) - s(1, 1), 2.0 * s(0, 1));
+      } else {
+        const double p = s.trace() / 3.0;
+        const Eigen::Matrix3d dev = s - p * Eigen::Matrix3d::Identity();
+        m.mean_stress(i, j) = p;
+        m.deviator_stress(i, j) = std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
+      }
       m.stress_direction(i, j) = in_plane_direction(s);
       if (count[k] > 0) {
         const Eigen::Matrix3d f = fabric[k] / count[k];
-        m.fabric_anisotropy(i, j) = dem::fabric_anisotropy(f);
+        m.fabric_anisotropy(i, j) = dem::fabric_anisotropy(f, snap.dimension);
         m.fabric_direction(i, j) = in_plane_direction(f);
       }
     }

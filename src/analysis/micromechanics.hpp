@@ -15,7 +15,7 @@ namespace gh::analysis {
 struct Micromechanics {
   Eigen::Matrix3d stress = Eigen::Matrix3d::Zero();  // Love–Weber over the box volume [Pa]
   Eigen::Matrix3d fabric = Eigen::Matrix3d::Zero();  // of the sphere–sphere contacts
-  double anisotropy = 0.0;                           // a_1 − a_3
+  double anisotropy = 0.0;                           // a_1 − a_3 (2D: a_1 − a_2)
   std::size_t sphere_contacts = 0, wall_contacts = 0, external_loads = 0;
 };
 
@@ -34,11 +34,13 @@ Micromechanics micromechanics(const Snapshot& snapshot, const io::ContactTable& 
 // over the cell's whole volume a·a·t, σ = Σ_p σ_p·V_p / (a²t); fabric: F = Σ n⊗n / count over the
 // sphere–sphere contacts of those spheres. NaN where the coordination map is NaN (no centre, or
 // outside the grains' envelope). nx × ny arrays like CellMaps'.
+// In 2D (a layer: σ_zz = 0) p and q are the in-plane ones, (σ_1 + σ_3)/2 and σ_1 − σ_3, and the
+// anisotropy is 4·(F_1 − F_2) (dem/micromechanics.hpp).
 struct MicromechanicsMaps {
-  Eigen::ArrayXXd mean_stress;         // p = tr σ / 3 [Pa]
-  Eigen::ArrayXXd deviator_stress;     // q = sqrt(3/2 · s:s), s = σ − p·I [Pa]
+  Eigen::ArrayXXd mean_stress;         // p = tr σ / 3 [Pa]; 2D: (σ_xx + σ_yy)/2
+  Eigen::ArrayXXd deviator_stress;     // q = sqrt(3/2 · s:s), s = σ − p·I [Pa]; 2D: σ_1 − σ_3
   Eigen::ArrayXXd stress_direction;    // major principal stress in the x–y plane, from +x [rad], (−π/2, π/2]
-  Eigen::ArrayXXd fabric_anisotropy;   // (15/2)·(F'_1 − F'_3), as Micromechanics::anisotropy
+  Eigen::ArrayXXd fabric_anisotropy;   // a_1 − a_3, as Micromechanics::anisotropy
   Eigen::ArrayXXd fabric_direction;    // major principal direction of F in the x–y plane, from +x [rad]
 };
 MicromechanicsMaps micromechanics_maps(const Snapshot& snapshot, const std::vector<dem::ContactForce>& contacts,

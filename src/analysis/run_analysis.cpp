@@ -306,11 +306,14 @@ namespace {
 // fabric_direction}.csv and the strong force network network/<label>.xdmf for ParaView.
 class MicromechanicsOutput {
  public:
-  explicit MicromechanicsOutput(fs::path out_dir)
+  // `planar`: a 2D run's snapshots (the in-plane p, q and the anisotropy of the normals' circle).
+  MicromechanicsOutput(fs::path out_dir, bool planar)
       : out_dir_(std::move(out_dir)),
+        planar_(planar),
         table_({"eps1", "sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy", "sigma_xz", "sigma_yz", "fabric_xx", "fabric_yy",
                 "fabric_zz", "anisotropy", "sphere_contacts", "wall_contacts", "external_loads"},
-               {"Love-Weber stress over the snapshot's box [Pa], compression positive; fabric of the sphere-sphere contact normals"}) {}
+               {"Love-Weber stress over the snapshot's box [Pa], compression positive; fabric of the sphere-sphere contact normals",
+                planar ? "2D: anisotropy a1 - a2 = 4 (F1 - F2) of the x-y block" : "anisotropy a1 - a3 = (15/2) (F1 - F3)"}) {}
 
   // Nothing when the snapshot has no contacts file.
   void add(const fs::path& run_dir, const Snapshot& snap, const SnapshotResult& r) {
@@ -340,11 +343,15 @@ class MicromechanicsOutput {
     auto map = [&](const char* name, const Eigen::ArrayXXd& v, double scale, const std::string& what) {
       write_map(dir / (r.label + "_" + name + ".csv"), r.maps.grid, v, scale, comments(what));
     };
-    map("mean_stress", mm.mean_stress, 1.0, "Love-Weber mean stress p = tr(sigma)/3 [Pa] of the spheres with centre in cell, over the cell's volume");
-    map("deviator_stress", mm.deviator_stress, 1.0, "Love-Weber deviator q = sqrt(3/2 s:s) [Pa]");
+    map("mean_stress", mm.mean_stress, 1.0,
+        std::string("Love-Weber mean stress ") + (planar_ ? "p = (sigma_xx + sigma_yy)/2" : "p = tr(sigma)/3") +
+            " [Pa] of the spheres with centre in cell, over the cell's volume");
+    map("deviator_stress", mm.deviator_stress, 1.0,
+        planar_ ? "Love-Weber deviator q = sigma_1 - sigma_3 in the plane [Pa]" : "Love-Weber deviator q = sqrt(3/2 s:s) [Pa]");
     map("stress_direction", mm.stress_direction, kDegreesPerRadian,
         "major principal stress in the x-y plane, angle from +x [deg], (-90, 90]");
-    map("fabric_anisotropy", mm.fabric_anisotropy, 1.0, "contact-normal fabric anisotropy (15/2)(F'1 - F'3) [-]");
+    map("fabric_anisotropy", mm.fabric_anisotropy, 1.0,
+        planar_ ? "contact-normal fabric anisotropy 4 (F1 - F2) in the plane [-]" : "contact-normal fabric anisotropy (15/2)(F'1 - F'3) [-]");
     map("fabric_direction", mm.fabric_direction, kDegreesPerRadian,
         "major principal direction of the fabric in the x-y plane, angle from +x [deg], (-90, 90]");
   }
@@ -364,6 +371,7 @@ class MicromechanicsOutput {
   }
 
   fs::path out_dir_;
+  bool planar_;
   CsvWriter table_;
   std::size_t rows_ = 0;
 };
@@ -374,7 +382,7 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   const auto paths = list_snapshots(run_dir);
   std::optional<Snapshot> first = read_snapshot(paths.front());  // kept: it also gives the default d50
   // 2D (a layer of discs): the cell maps and the shear zone have their 2D form (areas of discs in
-  // squares), the strain of the Delaunay triangles; the contacts' micromechanics is 3D only.
+  // squares), the strain of the Delaunay triangles, the micromechanics' in-plane measures.
   const bool planar = first->dimension == 2;
   if (o.d50 && !(*o.d50 > 0)) throw InputError("--d50 must be positive");
   const double d50 = o.d50 ? *o.d50 : mass_median_diameter(first->radius);
@@ -382,14 +390,14 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   make_folder(out_dir / "maps");
 
   std::vector<SnapshotResult> results;
-  MicromechanicsOutput micro(out_dir);
+  MicromechanicsOutput micro(out_dir, planar);
   for (const auto& path : paths) {
     const Snapshot snap = first ? std::move(*first) : read_snapshot(path);
     first.reset();
     results.push_back(analyse_snapshot(snap, run_dir, cells, o));
     SnapshotResult& r = results.back();
     write_maps(out_dir / "maps", r);
-    if (!planar) micro.add(run_dir, snap, r);
+    micro.add(run_dir, snap, r);
     write_strain(out_dir, snap, r, o.strain_mesh);
     if (o.progress) {
       char band[96] = "not found";
@@ -424,7 +432,6 @@ Json analyze_run(const fs::path& run_dir, const fs::path& out_dir, const Analysi
   summary["coordination"] = {{"first", results.front().coordination.mean},
                              {"last", results.back().coordination.mean}};
   summary["micromechanics_snapshots"] = micro_rows;  // those with a contacts file
-  if (planar) summary["not_in_2d"] = "micromechanics (contact fabric and force chains): 3D only";
   if (results.back().rotation_zone.found) {
     summary["precursor"] = precursor(out_dir / "precursor.csv", results, o);
   } else {

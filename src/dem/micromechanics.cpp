@@ -55,7 +55,11 @@ Eigen::Matrix3d fabric_tensor(const std::vector<ContactForce>& contacts) {
   return n ? Eigen::Matrix3d(f / static_cast<double>(n)) : f;
 }
 
-double fabric_anisotropy(const Eigen::Matrix3d& fabric) {
+double fabric_anisotropy(const Eigen::Matrix3d& fabric, int dimension) {
+  if (dimension == 2) {
+    const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(fabric.topLeftCorner<2, 2>()).eigenvalues();
+    return 4.0 * (ev(1) - ev(0));
+  }
   const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(fabric).eigenvalues();  // ascending
   return 7.5 * (ev(2) - ev(0));
 }

@@ -11,7 +11,10 @@
 // Fabric: F = (1/N_c) Σ_c n_c ⊗ n_c over the sphere–sphere contacts (trace 1; I/3 if isotropic)
 // and the anisotropy a = a_1 − a_3 of the second-order contact-normal density
 // φ(n) = (1 + a_ij n_i n_j)/4π, a_ij = (15/2)·F'_ij (F' = F − I/3): 0 for an isotropic fabric,
-// 7.5 for contacts along one axis.
+// 7.5 for contacts along one axis. In 2D (a layer in plane motion: every normal in the x–y plane)
+// the density on the circle is φ(n) = (1 + a_ij n_i n_j)/2π, a_ij = 4·F'_ij (F' = F − I₂/2 of the
+// x–y block), and a = a_1 − a_2 = 4·(F_1 − F_2): 0 for a square lattice, 4 for contacts along one
+// axis; Rothenburg & Bathurst's a of φ(θ) = (1 + a·cos 2(θ − θ_a))/2π is half of it.
 #include <Eigen/Core>
 #include <vector>
 
@@ -31,7 +34,8 @@ Eigen::Matrix<double, 9, Eigen::Dynamic> sphere_stresses(const Vec3Array& centre
 // F over the sphere–sphere contacts (zero if there are none).
 Eigen::Matrix3d fabric_tensor(const std::vector<ContactForce>& contacts);
 
-// (15/2)·(F'_max − F'_min) of the deviator's eigenvalues: 0 for an isotropic fabric.
-double fabric_anisotropy(const Eigen::Matrix3d& fabric);
+// a_1 − a_3 of the second-order density: (15/2)·(F_max − F_min) in 3D; in 2D (`dimension` 2)
+// 4·(F_1 − F_2) of the x–y block. 0 for an isotropic fabric.
+double fabric_anisotropy(const Eigen::Matrix3d& fabric, int dimension = 3);
 
 }  // namespace gh::dem

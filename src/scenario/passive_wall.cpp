@@ -61,6 +61,10 @@ void passive_fields(V& v, S& s) {
             s.wall_friction_angle);
     v.number(Key{"wall_grain_diameter", "m", "diameter of the grains of a wall of grains; 0: d50 of the packing", Range::non_negative()},
              s.wall_grain_diameter);
+    v.angle(Key{"floor_friction_angle", "deg",
+                "friction angle between the floor and the grains, in every stage (grains roll on it, as on any wall); 0: frictionless",
+                Range::half_open(0.0, 90.0)},
+            s.floor_friction_angle);
     v.number(Key{"gravity", "m/s²", "acceleration of gravity, along −y", Range::positive()}, s.gravity);
     v.optional(Key{"wall_speed", "m/s", "speed of the wall into the fill; not with inertial_number", Range::positive(), OnResume::fixed,
                    "absent: from inertial_number"},
@@ -175,7 +179,7 @@ enum class PassiveStage : std::int64_t { unload = 0, settle = 1, push = 2 };
 // `lever` is Σ y·(normal load) of the wall's contacts: lever/normal is the height of the line of
 // action.
 struct WallLoads {
-  double normal = 0, shear = 0, lever = 0, far = 0, floor = 0;
+  double normal = 0, shear = 0, lever = 0, far = 0, floor = 0, floor_shear = 0;
   long steps = 0;
 };
 
@@ -253,7 +257,8 @@ class PassiveDriver {
  private:
   static std::vector<std::string> columns() {
     return {"step", "time", "u", "u_over_h", "wall_force_per_m", "wall_shear_per_m", "k", "resultant_height_over_h",
-            "far_wall_force_per_m", "floor_load_over_weight", "kinetic_energy", "kinetic_over_elastic", "coordination"};
+            "far_wall_force_per_m", "floor_load_over_weight", "kinetic_energy", "kinetic_over_elastic", "coordination",
+            "floor_shear_per_m"};
   }
   void log(const char* fmt, auto... args) {
     if (!opt_.quiet) std::fprintf(stderr, fmt, args...), std::fflush(stderr);
@@ -349,6 +354,7 @@ void PassiveDriver::build() {
   make(walls[kRight], 0, true);
   make(walls[kTop], 1, true);
   walls[kLeft].material.friction_angle = sc_.wall_friction_angle;
+  walls[kFloor].material.friction_angle = sc_.floor_friction_angle;
   // A wall of grains: touching spheres in a column just outside the fill's left face, from a hair
   // above the floor to a hair below the top wall of the unloading (so neither loads them), the
   // plane a hair behind them; driven, they neither roll nor slide with respect to the wall.
@@ -412,7 +418,7 @@ void PassiveDriver::add_loads() {
     // The wall's moment about z, M = Σ (x·f_y − y·f_x), with its contacts at x = x_w: Σ y·(−f_x) = M − x_w·f_y.
     l.normal += w.normal_force, l.shear += w.force[1], l.lever += w.moment[2] - w.position * w.force[1];
   }
-  l.far += wall(kRight).normal_force, l.floor += wall(kFloor).normal_force;
+  l.far += wall(kRight).normal_force, l.floor += wall(kFloor).normal_force, l.floor_shear += wall(kFloor).force[0];
   ++l.steps;
 }
 
@@ -561,7 +567,8 @@ void PassiveDriver::row() {
   const dem::Energy en = engine_->stored_energy();
   const Coordination z = coordination(*engine_, engine_->contacts_per_sphere());
   series_.row({static_cast<double>(push_step()), engine_->time() - t0_, u(), u() / height_, fx / thickness_, fy / thickness_, k, y_res,
-               loads_.far / n / thickness_, loads_.floor / n / weight_, en.kinetic(), en.elastic() > 0 ? en.kinetic() / en.elastic() : 0.0, z.all});
+               loads_.far / n / thickness_, loads_.floor / n / weight_, en.kinetic(), en.elastic() > 0 ? en.kinetic() / en.elastic() : 0.0, z.all,
+               loads_.floor_shear / n / thickness_});
   series_.write(out_ / "timeseries.csv");
   loads_ = {};
   while (next_row_ <= u() / height_ + 1e-12) next_row_ += sc_.output.interval_strain;
@@ -600,7 +607,7 @@ void PassiveDriver::checkpoint_if_due(bool stopping) {
 }
 
 constexpr const char* kPassiveCheckpointKind = "grainhodge-passive-wall-checkpoint";
-constexpr std::uint64_t kPassiveCheckpointVersion = 4;  // 2: the wall's lever sum; 3: rows' line of action; 4: no stored row maximum
+constexpr std::uint64_t kPassiveCheckpointVersion = 5;  // 2: the wall's lever sum; 3: rows' line of action; 4: no stored row maximum; 5: floor shear
 
 void PassiveDriver::write_checkpoint() {
   check_health(*engine_, sc_.watchdog, false, " before a checkpoint");  // the last one on disk is of a healthy state
@@ -617,7 +624,7 @@ void PassiveDriver::write_checkpoint() {
     w.put_tag("push");
     for (double v : {height_, width_, x0_, t0_, k0_, floor_at_rest_, next_row_, kp_, kp_u_, kp_height_}) w.put(v);
     w.put(row_u_), w.put(row_k_), w.put(row_h_);
-    for (double v : {loads_.normal, loads_.shear, loads_.lever, loads_.far, loads_.floor}) w.put(v);
+    for (double v : {loads_.normal, loads_.shear, loads_.lever, loads_.far, loads_.floor, loads_.floor_shear}) w.put(v);
     w.put(static_cast<std::int64_t>(loads_.steps));
     w.put(step0_), w.put(snapshots_);
     w.put(series_.text());
@@ -647,7 +654,7 @@ void PassiveDriver::restore_checkpoint() {
     for (double* v : {&height_, &width_, &x0_, &t0_, &k0_, &floor_at_rest_, &next_row_, &kp_, &kp_u_, &kp_height_}) *v = r.get_double();
     row_u_ = r.get<std::vector<double>>(), row_k_ = r.get<std::vector<double>>(), row_h_ = r.get<std::vector<double>>();
     if (row_u_.size() != row_k_.size() || row_u_.size() != row_h_.size()) r.fail(r.offset(), "push: rows of u, K and height differ in number");
-    for (double* v : {&loads_.normal, &loads_.shear, &loads_.lever, &loads_.far, &loads_.floor}) *v = r.get_double();
+    for (double* v : {&loads_.normal, &loads_.shear, &loads_.lever, &loads_.far, &loads_.floor, &loads_.floor_shear}) *v = r.get_double();
     loads_.steps = static_cast<long>(r.get_int64());
     step0_ = r.get_int64(), snapshots_ = r.get_uint64();
     try {
@@ -708,10 +715,10 @@ PassiveWallSummary PassiveDriver::run() {
   std::filesystem::create_directories(out_ / "snapshots");
   log_file_ = std::fopen((out_ / "run.log").c_str(), "a");
   if (!log_file_) throw RuntimeFailure("cannot write " + (out_ / "run.log").string() + ": " + std::strerror(errno));
-  log("grainhodge run%s: passive wall, %zu spheres (%zu of them the wall's grains), d50 = %.3g mm, dt = %.3g s, wall friction %.1f deg, gravity %.4g m/s2, "
-      "wall speed %.4g m/s (I = %.3g), to u/H = %.3f\n",
+  log("grainhodge run%s: passive wall, %zu spheres (%zu of them the wall's grains), d50 = %.3g mm, dt = %.3g s, wall friction %.1f deg, floor friction %.1f deg, "
+      "gravity %.4g m/s2, wall speed %.4g m/s (I = %.3g), to u/H = %.3f\n",
       opt_.resume ? " (resumed)" : "", engine_->spheres().size(), wall_grains_.size(), d50_ * 1e3, engine_->params().dt, sc_.wall_friction_angle * kDegreesPerRadian,
-      sc_.gravity, speed_, inertial_, sc_.final_displacement);
+      sc_.floor_friction_angle * kDegreesPerRadian, sc_.gravity, speed_, inertial_, sc_.final_displacement);
   if (opt_.resume) restore_checkpoint();
   if (stage_ == PassiveStage::unload) unload();
   if (stage_ == PassiveStage::settle) settle();

@@ -44,6 +44,8 @@ struct PassiveWallScenario {
   enum class Wall { plane, grains } wall = Wall::plane;
   double wall_friction_angle = 0.0;  // of the plane [rad]; 0: frictionless (Rankine's case)
   double wall_grain_diameter = 0.0;  // of the column's grains [m]; 0: d50 of the packing
+  // The floor's friction with the grains (all stages); the far wall stays frictionless.
+  double floor_friction_angle = 0.0;  // [rad]; 0: frictionless
   double gravity = 9.81;  // [m/s²], along −y
   // Exactly one sets the wall's speed; with neither, I = 1e-3, where I = (v/H)·d50·sqrt(ρ/p) with
   // the fill's mean overburden p = γ·H/2 (H, γ of the packing's box).

@@ -106,6 +106,77 @@ TEST(MicromechanicsMaps, FabricOfContactsAlongChosenAxes) {
   }
 }
 
+// 2D: a square lattice of touching discs (spacing a) in one layer of thickness t whose x and y
+// contacts carry F_x and F_y. Each disc's two x contacts give a·F_x, so a cell of 5a × 5a holding 25
+// centres has σ_xx = F_x/(a·t), σ_yy = F_y/(a·t); p and q are the in-plane ones, (σ_xx + σ_yy)/2 and
+// |σ_yy − σ_xx|; the fabric anisotropy 4·(F_1 − F_2) is 0 with both axes, 4 with vertical chains.
+LatticeCase layer_with_forces(double fx, double fy, double t) {
+  LatticeCase c;
+  gh::analysis::Snapshot& s = c.snap;
+  s.dimension = 2;
+  s.source = "layer";
+  s.box = gh::analysis::testing::make_box(Vec3::Zero(), Vec3(20 * kA, 20 * kA, t));
+  const int n = 22;  // rows and columns -1 … 20: the box filled right up to its edges
+  auto index = [&](int i, int j) { return static_cast<std::int32_t>((i + 1) * n + (j + 1)); };
+  s.centre.resize(3, n * n);
+  for (int i = -1; i + 1 < n; ++i)
+    for (int j = -1; j + 1 < n; ++j) s.centre.col(index(i, j)) = Vec3((i + 0.5) * kA, (j + 0.5) * kA, 0.5 * t);
+  s.id = Eigen::VectorXi::LinSpaced(n * n, 0, n * n - 1);
+  s.radius = Eigen::VectorXd::Constant(n * n, 0.5 * kA);
+  s.rotation = gh::Vec3Array::Zero(3, n * n);
+  s.contacts = Eigen::VectorXi::Constant(n * n, 4);
+  for (int i = -1; i + 1 < n; ++i)
+    for (int j = -1; j + 1 < n; ++j)
+      for (int axis = 0; axis < 2; ++axis) {
+        const double f = axis == 0 ? fx : fy;
+        const int i2 = i + (axis == 0), j2 = j + (axis == 1);
+        if (!(f > 0) || i2 + 1 >= n || j2 + 1 >= n) continue;
+        gh::dem::ContactForce k;
+        k.a = index(i, j);
+        k.b = index(i2, j2);
+        k.normal = Vec3::Unit(axis);
+        k.force = f * k.normal;
+        k.point = 0.5 * (s.centre.col(k.a) + s.centre.col(k.b));
+        c.contacts.push_back(k);
+        ++c.along[axis];
+      }
+  return c;
+}
+
+TEST(MicromechanicsMaps, LayerOfDiscsHasTheInPlaneStressAndFabric) {
+  const double t = 0.7 * kA;
+  {
+    const LatticeCase c = layer_with_forces(1.0, 3.0, t);
+    const auto cells = paper_cells(c.snap);
+    const auto m = gh::analysis::micromechanics_maps(c.snap, c.contacts, cells);
+    const double unit = 1.0 / (kA * t);
+    int checked = 0;
+    for (int i = 1; i + 1 < cells.grid.nx; ++i)
+      for (int j = 1; j + 1 < cells.grid.ny; ++j) {
+        ASSERT_TRUE(std::isfinite(cells.coordination(i, j))) << i << "," << j;
+        EXPECT_NEAR(m.mean_stress(i, j), 2.0 * unit, 1e-9 * unit) << i << "," << j;     // (1 + 3)/2
+        EXPECT_NEAR(m.deviator_stress(i, j), 2.0 * unit, 1e-9 * unit) << i << "," << j;  // 3 − 1
+        EXPECT_NEAR(m.stress_direction(i, j), M_PI / 2, 1e-12);
+        EXPECT_NEAR(m.fabric_anisotropy(i, j), 0.0, 1e-12);
+        ++checked;
+      }
+    EXPECT_GT(checked, 100);
+    // Over the whole box: the same fabric, the anisotropy of the circle (not 3.75 of a sphere's).
+    const auto whole = gh::analysis::micromechanics(c.snap, gh::io::ContactTable{}, c.contacts);
+    EXPECT_NEAR(whole.anisotropy, 4.0 * std::abs(double(c.along[0] - c.along[1])) / double(c.along[0] + c.along[1]), 1e-12);
+  }
+  {
+    const LatticeCase c = layer_with_forces(0.0, 2.0, t);
+    const auto cells = paper_cells(c.snap);
+    const auto m = gh::analysis::micromechanics_maps(c.snap, c.contacts, cells);
+    const int i = cells.grid.nx / 2, j = cells.grid.ny / 2;
+    EXPECT_NEAR(m.fabric_anisotropy(i, j), 4.0, 1e-12);
+    EXPECT_NEAR(m.fabric_direction(i, j), M_PI / 2, 1e-12);
+    EXPECT_NEAR(m.mean_stress(i, j), 1.0 / (kA * t), 1e-9 / (kA * t));
+    EXPECT_NEAR(m.deviator_stress(i, j), 2.0 / (kA * t), 1e-9 / (kA * t));
+  }
+}
+
 TEST(MicromechanicsMaps, InPlaneDirectionOfARotatedTensor) {
   for (const double theta : {-1.5, -0.7, 0.0, 0.3, 1.2, M_PI / 2}) {
     const Eigen::Matrix3d r = Eigen::AngleAxisd(theta, Vec3::UnitZ()).toRotationMatrix();

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/atomic_file.hpp"
+#include "core/csv.hpp"
 #include "core/json.hpp"
 
 namespace fs = std::filesystem;
@@ -81,4 +82,19 @@ TEST(Readme, TwoDimensionalWalkThroughRunsAsWritten) {
     EXPECT_TRUE(fs::exists(run.root / f)) << f << "\n" << run.log();
   EXPECT_EQ(gh::read_json(run.root / "runs" / "specimen_2d" / "specimen.json")["dimension"], 2);
   EXPECT_EQ(gh::read_json(run.root / "runs" / "plane_strain_2d" / "analysis" / "summary.json")["dimension"], 2);
+  // The example writes contact lists, so analyze gives the layer's micromechanics: at ε1 = 0, after
+  // consolidation at rest, the Love–Weber stress over the box is the membrane's σc across the layer
+  // (1–3 % above it in the runs measured: the box is the membrane's mean edge, as in 3D), nothing
+  // out of the plane, and the fabric nearly isotropic.
+  const fs::path analysis = run.root / "runs" / "plane_strain_2d" / "analysis";
+  EXPECT_TRUE(fs::exists(analysis / "maps" / "eps_0.0500_mean_stress.csv")) << run.log();
+  const gh::CsvTable micro = gh::read_csv(analysis / "micromechanics.csv", {"eps1", "sigma_xx", "sigma_zz", "fabric_zz", "anisotropy"});
+  ASSERT_GT(micro.rows.rows(), 2);
+  EXPECT_EQ(micro.column("eps1")(0), 0.0);
+  EXPECT_NEAR(micro.column("sigma_xx")(0), 200e3, 0.03 * 200e3);
+  EXPECT_LT(micro.column("anisotropy")(0), 0.1);
+  for (Eigen::Index k = 0; k < micro.rows.rows(); ++k) {
+    EXPECT_EQ(micro.column("sigma_zz")(k), 0.0);
+    EXPECT_EQ(micro.column("fabric_zz")(k), 0.0);
+  }
 }

@@ -66,6 +66,35 @@ TEST(Micromechanics, FabricOfLattices) {
   EXPECT_NEAR(fabric_anisotropy(g), 7.5, 1e-12);
 }
 
+// 2D (normals in the x–y plane): a = a_1 − a_2 = 4·(F_1 − F_2) of φ(n) = (1 + a_ij n_i n_j)/2π.
+TEST(Micromechanics, FabricOfALayer) {
+  const double r = 1e-3;
+  // A square lattice of discs: F = diag(1/2, 1/2, 0), no anisotropy in the plane (the 3D measure
+  // would read the missing z contacts as 3.75).
+  const Engine square = lattice(4, 4, 1, r, 2 * r - 1e-6);
+  const Eigen::Matrix3d f = fabric_tensor(square.contact_forces());
+  EXPECT_NEAR(f(2, 2), 0.0, 1e-15);
+  EXPECT_NEAR(fabric_anisotropy(f, 2), 0.0, 1e-12);
+  EXPECT_NEAR(fabric_anisotropy(f, 3), 3.75, 1e-12);
+  // A chain: F = e_x e_x, a = 4.
+  EXPECT_NEAR(fabric_anisotropy(fabric_tensor(lattice(5, 1, 1, r, 2 * r - 1e-6).contact_forces()), 2), 4.0, 1e-12);
+  // Normals drawn from φ(θ) = (1 + A·cos 2θ)/2π (A = 0.6, by the inverse of its distribution
+  // function (θ + (A/2)·sin 2θ)/π on [0, π)): the density's range of modulation a_1 − a_2 = 2A.
+  const double amplitude = 0.6;
+  const int m = 4000;
+  std::vector<ContactForce> drawn(m);
+  for (int k = 0; k < m; ++k) {
+    const double u = (k + 0.5) / m;
+    double theta = M_PI * u;
+    for (int it = 0; it < 50; ++it)
+      theta -= (theta + 0.5 * amplitude * std::sin(2 * theta) - M_PI * u) / (1 + amplitude * std::cos(2 * theta));
+    drawn[static_cast<std::size_t>(k)].a = 0;
+    drawn[static_cast<std::size_t>(k)].b = 1;
+    drawn[static_cast<std::size_t>(k)].normal = Vec3(std::cos(theta), std::sin(theta), 0.0);
+  }
+  EXPECT_NEAR(fabric_anisotropy(fabric_tensor(drawn), 2), 2 * amplitude, 1e-5);
+}
+
 TEST(Micromechanics, LoveWeberAverageEqualsTheWallsStressAtRest) {
   // 343 spheres on a jittered lattice, six servo walls at a stress per axis; at rest the
   // volume average of the contact stresses is what the walls apply (docs/analysis.md).

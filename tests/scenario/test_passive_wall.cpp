@@ -96,16 +96,19 @@ TEST(PassiveWall, BadScenariosAreRefusedNamingTheKey) {
   fs::remove_all(dir);
 }
 
-// The example reads the box its specimen step makes; read alone, that file is its only problem.
-TEST(PassiveWall, TheExampleParsesButForItsSpecimen) {
-  const std::string text = read_file(fs::path(GH_SOURCE_DIR) / "examples" / "passive_wall_2d.toml");
-  try {
-    parse_passive_wall(text, "passive_wall_2d.toml", fs::temp_directory_path() / "gh_nowhere" / "examples");
-    ADD_FAILURE() << "a missing specimen was accepted";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("runs/specimen_passive_2d/specimen.csv"), std::string::npos) << m;
-    EXPECT_EQ(m.find("problems"), std::string::npos) << m;
+// The examples read the box their specimen step makes; read alone, that file is their only problem.
+TEST(PassiveWall, TheExamplesParseButForTheirSpecimens) {
+  for (const std::string name : {"passive_wall_2d", "passive_wall_2d_large"}) {
+    const std::string text = read_file(fs::path(GH_SOURCE_DIR) / "examples" / (name + ".toml"));
+    try {
+      parse_passive_wall(text, name + ".toml", fs::temp_directory_path() / "gh_nowhere" / "examples");
+      ADD_FAILURE() << name << ": a missing specimen was accepted";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      const std::string box = name.substr(std::string("passive_wall_").size());  // 2d, 2d_large
+      EXPECT_NE(m.find("runs/specimen_passive_" + box + "/specimen.csv"), std::string::npos) << m;
+      EXPECT_EQ(m.find("problems"), std::string::npos) << m;
+    }
   }
 }
 
@@ -143,6 +146,37 @@ TEST(PassiveWall, AtRestTheFloorCarriesTheWeightAndTheWallLoadsTheFill) {
   for (Eigen::Index i = 0; i < sn.rows.rows(); ++i) ASSERT_EQ(sn.column("z")(i), z);
   const Json j = read_json(dir / "out" / "summary.json");
   EXPECT_EQ(j.value("test", std::string()), "passive_wall");
+  for (Eigen::Index k = 0; k < t.rows.rows(); ++k) EXPECT_EQ(t.column("floor_shear_per_m")(k), 0.0);  // a frictionless floor
+  fs::remove_all(dir);
+}
+
+// A rough floor (floor_friction_angle): the horizontal forces on the fill balance — the wall's push
+// against the far wall's and the floor's (the top is free; at 100 g and I = 1e-3 inertia is small)
+// — and the floor's shear never exceeds tan δ times its normal load (Coulomb at each contact, so in
+// their sum); with friction it takes a part of the push a frictionless floor cannot.
+TEST(PassiveWall, ARoughFloorTakesPartOfThePushWithinCoulombsBound) {
+  const fs::path dir = scratch("rough_floor");
+  const double delta = 30.0;
+  const PassiveWallScenario s = passive(dir, small_box(), "gravity = 981.0\nfinal_displacement = 0.03\nfloor_friction_angle = 30.0\n",
+                                        "interval = 0.0025\nsnapshots = [0.0, 0.03]\n");
+  EXPECT_NEAR(s.floor_friction_angle, delta * std::numbers::pi / 180.0, 1e-15);
+  run_passive_wall(s, dir / "out", {.quiet = true, .threads = 1});
+  const CsvTable t = read_csv(dir / "out" / "timeseries.csv");
+  const Json j = read_json(dir / "out" / "summary.json");
+  const double weight_per_m = j.value("unit_weight_n_per_m3", 0.0) * j.value("fill_width_m", 0.0) * j.value("fill_height_m", 0.0);
+  ASSERT_GT(weight_per_m, 0.0);
+  double push = 0, imbalance = 0, floor = 0;
+  for (Eigen::Index k = 0; k < t.rows.rows(); ++k) {
+    const double shear = t.column("floor_shear_per_m")(k), normal = t.column("floor_load_over_weight")(k) * weight_per_m;
+    EXPECT_LE(std::abs(shear), std::tan(delta * std::numbers::pi / 180.0) * normal * (1 + 1e-9)) << "row " << k;
+    if (t.column("u_over_h")(k) < 0.01) continue;  // the fill still settling against the wall
+    push += t.column("wall_force_per_m")(k);
+    floor += shear;
+    imbalance += t.column("wall_force_per_m")(k) - t.column("far_wall_force_per_m")(k) - shear;
+  }
+  ASSERT_GT(push, 0.0);
+  EXPECT_LT(std::abs(imbalance) / push, 0.05);
+  EXPECT_GT(floor / push, 0.05);  // the floor holds part of the fill back
   fs::remove_all(dir);
 }
 
