@@ -15,9 +15,10 @@ import numpy as np
 import grainhodge as gh
 
 PASSIVE = ["smooth_100g", "smooth_100g_s2", "smooth_100g_s3", "smooth_100g_s4", "smooth_1g", "smooth_1g_i5e-4",
-           "rough18_100g", "rough45_100g"]
+           "rough18_100g", "rough45_100g", "grains_100g", "smooth_floor18_100g", "grains_floor18_100g"]
 PLANE_STRAIN = ["plane_strain_25kpa_s1", "plane_strain_25kpa_s2", "plane_strain_25kpa_s3", "plane_strain_25kpa_s4",
-                "plane_strain_505pa_s1"]
+                "plane_strain_505pa_s1", "plane_strain_126kpa_s1", "plane_strain_126kpa_s2", "plane_strain_126kpa_s3",
+                "plane_strain_126kpa_s4"]
 
 
 def rankine(phi_deg):
@@ -35,8 +36,9 @@ def main():
         print(__doc__, file=sys.stderr)
         return 2
     study = sys.argv[1]
-    print("| run | spheres | e0 | H [mm] | gravity [m/s²] | I | wall friction | K0 | K_p at u/H | line of action / H | mobilised wall friction |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| run | spheres | e0 | H [mm] | gravity [m/s²] | I | wall | floor friction | K0 | K_p at u/H | line of action / H | "
+          "mobilised wall friction | floor's share of the push |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     kp_100g = []
     for r in [os.path.join(study, n) for n in PASSIVE] + sys.argv[2:]:
         j = summary(r)
@@ -48,6 +50,10 @@ def main():
         near = np.abs(t["u_over_h"] - j["kp_u_over_h"]) <= 0.5 * j["kp_window_u_over_h"]
         delta = math.degrees(math.atan(t["wall_shear_per_m"][near].mean() / t["wall_force_per_m"][near].mean()))
         line = t["resultant_height_over_h"][near].mean()  # over the peak's window
+        # The floor's horizontal load over the wall's at the peak (runs before the column: not known).
+        floor = "%.2f" % (t["floor_shear_per_m"][near].mean() / t["wall_force_per_m"][near].mean()) \
+            if "floor_shear_per_m" in t else "—"
+        wall = "grains" if p.get("wall") == "grains" else "plane %.0f°" % p["wall_friction_angle"]
         packing = j["parameters"]["specimen"]["packing"]  # as the reader resolved it
         e0 = ""
         spec_json = os.path.join(os.path.dirname(packing), "specimen.json")
@@ -55,19 +61,21 @@ def main():
             e0 = "%.4f" % json.load(open(spec_json))["e0"]
         if name.startswith("smooth_100g"):
             kp_100g.append(j["kp"])
-        print("| %s | %d | %s | %.1f | %.4g | %.3g | %.0f° | %.3f | %.2f at %.1f %% | %.2f | %.1f° |" % (
-            name, j["spheres"], e0, 1e3 * j["fill_height_m"], p["gravity"], j["inertial_number"], p["wall_friction_angle"],
-            j["k0"], j["kp"], 100 * j["kp_u_over_h"], line, delta))
+        print("| %s | %d | %s | %.1f | %.4g | %.3g | %s | %.0f° | %.3f | %.2f at %.1f %% | %.2f | %.1f° | %s |" % (
+            name, j["spheres"], e0, 1e3 * j["fill_height_m"], p["gravity"], j["inertial_number"], wall,
+            p.get("floor_friction_angle", 0.0), j["k0"], j["kp"], 100 * j["kp_u_over_h"], line, delta, floor))
     print()
     print("| plane strain test | σc | peak φ at ε1 | Rankine's K_p |")
     print("|---|---|---|---|")
-    phi_25 = []
+    phi_25, phi_126 = [], []
     for n in PLANE_STRAIN:
         j = summary(os.path.join(study, n))
         if j is None:
             continue
-        if "25kpa" in n:
+        if "_25kpa" in n:
             phi_25.append(j["peak_phi_deg"])
+        if "_126kpa" in n:
+            phi_126.append(j["peak_phi_deg"])
         print("| %s | %.4g Pa | %.1f° at %.1f %% | %.2f |" % (n, j["confining_stress_pa"], j["peak_phi_deg"], 100 * j["peak_eps1"],
                                                      rankine(j["peak_phi_deg"])))
     if len(kp_100g) > 1 and len(phi_25) > 1:
@@ -77,6 +85,12 @@ def main():
         print("At 100 g, %d boxes: K_p = %.2f ± %.2f (s.d.); %d layers at 25.3 kPa: φ = %.1f ± %.1f°, Rankine's K_p %.2f ± %.2f; "
               "ratio of the means %.3f" % (len(kp), kp.mean(), kp.std(ddof=1), len(phi), phi.mean(), phi.std(ddof=1), rk.mean(),
                                            rk.std(ddof=1), kp.mean() / rk.mean()))
+    if len(phi_126) > 1:
+        phi = np.array(phi_126)
+        rk = np.array([rankine(x) for x in phi])
+        print()
+        print("%d layers at 126.3 kPa (the larger example box's overburden at 100 g): φ = %.1f ± %.1f°, Rankine's K_p %.2f ± %.2f"
+              % (len(phi), phi.mean(), phi.std(ddof=1), rk.mean(), rk.std(ddof=1)))
     return 0
 
 

@@ -28,7 +28,7 @@ void add_analyze(CLI::App& app, gh::cli::Global& global) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
       "analyze", "rotation, void-ratio and coordination maps, shear zone and precursor table of a run (docs/analysis.md)");
-  cmd->add_option("RUN_DIR", args->run_dir, "run directory (snapshots/eps_*.csv, optional vortices/)")->required();
+  cmd->add_option("RUN_DIR", args->run_dir, "run directory (snapshots/eps_*.csv, or u_*.csv of a passive wall run; optional vortices/)")->required();
   cmd->add_option("--out", args->out_dir, "output folder (default RUN_DIR/analysis)");
   cmd->add_option("--cell-size", args->cell_size, "edge of the averaging cell in m (default 5*d50)")
       ->check(CLI::PositiveNumber);

@@ -2,7 +2,7 @@
 // The analysis stage for a whole run directory (`grainhodge analyze`): cell maps of every snapshot,
 // the shear zone at every snapshot, coordination numbers and the precursor table.
 //
-// Inputs: RUN_DIR/snapshots/eps_*.csv (required), RUN_DIR/vortices/<label>/extrema.csv (optional per
+// Inputs: RUN_DIR/snapshots/eps_*.csv or u_*.csv (required), RUN_DIR/vortices/<label>/extrema.csv (optional per
 // snapshot). Outputs under out_dir: maps/<label>_{rotation,void_ratio,coordination,
 // coordination_no_rattlers}.csv (x,y,value; rotation in degrees), shear_zone.csv, coordination.csv,
 // precursor.csv and summary.json (formats in docs/analysis.md).

@@ -90,16 +90,23 @@ std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path& r
   const auto dir = run_dir / "snapshots";
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) throw InputError(dir.string() + ": no such folder");
+  // eps_<ε1>.csv of a compression test, or u_<u/H>.csv of a passive wall test (never both).
   std::vector<std::pair<double, std::filesystem::path>> found;
+  std::string prefix;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const auto name = entry.path().filename().string();
-    if (!entry.is_regular_file() || entry.path().extension() != ".csv" || name.rfind("eps_", 0) != 0) continue;
-    const std::string number = entry.path().stem().string().substr(4);
+    if (!entry.is_regular_file() || entry.path().extension() != ".csv") continue;
+    const std::string kind = name.rfind("eps_", 0) == 0 ? "eps_" : name.rfind("u_", 0) == 0 ? "u_" : "";
+    if (kind.empty()) continue;
+    if (!prefix.empty() && kind != prefix) throw InputError(dir.string() + ": both eps_*.csv and u_*.csv snapshots (two runs in one folder?)");
+    prefix = kind;
+    const std::string number = entry.path().stem().string().substr(kind.size());
     double eps = 0;
-    if (parse_number(number, eps) != NumberParse::ok) throw InputError(entry.path().string() + ": snapshot name is not eps_<number>.csv");
+    if (parse_number(number, eps) != NumberParse::ok)
+      throw InputError(entry.path().string() + ": snapshot name is not " + kind + "<number>.csv");
     found.emplace_back(eps, entry.path());
   }
-  if (found.empty()) throw InputError(dir.string() + ": no eps_*.csv snapshots");
+  if (found.empty()) throw InputError(dir.string() + ": no eps_*.csv (or u_*.csv) snapshots");
   std::sort(found.begin(), found.end());
   std::vector<std::filesystem::path> paths;
   for (auto& f : found) paths.push_back(std::move(f.second));

@@ -241,6 +241,14 @@ TEST(PassiveWall, TheCliRunsItAndRefusesA3DPackingWithoutAFolder) {
   EXPECT_GT(j.value("kp", 0.0), j.value("k0", 1e9));
   ASSERT_EQ(std::system((cli + " run --resume " + (dir / "out").string() + " > " + (dir / "resume.txt").string()).c_str()), 0);
   EXPECT_NE(read_file(dir / "resume.txt").find("finished already (u/H = 0.01"), std::string::npos) << read_file(dir / "resume.txt");
+  // analyze reads its u_<u/H>.csv snapshots as a 2D compression test's: a row per snapshot, u/H in
+  // the eps1 column, the maps labelled by u/H.
+  ASSERT_EQ(std::system((cli + " --quiet --threads 1 analyze " + (dir / "out").string()).c_str()), 0);
+  const CsvTable zones = read_csv(dir / "out" / "analysis" / "shear_zone.csv", {"eps1"});
+  ASSERT_EQ(zones.rows.rows(), 2);
+  EXPECT_NEAR(zones.column("eps1")(1), 0.01, 1e-4);  // the step that reaches it
+  EXPECT_TRUE(fs::exists(dir / "out" / "analysis" / "maps" / "u_0.0100_rotation.csv"));
+  EXPECT_EQ(read_json(dir / "out" / "analysis" / "summary.json").value("dimension", 0), 2);
   specimen::Packing p = small_box();
   p.dimension = 3;
   specimen::write_packing(dir / "box.csv", p);
