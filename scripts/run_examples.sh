@@ -8,7 +8,7 @@
 #                two threads on an idle 2-core machine; 32 minutes for the test on one thread) and
 #                the large 2D specimen (44 091 spheres, about 25 minutes on one thread) and the
 #                2D passive wall tests (the small box about 12 minutes on one thread, the large
-#                box's specimen about 20 and its test about 10)
+#                box's specimen about 20 and its test about 15)
 #     --threads  passed to every command (default: the program's default, all cores)
 #     --force    overwrite earlier runs/<name> folders (default: a folder that is not empty is refused)
 # Environment: G (the grainhodge binary, default build/apps/grainhodge/grainhodge).

@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """Summary table of scripts/vortex_study.sh: per field, window, strain and section the vortex
 counts with the expected number of false vortices (from the null model), the vortex sizes, and the
-precursor rows (vortex centres inside the final shear zone, enrichment, binomial p-value).
+precursor rows (vortex centres inside the final shear zone, enrichment, binomial p-value); first
+one grid of every field and window against every strain (vortices per section, centres inside the
+final zone, p; — where the folder has no decomposition), the acceptance's 3 fields × 4 windows ×
+5 strains at a glance.
 
     /usr/bin/python3 scripts/vortex_study.py RUN_DIR/study > summary.md
 """
@@ -25,10 +28,37 @@ def median(values):
     return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
 
 
+def grid(study, configs):
+    """One row per field and window, one column per strain: front / mid / rear (inside of all, p)."""
+    labels = sorted({p.name for c in configs for p in (c / "vortices").iterdir()})
+    print("| field, window | " + " | ".join(f"ε1 = {100 * float(l[4:]):g} %" for l in labels) + " |")
+    print("|---|" + "---|" * len(labels))
+    for config in configs:
+        pre = config / "analysis" / "precursor.csv"
+        rows = {f"{float(r['eps1']):.4f}": r for r in read_csv(pre)} if pre.exists() else {}
+        cells = []
+        for label in labels:
+            vdir = config / "vortices" / label
+            if not (vdir / "summary.json").exists():
+                cells.append("—")
+                continue
+            counts = "/".join(str(sec["right"] + sec["left"]) for sec in json.load(open(vdir / "summary.json"))["sections"])
+            r = rows.get(label[4:])
+            if r and r["has_vortices"] == "1":
+                counts += f" ({int(float(r['vortices_inside']))} of {int(float(r['vortices']))} in, p = {float(r['p_value']):.2g})"
+            cells.append(counts)
+        field, _, window = config.name.rpartition("_w")
+        print(f"| {field}, {'strain window' if window == '0' else window + (' step' if window == '1' else ' steps')} | " + " | ".join(cells) + " |")
+    print()
+
+
 def main(study):
     study = Path(study)
     print("# Vortex study\n")
-    for config in sorted(p for p in study.iterdir() if (p / "vortices").is_dir()):
+    configs = sorted(p for p in study.iterdir() if (p / "vortices").is_dir())
+    print("Vortices per section (front/mid/rear), centres inside the final zone, p:\n")
+    grid(study, configs)
+    for config in configs:
         analysis = config / "analysis" / "summary.json"
         d50 = json.load(open(analysis)).get("d50_m") if analysis.exists() else None
         print(f"## {config.name}\n")
