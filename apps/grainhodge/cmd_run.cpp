@@ -127,7 +127,8 @@ void add_run(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("scenario", opts->scenario, "scenario file (TOML, docs/scenario.md); omit for the built-in example");
   cmd->add_option("--out", opts->out, "run folder: timeseries.csv, summary.json, run.log, snapshots/, checkpoint.bin (required unless --resume)");
   cmd->add_option("--resume", opts->resume, "continue the run in this folder from its last checkpoint (SIGINT/SIGTERM write one; default: a new run)");
-  cmd->add_flag("--force", opts->force, "write into a non-empty --out folder");
+  cmd->add_flag("--force", opts->force,
+                "write into a non-empty --out folder (an earlier run's snapshots/, timeseries.csv, checkpoint.bin and summary.json there are removed first)");
   cmd->callback([opts, &global] { run_cmd(*opts, global); });
 }
 

@@ -658,8 +658,11 @@ OutputDir claim_run_folder(const std::filesystem::path& out, bool resume, bool f
                            const std::string& what, const std::string& hint) {
   OutputDir dir = OutputDir::claim(out, resume || force ? OutputDir::Existing::reuse : OutputDir::Existing::refuse_nonempty, what, hint);
   if (!resume) {
+    // A new run into a reused folder (--force) starts from nothing of an earlier run's: its
+    // snapshots would otherwise sit beside the new ones, and analyze would read both.
     std::error_code ec;
-    std::filesystem::remove(out / "summary.json", ec);
+    for (const char* name : {"summary.json", "timeseries.csv", "checkpoint.bin"}) std::filesystem::remove(out / name, ec);
+    std::filesystem::remove_all(out / "snapshots", ec);
     if (!scenario_file.empty()) {
       Json j;
       j["scenario"] = std::filesystem::absolute(scenario_file).lexically_normal().string();

@@ -64,7 +64,8 @@ RunSummary run_compression(const Scenario& scenario, const std::filesystem::path
 
 // Claims `out` for a compression run before its work begins (core/output_dir.hpp: writable,
 // locked, empty unless `resume` or `force`; `what` and `hint` word the refusal). A new run's folder
-// loses a stale summary.json (a run is finished when it writes its own) and records the scenario
+// loses an earlier run's outputs (summary.json, timeseries.csv, checkpoint.bin, snapshots/: a run
+// is finished when it writes its own summary, and stale snapshots would mix with the new) and records the scenario
 // file, when there is one, in run.json, so that a later `grainhodge run --resume OUT` finds it.
 OutputDir claim_run_folder(const std::filesystem::path& out, bool resume, bool force, const std::filesystem::path& scenario_file,
                            const std::string& what, const std::string& hint);

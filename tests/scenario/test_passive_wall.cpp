@@ -249,6 +249,13 @@ TEST(PassiveWall, TheCliRunsItAndRefusesA3DPackingWithoutAFolder) {
   EXPECT_NEAR(zones.column("eps1")(1), 0.01, 1e-4);  // the step that reaches it
   EXPECT_TRUE(fs::exists(dir / "out" / "analysis" / "maps" / "u_0.0100_rotation.csv"));
   EXPECT_EQ(read_json(dir / "out" / "analysis" / "summary.json").value("dimension", 0), 2);
+  // A new run over it with --force starts clean: an earlier run's snapshot would be read with the new.
+  std::ofstream(dir / "out" / "snapshots" / "u_0.5000.csv") << "stale\n";
+  ASSERT_EQ(std::system((cli + " --quiet --threads 1 run " + (dir / "s.toml").string() + " --out " + (dir / "out").string() +
+                         " --force > /dev/null").c_str()),
+            0);
+  EXPECT_FALSE(fs::exists(dir / "out" / "snapshots" / "u_0.5000.csv"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "snapshots" / "u_0.0100.csv"));
   specimen::Packing p = small_box();
   p.dimension = 3;
   specimen::write_packing(dir / "box.csv", p);
