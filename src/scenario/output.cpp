@@ -137,6 +137,38 @@ void ParaviewSeries::load(ArchiveReader& in) {
   }
 }
 
+io::ContactTable contact_table(const dem::Engine& engine) {
+  const dem::Spheres& s = engine.spheres();
+  const std::vector<dem::ContactForce> contacts = engine.contact_forces();
+  std::vector<Eigen::Index> loaded;
+  for (Eigen::Index i = 0; i < s.external_force.cols(); ++i)
+    if (!s.external_force.col(i).isZero()) loaded.push_back(i);
+  io::ContactTable t;
+  const auto n = static_cast<Eigen::Index>(contacts.size() + loaded.size());
+  t.force.resize(3, n);
+  t.point.resize(3, n);
+  t.normal.resize(3, n);
+  Eigen::Index k = 0;
+  for (const dem::ContactForce& c : contacts) {
+    t.a.push_back(s.id[static_cast<std::size_t>(c.a)]);
+    t.kind.push_back(c.wall() ? io::ContactKind::wall : io::ContactKind::sphere);
+    t.b.push_back(c.wall() ? -1 - c.b : s.id[static_cast<std::size_t>(c.b)]);
+    t.force.col(k) = c.force, t.point.col(k) = c.point, t.normal.col(k) = c.normal;
+    ++k;
+  }
+  for (const Eigen::Index i : loaded) {
+    const Vec3 f = s.external_force.col(i);
+    t.a.push_back(s.id[static_cast<std::size_t>(i)]);
+    t.kind.push_back(io::ContactKind::external);
+    t.b.push_back(-1);
+    t.force.col(k) = f;
+    t.normal.col(k) = f.normalized();
+    t.point.col(k) = s.position.col(i) - s.radius[i] * t.normal.col(k);  // where a load through the centre enters the grain
+    ++k;
+  }
+  return t;
+}
+
 void set_windows(SnapshotView& v, const SnapshotTarget& t) {
   v.window_start = &t.start_position;
   v.window_steps = v.step - t.start_step;

@@ -22,9 +22,11 @@
 
 #include "core/geometry.hpp"
 #include "core/archive.hpp"
+#include "io/contacts_csv.hpp"
 #include "io/snapshot_format.hpp"
 #include "io/xdmf.hpp"
 #include "scenario/snapshot_schedule.hpp"
+#include "dem/engine.hpp"
 #include "dem/spheres.hpp"
 
 namespace gh::scenario {
@@ -63,6 +65,10 @@ struct SnapshotView {
 };
 
 void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v);
+
+// The engine's contacts and the external loads (a membrane's) by sphere id, as a snapshot's
+// contacts file holds them (io/contacts_csv.hpp; `output.contacts`).
+io::ContactTable contact_table(const dem::Engine& engine);
 
 // The view's increments from a reached snapshot target: its strain window (start positions and
 // steps) and the step windows it captured, with v.step already set.

@@ -21,6 +21,7 @@
 #include "dem/checkpoint.hpp"
 #include "dem/engine.hpp"
 #include "dem/material_config.hpp"
+#include "io/contacts_csv.hpp"
 #include "scenario/output.hpp"
 #include "scenario/preflight.hpp"
 #include "scenario/run_checkpoint.hpp"
@@ -98,6 +99,8 @@ void passive_fields(V& v, S& s) {
                    Range::closed(1.0, 1e7), OnResume::fixed, "[] (none)"},
                o.increment_steps);
     v.flag(Key{"paraview", "-", "ParaView series (XDMF + HDF5) beside the CSV snapshots"}, o.paraview);
+    v.flag(Key{"contacts", "-", "the contact list of every snapshot (snapshots/contacts_u_<u/H>.csv) for the micromechanics of analyze"},
+           o.contacts);
     run_control_fields(v, o);
   });
   v.section("watchdog", [&] { watchdog_fields(v, s.watchdog); });
@@ -589,6 +592,9 @@ void PassiveDriver::write_snapshot(const SnapshotTarget& t) {
   set_windows(v, t);
   const std::string stem = "u_" + t.label;
   write_snapshot_csv(out_ / "snapshots" / (stem + ".csv"), v);
+  if (sc_.output.contacts)
+    io::write_contacts_csv(out_ / "snapshots" / ("contacts_" + stem + ".csv"), contact_table(*engine_),
+                           {v.eps1, static_cast<long>(v.step), v.time});
   if (sc_.output.paraview) {
     if (!paraview_) paraview_.emplace(out_ / "snapshots");
     paraview_->add(stem, v);

@@ -64,7 +64,7 @@ struct PassiveWallScenario {
   EngineSpec engine;
   WatchdogSpec watchdog;
   // Read with this test's key names: interval_strain is output.interval, snapshot_strains
-  // output.snapshots, the window and intervals in u/H; contacts and energy_balance are not used.
+  // output.snapshots, the window and intervals in u/H; energy_balance is not used.
   OutputSpec output;
 };
 

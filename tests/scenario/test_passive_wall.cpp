@@ -18,6 +18,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "io/snapshot_format.hpp"
 #include "scenario/compression_test.hpp"
 #include "scenario/passive_wall.hpp"
 #include "specimen/generator.hpp"
@@ -227,7 +228,7 @@ INSTANTIATE_TEST_SUITE_P(Walls, PassiveWallResume, ::testing::Values("plane", "g
 // resume says it is finished; a refused packing leaves no folder behind.
 TEST(PassiveWall, TheCliRunsItAndRefusesA3DPackingWithoutAFolder) {
   const fs::path dir = scratch("cli");
-  passive(dir, small_box(), "gravity = 981.0\nfinal_displacement = 0.01\n", "interval = 0.005\nsnapshots = [0.0, 0.01]\n");
+  passive(dir, small_box(), "gravity = 981.0\nfinal_displacement = 0.01\n", "interval = 0.005\nsnapshots = [0.0, 0.01]\ncontacts = true\n");
   const std::string cli = GH_CLI_PATH;
   ASSERT_EQ(std::system((cli + " --quiet --threads 1 run " + (dir / "s.toml").string() + " --out " + (dir / "out").string() + " > " +
                          (dir / "stdout.txt").string()).c_str()),
@@ -249,6 +250,16 @@ TEST(PassiveWall, TheCliRunsItAndRefusesA3DPackingWithoutAFolder) {
   EXPECT_NEAR(zones.column("eps1")(1), 0.01, 1e-4);  // the step that reaches it
   EXPECT_TRUE(fs::exists(dir / "out" / "analysis" / "maps" / "u_0.0100_rotation.csv"));
   EXPECT_EQ(read_json(dir / "out" / "analysis" / "summary.json").value("dimension", 0), 2);
+  // With contact lists, its micromechanics: at rest the Love–Weber σ_yy over the box is the weight's
+  // mean overburden, ∫σ_yy dV / V = γ·H²/(2·h) for a fill of height H in a box of height h (σ_yy =
+  // γ·(H − y) below the surface, nothing above it).
+  const CsvTable micro = read_csv(dir / "out" / "analysis" / "micromechanics.csv", {"eps1", "sigma_yy", "sigma_zz"});
+  ASSERT_EQ(micro.rows.rows(), 2);
+  const double gamma = j.value("unit_weight_n_per_m3", 0.0), height = j.value("fill_height_m", 0.0);
+  const Box box = *io::find_box(read_csv(dir / "out" / "snapshots" / "u_0.0000.csv", {"id"}));
+  const double overburden = gamma * height * height / (2.0 * box.size()[1]);
+  EXPECT_NEAR(micro.column("sigma_yy")(0), overburden, 0.05 * overburden);
+  EXPECT_EQ(micro.column("sigma_zz")(0), 0.0);
   // A new run over it with --force starts clean: an earlier run's snapshot would be read with the new.
   std::ofstream(dir / "out" / "snapshots" / "u_0.5000.csv") << "stale\n";
   ASSERT_EQ(std::system((cli + " --quiet --threads 1 run " + (dir / "s.toml").string() + " --out " + (dir / "out").string() +
