@@ -14,7 +14,6 @@
 
 #include "core/error.hpp"
 #include "core/json.hpp"
-#include "io/contacts_csv.hpp"
 #include "dem/engine.hpp"
 #include "scenario/lateral_boundary.hpp"
 #include "scenario/membrane.hpp"
@@ -536,14 +535,7 @@ void Driver::write_snapshot(const SnapshotTarget& t) {
     for (int a : boundary_->axes()) v.wall_faces[static_cast<std::size_t>(2 * a)] = v.wall_faces[static_cast<std::size_t>(2 * a + 1)] = false;
   }
   const std::string stem = "eps_" + t.label;
-  write_snapshot_csv(out_ / "snapshots" / (stem + ".csv"), v);
-  if (sc_.output.contacts)
-    io::write_contacts_csv(out_ / "snapshots" / ("contacts_" + stem + ".csv"), contact_table(*engine_),
-                           {v.eps1, static_cast<long>(v.step), v.time});
-  if (sc_.output.paraview) {
-    if (!outputs_.paraview) outputs_.paraview.emplace(out_ / "snapshots");
-    outputs_.paraview->add(stem, v);
-  }
+  write_snapshot_files(out_ / "snapshots", stem, v, *engine_, sc_.output.contacts, sc_.output.paraview ? &outputs_.paraview : nullptr);
   ++state_.snapshots;
 }
 

@@ -2,6 +2,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
+#include "io/contacts_csv.hpp"
 
 namespace gh::scenario {
 
@@ -137,6 +138,9 @@ void ParaviewSeries::load(ArchiveReader& in) {
   }
 }
 
+namespace {
+
+// The engine's contacts and the external loads (a membrane's) by sphere id, for the contacts file.
 io::ContactTable contact_table(const dem::Engine& engine) {
   const dem::Spheres& s = engine.spheres();
   const std::vector<dem::ContactForce> contacts = engine.contact_forces();
@@ -167,6 +171,18 @@ io::ContactTable contact_table(const dem::Engine& engine) {
     ++k;
   }
   return t;
+}
+
+}  // namespace
+
+void write_snapshot_files(const std::filesystem::path& dir, const std::string& stem, const SnapshotView& v, const dem::Engine& engine,
+                          bool contacts, std::optional<ParaviewSeries>* paraview) {
+  write_snapshot_csv(dir / (stem + ".csv"), v);
+  if (contacts) io::write_contacts_csv(dir / ("contacts_" + stem + ".csv"), contact_table(engine), {v.eps1, static_cast<long>(v.step), v.time});
+  if (paraview) {
+    if (!*paraview) paraview->emplace(dir);
+    (*paraview)->add(stem, v);
+  }
 }
 
 void set_windows(SnapshotView& v, const SnapshotTarget& t) {

@@ -22,7 +22,6 @@
 
 #include "core/geometry.hpp"
 #include "core/archive.hpp"
-#include "io/contacts_csv.hpp"
 #include "io/snapshot_format.hpp"
 #include "io/xdmf.hpp"
 #include "scenario/snapshot_schedule.hpp"
@@ -66,9 +65,14 @@ struct SnapshotView {
 
 void write_snapshot_csv(const std::filesystem::path& path, const SnapshotView& v);
 
-// The engine's contacts and the external loads (a membrane's) by sphere id, as a snapshot's
-// contacts file holds them (io/contacts_csv.hpp; `output.contacts`).
-io::ContactTable contact_table(const dem::Engine& engine);
+class ParaviewSeries;
+
+// One snapshot's files in `dir` (snapshots/): <stem>.csv, with `contacts` its contact list
+// contacts_<stem>.csv (io/contacts_csv.hpp: the engine's contacts and external loads by sphere
+// id), and with a `paraview` series (created on the
+// first snapshot) its ParaView step. Both tests write their snapshots through it.
+void write_snapshot_files(const std::filesystem::path& dir, const std::string& stem, const SnapshotView& v, const dem::Engine& engine,
+                          bool contacts, std::optional<ParaviewSeries>* paraview);
 
 // The view's increments from a reached snapshot target: its strain window (start positions and
 // steps) and the step windows it captured, with v.step already set.

@@ -21,7 +21,6 @@
 #include "dem/checkpoint.hpp"
 #include "dem/engine.hpp"
 #include "dem/material_config.hpp"
-#include "io/contacts_csv.hpp"
 #include "scenario/output.hpp"
 #include "scenario/preflight.hpp"
 #include "scenario/run_checkpoint.hpp"
@@ -591,14 +590,7 @@ void PassiveDriver::write_snapshot(const SnapshotTarget& t) {
   v.id_order = &id_order_;
   set_windows(v, t);
   const std::string stem = "u_" + t.label;
-  write_snapshot_csv(out_ / "snapshots" / (stem + ".csv"), v);
-  if (sc_.output.contacts)
-    io::write_contacts_csv(out_ / "snapshots" / ("contacts_" + stem + ".csv"), contact_table(*engine_),
-                           {v.eps1, static_cast<long>(v.step), v.time});
-  if (sc_.output.paraview) {
-    if (!paraview_) paraview_.emplace(out_ / "snapshots");
-    paraview_->add(stem, v);
-  }
+  write_snapshot_files(out_ / "snapshots", stem, v, *engine_, sc_.output.contacts, sc_.output.paraview ? &paraview_ : nullptr);
   ++snapshots_;
 }
 
