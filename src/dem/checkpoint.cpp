@@ -18,7 +18,7 @@ static_assert(sizeof(void*) != 8 || sizeof(Energy) == 96, "Energy changed: updat
 static_assert(sizeof(void*) != 8 || sizeof(Spheres) == 256, "Spheres changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(PairContacts) == 96, "PairContacts changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(WallContacts) == 64, "WallContacts changed: update dem/checkpoint.cpp");
-static_assert(sizeof(void*) != 8 || sizeof(Engine) == 816, "Engine changed: update dem/checkpoint.cpp");
+static_assert(sizeof(void*) != 8 || sizeof(Engine) == 920, "Engine changed: update dem/checkpoint.cpp");
 
 namespace {
 
@@ -261,11 +261,9 @@ struct CheckpointAccess {
     expect_size(r, at, "wall_built_at", static_cast<Eigen::Index>(e.wall_built_at_.size()), static_cast<Eigen::Index>(nw));
     r.expect_tag("dem-engine-end");
 
-    // Scratch: the force buffers of threads 1..T−1, as the constructor makes them.
-    for (int t = 1; t < e.threads_; ++t) {
-      e.thread_force_.emplace_back(Vec3Array::Zero(3, n));
-      e.thread_torque_.emplace_back(Vec3Array::Zero(3, n));
-    }
+    // Derived from the lists, as the constructor makes them: the canonical sums' index.
+    e.index_pairs();
+    e.index_wall_pairs();
     return e;
   }
 };

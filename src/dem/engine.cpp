@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -31,10 +32,6 @@ Engine::Engine(Spheres spheres, Material material, std::vector<Wall> walls, Engi
     // The motions the plane forbids are removed from the start (the step keeps them zero).
     s_.velocity.row(2).setZero();
     s_.angular_velocity.topRows<2>().setZero();
-  }
-  for (int t = 1; t < threads_; ++t) {
-    thread_force_.emplace_back(Vec3Array::Zero(3, static_cast<Eigen::Index>(s_.size())));
-    thread_torque_.emplace_back(Vec3Array::Zero(3, static_cast<Eigen::Index>(s_.size())));
   }
   rebuild_neighbours();
   reset_energy();
@@ -211,6 +208,7 @@ std::optional<std::vector<Pair>> merged_with_new(const std::vector<Pair>& list, 
 
 void Engine::rebuild_neighbours() {
   pairs_ = with_history(find_sphere_pairs(s_.position, s_.radius, p_.skin), pairs_);
+  index_pairs();
   built_at_ = s_.position;
   rebuild_wall_pairs();
   max_move2_ = 0.0;
@@ -220,6 +218,7 @@ void Engine::rebuild_neighbours() {
 
 void Engine::rebuild_wall_pairs() {
   wall_pairs_ = with_history(find_wall_pairs(built_at_, s_.radius, walls_, p_.skin), wall_pairs_);
+  index_wall_pairs();
   wall_built_at_.resize(walls_.size());
   for (std::size_t w = 0; w < walls_.size(); ++w) wall_built_at_[w] = walls_[w].position;
 }
@@ -230,6 +229,7 @@ void Engine::refresh_neighbours(const std::vector<std::int32_t>& moved) {
   // it; pairs already listed (with their history) stay, even if now farther apart.
   if (auto list = merged_with_new(pairs_.pair, find_sphere_pairs_of(built_at_, s_.radius, p_.skin, moved))) {
     pairs_ = with_history(std::move(*list), pairs_);
+    index_pairs();
     ++grown_since_build_;
   }
   std::vector<SphereWallPair> near_walls;
@@ -238,8 +238,46 @@ void Engine::refresh_neighbours(const std::vector<std::int32_t>& moved) {
       if (wall_gap(walls_[w], wall_built_at_[w], built_at_.col(i), s_.radius[i]) < p_.skin)
         near_walls.push_back({i, static_cast<std::int32_t>(w)});
   std::sort(near_walls.begin(), near_walls.end());
-  if (auto list = merged_with_new(wall_pairs_.pair, std::move(near_walls))) wall_pairs_ = with_history(std::move(*list), wall_pairs_);
+  if (auto list = merged_with_new(wall_pairs_.pair, std::move(near_walls))) {
+    wall_pairs_ = with_history(std::move(*list), wall_pairs_);
+    index_wall_pairs();
+  }
   ++refreshes_;
+}
+
+namespace {
+// CSR by sphere of a list's entries (counting sort, stable): entries[start[i] .. start[i+1]) are
+// the indices k, rising, of the entries whose sphere_of(k) is i.
+template <class SphereOf>
+void index_by_sphere(std::size_t spheres, std::size_t count, SphereOf&& sphere_of, std::vector<std::int64_t>& start,
+                     std::vector<std::uint32_t>& entries) {
+  if (count > std::numeric_limits<std::uint32_t>::max())
+    throw std::length_error("Engine: more than 2^32 contacts in one process");
+  start.assign(spheres + 1, 0);
+  for (std::size_t k = 0; k < count; ++k) ++start[static_cast<std::size_t>(sphere_of(k)) + 1];
+  for (std::size_t i = 0; i < spheres; ++i) start[i + 1] += start[i];
+  entries.resize(count);
+  std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < count; ++k)
+    entries[static_cast<std::size_t>(fill[static_cast<std::size_t>(sphere_of(k))]++)] = static_cast<std::uint32_t>(k);
+}
+}  // namespace
+
+void Engine::index_pairs() {
+  const std::size_t n = s_.size(), np = pairs_.size();
+  index_by_sphere(n, np, [&](std::size_t k) { return pairs_.pair[k].b; }, index_.as_b_start, index_.as_b);
+  // The list is sorted by a: sphere i's pairs as a are the run of them starting where a reaches i.
+  index_.as_a_start.assign(n + 1, 0);
+  for (const SpherePair& p : pairs_.pair) ++index_.as_a_start[static_cast<std::size_t>(p.a) + 1];
+  for (std::size_t i = 0; i < n; ++i) index_.as_a_start[i + 1] += index_.as_a_start[i];
+  pair_load_.setZero(9, static_cast<Eigen::Index>(np));  // a pair apart adds zeros
+}
+
+void Engine::index_wall_pairs() {
+  // The list is sorted by (wall, sphere), so each sphere's entries come in wall order.
+  index_by_sphere(s_.size(), wall_pairs_.size(), [&](std::size_t k) { return wall_pairs_.pair[k].sphere; },
+                  index_.wall_start, index_.wall);
+  wall_load_.setZero(10, static_cast<Eigen::Index>(wall_pairs_.size()));
 }
 
 void Engine::update_neighbours() {
@@ -325,8 +363,8 @@ std::size_t Engine::memory_bytes() const {
                   bytes(s_.external_torque) + bytes(s_.driven) + bytes(built_at_);
   b += bytes(pairs_.pair) + bytes(pairs_.shear_force) + bytes(pairs_.moment) + bytes(pairs_.normal) + bytes(pairs_.touching);
   b += bytes(wall_pairs_.pair) + bytes(wall_pairs_.shear_force) + bytes(wall_pairs_.touching);
-  for (const auto& f : thread_force_) b += bytes(f);
-  for (const auto& t : thread_torque_) b += bytes(t);
+  b += bytes(index_.as_b_start) + bytes(index_.as_b) + bytes(index_.as_a_start) + bytes(index_.wall_start) +
+       bytes(index_.wall) + bytes(pair_load_) + bytes(wall_load_);
   return b;
 }
 

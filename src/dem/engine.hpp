@@ -11,9 +11,10 @@
 //   5. the candidate lists are kept valid (see update_neighbours()): each sphere remembers where
 //      its candidates were last searched for; the few spheres that moved more than half the skin
 //      since are searched for again, alone, and when many did the lists are rebuilt from scratch.
-// Threads: pairs are split statically between OpenMP threads, each summing into its own force
-// buffer, reduced in thread order, so a run is bitwise reproducible for a given thread count
-// (not across different thread counts: the summation order of a sphere's forces changes).
+// Threads: the contacts and the spheres are split statically between OpenMP threads. Each contact
+// writes its loads beside it, each sphere then adds its own in partner-id order, and the energy
+// sums go over fixed blocks: a run is the same to the last bit for any thread count
+// (docs/physics.md, "Threads and reproducibility").
 #include <cstdint>
 #include <vector>
 
@@ -130,7 +131,7 @@ class Engine {
   const WallContacts& wall_contacts() const { return wall_pairs_; }
   std::int64_t neighbour_rebuilds() const { return rebuilds_; }    // full rebuilds of the lists
   std::int64_t neighbour_refreshes() const { return refreshes_; }  // searches for a few spheres only
-  // Bytes held by the engine's state (spheres, contact lists, thread buffers), for the memory target.
+  // Bytes held by the engine's state (spheres, contact lists, the contacts' loads), for the memory target.
   std::size_t memory_bytes() const;
   void invalidate_neighbours() { rebuild_neighbours(); }
 
@@ -150,16 +151,17 @@ class Engine {
   Engine() = default;  // for load_engine (dem/checkpoint.hpp), which fills in every member
   // One step (engine_step.hpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
   // compile-time parameters, chosen in step().
-  struct ThreadSums;  // one thread's energy and displacement sums during a step
-  struct WallLoads;   // each thread's share of the walls' loads
+  struct BlockSums;  // one block's energy and displacement sums during a step
   template <bool TrackEnergy, class Law>
   void step_impl();
   template <bool TrackEnergy>
-  void finish_step(const std::vector<ThreadSums>& sums, const WallLoads& loads);
+  void finish_step(const std::vector<BlockSums>& sums);
   void update_neighbours();
   void rebuild_neighbours();
   void refresh_neighbours(const std::vector<std::int32_t>& moved);
   void rebuild_wall_pairs();
+  void index_pairs();       // after every change of pairs_: ContactIndex's pair part, pair_load_'s size
+  void index_wall_pairs();  // after every change of wall_pairs_: its wall part, wall_load_'s size
   void update_walls();
   // Visits every overlapping sphere pair (index, geometry, physics) and sphere–wall contact
   // (index, geometry, physics: contact_law.hpp) at the current positions; for the on-demand diagnostics.
@@ -183,8 +185,25 @@ class Engine {
   std::vector<double> wall_built_at_;
   double max_move2_ = 0.0;  // largest squared sphere displacement from built_at_
   std::int64_t grown_since_build_ = 0;  // refreshes since the last full rebuild that added pairs
-  // Force and torque buffers of threads 1..T−1 (thread 0 writes straight into s_.force/torque).
-  std::vector<Vec3Array> thread_force_, thread_torque_;
+  // The canonical sums (docs/physics.md, "Threads and reproducibility"): the contact loops write
+  // each contact's loads into these, and each sphere then adds its own in one fixed order, the
+  // partners' ids rising (its pairs as b: partners a < i, then as a: partners b > i; both are the
+  // pair list's order), then its walls' in wall order. Any thread count adds the same numbers in
+  // the same order; a rank that holds the pair will too.
+  struct ContactIndex {
+    std::vector<std::int64_t> as_b_start;  // sphere i is b of the pairs as_b[as_b_start[i] .. as_b_start[i+1])
+    std::vector<std::uint32_t> as_b;
+    std::vector<std::int64_t> as_a_start;  // and a of the pairs [as_a_start[i], as_a_start[i+1]) (contiguous)
+    std::vector<std::int64_t> wall_start;  // its sphere–wall pairs wall[wall_start[i] .. wall_start[i+1])
+    std::vector<std::uint32_t> wall;
+  };
+  ContactIndex index_;
+  // Per pair: the torque on b, the force on b, minus the torque on a (rows 0–2, 3–5, 6–8: b adds
+  // rows 0–5, a subtracts rows 3–8). Per sphere–wall pair: the force and the torque on the sphere,
+  // the moment of the force about the origin (at the contact point), the normal stiffness (rows
+  // 0–2, 3–5, 6–8, 9). Scratch of one step; zero for a contact not touching, which so adds nothing.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> pair_load_;
+  Eigen::Matrix<double, 10, Eigen::Dynamic> wall_load_;
 };
 
 }  // namespace gh::dem

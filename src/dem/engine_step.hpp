@@ -9,7 +9,6 @@
 // called instead of inlined and the rest compiled worse, +4.6 % instructions on the 10k bench and
 // +21 % with energy tracking (docs/performance.md, "The twisting spring's instantiations"). A new
 // law option's instantiations get a unit of their own the same way.
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -34,14 +33,19 @@ inline Vec3 cundall_damp(const Vec3& f, const Vec3& v_predicted, double alpha) {
 
 }  // namespace step_detail
 
-// Per-thread accumulators, padded to a cache line so threads do not share one.
-struct alignas(64) Engine::ThreadSums {
+// The energy and displacement sums of one block of contacts or spheres. The blocks are fixed
+// (kSumBlock items each, whatever the thread count) and summed in block order, so the tallies do
+// not depend on the thread count either.
+inline constexpr std::size_t kSumBlock = 256;
+inline std::size_t sum_blocks(std::size_t items) { return (items + kSumBlock - 1) / kSumBlock; }
+
+struct Engine::BlockSums {
   double friction = 0, rolling = 0, opening = 0;
   double elastic_normal = 0, elastic_shear = 0, elastic_rolling = 0;
   double kinetic_t = 0, kinetic_r = 0, damping = 0, gravity = 0, driven = 0;
   double move2 = 0;
 
-  ThreadSums& operator+=(const ThreadSums& o) {
+  BlockSums& operator+=(const BlockSums& o) {
     friction += o.friction, rolling += o.rolling, opening += o.opening;
     elastic_normal += o.elastic_normal, elastic_shear += o.elastic_shear, elastic_rolling += o.elastic_rolling;
     kinetic_t += o.kinetic_t, kinetic_r += o.kinetic_r, damping += o.damping, gravity += o.gravity, driven += o.driven;
@@ -50,33 +54,38 @@ struct alignas(64) Engine::ThreadSums {
   }
 };
 
-// Each thread's share of each wall's load, slot t·walls + w (summed in thread order).
-struct Engine::WallLoads {
-  std::vector<Vec3> force, moment;
-  std::vector<double> stiffness;
-};
-
-// After the forces and the integration: the threads' sums and wall loads reduced in thread order
-// (deterministic for a given thread count), the energy bookkeeping, the walls' motion, the clock and
-// the neighbour lists.
+// After the forces and the integration: the blocks' sums in block order, the walls' loads from
+// their contacts in list order, the energy bookkeeping, the walls' motion, the clock and the
+// neighbour lists.
 template <bool TrackEnergy>
-void Engine::finish_step(const std::vector<ThreadSums>& sums, const WallLoads& loads) {
-  const int nthreads = threads_;
-  const std::size_t nw = walls_.size();
-  ThreadSums total;
+void Engine::finish_step(const std::vector<BlockSums>& sums) {
+  BlockSums total;
   for (const auto& a : sums) total += a;
-  for (std::size_t wi = 0; wi < nw; ++wi) {
-    Wall& wall = walls_[wi];
+  for (Wall& wall : walls_) {
     wall.force.setZero();
     wall.moment.setZero();
     wall.stiffness = 0.0;
-    for (int t = 0; t < nthreads; ++t) {
-      wall.force += loads.force[static_cast<std::size_t>(t) * nw + wi];
-      wall.moment += loads.moment[static_cast<std::size_t>(t) * nw + wi];
-      wall.stiffness += loads.stiffness[static_cast<std::size_t>(t) * nw + wi];
-    }
-    wall.normal_force = -wall.side * wall.force[wall.axis];
   }
+  // The list is sorted by wall: each wall's contacts are one run, added in sphere order.
+  std::size_t k = 0;
+  const std::size_t nwp = wall_pairs_.size();
+  while (k < nwp) {
+    const std::int32_t wi = wall_pairs_.pair[k].wall;
+    Vec3 force = Vec3::Zero(), moment = Vec3::Zero();
+    double stiffness = 0.0;
+    for (; k < nwp && wall_pairs_.pair[k].wall == wi; ++k) {
+      if (!wall_pairs_.touching[k]) continue;
+      const auto load = wall_load_.col(static_cast<Eigen::Index>(k));
+      force -= load.segment<3>(0);
+      moment -= load.segment<3>(6);
+      stiffness += load[9];
+    }
+    Wall& wall = walls_[static_cast<std::size_t>(wi)];
+    wall.force += force;
+    wall.moment += moment;
+    wall.stiffness += stiffness;
+  }
+  for (Wall& wall : walls_) wall.normal_force = -wall.side * wall.force[wall.axis];
   if constexpr (TrackEnergy) {
     energy_.kinetic_translational = total.kinetic_t;
     energy_.kinetic_rotational = total.kinetic_r;
@@ -111,17 +120,15 @@ void Engine::step_impl() {
   const Eigen::Index n = static_cast<Eigen::Index>(s_.size());
   const std::size_t np = pairs_.size();
   const std::size_t nwp = wall_pairs_.size();
-  const std::size_t nw = walls_.size();
   const int nthreads = threads_;
   const bool planar = p_.planar;
 
-  std::vector<ThreadSums> sums(static_cast<std::size_t>(nthreads));
-  WallLoads loads{std::vector<Vec3>(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero()),
-                  std::vector<Vec3>(static_cast<std::size_t>(nthreads) * nw, Vec3::Zero()),
-                  std::vector<double>(static_cast<std::size_t>(nthreads) * nw, 0.0)};
-  std::vector<Vec3>& wall_force = loads.force;
-  std::vector<Vec3>& wall_moment = loads.moment;
-  std::vector<double>& wall_stiffness = loads.stiffness;
+  const std::size_t pair_blocks = sum_blocks(np), wall_blocks = sum_blocks(nwp);
+  const std::size_t sphere_blocks = sum_blocks(static_cast<std::size_t>(n));
+  std::vector<BlockSums> sums(pair_blocks + wall_blocks + sphere_blocks);
+  BlockSums* const pair_sums = sums.data();
+  BlockSums* const wall_sums = pair_sums + pair_blocks;
+  BlockSums* const sphere_sums = wall_sums + wall_blocks;
 
   const Vec3Array& x = s_.position;
   const Vec3Array& v = s_.velocity;
@@ -131,179 +138,201 @@ void Engine::step_impl() {
 
 #pragma omp parallel num_threads(nthreads)
   {
-    const int t = omp_get_thread_num();
-    Vec3Array& F = t == 0 ? s_.force : thread_force_[static_cast<std::size_t>(t - 1)];
-    Vec3Array& T = t == 0 ? s_.torque : thread_torque_[static_cast<std::size_t>(t - 1)];
-    F.setZero();
-    T.setZero();
-    ThreadSums acc;
-    LawDissipation diss;
-
-    // --- sphere–sphere contacts ---
+    // --- sphere–sphere contacts: each pair's loads into pair_load_ ---
 #pragma omp for schedule(static) nowait
-    for (std::size_t k = 0; k < np; ++k) {
-      const std::int32_t a = pairs_.pair[k].a, b = pairs_.pair[k].b;
-      const auto ck = static_cast<Eigen::Index>(k);
-      ContactGeometry g;
-      if (!sphere_sphere_geometry(x.col(a), x.col(b), r[a], r[b], g)) {
-        if (pairs_.touching[k]) {
-          // Opening: whatever the springs still hold is released (it is tiny, since the limits
-          // shrink with F_n to zero before the spheres separate).
-          if constexpr (TrackEnergy) {
-            ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
-            if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
-            acc.opening += pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
-                           moment_spring_energy(ph, pairs_.normal.col(ck), pairs_.moment.col(ck));
+    for (std::size_t blk = 0; blk < pair_blocks; ++blk) {
+      BlockSums acc;
+      LawDissipation diss;
+      for (std::size_t k = blk * kSumBlock, end = std::min(np, k + kSumBlock); k < end; ++k) {
+        const std::int32_t a = pairs_.pair[k].a, b = pairs_.pair[k].b;
+        const auto ck = static_cast<Eigen::Index>(k);
+        ContactGeometry g;
+        if (!sphere_sphere_geometry(x.col(a), x.col(b), r[a], r[b], g)) {
+          if (pairs_.touching[k]) {
+            // Opening: whatever the springs still hold is released (it is tiny, since the limits
+            // shrink with F_n to zero before the spheres separate).
+            if constexpr (TrackEnergy) {
+              ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+              if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
+              acc.opening += pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
+                             moment_spring_energy(ph, pairs_.normal.col(ck), pairs_.moment.col(ck));
+            }
+            pairs_.shear_force.col(ck).setZero();
+            pairs_.moment.col(ck).setZero();
+            pair_load_.col(ck).setZero();  // apart: adds nothing (index_pairs zeroes new pairs')
+            pairs_.touching[k] = 0;
           }
-          pairs_.shear_force.col(ck).setZero();
-          pairs_.moment.col(ck).setZero();
-          pairs_.touching[k] = 0;
+          continue;
         }
-        continue;
+        ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+        if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
+        const Vec3& nrm = g.normal;
+        const Vec3 wa = w.col(a), wb = w.col(b);
+        Vec3 fs, mom;
+        if (pairs_.touching[k]) {
+          fs = pairs_.shear_force.col(ck);
+          mom = pairs_.moment.col(ck);
+          rotate_with_contact(pairs_.normal.col(ck), nrm, 0.5 * dt * (wa + wb).dot(nrm), fs, mom);
+        } else {
+          fs.setZero();
+          mom.setZero();
+          pairs_.touching[k] = 1;
+        }
+        // Velocity of B's contact point relative to A's (v_B + ω_B×c_B − v_A − ω_A×c_A by default).
+        const Vec3 rel_v = contact_velocity(mat, g, r[a], r[b], v.col(a), v.col(b), wa, wb);
+        const double fn = apply_contact_law<Law, TrackEnergy>(ph, g, rel_v, wb - wa, dt, fs, mom, diss);
+        pairs_.shear_force.col(ck) = fs;
+        pairs_.moment.col(ck) = mom;
+        pairs_.normal.col(ck) = nrm;
+        const Vec3 n_x_fs = nrm.cross(fs);
+        auto load = pair_load_.col(ck);
+        load.segment<3>(0) = mom - g.branch_b * n_x_fs;  // torque on b: c_B × F_s + M, c_B = −(R_B − U/2)·n
+        load.segment<3>(3) = fn * nrm + fs;              // force on b (on a: minus it)
+        load.segment<3>(6) = mom + g.branch_a * n_x_fs;  // torque on a: minus this, c_A × (−F_s) − M
+        if constexpr (TrackEnergy) {
+          acc.elastic_normal += 0.5 * fn * g.overlap;
+          acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
+          acc.elastic_rolling += moment_spring_energy(ph, nrm, mom);
+        }
       }
-      ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
-      if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
-      const Vec3& nrm = g.normal;
-      const Vec3 wa = w.col(a), wb = w.col(b);
-      Vec3 fs, mom;
-      if (pairs_.touching[k]) {
-        fs = pairs_.shear_force.col(ck);
-        mom = pairs_.moment.col(ck);
-        rotate_with_contact(pairs_.normal.col(ck), nrm, 0.5 * dt * (wa + wb).dot(nrm), fs, mom);
-      } else {
-        fs.setZero();
-        mom.setZero();
-        pairs_.touching[k] = 1;
-      }
-      // Velocity of B's contact point relative to A's (v_B + ω_B×c_B − v_A − ω_A×c_A by default).
-      const Vec3 rel_v = contact_velocity(mat, g, r[a], r[b], v.col(a), v.col(b), wa, wb);
-      const double fn = apply_contact_law<Law, TrackEnergy>(ph, g, rel_v, wb - wa, dt, fs, mom, diss);
-      pairs_.shear_force.col(ck) = fs;
-      pairs_.moment.col(ck) = mom;
-      pairs_.normal.col(ck) = nrm;
-      const Vec3 f_on_b = fn * nrm + fs;
-      const Vec3 n_x_fs = nrm.cross(fs);
-      F.col(b) += f_on_b;
-      F.col(a) -= f_on_b;
-      T.col(b) += mom - g.branch_b * n_x_fs;  // c_B × F_s = −(R_B − U/2)·n × F_s
-      T.col(a) -= mom + g.branch_a * n_x_fs;  // c_A × (−F_s) − M
-      if constexpr (TrackEnergy) {
-        acc.elastic_normal += 0.5 * fn * g.overlap;
-        acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
-        acc.elastic_rolling += moment_spring_energy(ph, nrm, mom);
-      }
+      acc.friction = diss.friction;
+      acc.rolling = diss.rolling;
+      pair_sums[blk] = acc;
     }
 
     // --- sphere–wall contacts: the same law in the wall limit (contact_law.hpp: no moment) ---
 #pragma omp for schedule(static) nowait
-    for (std::size_t k = 0; k < nwp; ++k) {
-      const std::int32_t i = wall_pairs_.pair[k].sphere, wi = wall_pairs_.pair[k].wall;
-      const auto ck = static_cast<Eigen::Index>(k);
-      const Wall& wall = walls_[static_cast<std::size_t>(wi)];
-      ContactGeometry g;
-      if (!sphere_wall_geometry(wall, x.col(i), r[i], g)) {
-        if (wall_pairs_.touching[k]) {
-          if constexpr (TrackEnergy) {
-            const ContactPhysics ph = sphere_wall_physics(wall.material, r[i]);
-            if (ph.ks > 0) acc.opening += wall_pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks);
+    for (std::size_t blk = 0; blk < wall_blocks; ++blk) {
+      BlockSums acc;
+      LawDissipation diss;
+      for (std::size_t k = blk * kSumBlock, end = std::min(nwp, k + kSumBlock); k < end; ++k) {
+        const std::int32_t i = wall_pairs_.pair[k].sphere, wi = wall_pairs_.pair[k].wall;
+        const auto ck = static_cast<Eigen::Index>(k);
+        const Wall& wall = walls_[static_cast<std::size_t>(wi)];
+        ContactGeometry g;
+        if (!sphere_wall_geometry(wall, x.col(i), r[i], g)) {
+          if (wall_pairs_.touching[k]) {
+            if constexpr (TrackEnergy) {
+              const ContactPhysics ph = sphere_wall_physics(wall.material, r[i]);
+              if (ph.ks > 0) acc.opening += wall_pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks);
+            }
+            wall_pairs_.shear_force.col(ck).setZero();
+            wall_load_.col(ck).setZero();
+            wall_pairs_.touching[k] = 0;
           }
-          wall_pairs_.shear_force.col(ck).setZero();
-          wall_pairs_.touching[k] = 0;
+          continue;
         }
-        continue;
+        const ContactPhysics ph = sphere_wall_physics(wall.material, r[i]);
+        const Vec3& nrm = g.normal;  // wall → sphere
+        const double fn = normal_force(ph, g);
+        Vec3 f = fn * nrm;
+        const bool was_touching = wall_pairs_.touching[k];
+        wall_pairs_.touching[k] = 1;
+        auto load = wall_load_.col(ck);
+        if (ph.tan_friction > 0.0) {
+          // The shear spring as for pairs: the wall is body A (fixed orientation, moving with its
+          // velocity), the sphere body B with branch c = −(R − U/2)·n; it turns with the sphere's
+          // spin about n.
+          Vec3 fs = was_touching ? Vec3(wall_pairs_.shear_force.col(ck)) : Vec3::Zero();
+          Vec3 no_moment = Vec3::Zero();
+          if (was_touching) rotate_with_contact(nrm, nrm, 0.5 * dt * w.col(i).dot(nrm), fs, no_moment);
+          Vec3 wall_v = Vec3::Zero();
+          wall_v[wall.axis] = wall.velocity;
+          const Vec3 rel_v = v.col(i) - g.branch_b * w.col(i).cross(nrm) - wall_v;
+          shear_spring<TrackEnergy>(ph, nrm, fn, rel_v, dt, fs, diss);
+          wall_pairs_.shear_force.col(ck) = fs;
+          f += fs;
+          load.segment<3>(3) = -(g.branch_b * nrm.cross(fs));  // torque on the sphere
+          if constexpr (TrackEnergy) acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
+        } else {
+          load.segment<3>(3).setZero();
+        }
+        load.segment<3>(0) = f;
+        load.segment<3>(6) = (x.col(i) - g.branch_b * nrm).cross(f);  // at the contact point
+        load[9] = ph.kn;
+        if constexpr (TrackEnergy) acc.elastic_normal += 0.5 * fn * g.overlap;
       }
-      const ContactPhysics ph = sphere_wall_physics(wall.material, r[i]);
-      const Vec3& nrm = g.normal;  // wall → sphere
-      const double fn = normal_force(ph, g);
-      Vec3 f = fn * nrm;
-      const bool was_touching = wall_pairs_.touching[k];
-      wall_pairs_.touching[k] = 1;
-      if (ph.tan_friction > 0.0) {
-        // The shear spring as for pairs: the wall is body A (fixed orientation, moving with its
-        // velocity), the sphere body B with branch c = −(R − U/2)·n; it turns with the sphere's
-        // spin about n.
-        Vec3 fs = was_touching ? Vec3(wall_pairs_.shear_force.col(ck)) : Vec3::Zero();
-        Vec3 no_moment = Vec3::Zero();
-        if (was_touching) rotate_with_contact(nrm, nrm, 0.5 * dt * w.col(i).dot(nrm), fs, no_moment);
-        Vec3 wall_v = Vec3::Zero();
-        wall_v[wall.axis] = wall.velocity;
-        const Vec3 rel_v = v.col(i) - g.branch_b * w.col(i).cross(nrm) - wall_v;
-        shear_spring<TrackEnergy>(ph, nrm, fn, rel_v, dt, fs, diss);
-        wall_pairs_.shear_force.col(ck) = fs;
-        f += fs;
-        T.col(i) -= g.branch_b * nrm.cross(fs);
-        if constexpr (TrackEnergy) acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
-      }
-      F.col(i) += f;
-      const std::size_t slot = static_cast<std::size_t>(t) * nw + static_cast<std::size_t>(wi);
-      wall_force[slot] -= f;
-      wall_stiffness[slot] += ph.kn;
-      wall_moment[slot] -= (x.col(i) - g.branch_b * nrm).cross(f);  // at the contact point
-      if constexpr (TrackEnergy) acc.elastic_normal += 0.5 * fn * g.overlap;
+      acc.friction = diss.friction;
+      acc.rolling = diss.rolling;
+      wall_sums[blk] = acc;
     }
 #pragma omp barrier
 
-    // --- damping and leapfrog integration ---
+    // --- each sphere's loads in partner-id order, damping and leapfrog integration ---
 #pragma omp for schedule(static)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      Vec3 f = s_.force.col(i);
-      Vec3 tq = s_.torque.col(i);
-      for (int o = 1; o < nthreads; ++o) {
-        f += thread_force_[static_cast<std::size_t>(o - 1)].col(i);
-        tq += thread_torque_[static_cast<std::size_t>(o - 1)].col(i);
-      }
-      s_.force.col(i) = f;
-      s_.torque.col(i) = tq;
-      const double m = s_.mass[i], inertia = s_.inertia[i];
-      const Vec3 v_old = s_.velocity.col(i), w_old = s_.angular_velocity.col(i);
-      Vec3 v_new = v_old, w_new = w_old;
-      if (s_.driven[static_cast<std::size_t>(i)]) {
-        if constexpr (TrackEnergy) acc.driven += -(f.dot(v_old) + tq.dot(w_old)) * dt;  // work of the driver
-      } else {
-        const Vec3 f_total = f + m * gravity + s_.external_force.col(i);
-        const Vec3 t_total = tq + s_.external_torque.col(i);
-        Vec3 f_damped = step_detail::cundall_damp(f_total, v_old + (0.5 * dt / m) * f_total, alpha);
-        Vec3 t_damped = step_detail::cundall_damp(t_total, w_old + (0.5 * dt / inertia) * t_total, alpha);
-        if (planar) {
-          // The plane's reaction cancels what would move the sphere out of it (it does no work:
-          // v_z = ω_x = ω_y = 0, so the damping and work sums below are unchanged by it).
-          f_damped[2] = 0.0;
-          t_damped[0] = t_damped[1] = 0.0;
+    for (std::size_t blk = 0; blk < sphere_blocks; ++blk) {
+      BlockSums acc;
+      for (Eigen::Index i = static_cast<Eigen::Index>(blk * kSumBlock),
+                        end = std::min(n, i + static_cast<Eigen::Index>(kSumBlock));
+           i < end; ++i) {
+        const auto si = static_cast<std::size_t>(i);
+        Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+        for (auto j = index_.as_b_start[si]; j < index_.as_b_start[si + 1]; ++j) {  // partners a < i
+          const auto load = pair_load_.col(static_cast<Eigen::Index>(index_.as_b[static_cast<std::size_t>(j)]));
+          tq += load.template segment<3>(0);
+          f += load.template segment<3>(3);
         }
-        v_new += (dt / m) * f_damped;
-        w_new += (dt / inertia) * t_damped;
-        if constexpr (TrackEnergy) {
-          // Leapfrog's exact kinetic energy change over the step is F·v̄·dt with v̄ the mean of
-          // the two half-step velocities, so every force's work is taken with v̄.
-          const Vec3 vbar = 0.5 * (v_old + v_new), wbar = 0.5 * (w_old + w_new);
-          acc.kinetic_t += 0.5 * m * vbar.squaredNorm();
-          acc.kinetic_r += 0.5 * inertia * wbar.squaredNorm();
-          acc.damping += ((f_total - f_damped).dot(vbar) + (t_total - t_damped).dot(wbar)) * dt;
-          acc.gravity += m * gravity.dot(vbar) * dt;
-          acc.driven += (s_.external_force.col(i).dot(vbar) + s_.external_torque.col(i).dot(wbar)) * dt;
+        for (auto k = index_.as_a_start[si]; k < index_.as_a_start[si + 1]; ++k) {  // partners b > i
+          const auto load = pair_load_.col(static_cast<Eigen::Index>(k));
+          f -= load.template segment<3>(3);
+          tq -= load.template segment<3>(6);
         }
+        for (auto j = index_.wall_start[si]; j < index_.wall_start[si + 1]; ++j) {  // walls in wall order
+          const auto load = wall_load_.col(static_cast<Eigen::Index>(index_.wall[static_cast<std::size_t>(j)]));
+          f += load.template segment<3>(0);
+          tq += load.template segment<3>(3);
+        }
+        s_.force.col(i) = f;
+        s_.torque.col(i) = tq;
+        const double m = s_.mass[i], inertia = s_.inertia[i];
+        const Vec3 v_old = s_.velocity.col(i), w_old = s_.angular_velocity.col(i);
+        Vec3 v_new = v_old, w_new = w_old;
+        if (s_.driven[static_cast<std::size_t>(i)]) {
+          if constexpr (TrackEnergy) acc.driven += -(f.dot(v_old) + tq.dot(w_old)) * dt;  // work of the driver
+        } else {
+          const Vec3 f_total = f + m * gravity + s_.external_force.col(i);
+          const Vec3 t_total = tq + s_.external_torque.col(i);
+          Vec3 f_damped = step_detail::cundall_damp(f_total, v_old + (0.5 * dt / m) * f_total, alpha);
+          Vec3 t_damped = step_detail::cundall_damp(t_total, w_old + (0.5 * dt / inertia) * t_total, alpha);
+          if (planar) {
+            // The plane's reaction cancels what would move the sphere out of it (it does no work:
+            // v_z = ω_x = ω_y = 0, so the damping and work sums below are unchanged by it).
+            f_damped[2] = 0.0;
+            t_damped[0] = t_damped[1] = 0.0;
+          }
+          v_new += (dt / m) * f_damped;
+          w_new += (dt / inertia) * t_damped;
+          if constexpr (TrackEnergy) {
+            // Leapfrog's exact kinetic energy change over the step is F·v̄·dt with v̄ the mean of
+            // the two half-step velocities, so every force's work is taken with v̄.
+            const Vec3 vbar = 0.5 * (v_old + v_new), wbar = 0.5 * (w_old + w_new);
+            acc.kinetic_t += 0.5 * m * vbar.squaredNorm();
+            acc.kinetic_r += 0.5 * inertia * wbar.squaredNorm();
+            acc.damping += ((f_total - f_damped).dot(vbar) + (t_total - t_damped).dot(wbar)) * dt;
+            acc.gravity += m * gravity.dot(vbar) * dt;
+            acc.driven += (s_.external_force.col(i).dot(vbar) + s_.external_torque.col(i).dot(wbar)) * dt;
+          }
+        }
+        s_.velocity.col(i) = v_new;
+        s_.angular_velocity.col(i) = w_new;
+        s_.position.col(i) += dt * v_new;
+        const Vec3 dphi = dt * w_new;
+        s_.rotation.col(i) += dphi;
+        // Orientation: q ← (1, ½·dφ) ⊗ q (ω is in the world frame), renormalised by one Newton step
+        // for 1/|q| about 1: |q|² − 1 = |½·dφ|² ≈ 1e-12, so the error left is of order 1e-24.
+        const Eigen::Vector4d q = s_.orientation.col(i);
+        const Vec3 h = 0.5 * dphi;
+        Eigen::Vector4d qn;
+        qn[0] = q[0] - h.dot(q.tail<3>());
+        qn.tail<3>() = q[0] * h + q.tail<3>() + h.cross(Vec3(q.tail<3>()));
+        s_.orientation.col(i) = qn * (1.5 - 0.5 * qn.squaredNorm());
+        acc.move2 = std::max(acc.move2, (s_.position.col(i) - built_at_.col(i)).squaredNorm());
       }
-      s_.velocity.col(i) = v_new;
-      s_.angular_velocity.col(i) = w_new;
-      s_.position.col(i) += dt * v_new;
-      const Vec3 dphi = dt * w_new;
-      s_.rotation.col(i) += dphi;
-      // Orientation: q ← (1, ½·dφ) ⊗ q (ω is in the world frame), renormalised by one Newton step
-      // for 1/|q| about 1: |q|² − 1 = |½·dφ|² ≈ 1e-12, so the error left is of order 1e-24.
-      const Eigen::Vector4d q = s_.orientation.col(i);
-      const Vec3 h = 0.5 * dphi;
-      Eigen::Vector4d qn;
-      qn[0] = q[0] - h.dot(q.tail<3>());
-      qn.tail<3>() = q[0] * h + q.tail<3>() + h.cross(Vec3(q.tail<3>()));
-      s_.orientation.col(i) = qn * (1.5 - 0.5 * qn.squaredNorm());
-      acc.move2 = std::max(acc.move2, (s_.position.col(i) - built_at_.col(i)).squaredNorm());
+      sphere_sums[blk] = acc;
     }
-    sums[static_cast<std::size_t>(t)] = acc;
-    sums[static_cast<std::size_t>(t)].friction = diss.friction;
-    sums[static_cast<std::size_t>(t)].rolling = diss.rolling;
   }
 
-  finish_step<TrackEnergy>(sums, loads);
+  finish_step<TrackEnergy>(sums);
 }
 
 }  // namespace gh::dem

@@ -1,6 +1,7 @@
 // Checkpoints (issue 8): a run of 2N steps and a run of N steps saved, loaded into a fresh engine
-// and continued for N steps give the same time series and the same final state, to the last bit,
-// at the same thread count.
+// and continued for N steps give the same time series and the same final state, to the last bit.
+// And the thread count (issue 21): any number of threads gives the one-thread run bit for bit,
+// also when a checkpoint is resumed on another count.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -24,7 +25,7 @@ constexpr double kSpacing = 1e-3;  // lattice spacing [m]
 // overlapping, with random velocities and spins (so contacts open, close and slip); friction and
 // rolling resistance (shear and moment histories); rough walls (wall shear histories); the two x
 // walls servo-controlled, the top plate driven down; gravity, a driven sphere and an external load.
-Engine make_engine(int threads) {
+Engine make_engine(int threads, const Material& material = Material{}) {
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const int n = kSide * kSide * kSide;
@@ -62,7 +63,7 @@ Engine make_engine(int threads) {
   p.threads = threads;
   p.gravity = Vec3(0, -9.81, 0);
   p.skin = 0.02 * 0.5 * kSpacing;  // thin, so that the lists are rebuilt every few dozen steps
-  return Engine(s, Material{}, walls, p);
+  return Engine(s, material, walls, p);
 }
 
 std::string state_bytes(const Engine& e) {
@@ -88,8 +89,9 @@ std::vector<double> run_recording(Engine& e, long steps) {
 }
 
 // Bitwise equality of everything observable, field by field (for readable failures), then of the
-// whole saved state (which also covers what the engine does not expose).
-void expect_identical(const Engine& a, const Engine& b) {
+// whole saved state (which also covers what the engine does not expose; it holds the thread count,
+// so engines on different counts compare without it).
+void expect_identical(const Engine& a, const Engine& b, bool same_threads = true) {
   const Spheres &s = a.spheres(), &t = b.spheres();
   EXPECT_TRUE(s.position == t.position);
   EXPECT_TRUE(s.velocity == t.velocity);
@@ -123,7 +125,9 @@ void expect_identical(const Engine& a, const Engine& b) {
   EXPECT_EQ(a.time(), b.time());
   EXPECT_EQ(a.step_count(), b.step_count());
   EXPECT_EQ(a.neighbour_rebuilds(), b.neighbour_rebuilds());
-  EXPECT_TRUE(state_bytes(a) == state_bytes(b)) << "saved states differ";
+  if (same_threads) {
+    EXPECT_TRUE(state_bytes(a) == state_bytes(b)) << "saved states differ";
+  }
 }
 
 // Continues `a` (saved in `saved`) and a fresh engine loaded from `saved` for n steps each.
@@ -215,7 +219,7 @@ TEST(Checkpoint, SaveLoadSaveIsTheSameBytes) {
   EXPECT_TRUE(state_bytes(load_engine(r)) == once);
 }
 
-// The thread count is stored; another one may be asked for (correct, not bitwise identical).
+// The thread count is stored; another one may be asked for.
 TEST(Checkpoint, ThreadCountIsStoredAndMayBeOverridden) {
   Engine a = make_engine(2);
   a.run(20);
@@ -227,6 +231,42 @@ TEST(Checkpoint, ThreadCountIsStoredAndMayBeOverridden) {
   b.run(20);
   EXPECT_EQ(b.step_count(), 40);
 }
+
+// Every sphere's contact forces and torques are added in the order of its partners' ids, then its
+// walls' in wall order, and the energy tallies over fixed blocks of contacts and spheres
+// (docs/physics.md, "Threads and reproducibility"): so the thread count changes no bit, for the
+// paper's law and for the separate twisting spring (compiled apart, engine_twist_spring.cpp).
+class ThreadCount : public ::testing::TestWithParam<int> {};
+
+TEST_P(ThreadCount, GivesTheOneThreadRunBitForBit) {
+  Material spring;
+  spring.twisting_stiffness = 0.5;
+  spring.twisting_limit = 0.5;
+  for (const Material& m : {Material{}, spring}) {
+    Engine one = make_engine(1, m), many = make_engine(GetParam(), m);
+    EXPECT_EQ(many.threads(), GetParam());
+    const auto rebuilds = one.neighbour_rebuilds();
+    EXPECT_TRUE(run_recording(one, 600) == run_recording(many, 600)) << "time series differ";
+    EXPECT_GT(one.neighbour_rebuilds(), rebuilds + 5) << "the runs should cross neighbour rebuilds";
+    EXPECT_GT(one.energy().friction_dissipation, 0.0);
+    expect_identical(one, many, false);
+  }
+}
+
+// A checkpoint written on one thread count and resumed on another continues the uninterrupted run.
+TEST_P(ThreadCount, CheckpointResumedOnAnotherCountContinuesTheRun) {
+  Engine whole = make_engine(1);
+  Engine first = make_engine(GetParam());
+  whole.run(300);
+  first.run(300);
+  ArchiveReader saved = reader_of(first);
+  Engine resumed = load_engine(saved, GetParam() == 2 ? 3 : 2);
+  EXPECT_TRUE(run_recording(whole, 300) == run_recording(resumed, 300)) << "time series differ";
+  expect_identical(whole, resumed, false);
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, ThreadCount, ::testing::Values(2, 3, 4, 7),
+                         [](const auto& info) { return std::to_string(info.param) + "_threads"; });
 
 TEST(Checkpoint, DamagedStateIsAnInputError) {
   Engine a = make_engine(1);

@@ -100,6 +100,32 @@ TEST(PlaneStrain2D, RunStoppedAndResumedEqualsTheWholeRun) {
   fs::remove_all(dir);
 }
 
+// The thread count changes no output (docs/physics.md, "Threads and reproducibility"): the
+// generator's packing, and the run (consolidation behind the membrane, servo plates, loading)
+// with its time series and snapshots, are the same bytes on 1 and 3 threads.
+TEST(PlaneStrain2D, ThreadCountChangesNoBitOfTheSpecimenOrTheRun) {
+  specimen::SpecimenParams sp;
+  sp.dimension = 2;
+  sp.box_size = Vec3(0.016, 0.04, 0.001);
+  sp.grading = specimen::GradingCurve::linear(0.8e-3, 1.6e-3);
+  sp.e0 = 0.22;
+  sp.compaction.e0_tolerance = 0.01;
+  sp.quiet = true;
+  sp.threads = 3;
+  const specimen::Packing three = specimen::generate(sp).packing;
+  EXPECT_TRUE(three.centres == layer().centres);
+  EXPECT_TRUE(three.radii == layer().radii);
+
+  const fs::path dir = scratch("threads");
+  const Scenario s = layer_scenario(dir, 0);
+  run_compression(s, dir / "one", {.quiet = true, .threads = 1});
+  run_compression(s, dir / "three", {.quiet = true, .threads = 3});
+  EXPECT_EQ(read_file(dir / "one" / "timeseries.csv"), read_file(dir / "three" / "timeseries.csv"));
+  for (const char* snap : {"eps_0.0000.csv", "eps_0.0100.csv"})
+    EXPECT_EQ(read_file(dir / "one" / "snapshots" / snap), read_file(dir / "three" / "snapshots" / snap)) << snap;
+  fs::remove_all(dir);
+}
+
 TEST(PlaneStrain2D, TriaxialOfALayerIsRefused) {
   const fs::path dir = scratch("triaxial");
   const Scenario s = layer_scenario(dir, 0, "triaxial");
