@@ -75,7 +75,7 @@ struct SpecimenParams {
   CompactionParams compaction;
   bool quiet = false;                      // no progress lines on stderr
   int threads = 0;                         // OpenMP threads of the engine (0: OpenMP's default);
-                                           // a packing is bitwise reproducible for a given count
+                                           // the packing is the same bits for any count
 };
 
 // Lowest e0 the method is accepted to aim at. Frictionless random close packings of spheres with
