@@ -16,7 +16,9 @@
 #   COHERENCE  1 (default): for a window of k steps, also the k steps before it (`--increment 2k:k`,
 #            which needs 2k in output.increment_steps) and the share of vortices found again there
 #            against a position-shuffled null (`vortices --compare`); 0: not
-# Results go to RUN_DIR/study/<field>_w<window>/{hhd,vortices,analysis,figures}/ and RUN_DIR/study/summary.md.
+#   STUDY    the results' folder (default RUN_DIR/study; another one for a sensitivity check of the
+#            padding, e.g. STUDY=RUN_DIR/study_sigma_R HHD_PADDING="... --virtual-radius 0.24")
+# Results go to STUDY/<field>_w<window>/{hhd,vortices,analysis,figures}/ and STUDY/summary.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 GH=${GH:-build/apps/grainhodge/grainhodge}
@@ -28,11 +30,12 @@ FIELDS=${FIELDS:-local}
 NULL_N=${NULL_N:-20}
 COHERENCE=${COHERENCE:-1}
 DIM=${DIM:-3}
+STUDY=${STUDY:-$RUN/study}
 read -r -a PADDING <<< "${HHD_PADDING:---virtual-distance 0.05 --virtual-spacing 0.001 --virtual-radius 0.08}"
 gh() { "$GH" --threads "$THREADS" "$@"; }
 for field in $FIELDS; do
   for w in $WINDOWS; do
-    dir="$RUN/study/${field}_w$w"
+    dir="$STUDY/${field}_w$w"
     inc=(); [ "$w" != 0 ] && inc=(--increment "$w")
     for e in $STRAINS; do
       label="eps_$e"
@@ -56,5 +59,5 @@ for field in $FIELDS; do
     gh --quiet report "$RUN" --vortices "$dir/vortices" --analysis "$dir/analysis" --out "$dir/figures"
   done
 done
-/usr/bin/python3 scripts/vortex_study.py "$RUN/study" > "$RUN/study/summary.md"
-cat "$RUN/study/summary.md"
+/usr/bin/python3 scripts/vortex_study.py "$STUDY" > "$STUDY/summary.md"
+cat "$STUDY/summary.md"

@@ -308,8 +308,8 @@ void Engine::update_neighbours() {
 }
 
 // The spring law's steps are compiled in engine_twist_spring.cpp (engine_step.hpp says why).
-extern template void Engine::step_impl<true, LawOptions<Twist::spring>>();
-extern template void Engine::step_impl<false, LawOptions<Twist::spring>>();
+extern template void Engine::step_impl<true, LawOptions<Twist::spring>>(bool);
+extern template void Engine::step_impl<false, LawOptions<Twist::spring>>(bool);
 
 void Engine::step() {
   // The law's compile-time options and the bookkeeping, chosen once per step (contact_law.hpp).
@@ -321,6 +321,31 @@ void Engine::step() {
     }
   };
   p_.track_energy ? run.template operator()<true>() : run.template operator()<false>();
+}
+
+void Engine::step_motion() {
+  if (p_.track_energy) throw std::logic_error("Engine::step_motion: energy tracking is not supported in domains");
+  switch (twist_of(mat_)) {
+    case Twist::shared: return step_impl<false, LawOptions<Twist::shared>>(false);
+    case Twist::none: return step_impl<false, LawOptions<Twist::none>>(false);
+    case Twist::spring: return step_impl<false, LawOptions<Twist::spring>>(false);
+  }
+}
+
+std::vector<Engine::WallContactLoad> Engine::wall_contact_loads() const {
+  std::vector<WallContactLoad> out;
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+    if (!wall_pairs_.touching[k]) continue;
+    const auto load = wall_load_.col(static_cast<Eigen::Index>(k));
+    out.push_back({wall_pairs_.pair[k].sphere, wall_pairs_.pair[k].wall, load.segment<3>(0), load.segment<3>(6), load[9]});
+  }
+  return out;
+}
+
+void Engine::finish_domain_step() {
+  update_walls();
+  time_ += p_.dt;
+  ++steps_;
 }
 
 void Engine::update_walls() {

@@ -108,6 +108,23 @@ class Engine {
     for (long i = 0; i < steps; ++i) step();
   }
 
+  // One step in two halves, for a caller that holds this engine's spheres as one domain's own
+  // spheres and ghosts (dem/domains.hpp, issue 21). step_motion(): every contact's loads and every
+  // sphere's motion (a ghost's motion is the caller's to overwrite with its owner's); the caller
+  // then sets each wall's force, moment, stiffness and normal_force, summed over all domains' own
+  // spheres in index order (wall_contact_loads()), and finish_domain_step() moves the walls and the
+  // clock. The candidate lists are not kept valid: the caller rebuilds the domains in time.
+  // Without energy tracking only (its tallies would count the ghosts).
+  void step_motion();
+  struct WallContactLoad {
+    std::int32_t sphere = 0, wall = 0;
+    Vec3 force = Vec3::Zero();   // on the sphere [N]
+    Vec3 moment = Vec3::Zero();  // of that force about the origin, at the contact point [N m]
+    double stiffness = 0.0;      // K_n [N/m]
+  };
+  std::vector<WallContactLoad> wall_contact_loads() const;  // the touching ones, by (wall, sphere)
+  void finish_domain_step();
+
   const Spheres& spheres() const { return s_; }
   Spheres& spheres_mutable() { return s_; }  // callers that move spheres must call invalidate_neighbours()
   std::vector<Wall>& walls() { return walls_; }
@@ -148,12 +165,13 @@ class Engine {
 
  private:
   friend struct CheckpointAccess;
+  friend struct DomainAccess;  // dem/domains.cpp: a domain's engine gets the run's clock and histories
   Engine() = default;  // for load_engine (dem/checkpoint.hpp), which fills in every member
   // One step (engine_step.hpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
   // compile-time parameters, chosen in step().
   struct BlockSums;  // one block's energy and displacement sums during a step
   template <bool TrackEnergy, class Law>
-  void step_impl();
+  void step_impl(bool finish = true);  // false: step_motion's half
   template <bool TrackEnergy>
   void finish_step(const std::vector<BlockSums>& sums);
   void update_neighbours();

@@ -113,7 +113,7 @@ void Engine::finish_step(const std::vector<BlockSums>& sums) {
 // instructions on the 10k bench (callgrind; docs/performance.md), the compiler keeping less in
 // registers across the calls.
 template <bool TrackEnergy, class Law>
-void Engine::step_impl() {
+void Engine::step_impl(bool finish) {
   const double dt = p_.dt;
   const double alpha = p_.damping;
   const Vec3 gravity = p_.gravity;
@@ -332,7 +332,7 @@ void Engine::step_impl() {
     }
   }
 
-  finish_step<TrackEnergy>(sums);
+  if (finish) finish_step<TrackEnergy>(sums);
 }
 
 }  // namespace gh::dem

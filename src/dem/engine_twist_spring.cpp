@@ -4,7 +4,7 @@
 
 namespace gh::dem {
 
-template void Engine::step_impl<true, LawOptions<Twist::spring>>();
-template void Engine::step_impl<false, LawOptions<Twist::spring>>();
+template void Engine::step_impl<true, LawOptions<Twist::spring>>(bool);
+template void Engine::step_impl<false, LawOptions<Twist::spring>>(bool);
 
 }  // namespace gh::dem

@@ -1,0 +1,126 @@
+// The distributed step in one process (issue 21; dem/domains.hpp): the spheres split into 1–8
+// domains by bricks, each an engine over its own spheres and ghosts, give the one-engine run to
+// the last bit — every sphere's state and every wall's load and motion at every step — while
+// spheres migrate between domains with their contacts' histories.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "dem/domains.hpp"
+#include "rattling_box.hpp"
+
+using namespace gh;
+using namespace gh::dem;
+using namespace gh::dem::testing;
+
+namespace {
+
+std::vector<double> wall_record(const std::vector<Wall>& walls) {
+  std::vector<double> r;
+  for (const Wall& w : walls) r.insert(r.end(), {w.position, w.velocity, w.normal_force, w.stiffness, w.work, w.force[0], w.force[1], w.force[2], w.moment[0], w.moment[1], w.moment[2]});
+  return r;
+}
+
+void expect_same_spheres(const Spheres& a, const Spheres& b) {
+  EXPECT_TRUE(a.position == b.position);
+  EXPECT_TRUE(a.velocity == b.velocity);
+  EXPECT_TRUE(a.angular_velocity == b.angular_velocity);
+  EXPECT_TRUE(a.orientation == b.orientation);
+  EXPECT_TRUE(a.rotation == b.rotation);
+  EXPECT_TRUE(a.force == b.force);
+  EXPECT_TRUE(a.torque == b.torque);
+}
+
+// Runs `whole` and its split into `domains` side by side for `steps`, comparing the walls at
+// every step and the spheres every 50; returns the number of spheres that changed domain.
+long run_side_by_side(Engine& whole, int domains, long steps, LocalDomains** out = nullptr) {
+  static std::unique_ptr<LocalDomains> keep;
+  keep = std::make_unique<LocalDomains>(whole, domains);
+  LocalDomains& split = *keep;
+  if (out) *out = &split;
+  std::vector<int> first_owner(whole.spheres().size());
+  for (std::size_t i = 0; i < first_owner.size(); ++i)
+    first_owner[i] = split.decomposition().owner_of(whole.spheres().position.col(static_cast<Eigen::Index>(i)));
+  for (long k = 0; k < steps; ++k) {
+    whole.step();
+    split.step();
+    EXPECT_EQ(whole.time(), split.time());
+    if (wall_record(whole.walls()) != wall_record(split.walls())) {
+      ADD_FAILURE() << "walls differ at step " << k + 1 << " with " << domains << " domains";
+      break;
+    }
+    if ((k + 1) % 50 == 0 || k + 1 == steps) {
+      expect_same_spheres(whole.spheres(), split.spheres());
+      if (::testing::Test::HasFailure()) {
+        ADD_FAILURE() << "spheres differ by step " << k + 1 << " with " << domains << " domains";
+        break;
+      }
+    }
+  }
+  long moved = 0;
+  for (std::size_t i = 0; i < first_owner.size(); ++i)
+    moved += first_owner[i] != split.decomposition().owner_of(split.spheres().position.col(static_cast<Eigen::Index>(i)));
+  return moved;
+}
+
+}  // namespace
+
+class Domains : public ::testing::TestWithParam<int> {};
+
+// The rattling box: friction, rolling resistance, rough and servo walls, a driven and a loaded
+// sphere, gravity; the top plate comes down, the lists go stale every few dozen steps.
+TEST_P(Domains, RattlingBoxEqualsTheOneEngineRun) {
+  Engine whole = make_engine(1, Material{}, false);
+  LocalDomains* split = nullptr;
+  const long migrated = run_side_by_side(whole, GetParam(), 600, &split);
+  EXPECT_GT(split->redistributions(), 5);
+  if (GetParam() > 1) {
+    EXPECT_GT(split->ghosts(), 0u);
+    EXPECT_GT(migrated, 0) << "no sphere changed domain";
+  }
+  EXPECT_GT(whole.energy().friction_dissipation + whole.pair_contacts().moment.cwiseAbs().maxCoeff(), 0.0);
+}
+
+// A gas of fast spheres in a box of frictional walls: spheres cross the bricks every few steps.
+TEST_P(Domains, FastGasMigratingEveryFewStepsEqualsTheOneEngineRun) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 300;
+  const double side = 0.012;
+  Vec3Array x(3, n);
+  Eigen::VectorXd r(n);
+  for (int placed = 0; placed < n;) {
+    const double rad = 0.0003 + 0.0002 * u(rng);
+    const Vec3 c = Vec3(u(rng), u(rng), u(rng)) * (side - 2 * rad) + Vec3::Constant(rad);
+    bool free = true;
+    for (int j = 0; j < placed && free; ++j) free = (x.col(j) - c).norm() > r[j] + rad;
+    if (!free) continue;
+    x.col(placed) = c, r[placed] = rad, ++placed;
+  }
+  Spheres s = make_spheres(x, r, 2550.0);
+  for (int i = 0; i < n; ++i) {
+    s.velocity.col(i) = 3.0 * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    s.angular_velocity.col(i) = (1.0 / r[i]) * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+  }
+  Box box;
+  box.hi = Vec3::Constant(side);
+  EngineParams p;
+  p.threads = 1;
+  p.track_energy = false;
+  Engine whole(s, Material{}, box_walls(box, WallMaterial{0.3e9, 0.3, 0.25}), p);
+  LocalDomains* split = nullptr;
+  const long migrated = run_side_by_side(whole, GetParam(), 1500, &split);
+  EXPECT_GT(split->redistributions(), 100);
+  if (GetParam() > 1) {
+    EXPECT_GT(migrated, 10);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Count, Domains, ::testing::Values(1, 2, 3, 4, 8),
+                         [](const auto& info) { return std::to_string(info.param) + "_domains"; });
+
+// A domain engine refuses the bookkeeping it cannot do.
+TEST(Domains, EnergyTrackingRefused) {
+  Engine whole = make_engine(1, Material{}, true);
+  EXPECT_THROW(LocalDomains(whole, 2), std::invalid_argument);
+}
