@@ -16,20 +16,140 @@ struct DomainAccess {
   static WallContacts& wall_pairs(Engine& e) { return e.wall_pairs_; }
 };
 
-// A touching contact's history, by the two spheres' indices in the whole run (a < b), or by the
-// sphere and the wall.
-struct LocalDomains::PairHistory {
-  std::int32_t a = 0, b = 0;
-  Vec3 shear, moment, normal;
-  bool operator<(const PairHistory& o) const { return a != o.a ? a < o.a : b < o.b; }
-};
-struct LocalDomains::WallHistory {
-  std::int32_t sphere = 0, wall = 0;
-  Vec3 shear;
-  bool operator<(const WallHistory& o) const { return wall != o.wall ? wall < o.wall : sphere < o.sphere; }
-};
+namespace domain {
 
 namespace {
+bool pair_before(const Histories::Pair& p, const Histories::Pair& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; }
+bool wall_before(const Histories::WallPair& p, const Histories::WallPair& q) {
+  return p.wall != q.wall ? p.wall < q.wall : p.sphere < q.sphere;
+}
+}  // namespace
+
+void Histories::add(const Histories& o) {
+  pairs.insert(pairs.end(), o.pairs.begin(), o.pairs.end());
+  walls.insert(walls.end(), o.walls.begin(), o.walls.end());
+}
+
+void Histories::sort_unique() {
+  std::sort(pairs.begin(), pairs.end(), pair_before);
+  pairs.erase(std::unique(pairs.begin(), pairs.end(), [](const Pair& p, const Pair& q) { return p.a == q.a && p.b == q.b; }),
+              pairs.end());
+  std::sort(walls.begin(), walls.end(), wall_before);
+}
+
+double interaction_range(const Spheres& all, double skin) { return 2.0 * all.radius.maxCoeff() + skin; }
+
+Decomposition decompose(const Spheres& all, int domains, double range) {
+  Box box;
+  box.lo = all.position.rowwise().minCoeff().array() - range;
+  box.hi = all.position.rowwise().maxCoeff().array() + range;
+  return bisect(all.position, Eigen::VectorXd::Ones(static_cast<Eigen::Index>(all.size())), box, domains, range);
+}
+
+Part make_part(const Spheres& all, const Decomposition& dec, int d, double range, const Histories& h,
+               const std::vector<Wall>& walls, double time, std::int64_t steps, const Material& m,
+               const EngineParams& p) {
+  // Its own spheres and its ghosts, in the whole run's order.
+  std::vector<std::int32_t> members;
+  for (Eigen::Index i = 0; i < all.position.cols(); ++i)
+    if (dec.owner_of(all.position.col(i)) == d) members.push_back(static_cast<std::int32_t>(i));
+  const std::size_t owned = members.size();
+  if (owned == 0) throw std::runtime_error("domain decomposition: a domain without spheres (fewer ranks)");
+  const std::vector<std::int32_t> ghosts = ghosts_of(dec, d, all.position, range);
+  members.insert(members.end(), ghosts.begin(), ghosts.end());
+  std::inplace_merge(members.begin(), members.begin() + static_cast<std::ptrdiff_t>(owned), members.end());
+  std::vector<std::uint8_t> own(members.size());
+  for (std::size_t l = 0; l < members.size(); ++l) own[l] = dec.owner_of(all.position.col(members[l])) == d;
+
+  Engine e(subset(all, members), m, walls, p);
+  DomainAccess::set_clock(e, time, steps);
+  for (std::size_t w = 0; w < walls.size(); ++w) e.walls()[w].work = walls[w].work;  // the constructor zeroes it
+  // The histories of its candidates, found by the two spheres' whole-run indices.
+  PairContacts& pc = DomainAccess::pairs(e);
+  for (std::size_t k = 0; k < pc.size(); ++k) {
+    Histories::Pair key;
+    key.a = members[static_cast<std::size_t>(pc.pair[k].a)];
+    key.b = members[static_cast<std::size_t>(pc.pair[k].b)];
+    const auto it = std::lower_bound(h.pairs.begin(), h.pairs.end(), key, pair_before);
+    if (it == h.pairs.end() || it->a != key.a || it->b != key.b) continue;
+    const auto ck = static_cast<Eigen::Index>(k);
+    pc.shear_force.col(ck) = it->shear;
+    pc.moment.col(ck) = it->moment;
+    pc.normal.col(ck) = it->normal;
+    pc.touching[k] = 1;
+  }
+  WallContacts& wc = DomainAccess::wall_pairs(e);
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    Histories::WallPair key;
+    key.sphere = members[static_cast<std::size_t>(wc.pair[k].sphere)];
+    key.wall = wc.pair[k].wall;
+    const auto it = std::lower_bound(h.walls.begin(), h.walls.end(), key, wall_before);
+    if (it == h.walls.end() || it->sphere != key.sphere || it->wall != key.wall) continue;
+    wc.shear_force.col(static_cast<Eigen::Index>(k)) = it->shear;
+    wc.touching[k] = 1;
+  }
+  return Part{std::move(e), std::move(members), std::move(own)};
+}
+
+Histories histories_of(const Part& part) {
+  Histories h;
+  const PairContacts& pc = part.engine.pair_contacts();
+  for (std::size_t k = 0; k < pc.size(); ++k) {
+    const auto a = static_cast<std::size_t>(pc.pair[k].a), b = static_cast<std::size_t>(pc.pair[k].b);
+    if (!pc.touching[k] || !(part.own[a] || part.own[b])) continue;
+    const auto ck = static_cast<Eigen::Index>(k);
+    h.pairs.push_back({part.global[a], part.global[b], pc.shear_force.col(ck), pc.moment.col(ck), pc.normal.col(ck)});
+  }
+  const WallContacts& wc = part.engine.wall_contacts();
+  for (std::size_t k = 0; k < wc.size(); ++k) {
+    const auto i = static_cast<std::size_t>(wc.pair[k].sphere);
+    if (wc.touching[k] && part.own[i])
+      h.walls.push_back({part.global[i], wc.pair[k].wall, wc.shear_force.col(static_cast<Eigen::Index>(k))});
+  }
+  return h;
+}
+
+std::vector<WallLoad> own_wall_loads(const Part& part) {
+  std::vector<WallLoad> out;
+  for (const Engine::WallContactLoad& c : part.engine.wall_contact_loads())
+    if (part.own[static_cast<std::size_t>(c.sphere)])
+      out.push_back({c.wall, part.global[static_cast<std::size_t>(c.sphere)], c.force, c.moment, c.stiffness});
+  return out;
+}
+
+void apply_wall_loads(std::vector<WallLoad> loads, Engine& e) {
+  std::sort(loads.begin(), loads.end(),
+            [](const WallLoad& p, const WallLoad& q) { return p.wall != q.wall ? p.wall < q.wall : p.sphere < q.sphere; });
+  const std::size_t nw = e.walls().size();
+  std::vector<Vec3> force(nw, Vec3::Zero()), moment(nw, Vec3::Zero());
+  std::vector<double> stiffness(nw, 0.0);
+  for (const WallLoad& l : loads) {
+    const auto w = static_cast<std::size_t>(l.wall);
+    force[w] -= l.force;
+    moment[w] -= l.moment;
+    stiffness[w] += l.stiffness;
+  }
+  for (std::size_t w = 0; w < nw; ++w) {
+    Wall& wall = e.walls()[w];
+    wall.force.setZero();
+    wall.moment.setZero();
+    wall.stiffness = 0.0;
+    wall.force += force[w];
+    wall.moment += moment[w];
+    wall.stiffness += stiffness[w];
+    wall.normal_force = -wall.side * wall.force[wall.axis];
+  }
+}
+
+void copy_motion(const Spheres& from, Eigen::Index i, Spheres& to, Eigen::Index j) {
+  to.position.col(j) = from.position.col(i);
+  to.velocity.col(j) = from.velocity.col(i);
+  to.angular_velocity.col(j) = from.angular_velocity.col(i);
+  to.orientation.col(j) = from.orientation.col(i);
+  to.rotation.col(j) = from.rotation.col(i);
+  to.force.col(j) = from.force.col(i);
+  to.torque.col(j) = from.torque.col(i);
+}
 
 Spheres subset(const Spheres& s, const std::vector<std::int32_t>& which) {
   Spheres out;
@@ -64,230 +184,118 @@ Spheres subset(const Spheres& s, const std::vector<std::int32_t>& which) {
   return out;
 }
 
-// The state a step changes, from sphere i of `from` to sphere j of `to`.
-void copy_motion(const Spheres& from, Eigen::Index i, Spheres& to, Eigen::Index j) {
-  to.position.col(j) = from.position.col(i);
-  to.velocity.col(j) = from.velocity.col(i);
-  to.angular_velocity.col(j) = from.angular_velocity.col(i);
-  to.orientation.col(j) = from.orientation.col(i);
-  to.rotation.col(j) = from.rotation.col(i);
-  to.force.col(j) = from.force.col(i);
-  to.torque.col(j) = from.torque.col(i);
+bool own_moved_half_skin(const Part& part, const Vec3Array& built_at, double skin) {
+  const double half2 = 0.25 * skin * skin;
+  const Spheres& s = part.engine.spheres();
+  for (std::size_t l = 0; l < part.global.size(); ++l)
+    if (part.own[l] && (s.position.col(static_cast<Eigen::Index>(l)) - built_at.col(part.global[l])).squaredNorm() > half2)
+      return true;
+  return false;
 }
 
-}  // namespace
+bool walls_moved_half_skin(const std::vector<Wall>& now, const std::vector<Wall>& at_build, double skin) {
+  for (std::size_t w = 0; w < now.size(); ++w)
+    if (std::abs(now[w].position - at_build[w].position) > 0.5 * skin) return true;
+  return false;
+}
+
+}  // namespace domain
 
 LocalDomains::LocalDomains(const Engine& whole, int domains)
-    : material_(whole.material()), params_(whole.params()), time_(whole.time()), steps_(whole.step_count()) {
+    : material_(whole.material()), params_(whole.params()), count_(domains) {
   if (params_.track_energy) throw std::invalid_argument("LocalDomains: energy tracking is not supported");
   if (domains < 1) throw std::invalid_argument("LocalDomains: at least one domain");
-  engines_.reserve(static_cast<std::size_t>(domains));
-  decomposition_.bricks.resize(static_cast<std::size_t>(domains));
-  std::vector<PairHistory> pairs;
+  domain::Histories h;
   const PairContacts& pc = whole.pair_contacts();
   for (std::size_t k = 0; k < pc.size(); ++k)
     if (pc.touching[k]) {
       const auto ck = static_cast<Eigen::Index>(k);
-      pairs.push_back({pc.pair[k].a, pc.pair[k].b, pc.shear_force.col(ck), pc.moment.col(ck), pc.normal.col(ck)});
+      h.pairs.push_back({pc.pair[k].a, pc.pair[k].b, pc.shear_force.col(ck), pc.moment.col(ck), pc.normal.col(ck)});
     }
-  std::vector<WallHistory> walls;
   const WallContacts& wc = whole.wall_contacts();
   for (std::size_t k = 0; k < wc.size(); ++k)
-    if (wc.touching[k]) walls.push_back({wc.pair[k].sphere, wc.pair[k].wall, wc.shear_force.col(static_cast<Eigen::Index>(k))});
-  walls_at_build_ = whole.walls();
-  build(whole.spheres(), std::move(pairs), std::move(walls));
+    if (wc.touching[k]) h.walls.push_back({wc.pair[k].sphere, wc.pair[k].wall, wc.shear_force.col(static_cast<Eigen::Index>(k))});
+  build(whole.spheres(), std::move(h), whole.walls(), whole.time(), whole.step_count());
 }
 
-void LocalDomains::build(const Spheres& all, std::vector<PairHistory> pairs, std::vector<WallHistory> walls_history) {
-  std::sort(pairs.begin(), pairs.end());
-  std::sort(walls_history.begin(), walls_history.end());
-  const int nd = static_cast<int>(decomposition_.bricks.size());
-  const auto n = static_cast<Eigen::Index>(all.size());
-  // Every candidate of a brick's sphere lies within 2·R_max + skin of the brick.
-  const double range = 2.0 * all.radius.maxCoeff() + params_.skin;
-  Box box;
-  box.lo = all.position.rowwise().minCoeff().array() - range;
-  box.hi = all.position.rowwise().maxCoeff().array() + range;
-  decomposition_ = bisect(all.position, Eigen::VectorXd::Ones(n), box, nd, range);
-
-  owner_.assign(static_cast<std::size_t>(n), 0);
-  owner_local_.assign(static_cast<std::size_t>(n), 0);
-  for (Eigen::Index i = 0; i < n; ++i) owner_[static_cast<std::size_t>(i)] = decomposition_.owner_of(all.position.col(i));
-  engines_.clear();
-  global_.assign(static_cast<std::size_t>(nd), {});
-  own_.assign(static_cast<std::size_t>(nd), {});
-  for (int d = 0; d < nd; ++d) {
-    // Its own spheres and its ghosts, in the whole run's order.
-    std::vector<std::int32_t>& members = global_[static_cast<std::size_t>(d)];
-    const std::vector<std::int32_t> ghosts = ghosts_of(decomposition_, d, all.position, range);
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (owner_[static_cast<std::size_t>(i)] == d) members.push_back(static_cast<std::int32_t>(i));
-    const std::size_t owned = members.size();
-    members.insert(members.end(), ghosts.begin(), ghosts.end());
-    std::inplace_merge(members.begin(), members.begin() + static_cast<std::ptrdiff_t>(owned), members.end());
-    std::vector<std::uint8_t>& own = own_[static_cast<std::size_t>(d)];
-    own.resize(members.size());
-    for (std::size_t l = 0; l < members.size(); ++l) {
-      own[l] = owner_[static_cast<std::size_t>(members[l])] == d;
-      if (own[l]) owner_local_[static_cast<std::size_t>(members[l])] = static_cast<std::int32_t>(l);
-    }
-    if (members.empty()) throw std::runtime_error("LocalDomains: a domain without spheres");
-    Engine& e = engines_.emplace_back(subset(all, members), material_, walls_at_build_, params_);
-    DomainAccess::set_clock(e, time_, steps_);
-    for (std::size_t w = 0; w < walls_at_build_.size(); ++w) e.walls()[w].work = walls_at_build_[w].work;  // the constructor zeroes it
-    // The histories of its candidate pairs, found by the two spheres' indices in the run.
-    PairContacts& pc = DomainAccess::pairs(e);
-    for (std::size_t k = 0; k < pc.size(); ++k) {
-      const PairHistory key{members[static_cast<std::size_t>(pc.pair[k].a)], members[static_cast<std::size_t>(pc.pair[k].b)], {}, {}, {}};
-      const auto it = std::lower_bound(pairs.begin(), pairs.end(), key);
-      if (it == pairs.end() || it->a != key.a || it->b != key.b) continue;
-      const auto ck = static_cast<Eigen::Index>(k);
-      pc.shear_force.col(ck) = it->shear;
-      pc.moment.col(ck) = it->moment;
-      pc.normal.col(ck) = it->normal;
-      pc.touching[k] = 1;
-    }
-    WallContacts& wc = DomainAccess::wall_pairs(e);
-    for (std::size_t k = 0; k < wc.size(); ++k) {
-      const WallHistory key{members[static_cast<std::size_t>(wc.pair[k].sphere)], wc.pair[k].wall, {}};
-      const auto it = std::lower_bound(walls_history.begin(), walls_history.end(), key);
-      if (it == walls_history.end() || it->sphere != key.sphere || it->wall != key.wall) continue;
-      wc.shear_force.col(static_cast<Eigen::Index>(k)) = it->shear;
-      wc.touching[k] = 1;
-    }
-  }
+void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
+                         std::int64_t steps) {
+  h.sort_unique();
+  const double range = domain::interaction_range(all, params_.skin);
+  decomposition_ = domain::decompose(all, count_, range);
+  parts_.clear();
+  for (int d = 0; d < count_; ++d)
+    parts_.push_back(domain::make_part(all, decomposition_, d, range, h, walls, time, steps, material_, params_));
+  owner_.assign(all.size(), 0);
+  owner_local_.assign(all.size(), 0);
+  for (std::size_t d = 0; d < parts_.size(); ++d)
+    for (std::size_t l = 0; l < parts_[d].global.size(); ++l)
+      if (parts_[d].own[l]) {
+        owner_[static_cast<std::size_t>(parts_[d].global[l])] = static_cast<std::int32_t>(d);
+        owner_local_[static_cast<std::size_t>(parts_[d].global[l])] = static_cast<std::int32_t>(l);
+      }
+  walls_at_build_ = walls;
   built_at_ = all.position;
 }
 
 void LocalDomains::step() {
-  for (Engine& e : engines_) e.step_motion();
-  // The walls' loads from the domains' own spheres, each wall's contacts in sphere order (as
-  // Engine::finish_step adds them).
-  struct Load {
-    std::int32_t wall, sphere;
-    Engine::WallContactLoad load;
-  };
-  std::vector<Load> loads;
-  for (std::size_t d = 0; d < engines_.size(); ++d)
-    for (const Engine::WallContactLoad& c : engines_[d].wall_contact_loads())
-      if (own_[d][static_cast<std::size_t>(c.sphere)]) loads.push_back({c.wall, global_[d][static_cast<std::size_t>(c.sphere)], c});
-  std::sort(loads.begin(), loads.end(), [](const Load& p, const Load& q) {
-    return p.wall != q.wall ? p.wall < q.wall : p.sphere < q.sphere;
-  });
-  const std::size_t nw = engines_.front().walls().size();
-  std::vector<Vec3> force(nw, Vec3::Zero()), moment(nw, Vec3::Zero());
-  std::vector<double> stiffness(nw, 0.0);
-  for (const Load& l : loads) {
-    const auto w = static_cast<std::size_t>(l.wall);
-    force[w] -= l.load.force;
-    moment[w] -= l.load.moment;
-    stiffness[w] += l.load.stiffness;
+  for (domain::Part& p : parts_) p.engine.step_motion();
+  std::vector<domain::WallLoad> loads;
+  for (const domain::Part& p : parts_) {
+    const auto own = domain::own_wall_loads(p);
+    loads.insert(loads.end(), own.begin(), own.end());
   }
-  for (Engine& e : engines_) {
-    for (std::size_t w = 0; w < nw; ++w) {
-      Wall& wall = e.walls()[w];
-      wall.force.setZero();
-      wall.moment.setZero();
-      wall.stiffness = 0.0;
-      wall.force += force[w];
-      wall.moment += moment[w];
-      wall.stiffness += stiffness[w];
-      wall.normal_force = -wall.side * wall.force[wall.axis];
-    }
-    e.finish_domain_step();
+  for (domain::Part& p : parts_) {
+    domain::apply_wall_loads(loads, p.engine);
+    p.engine.finish_domain_step();
   }
   // The ghosts take their owners' new state.
-  for (std::size_t d = 0; d < engines_.size(); ++d) {
-    Spheres& s = engines_[d].spheres_mutable();
-    for (std::size_t l = 0; l < global_[d].size(); ++l) {
-      if (own_[d][l]) continue;
-      const auto g = static_cast<std::size_t>(global_[d][l]);
-      copy_motion(engines_[static_cast<std::size_t>(owner_[g])].spheres(), owner_local_[g], s, static_cast<Eigen::Index>(l));
+  for (domain::Part& p : parts_) {
+    Spheres& s = p.engine.spheres_mutable();
+    for (std::size_t l = 0; l < p.global.size(); ++l) {
+      if (p.own[l]) continue;
+      const auto g = static_cast<std::size_t>(p.global[l]);
+      domain::copy_motion(parts_[static_cast<std::size_t>(owner_[g])].engine.spheres(), owner_local_[g], s,
+                          static_cast<Eigen::Index>(l));
     }
   }
-  // The lists hold every pair that can touch while no sphere and no wall has moved half the skin.
-  const double half = 0.5 * params_.skin;
-  bool stale = false;
-  for (std::size_t d = 0; d < engines_.size() && !stale; ++d) {
-    const Spheres& s = engines_[d].spheres();
-    for (std::size_t l = 0; l < global_[d].size() && !stale; ++l)
-      stale = own_[d][l] && (s.position.col(static_cast<Eigen::Index>(l)) - built_at_.col(global_[d][l])).squaredNorm() > half * half;
-  }
-  for (std::size_t w = 0; w < walls_at_build_.size() && !stale; ++w)
-    stale = std::abs(walls()[w].position - walls_at_build_[w].position) > half;
-  if (stale) redistribute();
+  bool stale = domain::walls_moved_half_skin(walls(), walls_at_build_, params_.skin);
+  for (std::size_t d = 0; d < parts_.size() && !stale; ++d) stale = domain::own_moved_half_skin(parts_[d], built_at_, params_.skin);
+  if (!stale) return;
+  // Gathered: the state and every touching contact's history, and the domains built anew.
+  domain::Histories h;
+  for (const domain::Part& p : parts_) h.add(domain::histories_of(p));
+  const std::vector<Wall> walls_now = walls();
+  const double t = time();
+  const std::int64_t n = step_count();
+  ++redistributions_;
+  build(spheres(), std::move(h), walls_now, t, n);
 }
 
 Spheres LocalDomains::spheres() const {
   const std::size_t n = owner_.size();
-  Spheres all;
-  all.id.resize(n);
-  all.driven.resize(n);
-  const Spheres& first = engines_.front().spheres();
-  auto shape = [&](auto& m, const auto& like) { m.resize(like.rows(), static_cast<Eigen::Index>(n)); };
-  all.radius.resize(static_cast<Eigen::Index>(n));
-  all.mass.resize(static_cast<Eigen::Index>(n));
-  all.inertia.resize(static_cast<Eigen::Index>(n));
-  shape(all.position, first.position);
-  shape(all.velocity, first.velocity);
-  shape(all.angular_velocity, first.angular_velocity);
-  shape(all.orientation, first.orientation);
-  shape(all.rotation, first.rotation);
-  shape(all.reference_position, first.reference_position);
-  shape(all.force, first.force);
-  shape(all.torque, first.torque);
-  shape(all.external_force, first.external_force);
-  shape(all.external_torque, first.external_torque);
+  // The layout from domain 0's first sphere's arrays, then every sphere from its owner.
+  Spheres out = domain::subset(parts_.front().engine.spheres(), std::vector<std::int32_t>(n, 0));
   for (std::size_t g = 0; g < n; ++g) {
-    const Spheres& s = engines_[static_cast<std::size_t>(owner_[g])].spheres();
+    const Spheres& s = parts_[static_cast<std::size_t>(owner_[g])].engine.spheres();
     const Eigen::Index l = owner_local_[g];
     const auto j = static_cast<Eigen::Index>(g);
-    all.id[g] = s.id[static_cast<std::size_t>(l)];
-    all.driven[g] = s.driven[static_cast<std::size_t>(l)];
-    all.radius[j] = s.radius[l];
-    all.mass[j] = s.mass[l];
-    all.inertia[j] = s.inertia[l];
-    copy_motion(s, l, all, j);
-    all.reference_position.col(j) = s.reference_position.col(l);
-    all.external_force.col(j) = s.external_force.col(l);
-    all.external_torque.col(j) = s.external_torque.col(l);
+    out.id[g] = s.id[static_cast<std::size_t>(l)];
+    out.driven[g] = s.driven[static_cast<std::size_t>(l)];
+    out.radius[j] = s.radius[l];
+    out.mass[j] = s.mass[l];
+    out.inertia[j] = s.inertia[l];
+    domain::copy_motion(s, l, out, j);
+    out.reference_position.col(j) = s.reference_position.col(l);
+    out.external_force.col(j) = s.external_force.col(l);
+    out.external_torque.col(j) = s.external_torque.col(l);
   }
-  return all;
-}
-
-void LocalDomains::redistribute() {
-  // Gathered: the state and every touching contact's history (a pair across two domains is in
-  // both, the same bits; a contact is kept by the domains that own one of its spheres).
-  std::vector<PairHistory> pairs;
-  std::vector<WallHistory> wall_histories;
-  for (std::size_t d = 0; d < engines_.size(); ++d) {
-    const PairContacts& pc = engines_[d].pair_contacts();
-    const std::vector<std::int32_t>& g = global_[d];
-    for (std::size_t k = 0; k < pc.size(); ++k) {
-      const auto a = static_cast<std::size_t>(pc.pair[k].a), b = static_cast<std::size_t>(pc.pair[k].b);
-      if (!pc.touching[k] || !(own_[d][a] || own_[d][b])) continue;
-      const auto ck = static_cast<Eigen::Index>(k);
-      pairs.push_back({g[a], g[b], pc.shear_force.col(ck), pc.moment.col(ck), pc.normal.col(ck)});
-    }
-    const WallContacts& wc = engines_[d].wall_contacts();
-    for (std::size_t k = 0; k < wc.size(); ++k) {
-      const auto i = static_cast<std::size_t>(wc.pair[k].sphere);
-      if (wc.touching[k] && own_[d][i]) wall_histories.push_back({g[i], wc.pair[k].wall, wc.shear_force.col(static_cast<Eigen::Index>(k))});
-    }
-  }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end(), [](const PairHistory& p, const PairHistory& q) { return p.a == q.a && p.b == q.b; }),
-              pairs.end());
-  walls_at_build_ = walls();
-  time_ = time();
-  steps_ = step_count();
-  ++redistributions_;
-  build(spheres(), std::move(pairs), std::move(wall_histories));
+  return out;
 }
 
 std::size_t LocalDomains::ghosts() const {
   std::size_t g = 0;
-  for (const auto& own : own_) g += static_cast<std::size_t>(std::count(own.begin(), own.end(), std::uint8_t{0}));
+  for (const domain::Part& p : parts_) g += static_cast<std::size_t>(std::count(p.own.begin(), p.own.end(), std::uint8_t{0}));
   return g;
 }
 

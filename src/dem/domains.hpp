@@ -27,6 +27,70 @@
 
 namespace gh::dem {
 
+// The pieces of the distributed step, shared by LocalDomains (every domain in one process) and
+// MpiDomain (dem/mpi_domain.hpp: one domain per MPI rank). Spheres are named by their index in the
+// whole run (the one-engine run's order, fixed when the run starts).
+namespace domain {
+
+// The histories of touching contacts, by whole-run indices: a pair (a < b) or a sphere and a wall.
+struct Histories {
+  struct Pair {
+    std::int32_t a = 0, b = 0;
+    Vec3 shear = Vec3::Zero(), moment = Vec3::Zero(), normal = Vec3::Zero();
+  };
+  struct WallPair {
+    std::int32_t sphere = 0, wall = 0;
+    Vec3 shear = Vec3::Zero();
+  };
+  std::vector<Pair> pairs;
+  std::vector<WallPair> walls;
+  void add(const Histories& o);
+  void sort_unique();  // sorted for lookup; a pair held by two domains (the same bits) kept once
+};
+
+// One domain: its engine over its own spheres and ghosts (sorted by whole-run index) and, per
+// local sphere, its whole-run index and whether it is the domain's own.
+struct Part {
+  Engine engine;
+  std::vector<std::int32_t> global;
+  std::vector<std::uint8_t> own;
+};
+
+// Every candidate of a sphere lies within 2·R_max + skin of it.
+double interaction_range(const Spheres& all, double skin);
+// The bricks for `all` (unit weights), in a box one range beyond the centres.
+Decomposition decompose(const Spheres& all, int domains, double range);
+// Domain d of `dec` over `all` at the run's clock, its contacts taking their histories from `h`
+// (sorted) and its walls `walls` (their work kept).
+Part make_part(const Spheres& all, const Decomposition& dec, int d, double range, const Histories& h,
+               const std::vector<Wall>& walls, double time, std::int64_t steps, const Material& m,
+               const EngineParams& p);
+// The touching contacts of a domain's own spheres (a pair when either sphere is its own).
+Histories histories_of(const Part& part);
+
+// A wall contact's load, by wall and whole-run sphere index.
+struct WallLoad {
+  std::int32_t wall = 0, sphere = 0;
+  Vec3 force = Vec3::Zero(), moment = Vec3::Zero();
+  double stiffness = 0.0;
+};
+std::vector<WallLoad> own_wall_loads(const Part& part);
+// Sets every wall of `e` to the sum of `loads` (all domains' own), each wall's in sphere order as
+// Engine::finish_step adds them.
+void apply_wall_loads(std::vector<WallLoad> loads, Engine& e);
+
+// The state a step changes (position, velocities, orientation, rotation, force, torque), from
+// sphere i of `from` to sphere j of `to`.
+void copy_motion(const Spheres& from, Eigen::Index i, Spheres& to, Eigen::Index j);
+// Those spheres of s, in that order.
+Spheres subset(const Spheres& s, const std::vector<std::int32_t>& which);
+// Whether the lists may have gone stale: an own sphere moved half the skin from `built_at`
+// (whole-run positions at the build), or a wall from its position then.
+bool own_moved_half_skin(const Part& part, const Vec3Array& built_at, double skin);
+bool walls_moved_half_skin(const std::vector<Wall>& now, const std::vector<Wall>& at_build, double skin);
+
+}  // namespace domain
+
 class LocalDomains {
  public:
   // Splits the state of `whole` (its spheres, walls, clock and contact histories; energy tracking
@@ -39,31 +103,24 @@ class LocalDomains {
   }
 
   Spheres spheres() const;  // every sphere's state, in the whole run's order
-  const std::vector<Wall>& walls() const { return engines_.front().walls(); }
-  double time() const { return engines_.front().time(); }
-  std::int64_t step_count() const { return engines_.front().step_count(); }
-  int domains() const { return static_cast<int>(engines_.size()); }
+  const std::vector<Wall>& walls() const { return parts_.front().engine.walls(); }
+  double time() const { return parts_.front().engine.time(); }
+  std::int64_t step_count() const { return parts_.front().engine.step_count(); }
+  int domains() const { return static_cast<int>(parts_.size()); }
   long redistributions() const { return redistributions_; }  // domain builds after the first
   const Decomposition& decomposition() const { return decomposition_; }
   std::size_t ghosts() const;  // ghost copies over all domains
 
  private:
-  struct PairHistory;
-  struct WallHistory;
-  void build(const Spheres& all, std::vector<PairHistory> pairs, std::vector<WallHistory> walls_history);
-  void redistribute();
+  void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps);
 
   Material material_;
   EngineParams params_;
+  int count_ = 1;
   std::vector<Wall> walls_at_build_;
-  double time_ = 0.0;
-  std::int64_t steps_ = 0;
   long redistributions_ = 0;
   Decomposition decomposition_;
-  std::vector<Engine> engines_;
-  // For domain d: local index → the sphere's index in the whole run (rising), and whether it is d's own.
-  std::vector<std::vector<std::int32_t>> global_;
-  std::vector<std::vector<std::uint8_t>> own_;
+  std::vector<domain::Part> parts_;
   std::vector<std::int32_t> owner_, owner_local_;  // by whole-run index: owning domain, index there
   Vec3Array built_at_;                             // by whole-run index: position at the build
 };
