@@ -12,6 +12,7 @@ packages=(
   libcgal-dev            # Delaunay triangulations (2D/3D, regular)
   libsuitesparse-dev     # CHOLMOD sparse Cholesky
   libhypre-dev           # BoomerAMG preconditioner for large HHD solves
+  libopenmpi-dev openmpi-bin  # MPI: hypre's, and the distributed DEM step with its mpiexec tests
   libtomlplusplus-dev    # scenario files
   libcli11-dev           # command line
   libfmt-dev             # formatting
@@ -32,7 +33,7 @@ for a in "$@"; do
     *) echo "setup.sh: unknown option $a" >&2; exit 2 ;;
   esac
 done
-if [ "$compare" = 1 ]; then packages+=(yade lammps openmpi-bin); fi
+if [ "$compare" = 1 ]; then packages+=(yade lammps); fi
 
 export DEBIAN_FRONTEND=noninteractive
 if [ "$(id -u)" = 0 ]; then

@@ -1,0 +1,221 @@
+#include "dem/mpi_domain.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+
+namespace gh::dem {
+
+namespace {
+
+// A sphere's motion (domain::copy_motion's fields) as 22 doubles.
+constexpr int kMotion = 22;
+
+void pack_motion(const Spheres& s, Eigen::Index i, std::vector<double>& out) {
+  for (int k = 0; k < 3; ++k) out.push_back(s.position(k, i));
+  for (int k = 0; k < 3; ++k) out.push_back(s.velocity(k, i));
+  for (int k = 0; k < 3; ++k) out.push_back(s.angular_velocity(k, i));
+  for (int k = 0; k < 4; ++k) out.push_back(s.orientation(k, i));
+  for (int k = 0; k < 3; ++k) out.push_back(s.rotation(k, i));
+  for (int k = 0; k < 3; ++k) out.push_back(s.force(k, i));
+  for (int k = 0; k < 3; ++k) out.push_back(s.torque(k, i));
+}
+
+const double* unpack_motion(const double* p, Spheres& s, Eigen::Index i) {
+  for (int k = 0; k < 3; ++k) s.position(k, i) = *p++;
+  for (int k = 0; k < 3; ++k) s.velocity(k, i) = *p++;
+  for (int k = 0; k < 3; ++k) s.angular_velocity(k, i) = *p++;
+  for (int k = 0; k < 4; ++k) s.orientation(k, i) = *p++;
+  for (int k = 0; k < 3; ++k) s.rotation(k, i) = *p++;
+  for (int k = 0; k < 3; ++k) s.force(k, i) = *p++;
+  for (int k = 0; k < 3; ++k) s.torque(k, i) = *p++;
+  return p;
+}
+
+void put(std::vector<double>& out, const Vec3& v) { out.insert(out.end(), {v[0], v[1], v[2]}); }
+Vec3 take(const double*& p) {
+  const Vec3 v(p[0], p[1], p[2]);
+  p += 3;
+  return v;
+}
+
+void check(int code, const char* what) {
+  if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MpiDomain: ") + what + " failed");
+}
+
+// Every rank's `mine` concatenated in rank order, on every rank (doubles carry the indices too:
+// they are exact up to 2^53).
+std::vector<double> allgather(const std::vector<double>& mine, MPI_Comm comm, int size) {
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
+  check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm), "MPI_Allgather");
+  std::exclusive_scan(counts.begin(), counts.end(), offsets.begin(), 0);
+  std::vector<double> all(static_cast<std::size_t>(offsets.back() + counts.back()));
+  check(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm),
+        "MPI_Allgatherv");
+  return all;
+}
+
+}  // namespace
+
+MpiDomain::MpiDomain(const Engine& whole, MPI_Comm comm)
+    : comm_(comm), material_(whole.material()), params_(whole.params()), layout_(whole.spheres()) {
+  if (params_.track_energy) throw std::invalid_argument("MpiDomain: energy tracking is not supported");
+  check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
+  check(MPI_Comm_size(comm_, &size_), "MPI_Comm_size");
+  domain::Histories h;
+  const PairContacts& pc = whole.pair_contacts();
+  for (std::size_t k = 0; k < pc.size(); ++k)
+    if (pc.touching[k]) {
+      const auto ck = static_cast<Eigen::Index>(k);
+      h.pairs.push_back({pc.pair[k].a, pc.pair[k].b, pc.shear_force.col(ck), pc.moment.col(ck), pc.normal.col(ck)});
+    }
+  const WallContacts& wc = whole.wall_contacts();
+  for (std::size_t k = 0; k < wc.size(); ++k)
+    if (wc.touching[k]) h.walls.push_back({wc.pair[k].sphere, wc.pair[k].wall, wc.shear_force.col(static_cast<Eigen::Index>(k))});
+  build(layout_, std::move(h), whole.walls(), whole.time(), whole.step_count());
+}
+
+void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
+                      std::int64_t steps) {
+  h.sort_unique();
+  const double range = domain::interaction_range(all, params_.skin);
+  decomposition_ = domain::decompose(all, size_, range);  // the same bricks on every rank
+  part_ = std::make_unique<domain::Part>(
+      domain::make_part(all, decomposition_, rank_, range, h, walls, time, steps, material_, params_));
+  const domain::Part& p = *part_;
+  // What each rank needs of ours, and what we need of each: both in whole-run order.
+  send_.assign(static_cast<std::size_t>(size_), {});
+  recv_.assign(static_cast<std::size_t>(size_), {});
+  auto local_of = [&](std::int32_t g) {
+    return static_cast<std::int32_t>(std::lower_bound(p.global.begin(), p.global.end(), g) - p.global.begin());
+  };
+  for (std::size_t l = 0; l < p.global.size(); ++l)
+    if (!p.own[l]) recv_[static_cast<std::size_t>(decomposition_.owner_of(all.position.col(p.global[l])))].push_back(static_cast<std::int32_t>(l));
+  ghost_doubles_sent_ = 0;
+  for (int q = 0; q < size_; ++q) {
+    if (q == rank_) continue;
+    for (const std::int32_t g : ghosts_of(decomposition_, q, all.position, range))
+      if (decomposition_.owner_of(all.position.col(g)) == rank_) send_[static_cast<std::size_t>(q)].push_back(local_of(g));
+    ghost_doubles_sent_ += send_[static_cast<std::size_t>(q)].size() * kMotion;
+  }
+  walls_at_build_ = walls;
+  built_at_ = all.position;
+}
+
+void MpiDomain::step() {
+  domain::Part& p = *part_;
+  p.engine.step_motion();
+  // The walls' loads: every rank's own contacts, (wall, sphere, force, moment, stiffness) each.
+  std::vector<double> mine;
+  for (const domain::WallLoad& l : domain::own_wall_loads(p)) {
+    mine.insert(mine.end(), {static_cast<double>(l.wall), static_cast<double>(l.sphere)});
+    put(mine, l.force);
+    put(mine, l.moment);
+    mine.push_back(l.stiffness);
+  }
+  const std::vector<double> all = allgather(mine, comm_, size_);
+  std::vector<domain::WallLoad> loads;
+  for (const double* q = all.data(); q < all.data() + all.size();) {
+    domain::WallLoad l;
+    l.wall = static_cast<std::int32_t>(*q++);
+    l.sphere = static_cast<std::int32_t>(*q++);
+    l.force = take(q);
+    l.moment = take(q);
+    l.stiffness = *q++;
+    loads.push_back(l);
+  }
+  domain::apply_wall_loads(std::move(loads), p.engine);
+  p.engine.finish_domain_step();
+
+  // The ghosts: our own spheres' new state to the ranks that hold them.
+  const auto n = static_cast<std::size_t>(size_);
+  std::vector<int> send_counts(n), send_offsets(n), recv_counts(n), recv_offsets(n);
+  std::vector<double> out;
+  for (std::size_t q = 0; q < n; ++q) {
+    send_offsets[q] = static_cast<int>(out.size());
+    for (const std::int32_t l : send_[q]) pack_motion(p.engine.spheres(), l, out);
+    send_counts[q] = static_cast<int>(out.size()) - send_offsets[q];
+    recv_counts[q] = static_cast<int>(recv_[q].size()) * kMotion;
+  }
+  std::exclusive_scan(recv_counts.begin(), recv_counts.end(), recv_offsets.begin(), 0);
+  std::vector<double> in(static_cast<std::size_t>(recv_offsets.back() + recv_counts.back()));
+  check(MPI_Alltoallv(out.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
+                      recv_offsets.data(), MPI_DOUBLE, comm_),
+        "MPI_Alltoallv");
+  Spheres& s = p.engine.spheres_mutable();
+  const double* q = in.data();
+  for (std::size_t r = 0; r < n; ++r)
+    for (const std::int32_t l : recv_[r]) q = unpack_motion(q, s, l);
+
+  // Stale lists anywhere: rebuild everywhere.
+  int stale = domain::own_moved_half_skin(p, built_at_, params_.skin) ? 1 : 0;
+  check(MPI_Allreduce(MPI_IN_PLACE, &stale, 1, MPI_INT, MPI_MAX, comm_), "MPI_Allreduce");
+  if (!stale && !domain::walls_moved_half_skin(walls(), walls_at_build_, params_.skin)) return;
+  // Every rank's touching contacts' histories (a pair across two ranks comes twice, the same bits).
+  const domain::Histories local = domain::histories_of(p);
+  std::vector<double> hp, hw;
+  for (const auto& c : local.pairs) {
+    hp.insert(hp.end(), {static_cast<double>(c.a), static_cast<double>(c.b)});
+    put(hp, c.shear);
+    put(hp, c.moment);
+    put(hp, c.normal);
+  }
+  for (const auto& c : local.walls) {
+    hw.insert(hw.end(), {static_cast<double>(c.sphere), static_cast<double>(c.wall)});
+    put(hw, c.shear);
+  }
+  domain::Histories h;
+  const std::vector<double> ap = allgather(hp, comm_, size_), aw = allgather(hw, comm_, size_);
+  for (const double* c = ap.data(); c < ap.data() + ap.size();) {
+    domain::Histories::Pair pr;
+    pr.a = static_cast<std::int32_t>(*c++);
+    pr.b = static_cast<std::int32_t>(*c++);
+    pr.shear = take(c);
+    pr.moment = take(c);
+    pr.normal = take(c);
+    h.pairs.push_back(pr);
+  }
+  for (const double* c = aw.data(); c < aw.data() + aw.size();) {
+    domain::Histories::WallPair wp;
+    wp.sphere = static_cast<std::int32_t>(*c++);
+    wp.wall = static_cast<std::int32_t>(*c++);
+    wp.shear = take(c);
+    h.walls.push_back(wp);
+  }
+  layout_ = gathered_state();
+  const std::vector<Wall> walls_now = walls();
+  const double t = time();
+  const std::int64_t steps = step_count();
+  ++redistributions_;
+  build(layout_, std::move(h), walls_now, t, steps);
+}
+
+Spheres MpiDomain::gathered_state() const {
+  const domain::Part& p = *part_;
+  std::vector<double> mine;
+  for (std::size_t l = 0; l < p.global.size(); ++l)
+    if (p.own[l]) {
+      mine.push_back(static_cast<double>(p.global[l]));
+      pack_motion(p.engine.spheres(), static_cast<Eigen::Index>(l), mine);
+    }
+  const std::vector<double> all = allgather(mine, comm_, size_);
+  Spheres s = layout_;
+  for (const double* q = all.data(); q < all.data() + all.size();) {
+    const auto g = static_cast<Eigen::Index>(*q++);
+    q = unpack_motion(q, s, g);
+  }
+  return s;
+}
+
+Spheres MpiDomain::spheres() const { return gathered_state(); }
+
+std::size_t MpiDomain::own_spheres() const {
+  return static_cast<std::size_t>(std::count(part_->own.begin(), part_->own.end(), std::uint8_t{1}));
+}
+
+std::size_t MpiDomain::ghosts() const { return part_->own.size() - own_spheres(); }
+
+double MpiDomain::ghost_bytes_sent_per_step() const { return static_cast<double>(ghost_doubles_sent_) * sizeof(double); }
+
+}  // namespace gh::dem

@@ -1,0 +1,69 @@
+#pragma once
+// The distributed DEM step on MPI (issue 21): one domain per rank, the same algorithm as
+// LocalDomains (dem/domains.hpp, which says why the run is the one-engine run to the last bit),
+// with messages where LocalDomains copies:
+//   - the walls' loads: every rank's own wall contacts, allgathered (a few thousand in a specimen),
+//     summed on every rank in sphere order, so every rank moves the walls identically;
+//   - the ghosts: each rank sends its own spheres' new state to the ranks that hold them as ghosts
+//     (one all-to-all with per-rank counts, empty for ranks that are not neighbours);
+//   - the staleness of the lists: one reduction (a maximum, exact);
+//   - the rebuild, when a sphere or a wall has moved half the skin: every rank's spheres and
+//     touching contacts' histories allgathered, and every rank builds the same bricks and keeps
+//     its own. This gather is O(N) per rank: correct and simple, not yet the scalable migration
+//     to neighbours only (docs/status.md, issue 21, says what comes next).
+// Every rank also keeps the whole run's constant per-sphere data (radius, mass, loads), O(N).
+// Collective: every call below on every rank of the communicator, in the same order.
+#include <mpi.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dem/domains.hpp"
+
+namespace gh::dem {
+
+class MpiDomain {
+ public:
+  // Every rank passes the same state (energy tracking off); rank r keeps domain r.
+  MpiDomain(const Engine& whole, MPI_Comm comm);
+
+  void step();
+  void run(long steps) {
+    for (long i = 0; i < steps; ++i) step();
+  }
+
+  Spheres spheres() const;  // the whole run's state, gathered on every rank (whole-run order)
+  const std::vector<Wall>& walls() const { return part_->engine.walls(); }
+  double time() const { return part_->engine.time(); }
+  std::int64_t step_count() const { return part_->engine.step_count(); }
+  int rank() const { return rank_; }
+  int ranks() const { return size_; }
+  long redistributions() const { return redistributions_; }
+  const Decomposition& decomposition() const { return decomposition_; }
+  std::size_t own_spheres() const;
+  std::size_t ghosts() const;                 // this rank's ghost copies
+  double ghost_bytes_sent_per_step() const;   // this rank's ghost messages since the last build [B]
+
+ private:
+  void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps);
+  // Every rank's (whole-run index, motion) of its own spheres, gathered into `all`'s layout.
+  Spheres gathered_state() const;
+
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+  Material material_;
+  EngineParams params_;
+  Spheres layout_;  // the whole run's spheres: constant data, and the state at the last gather
+  std::unique_ptr<domain::Part> part_;
+  Decomposition decomposition_;
+  std::vector<Wall> walls_at_build_;
+  Vec3Array built_at_;
+  // Per rank q: local indices of the own spheres q holds as ghosts, and of the ghosts q owns; both
+  // in whole-run order, so the two sides agree on the order without saying it.
+  std::vector<std::vector<std::int32_t>> send_, recv_;
+  long redistributions_ = 0;
+  std::size_t ghost_doubles_sent_ = 0;
+};
+
+}  // namespace gh::dem

@@ -1,0 +1,128 @@
+// The distributed step on MPI (issue 21; dem/mpi_domain.hpp), launched by ctest through mpiexec
+// with 1, 2, 3, 4 and 8 ranks (tests/CMakeLists.txt): on every rank, the run gathered from all
+// ranks equals, to the last bit, the one-engine run this rank also computes alone — every wall
+// value at every step and every sphere's state — while spheres migrate between ranks with their
+// contacts' histories. (Not named test_*.cpp: tests/CMakeLists.txt builds it apart, for mpiexec.)
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <random>
+
+#include "dem/mpi_domain.hpp"
+#include "../dem/rattling_box.hpp"
+
+using namespace gh;
+using namespace gh::dem;
+
+namespace {
+
+std::vector<double> wall_record(const std::vector<Wall>& walls) {
+  std::vector<double> r;
+  for (const Wall& w : walls)
+    r.insert(r.end(), {w.position, w.velocity, w.normal_force, w.stiffness, w.work, w.force[0], w.force[1], w.force[2],
+                       w.moment[0], w.moment[1], w.moment[2]});
+  return r;
+}
+
+bool same_spheres(const Spheres& a, const Spheres& b) {
+  return a.position == b.position && a.velocity == b.velocity && a.angular_velocity == b.angular_velocity &&
+         a.orientation == b.orientation && a.rotation == b.rotation && a.force == b.force && a.torque == b.torque;
+}
+
+// Runs `whole` and the distributed run side by side; returns the spheres that changed rank.
+long run_side_by_side(Engine& whole, long steps, long* redistributions) {
+  MpiDomain split(whole, MPI_COMM_WORLD);
+  std::vector<int> first_owner(whole.spheres().size());
+  for (std::size_t i = 0; i < first_owner.size(); ++i)
+    first_owner[i] = split.decomposition().owner_of(whole.spheres().position.col(static_cast<Eigen::Index>(i)));
+  for (long k = 0; k < steps; ++k) {
+    whole.step();
+    split.step();
+    if (whole.time() != split.time() || wall_record(whole.walls()) != wall_record(split.walls())) {
+      ADD_FAILURE() << "walls differ at step " << k + 1 << " on " << split.ranks() << " ranks";
+      break;
+    }
+    if (((k + 1) % 50 == 0 || k + 1 == steps) && !same_spheres(whole.spheres(), split.spheres())) {
+      ADD_FAILURE() << "spheres differ at step " << k + 1 << " on " << split.ranks() << " ranks";
+      break;
+    }
+  }
+  *redistributions = split.redistributions();
+  const Spheres s = split.spheres();
+  long moved = 0;
+  for (std::size_t i = 0; i < first_owner.size(); ++i)
+    moved += first_owner[i] != split.decomposition().owner_of(s.position.col(static_cast<Eigen::Index>(i)));
+  if (split.ranks() > 1) {
+    EXPECT_GT(split.ghosts(), 0u);
+  }
+  return moved;
+}
+
+int ranks() {
+  int n = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
+}
+
+}  // namespace
+
+// The rattling box: friction, rolling resistance, rough and servo walls, a driven and a loaded
+// sphere, gravity; the top plate comes down, the lists go stale every few dozen steps.
+TEST(MpiDomain, RattlingBoxEqualsTheOneEngineRun) {
+  Engine whole = gh::dem::testing::make_engine(1, Material{}, false);
+  long redistributions = 0;
+  const long moved = run_side_by_side(whole, 600, &redistributions);
+  EXPECT_GT(redistributions, 5);
+  if (ranks() > 1) {
+    EXPECT_GT(moved, 0) << "no sphere changed rank";
+  }
+}
+
+// A gas of fast spheres in a box of rough walls: spheres cross the bricks every few steps.
+TEST(MpiDomain, FastGasMigratingEveryFewStepsEqualsTheOneEngineRun) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 300;
+  const double side = 0.012;
+  Vec3Array x(3, n);
+  Eigen::VectorXd r(n);
+  for (int placed = 0; placed < n;) {
+    const double rad = 0.0003 + 0.0002 * u(rng);
+    const Vec3 c = Vec3(u(rng), u(rng), u(rng)) * (side - 2 * rad) + Vec3::Constant(rad);
+    bool free = true;
+    for (int j = 0; j < placed && free; ++j) free = (x.col(j) - c).norm() > r[j] + rad;
+    if (!free) continue;
+    x.col(placed) = c, r[placed] = rad, ++placed;
+  }
+  Spheres s = make_spheres(x, r, 2550.0);
+  for (int i = 0; i < n; ++i) {
+    s.velocity.col(i) = 3.0 * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    s.angular_velocity.col(i) = (1.0 / r[i]) * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+  }
+  Box box;
+  box.hi = Vec3::Constant(side);
+  EngineParams p;
+  p.threads = 1;
+  p.track_energy = false;
+  Engine whole(s, Material{}, box_walls(box, WallMaterial{0.3e9, 0.3, 0.25}), p);
+  long redistributions = 0;
+  const long moved = run_side_by_side(whole, 1500, &redistributions);
+  EXPECT_GT(redistributions, 100);
+  if (ranks() > 1) {
+    EXPECT_GT(moved, 10);
+  }
+}
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (rank != 0) delete ::testing::UnitTest::GetInstance()->listeners().Release(
+      ::testing::UnitTest::GetInstance()->listeners().default_result_printer());
+  const int failed = RUN_ALL_TESTS();
+  int any = failed;
+  MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Finalize();
+  return any;
+}
