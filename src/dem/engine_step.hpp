@@ -136,9 +136,22 @@ void Engine::step_impl(bool finish) {
   const Eigen::VectorXd& r = s_.radius;
   const PairMaterial mat(mat_);
 
+  // One thread adds each contact's loads into the spheres as it goes: that is the canonical order
+  // already (pairs in list order, then the walls), and it saves the loads' round trip through
+  // memory (10–15 % of a one-thread step on the 10k bench, docs/performance.md). More threads
+  // write the loads beside the contacts and each sphere gathers its own. Same bits either way
+  // (dem.Threads/ThreadCount.*).
+  const bool direct = nthreads == 1;
+  if (direct) {
+    s_.force.setZero();
+    s_.torque.setZero();
+  }
+  Vec3Array& F = s_.force;
+  Vec3Array& T = s_.torque;
+
 #pragma omp parallel num_threads(nthreads)
   {
-    // --- sphere–sphere contacts: each pair's loads into pair_load_ ---
+    // --- sphere–sphere contacts: each pair's loads into the spheres (direct) or pair_load_ ---
 #pragma omp for schedule(static) nowait
     for (std::size_t blk = 0; blk < pair_blocks; ++blk) {
       BlockSums acc;
@@ -185,10 +198,18 @@ void Engine::step_impl(bool finish) {
         pairs_.moment.col(ck) = mom;
         pairs_.normal.col(ck) = nrm;
         const Vec3 n_x_fs = nrm.cross(fs);
-        auto load = pair_load_.col(ck);
-        load.segment<3>(0) = mom - g.branch_b * n_x_fs;  // torque on b: c_B × F_s + M, c_B = −(R_B − U/2)·n
-        load.segment<3>(3) = fn * nrm + fs;              // force on b (on a: minus it)
-        load.segment<3>(6) = mom + g.branch_a * n_x_fs;  // torque on a: minus this, c_A × (−F_s) − M
+        const Vec3 f_on_b = fn * nrm + fs;
+        if (direct) {
+          F.col(b) += f_on_b;
+          F.col(a) -= f_on_b;
+          T.col(b) += mom - g.branch_b * n_x_fs;  // c_B × F_s + M, c_B = −(R_B − U/2)·n
+          T.col(a) -= mom + g.branch_a * n_x_fs;  // c_A × (−F_s) − M
+        } else {
+          auto load = pair_load_.col(ck);
+          load.segment<3>(0) = mom - g.branch_b * n_x_fs;  // torque on b
+          load.segment<3>(3) = f_on_b;                     // force on b (on a: minus it)
+          load.segment<3>(6) = mom + g.branch_a * n_x_fs;  // torque on a: minus this
+        }
         if constexpr (TrackEnergy) {
           acc.elastic_normal += 0.5 * fn * g.overlap;
           acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
@@ -250,6 +271,10 @@ void Engine::step_impl(bool finish) {
         load.segment<3>(0) = f;
         load.segment<3>(6) = (x.col(i) - g.branch_b * nrm).cross(f);  // at the contact point
         load[9] = ph.kn;
+        if (direct) {
+          F.col(i) += f;
+          T.col(i) += load.segment<3>(3);
+        }
         if constexpr (TrackEnergy) acc.elastic_normal += 0.5 * fn * g.overlap;
       }
       acc.friction = diss.friction;
@@ -266,21 +291,24 @@ void Engine::step_impl(bool finish) {
                         end = std::min(n, i + static_cast<Eigen::Index>(kSumBlock));
            i < end; ++i) {
         const auto si = static_cast<std::size_t>(i);
-        Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-        for (auto j = index_.as_b_start[si]; j < index_.as_b_start[si + 1]; ++j) {  // partners a < i
-          const auto load = pair_load_.col(static_cast<Eigen::Index>(index_.as_b[static_cast<std::size_t>(j)]));
-          tq += load.template segment<3>(0);
-          f += load.template segment<3>(3);
-        }
-        for (auto k = index_.as_a_start[si]; k < index_.as_a_start[si + 1]; ++k) {  // partners b > i
-          const auto load = pair_load_.col(static_cast<Eigen::Index>(k));
-          f -= load.template segment<3>(3);
-          tq -= load.template segment<3>(6);
-        }
-        for (auto j = index_.wall_start[si]; j < index_.wall_start[si + 1]; ++j) {  // walls in wall order
-          const auto load = wall_load_.col(static_cast<Eigen::Index>(index_.wall[static_cast<std::size_t>(j)]));
-          f += load.template segment<3>(0);
-          tq += load.template segment<3>(3);
+        // Direct: the pair and wall loops added everything already. Else the gather below.
+        Vec3 f = direct ? Vec3(F.col(i)) : Vec3::Zero(), tq = direct ? Vec3(T.col(i)) : Vec3::Zero();
+        if (!direct) {
+          for (auto j = index_.as_b_start[si]; j < index_.as_b_start[si + 1]; ++j) {  // partners a < i
+            const auto load = pair_load_.col(static_cast<Eigen::Index>(index_.as_b[static_cast<std::size_t>(j)]));
+            tq += load.template segment<3>(0);
+            f += load.template segment<3>(3);
+          }
+          for (auto k = index_.as_a_start[si]; k < index_.as_a_start[si + 1]; ++k) {  // partners b > i
+            const auto load = pair_load_.col(static_cast<Eigen::Index>(k));
+            f -= load.template segment<3>(3);
+            tq -= load.template segment<3>(6);
+          }
+          for (auto j = index_.wall_start[si]; j < index_.wall_start[si + 1]; ++j) {  // walls in wall order
+            const auto load = wall_load_.col(static_cast<Eigen::Index>(index_.wall[static_cast<std::size_t>(j)]));
+            f += load.template segment<3>(0);
+            tq += load.template segment<3>(3);
+          }
         }
         s_.force.col(i) = f;
         s_.torque.col(i) = tq;
