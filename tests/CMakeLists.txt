@@ -71,8 +71,9 @@ foreach(src ${gh_test_sources})
 endforeach()
 
 # The distributed step on MPI (tests/mpi/domain_ranks.cpp; issue 21): one program run by mpiexec
-# with 1, 2, 3, 4 and 8 ranks (--oversubscribe: more ranks than cores; OpenMPI then yields when
-# idle). Running as root (a CI container) needs OpenMPI's two documented variables.
+# with 1, 2, 3, 4 and 8 ranks (--oversubscribe: more ranks than cores; a waiting rank yields its
+# core, mpi_yield_when_idle, else 3 ranks on 2 busy cores took 65 s instead of 15). Running as root
+# (a CI container) needs OpenMPI's two documented variables.
 find_program(GH_MPIEXEC NAMES mpiexec REQUIRED)
 add_executable(mpi_domain_ranks mpi/domain_ranks.cpp)
 target_link_libraries(mpi_domain_ranks PRIVATE gh_dem GTest::gtest)
@@ -81,7 +82,7 @@ foreach(ranks 1 2 3 4 8)
            COMMAND ${GH_MPIEXEC} -n ${ranks} --oversubscribe $<TARGET_FILE:mpi_domain_ranks>)
   math(EXPR timeout "180 * ${GH_TEST_TIMEOUT_SCALE}")
   set_tests_properties(mpi.MpiDomain.${ranks}_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT
-    "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+    "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_mpi_yield_when_idle=1")
 endforeach()
 
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake "${gh_test_properties}")

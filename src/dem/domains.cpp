@@ -109,6 +109,26 @@ Histories histories_of(const Part& part) {
   return h;
 }
 
+Histories histories_of(const Engine& whole) {
+  Histories h;
+  const PairContacts& pc = whole.pair_contacts();
+  for (std::size_t k = 0; k < pc.size(); ++k)
+    if (pc.touching[k]) {
+      const auto ck = static_cast<Eigen::Index>(k);
+      h.pairs.push_back({pc.pair[k].a, pc.pair[k].b, pc.shear_force.col(ck), pc.moment.col(ck), pc.normal.col(ck)});
+    }
+  const WallContacts& wc = whole.wall_contacts();
+  for (std::size_t k = 0; k < wc.size(); ++k)
+    if (wc.touching[k]) h.walls.push_back({wc.pair[k].sphere, wc.pair[k].wall, wc.shear_force.col(static_cast<Eigen::Index>(k))});
+  return h;
+}
+
+Engine whole_engine(const Spheres& all, const Histories& h, const std::vector<Wall>& walls, double time,
+                    std::int64_t steps, const Material& m, const EngineParams& p) {
+  const double range = interaction_range(all, p.skin);
+  return std::move(make_part(all, decompose(all, 1, range), 0, range, h, walls, time, steps, m, p).engine);
+}
+
 std::vector<WallLoad> own_wall_loads(const Part& part) {
   std::vector<WallLoad> out;
   for (const Engine::WallContactLoad& c : part.engine.wall_contact_loads())
@@ -205,17 +225,7 @@ LocalDomains::LocalDomains(const Engine& whole, int domains)
     : material_(whole.material()), params_(whole.params()), count_(domains) {
   if (params_.track_energy) throw std::invalid_argument("LocalDomains: energy tracking is not supported");
   if (domains < 1) throw std::invalid_argument("LocalDomains: at least one domain");
-  domain::Histories h;
-  const PairContacts& pc = whole.pair_contacts();
-  for (std::size_t k = 0; k < pc.size(); ++k)
-    if (pc.touching[k]) {
-      const auto ck = static_cast<Eigen::Index>(k);
-      h.pairs.push_back({pc.pair[k].a, pc.pair[k].b, pc.shear_force.col(ck), pc.moment.col(ck), pc.normal.col(ck)});
-    }
-  const WallContacts& wc = whole.wall_contacts();
-  for (std::size_t k = 0; k < wc.size(); ++k)
-    if (wc.touching[k]) h.walls.push_back({wc.pair[k].sphere, wc.pair[k].wall, wc.shear_force.col(static_cast<Eigen::Index>(k))});
-  build(whole.spheres(), std::move(h), whole.walls(), whole.time(), whole.step_count());
+  build(whole.spheres(), domain::histories_of(whole), whole.walls(), whole.time(), whole.step_count());
 }
 
 void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
@@ -236,6 +246,14 @@ void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vec
       }
   walls_at_build_ = walls;
   built_at_ = all.position;
+  steps_since_build_ = 0;
+}
+
+Engine LocalDomains::whole() const {
+  domain::Histories h;
+  for (const domain::Part& p : parts_) h.add(domain::histories_of(p));
+  h.sort_unique();
+  return domain::whole_engine(spheres(), h, walls(), time(), step_count(), material_, params_);
 }
 
 void LocalDomains::step() {
@@ -259,7 +277,8 @@ void LocalDomains::step() {
                           static_cast<Eigen::Index>(l));
     }
   }
-  bool stale = domain::walls_moved_half_skin(walls(), walls_at_build_, params_.skin);
+  bool stale = domain::walls_moved_half_skin(walls(), walls_at_build_, params_.skin) ||
+               (rebuild_every_ > 0 && ++steps_since_build_ >= rebuild_every_);
   for (std::size_t d = 0; d < parts_.size() && !stale; ++d) stale = domain::own_moved_half_skin(parts_[d], built_at_, params_.skin);
   if (!stale) return;
   // Gathered: the state and every touching contact's history, and the domains built anew.

@@ -67,6 +67,12 @@ Part make_part(const Spheres& all, const Decomposition& dec, int d, double range
                const EngineParams& p);
 // The touching contacts of a domain's own spheres (a pair when either sphere is its own).
 Histories histories_of(const Part& part);
+// The touching contacts of one engine over the whole run.
+Histories histories_of(const Engine& whole);
+// One engine over every sphere with the run's histories (sorted), walls and clock: the whole run
+// as one engine, to checkpoint it (dem/checkpoint.hpp) or to go on with another domain count.
+Engine whole_engine(const Spheres& all, const Histories& h, const std::vector<Wall>& walls, double time,
+                    std::int64_t steps, const Material& m, const EngineParams& p);
 
 // A wall contact's load, by wall and whole-run sphere index.
 struct WallLoad {
@@ -103,6 +109,10 @@ class LocalDomains {
   }
 
   Spheres spheres() const;  // every sphere's state, in the whole run's order
+  Engine whole() const;     // the run as one engine (histories included)
+  // Rebuilds the domains also every k steps (0: only when the lists may be stale), for tests of
+  // migration and rebalancing.
+  void rebuild_every(long k) { rebuild_every_ = k; }
   const std::vector<Wall>& walls() const { return parts_.front().engine.walls(); }
   double time() const { return parts_.front().engine.time(); }
   std::int64_t step_count() const { return parts_.front().engine.step_count(); }
@@ -119,6 +129,7 @@ class LocalDomains {
   int count_ = 1;
   std::vector<Wall> walls_at_build_;
   long redistributions_ = 0;
+  long rebuild_every_ = 0, steps_since_build_ = 0;
   Decomposition decomposition_;
   std::vector<domain::Part> parts_;
   std::vector<std::int32_t> owner_, owner_local_;  // by whole-run index: owning domain, index there

@@ -14,7 +14,7 @@
 // Threads: the contacts and the spheres are split statically between OpenMP threads. Each contact
 // writes its loads beside it, each sphere then adds its own in partner-id order, and the energy
 // sums go over fixed blocks: a run is the same to the last bit for any thread count
-// (docs/physics.md, "Threads and reproducibility").
+// (docs/physics.md, "Threads, ranks and reproducibility").
 #include <cstdint>
 #include <vector>
 
@@ -203,11 +203,11 @@ class Engine {
   std::vector<double> wall_built_at_;
   double max_move2_ = 0.0;  // largest squared sphere displacement from built_at_
   std::int64_t grown_since_build_ = 0;  // refreshes since the last full rebuild that added pairs
-  // The canonical sums (docs/physics.md, "Threads and reproducibility"): the contact loops write
-  // each contact's loads into these, and each sphere then adds its own in one fixed order, the
-  // partners' ids rising (its pairs as b: partners a < i, then as a: partners b > i; both are the
-  // pair list's order), then its walls' in wall order. Any thread count adds the same numbers in
-  // the same order; a rank that holds the pair will too.
+  // The canonical sums (docs/physics.md, "Threads, ranks and reproducibility"): each sphere adds
+  // its loads in one order, its partners' indices rising (its pairs as b: partners a < i, then as
+  // a: partners b > i; both the pair list's order), then its walls in wall order. One thread adds
+  // them as it goes; more threads write them into these and each sphere gathers its own. Any
+  // thread count adds the same numbers in the same order; a domain that holds the pair will too.
   struct ContactIndex {
     std::vector<std::int64_t> as_b_start;  // sphere i is b of the pairs as_b[as_b_start[i] .. as_b_start[i+1])
     std::vector<std::uint32_t> as_b;

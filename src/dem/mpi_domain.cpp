@@ -63,17 +63,7 @@ MpiDomain::MpiDomain(const Engine& whole, MPI_Comm comm)
   if (params_.track_energy) throw std::invalid_argument("MpiDomain: energy tracking is not supported");
   check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
   check(MPI_Comm_size(comm_, &size_), "MPI_Comm_size");
-  domain::Histories h;
-  const PairContacts& pc = whole.pair_contacts();
-  for (std::size_t k = 0; k < pc.size(); ++k)
-    if (pc.touching[k]) {
-      const auto ck = static_cast<Eigen::Index>(k);
-      h.pairs.push_back({pc.pair[k].a, pc.pair[k].b, pc.shear_force.col(ck), pc.moment.col(ck), pc.normal.col(ck)});
-    }
-  const WallContacts& wc = whole.wall_contacts();
-  for (std::size_t k = 0; k < wc.size(); ++k)
-    if (wc.touching[k]) h.walls.push_back({wc.pair[k].sphere, wc.pair[k].wall, wc.shear_force.col(static_cast<Eigen::Index>(k))});
-  build(layout_, std::move(h), whole.walls(), whole.time(), whole.step_count());
+  build(layout_, domain::histories_of(whole), whole.walls(), whole.time(), whole.step_count());
 }
 
 void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
@@ -101,6 +91,7 @@ void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector
   }
   walls_at_build_ = walls;
   built_at_ = all.position;
+  steps_since_build_ = 0;
 }
 
 void MpiDomain::step() {
@@ -151,9 +142,20 @@ void MpiDomain::step() {
   // Stale lists anywhere: rebuild everywhere.
   int stale = domain::own_moved_half_skin(p, built_at_, params_.skin) ? 1 : 0;
   check(MPI_Allreduce(MPI_IN_PLACE, &stale, 1, MPI_INT, MPI_MAX, comm_), "MPI_Allreduce");
+  if (rebuild_every_ > 0 && ++steps_since_build_ >= rebuild_every_) stale = 1;
   if (!stale && !domain::walls_moved_half_skin(walls(), walls_at_build_, params_.skin)) return;
-  // Every rank's touching contacts' histories (a pair across two ranks comes twice, the same bits).
-  const domain::Histories local = domain::histories_of(p);
+  domain::Histories h = gathered_histories();
+  layout_ = gathered_state();
+  const std::vector<Wall> walls_now = walls();
+  const double t = time();
+  const std::int64_t steps = step_count();
+  ++redistributions_;
+  build(layout_, std::move(h), walls_now, t, steps);
+}
+
+domain::Histories MpiDomain::gathered_histories() const {
+  // A pair across two ranks comes twice, the same bits: kept once by sort_unique (in build).
+  const domain::Histories local = domain::histories_of(*part_);
   std::vector<double> hp, hw;
   for (const auto& c : local.pairs) {
     hp.insert(hp.end(), {static_cast<double>(c.a), static_cast<double>(c.b)});
@@ -183,12 +185,13 @@ void MpiDomain::step() {
     wp.shear = take(c);
     h.walls.push_back(wp);
   }
-  layout_ = gathered_state();
-  const std::vector<Wall> walls_now = walls();
-  const double t = time();
-  const std::int64_t steps = step_count();
-  ++redistributions_;
-  build(layout_, std::move(h), walls_now, t, steps);
+  return h;
+}
+
+Engine MpiDomain::whole() const {
+  domain::Histories h = gathered_histories();
+  h.sort_unique();
+  return domain::whole_engine(gathered_state(), h, walls(), time(), step_count(), material_, params_);
 }
 
 Spheres MpiDomain::gathered_state() const {

@@ -34,6 +34,8 @@ class MpiDomain {
   }
 
   Spheres spheres() const;  // the whole run's state, gathered on every rank (whole-run order)
+  Engine whole() const;     // the run as one engine, gathered on every rank (for a checkpoint)
+  void rebuild_every(long k) { rebuild_every_ = k; }  // as LocalDomains::rebuild_every
   const std::vector<Wall>& walls() const { return part_->engine.walls(); }
   double time() const { return part_->engine.time(); }
   std::int64_t step_count() const { return part_->engine.step_count(); }
@@ -49,6 +51,7 @@ class MpiDomain {
   void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps);
   // Every rank's (whole-run index, motion) of its own spheres, gathered into `all`'s layout.
   Spheres gathered_state() const;
+  domain::Histories gathered_histories() const;  // every rank's touching contacts
 
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
@@ -63,6 +66,7 @@ class MpiDomain {
   // in whole-run order, so the two sides agree on the order without saying it.
   std::vector<std::vector<std::int32_t>> send_, recv_;
   long redistributions_ = 0;
+  long rebuild_every_ = 0, steps_since_build_ = 0;
   std::size_t ghost_doubles_sent_ = 0;
 };
 

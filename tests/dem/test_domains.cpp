@@ -6,6 +6,8 @@
 
 #include <random>
 
+#include "core/archive.hpp"
+#include "dem/checkpoint.hpp"
 #include "dem/domains.hpp"
 #include "rattling_box.hpp"
 
@@ -116,6 +118,19 @@ TEST_P(Domains, FastGasMigratingEveryFewStepsEqualsTheOneEngineRun) {
   }
 }
 
+// Rebuilt every three steps: the bricks move with the spheres, spheres change domain and their
+// contacts' histories go with them all the time.
+TEST_P(Domains, RebuildingEveryThreeStepsChangesNothing) {
+  Engine whole = make_engine(1, Material{}, false);
+  LocalDomains split(whole, GetParam());
+  split.rebuild_every(3);
+  whole.run(300);
+  split.run(300);
+  EXPECT_GE(split.redistributions(), 99);
+  expect_same_spheres(whole.spheres(), split.spheres());
+  EXPECT_TRUE(wall_record(whole.walls()) == wall_record(split.walls()));
+}
+
 INSTANTIATE_TEST_SUITE_P(Count, Domains, ::testing::Values(1, 2, 3, 4, 8),
                          [](const auto& info) { return std::to_string(info.param) + "_domains"; });
 
@@ -123,4 +138,22 @@ INSTANTIATE_TEST_SUITE_P(Count, Domains, ::testing::Values(1, 2, 3, 4, 8),
 TEST(Domains, EnergyTrackingRefused) {
   Engine whole = make_engine(1, Material{}, true);
   EXPECT_THROW(LocalDomains(whole, 2), std::invalid_argument);
+}
+
+// A checkpoint of a run on four domains (the run gathered into one engine, saved as every engine
+// is: dem/checkpoint.hpp), resumed on three, continues the one-engine run bit for bit.
+TEST(Domains, CheckpointOfFourDomainsResumedOnThree) {
+  Engine whole = make_engine(1, Material{}, false);
+  LocalDomains four(whole, 4);
+  four.run(300);
+  ArchiveWriter w;
+  save_engine(four.whole(), w);
+  ArchiveReader r(w.bytes(), "memory");
+  LocalDomains three(load_engine(r, 1), 3);
+  three.run(300);
+  whole.run(600);
+  EXPECT_EQ(three.step_count(), 600);
+  EXPECT_EQ(whole.time(), three.time());
+  expect_same_spheres(whole.spheres(), three.spheres());
+  EXPECT_TRUE(wall_record(whole.walls()) == wall_record(three.walls()));
 }

@@ -8,6 +8,8 @@
 
 #include <random>
 
+#include "core/archive.hpp"
+#include "dem/checkpoint.hpp"
 #include "dem/mpi_domain.hpp"
 #include "../dem/rattling_box.hpp"
 
@@ -111,6 +113,44 @@ TEST(MpiDomain, FastGasMigratingEveryFewStepsEqualsTheOneEngineRun) {
   if (ranks() > 1) {
     EXPECT_GT(moved, 10);
   }
+}
+
+// Rebuilt every three steps: spheres change rank and their histories go with them all the time.
+TEST(MpiDomain, RebuildingEveryThreeStepsChangesNothing) {
+  Engine whole = gh::dem::testing::make_engine(1, Material{}, false);
+  MpiDomain split(whole, MPI_COMM_WORLD);
+  split.rebuild_every(3);
+  whole.run(300);
+  split.run(300);
+  EXPECT_GE(split.redistributions(), 99);
+  EXPECT_TRUE(same_spheres(whole.spheres(), split.spheres()));
+  EXPECT_TRUE(wall_record(whole.walls()) == wall_record(split.walls()));
+}
+
+// A checkpoint written on all the ranks (the run gathered into one engine and saved as every
+// engine is) and resumed on one rank fewer (4 → 3 in the 4-rank launch) continues the one-engine
+// run bit for bit.
+TEST(MpiDomain, CheckpointResumedOnOneRankFewer) {
+  if (ranks() < 2) GTEST_SKIP() << "needs two ranks or more";
+  Engine whole = gh::dem::testing::make_engine(1, Material{}, false);
+  MpiDomain all(whole, MPI_COMM_WORLD);
+  all.run(300);
+  ArchiveWriter w;
+  save_engine(all.whole(), w);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm fewer = MPI_COMM_NULL;
+  MPI_Comm_split(MPI_COMM_WORLD, rank < ranks() - 1 ? 0 : MPI_UNDEFINED, rank, &fewer);
+  whole.run(600);
+  if (fewer == MPI_COMM_NULL) return;
+  ArchiveReader r(w.bytes(), "memory");
+  MpiDomain resumed(load_engine(r, 1), fewer);
+  EXPECT_EQ(resumed.ranks(), ranks() - 1);
+  resumed.run(300);
+  EXPECT_EQ(resumed.step_count(), 600);
+  EXPECT_TRUE(same_spheres(whole.spheres(), resumed.spheres()));
+  EXPECT_TRUE(wall_record(whole.walls()) == wall_record(resumed.walls()));
+  MPI_Comm_free(&fewer);
 }
 
 int main(int argc, char** argv) {
