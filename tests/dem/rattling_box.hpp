@@ -3,8 +3,10 @@
 // domains): 343 spheres on a lattice, slightly overlapping, with random velocities and spins (so
 // contacts open, close and slip); friction and rolling resistance (shear and moment histories);
 // rough walls (wall shear histories); the two x walls servo-controlled, the top plate driven down;
-// gravity, a driven sphere and an external load.
+// gravity, a driven sphere and an external load. And a fast gas, whose spheres cross any brick
+// every few steps; and every wall value in one vector, to compare runs step by step.
 #include <random>
+#include <vector>
 
 #include "dem/engine.hpp"
 
@@ -53,6 +55,44 @@ inline Engine make_engine(int threads, const Material& material = Material{}, bo
   p.gravity = Vec3(0, -9.81, 0);
   p.skin = 0.02 * 0.5 * kSpacing;  // thin, so that the lists are rebuilt every few dozen steps
   return Engine(s, material, walls, p);
+}
+
+// 300 spheres (0.3–0.5 mm) at ~3 m/s and spinning, in a 12 mm box of rough walls; no energy
+// tracking (the distributed step's cases).
+inline Engine fast_gas() {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 300;
+  const double side = 0.012;
+  Vec3Array x(3, n);
+  Eigen::VectorXd r(n);
+  for (int placed = 0; placed < n;) {
+    const double rad = 0.0003 + 0.0002 * u(rng);
+    const Vec3 c = Vec3(u(rng), u(rng), u(rng)) * (side - 2 * rad) + Vec3::Constant(rad);
+    bool free = true;
+    for (int j = 0; j < placed && free; ++j) free = (x.col(j) - c).norm() > r[j] + rad;
+    if (!free) continue;
+    x.col(placed) = c, r[placed] = rad, ++placed;
+  }
+  Spheres s = make_spheres(x, r, 2550.0);
+  for (int i = 0; i < n; ++i) {
+    s.velocity.col(i) = 3.0 * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    s.angular_velocity.col(i) = (1.0 / r[i]) * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+  }
+  Box box;
+  box.hi = Vec3::Constant(side);
+  EngineParams p;
+  p.threads = 1;
+  p.track_energy = false;
+  return Engine(s, Material{}, box_walls(box, WallMaterial{0.3e9, 0.3, 0.25}), p);
+}
+
+inline std::vector<double> wall_record(const std::vector<Wall>& walls) {
+  std::vector<double> r;
+  for (const Wall& w : walls)
+    r.insert(r.end(), {w.position, w.velocity, w.normal_force, w.stiffness, w.work, w.force[0], w.force[1], w.force[2],
+                       w.moment[0], w.moment[1], w.moment[2]});
+  return r;
 }
 
 }  // namespace gh::dem::testing

@@ -4,7 +4,6 @@
 // spheres migrate between domains with their contacts' histories.
 #include <gtest/gtest.h>
 
-#include <random>
 
 #include "core/archive.hpp"
 #include "dem/checkpoint.hpp"
@@ -17,11 +16,6 @@ using namespace gh::dem::testing;
 
 namespace {
 
-std::vector<double> wall_record(const std::vector<Wall>& walls) {
-  std::vector<double> r;
-  for (const Wall& w : walls) r.insert(r.end(), {w.position, w.velocity, w.normal_force, w.stiffness, w.work, w.force[0], w.force[1], w.force[2], w.moment[0], w.moment[1], w.moment[2]});
-  return r;
-}
 
 void expect_same_spheres(const Spheres& a, const Spheres& b) {
   EXPECT_TRUE(a.position == b.position);
@@ -85,31 +79,7 @@ TEST_P(Domains, RattlingBoxEqualsTheOneEngineRun) {
 
 // A gas of fast spheres in a box of frictional walls: spheres cross the bricks every few steps.
 TEST_P(Domains, FastGasMigratingEveryFewStepsEqualsTheOneEngineRun) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const int n = 300;
-  const double side = 0.012;
-  Vec3Array x(3, n);
-  Eigen::VectorXd r(n);
-  for (int placed = 0; placed < n;) {
-    const double rad = 0.0003 + 0.0002 * u(rng);
-    const Vec3 c = Vec3(u(rng), u(rng), u(rng)) * (side - 2 * rad) + Vec3::Constant(rad);
-    bool free = true;
-    for (int j = 0; j < placed && free; ++j) free = (x.col(j) - c).norm() > r[j] + rad;
-    if (!free) continue;
-    x.col(placed) = c, r[placed] = rad, ++placed;
-  }
-  Spheres s = make_spheres(x, r, 2550.0);
-  for (int i = 0; i < n; ++i) {
-    s.velocity.col(i) = 3.0 * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
-    s.angular_velocity.col(i) = (1.0 / r[i]) * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
-  }
-  Box box;
-  box.hi = Vec3::Constant(side);
-  EngineParams p;
-  p.threads = 1;
-  p.track_energy = false;
-  Engine whole(s, Material{}, box_walls(box, WallMaterial{0.3e9, 0.3, 0.25}), p);
+  Engine whole = gh::dem::testing::fast_gas();
   LocalDomains* split = nullptr;
   const long migrated = run_side_by_side(whole, GetParam(), 1500, &split);
   EXPECT_GT(split->redistributions(), 100);

@@ -31,18 +31,20 @@ fs::path scratch(const std::string& name) {
 }
 
 // A 1.6 × 4 cm layer of about 500 discs (0.8–1.6 mm), 1 mm thick, dense under 200 kPa.
+specimen::SpecimenParams layer_params(int threads) {
+  specimen::SpecimenParams sp;
+  sp.dimension = 2;
+  sp.box_size = Vec3(0.016, 0.04, 0.001);
+  sp.grading = specimen::GradingCurve::linear(0.8e-3, 1.6e-3);
+  sp.e0 = 0.22;
+  sp.compaction.e0_tolerance = 0.01;
+  sp.quiet = true;
+  sp.threads = threads;
+  return sp;
+}
+
 const specimen::Packing& layer() {
-  static const specimen::Packing p = [] {
-    specimen::SpecimenParams sp;
-    sp.dimension = 2;
-    sp.box_size = Vec3(0.016, 0.04, 0.001);
-    sp.grading = specimen::GradingCurve::linear(0.8e-3, 1.6e-3);
-    sp.e0 = 0.22;
-    sp.compaction.e0_tolerance = 0.01;
-    sp.quiet = true;
-    sp.threads = 1;
-    return specimen::generate(sp).packing;
-  }();
+  static const specimen::Packing p = specimen::generate(layer_params(1)).packing;
   return p;
 }
 
@@ -104,15 +106,7 @@ TEST(PlaneStrain2D, RunStoppedAndResumedEqualsTheWholeRun) {
 // generator's packing, and the run (consolidation behind the membrane, servo plates, loading)
 // with its time series and snapshots, are the same bytes on 1 and 3 threads.
 TEST(PlaneStrain2D, ThreadCountChangesNoBitOfTheSpecimenOrTheRun) {
-  specimen::SpecimenParams sp;
-  sp.dimension = 2;
-  sp.box_size = Vec3(0.016, 0.04, 0.001);
-  sp.grading = specimen::GradingCurve::linear(0.8e-3, 1.6e-3);
-  sp.e0 = 0.22;
-  sp.compaction.e0_tolerance = 0.01;
-  sp.quiet = true;
-  sp.threads = 3;
-  const specimen::Packing three = specimen::generate(sp).packing;
+  const specimen::Packing three = specimen::generate(layer_params(3)).packing;
   EXPECT_TRUE(three.centres == layer().centres);
   EXPECT_TRUE(three.radii == layer().radii);
 
