@@ -85,6 +85,14 @@ foreach(ranks 1 2 3 4 8)
     "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_mpi_yield_when_idle=1")
 endforeach()
 
+# `mpiexec -n 2 grainhodge bench`: the CLI splits the run into two ranks and rank 0 reports them.
+add_test(NAME mpi.Cli.BenchOnTwoRanks
+         COMMAND ${GH_MPIEXEC} -n 2 --oversubscribe $<TARGET_FILE:grainhodge_cli> --threads 1 bench
+                 --packing ${PROJECT_SOURCE_DIR}/tests/data/packing_10k.csv --steps 20)
+set_tests_properties(mpi.Cli.BenchOnTwoRanks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout}
+  PASS_REGULAR_EXPRESSION "ranks=2 threads_per_rank=1.*ghosts: [1-9][0-9]* .*particle-steps/s: [0-9]"
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_mpi_yield_when_idle=1")
+
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake "${gh_test_properties}")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake)
 
