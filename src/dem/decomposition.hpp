@@ -5,7 +5,7 @@
 // their rank counts, along the longest axis that can take it. No brick is narrower than the
 // interaction range (2·R_max + skin) in any direction, so a sphere's candidates lie in its own
 // brick or in the ghost layer of width `range` around it — the condition under which LAMMPS's
-// balancing lost atoms when it was not enforced (../shared/notes/mpi-dem.md).
+// balancing lost atoms when it was not enforced.
 //
 // Pure geometry: no MPI, no threads; the same input gives the same bricks on every rank.
 #include <cstdint>

@@ -245,6 +245,7 @@ void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vec
         owner_local_[static_cast<std::size_t>(parts_[d].global[l])] = static_cast<std::int32_t>(l);
       }
   walls_at_build_ = walls;
+  layout_ = all;
   built_at_ = all.position;
   steps_since_build_ = 0;
 }
@@ -292,23 +293,11 @@ void LocalDomains::step() {
 }
 
 Spheres LocalDomains::spheres() const {
-  const std::size_t n = owner_.size();
-  // The layout from domain 0's first sphere's arrays, then every sphere from its owner.
-  Spheres out = domain::subset(parts_.front().engine.spheres(), std::vector<std::int32_t>(n, 0));
-  for (std::size_t g = 0; g < n; ++g) {
-    const Spheres& s = parts_[static_cast<std::size_t>(owner_[g])].engine.spheres();
-    const Eigen::Index l = owner_local_[g];
-    const auto j = static_cast<Eigen::Index>(g);
-    out.id[g] = s.id[static_cast<std::size_t>(l)];
-    out.driven[g] = s.driven[static_cast<std::size_t>(l)];
-    out.radius[j] = s.radius[l];
-    out.mass[j] = s.mass[l];
-    out.inertia[j] = s.inertia[l];
-    domain::copy_motion(s, l, out, j);
-    out.reference_position.col(j) = s.reference_position.col(l);
-    out.external_force.col(j) = s.external_force.col(l);
-    out.external_torque.col(j) = s.external_torque.col(l);
-  }
+  // A step changes only the motion (radii, masses, loads, flags stay): each sphere's from its owner.
+  Spheres out = layout_;
+  for (std::size_t g = 0; g < owner_.size(); ++g)
+    domain::copy_motion(parts_[static_cast<std::size_t>(owner_[g])].engine.spheres(), owner_local_[g], out,
+                        static_cast<Eigen::Index>(g));
   return out;
 }
 

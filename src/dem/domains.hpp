@@ -134,6 +134,7 @@ class LocalDomains {
   std::vector<domain::Part> parts_;
   std::vector<std::int32_t> owner_, owner_local_;  // by whole-run index: owning domain, index there
   Vec3Array built_at_;                             // by whole-run index: position at the build
+  Spheres layout_;  // the whole run's spheres at the build: the constant data, and the motion then
 };
 
 }  // namespace gh::dem

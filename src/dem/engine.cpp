@@ -265,6 +265,11 @@ void index_by_sphere(std::size_t spheres, std::size_t count, SphereOf&& sphere_o
 
 void Engine::index_pairs() {
   const std::size_t n = s_.size(), np = pairs_.size();
+  if (threads_ == 1) {  // one thread adds the loads directly (engine_step.hpp): no gather to index
+    index_.as_b_start.clear(), index_.as_b.clear(), index_.as_a_start.clear();
+    pair_load_.resize(9, 0);
+    return;
+  }
   index_by_sphere(n, np, [&](std::size_t k) { return pairs_.pair[k].b; }, index_.as_b_start, index_.as_b);
   // The list is sorted by a: sphere i's pairs as a are the run of them starting where a reaches i.
   index_.as_a_start.assign(n + 1, 0);
@@ -274,9 +279,14 @@ void Engine::index_pairs() {
 }
 
 void Engine::index_wall_pairs() {
-  // The list is sorted by (wall, sphere), so each sphere's entries come in wall order.
-  index_by_sphere(s_.size(), wall_pairs_.size(), [&](std::size_t k) { return wall_pairs_.pair[k].sphere; },
-                  index_.wall_start, index_.wall);
+  // The list is sorted by (wall, sphere), so each sphere's entries come in wall order. (The loads
+  // are kept at one thread too: finish_step sums each wall's from them.)
+  if (threads_ == 1) {
+    index_.wall_start.clear(), index_.wall.clear();
+  } else {
+    index_by_sphere(s_.size(), wall_pairs_.size(), [&](std::size_t k) { return wall_pairs_.pair[k].sphere; },
+                    index_.wall_start, index_.wall);
+  }
   wall_load_.setZero(10, static_cast<Eigen::Index>(wall_pairs_.size()));
 }
 

@@ -206,8 +206,9 @@ class Engine {
   // The canonical sums (docs/physics.md, "Threads, ranks and reproducibility"): each sphere adds
   // its loads in one order, its partners' indices rising (its pairs as b: partners a < i, then as
   // a: partners b > i; both the pair list's order), then its walls in wall order. One thread adds
-  // them as it goes; more threads write them into these and each sphere gathers its own. Any
-  // thread count adds the same numbers in the same order; a domain that holds the pair will too.
+  // them as it goes (the pair part of the index and pair_load_ stay empty then); more threads
+  // write them into these and each sphere gathers its own. Any thread count adds the same numbers
+  // in the same order; a domain that holds the pair will too.
   struct ContactIndex {
     std::vector<std::int64_t> as_b_start;  // sphere i is b of the pairs as_b[as_b_start[i] .. as_b_start[i+1])
     std::vector<std::uint32_t> as_b;

@@ -172,7 +172,7 @@ void Engine::step_impl(bool finish) {
             }
             pairs_.shear_force.col(ck).setZero();
             pairs_.moment.col(ck).setZero();
-            pair_load_.col(ck).setZero();  // apart: adds nothing (index_pairs zeroes new pairs')
+            if (!direct) pair_load_.col(ck).setZero();  // apart: adds nothing (index_pairs zeroes new pairs')
             pairs_.touching[k] = 0;
           }
           continue;
