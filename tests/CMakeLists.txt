@@ -93,6 +93,27 @@ set_tests_properties(mpi.Cli.BenchOnTwoRanks PROPERTIES LABELS "mpi;fast" TIMEOU
   PASS_REGULAR_EXPRESSION "ranks=2 threads_per_rank=1.*ghosts: [1-9][0-9]* .*particle-steps/s: [0-9]"
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_mpi_yield_when_idle=1")
 
+# `mpiexec -n N grainhodge run` (tests/mpi/run_on_ranks.sh): a plane strain test with the membrane
+# and one with servo walls on 1, 2, 3, 4 and 8 ranks, byte for byte the test run in one process
+# (one reference per boundary, a fixture); and a run stopped by SIGTERM on 4 ranks, resumed on 3.
+set(gh_mpi_env "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_mpi_yield_when_idle=1")
+set(gh_run_on_ranks bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run_on_ranks.sh $<TARGET_FILE:grainhodge_cli> ${GH_MPIEXEC}
+    ${CMAKE_CURRENT_BINARY_DIR}/mpi_run)
+math(EXPR timeout "300 * ${GH_TEST_TIMEOUT_SCALE}")
+foreach(boundary membrane servo_walls)
+  add_test(NAME mpi.Run.${boundary}.reference COMMAND ${gh_run_on_ranks} ${boundary} reference)
+  set_tests_properties(mpi.Run.${boundary}.reference PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout}
+    FIXTURES_SETUP mpi_run_${boundary} ENVIRONMENT "${gh_mpi_env}")
+  foreach(ranks 1 2 3 4 8)
+    add_test(NAME mpi.Run.${boundary}.${ranks}_ranks COMMAND ${gh_run_on_ranks} ${boundary} ranks ${ranks})
+    set_tests_properties(mpi.Run.${boundary}.${ranks}_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout}
+      FIXTURES_REQUIRED mpi_run_${boundary} ENVIRONMENT "${gh_mpi_env}")
+  endforeach()
+endforeach()
+add_test(NAME mpi.Run.membrane.stopped_on_4_resumed_on_3 COMMAND ${gh_run_on_ranks} membrane resume 4 3)
+set_tests_properties(mpi.Run.membrane.stopped_on_4_resumed_on_3 PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout}
+  FIXTURES_REQUIRED mpi_run_membrane ENVIRONMENT "${gh_mpi_env}")
+
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake "${gh_test_properties}")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake)
 

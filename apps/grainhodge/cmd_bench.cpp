@@ -28,7 +28,7 @@ struct BenchOptions {
 // The same bench split into domains, one per MPI rank.
 void run_bench_mpi(const BenchOptions& o, const gh::dem::Engine& whole) {
   if (o.track_energy) throw gh::InputError("--track-energy: not available on several ranks yet");
-  MPI_Init(nullptr, nullptr);
+  const gh::dem::MpiSession mpi;
   {
     gh::dem::MpiDomain domain(whole, MPI_COMM_WORLD);
     domain.run(100);
@@ -50,7 +50,6 @@ void run_bench_mpi(const BenchOptions& o, const gh::dem::Engine& whole) {
       std::printf("particle-steps/s: %.4e\n", n * static_cast<double>(o.steps) / seconds);
     }
   }
-  MPI_Finalize();
 }
 
 void run_bench(const BenchOptions& o, const gh::cli::Global&) {
@@ -63,7 +62,7 @@ void run_bench(const BenchOptions& o, const gh::cli::Global&) {
   params.damping = 0.08;
   params.track_energy = o.track_energy;
   gh::dem::Engine engine(std::move(spheres), mat, gh::dem::box_walls(packing.walls(), gh::dem::WallMaterial{}), params);
-  if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE")) return run_bench_mpi(o, engine);
+  if (gh::dem::launched_by_mpiexec()) return run_bench_mpi(o, engine);
   engine.run(100);
   const auto rebuilds0 = engine.neighbour_rebuilds();
   const auto t0 = std::chrono::steady_clock::now();

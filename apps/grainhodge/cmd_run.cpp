@@ -3,14 +3,23 @@
 // grainhodge run --resume DIR: continues DIR's run from its last checkpoint (the scenario's path is
 // kept in DIR/run.json).
 // Without SCENARIO: the built-in small example, end to end (builtin_example.hpp).
+// Under mpiexec (`mpiexec -n N grainhodge run SCENARIO --out DIR`) a compression test is split
+// into one domain per rank (scenario/compression_test.hpp: RunOptions::mpi); rank 0 claims the
+// folder, writes the files and prints.
+#include <mpi.h>
+
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <thread>
 
 #include "builtin_example.hpp"
 #include "command.hpp"
 #include "core/error.hpp"
 #include "core/json.hpp"
 #include "core/output_dir.hpp"
+#include "dem/mpi_domain.hpp"
 #include "scenario/compression_test.hpp"
 #include "scenario/passive_wall.hpp"
 #include "scenario/preflight.hpp"
@@ -65,6 +74,58 @@ void run_passive(const std::string& scenario, const std::filesystem::path& out, 
               static_cast<long long>(s.push_steps), static_cast<long long>(s.preparation_steps), s.inertial_number, s.wall_seconds);
 }
 
+void print_summary(const std::filesystem::path& out, const gh::scenario::RunSummary& s, const gh::cli::Global& global) {
+  std::printf("%s: %zu spheres, eps1 = %.4f after %lld steps (+%lld consolidation), peak phi = %.1f deg at eps1 = %.4f, "
+              "max |sigma_lateral/sigma_c - 1| = %.2f %% after eps1 = 0.1 %%, I = %.3g, %.1f s\n",
+              out.c_str(), s.spheres, s.final_strain, static_cast<long long>(s.shear_steps),
+              static_cast<long long>(s.consolidation_steps), s.peak_phi_deg, s.peak_eps1, 100 * s.max_lateral_error,
+              s.inertial_number, s.wall_seconds);
+  if (!global.quiet) list_outputs(out);
+}
+
+// The compression test on every rank of MPI_COMM_WORLD (the scenario read and checked on each).
+// A failure during the run (other than a stop, which all ranks agree on) may strike one rank while
+// the others wait for it in a collective, so a failing rank reports and aborts them all; ranks other than 0 wait a second first, so that when
+// every rank fails alike (a decision all take from the same state) rank 0's words are the ones shown.
+void run_distributed(const gh::scenario::Scenario& sc, const std::filesystem::path& out, const RunCliOptions& o,
+                     gh::scenario::RunOptions ro, const std::string& scenario, const gh::cli::Global& global) {
+  gh::scenario::check_distributable(sc);
+  const gh::dem::MpiSession mpi;
+  ro.mpi = true;
+  std::optional<gh::OutputDir> dir;
+  std::exception_ptr refused;
+  int claimed = 1;
+  if (mpi.rank == 0) {
+    try {
+      dir.emplace(claim(out, o, ro, scenario));
+    } catch (...) {
+      refused = std::current_exception();
+      claimed = 0;
+    }
+  }
+  MPI_Bcast(&claimed, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (!claimed) {
+    if (refused) std::rethrow_exception(refused);
+    return;  // rank 0 reports it
+  }
+  try {
+    ro.quiet = global.quiet || mpi.rank != 0;
+    const auto s = gh::scenario::run_compression(sc, out, ro);
+    if (mpi.rank == 0) print_summary(out, s, global);
+  } catch (const gh::Stopped&) {
+    // A stop signal is agreed on by every rank at one step (or RunOptions' test limit, the same
+    // everywhere): all stop together and end normally, rank 0 with the message.
+    if (mpi.rank == 0) throw;
+    throw gh::cli::QuietExit{gh::exit_code::stopped};
+  } catch (...) {
+    if (mpi.rank != 0) std::this_thread::sleep_for(std::chrono::seconds(1));
+    const int code = gh::cli::report_error(std::current_exception(),
+                                           mpi.rank == 0 ? "grainhodge" : "grainhodge (rank " + std::to_string(mpi.rank) + ")");
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, code);
+  }
+}
+
 void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
   namespace fs = std::filesystem;
   gh::scenario::RunOptions ro;
@@ -99,24 +160,24 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
   } else if (o.out.empty()) {
     throw gh::InputError("--out DIR is required (or --resume DIR)");
   } else if (scenario.empty()) {
+    if (gh::dem::launched_by_mpiexec()) throw gh::InputError("the built-in example runs in one process: start it without mpiexec");
     gh::cli::run_builtin_example(o.out, o.force, global);
     return;
   }
   if (gh::scenario::is_passive_wall_file(scenario)) {
+    if (gh::dem::launched_by_mpiexec()) throw gh::InputError("the passive wall test runs in one process: start it without mpiexec");
     run_passive(scenario, out, o, ro);
     return;
   }
   // Every check that needs no output folder first: a refused input leaves nothing behind.
   const gh::scenario::Scenario sc = gh::scenario::load_scenario(scenario);
   gh::scenario::preflight(sc, ro.limits);
+  if (gh::dem::launched_by_mpiexec()) {
+    run_distributed(sc, out, o, ro, scenario, global);
+    return;
+  }
   const gh::OutputDir dir = claim(out, o, ro, scenario);
-  const auto s = gh::scenario::run_compression(sc, out, ro);
-  std::printf("%s: %zu spheres, eps1 = %.4f after %lld steps (+%lld consolidation), peak phi = %.1f deg at eps1 = %.4f, "
-              "max |sigma_lateral/sigma_c - 1| = %.2f %% after eps1 = 0.1 %%, I = %.3g, %.1f s\n",
-              out.c_str(), s.spheres, s.final_strain, static_cast<long long>(s.shear_steps),
-              static_cast<long long>(s.consolidation_steps), s.peak_phi_deg, s.peak_eps1, 100 * s.max_lateral_error,
-              s.inertial_number, s.wall_seconds);
-  if (!global.quiet) list_outputs(out);
+  print_summary(out, gh::scenario::run_compression(sc, out, ro), global);
 }
 
 void add_run(CLI::App& app, gh::cli::Global& global) {

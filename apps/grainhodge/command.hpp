@@ -2,6 +2,7 @@
 // Subcommand registry: a cmd_<name>.cpp file defines a function that adds its CLI11 subcommand and
 // registers it with a static `gh::cli::Register`; main() builds the app from the registry.
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <functional>
 
 #include "core/guards.hpp"
@@ -28,6 +29,16 @@ struct Entry {
 };
 
 std::vector<Entry>& registry();
+
+// Ends the program with this exit code and no message (main() returns it): a rank other than 0
+// of a distributed run that stopped with the others, whose message rank 0 prints.
+struct QuietExit {
+  int code = 0;
+};
+
+// Prints the error as every command reports one ("<who>: error: …") and returns its exit code
+// (core/error.hpp: exit_code).
+int report_error(const std::exception_ptr& error, const std::string& who);
 
 struct Register {
   Register(int order, AddCommand add) { registry().push_back({order, std::move(add)}); }

@@ -14,6 +14,7 @@
 #include "command.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "dem/mpi_domain.hpp"
 
 namespace gh::cli {
 std::vector<Entry>& registry() {
@@ -62,6 +63,35 @@ void wait_passively_unless_told(char** argv) {
 
 }  // namespace
 
+namespace gh::cli {
+
+int report_error(const std::exception_ptr& error, const std::string& who) {
+  const char* w = who.c_str();
+  try {
+    std::rethrow_exception(error);
+  } catch (const gh::InputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", w, e.what());
+    return gh::exit_code::input;
+  } catch (const gh::OutputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", w, e.what());
+    return gh::exit_code::output;
+  } catch (const gh::Stopped& e) {
+    std::fprintf(stderr, "%s: %s\n", w, e.what());
+    return gh::exit_code::stopped;
+  } catch (const gh::RuntimeFailure& e) {
+    std::fprintf(stderr, "%s: failed: %s\n", w, e.what());
+    return gh::exit_code::failure;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "%s: failed: out of memory (an estimate below --memory-limit missed; please report the input)\n", w);
+    return gh::exit_code::failure;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: failed: %s\n", w, e.what());
+    return gh::exit_code::failure;
+  }
+}
+
+}  // namespace gh::cli
+
 int main(int argc, char** argv) {
   wait_passively_unless_told(argv);
   CLI::App app{"grainhodge: discrete element simulation of sand and Helmholtz-Hodge analysis of its motion", "grainhodge"};
@@ -88,6 +118,19 @@ int main(int argc, char** argv) {
   auto& entries = gh::cli::registry();
   std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.order < b.order; });
   for (auto& e : entries) e.add(app, global);
+  // Under mpiexec with several ranks only `run` and `bench` split their work between the ranks;
+  // every other command would run once per rank into the same files, so it is refused (by rank 0;
+  // the others end quietly).
+  if (const int ranks = gh::dem::mpiexec_ranks(); ranks > 1)
+    for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      const std::string name = sub->get_name();
+      if (name == "run" || name == "bench") continue;
+      sub->preparse_callback([name, ranks](std::size_t) {
+        if (gh::dem::mpiexec_rank() != 0) throw gh::cli::QuietExit{gh::exit_code::input};
+        throw gh::InputError("'grainhodge " + name + "' runs in one process, not on " + std::to_string(ranks) +
+                             " MPI ranks: start it without mpiexec (run and bench split across ranks)");
+      });
+    }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -98,24 +141,10 @@ int main(int argc, char** argv) {
     }
     const int code = app.exit(e);
     return code == 0 ? gh::exit_code::success : gh::exit_code::input;
-  } catch (const gh::InputError& e) {
-    std::fprintf(stderr, "grainhodge: error: %s\n", e.what());
-    return gh::exit_code::input;
-  } catch (const gh::OutputError& e) {
-    std::fprintf(stderr, "grainhodge: error: %s\n", e.what());
-    return gh::exit_code::output;
-  } catch (const gh::Stopped& e) {
-    std::fprintf(stderr, "grainhodge: %s\n", e.what());
-    return gh::exit_code::stopped;
-  } catch (const gh::RuntimeFailure& e) {
-    std::fprintf(stderr, "grainhodge: failed: %s\n", e.what());
-    return gh::exit_code::failure;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "grainhodge: failed: out of memory (an estimate below --memory-limit missed; please report the input)\n");
-    return gh::exit_code::failure;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "grainhodge: failed: %s\n", e.what());
-    return gh::exit_code::failure;
+  } catch (const gh::cli::QuietExit& e) {
+    return e.code;
+  } catch (...) {
+    return gh::cli::report_error(std::current_exception(), "grainhodge");
   }
   return gh::exit_code::success;
 }

@@ -18,6 +18,11 @@ struct DomainAccess {
 
 namespace domain {
 
+void follow(Engine& e, const std::vector<Wall>& walls, double time, std::int64_t steps) {
+  e.walls() = walls;
+  DomainAccess::set_clock(e, time, steps);
+}
+
 namespace {
 bool pair_before(const Histories::Pair& p, const Histories::Pair& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; }
 bool wall_before(const Histories::WallPair& p, const Histories::WallPair& q) {
@@ -39,6 +44,8 @@ void Histories::sort_unique() {
 
 double interaction_range(const Spheres& all, double skin) { return 2.0 * all.radius.maxCoeff() + skin; }
 
+double ghost_margin(const Spheres& all, double skin) { return std::max(skin, all.radius.minCoeff()); }
+
 Decomposition decompose(const Spheres& all, int domains, double range) {
   Box box;
   box.lo = all.position.rowwise().minCoeff().array() - range;
@@ -46,7 +53,7 @@ Decomposition decompose(const Spheres& all, int domains, double range) {
   return bisect(all.position, Eigen::VectorXd::Ones(static_cast<Eigen::Index>(all.size())), box, domains, range);
 }
 
-Part make_part(const Spheres& all, const Decomposition& dec, int d, double range, const Histories& h,
+Part make_part(const Spheres& all, const Decomposition& dec, int d, double ghost_range, const Histories& h,
                const std::vector<Wall>& walls, double time, std::int64_t steps, const Material& m,
                const EngineParams& p) {
   // Its own spheres and its ghosts, in the whole run's order.
@@ -55,7 +62,7 @@ Part make_part(const Spheres& all, const Decomposition& dec, int d, double range
     if (dec.owner_of(all.position.col(i)) == d) members.push_back(static_cast<std::int32_t>(i));
   const std::size_t owned = members.size();
   if (owned == 0) throw std::runtime_error("domain decomposition: a domain without spheres (fewer ranks)");
-  const std::vector<std::int32_t> ghosts = ghosts_of(dec, d, all.position, range);
+  const std::vector<std::int32_t> ghosts = ghosts_of(dec, d, all.position, ghost_range);
   members.insert(members.end(), ghosts.begin(), ghosts.end());
   std::inplace_merge(members.begin(), members.begin() + static_cast<std::ptrdiff_t>(owned), members.end());
   std::vector<std::uint8_t> own(members.size());
@@ -204,25 +211,27 @@ Spheres subset(const Spheres& s, const std::vector<std::int32_t>& which) {
   return out;
 }
 
-bool own_moved_half_skin(const Part& part, const Vec3Array& built_at, double skin) {
-  const double half2 = 0.25 * skin * skin;
+bool ghosts_may_miss_partners(const Part& part, int d, const Decomposition& dec, const Vec3Array& built_at, double range,
+                              double margin, const std::function<bool(int, std::size_t, std::int32_t)>& held_by) {
+  const double half = 0.5 * margin;
   const Spheres& s = part.engine.spheres();
-  for (std::size_t l = 0; l < part.global.size(); ++l)
-    if (part.own[l] && (s.position.col(static_cast<Eigen::Index>(l)) - built_at.col(part.global[l])).squaredNorm() > half2)
-      return true;
-  return false;
-}
-
-bool walls_moved_half_skin(const std::vector<Wall>& now, const std::vector<Wall>& at_build, double skin) {
-  for (std::size_t w = 0; w < now.size(); ++w)
-    if (std::abs(now[w].position - at_build[w].position) > 0.5 * skin) return true;
+  for (std::size_t l = 0; l < part.global.size(); ++l) {
+    if (!part.own[l]) continue;
+    const auto x = s.position.col(static_cast<Eigen::Index>(l));
+    const std::int32_t g = part.global[l];
+    if ((x - built_at.col(g)).squaredNorm() <= half * half) continue;
+    if (distance_to(dec.bricks[static_cast<std::size_t>(d)], x) > half) return true;
+    for (int q = 0; q < dec.ranks(); ++q)
+      if (q != d && distance_to(dec.bricks[static_cast<std::size_t>(q)], x) <= range + half && !held_by(q, l, g)) return true;
+  }
   return false;
 }
 
 }  // namespace domain
 
-LocalDomains::LocalDomains(const Engine& whole, int domains)
-    : material_(whole.material()), params_(whole.params()), count_(domains) {
+LocalDomains::LocalDomains(const Engine& whole, int domains, double margin)
+    : material_(whole.material()), params_(whole.params()), count_(domains),
+      margin_(margin > 0 ? margin : domain::ghost_margin(whole.spheres(), whole.params().skin)) {
   if (params_.track_energy) throw std::invalid_argument("LocalDomains: energy tracking is not supported");
   if (domains < 1) throw std::invalid_argument("LocalDomains: at least one domain");
   build(whole.spheres(), domain::histories_of(whole), whole.walls(), whole.time(), whole.step_count());
@@ -235,7 +244,7 @@ void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vec
   decomposition_ = domain::decompose(all, count_, range);
   parts_.clear();
   for (int d = 0; d < count_; ++d)
-    parts_.push_back(domain::make_part(all, decomposition_, d, range, h, walls, time, steps, material_, params_));
+    parts_.push_back(domain::make_part(all, decomposition_, d, range + margin_, h, walls, time, steps, material_, params_));
   owner_.assign(all.size(), 0);
   owner_local_.assign(all.size(), 0);
   for (std::size_t d = 0; d < parts_.size(); ++d)
@@ -244,7 +253,6 @@ void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vec
         owner_[static_cast<std::size_t>(parts_[d].global[l])] = static_cast<std::int32_t>(d);
         owner_local_[static_cast<std::size_t>(parts_[d].global[l])] = static_cast<std::int32_t>(l);
       }
-  walls_at_build_ = walls;
   layout_ = all;
   built_at_ = all.position;
   steps_since_build_ = 0;
@@ -278,9 +286,15 @@ void LocalDomains::step() {
                           static_cast<Eigen::Index>(l));
     }
   }
-  bool stale = domain::walls_moved_half_skin(walls(), walls_at_build_, params_.skin) ||
-               (rebuild_every_ > 0 && ++steps_since_build_ >= rebuild_every_);
-  for (std::size_t d = 0; d < parts_.size() && !stale; ++d) stale = domain::own_moved_half_skin(parts_[d], built_at_, params_.skin);
+  for (domain::Part& p : parts_) p.engine.keep_neighbours_valid();
+  bool stale = rebuild_every_ > 0 && ++steps_since_build_ >= rebuild_every_;
+  const double range = domain::interaction_range(layout_, params_.skin);
+  const auto held_by = [&](int q, std::size_t, std::int32_t g) {
+    const auto& members = parts_[static_cast<std::size_t>(q)].global;
+    return std::binary_search(members.begin(), members.end(), g);
+  };
+  for (std::size_t d = 0; d < parts_.size() && !stale; ++d)
+    stale = domain::ghosts_may_miss_partners(parts_[d], static_cast<int>(d), decomposition_, built_at_, range, margin_, held_by);
   if (!stale) return;
   // Gathered: the state and every touching contact's history, and the domains built anew.
   domain::Histories h;

@@ -10,9 +10,14 @@
 //      order one Engine uses (MPI: gathered, a few thousand contacts), and the walls move
 //      (Engine::finish_domain_step), identically in every domain;
 //   3. each ghost takes its owner's new state;
-//   4. when a sphere has moved half the skin since the domains were built, or a wall has, the
-//      domains are built anew from the gathered state: new bricks, the spheres migrate, and every
-//      contact's history goes with it, keyed by the two spheres (MPI: sent to the new owners).
+//   4. each domain keeps its candidate lists valid itself, as one engine does (the few spheres
+//      that moved half the skin searched for again); its ghosts are all spheres within the
+//      interaction range plus a margin (ghost_margin) of its brick, so they hold every partner
+//      its own spheres can have while no sphere that moved half the margin comes near a cut
+//      (ghosts_may_miss_partners);
+//   5. when one does, the domains are built anew from the gathered state: new bricks, the spheres migrate,
+//      and every contact's history goes with it, keyed by the two spheres (MPI: sent to the new
+//      owners).
 // Why bit for bit: every sphere adds its loads in its partners' order (docs/physics.md, "Threads
 // and reproducibility"), and each domain's spheres keep the order of the whole run (a domain's
 // arrays are sorted by the sphere's index in it); which candidate pairs a list holds does not
@@ -20,6 +25,7 @@
 // Not here yet: energy tracking (its tallies would need exact sums across domains), the scenario's
 // membrane, snapshots and checkpoints of a distributed run.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "dem/decomposition.hpp"
@@ -58,11 +64,16 @@ struct Part {
 
 // Every candidate of a sphere lies within 2·R_max + skin of it.
 double interaction_range(const Spheres& all, double skin);
+// How far beyond the interaction range a domain's ghosts reach by default: the smallest radius (at
+// least the skin). The domains are built anew when an own sphere has moved half of it; the skin's
+// half, where one engine searches again, would rebuild them ten times as often (measured: every
+// 4–6 steps in a compression test), each time gathering the whole state.
+double ghost_margin(const Spheres& all, double skin);
 // The bricks for `all` (unit weights), in a box one range beyond the centres.
 Decomposition decompose(const Spheres& all, int domains, double range);
-// Domain d of `dec` over `all` at the run's clock, its contacts taking their histories from `h`
-// (sorted) and its walls `walls` (their work kept).
-Part make_part(const Spheres& all, const Decomposition& dec, int d, double range, const Histories& h,
+// Domain d of `dec` over `all` at the run's clock, with the ghosts within `ghost_range` of its
+// brick, its contacts taking their histories from `h` (sorted) and its walls `walls` (their work kept).
+Part make_part(const Spheres& all, const Decomposition& dec, int d, double ghost_range, const Histories& h,
                const std::vector<Wall>& walls, double time, std::int64_t steps, const Material& m,
                const EngineParams& p);
 // The touching contacts of a domain's own spheres (a pair when either sphere is its own).
@@ -73,6 +84,10 @@ Histories histories_of(const Engine& whole);
 // as one engine, to checkpoint it (dem/checkpoint.hpp) or to go on with another domain count.
 Engine whole_engine(const Spheres& all, const Histories& h, const std::vector<Wall>& walls, double time,
                     std::int64_t steps, const Material& m, const EngineParams& p);
+
+// Gives `e` (a copy of the whole run that is not stepped itself: the scenario's view of a
+// distributed run) the run's walls and clock.
+void follow(Engine& e, const std::vector<Wall>& walls, double time, std::int64_t steps);
 
 // A wall contact's load, by wall and whole-run sphere index.
 struct WallLoad {
@@ -90,18 +105,25 @@ void apply_wall_loads(std::vector<WallLoad> loads, Engine& e);
 void copy_motion(const Spheres& from, Eigen::Index i, Spheres& to, Eigen::Index j);
 // Those spheres of s, in that order.
 Spheres subset(const Spheres& s, const std::vector<std::int32_t>& which);
-// Whether the lists may have gone stale: an own sphere moved half the skin from `built_at`
-// (whole-run positions at the build), or a wall from its position then.
-bool own_moved_half_skin(const Part& part, const Vec3Array& built_at, double skin);
-bool walls_moved_half_skin(const std::vector<Wall>& now, const std::vector<Wall>& at_build, double skin);
+// Whether the ghosts may no longer hold every partner of domain d's own spheres, or its own spheres
+// every partner of the ghosts it lends: an own sphere that has moved more than half the margin
+// from `built_at` (whole-run positions at the build) and is now more than half the margin outside
+// its brick, or within range + half the margin of another brick q that does not hold it
+// (`held_by(q, local index, whole-run index)`). While every sphere that moved that far is neither,
+// any two spheres within range of each other, one of them d's own, are both in d: a sphere that
+// moved less is within the margin of where it was, and one that moved more keeps its distance
+// (docs/physics.md). So a rattler deep inside a brick moves freely, and only a sphere that may
+// change its neighbours across a cut builds the domains anew.
+bool ghosts_may_miss_partners(const Part& part, int d, const Decomposition& dec, const Vec3Array& built_at, double range,
+                              double margin, const std::function<bool(int, std::size_t, std::int32_t)>& held_by);
 
 }  // namespace domain
 
 class LocalDomains {
  public:
   // Splits the state of `whole` (its spheres, walls, clock and contact histories; energy tracking
-  // off) into `domains` domains.
-  LocalDomains(const Engine& whole, int domains);
+  // off) into `domains` domains, their ghosts `margin` beyond the interaction range (0: ghost_margin()).
+  LocalDomains(const Engine& whole, int domains, double margin = 0.0);
 
   void step();
   void run(long steps) {
@@ -127,7 +149,7 @@ class LocalDomains {
   Material material_;
   EngineParams params_;
   int count_ = 1;
-  std::vector<Wall> walls_at_build_;
+  double margin_ = 0.0;
   long redistributions_ = 0;
   long rebuild_every_ = 0, steps_since_build_ = 0;
   Decomposition decomposition_;

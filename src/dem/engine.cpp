@@ -352,6 +352,13 @@ std::vector<Engine::WallContactLoad> Engine::wall_contact_loads() const {
   return out;
 }
 
+void Engine::keep_neighbours_valid() {
+  double move2 = 0.0;
+  for (Eigen::Index i = 0; i < s_.position.cols(); ++i) move2 = std::max(move2, (s_.position.col(i) - built_at_.col(i)).squaredNorm());
+  max_move2_ = move2;
+  update_neighbours();
+}
+
 void Engine::finish_domain_step() {
   update_walls();
   time_ += p_.dt;

@@ -113,9 +113,12 @@ class Engine {
   // sphere's motion (a ghost's motion is the caller's to overwrite with its owner's); the caller
   // then sets each wall's force, moment, stiffness and normal_force, summed over all domains' own
   // spheres in index order (wall_contact_loads()), and finish_domain_step() moves the walls and the
-  // clock. The candidate lists are not kept valid: the caller rebuilds the domains in time.
-  // Without energy tracking only (its tallies would count the ghosts).
+  // clock. Once the ghosts hold their owners' new state, keep_neighbours_valid() keeps the
+  // candidate lists valid as step() does (from the positions as they are then: a ghost's own
+  // integration, overwritten, does not count). Without energy tracking only (its tallies would
+  // count the ghosts).
   void step_motion();
+  void keep_neighbours_valid();
   struct WallContactLoad {
     std::int32_t sphere = 0, wall = 0;
     Vec3 force = Vec3::Zero();   // on the sphere [N]

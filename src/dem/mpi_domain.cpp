@@ -1,6 +1,7 @@
 #include "dem/mpi_domain.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <numeric>
 #include <stdexcept>
 
@@ -43,23 +44,25 @@ void check(int code, const char* what) {
   if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MpiDomain: ") + what + " failed");
 }
 
-// Every rank's `mine` concatenated in rank order, on every rank (doubles carry the indices too:
-// they are exact up to 2^53).
-std::vector<double> allgather(const std::vector<double>& mine, MPI_Comm comm, int size) {
+// Every rank's `mine` concatenated in rank order into `all`, on every rank (doubles carry the
+// indices too: they are exact up to 2^53). `all` keeps its memory from call to call: the state's
+// gathers (every few steps behind a membrane) would otherwise fault in fresh pages each time
+// (measured: 14 % of a 10^6-sphere run's time in the kernel zeroing them).
+void allgather(const std::vector<double>& mine, MPI_Comm comm, int size, std::vector<double>& all) {
   const int n = static_cast<int>(mine.size());
   std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
   check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm), "MPI_Allgather");
   std::exclusive_scan(counts.begin(), counts.end(), offsets.begin(), 0);
-  std::vector<double> all(static_cast<std::size_t>(offsets.back() + counts.back()));
+  all.resize(static_cast<std::size_t>(offsets.back() + counts.back()));
   check(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm),
         "MPI_Allgatherv");
-  return all;
 }
 
 }  // namespace
 
-MpiDomain::MpiDomain(const Engine& whole, MPI_Comm comm)
-    : comm_(comm), material_(whole.material()), params_(whole.params()), layout_(whole.spheres()) {
+MpiDomain::MpiDomain(const Engine& whole, MPI_Comm comm, double margin)
+    : comm_(comm), material_(whole.material()), params_(whole.params()), layout_(whole.spheres()),
+      margin_(margin > 0 ? margin : domain::ghost_margin(whole.spheres(), whole.params().skin)) {
   if (params_.track_energy) throw std::invalid_argument("MpiDomain: energy tracking is not supported");
   check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
   check(MPI_Comm_size(comm_, &size_), "MPI_Comm_size");
@@ -70,9 +73,10 @@ void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector
                       std::int64_t steps) {
   h.sort_unique();
   const double range = domain::interaction_range(all, params_.skin);
+  range_ = range;
   decomposition_ = domain::decompose(all, size_, range);  // the same bricks on every rank
   part_ = std::make_unique<domain::Part>(
-      domain::make_part(all, decomposition_, rank_, range, h, walls, time, steps, material_, params_));
+      domain::make_part(all, decomposition_, rank_, range + margin_, h, walls, time, steps, material_, params_));
   const domain::Part& p = *part_;
   // What each rank needs of ours, and what we need of each: both in whole-run order.
   send_.assign(static_cast<std::size_t>(size_), {});
@@ -85,11 +89,10 @@ void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector
   ghost_doubles_sent_ = 0;
   for (int q = 0; q < size_; ++q) {
     if (q == rank_) continue;
-    for (const std::int32_t g : ghosts_of(decomposition_, q, all.position, range))
+    for (const std::int32_t g : ghosts_of(decomposition_, q, all.position, range + margin_))
       if (decomposition_.owner_of(all.position.col(g)) == rank_) send_[static_cast<std::size_t>(q)].push_back(local_of(g));
     ghost_doubles_sent_ += send_[static_cast<std::size_t>(q)].size() * kMotion;
   }
-  walls_at_build_ = walls;
   built_at_ = all.position;
   steps_since_build_ = 0;
 }
@@ -105,7 +108,8 @@ void MpiDomain::step() {
     put(mine, l.moment);
     mine.push_back(l.stiffness);
   }
-  const std::vector<double> all = allgather(mine, comm_, size_);
+  std::vector<double> all;
+  allgather(mine, comm_, size_, all);
   std::vector<domain::WallLoad> loads;
   for (const double* q = all.data(); q < all.data() + all.size();) {
     domain::WallLoad l;
@@ -139,11 +143,16 @@ void MpiDomain::step() {
   for (std::size_t r = 0; r < n; ++r)
     for (const std::int32_t l : recv_[r]) q = unpack_motion(q, s, l);
 
-  // Stale lists anywhere: rebuild everywhere.
-  int stale = domain::own_moved_half_skin(p, built_at_, params_.skin) ? 1 : 0;
+  p.engine.keep_neighbours_valid();
+  // Ghosts that may miss a partner anywhere: rebuild everywhere.
+  const auto held_by = [&](int q, std::size_t l, std::int32_t) {
+    const auto& sent = send_[static_cast<std::size_t>(q)];
+    return std::binary_search(sent.begin(), sent.end(), static_cast<std::int32_t>(l));
+  };
+  int stale = domain::ghosts_may_miss_partners(p, rank_, decomposition_, built_at_, range_, margin_, held_by) ? 1 : 0;
   check(MPI_Allreduce(MPI_IN_PLACE, &stale, 1, MPI_INT, MPI_MAX, comm_), "MPI_Allreduce");
   if (rebuild_every_ > 0 && ++steps_since_build_ >= rebuild_every_) stale = 1;
-  if (!stale && !domain::walls_moved_half_skin(walls(), walls_at_build_, params_.skin)) return;
+  if (!stale) return;
   domain::Histories h = gathered_histories();
   layout_ = gathered_state();
   const std::vector<Wall> walls_now = walls();
@@ -168,7 +177,9 @@ domain::Histories MpiDomain::gathered_histories() const {
     put(hw, c.shear);
   }
   domain::Histories h;
-  const std::vector<double> ap = allgather(hp, comm_, size_), aw = allgather(hw, comm_, size_);
+  std::vector<double>& ap = gathered_, aw;
+  allgather(hp, comm_, size_, ap);
+  allgather(hw, comm_, size_, aw);
   for (const double* c = ap.data(); c < ap.data() + ap.size();) {
     domain::Histories::Pair pr;
     pr.a = static_cast<std::int32_t>(*c++);
@@ -195,23 +206,78 @@ Engine MpiDomain::whole() const {
 }
 
 Spheres MpiDomain::gathered_state() const {
+  Spheres s = layout_;
+  gather_into(s);
+  return s;
+}
+
+void MpiDomain::gather_into(Spheres& s) const {
   const domain::Part& p = *part_;
-  std::vector<double> mine;
+  std::vector<double>& mine = packed_;
+  mine.clear();
   for (std::size_t l = 0; l < p.global.size(); ++l)
     if (p.own[l]) {
       mine.push_back(static_cast<double>(p.global[l]));
       pack_motion(p.engine.spheres(), static_cast<Eigen::Index>(l), mine);
     }
-  const std::vector<double> all = allgather(mine, comm_, size_);
-  Spheres s = layout_;
+  std::vector<double>& all = gathered_;
+  allgather(mine, comm_, size_, all);
   for (const double* q = all.data(); q < all.data() + all.size();) {
     const auto g = static_cast<Eigen::Index>(*q++);
     q = unpack_motion(q, s, g);
   }
-  return s;
 }
 
 Spheres MpiDomain::spheres() const { return gathered_state(); }
+
+void MpiDomain::gather_motion(Spheres& whole) const {
+  if (whole.size() != layout_.size()) throw std::invalid_argument("MpiDomain::gather_motion: not the run's spheres");
+  gather_into(whole);
+}
+
+void MpiDomain::set_material(const Material& m) {
+  material_ = m;
+  part_->engine.set_material(m);
+}
+
+void MpiDomain::set_external_loads(const Spheres& whole) {
+  if (whole.size() != layout_.size()) throw std::invalid_argument("MpiDomain::set_external_loads: not the run's spheres");
+  layout_.external_force = whole.external_force;  // the next build's spheres take theirs from here
+  layout_.external_torque = whole.external_torque;
+  Spheres& s = part_->engine.spheres_mutable();
+  for (std::size_t l = 0; l < part_->global.size(); ++l) {
+    const auto i = static_cast<Eigen::Index>(l), g = static_cast<Eigen::Index>(part_->global[l]);
+    s.external_force.col(i) = whole.external_force.col(g);
+    s.external_torque.col(i) = whole.external_torque.col(g);
+  }
+}
+
+void MpiDomain::reset_reference() {
+  part_->engine.spheres_mutable().reset_reference();  // own spheres and ghosts: the same bits as their owners'
+  gather_into(layout_);
+  layout_.reset_reference();
+}
+
+bool launched_by_mpiexec() { return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE"); }
+
+namespace {
+int env_int(const char* a, const char* b, int fallback) {
+  const char* v = std::getenv(a);
+  if (!v) v = std::getenv(b);
+  return v ? std::atoi(v) : fallback;
+}
+}  // namespace
+
+int mpiexec_ranks() { return env_int("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", 1); }
+int mpiexec_rank() { return env_int("OMPI_COMM_WORLD_RANK", "PMI_RANK", 0); }
+
+MpiSession::MpiSession() {
+  check(MPI_Init(nullptr, nullptr), "MPI_Init");
+  check(MPI_Comm_rank(MPI_COMM_WORLD, &rank), "MPI_Comm_rank");
+  check(MPI_Comm_size(MPI_COMM_WORLD, &size), "MPI_Comm_size");
+}
+
+MpiSession::~MpiSession() { MPI_Finalize(); }
 
 std::size_t MpiDomain::own_spheres() const {
   return static_cast<std::size_t>(std::count(part_->own.begin(), part_->own.end(), std::uint8_t{1}));

@@ -6,8 +6,9 @@
 //     summed on every rank in sphere order, so every rank moves the walls identically;
 //   - the ghosts: each rank sends its own spheres' new state to the ranks that hold them as ghosts
 //     (one all-to-all with per-rank counts, empty for ranks that are not neighbours);
-//   - the staleness of the lists: one reduction (a maximum, exact);
-//   - the rebuild, when a sphere or a wall has moved half the skin: every rank's spheres and
+//   - whether a sphere that has moved half the ghosts' margin has come near a cut
+//     (domain::ghosts_may_miss_partners): one reduction (a maximum, exact);
+//   - the rebuild, when one has: every rank's spheres and
 //     touching contacts' histories allgathered, and every rank builds the same bricks and keeps
 //     its own. This gather is O(N) per rank: correct and simple, not yet the scalable migration
 //     to neighbours only (docs/status.md, issue 21, says what comes next).
@@ -23,10 +24,28 @@
 
 namespace gh::dem {
 
+// Whether this process was started by mpiexec (OpenMPI's or PMI's variables are set): the
+// commands then split their run into one domain per rank.
+bool launched_by_mpiexec();
+// The job's rank count and this process's rank as mpiexec's variables give them (1 and 0 without
+// mpiexec), before MPI is initialised.
+int mpiexec_ranks();
+int mpiexec_rank();
+
+// MPI_Init on construction and MPI_Finalize on destruction, for a command run under mpiexec.
+struct MpiSession {
+  MpiSession();
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  int rank = 0, size = 1;
+};
+
 class MpiDomain {
  public:
-  // Every rank passes the same state (energy tracking off); rank r keeps domain r.
-  MpiDomain(const Engine& whole, MPI_Comm comm);
+  // Every rank passes the same state (energy tracking off); rank r keeps domain r, its ghosts
+  // `margin` beyond the interaction range (0: domain::ghost_margin()).
+  MpiDomain(const Engine& whole, MPI_Comm comm, double margin = 0.0);
 
   void step();
   void run(long steps) {
@@ -34,9 +53,20 @@ class MpiDomain {
   }
 
   Spheres spheres() const;  // the whole run's state, gathered on every rank (whole-run order)
+  // Every sphere's motion (domain::copy_motion's fields) written into `whole` (whole-run order),
+  // on every rank; its other fields are left as they are.
+  void gather_motion(Spheres& whole) const;
   Engine whole() const;     // the run as one engine, gathered on every rank (for a checkpoint)
   void rebuild_every(long k) { rebuild_every_ = k; }  // as LocalDomains::rebuild_every
   const std::vector<Wall>& walls() const { return part_->engine.walls(); }
+  // What a scenario changes between steps, the same on every rank: the walls' controls and
+  // targets, the material (consolidation without friction), the external loads of every sphere
+  // (from `whole`, whole-run order: the membrane's) and the reference state of displacements and
+  // rotations (at ε1 = 0; collective).
+  std::vector<Wall>& walls_mutable() { return part_->engine.walls(); }
+  void set_material(const Material& m);
+  void set_external_loads(const Spheres& whole);
+  void reset_reference();
   double time() const { return part_->engine.time(); }
   std::int64_t step_count() const { return part_->engine.step_count(); }
   int rank() const { return rank_; }
@@ -51,6 +81,7 @@ class MpiDomain {
   void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps);
   // Every rank's (whole-run index, motion) of its own spheres, gathered into `all`'s layout.
   Spheres gathered_state() const;
+  void gather_into(Spheres& s) const;
   domain::Histories gathered_histories() const;  // every rank's touching contacts
 
   MPI_Comm comm_;
@@ -60,7 +91,7 @@ class MpiDomain {
   Spheres layout_;  // the whole run's spheres: constant data, and the state at the last gather
   std::unique_ptr<domain::Part> part_;
   Decomposition decomposition_;
-  std::vector<Wall> walls_at_build_;
+  double range_ = 0.0, margin_ = 0.0;  // the interaction range, the ghosts' margin beyond it
   Vec3Array built_at_;
   // Per rank q: local indices of the own spheres q holds as ghosts, and of the ghosts q owns; both
   // in whole-run order, so the two sides agree on the order without saying it.
@@ -68,6 +99,7 @@ class MpiDomain {
   long redistributions_ = 0;
   long rebuild_every_ = 0, steps_since_build_ = 0;
   std::size_t ghost_doubles_sent_ = 0;
+  mutable std::vector<double> packed_, gathered_;  // the gathers' buffers, kept from call to call
 };
 
 }  // namespace gh::dem

@@ -14,7 +14,9 @@
 
 #include "core/error.hpp"
 #include "core/json.hpp"
+#include "dem/domains.hpp"
 #include "dem/engine.hpp"
+#include "dem/mpi_domain.hpp"
 #include "scenario/lateral_boundary.hpp"
 #include "scenario/membrane.hpp"
 #include "scenario/output.hpp"
@@ -88,8 +90,9 @@ class Driver {
   void checkpoint() { write_checkpoint(); }
 
  private:
-  // Progress and events: to stderr (unless quiet) and always to the run's log file.
+  // Progress and events: to stderr (unless quiet) and always to the run's log file (rank 0's).
   void log(const char* fmt, auto... args) {
+    if (!writer_) return;
     if (!opt_.quiet) {
       std::fprintf(stderr, fmt, args...);
       std::fflush(stderr);
@@ -104,11 +107,30 @@ class Driver {
   };
   std::unique_ptr<std::FILE, FileCloser> log_file_;  // out/run.log, appended to on --resume
   void build();  // specimen, walls, lateral boundary and engine from the scenario
+  // The run's dynamics, on one engine or (RunOptions::mpi) on this rank's domain, which engine_
+  // then follows: its walls and clock after every step, its spheres when gather() asks for them.
+  void step();
+  void boundary_before_step();
+  void gather(bool contacts);  // engine_ holds every sphere's current state (and contacts: the histories)
+  void set_material(const dem::Material& m);
+  void split_into_domains();
+  // Once per step: the stop signal and whether rank 0's clock asks for a checkpoint, the same on
+  // every rank (one reduction); `clock_due`: whether rank 0's clock asks for anything else.
+  struct Events {
+    int signal = 0;
+    bool checkpoint_clock = false;
+  };
+  Events events();
+  bool agreed(bool clock_due);
+  // For progress lines on ranks: ", N domain rebuilds" ("" in one process).
+  std::string domain_note() const {
+    return domain_ ? ", " + std::to_string(domain_->redistributions()) + " domain rebuilds" : std::string();
+  }
   void run_stages(double until_strain);
   void consolidate_stage(const char* what);
   void begin_shear();
   void shear_loop(double until_strain);
-  void checkpoint_if_due(bool stopping);
+  void checkpoint_if_due(bool stopping, bool clock_due);
   void write_checkpoint();
   void restore_checkpoint();
   void health() const;  // the watchdog at the current step
@@ -133,6 +155,9 @@ class Driver {
   RunState state_;
   ShearOutputs outputs_;
   std::unique_ptr<dem::Engine> engine_;
+  std::unique_ptr<dem::MpiDomain> domain_;  // RunOptions::mpi: this rank's domain, which steps
+  bool spheres_current_ = true, contacts_current_ = true;  // engine_'s spheres and contacts are the run's now
+  bool writer_ = true;                                      // this process writes the files (rank 0)
   std::unique_ptr<LateralBoundary> boundary_;
   std::optional<MembraneParams> membrane_params_;
   Vec3 max_speed_ = Vec3::Zero();                    // of every servo wall [m/s]
@@ -268,10 +293,18 @@ void Driver::build() {
 
 void Driver::start() {
   start_time_ = last_progress_ = Clock::now();
+  if (opt_.mpi) {
+    check_distributable(sc_);
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    writer_ = rank == 0;
+  }
   build();
-  std::filesystem::create_directories(out_ / "snapshots");
-  log_file_.reset(std::fopen((out_ / "run.log").c_str(), "a"));
-  if (!log_file_) throw RuntimeFailure("cannot write " + (out_ / "run.log").string() + ": " + std::strerror(errno));
+  if (writer_) {
+    std::filesystem::create_directories(out_ / "snapshots");
+    log_file_.reset(std::fopen((out_ / "run.log").c_str(), "a"));
+    if (!log_file_) throw RuntimeFailure("cannot write " + (out_ / "run.log").string() + ": " + std::strerror(errno));
+  }
   log("grainhodge run%s: %s, %s, %zu spheres, d50 = %.3g mm, dt = %.3g s, strain rate %.4g 1/s (I = %.3g), "
       "about %lld shearing steps, memory estimate %s\n",
       opt_.resume ? " (resumed)" : "", to_string(sc_.type).c_str(), boundary_->name().c_str(), sum_.spheres, sum_.d50 * 1e3,
@@ -280,7 +313,67 @@ void Driver::start() {
   for (const std::string& w : estimate_.warnings) log("warning: %s\n", w.c_str());
   last_checkpoint_ = Clock::now();
   if (opt_.resume) restore_checkpoint();
+  if (opt_.mpi) split_into_domains();
   finished_ = shearing() && eps1() >= sc_.loading.final_strain;
+}
+
+void Driver::split_into_domains() {
+  domain_ = std::make_unique<dem::MpiDomain>(*engine_, MPI_COMM_WORLD);
+  log("split into %d domains, one per MPI rank (%zu spheres and %zu ghosts on rank 0, %d threads each)\n", domain_->ranks(),
+      domain_->own_spheres(), domain_->ghosts(), engine_->threads());
+}
+
+void Driver::step() {
+  if (!domain_) {
+    engine_->step();
+    return;
+  }
+  domain_->walls_mutable() = engine_->walls();  // the targets and controls the driver and the boundary set
+  domain_->step();
+  dem::domain::follow(*engine_, domain_->walls(), domain_->time(), domain_->step_count());
+  spheres_current_ = contacts_current_ = false;
+}
+
+// Collective under MPI: every rank asks at the same step (the driver's decisions are the same on
+// every rank, taken from the same gathered state).
+void Driver::gather(bool contacts) {
+  if (!domain_ || (contacts ? contacts_current_ : spheres_current_)) return;
+  if (contacts) {
+    std::vector<dem::Wall> walls = engine_->walls();  // with what the driver set since the last step
+    engine_ = std::make_unique<dem::Engine>(domain_->whole());
+    engine_->walls() = std::move(walls);
+    contacts_current_ = true;
+  } else {
+    domain_->gather_motion(engine_->spheres_mutable());
+  }
+  spheres_current_ = true;
+}
+
+void Driver::boundary_before_step() {
+  const bool loads = domain_ && boundary_->updates_loads(engine_->step_count());
+  if (loads) gather(false);
+  boundary_->before_step(*engine_, current_box());
+  if (loads) domain_->set_external_loads(engine_->spheres());
+}
+
+void Driver::set_material(const dem::Material& m) {
+  engine_->set_material(m);
+  if (domain_) domain_->set_material(m);
+}
+
+Driver::Events Driver::events() {
+  const OutputSpec& o = sc_.output;
+  int e[2] = {pending_stop_signal(),
+              writer_ && o.checkpoint_seconds > 0 &&
+                  std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() > o.checkpoint_seconds};
+  if (domain_) MPI_Allreduce(MPI_IN_PLACE, e, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return {e[0], e[1] != 0};
+}
+
+bool Driver::agreed(bool clock_due) {
+  int e = writer_ && clock_due;
+  if (domain_) MPI_Allreduce(MPI_IN_PLACE, &e, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return e != 0;
 }
 
 RunSummary Driver::advance(double until_strain, const std::function<void()>& on_row, bool write_summary_json) {
@@ -314,10 +407,10 @@ void Driver::run_stages(double until_strain) {
             dem::Material smooth = sc_.material;
             smooth.friction_angle = 0.0;
             smooth.rolling_limit = 0.0;
-            engine_->set_material(smooth);
+            set_material(smooth);
           }
           consolidate_stage("frictionless");
-          engine_->set_material(sc_.material);
+          set_material(sc_.material);
         }
         state_.stage = Stage::consolidation;
         state_.stage_steps = 0;
@@ -335,6 +428,7 @@ void Driver::run_stages(double until_strain) {
 }
 
 void Driver::write_summary() const {
+  if (!writer_) return;
   Json j;
   j["scenario"] = sc_.source;
   j["test"] = to_string(sc_.type);
@@ -365,20 +459,24 @@ void Driver::write_summary() const {
   j["max_lateral_stress_error"] = sum_.max_lateral_error;
   j["snapshots"] = sum_.snapshots;
   j["wall_seconds"] = sum_.wall_seconds;
-  j["neighbour_rebuilds"] = engine_->neighbour_rebuilds();
-  j["neighbour_refreshes"] = engine_->neighbour_refreshes();
+  if (domain_) {
+    j["mpi_ranks"] = domain_->ranks();
+    j["domain_rebuilds"] = domain_->redistributions();
+  } else {
+    j["neighbour_rebuilds"] = engine_->neighbour_rebuilds();
+    j["neighbour_refreshes"] = engine_->neighbour_refreshes();
+  }
   j["parameters"] = parameters_json(sc_);  // every scenario key as read
   write_json(out_ / "summary.json", j);
 }
 
 // Writes a checkpoint when one is due (output.checkpoint_steps / checkpoint_seconds), and always
 // when the run is about to stop.
-void Driver::checkpoint_if_due(bool stopping) {
+// `clock_due`: output.checkpoint_seconds have passed (events(): rank 0's clock).
+void Driver::checkpoint_if_due(bool stopping, bool clock_due) {
   const OutputSpec& o = sc_.output;
   const std::int64_t steps = shearing() ? shear_step() : engine_->step_count();
-  const bool due = stopping || (o.checkpoint_steps > 0 && steps % o.checkpoint_steps == 0) ||
-                   (o.checkpoint_seconds > 0 &&
-                    std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() > o.checkpoint_seconds);
+  const bool due = stopping || clock_due || (o.checkpoint_steps > 0 && steps % o.checkpoint_steps == 0);
   if (!due) return;
   write_checkpoint();
   last_checkpoint_ = Clock::now();
@@ -399,13 +497,14 @@ void Driver::consolidate_stage(const char* what) {
   std::int64_t last_distance_step = -1;
   while (state_.stage_steps < c.max_steps) {
     set_plate_targets();
-    boundary_->before_step(*engine_, current_box());
-    engine_->step();
+    boundary_before_step();
+    step();
     const std::int64_t k = ++state_.stage_steps;
     ++state_.consolidation_steps;
-    const int signal = pending_stop_signal();
+    const Events ev = events();
+    const int signal = ev.signal;
     const bool stop_for_test = opt_.max_consolidation_steps > 0 && state_.consolidation_steps >= opt_.max_consolidation_steps;
-    checkpoint_if_due(signal || stop_for_test);
+    checkpoint_if_due(signal || stop_for_test, ev.checkpoint_clock);
     if (signal || stop_for_test)
       throw Stopped(std::string("stopped by ") + (stop_for_test ? "RunOptions::max_consolidation_steps" : signal == SIGINT ? "SIGINT" : "SIGTERM") +
                            " during consolidation (" + what + ", step " + std::to_string(k) + "); checkpoint written: " + resume_hint());
@@ -422,8 +521,9 @@ void Driver::consolidate_stage(const char* what) {
     consider(stress(0), "x faces");
     if (!layer_) consider(stress(2), "z faces");
     const auto now = Clock::now();
-    if (std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds) {
+    if (agreed(std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds)) {
       last_progress_ = now;
+      gather(true);
       const double unbalanced = engine_->unbalanced_force_ratio();
       const double distance = std::max(worst / c.stress_tolerance, unbalanced / c.unbalanced);
       const double rate = static_cast<double>(k - stage_step0) / std::chrono::duration<double>(now - stage_start).count();
@@ -434,10 +534,10 @@ void Driver::consolidate_stage(const char* what) {
         std::snprintf(eta, sizeof eta, "ETA ~%.0f s (trend)", steps_left / rate);
       }
       last_distance = distance, last_distance_step = k;
-      log("consolidation (%s): step %lld of at most %ld, %.0f steps/s, worst wall stress error %.2f %% (%s), unbalanced %.3g, %s\n",
-          what, static_cast<long long>(k), c.max_steps, rate, 100 * worst, worst_face, unbalanced, eta);
+      log("consolidation (%s): step %lld of at most %ld, %.0f steps/s, worst wall stress error %.2f %% (%s), unbalanced %.3g, %s%s\n",
+          what, static_cast<long long>(k), c.max_steps, rate, 100 * worst, worst_face, unbalanced, eta, domain_note().c_str());
     }
-    if (worst < c.stress_tolerance && engine_->unbalanced_force_ratio() < c.unbalanced) {
+    if (worst < c.stress_tolerance && (gather(true), engine_->unbalanced_force_ratio() < c.unbalanced)) {
       const double e = (b.volume() - state_.reference.solid_volume) / state_.reference.solid_volume;
       log("consolidation (%s): done after %lld steps (worst wall stress error %.2f %%, void ratio %.4f)\n", what,
           static_cast<long long>(k), 100 * worst, e);
@@ -466,13 +566,15 @@ void Driver::begin_shear() {
     }
   state_.stage = Stage::shearing;
   // ε1 = 0: displacements, rotations, time and energies count from here.
+  gather(false);
   engine_->spheres_mutable().reset_reference();
+  if (domain_) domain_->reset_reference();
   engine_->reset_energy();
   state_.t0 = engine_->time();
   state_.step0 = engine_->step_count();
   const double strain_per_step = state_.reference.plate_speed * engine_->params().dt / state_.h0;
   outputs_.schedule = SnapshotSchedule(sc_.output, sc_.loading.final_strain, strain_per_step);
-  outputs_.schedule.advance(0.0, 0, engine_->spheres().position, [&](const SnapshotTarget& t) { write_snapshot(t); });
+  outputs_.schedule.advance(0.0, 0, engine_->spheres().position, [&](const SnapshotTarget& t) { write_snapshot(t); });  // gathered above
   output_row();
 }
 
@@ -483,17 +585,22 @@ void Driver::shear_loop(double until_strain) {
   const auto loop_start = Clock::now();
   const std::int64_t loop_step0 = engine_->step_count();
   const auto write = [&](const SnapshotTarget& t) { write_snapshot(t); };
+  const auto positions = [&]() -> const Vec3Array& {
+    gather(false);
+    return engine_->spheres().position;
+  };
   while (eps1() < stop_strain) {
     if (opt_.max_steps > 0 && shear_step() >= opt_.max_steps) break;
-    boundary_->before_step(*engine_, current_box());
-    engine_->step();
+    boundary_before_step();
+    step();
     outputs_.series.add_step(stresses());
     const double e = eps1();
-    outputs_.schedule.advance(e, shear_step(), engine_->spheres().position, write);
+    outputs_.schedule.advance(e, shear_step(), positions, write);
     if (outputs_.series.due(e, final_strain)) output_row();
     const auto now = Clock::now();
-    const int signal = pending_stop_signal();
-    checkpoint_if_due(signal != 0);
+    const Events ev = events();
+    const int signal = ev.signal;
+    checkpoint_if_due(signal != 0, ev.checkpoint_clock);
     if (signal)
       throw Stopped(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " at shear step " +
                            std::to_string(shear_step()) + ", eps1 = " + std::to_string(e) +
@@ -503,8 +610,9 @@ void Driver::shear_loop(double until_strain) {
       const double secs = std::chrono::duration<double>(now - loop_start).count();
       const double rate = static_cast<double>(engine_->step_count() - loop_step0) / secs;
       const double remaining = (final_strain - e) / (sum_.strain_rate * engine_->params().dt) / rate;
-      log("step %lld  eps1 %.4f of %.4f  sigma1 %.1f kPa  sigma3 %.1f kPa  %.0f steps/s  ETA %.0f s\n",
-          static_cast<long long>(shear_step()), e, final_strain, stress(1) / 1e3, stress(0) / 1e3, rate, remaining);
+      log("step %lld  eps1 %.4f of %.4f  sigma1 %.1f kPa  sigma3 %.1f kPa  %.0f steps/s  ETA %.0f s%s\n",
+          static_cast<long long>(shear_step()), e, final_strain, stress(1) / 1e3, stress(0) / 1e3, rate, remaining,
+          domain_note().c_str());
     }
   }
   sum_.shear_steps = shear_step();
@@ -517,6 +625,9 @@ void Driver::shear_loop(double until_strain) {
 }
 
 void Driver::write_snapshot(const SnapshotTarget& t) {
+  gather(true);
+  ++state_.snapshots;
+  if (!writer_) return;
   const std::vector<int> contacts = engine_->contacts_per_sphere();
   SnapshotView v;
   v.dimension = layer_ ? 2 : 3;
@@ -536,10 +647,10 @@ void Driver::write_snapshot(const SnapshotTarget& t) {
   }
   const std::string stem = "eps_" + t.label;
   write_snapshot_files(out_ / "snapshots", stem, v, *engine_, sc_.output.contacts, sc_.output.paraview ? &outputs_.paraview : nullptr);
-  ++state_.snapshots;
 }
 
 void Driver::output_row() {
+  gather(true);
   const Box b = current_box();
   // No sphere may leave the specimen (a servo wall running away, an unstable step): through the
   // driver's walls (y, and z in plane strain) or through the lateral boundary.
@@ -562,7 +673,7 @@ void Driver::output_row() {
   now.box = b;
   now.stress = stresses();
   outputs_.series.add_row(*engine_, state_.reference, now);
-  outputs_.series.write(out_ / "timeseries.csv");
+  if (writer_) outputs_.series.write(out_ / "timeseries.csv");
   if (on_row_) on_row_();
 }
 
@@ -573,7 +684,9 @@ void Driver::health() const {
 }
 
 void Driver::write_checkpoint() {
+  gather(true);
   health();  // the last checkpoint on disk is always of a healthy state
+  if (!writer_) return;
   RunState s = state_;
   s.earlier_seconds = state_.earlier_seconds + std::chrono::duration<double>(Clock::now() - start_time_).count();
   write_run_checkpoint(out_ / "checkpoint.bin", s, *engine_, *boundary_, outputs_);
@@ -625,6 +738,12 @@ OutputDir claim_run_folder(const std::filesystem::path& out, bool resume, bool f
     }
   }
   return dir;
+}
+
+void check_distributable(const Scenario& sc) {
+  if (sc.output.energy_balance)
+    throw InputError("output.energy_balance = true: the energy balance is not yet kept across MPI ranks "
+                     "(run it in one process, or set it false)");
 }
 
 RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options) {

@@ -33,6 +33,11 @@ struct RunOptions {
   bool resume = false;
   // Plausibility and memory limits of the checks before the run (scenario/preflight.hpp).
   GuardLimits limits = {};
+  // Under mpiexec: the run split into one domain per rank of MPI_COMM_WORLD (dem/mpi_domain.hpp;
+  // MPI initialised by the caller, every rank calling with the same scenario). Every rank runs the
+  // driver and takes the same decisions; rank 0 writes the files. Results are those of one
+  // process to the last bit (docs/physics.md, "Threads, ranks and reproducibility").
+  bool mpi = false;
 };
 
 struct RunSummary {
@@ -69,6 +74,9 @@ RunSummary run_compression(const Scenario& scenario, const std::filesystem::path
 // file, when there is one, in run.json, so that a later `grainhodge run --resume OUT` finds it.
 OutputDir claim_run_folder(const std::filesystem::path& out, bool resume, bool force, const std::filesystem::path& scenario_file,
                            const std::string& what, const std::string& hint);
+
+// InputError naming what a run split across MPI ranks (RunOptions::mpi) cannot do yet.
+void check_distributable(const Scenario& sc);
 
 class Driver;  // compression_test.cpp: the stage machine
 

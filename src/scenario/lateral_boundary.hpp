@@ -24,6 +24,9 @@ class LateralBoundary {
   // Called before every time step with the specimen's current extents: refreshes the loads
   // (targets, pressures) so that σc acts on the current face areas.
   virtual void before_step(dem::Engine& engine, const Box& current) = 0;
+  // Whether before_step at this engine step reads the spheres and sets their external loads
+  // (a distributed run gathers the spheres first and hands the loads on after).
+  virtual bool updates_loads(std::int64_t) const { return false; }
   // The boundary's current extents along its axes, written into `box` (other axes untouched).
   virtual void extents(const dem::Engine& engine, Box& box) const = 0;
   // Measured normal stress on the faces normal to `axis` (mean of both faces, compressive

@@ -63,9 +63,11 @@ void Membrane::add_walls(const Box& box, std::vector<dem::Wall>&) {
   for (Face& f : faces_) f.mean_height = f.side > 0 ? box.hi[f.axis] : -box.lo[f.axis];
 }
 
+// On the engine's step count, so that a run resumed from a checkpoint updates on the same steps.
+bool Membrane::updates_loads(std::int64_t step) const { return updates_ == 0 || step % p_.update_interval == 0; }
+
 void Membrane::before_step(dem::Engine& engine, const Box& current) {
-  // On the engine's step count, so that a run resumed from a checkpoint updates on the same steps.
-  if (updates_ == 0 || engine.step_count() % p_.update_interval == 0) update(engine, current);
+  if (updates_loads(engine.step_count())) update(engine, current);
 }
 
 void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {

@@ -24,18 +24,18 @@ SnapshotSchedule::SnapshotSchedule(const OutputSpec& o, double final_strain, dou
   }
 }
 
-void SnapshotSchedule::advance(double e, std::int64_t step, const Vec3Array& position,
+void SnapshotSchedule::advance(double e, std::int64_t step, const std::function<const Vec3Array&()>& position,
                                const std::function<void(const SnapshotTarget&)>& write) {
   for (auto& t : targets_) {
     if (!t.started && e >= t.start - 1e-12) {
       t.started = true;
-      t.start_position = position;
+      t.start_position = position();
       t.start_step = step;
     }
     for (auto& w : t.step_windows)
       if (!t.written && w.captured_at < 0 && step >= w.capture_at) {
         w.captured_at = step;
-        w.position = position;
+        w.position = position();
       }
     if (t.started && !t.written && e >= t.eps - 1e-12) complete(t, write);
   }

@@ -41,7 +41,12 @@ class SnapshotSchedule {
 
   // After a step (and at ε1 = 0): starts the windows that begin at this strain or step, then calls
   // `write` for every target reached and releases its windows' positions.
-  void advance(double eps1, std::int64_t step, const Vec3Array& position, const std::function<void(const SnapshotTarget&)>& write);
+  // `position` is asked only at the steps a window starts (a distributed run gathers them then).
+  void advance(double eps1, std::int64_t step, const std::function<const Vec3Array&()>& position,
+               const std::function<void(const SnapshotTarget&)>& write);
+  void advance(double eps1, std::int64_t step, const Vec3Array& position, const std::function<void(const SnapshotTarget&)>& write) {
+    advance(eps1, step, [&]() -> const Vec3Array& { return position; }, write);
+  }
   // At the end of the run: writes the targets whose window started but whose strain rounding left
   // a hair above the last strain reached.
   void finish(const std::function<void(const SnapshotTarget&)>& write);

@@ -87,6 +87,43 @@ inline Engine fast_gas() {
   return Engine(s, Material{}, box_walls(box, WallMaterial{0.3e9, 0.3, 0.25}), p);
 }
 
+// A stuck pair that slides across domain boundaries: two touching spheres pressed together and
+// sheared by opposite external loads (tangential/normal 0.10, half the Coulomb limit tan 18°, so
+// the contact stays stuck through its first oscillations, with a shear and a moment history),
+// the pair moving along x at 10 m/s, 11 mm in 1 500 steps, over two rows of 21 spheres at rest
+// 5 and 7 mm below (out of range) that fix where the bricks are. The pair's normal is inclined, so that no cut
+// falls between two spheres at the same x. No walls, no gravity, no energy tracking.
+inline constexpr int kStuckA = 42, kStuckB = 43;  // the pair's indices
+inline Engine stuck_pair() {
+  const int n = 44;
+  const double r = 0.5e-3;
+  const Material m;
+  const Vec3 normal(0.6, 0.8, 0.0), tangent(-0.8, 0.6, 0.0);
+  const double press = 0.02;                                     // [N] along the normal
+  const double overlap = press / normal_stiffness(m.young, r, r);  // at rest under it
+  Vec3Array x(3, n);
+  for (int i = 0; i < 21; ++i) {
+    x.col(i) = Vec3(1.5e-3 * i, 0.0, 0.0);
+    x.col(21 + i) = Vec3(0.75e-3 + 1.5e-3 * i, -2e-3, 0.0);
+  }
+  x.col(kStuckA) = Vec3(11e-3, 5e-3, 0.0);
+  x.col(kStuckB) = x.col(kStuckA) + (2 * r - overlap) * normal;
+  Spheres s = make_spheres(x, Eigen::VectorXd::Constant(n, r), 2550.0);
+  for (int i : {kStuckA, kStuckB}) s.velocity.col(i) = Vec3(10.0, 0.0, 0.0);
+  const Vec3 shear = 0.002 * tangent + Vec3(0.0, 0.0, 0.0005);  // on b, −shear on a
+  s.external_force.col(kStuckB) = -press * normal + shear;
+  s.external_force.col(kStuckA) = press * normal - shear;
+  // The two shear loads at the centres are a couple; torques of half of it against it on each
+  // sphere keep the pair from spinning up (the contact then carries no moment at rest).
+  const Vec3 half_couple = -0.5 * (x.col(kStuckB) - x.col(kStuckA)).cross(shear);
+  s.external_torque.col(kStuckA) = half_couple;
+  s.external_torque.col(kStuckB) = half_couple;
+  EngineParams p;
+  p.threads = 1;
+  p.track_energy = false;
+  return Engine(s, m, {}, p);
+}
+
 inline std::vector<double> wall_record(const std::vector<Wall>& walls) {
   std::vector<double> r;
   for (const Wall& w : walls)

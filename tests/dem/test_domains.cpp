@@ -29,9 +29,9 @@ void expect_same_spheres(const Spheres& a, const Spheres& b) {
 
 // Runs `whole` and its split into `domains` side by side for `steps`, comparing the walls at
 // every step and the spheres every 50; returns the number of spheres that changed domain.
-long run_side_by_side(Engine& whole, int domains, long steps, LocalDomains** out = nullptr) {
+long run_side_by_side(Engine& whole, int domains, long steps, LocalDomains** out = nullptr, double margin = 0.0) {
   static std::unique_ptr<LocalDomains> keep;
-  keep = std::make_unique<LocalDomains>(whole, domains);
+  keep = std::make_unique<LocalDomains>(whole, domains, margin);
   LocalDomains& split = *keep;
   if (out) *out = &split;
   std::vector<int> first_owner(whole.spheres().size());
@@ -64,15 +64,17 @@ long run_side_by_side(Engine& whole, int domains, long steps, LocalDomains** out
 class Domains : public ::testing::TestWithParam<int> {};
 
 // The rattling box: friction, rolling resistance, rough and servo walls, a driven and a loaded
-// sphere, gravity; the top plate comes down, the lists go stale every few dozen steps.
+// sphere, gravity; the top plate comes down, the lists go stale every few dozen steps. Each domain
+// keeps its own lists valid; no sphere comes near a cut that does not hold it already, so the
+// domains are never built anew (RebuildingEveryThreeStepsChangesNothing migrates them).
 TEST_P(Domains, RattlingBoxEqualsTheOneEngineRun) {
   Engine whole = make_engine(1, Material{}, false);
   LocalDomains* split = nullptr;
-  const long migrated = run_side_by_side(whole, GetParam(), 600, &split);
-  EXPECT_GT(split->redistributions(), 5);
+  run_side_by_side(whole, GetParam(), 600, &split);
+  EXPECT_EQ(split->redistributions(), 0);
+  EXPECT_GT(whole.neighbour_rebuilds() + whole.neighbour_refreshes(), 5);  // the lists did go stale
   if (GetParam() > 1) {
     EXPECT_GT(split->ghosts(), 0u);
-    EXPECT_GT(migrated, 0) << "no sphere changed domain";
   }
   EXPECT_GT(whole.energy().friction_dissipation + whole.pair_contacts().moment.cwiseAbs().maxCoeff(), 0.0);
 }
@@ -81,8 +83,11 @@ TEST_P(Domains, RattlingBoxEqualsTheOneEngineRun) {
 TEST_P(Domains, FastGasMigratingEveryFewStepsEqualsTheOneEngineRun) {
   Engine whole = gh::dem::testing::fast_gas();
   LocalDomains* split = nullptr;
-  const long migrated = run_side_by_side(whole, GetParam(), 1500, &split);
-  EXPECT_GT(split->redistributions(), 100);
+  // A margin as thin as the skin: the spheres cross into bricks that do not hold them yet.
+  const long migrated = run_side_by_side(whole, GetParam(), 1500, &split, whole.params().skin);
+  if (GetParam() > 1) {
+    EXPECT_GT(split->redistributions(), 10);
+  }
   if (GetParam() > 1) {
     EXPECT_GT(migrated, 10);
   }
@@ -99,6 +104,23 @@ TEST_P(Domains, RebuildingEveryThreeStepsChangesNothing) {
   EXPECT_GE(split.redistributions(), 99);
   expect_same_spheres(whole.spheres(), split.spheres());
   EXPECT_TRUE(wall_record(whole.walls()) == wall_record(split.walls()));
+}
+
+// A stuck pair crossing the bricks: its contact changes domain with its shear and moment history,
+// stays touching and stuck, and the run is the one-engine run to the last bit.
+TEST_P(Domains, StuckPairSlidingAcrossBoundariesKeepsItsHistory) {
+  Engine whole = gh::dem::testing::stuck_pair();
+  LocalDomains* split = nullptr;
+  const long moved = run_side_by_side(whole, GetParam(), 1500, &split);
+  const auto contacts = whole.contact_forces();
+  ASSERT_EQ(contacts.size(), 1u);
+  EXPECT_FALSE(contacts[0].sliding);
+  EXPECT_GT(whole.pair_contacts().shear_force.colwise().norm().maxCoeff(), 1e-3);  // the 2.1 mN tangential load, about
+  EXPECT_GT(whole.spheres().position(0, gh::dem::testing::kStuckA), 20e-3);  // across the middle
+  if (GetParam() > 1) {
+    EXPECT_GE(moved, 2) << "the pair did not change domain";
+    EXPECT_GT(split->redistributions(), 1);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Count, Domains, ::testing::Values(1, 2, 3, 4, 8),

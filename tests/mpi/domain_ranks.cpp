@@ -25,8 +25,8 @@ bool same_spheres(const Spheres& a, const Spheres& b) {
 }
 
 // Runs `whole` and the distributed run side by side; returns the spheres that changed rank.
-long run_side_by_side(Engine& whole, long steps, long* redistributions) {
-  MpiDomain split(whole, MPI_COMM_WORLD);
+long run_side_by_side(Engine& whole, long steps, long* redistributions, bool expect_ghosts = true, double margin = 0.0) {
+  MpiDomain split(whole, MPI_COMM_WORLD, margin);
   std::vector<int> first_owner(whole.spheres().size());
   for (std::size_t i = 0; i < first_owner.size(); ++i)
     first_owner[i] = split.decomposition().owner_of(whole.spheres().position.col(static_cast<Eigen::Index>(i)));
@@ -47,7 +47,7 @@ long run_side_by_side(Engine& whole, long steps, long* redistributions) {
   long moved = 0;
   for (std::size_t i = 0; i < first_owner.size(); ++i)
     moved += first_owner[i] != split.decomposition().owner_of(s.position.col(static_cast<Eigen::Index>(i)));
-  if (split.ranks() > 1) {
+  if (split.ranks() > 1 && expect_ghosts) {
     EXPECT_GT(split.ghosts(), 0u);
   }
   return moved;
@@ -62,25 +62,41 @@ int ranks() {
 }  // namespace
 
 // The rattling box: friction, rolling resistance, rough and servo walls, a driven and a loaded
-// sphere, gravity; the top plate comes down, the lists go stale every few dozen steps.
+// sphere, gravity; the top plate comes down, the lists go stale every few dozen steps. Each rank
+// keeps its own lists valid and the domains are never built anew (migration: below).
 TEST(MpiDomain, RattlingBoxEqualsTheOneEngineRun) {
   Engine whole = gh::dem::testing::make_engine(1, Material{}, false);
   long redistributions = 0;
-  const long moved = run_side_by_side(whole, 600, &redistributions);
-  EXPECT_GT(redistributions, 5);
-  if (ranks() > 1) {
-    EXPECT_GT(moved, 0) << "no sphere changed rank";
-  }
+  run_side_by_side(whole, 600, &redistributions);
+  EXPECT_EQ(redistributions, 0);
+  EXPECT_GT(whole.neighbour_rebuilds() + whole.neighbour_refreshes(), 5);
 }
 
 // A gas of fast spheres in a box of rough walls: spheres cross the bricks every few steps.
 TEST(MpiDomain, FastGasMigratingEveryFewStepsEqualsTheOneEngineRun) {
   Engine whole = gh::dem::testing::fast_gas();
   long redistributions = 0;
-  const long moved = run_side_by_side(whole, 1500, &redistributions);
-  EXPECT_GT(redistributions, 100);
+  const long moved = run_side_by_side(whole, 1500, &redistributions, true, whole.params().skin);  // a margin as thin as the skin
+  if (ranks() > 1) {
+    EXPECT_GT(redistributions, 10);
+  }
   if (ranks() > 1) {
     EXPECT_GT(moved, 10);
+  }
+}
+
+// A stuck pair crossing rank boundaries (tests/dem/rattling_box.hpp): its contact's history goes
+// from rank to rank, and the run is the one-engine run to the last bit.
+TEST(MpiDomain, StuckPairSlidingAcrossRanksKeepsItsHistory) {
+  Engine whole = gh::dem::testing::stuck_pair();
+  long redistributions = 0;
+  const long moved = run_side_by_side(whole, 1500, &redistributions, false);  // a brick of the row may hold none
+  const auto contacts = whole.contact_forces();
+  ASSERT_EQ(contacts.size(), 1u);
+  EXPECT_FALSE(contacts[0].sliding);
+  if (ranks() > 1) {
+    EXPECT_GE(moved, 2) << "the pair did not change rank";
+    EXPECT_GT(redistributions, 1);
   }
 }
 

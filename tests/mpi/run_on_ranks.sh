@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# `mpiexec -n N grainhodge run` (issue 21): a plane strain compression test split into N domains,
+# one per rank, writes the same time series and snapshots, byte for byte, as the same test run in
+# one process without mpiexec. Launched by ctest (tests/CMakeLists.txt) as
+#   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY reference
+#   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY ranks N
+#   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY resume N M
+# BOUNDARY: membrane or servo_walls. `reference` runs the test in one process (a ctest fixture the
+# others need); `ranks N` runs it on N ranks and compares; `resume N M` stops a longer run on N
+# ranks with SIGTERM during consolidation, resumes it on M ranks, stops it again during shearing,
+# resumes it on N and compares the finished run with the longer run in one process.
+# The specimen: a 2.25 x 4 x 1.2 cm cut of tests/data/packing_10k.csv, sheared to eps1 = 1.5 %
+# with snapshots whose increment windows start before the run's middle.
+set -euo pipefail
+gh=$1 mpiexec=$2 work=$3 boundary=$4 mode=$5
+src=$(cd "$(dirname "$0")/../.." && pwd)
+mkdir -p "$work"
+scenario=$work/$boundary.toml
+reference=$work/reference_$boundary
+# Written by every test (the same text), renamed into place: tests running side by side never read
+# a half-written file.
+cat > "$scenario.$$" <<EOF
+[specimen]
+packing = "$src/tests/data/packing_10k.csv"
+sub_box = [0.0, 0.0, 0.0, 0.0225, 0.04, 0.012]
+[test]
+type = "plane_strain"
+lateral_boundary = "$boundary"
+strain_rate = 20.0
+final_strain = 0.015
+[consolidation]
+frictionless = false
+stress_tolerance = 0.05
+unbalanced = 0.05
+[output]
+interval_strain = 0.0005
+snapshot_strains = [0.0, 0.006, 0.015]
+snapshot_interval = 0.0
+increment_window = 0.004
+increment_steps = [1, 50]
+checkpoint_steps = 100
+EOF
+mv "$scenario.$$" "$scenario"
+
+mpirun() { "$mpiexec" --oversubscribe -n "$1" "$gh" --quiet --threads 1 "${@:2}"; }
+
+# Every file a run writes that is not a timing or a log: the time series, the snapshots' CSVs.
+compare() {
+  local a=$1 b=$2 n=0
+  cmp "$a/timeseries.csv" "$b/timeseries.csv"
+  for f in "$a"/snapshots/*.csv; do
+    cmp "$f" "$b/snapshots/$(basename "$f")"
+    n=$((n + 1))
+  done
+  [ "$n" -ge 3 ] || { echo "only $n snapshots in $a" >&2; exit 1; }
+  [ "$(ls "$a"/snapshots/*.csv | wc -l)" = "$(ls "$b"/snapshots/*.csv | wc -l)" ]
+  grep -q '"mpi_ranks"' "$b/summary.json"
+  echo "$b: the same time series and $n snapshots as the run in one process"
+}
+
+# Starts (with a scenario) or has started (without: a resume running in the background) a run on
+# $1 ranks into $3, and sends SIGTERM to its ranks (not to mpiexec) after a checkpoint written
+# during consolidation (the second one this loop sees) or during shearing (one after eps1 = 0's),
+# then checks that it stopped with its checkpoint and without a summary.
+stop_after_a_checkpoint() {
+  local ranks=$1 scen=$2 out=$3 stage=$4 first="" inode launcher
+  if [ -n "$scen" ]; then
+    mpirun "$ranks" run "$scen" --out "$out" &
+  fi
+  launcher=$!
+  for _ in $(seq 1 6000); do
+    if [ "$stage" = consolidation ] || grep -q "consolidation (with friction): done" "$out/run.log" 2>/dev/null; then
+      inode=$(stat -c %i "$out/checkpoint.bin" 2>/dev/null || true)
+      if [ -n "$inode" ]; then
+        if [ -z "$first" ]; then first=$inode; elif [ "$inode" != "$first" ]; then break; fi
+      fi
+    fi
+    sleep 0.02
+  done
+  pkill -TERM -f -- "^$gh --quiet --threads 1 run .*--(out|resume) $out" || true
+  if wait "$launcher"; then
+    echo "the $ranks-rank run was not stopped ($stage)" >&2
+    exit 1
+  fi
+  [ -f "$out/checkpoint.bin" ] && [ ! -f "$out/summary.json" ]
+}
+
+case "$mode" in
+  reference)
+    rm -rf "$reference"
+    "$gh" --quiet --threads 1 run "$scenario" --out "$reference"
+    ;;
+  ranks)
+    n=$6 out=$work/${boundary}_$6_ranks
+    rm -rf "$out"
+    mpirun "$n" run "$scenario" --out "$out"
+    compare "$reference" "$out"
+    ;;
+  resume)
+    # A longer run (eps1 = 3 %), so that the second stop falls well inside the shearing.
+    n=$6 m=$7 out=$work/${boundary}_resume_$6_to_$7
+    long=$work/${boundary}_long.toml
+    sed 's/^final_strain = .*/final_strain = 0.03/' "$scenario" > "$long.$$" && mv "$long.$$" "$long"
+    rm -rf "$out" "$work/reference_long_$boundary"
+    "$gh" --quiet --threads 1 run "$long" --out "$work/reference_long_$boundary"
+    # Stopped by SIGTERM on N ranks during consolidation, resumed on M; stopped again on M ranks
+    # during shearing, resumed on N.
+    stop_after_a_checkpoint "$n" "$long" "$out" consolidation
+    mpirun "$m" run --resume "$out" &
+    stop_after_a_checkpoint "$m" "" "$out" shearing
+    mpirun "$n" run --resume "$out"
+    compare "$work/reference_long_$boundary" "$out"
+    ;;
+  *)
+    echo "run_on_ranks.sh: unknown mode $mode" >&2
+    exit 2
+    ;;
+esac
