@@ -110,6 +110,8 @@ foreach(boundary membrane servo_walls)
       FIXTURES_REQUIRED mpi_run_${boundary} ENVIRONMENT "${gh_mpi_env}")
   endforeach()
 endforeach()
+add_test(NAME mpi.Run.refusals COMMAND ${gh_run_on_ranks} servo_walls refusals)
+set_tests_properties(mpi.Run.refusals PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}")
 add_test(NAME mpi.Run.membrane.stopped_on_4_resumed_on_3 COMMAND ${gh_run_on_ranks} membrane resume 4 3)
 set_tests_properties(mpi.Run.membrane.stopped_on_4_resumed_on_3 PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout}
   FIXTURES_REQUIRED mpi_run_membrane ENVIRONMENT "${gh_mpi_env}")

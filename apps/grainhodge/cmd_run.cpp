@@ -190,7 +190,18 @@ void add_run(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--resume", opts->resume, "continue the run in this folder from its last checkpoint (SIGINT/SIGTERM write one; default: a new run)");
   cmd->add_flag("--force", opts->force,
                 "write into a non-empty --out folder (an earlier run's snapshots/, timeseries.csv, checkpoint.bin and summary.json there are removed first)");
-  cmd->callback([opts, &global] { run_cmd(*opts, global); });
+  cmd->callback([opts, &global] {
+    try {
+      run_cmd(*opts, global);
+    } catch (const gh::cli::QuietExit&) {
+      throw;
+    } catch (...) {
+      // Under mpiexec every rank reads and checks the same inputs: a refusal before the run is
+      // the same on each, and rank 0 alone says it.
+      if (gh::dem::mpiexec_rank() != 0) throw gh::cli::QuietExit{gh::cli::describe_error(std::current_exception(), "").code};
+      throw;
+    }
+  });
 }
 
 static const gh::cli::Register reg(20, add_run);

@@ -36,8 +36,13 @@ struct QuietExit {
   int code = 0;
 };
 
-// Prints the error as every command reports one ("<who>: error: …") and returns its exit code
-// (core/error.hpp: exit_code).
+// The error as every command reports it ("<who>: error: …") and its exit code (core/error.hpp:
+// exit_code); report_error prints it and returns the code.
+struct ErrorReport {
+  int code = 0;
+  std::string text;
+};
+ErrorReport describe_error(const std::exception_ptr& error, const std::string& who);
 int report_error(const std::exception_ptr& error, const std::string& who);
 
 struct Register {

@@ -65,29 +65,28 @@ void wait_passively_unless_told(char** argv) {
 
 namespace gh::cli {
 
-int report_error(const std::exception_ptr& error, const std::string& who) {
-  const char* w = who.c_str();
+ErrorReport describe_error(const std::exception_ptr& error, const std::string& who) {
   try {
     std::rethrow_exception(error);
   } catch (const gh::InputError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", w, e.what());
-    return gh::exit_code::input;
+    return {gh::exit_code::input, who + ": error: " + e.what()};
   } catch (const gh::OutputError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", w, e.what());
-    return gh::exit_code::output;
+    return {gh::exit_code::output, who + ": error: " + e.what()};
   } catch (const gh::Stopped& e) {
-    std::fprintf(stderr, "%s: %s\n", w, e.what());
-    return gh::exit_code::stopped;
+    return {gh::exit_code::stopped, who + ": " + e.what()};
   } catch (const gh::RuntimeFailure& e) {
-    std::fprintf(stderr, "%s: failed: %s\n", w, e.what());
-    return gh::exit_code::failure;
+    return {gh::exit_code::failure, who + ": failed: " + e.what()};
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "%s: failed: out of memory (an estimate below --memory-limit missed; please report the input)\n", w);
-    return gh::exit_code::failure;
+    return {gh::exit_code::failure, who + ": failed: out of memory (an estimate below --memory-limit missed; please report the input)"};
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: failed: %s\n", w, e.what());
-    return gh::exit_code::failure;
+    return {gh::exit_code::failure, who + ": failed: " + e.what()};
   }
+}
+
+int report_error(const std::exception_ptr& error, const std::string& who) {
+  const ErrorReport r = describe_error(error, who);
+  std::fprintf(stderr, "%s\n", r.text.c_str());
+  return r.code;
 }
 
 }  // namespace gh::cli

@@ -35,8 +35,8 @@ struct Decomposition {
 };
 
 // Cuts `domain` into `ranks` bricks, each at least `min_width` wide along every axis, balancing the
-// sum of `weight` over the centres `x` in each brick (for the engine: 1 + the sphere's candidate
-// pairs, counted at a full neighbour rebuild). Each cut splits the ranks ⌊r/2⌋ : ⌈r/2⌉ and sits
+// sum of `weight` over the centres `x` in each brick (the domains weigh a sphere 1 + its touching
+// contacts: dem/domains.hpp, decompose). Each cut splits the ranks ⌊r/2⌋ : ⌈r/2⌉ and sits
 // halfway between the two centres on either side of the weighted quantile r_below/r (clamped to
 // keep both sides min_width wide); the axis is the longest one along which both sides can still be
 // split into their own ranks' bricks (their width ≥ ranks_on_that_side · min_width, a sufficient

@@ -46,11 +46,14 @@ double interaction_range(const Spheres& all, double skin) { return 2.0 * all.rad
 
 double ghost_margin(const Spheres& all, double skin) { return std::max(skin, all.radius.minCoeff()); }
 
-Decomposition decompose(const Spheres& all, int domains, double range) {
+Decomposition decompose(const Spheres& all, int domains, double range, const Histories& h) {
   Box box;
   box.lo = all.position.rowwise().minCoeff().array() - range;
   box.hi = all.position.rowwise().maxCoeff().array() + range;
-  return bisect(all.position, Eigen::VectorXd::Ones(static_cast<Eigen::Index>(all.size())), box, domains, range);
+  Eigen::VectorXd weight = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(all.size()));
+  for (const Histories::Pair& c : h.pairs) weight[c.a] += 1.0, weight[c.b] += 1.0;
+  for (const Histories::WallPair& c : h.walls) weight[c.sphere] += 1.0;
+  return bisect(all.position, weight, box, domains, range);
 }
 
 Part make_part(const Spheres& all, const Decomposition& dec, int d, double ghost_range, const Histories& h,
@@ -133,7 +136,7 @@ Histories histories_of(const Engine& whole) {
 Engine whole_engine(const Spheres& all, const Histories& h, const std::vector<Wall>& walls, double time,
                     std::int64_t steps, const Material& m, const EngineParams& p) {
   const double range = interaction_range(all, p.skin);
-  return std::move(make_part(all, decompose(all, 1, range), 0, range, h, walls, time, steps, m, p).engine);
+  return std::move(make_part(all, decompose(all, 1, range, h), 0, range, h, walls, time, steps, m, p).engine);
 }
 
 std::vector<WallLoad> own_wall_loads(const Part& part) {
@@ -241,7 +244,7 @@ void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vec
                          std::int64_t steps) {
   h.sort_unique();
   const double range = domain::interaction_range(all, params_.skin);
-  decomposition_ = domain::decompose(all, count_, range);
+  decomposition_ = domain::decompose(all, count_, range, h);
   parts_.clear();
   for (int d = 0; d < count_; ++d)
     parts_.push_back(domain::make_part(all, decomposition_, d, range + margin_, h, walls, time, steps, material_, params_));

@@ -69,8 +69,10 @@ double interaction_range(const Spheres& all, double skin);
 // half, where one engine searches again, would rebuild them ten times as often (measured: every
 // 4–6 steps in a compression test), each time gathering the whole state.
 double ghost_margin(const Spheres& all, double skin);
-// The bricks for `all` (unit weights), in a box one range beyond the centres.
-Decomposition decompose(const Spheres& all, int domains, double range);
+// The bricks for `all`, in a box one range beyond the centres, balancing the work: each sphere
+// weighs 1 + its touching contacts in `h` (sorted), so a dense region's brick holds fewer spheres
+// than a loose one's. Every rank computes the same bricks from the same gathered state.
+Decomposition decompose(const Spheres& all, int domains, double range, const Histories& h);
 // Domain d of `dec` over `all` at the run's clock, with the ghosts within `ghost_range` of its
 // brick, its contacts taking their histories from `h` (sorted) and its walls `walls` (their work kept).
 Part make_part(const Spheres& all, const Decomposition& dec, int d, double ghost_range, const Histories& h,

@@ -74,7 +74,7 @@ void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector
   h.sort_unique();
   const double range = domain::interaction_range(all, params_.skin);
   range_ = range;
-  decomposition_ = domain::decompose(all, size_, range);  // the same bricks on every rank
+  decomposition_ = domain::decompose(all, size_, range, h);  // the same bricks on every rank
   part_ = std::make_unique<domain::Part>(
       domain::make_part(all, decomposition_, rank_, range + margin_, h, walls, time, steps, material_, params_));
   const domain::Part& p = *part_;

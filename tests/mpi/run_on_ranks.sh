@@ -5,10 +5,12 @@
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY reference
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY ranks N
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY resume N M
+#   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY refusals
 # BOUNDARY: membrane or servo_walls. `reference` runs the test in one process (a ctest fixture the
 # others need); `ranks N` runs it on N ranks and compares; `resume N M` stops a longer run on N
 # ranks with SIGTERM during consolidation, resumes it on M ranks, stops it again during shearing,
-# resumes it on N and compares the finished run with the longer run in one process.
+# resumes it on N and compares the finished run with the longer run in one process; `refusals`:
+# what does not run on ranks yet (the energy balance, other commands) is refused, said once.
 # The specimen: a 2.25 x 4 x 1.2 cm cut of tests/data/packing_10k.csv, sheared to eps1 = 1.5 %
 # with snapshots whose increment windows start before the run's middle.
 set -euo pipefail
@@ -110,6 +112,20 @@ case "$mode" in
     stop_after_a_checkpoint "$m" "" "$out" shearing
     mpirun "$n" run --resume "$out"
     compare "$work/reference_long_$boundary" "$out"
+    ;;
+  refusals)
+    # What does not run on ranks yet is refused before anything is written, by rank 0 alone.
+    out=$work/${boundary}_refused
+    rm -rf "$out"
+    sed 's/^\[output\]$/[output]\nenergy_balance = true/' "$scenario" > "$work/energy.toml"
+    if mpirun 2 run "$work/energy.toml" --out "$out" 2> "$work/refused.txt"; then exit 1; fi
+    grep -q "output.energy_balance = true: the energy balance is not yet kept across MPI ranks" "$work/refused.txt"
+    [ "$(grep -c "energy_balance" "$work/refused.txt")" = 1 ]  # said once, not once per rank
+    [ ! -e "$out" ]
+    if mpirun 2 specimen "$src/examples/specimen_small.toml" --out "$out" 2> "$work/refused.txt"; then exit 1; fi
+    grep -q "'grainhodge specimen' runs in one process, not on 2 MPI ranks" "$work/refused.txt"
+    [ ! -e "$out" ]
+    echo "refused, naming why, with nothing written"
     ;;
   *)
     echo "run_on_ranks.sh: unknown mode $mode" >&2
