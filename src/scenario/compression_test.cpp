@@ -574,7 +574,9 @@ void Driver::begin_shear() {
   state_.step0 = engine_->step_count();
   const double strain_per_step = state_.reference.plate_speed * engine_->params().dt / state_.h0;
   outputs_.schedule = SnapshotSchedule(sc_.output, sc_.loading.final_strain, strain_per_step);
-  outputs_.schedule.advance(0.0, 0, engine_->spheres().position, [&](const SnapshotTarget& t) { write_snapshot(t); });  // gathered above
+  // Positions asked anew each time: writing a snapshot may replace engine_ with a fresh gather.
+  outputs_.schedule.advance(
+      0.0, 0, [&]() -> const Vec3Array& { return engine_->spheres().position; }, [&](const SnapshotTarget& t) { write_snapshot(t); });
   output_row();
 }
 
@@ -585,7 +587,7 @@ void Driver::shear_loop(double until_strain) {
   const auto loop_start = Clock::now();
   const std::int64_t loop_step0 = engine_->step_count();
   const auto write = [&](const SnapshotTarget& t) { write_snapshot(t); };
-  const auto positions = [&]() -> const Vec3Array& {
+  const auto positions = [&]() -> const Vec3Array& {  // asked anew each time (see begin_shear)
     gather(false);
     return engine_->spheres().position;
   };

@@ -12,7 +12,7 @@
 # resumes it on N and compares the finished run with the longer run in one process; `refusals`:
 # what does not run on ranks yet (the energy balance, other commands) is refused, said once.
 # The specimen: a 2.25 x 4 x 1.2 cm cut of tests/data/packing_10k.csv, sheared to eps1 = 1.5 %
-# with snapshots whose increment windows start before the run's middle.
+# with snapshots whose increment windows start before the run's middle, one of them at eps1 = 0.
 set -euo pipefail
 gh=$1 mpiexec=$2 work=$3 boundary=$4 mode=$5
 src=$(cd "$(dirname "$0")/../.." && pwd)
@@ -36,7 +36,7 @@ stress_tolerance = 0.05
 unbalanced = 0.05
 [output]
 interval_strain = 0.0005
-snapshot_strains = [0.0, 0.006, 0.015]
+snapshot_strains = [0.0, 0.004, 0.015]  # 0.004: its window starts at eps1 = 0, after the first snapshot
 snapshot_interval = 0.0
 increment_window = 0.004
 increment_steps = [1, 50]
