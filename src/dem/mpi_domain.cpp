@@ -99,6 +99,12 @@ void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector
 
 void MpiDomain::step() {
   domain::Part& p = *part_;
+  if (size_ == 1 && rebuild_every_ == 0) {
+    // One rank holds every sphere and no ghost: its engine's own step is the same sums (the
+    // canonical orders) without the domain's round trips (measured: 0.93 of one process with them).
+    p.engine.step();
+    return;
+  }
   p.engine.step_motion();
   // The walls' loads: every rank's own contacts, (wall, sphere, force, moment, stiffness) each.
   std::vector<double> mine;
