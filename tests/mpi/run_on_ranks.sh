@@ -60,6 +60,18 @@ compare() {
   echo "$b: the same time series and $n snapshots as the run in one process"
 }
 
+# SIGTERM to the ranks of the run into $1 (command lines starting with grainhodge's, not
+# mpiexec's), found in /proc: no procps needed.
+signal_ranks() {
+  local f cmd
+  for f in /proc/[0-9]*/cmdline; do
+    cmd=$(tr '\0' ' ' < "$f" 2> /dev/null) || continue
+    case "$cmd" in
+      "$gh --quiet --threads 1 run "*" $1 "*) kill -TERM "$(basename "$(dirname "$f")")" 2> /dev/null || true ;;
+    esac
+  done
+}
+
 # Starts (with a scenario) or has started (without: a resume running in the background) a run on
 # $1 ranks into $3, and sends SIGTERM to its ranks (not to mpiexec) after a checkpoint written
 # during consolidation (the second one this loop sees) or during shearing (one after eps1 = 0's),
@@ -79,7 +91,7 @@ stop_after_a_checkpoint() {
     fi
     sleep 0.02
   done
-  pkill -TERM -f -- "^$gh --quiet --threads 1 run .*--(out|resume) $out" || true
+  signal_ranks "$out"
   if wait "$launcher"; then
     echo "the $ranks-rank run was not stopped ($stage)" >&2
     exit 1
