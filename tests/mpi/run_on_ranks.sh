@@ -6,11 +6,13 @@
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY ranks N
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY resume N M
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY refusals
+#   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR membrane planar N
 # BOUNDARY: membrane or servo_walls. `reference` runs the test in one process (a ctest fixture the
 # others need); `ranks N` runs it on N ranks and compares; `resume N M` stops a longer run on N
 # ranks with SIGTERM during consolidation, resumes it on M ranks, stops it again during shearing,
 # resumes it on N and compares the finished run with the longer run in one process; `refusals`:
-# what does not run on ranks yet (the energy balance, other commands) is refused, said once.
+# what does not run on ranks yet (the energy balance, other commands) is refused, said once;
+# `planar N`: the 2D plane strain example's first 2 %, in one process and on N ranks.
 # The specimen: a 2.25 x 4 x 1.2 cm cut of tests/data/packing_10k.csv, sheared to eps1 = 1.5 %
 # with snapshots whose increment windows start before the run's middle, one of them at eps1 = 0.
 set -euo pipefail
@@ -124,6 +126,20 @@ case "$mode" in
     stop_after_a_checkpoint "$m" "" "$out" shearing
     mpirun "$n" run --resume "$out"
     compare "$work/reference_long_$boundary" "$out"
+    ;;
+  planar)
+    # 2D: the README's layer (examples/specimen_2d.toml, 1 539 discs) to eps1 = 2 % behind the
+    # membrane, with the contacts' snapshots; in one process and on N ranks.
+    n=$6 dir=$work/planar
+    rm -rf "$dir"
+    mkdir -p "$dir"
+    "$gh" --quiet --threads 1 specimen "$src/examples/specimen_2d.toml" --out "$dir/specimen"
+    sed "s/^final_strain = .*/final_strain = 0.02/; s|^packing = .*|packing = \"$dir/specimen/specimen.csv\"|" \
+      "$src/examples/plane_strain_2d.toml" > "$dir/test.toml"
+    "$gh" --quiet --threads 1 run "$dir/test.toml" --out "$dir/one"
+    mpirun "$n" run "$dir/test.toml" --out "$dir/ranks"
+    compare "$dir/one" "$dir/ranks"
+    ls "$dir"/ranks/snapshots/contacts_*.csv > /dev/null
     ;;
   refusals)
     # What does not run on ranks yet is refused before anything is written, by rank 0 alone.
