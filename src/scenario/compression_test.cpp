@@ -351,7 +351,10 @@ void Driver::gather(bool contacts) {
 
 void Driver::boundary_before_step() {
   const bool loads = domain_ && boundary_->updates_loads(engine_->step_count());
-  if (loads) gather(false);
+  // Only the spheres the update reads (the membrane's: those near its faces, a thin layer);
+  // engine_'s others stay as they were, so it is not current.
+  if (loads && !spheres_current_)
+    domain_->gather_motion(engine_->spheres_mutable(), [&](const Vec3& x, double r) { return boundary_->surveys(x, r); });
   boundary_->before_step(*engine_, current_box());
   if (loads) domain_->set_external_loads(engine_->spheres());
 }

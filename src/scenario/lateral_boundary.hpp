@@ -27,6 +27,9 @@ class LateralBoundary {
   // Whether before_step at this engine step reads the spheres and sets their external loads
   // (a distributed run gathers the spheres first and hands the loads on after).
   virtual bool updates_loads(std::int64_t) const { return false; }
+  // Whether that update reads the sphere at `centre` with `radius` (it leaves the others alone:
+  // a distributed run gathers only these).
+  virtual bool surveys(const Vec3&, double) const { return true; }
   // The boundary's current extents along its axes, written into `box` (other axes untouched).
   virtual void extents(const dem::Engine& engine, Box& box) const = 0;
   // Measured normal stress on the faces normal to `axis` (mean of both faces, compressive

@@ -66,6 +66,15 @@ void Membrane::add_walls(const Box& box, std::vector<dem::Wall>&) {
 // On the engine's step count, so that a run resumed from a checkpoint updates on the same steps.
 bool Membrane::updates_loads(std::int64_t step) const { return updates_ == 0 || step % p_.update_interval == 0; }
 
+// Every sphere the first time; then those rasterize() does not skip (with the same arithmetic):
+// the first and second hits, hence every grain the loads and the guidance read, are among them.
+bool Membrane::surveys(const Vec3& centre, double radius) const {
+  if (updates_ == 0) return true;
+  for (const Face& f : faces_)
+    if (!(f.side * centre[f.axis] + radius < f.threshold)) return true;
+  return false;
+}
+
 void Membrane::before_step(dem::Engine& engine, const Box& current) {
   if (updates_loads(engine.step_count())) update(engine, current);
 }

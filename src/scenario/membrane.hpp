@@ -63,6 +63,7 @@ class Membrane : public LateralBoundary {
   void add_walls(const Box& box, std::vector<dem::Wall>& walls) override;
   void before_step(dem::Engine& engine, const Box& current) override;
   bool updates_loads(std::int64_t step) const override;
+  bool surveys(const Vec3& centre, double radius) const override;
   void extents(const dem::Engine& engine, Box& box) const override;
   double stress(const dem::Engine& engine, int axis, const Box& current) const override;
   const std::vector<int>& axes() const override { return axes_; }
