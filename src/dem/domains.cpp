@@ -243,11 +243,11 @@ LocalDomains::LocalDomains(const Engine& whole, int domains, double margin)
 void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
                          std::int64_t steps) {
   h.sort_unique();
-  const double range = domain::interaction_range(all, params_.skin);
-  decomposition_ = domain::decompose(all, count_, range, h);
+  range_ = domain::interaction_range(all, params_.skin);
+  decomposition_ = domain::decompose(all, count_, range_, h);
   parts_.clear();
   for (int d = 0; d < count_; ++d)
-    parts_.push_back(domain::make_part(all, decomposition_, d, range + margin_, h, walls, time, steps, material_, params_));
+    parts_.push_back(domain::make_part(all, decomposition_, d, range_ + margin_, h, walls, time, steps, material_, params_));
   owner_.assign(all.size(), 0);
   owner_local_.assign(all.size(), 0);
   for (std::size_t d = 0; d < parts_.size(); ++d)
@@ -291,13 +291,12 @@ void LocalDomains::step() {
   }
   for (domain::Part& p : parts_) p.engine.keep_neighbours_valid();
   bool stale = rebuild_every_ > 0 && ++steps_since_build_ >= rebuild_every_;
-  const double range = domain::interaction_range(layout_, params_.skin);
   const auto held_by = [&](int q, std::size_t, std::int32_t g) {
     const auto& members = parts_[static_cast<std::size_t>(q)].global;
     return std::binary_search(members.begin(), members.end(), g);
   };
   for (std::size_t d = 0; d < parts_.size() && !stale; ++d)
-    stale = domain::ghosts_may_miss_partners(parts_[d], static_cast<int>(d), decomposition_, built_at_, range, margin_, held_by);
+    stale = domain::ghosts_may_miss_partners(parts_[d], static_cast<int>(d), decomposition_, built_at_, range_, margin_, held_by);
   if (!stale) return;
   // Gathered: the state and every touching contact's history, and the domains built anew.
   domain::Histories h;

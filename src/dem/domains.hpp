@@ -22,8 +22,8 @@
 // and reproducibility"), and each domain's spheres keep the order of the whole run (a domain's
 // arrays are sorted by the sphere's index in it); which candidate pairs a list holds does not
 // matter, since a pair apart adds zeros and a touching pair is in every valid list.
-// Not here yet: energy tracking (its tallies would need exact sums across domains), the scenario's
-// membrane, snapshots and checkpoints of a distributed run.
+// Not here: energy tracking (its tallies would need exact sums across domains). A compression
+// test on ranks drives MpiDomain from its driver (scenario/compression_test.cpp: RunOptions::mpi).
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -151,7 +151,7 @@ class LocalDomains {
   Material material_;
   EngineParams params_;
   int count_ = 1;
-  double margin_ = 0.0;
+  double range_ = 0.0, margin_ = 0.0;  // the interaction range (at the build), the ghosts' margin beyond it
   long redistributions_ = 0;
   long rebuild_every_ = 0, steps_since_build_ = 0;
   Decomposition decomposition_;

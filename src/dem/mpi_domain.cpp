@@ -217,13 +217,13 @@ Spheres MpiDomain::gathered_state() const {
   return s;
 }
 
-void MpiDomain::gather_into(Spheres& s, const std::function<bool(const Vec3&, double)>* which) const {
+void MpiDomain::gather_into(Spheres& s, const Selection& which) const {
   const domain::Part& p = *part_;
   const Spheres& local = p.engine.spheres();
   std::vector<double>& mine = packed_;
   mine.clear();
   for (std::size_t l = 0; l < p.global.size(); ++l)
-    if (p.own[l] && (!which || (*which)(local.position.col(static_cast<Eigen::Index>(l)), local.radius[static_cast<Eigen::Index>(l)]))) {
+    if (p.own[l] && (!which || which(local.position.col(static_cast<Eigen::Index>(l)), local.radius[static_cast<Eigen::Index>(l)]))) {
       mine.push_back(static_cast<double>(p.global[l]));
       pack_motion(p.engine.spheres(), static_cast<Eigen::Index>(l), mine);
     }
@@ -237,14 +237,9 @@ void MpiDomain::gather_into(Spheres& s, const std::function<bool(const Vec3&, do
 
 Spheres MpiDomain::spheres() const { return gathered_state(); }
 
-void MpiDomain::gather_motion(Spheres& whole) const {
+void MpiDomain::gather_motion(Spheres& whole, const Selection& which) const {
   if (whole.size() != layout_.size()) throw std::invalid_argument("MpiDomain::gather_motion: not the run's spheres");
-  gather_into(whole);
-}
-
-void MpiDomain::gather_motion(Spheres& whole, const std::function<bool(const Vec3&, double)>& which) const {
-  if (whole.size() != layout_.size()) throw std::invalid_argument("MpiDomain::gather_motion: not the run's spheres");
-  gather_into(whole, &which);
+  gather_into(whole, which);
 }
 
 void MpiDomain::set_material(const Material& m) {

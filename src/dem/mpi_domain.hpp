@@ -55,11 +55,10 @@ class MpiDomain {
 
   Spheres spheres() const;  // the whole run's state, gathered on every rank (whole-run order)
   // Every sphere's motion (domain::copy_motion's fields) written into `whole` (whole-run order),
-  // on every rank; its other fields are left as they are.
-  void gather_motion(Spheres& whole) const;
-  // Only the spheres for which `which(position, radius)` holds on their owner (the others' fields
-  // in `whole` are left as they are).
-  void gather_motion(Spheres& whole, const std::function<bool(const Vec3&, double)>& which) const;
+  // on every rank; its other fields are left as they are. With `which`, only the spheres for which
+  // which(position, radius) holds on their owner (the others' motion left as it is too).
+  using Selection = std::function<bool(const Vec3&, double)>;
+  void gather_motion(Spheres& whole, const Selection& which = {}) const;
   Engine whole() const;     // the run as one engine, gathered on every rank (for a checkpoint)
   void rebuild_every(long k) { rebuild_every_ = k; }  // as LocalDomains::rebuild_every
   const std::vector<Wall>& walls() const { return part_->engine.walls(); }
@@ -85,7 +84,7 @@ class MpiDomain {
   void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps);
   // Every rank's (whole-run index, motion) of its own spheres, gathered into `all`'s layout.
   Spheres gathered_state() const;
-  void gather_into(Spheres& s, const std::function<bool(const Vec3&, double)>* which = nullptr) const;
+  void gather_into(Spheres& s, const Selection& which = {}) const;  // empty `which`: every sphere
   domain::Histories gathered_histories() const;  // every rank's touching contacts
 
   MPI_Comm comm_;
