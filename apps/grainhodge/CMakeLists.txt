@@ -1,7 +1,7 @@
 # The command-line program. Each subcommand lives in its own cmd_<name>.cpp and registers itself
 # (see command.hpp), so adding a subcommand touches no other file.
 file(GLOB gh_cmd_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(grainhodge_cli main.cpp builtin_example.cpp ${gh_cmd_sources})
+add_executable(grainhodge_cli main.cpp builtin_example.cpp ranks.cpp ${gh_cmd_sources})
 set_target_properties(grainhodge_cli PROPERTIES OUTPUT_NAME grainhodge)
 target_link_libraries(grainhodge_cli PRIVATE grainhodge CLI11::CLI11 OpenMP::OpenMP_CXX)
 

@@ -6,13 +6,9 @@
 // Under mpiexec (`mpiexec -n N grainhodge run SCENARIO --out DIR`) a compression test is split
 // into one domain per rank (scenario/compression_test.hpp: RunOptions::mpi); rank 0 claims the
 // folder, writes the files and prints.
-#include <mpi.h>
-
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
-#include <thread>
 
 #include "builtin_example.hpp"
 #include "command.hpp"
@@ -83,47 +79,19 @@ void print_summary(const std::filesystem::path& out, const gh::scenario::RunSumm
   if (!global.quiet) list_outputs(out);
 }
 
-// The compression test on every rank of MPI_COMM_WORLD (the scenario read and checked on each).
-// A failure during the run (other than a stop, which all ranks agree on) may strike one rank while
-// the others wait for it in a collective, so a failing rank reports and aborts them all; ranks other than 0 wait a second first, so that when
-// every rank fails alike (a decision all take from the same state) rank 0's words are the ones shown.
+// The compression test on every rank of MPI_COMM_WORLD (the scenario read and checked on each;
+// command.hpp: on_ranks says how a failure or a stop ends them).
 void run_distributed(const gh::scenario::Scenario& sc, const std::filesystem::path& out, const RunCliOptions& o,
                      gh::scenario::RunOptions ro, const std::string& scenario, const gh::cli::Global& global) {
   gh::scenario::check_distributable(sc);
-  const gh::dem::MpiSession mpi;
   ro.mpi = true;
   std::optional<gh::OutputDir> dir;
-  std::exception_ptr refused;
-  int claimed = 1;
-  if (mpi.rank == 0) {
-    try {
-      dir.emplace(claim(out, o, ro, scenario));
-    } catch (...) {
-      refused = std::current_exception();
-      claimed = 0;
-    }
-  }
-  MPI_Bcast(&claimed, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  if (!claimed) {
-    if (refused) std::rethrow_exception(refused);
-    return;  // rank 0 reports it
-  }
-  try {
-    ro.quiet = global.quiet || mpi.rank != 0;
-    const auto s = gh::scenario::run_compression(sc, out, ro);
-    if (mpi.rank == 0) print_summary(out, s, global);
-  } catch (const gh::Stopped&) {
-    // A stop signal is agreed on by every rank at one step (or RunOptions' test limit, the same
-    // everywhere): all stop together and end normally, rank 0 with the message.
-    if (mpi.rank == 0) throw;
-    throw gh::cli::QuietExit{gh::exit_code::stopped};
-  } catch (...) {
-    if (mpi.rank != 0) std::this_thread::sleep_for(std::chrono::seconds(1));
-    const int code = gh::cli::report_error(std::current_exception(),
-                                           mpi.rank == 0 ? "grainhodge" : "grainhodge (rank " + std::to_string(mpi.rank) + ")");
-    std::fflush(stderr);
-    MPI_Abort(MPI_COMM_WORLD, code);
-  }
+  gh::cli::on_ranks([&] { dir.emplace(claim(out, o, ro, scenario)); },
+                    [&](int rank) {
+                      ro.quiet = global.quiet || rank != 0;
+                      const auto s = gh::scenario::run_compression(sc, out, ro);
+                      if (rank == 0) print_summary(out, s, global);
+                    });
 }
 
 void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
@@ -190,18 +158,7 @@ void add_run(CLI::App& app, gh::cli::Global& global) {
   cmd->add_option("--resume", opts->resume, "continue the run in this folder from its last checkpoint (SIGINT/SIGTERM write one; default: a new run)");
   cmd->add_flag("--force", opts->force,
                 "write into a non-empty --out folder (an earlier run's snapshots/, timeseries.csv, checkpoint.bin and summary.json there are removed first)");
-  cmd->callback([opts, &global] {
-    try {
-      run_cmd(*opts, global);
-    } catch (const gh::cli::QuietExit&) {
-      throw;
-    } catch (...) {
-      // Under mpiexec every rank reads and checks the same inputs: a refusal before the run is
-      // the same on each, and rank 0 alone says it.
-      if (gh::dem::mpiexec_rank() != 0) throw gh::cli::QuietExit{gh::cli::describe_error(std::current_exception(), "").code};
-      throw;
-    }
-  });
+  cmd->callback([opts, &global] { gh::cli::said_by_rank_0([&] { run_cmd(*opts, global); }); });
 }
 
 static const gh::cli::Register reg(20, add_run);

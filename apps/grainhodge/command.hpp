@@ -45,6 +45,19 @@ struct ErrorReport {
 ErrorReport describe_error(const std::exception_ptr& error, const std::string& who);
 int report_error(const std::exception_ptr& error, const std::string& who);
 
+// A command split across the ranks of an mpiexec job (run, specimen; MPI initialised here):
+// rank 0 claims the output folder (`claim`; a refusal there ends every rank, rank 0 saying it),
+// then `work(rank)` runs on every rank. A failure during the work may strike one rank while the
+// others wait for it in a collective, so the failing rank reports and aborts them all; ranks
+// other than 0 wait a second first, so that where every rank fails alike (a decision all take
+// from the same state) rank 0's words are the ones shown. A stop (gh::Stopped), which every rank
+// agrees on at one step, ends all normally, rank 0 with the message.
+void on_ranks(const std::function<void()>& claim, const std::function<void(int rank)>& work);
+
+// Runs a command's callback. Under mpiexec every rank reads and checks the same inputs, so a
+// refusal before the work is the same on each: rank 0 alone says it, the others end quietly.
+void said_by_rank_0(const std::function<void()>& callback);
+
 struct Register {
   Register(int order, AddCommand add) { registry().push_back({order, std::move(add)}); }
 };

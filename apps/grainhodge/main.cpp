@@ -117,17 +117,17 @@ int main(int argc, char** argv) {
   auto& entries = gh::cli::registry();
   std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.order < b.order; });
   for (auto& e : entries) e.add(app, global);
-  // Under mpiexec with several ranks only `run` and `bench` split their work between the ranks;
+  // Under mpiexec with several ranks only `run`, `specimen` and `bench` split their work between the ranks;
   // every other command would run once per rank into the same files, so it is refused (by rank 0;
   // the others end quietly).
   if (const int ranks = gh::dem::mpiexec_ranks(); ranks > 1)
     for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
       const std::string name = sub->get_name();
-      if (name == "run" || name == "bench") continue;
+      if (name == "run" || name == "specimen" || name == "bench") continue;
       sub->preparse_callback([name, ranks](std::size_t) {
         if (gh::dem::mpiexec_rank() != 0) throw gh::cli::QuietExit{gh::exit_code::input};
         throw gh::InputError("'grainhodge " + name + "' runs in one process, not on " + std::to_string(ranks) +
-                             " MPI ranks: start it without mpiexec (run and bench split across ranks)");
+                             " MPI ranks: start it without mpiexec (run, specimen and bench split across ranks)");
       });
     }
   try {

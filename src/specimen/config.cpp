@@ -158,6 +158,10 @@ void write_specimen_outputs(const std::filesystem::path& dir, const SpecimenPara
   j["dt_s"] = r.dt;
   j["seconds"] = r.seconds;
   j["threads"] = p.threads;
+  if (p.mpi) {
+    j["mpi_ranks"] = r.mpi_ranks;
+    j["domain_rebuilds"] = r.domain_rebuilds;
+  }
   j["config"] = config;
   j["parameters"] = parameters_json(p);  // every key as read
   write_json(dir / "specimen.json", j);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numbers>
 #include <numeric>
 #include <random>
@@ -11,8 +12,10 @@
 
 #include "core/error.hpp"
 #include "io/xdmf.hpp"
+#include "dem/domains.hpp"
 #include "dem/engine.hpp"
 #include "dem/material_config.hpp"
+#include "dem/mpi_domain.hpp"
 
 namespace gh::specimen {
 
@@ -211,15 +214,27 @@ dem::Engine compaction_engine(const SpecimenParams& p, const Vec3Array& centres,
   return dem::Engine(std::move(spheres), compaction_mat, std::move(walls), ep);
 }
 
-// The walls' steering and the equilibrium checks of docs/specimen.md §3, around the engine.
+// The walls' steering and the equilibrium checks of docs/specimen.md §3, around the engine. With
+// SpecimenParams::mpi a domain per rank steps the run (as the compression test's driver does):
+// engine_ then holds the whole run's walls and clock after every step, which the steering and
+// the checks read, and its spheres only where a check needs them (the unbalanced force ratio) and
+// at the end, gathered from every rank.
 class Compaction {
  public:
   Compaction(const SpecimenParams& p, dem::Engine engine, double solid, const Box& layer)
       : p_(p), c_(p.compaction), engine_(std::move(engine)), solid_(solid), layer_(layer),
-        friction_(std::min(p.compaction.initial_friction, p.material.friction_angle)) {}
+        friction_(std::min(p.compaction.initial_friction, p.material.friction_angle)) {
+    if (p.mpi) domain_ = std::make_unique<dem::MpiDomain>(engine_, MPI_COMM_WORLD);
+  }
 
-  dem::Engine& engine() { return engine_; }
+  // The whole run now (collective with SpecimenParams::mpi).
+  const dem::Engine& engine() {
+    if (domain_) engine_ = domain_->whole();
+    return engine_;
+  }
   double friction() const { return friction_; }
+  int ranks() const { return domain_ ? domain_->ranks() : 1; }
+  long domain_rebuilds() const { return domain_ ? domain_->redistributions() : 0; }
 
   // Densification stages: compact to equilibrium at σc, lower the friction while e is too high.
   // Returns the number of stages.
@@ -237,7 +252,7 @@ class Compaction {
       if (friction_ < c_.min_friction) friction_ = 0.0;
       dem::Material m = p_.material;
       m.friction_angle = friction_;
-      engine_.set_material(m);
+      set_material(m);
       ++stages;
       if (!p_.quiet)
         std::fprintf(stderr, "specimen stage %d: e = %.4f > %.4f, friction lowered to %.3f deg\n", stages, s.e, p_.e0 + c_.e0_tolerance,
@@ -248,7 +263,7 @@ class Compaction {
   // The paper's friction back, relaxed to the final equilibrium criterion, each wall on its own.
   State relax() {
     shape_kept_ = false;
-    engine_.set_material(p_.material);
+    set_material(p_.material);
     friction_ = p_.material.friction_angle;
     const State s = run_to_equilibrium("relax", c_.unbalanced_tolerance, -1.0);
     progress("done", s);
@@ -256,6 +271,18 @@ class Compaction {
   }
 
  private:
+  void step() {
+    if (!domain_) return engine_.step();
+    domain_->walls_mutable() = engine_.walls();  // the controls and targets steer_walls() set
+    domain_->step();
+    dem::domain::follow(engine_, domain_->walls(), domain_->time(), domain_->step_count());
+  }
+  void set_material(const dem::Material& m) {
+    engine_.set_material(m);
+    if (domain_) domain_->set_material(m);
+  }
+  double unbalanced_force_ratio() { return engine().unbalanced_force_ratio(); }
+
   // How the walls move each step. While densifying, the box keeps the target's shape: one
   // isotropic strain increment δε for all walls, the least-squares fit of the six walls' force
   // errors with their contact stiffnesses, δε = gain·Σ_k (σc A_k − F_k) h_k / Σ_k K_k h_k² (h_k the
@@ -321,7 +348,7 @@ class Compaction {
   State run_to_equilibrium(const char* phase, double unbalanced, double e_stop) {
     for (;;) {
       steer_walls();
-      engine_.step();
+      step();
       if (engine_.step_count() >= c_.max_steps)
         throw RuntimeFailure("specimen: no equilibrium within compaction.max_steps = " + std::to_string(c_.max_steps) + " steps (e = " +
                              std::to_string(measure().e) + ")");
@@ -330,7 +357,7 @@ class Compaction {
       State s = measure();
       const bool stresses_ok = (shape_kept_ ? s.mean_stress : s.worst_stress) <= c_.stress_tolerance;
       const bool report = k % c_.progress_interval == 0;
-      if (stresses_ok || report) s.unbalanced = engine_.unbalanced_force_ratio();
+      if (stresses_ok || report) s.unbalanced = unbalanced_force_ratio();
       if (report) progress(phase, s);
       if (stresses_ok && (s.unbalanced < unbalanced || s.e <= e_stop)) return s;
     }
@@ -343,6 +370,7 @@ class Compaction {
   Box layer_;     // 2D: the layer's z range
   double friction_;
   bool shape_kept_ = true;
+  std::unique_ptr<dem::MpiDomain> domain_;  // SpecimenParams::mpi: this rank's domain, which steps
 };
 
 // Overlaps of every sphere pair in the candidate list (which holds all touching pairs) and of the
@@ -402,6 +430,8 @@ SpecimenResult generate(const SpecimenParams& p) {
   const State s = compaction.relax();
 
   const dem::Engine& engine = compaction.engine();
+  r.mpi_ranks = compaction.ranks();
+  r.domain_rebuilds = compaction.domain_rebuilds();
   const auto& sp = engine.spheres();
   r.packing.centres = sp.position;
   r.packing.radii = sp.radius;

@@ -76,6 +76,10 @@ struct SpecimenParams {
   bool quiet = false;                      // no progress lines on stderr
   int threads = 0;                         // OpenMP threads of the engine (0: OpenMP's default);
                                            // the packing is the same bits for any count
+  // Split the compaction into one domain per rank of MPI_COMM_WORLD (dem/mpi_domain.hpp; MPI
+  // initialised, generate() called on every rank with the same parameters): the packing is the
+  // same bits as in one process, for any rank count.
+  bool mpi = false;
 };
 
 // Lowest e0 the method is accepted to aim at. Frictionless random close packings of spheres with
@@ -118,6 +122,8 @@ struct SpecimenResult {
   double dt = 0.0;              // [s]
   double seconds = 0.0;         // wall-clock time [s]
   bool e0_met = false;          // |e − e0| ≤ e0_tolerance
+  int mpi_ranks = 1;            // SpecimenParams::mpi: the ranks, and how often their domains were built anew
+  long domain_rebuilds = 0;
 };
 
 // Runs the whole generation (validate() first). RuntimeFailure if e0 cannot be reached or

@@ -11,7 +11,7 @@
 # others need); `ranks N` runs it on N ranks and compares; `resume N M` stops a longer run on N
 # ranks with SIGTERM during consolidation, resumes it on M ranks, stops it again during shearing,
 # resumes it on N and compares the finished run with the longer run in one process; `refusals`:
-# what does not run on ranks yet (the energy balance, other commands) is refused, said once;
+# what does not run on ranks (the energy balance, commands other than run, specimen, bench) is refused, said once;
 # `planar N`: the 2D plane strain example's first 2 %, in one process and on N ranks.
 # The specimen: a 2.25 x 4 x 1.2 cm cut of tests/data/packing_10k.csv, sheared to eps1 = 1.5 %
 # with snapshots whose increment windows start before the run's middle, one of them at eps1 = 0.
@@ -150,8 +150,9 @@ case "$mode" in
     grep -q "output.energy_balance = true: the energy balance is not yet kept across MPI ranks" "$work/refused.txt"
     [ "$(grep -c "energy_balance" "$work/refused.txt")" = 1 ]  # said once, not once per rank
     [ ! -e "$out" ]
-    if mpirun 2 specimen "$src/examples/specimen_small.toml" --out "$out" 2> "$work/refused.txt"; then exit 1; fi
-    grep -q "'grainhodge specimen' runs in one process, not on 2 MPI ranks" "$work/refused.txt"
+    if mpirun 2 hhd --input "$src/tests/data/packing_10k.csv" --out "$out" 2> "$work/refused.txt"; then exit 1; fi
+    grep -q "'grainhodge hhd' runs in one process, not on 2 MPI ranks" "$work/refused.txt"
+    [ "$(grep -c "runs in one process" "$work/refused.txt")" = 1 ]
     [ ! -e "$out" ]
     echo "refused, naming why, with nothing written"
     ;;
