@@ -119,8 +119,8 @@ set_tests_properties(mpi.Run.membrane.stopped_on_4_resumed_on_3 PROPERTIES LABEL
   FIXTURES_REQUIRED mpi_run_membrane ENVIRONMENT "${gh_mpi_env}")
 
 # `mpiexec -n N grainhodge specimen` (tests/mpi/specimen_on_ranks.sh): the small example specimen
-# on 1, 2, 3, 4 and 8 ranks and the 2D layer on 3, byte for byte the generation in one process; a
-# failing generation on 3 ranks.
+# on 1, 2, 3, 4 and 8 ranks and the 2D layer on 3, byte for byte the generation in one process; the
+# small one opened (compaction.opening_strain) on 3; a failing generation on 3 ranks.
 set(gh_specimen_on_ranks bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/specimen_on_ranks.sh $<TARGET_FILE:grainhodge_cli> ${GH_MPIEXEC}
     ${CMAKE_CURRENT_BINARY_DIR}/mpi_specimen)
 foreach(example small 2d)
@@ -137,6 +137,8 @@ endforeach()
 add_test(NAME mpi.Specimen.2d.3_ranks COMMAND ${gh_specimen_on_ranks} ${PROJECT_SOURCE_DIR}/examples/specimen_2d.toml ranks 3)
 set_tests_properties(mpi.Specimen.2d.3_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout}
   FIXTURES_REQUIRED mpi_specimen_2d ENVIRONMENT "${gh_mpi_env}")
+add_test(NAME mpi.Specimen.small.opened_3_ranks COMMAND ${gh_specimen_on_ranks} ${PROJECT_SOURCE_DIR}/examples/specimen_small.toml opened 3)
+set_tests_properties(mpi.Specimen.small.opened_3_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}")
 add_test(NAME mpi.Specimen.small.failure COMMAND ${gh_specimen_on_ranks} ${PROJECT_SOURCE_DIR}/examples/specimen_small.toml failure 3)
 set_tests_properties(mpi.Specimen.small.failure PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}")
 

@@ -55,6 +55,10 @@ void specimen_fields(V& v, P& p) {
     v.number(Key{"stress_tolerance", "-", "accepted |σ_wall − σc|/σc", Range::positive()}, c.stress_tolerance);
     v.number(Key{"stage_unbalanced", "-", "equilibrium criterion between densification stages", Range::positive()}, c.stage_unbalanced);
     v.number(Key{"unbalanced_tolerance", "-", "final equilibrium criterion", Range::positive()}, c.unbalanced_tolerance);
+    v.number(Key{"opening_strain", "-",
+                 "dilation of the densified assembly before it is compressed again with the paper's friction (fewer contacts at about the same e; 0: off)",
+                 Range::half_open(0.0, 0.05)},
+             c.opening_strain);
     v.integer(Key{"max_steps", "steps", "the generation fails beyond this many steps", Range::closed(1, inf)}, c.max_steps);
     v.integer(Key{"check_interval", "steps", "steps between equilibrium checks", Range::closed(1, inf)}, c.check_interval);
     v.integer(Key{"progress_interval", "steps", "steps between progress lines on stderr", Range::closed(1, inf)}, c.progress_interval);
@@ -158,6 +162,10 @@ void write_specimen_outputs(const std::filesystem::path& dir, const SpecimenPara
   j["dt_s"] = r.dt;
   j["seconds"] = r.seconds;
   j["threads"] = p.threads;
+  if (p.compaction.opening_strain > 0.0) {
+    j["dense_e"] = r.dense_e;  // before the opening
+    j["dense_coordination_number"] = r.dense_coordination;
+  }
   if (p.mpi) {
     j["mpi_ranks"] = r.mpi_ranks;
     j["domain_rebuilds"] = r.domain_rebuilds;

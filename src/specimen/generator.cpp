@@ -9,6 +9,7 @@
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "io/xdmf.hpp"
@@ -260,6 +261,38 @@ class Compaction {
     }
   }
 
+  // CompactionParams::opening_strain: the densified assembly settled at its stage's friction (to
+  // equilibrium, or until e comes down to e0), its
+  // centres and walls dilated about the box centre (in 2D in the plane), the velocities zeroed,
+  // and compressed again to σc with the paper's friction, the box keeping its shape. Returns the
+  // settled state's e and coordination.
+  std::pair<double, double> open_and_close() {
+    // Settled, but not below the target e0, whatever the walls' stresses then (the assembly is
+    // opened and compressed again): the opening loosens it only a little.
+    const State dense = run_to_equilibrium("settle", c_.stage_unbalanced, p_.e0, Stop::at_any_stress);
+    const dem::Engine& whole = engine();  // gathered on every rank (SpecimenParams::mpi)
+    const double dense_z = 2.0 * static_cast<double>(whole.touching_pairs()) / static_cast<double>(whole.spheres().size());
+    const double stretch = 1.0 + c_.opening_strain;
+    const Box box = wall_box(engine_.walls(), layer_);
+    const Vec3 centre = 0.5 * (box.lo + box.hi);
+    const int axes = p_.dimension == 2 ? 2 : 3;
+    dem::Spheres& sp = engine_.spheres_mutable();
+    for (Eigen::Index i = 0; i < sp.position.cols(); ++i)
+      for (int a = 0; a < axes; ++a) sp.position(a, i) = centre[a] + stretch * (sp.position(a, i) - centre[a]);
+    sp.velocity.setZero();
+    sp.angular_velocity.setZero();
+    engine_.invalidate_neighbours();
+    for (auto& w : engine_.walls()) w.position = centre[w.axis] + stretch * (w.position - centre[w.axis]);
+    if (!p_.quiet)
+      std::fprintf(stderr, "specimen opened: e = %.4f, Z = %.3f at %.3f deg, dilated by %.3g %%, the paper's friction restored\n", dense.e, dense_z,
+                   friction_ * 180.0 / M_PI, 100.0 * c_.opening_strain);
+    if (domain_) domain_ = std::make_unique<dem::MpiDomain>(engine_, MPI_COMM_WORLD);
+    set_material(p_.material);
+    friction_ = p_.material.friction_angle;
+    run_to_equilibrium("close", c_.stage_unbalanced, -1.0);
+    return {dense.e, dense_z};
+  }
+
   // The paper's friction back, relaxed to the final equilibrium criterion, each wall on its own.
   State relax() {
     shape_kept_ = false;
@@ -345,7 +378,9 @@ class Compaction {
 
   // Steps until the walls hold σc (within the stress tolerance) and the unbalanced force ratio is
   // below `unbalanced`, or, while the walls hold σc, e has come down to `e_stop`; the state then.
-  State run_to_equilibrium(const char* phase, double unbalanced, double e_stop) {
+  // Stop::at_any_stress: down to e_stop whatever the walls' stresses.
+  enum class Stop { at_confining_stress, at_any_stress };
+  State run_to_equilibrium(const char* phase, double unbalanced, double e_stop, Stop stop = Stop::at_confining_stress) {
     for (;;) {
       steer_walls();
       step();
@@ -360,6 +395,7 @@ class Compaction {
       if (stresses_ok || report) s.unbalanced = unbalanced_force_ratio();
       if (report) progress(phase, s);
       if (stresses_ok && (s.unbalanced < unbalanced || s.e <= e_stop)) return s;
+      if (stop == Stop::at_any_stress && s.e <= e_stop) return s;
     }
   }
 
@@ -427,6 +463,7 @@ SpecimenResult generate(const SpecimenParams& p) {
   SpecimenResult r;
   r.stages = compaction.densify();
   r.compaction_friction = compaction.friction();
+  if (c.opening_strain > 0.0) std::tie(r.dense_e, r.dense_coordination) = compaction.open_and_close();
   const State s = compaction.relax();
 
   const dem::Engine& engine = compaction.engine();

@@ -55,6 +55,12 @@ struct CompactionParams {
   double stress_tolerance = 0.02;      // accepted |σ_wall − σc|/σc [-]
   double stage_unbalanced = 1e-2;      // equilibrium criterion between densification stages [-]
   double unbalanced_tolerance = 1e-3;  // final equilibrium criterion [-]
+  // Opening (docs/specimen.md §3, "Fewer contacts at the same e0"): when > 0, the densified
+  // assembly is settled at its stage's friction, dilated about the box centre by this linear
+  // strain (centres and walls; every contact opens once it exceeds the overlaps, ≈ 0.1–0.5 % of a
+  // radius), and compressed again to σc with the paper's friction, which jams it with fewer
+  // contacts at almost the same e. 0: off (the default).
+  double opening_strain = 0.0;         // [-]
   long max_steps = 2'000'000;          // RuntimeFailure beyond this
   long check_interval = 100;           // steps between equilibrium checks
   long progress_interval = 2000;       // steps between progress lines on stderr
@@ -122,6 +128,8 @@ struct SpecimenResult {
   double dt = 0.0;              // [s]
   double seconds = 0.0;         // wall-clock time [s]
   bool e0_met = false;          // |e − e0| ≤ e0_tolerance
+  // With CompactionParams::opening_strain: the densified assembly's state before it was opened.
+  double dense_e = 0.0, dense_coordination = 0.0;
   int mpi_ranks = 1;            // SpecimenParams::mpi: the ranks, and how often their domains were built anew
   long domain_rebuilds = 0;
 };

@@ -5,11 +5,14 @@
 #   specimen_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR CONFIG reference
 #   specimen_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR CONFIG ranks N
 #   specimen_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR CONFIG failure N
+#   specimen_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR CONFIG opened N
 # CONFIG: a specimen file (examples/specimen_small.toml: 2 682 spheres, four densification
 # stages; examples/specimen_2d.toml: a 2D layer). `reference` generates it in one process (a ctest
 # fixture the others need); `ranks N` on N ranks, and compares the packing and every figure of
 # specimen.json but the timing and the ranks' own; `failure N`: a generation that fails on N ranks
-# (max_steps too small) says so once, exits non-zero and leaves no folder.
+# (max_steps too small) says so once, exits non-zero and leaves no folder; `opened N`: the
+# generation with compaction.opening_strain (the domains built anew after the dilation), in one
+# process and on N ranks, compared.
 set -euo pipefail
 gh=$1 mpiexec=$2 work=$3 config=$4 mode=$5
 name=$(basename "$config" .toml)
@@ -30,6 +33,18 @@ case $mode in
     diff <(figures "$reference") <(figures "$out")
     grep -q "\"mpi_ranks\": $n" "$out/specimen.json"
     echo "$out: the packing of the generation in one process, byte for byte, on $n ranks"
+    ;;
+  opened)
+    n=$6 one=$work/${name}_opened_1 many=$work/${name}_opened_$6_ranks
+    rm -rf "$one" "$many"
+    ! grep -q '^\[compaction\]' "$config"
+    { cat "$config"; printf '\n[compaction]\nopening_strain = 0.005\n'; } > "$work/$name.opened.toml"
+    "$gh" --quiet --threads 1 specimen "$work/$name.opened.toml" --out "$one"
+    mpirun "$n" specimen "$work/$name.opened.toml" --out "$many"
+    grep -q '"dense_coordination_number"' "$one/specimen.json"
+    cmp "$one/specimen.csv" "$many/specimen.csv"
+    diff <(figures "$one") <(figures "$many")
+    echo "$many: the opened packing of one process, byte for byte, on $n ranks"
     ;;
   failure)
     n=$6 out=$work/${name}_failure

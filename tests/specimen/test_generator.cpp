@@ -169,6 +169,42 @@ TEST(Compaction, ElongatedBoxKeepsItsShape) {
   }
 }
 
+namespace {
+// Touching pairs counted from the packing itself (all pairs: |x_i − x_j| < r_i + r_j), 2·pairs/N.
+double coordination_of(const sp::Packing& p) {
+  const auto n = p.centres.cols();
+  long pairs = 0;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i + 1; j < n; ++j) pairs += (p.centres.col(i) - p.centres.col(j)).norm() < p.radii[i] + p.radii[j];
+  return 2.0 * static_cast<double>(pairs) / static_cast<double>(n);
+}
+}  // namespace
+
+// The opening (compaction.opening_strain): a dense assembly dilated until its contacts open and
+// compressed again with the full friction jams with fewer contacts at almost the same void ratio
+// (frictional grains stop where the first few contacts can hold them, instead of sliding on into
+// the low-friction stage's many contacts; the idea of Agnolin & Roux's dense, poorly coordinated
+// states, Phys. Rev. E 76, 061302, 2007). Checked from the packing itself: its e and its touching
+// pairs, not the generator's figures.
+TEST(Compaction, OpeningLowersTheCoordinationAtAlmostTheSameVoidRatio) {
+  // (the 450 spheres' last stage stops at e ≈ 0.78, the band's edge: tolerance 0.02)
+  sp::SpecimenParams p = small_compaction(gh::Vec3(0.008, 0.008, 0.008), 0.79, 0.02, 3);
+  const auto dense = sp::generate(p);
+  p.compaction.opening_strain = 0.005;  // gaps of 0.5 % of a centre distance: more than any overlap (< 0.5 % of a radius here)
+  const auto opened = sp::generate(p);
+  ASSERT_EQ(dense.packing.size(), opened.packing.size());
+  std::printf("dense: e %.4f, Z %.3f; opened by 0.5 %%: settled at e %.4f, Z %.3f, then e %.4f, Z %.3f\n", dense.e0,
+              coordination_of(dense.packing), opened.dense_e, opened.dense_coordination, opened.e0, coordination_of(opened.packing));
+  EXPECT_TRUE(opened.e0_met);
+  EXPECT_NEAR(sp::void_ratio(opened.packing), opened.dense_e, 0.005);  // the density barely moves
+  EXPECT_NEAR(sp::void_ratio(opened.packing), dense.e0, 0.005);
+  EXPECT_LT(coordination_of(opened.packing), coordination_of(dense.packing) - 0.15);
+  EXPECT_LT(coordination_of(opened.packing), opened.dense_coordination - 0.15);
+  EXPECT_NEAR(coordination_of(opened.packing), opened.coordination, 1e-12);
+  for (double s : opened.wall_stress) EXPECT_NEAR(s, 200e3, 0.02 * 200e3);
+  EXPECT_LT(opened.unbalanced, 1e-3);
+}
+
 // 2D: a layer of discs compacted by four walls to a 2D void ratio, checked from the packing with
 // the discs' areas (A − Σ π·R²)/Σ π·R², every centre on the layer's mid-plane, the four walls at
 // σc over length × thickness; written and read back as a 2D packing.
