@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """The ensemble's table and figure (issue 20; scripts/ensemble_study.sh runs the tests):
 
-    /usr/bin/python3 scripts/ensemble_table.py [OUT=runs/ensemble]
+    /usr/bin/python3 scripts/ensemble_table.py [OUT=runs/ensemble] [--compare]
 
 Reads OUT/seed_*/ (specimen/specimen.json, run/summary.json, run/timeseries.csv and
 run/analysis/shear_zone.csv) and writes OUT/ensemble.md — one row per quantity: each seed's value,
 the mean ± the sample standard deviation, and the paper's — and OUT/ensemble.png, every seed's
 φ and εv against ε1 (the paper's Fig. 2). Residual φ is the mean over ε1 = 25–30 %; the band is
 the rotation map's at the last snapshot (docs/analysis.md).
+--compare: the folders are variants of one test, not seeds (every OUT/*/ with run/summary.json,
+in name order, each column named by its label.txt when it has one); no mean ± s.d.
 """
 import json
 import sys
@@ -17,10 +19,20 @@ import numpy as np
 
 import grainhodge as gh  # the project's readers of its tables and snapshots
 
-out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[1] / "runs" / "ensemble"
-seeds = sorted((p for p in out.glob("seed_*") if (p / "run" / "summary.json").exists()), key=lambda p: int(p.name.split("_")[1]))
+args = [a for a in sys.argv[1:] if a != "--compare"]
+compare = "--compare" in sys.argv[1:]
+out = Path(args[0]) if args else Path(__file__).resolve().parents[1] / "runs" / "ensemble"
+if compare:
+    seeds = sorted(p for p in out.iterdir() if (p / "run" / "summary.json").exists())
+else:
+    seeds = sorted((p for p in out.glob("seed_*") if (p / "run" / "summary.json").exists()), key=lambda p: int(p.name.split("_")[1]))
 if not seeds:
-    sys.exit(f"ensemble_table: no finished run under {out}/seed_*/run")
+    sys.exit(f"ensemble_table: no finished run under {out}/{'*' if compare else 'seed_*'}/run")
+
+
+def label(d):
+    f = d / "label.txt"
+    return f.read_text().strip() if f.exists() else d.name.replace("seed_", "seed ")
 
 
 def at(ts, strain, column):
@@ -94,7 +106,7 @@ for d in seeds:
     }
     for q, v in values.items():
         rows.setdefault(q, []).append(v)
-    curves.append((d.name, eps, phi, epsv))
+    curves.append((label(d), eps, phi, epsv))
 
 paper = {
     "e0 (between the generator's walls)": "0.53",
@@ -132,11 +144,13 @@ def stats(vals):
     return f"{fmt(float(a.mean()))} ± {fmt(float(a.std(ddof=1)))}"
 
 
-names = [d.name.replace("seed_", "seed ") for d in seeds]
-md = [f"| quantity | {' | '.join(names)} | mean ± s.d. (n = {len(seeds)}) | paper |",
-      "|---|" + "---|" * len(seeds) + "---|---|"]
+names = [label(d) for d in seeds]
+spread = "" if compare else f" mean ± s.d. (n = {len(seeds)}) |"
+md = [f"| quantity | {' | '.join(names)} |{spread} paper |",
+      "|---|" + "---|" * len(seeds) + ("" if compare else "---|") + "---|"]
 for q, vals in rows.items():
-    md.append(f"| {q} | {' | '.join(fmt(v) for v in vals)} | {stats(vals) if q != 'spheres' else '–'} | {paper.get(q, '–')} |")
+    s = "" if compare else f" {stats(vals) if q != 'spheres' else '–'} |"
+    md.append(f"| {q} | {' | '.join(fmt(v) for v in vals)} |{s} {paper.get(q, '–')} |")
 (out / "ensemble.md").write_text("\n".join(md) + "\n")
 print("\n".join(md))
 
@@ -147,8 +161,8 @@ import matplotlib.pyplot as plt
 
 fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
 for name, eps, phi, epsv in curves:
-    a1.plot(100 * eps, phi, lw=1, label=name.replace("seed_", "seed "))
-    a2.plot(100 * eps, 100 * epsv, lw=1, label=name.replace("seed_", "seed "))
+    a1.plot(100 * eps, phi, lw=1, label=name)
+    a2.plot(100 * eps, 100 * epsv, lw=1, label=name)
 a1.plot([5], [46], "k*", ms=10, label="paper's peak")
 a1.axhline(30, color="k", ls=":", lw=1, label="paper's residual")
 a1.set(xlabel="ε1 [%]", ylabel="mobilised friction angle φ [°]", title="φ against ε1")
@@ -156,7 +170,8 @@ a2.set(xlabel="ε1 [%]", ylabel="volumetric strain εv [%] (dilation > 0)", titl
 for a in (a1, a2):
     a.grid(alpha=0.3)
     a.legend(fontsize=8)
-fig.suptitle(f"The paper's test on {len(curves)} specimens (different seeds; σc = 200 kPa, I = 1e-3)")
+fig.suptitle(f"The paper's test, {len(curves)} variants (σc = 200 kPa)" if compare else
+             f"The paper's test on {len(curves)} specimens (different seeds; σc = 200 kPa, I = 1e-3)")
 fig.tight_layout()
 fig.savefig(out / "ensemble.png", dpi=120)
 print(f"ensemble_table: {out / 'ensemble.md'}, {out / 'ensemble.png'}")

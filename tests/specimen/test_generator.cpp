@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <numbers>
 
+#include "core/config.hpp"
 #include "core/error.hpp"
+#include "specimen/config.hpp"
 #include "specimen/generator.hpp"
 #include "specimen/packing.hpp"
 
@@ -69,6 +71,19 @@ TEST(Placement, NoOverlapInsideBoxReproducible) {
     }
     for (Eigen::Index j = 0; j < i; ++j) ASSERT_GE((x.col(i) - x.col(j)).norm(), r[i] + r[j]) << i << " " << j;
   }
+}
+
+// Every example specimen file reads and passes validation (its keys, units and ranges).
+TEST(Validation, ExampleFilesAreValid) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(GH_SOURCE_DIR) / "examples")) {
+    const std::string name = e.path().filename().string();
+    if (!name.starts_with("specimen_") || e.path().extension() != ".toml") continue;
+    auto cfg = gh::Config::load(e.path());
+    EXPECT_NO_THROW(sp::validate(sp::read_specimen_config(cfg))) << name;
+    ++n;
+  }
+  EXPECT_GE(n, 4);
 }
 
 TEST(Validation, ProblemsRefusedBeforeWork) {
