@@ -120,7 +120,10 @@ set_tests_properties(mpi.Run.membrane.stopped_on_4_resumed_on_3 PROPERTIES LABEL
 
 # `mpiexec -n N grainhodge specimen` (tests/mpi/specimen_on_ranks.sh): the small example specimen
 # on 1, 2, 3, 4 and 8 ranks and the 2D layer on 3, byte for byte the generation in one process; the
-# small one opened (compaction.opening_strain) on 3; a failing generation on 3 ranks.
+# small one opened (compaction.opening_strain) on 3; a failing generation on 3 ranks. Each takes
+# both cores of a 2-core machine (PROCESSORS 2): a generation's 13 000 steps wait in several
+# collectives each, and beside a compute-bound process every wait costs a time slice (measured: 45–190 s
+# instead of 5–10 s for 2–8 ranks).
 set(gh_specimen_on_ranks bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/specimen_on_ranks.sh $<TARGET_FILE:grainhodge_cli> ${GH_MPIEXEC}
     ${CMAKE_CURRENT_BINARY_DIR}/mpi_specimen)
 foreach(example small 2d)
@@ -132,15 +135,15 @@ endforeach()
 foreach(ranks 1 2 3 4 8)
   add_test(NAME mpi.Specimen.small.${ranks}_ranks COMMAND ${gh_specimen_on_ranks} ${PROJECT_SOURCE_DIR}/examples/specimen_small.toml ranks ${ranks})
   set_tests_properties(mpi.Specimen.small.${ranks}_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout}
-    FIXTURES_REQUIRED mpi_specimen_small ENVIRONMENT "${gh_mpi_env}")
+    FIXTURES_REQUIRED mpi_specimen_small ENVIRONMENT "${gh_mpi_env}" PROCESSORS 2)
 endforeach()
 add_test(NAME mpi.Specimen.2d.3_ranks COMMAND ${gh_specimen_on_ranks} ${PROJECT_SOURCE_DIR}/examples/specimen_2d.toml ranks 3)
 set_tests_properties(mpi.Specimen.2d.3_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout}
-  FIXTURES_REQUIRED mpi_specimen_2d ENVIRONMENT "${gh_mpi_env}")
+  FIXTURES_REQUIRED mpi_specimen_2d ENVIRONMENT "${gh_mpi_env}" PROCESSORS 2)
 add_test(NAME mpi.Specimen.small.opened_3_ranks COMMAND ${gh_specimen_on_ranks} ${PROJECT_SOURCE_DIR}/examples/specimen_small.toml opened 3)
-set_tests_properties(mpi.Specimen.small.opened_3_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}")
+set_tests_properties(mpi.Specimen.small.opened_3_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}" PROCESSORS 2)
 add_test(NAME mpi.Specimen.small.failure COMMAND ${gh_specimen_on_ranks} ${PROJECT_SOURCE_DIR}/examples/specimen_small.toml failure 3)
-set_tests_properties(mpi.Specimen.small.failure PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}")
+set_tests_properties(mpi.Specimen.small.failure PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}" PROCESSORS 2)
 
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake "${gh_test_properties}")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/gh_test_properties.cmake)
