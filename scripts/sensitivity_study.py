@@ -10,7 +10,7 @@ of the results on stdout. STUDY is
 
     /usr/bin/python3 scripts/sensitivity_study.py STUDY [SCENARIO=examples/plane_strain_servo_10k.toml] [OUT=runs/<STUDY>] [PROCESSES=2]
 
-One thread per test (two for the noise reference "paper, 2 threads"), PROCESSES tests at a time. A variant whose folder already holds a finished
+One thread per test, PROCESSES tests at a time. A variant whose folder already holds a finished
 run (summary.json) is not run again.
 """
 import json
@@ -33,10 +33,6 @@ processes = int(sys.argv[4]) if len(sys.argv) > 4 else 2
 STUDIES = {
     "law": {
         "paper (defaults)": {},
-        # The same test with two threads: another summation order of the forces, so another
-        # trajectory of a chaotic system; its difference from the one-thread run is the spread a
-        # change has to exceed.
-        "paper, 2 threads": {},
         "rolling limit min(R)": {"material": {"rolling_limit_radius": "min"}},
         "walls K_n = E R": {"material": {"wall_stiffness": "yade"}},
         "no twisting": {"material": {"twisting": False}},
@@ -74,7 +70,7 @@ def run(name):
     d = folder(name)
     if (d / "summary.json").exists():
         return name
-    gh.CompressionTest(sc, d, threads=2 if "2 threads" in name else 1, force=True).run()
+    gh.CompressionTest(sc, d, threads=1, force=True).run()
     return name
 
 
