@@ -3,8 +3,10 @@
 several variants, each run through the Python module into OUT/<variant>/, and a Markdown table
 of the results on stdout. STUDY is
   law       the contact law's open choices (docs/validation.md "The law's open choices"): the
-            paper's reading of each (the defaults), each alternative alone, YADE's together, and
-            the defaults with two threads as the noise reference;
+            paper's reading of each (the defaults), each alternative alone and YADE's together
+            (the spread a change must exceed is the ensemble's, docs/validation.md "Ensemble": a
+            run with two threads was the noise reference until 2026-12-18, when the sums became
+            independent of the thread count and it became the same bits);
   inertial  quasi-static convergence (docs/validation.md "Quasi-static convergence"): the
             inertial number I = 1e-3, 5e-4 and 2.5e-4 instead of the scenario's loading rate.
 
