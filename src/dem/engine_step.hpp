@@ -37,6 +37,11 @@ inline Vec3 cundall_damp(const Vec3& f, const Vec3& v_predicted, double alpha) {
 // (kSumBlock items each, whatever the thread count) and summed in block order, so the tallies do
 // not depend on the thread count either.
 inline constexpr std::size_t kSumBlock = 256;
+// The pair loop asks for sphere b's state this many pairs ahead (a's comes in order, the pairs
+// being sorted by a; b's does not, and past L3 its misses stalled the loop: docs/performance.md,
+// "Roofline"). Measured one thread: +8 % at 80 000 spheres, +17–19 % at 640 000, −1.5 to −2.4 % at
+// 10 000 (in L3); 16, 32 and 64 pairs ahead gave the same within the noise.
+inline constexpr std::size_t kPrefetchAhead = 32;
 inline std::size_t sum_blocks(std::size_t items) { return (items + kSumBlock - 1) / kSumBlock; }
 
 struct Engine::BlockSums {
@@ -159,6 +164,15 @@ void Engine::step_impl(bool finish) {
       for (std::size_t k = blk * kSumBlock, end = std::min(np, k + kSumBlock); k < end; ++k) {
         const std::int32_t a = pairs_.pair[k].a, b = pairs_.pair[k].b;
         const auto ck = static_cast<Eigen::Index>(k);
+        if (k + kPrefetchAhead < np) {
+          const std::int32_t bf = pairs_.pair[k + kPrefetchAhead].b;
+          __builtin_prefetch(x.col(bf).data());
+          __builtin_prefetch(v.col(bf).data());
+          __builtin_prefetch(w.col(bf).data());
+          __builtin_prefetch(&r[bf]);
+          __builtin_prefetch(F.col(bf).data(), 1);
+          __builtin_prefetch(T.col(bf).data(), 1);
+        }
         ContactGeometry g;
         if (!sphere_sphere_geometry(x.col(a), x.col(b), r[a], r[b], g)) {
           if (pairs_.touching[k]) {
