@@ -17,9 +17,9 @@ and of a read-modify-write at each working set, and the peak flop rate of this b
   bench/roofline.py --binary B --callgrind F --perf-script F --machine F.json --bench-log F
 """
 import argparse
-import bisect
 import collections
 import json
+import os
 import re
 import subprocess
 import sys
@@ -205,7 +205,6 @@ def main():
     a = ap.parse_args()
 
     ranges = step_line_ranges(a.source)
-    import os
     cg, cg_elsewhere, events = read_callgrind(a.callgrind, os.path.abspath(a.binary))
     syms = symbol_addresses(a.binary)
     perf, perf_elsewhere = read_perf(a.perf_script, a.binary.split("/")[-1], syms)
