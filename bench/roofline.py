@@ -201,7 +201,6 @@ def main():
     ap.add_argument("--callgrind-particle-steps", type=float, required=True, help="spheres × steps under callgrind")
     ap.add_argument("--perf-frequency", type=float, required=True, help="perf record's -F: samples per CPU second")
     ap.add_argument("--bench-ns", type=float, required=True, help="the bench's own measured ns per particle-step")
-    ap.add_argument("--working-set", default="", help="label of the machine's level the case's data live in")
     a = ap.parse_args()
 
     ranges = step_line_ranges(a.source)
@@ -276,8 +275,7 @@ def main():
           f" {(tot['Dr'] + tot['Dw']) / ps:.0f} | {(tot['D1mr'] + tot['D1mw']) / ps:.1f} |"
           f" {(tot['DLmr'] + tot['DLmw']) / ps:.2f} | {fl / t:.2f} | {100 * fl / t * 1e9 / peak:.0f} % |"
           f" {64 * (tot['DLmr'] + tot['DLmw']) / ps / t:.2f} |")
-    ns_per_ps = t
-    print(f"\ninstructions per ns (IPC × GHz): {tot['Ir'] / ps / ns_per_ps:.2f}")
+    print(f"\ninstructions per ns (IPC × GHz): {tot['Ir'] / ps / t:.2f}")
 
 
 if __name__ == "__main__":
