@@ -5,34 +5,53 @@
 // Conventions (docs/physics.md): the normal n points from sphere A to sphere B; the stored
 // shear force F_s and moment M are those acting ON B (A receives −F_s, −M); the contact point
 // lies at x_A + (R_A − U/2)·n, so the branch vectors are c_A = (R_A − U/2)·n, c_B = −(R_B − U/2)·n.
-// Everything is inline: this runs once per contact per time step.
+// Everything is inline: this runs once per contact per time step. The pair law is written for a
+// scalar type S: double (one contact) or Lanes (a group of contacts in SIMD lanes, the engine's
+// pair loop; core/lanes.hpp), so its branches are selects: both sides are computed and each lane
+// keeps its own, which gives the bits of the branching code.
 #include <algorithm>
 #include <cmath>
 
 #include "core/geometry.hpp"
+#include "core/lanes.hpp"
 #include "dem/material.hpp"
 #include "dem/wall.hpp"
 
 namespace gh::dem {
 
-struct ContactGeometry {
-  Vec3 normal;      // unit, A → B
-  double overlap;   // U = R_A + R_B − |x_B − x_A| > 0
-  double branch_a;  // |c_A| = R_A − U/2
-  double branch_b;  // |c_B| = R_B − U/2
+template <class S>
+struct ContactGeometryT {
+  Vec3Of<S> normal;  // unit, A → B
+  S overlap;         // U = R_A + R_B − |x_B − x_A| > 0
+  S branch_a;        // |c_A| = R_A − U/2
+  S branch_b;        // |c_B| = R_B − U/2
 };
+using ContactGeometry = ContactGeometryT<double>;
+
+// The geometry of two overlapping spheres, d = x_B − x_A with dist2 = |d|² < (R_A + R_B)².
+template <class S>
+[[gnu::always_inline]] inline ContactGeometryT<S> overlapping_geometry(const Vec3Of<S>& d, const S& dist2, const S& ra, const S& rb) {
+  ContactGeometryT<S> g;
+  const S dist = lane_sqrt(dist2);
+  g.normal = d / dist;
+  g.overlap = (ra + rb) - dist;
+  g.branch_a = ra - 0.5 * g.overlap;
+  g.branch_b = rb - 0.5 * g.overlap;
+  return g;
+}
+
+// Whether two spheres overlap: |x_B − x_A|² < (R_A + R_B)², the test of sphere_sphere_geometry.
+[[gnu::always_inline]] inline bool spheres_overlap(double dist2, double ra, double rb) {
+  const double rsum = ra + rb;
+  return dist2 < rsum * rsum;
+}
 
 // Returns false if the spheres do not overlap.
 [[gnu::always_inline]] inline bool sphere_sphere_geometry(const Vec3& xa, const Vec3& xb, double ra, double rb, ContactGeometry& g) {
   const Vec3 d = xb - xa;
   const double dist2 = d.squaredNorm();
-  const double rsum = ra + rb;
-  if (dist2 >= rsum * rsum) return false;
-  const double dist = std::sqrt(dist2);
-  g.normal = d / dist;
-  g.overlap = rsum - dist;
-  g.branch_a = ra - 0.5 * g.overlap;
-  g.branch_b = rb - 0.5 * g.overlap;
+  if (!spheres_overlap(dist2, ra, rb)) return false;
+  g = overlapping_geometry<double>(d, dist2, ra, rb);
   return true;
 }
 
@@ -47,15 +66,17 @@ struct ContactGeometry {
   return true;
 }
 
-struct ContactPhysics {
-  double kn;            // eq. 3
-  double ks;            // eq. 3: ν_c·K_n
-  double kr;            // eq. 6: β·K_s·R_A·R_B
-  double tan_friction;  // eq. 4
-  double moment_arm;    // eq. 7: η·(R_A + R_B)/2, so |M| ≤ moment_arm·|F_n|
-  double ktw = 0.0;        // a separate twisting spring: α_tw·K_s·R_A·R_B (Twist::spring only;
-  double twist_arm = 0.0;  // add_twisting_spring) and its limit η_tw·r: |M·n| ≤ twist_arm·|F_n|
+template <class S>
+struct ContactPhysicsT {
+  S kn;            // eq. 3
+  S ks;            // eq. 3: ν_c·K_n
+  S kr;            // eq. 6: β·K_s·R_A·R_B
+  S tan_friction;  // eq. 4
+  S moment_arm;    // eq. 7: η·(R_A + R_B)/2, so |M| ≤ moment_arm·|F_n|
+  S ktw = S(0.0);        // a separate twisting spring: α_tw·K_s·R_A·R_B (Twist::spring only;
+  S twist_arm = S(0.0);  // add_twisting_spring) and its limit η_tw·r: |M·n| ≤ twist_arm·|F_n|
 };
+using ContactPhysics = ContactPhysicsT<double>;
 
 // The material constants the per-contact rules need, with tan μ evaluated once.
 struct PairMaterial {
@@ -78,37 +99,39 @@ struct PairMaterial {
 // run-time choice, the same for every contact of a step (about 2 % more instructions per step);
 // as compile-time options the step's instantiations multiplied and lost inlining cost 13 %
 // (docs/performance.md, "The law's open choices").
-[[gnu::always_inline]] inline ContactPhysics sphere_sphere_physics(const PairMaterial& m, double ra, double rb) {
-  ContactPhysics p;
+template <class S>
+[[gnu::always_inline]] inline ContactPhysicsT<S> sphere_sphere_physics(const PairMaterial& m, const S& ra, const S& rb) {
+  ContactPhysicsT<S> p;
   p.kn = normal_stiffness(m.young, ra, rb);
   p.ks = m.stiffness_ratio * p.kn;
   p.kr = m.rolling_stiffness * p.ks * ra * rb;
-  p.tan_friction = m.tan_friction;
-  p.moment_arm = m.min_rolling_radius ? m.rolling_limit * std::min(ra, rb) : m.rolling_limit * 0.5 * (ra + rb);
+  p.tan_friction = S(m.tan_friction);
+  p.moment_arm = m.min_rolling_radius ? m.rolling_limit * lane_min(ra, rb) : m.rolling_limit * 0.5 * (ra + rb);
   return p;
 }
 
 // The separate twisting spring's constants (Material::twisting_stiffness > 0), set apart from
 // sphere_sphere_physics so that the other laws' contacts do not compute them.
-[[gnu::always_inline]] inline void add_twisting_spring(const PairMaterial& m, double ra, double rb, ContactPhysics& p) {
+template <class S>
+[[gnu::always_inline]] inline void add_twisting_spring(const PairMaterial& m, const S& ra, const S& rb, ContactPhysicsT<S>& p) {
   p.ktw = m.twisting_stiffness * p.ks * ra * rb;
-  p.twist_arm = m.twisting_limit * (m.min_rolling_radius ? std::min(ra, rb) : 0.5 * (ra + rb));
+  p.twist_arm = m.twisting_limit * (m.min_rolling_radius ? lane_min(ra, rb) : 0.5 * (ra + rb));
 }
 
 // Energy held by the moment springs of a contact with normal n: |M|²/(2·K_r), or with a separate
 // twisting spring the bending part's over K_r and the twist's (M·n)²/(2·K_tw).
-[[gnu::always_inline]] inline double moment_spring_energy(const ContactPhysics& p, const Vec3& n, const Vec3& moment) {
-  if (p.ktw > 0.0) {
-    const double t = moment.dot(n);
-    return (moment.squaredNorm() - t * t) / (2.0 * p.kr) + t * t / (2.0 * p.ktw);
-  }
-  return moment.squaredNorm() / (2.0 * p.kr);
+template <class S>
+[[gnu::always_inline]] inline S moment_spring_energy(const ContactPhysicsT<S>& p, const Vec3Of<S>& n, const Vec3Of<S>& moment) {
+  const S t = moment.dot(n);
+  return select(p.ktw > 0.0, (moment.squaredNorm() - t * t) / (2.0 * p.kr) + t * t / (2.0 * p.ktw),
+                moment.squaredNorm() / (2.0 * p.kr));
 }
 
 // Rotates a vector by the unnormalised quaternion (w, u) whose squared norm is q2:
 // v' = v + 2·(w·(u×v) + u×(u×v))/q2 — an exact rotation, no trigonometry.
-[[gnu::always_inline]] inline Vec3 rotate_by(double w, const Vec3& u, double q2, const Vec3& v) {
-  const Vec3 uv = u.cross(v);
+template <class S>
+[[gnu::always_inline]] inline Vec3Of<S> rotate_by(const S& w, const Vec3Of<S>& u, const S& q2, const Vec3Of<S>& v) {
+  const Vec3Of<S> uv = u.cross(v);
   return v + (2.0 / q2) * (w * uv + u.cross(uv));
 }
 
@@ -116,25 +139,30 @@ struct PairMaterial {
 // rotation taking the old normal onto the new one, followed by the pair's mean spin about the
 // normal over the step, twist = ½·dt·(ω_A + ω_B)·n. A rotation keeps |F_s| and |M| exactly and
 // keeps F_s in the new tangent plane.
-[[gnu::always_inline]] inline void rotate_with_contact(const Vec3& n_old, const Vec3& n, double twist, Vec3& shear, Vec3& moment) {
+template <class S>
+[[gnu::always_inline]] inline void rotate_with_contact(const Vec3Of<S>& n_old, const Vec3Of<S>& n, const S& twist, Vec3Of<S>& shear,
+                                                       Vec3Of<S>& moment) {
   // Tilt quaternion (1 + n_old·n, n_old × n) rotates n_old onto n by their angle; |q|² = 2(1 + c).
-  const double wt = 1.0 + n_old.dot(n);
-  const Vec3 ut = n_old.cross(n);
+  const S wt = 1.0 + n_old.dot(n);
+  const Vec3Of<S> ut = n_old.cross(n);
   // Twist quaternion (1, ½·twist·n); composed as twist ∘ tilt.
-  const double h = 0.5 * twist;
-  const double w = wt - h * n.dot(ut);
-  const Vec3 u = ut + h * (wt * n + n.cross(ut));
-  const double q2 = 2.0 * wt * (1.0 + h * h);
-  shear = rotate_by(w, u, q2, shear);
-  moment = rotate_by(w, u, q2, moment);
+  const S h = 0.5 * twist;
+  const S w = wt - h * n.dot(ut);
+  const Vec3Of<S> u = ut + h * (wt * n + n.cross(ut));
+  const S q2 = 2.0 * wt * (1.0 + h * h);
+  shear = rotate_by<S>(w, u, q2, shear);
+  moment = rotate_by<S>(w, u, q2, moment);
 }
 
 // Dissipation of one law evaluation, for the energy balance; booked only when the law is called
 // with Book = true (the engine's energy bookkeeping), so a step without it does no such arithmetic.
-struct LawDissipation {
-  double friction = 0.0;  // Coulomb slip (plastic_work below) [J]
-  double rolling = 0.0;   // moment limit [J]
+template <class S>
+struct LawDissipationT {
+  S friction = S(0.0);  // Coulomb slip (plastic_work below) [J]
+  S rolling = S(0.0);   // moment limit [J]
+  S twisting = S(0.0);  // the separate twisting spring's limit (Twist::spring) [J], booked as rolling
 };
+using LawDissipation = LawDissipationT<double>;
 
 // Work lost when a spring of stiffness k, holding `before` at the step's start (carried with the
 // contact) and trial = before − k·increment after the elastic increment, is returned onto a limit
@@ -146,29 +174,34 @@ struct LawDissipation {
 // (before on the limit) it is limit·(|trial| − limit)/k; when the limit drops with the normal
 // force it is more. t̂·before is formed from the increment (before = trial + k·increment), so
 // that `before` need not be kept through every contact's update: that copy cost 3 % of the step.
-[[gnu::always_inline]] inline double plastic_work(double k, const Vec3& increment, const Vec3& trial, double trial_norm, double limit) {
-  const double along_before = trial_norm + k * trial.dot(increment) / trial_norm;
+template <class S>
+[[gnu::always_inline]] inline S plastic_work(const S& k, const Vec3Of<S>& increment, const Vec3Of<S>& trial, const S& trial_norm,
+                                             const S& limit) {
+  const S along_before = trial_norm + k * trial.dot(increment) / trial_norm;
   return (trial_norm - limit) * (limit + along_before) / (2.0 * k);
 }
 
 // Eq. 1: F_n = K_n·U; no tension: F_n > 0 whenever the bodies overlap.
-[[gnu::always_inline]] inline double normal_force(const ContactPhysics& p, const ContactGeometry& g) { return p.kn * g.overlap; }
+template <class S>
+[[gnu::always_inline]] inline S normal_force(const ContactPhysicsT<S>& p, const ContactGeometryT<S>& g) { return p.kn * g.overlap; }
 
 // Eqs. 2 and 4: the tangential spring. ΔF_s = K_s·ΔX_s, ΔX_s the tangential relative displacement
 // of B over the step (`rel_velocity`·dt without its normal part), opposed by the force on B; then
 // the Coulomb limit |F_s| ≤ tan μ·F_n, the trial force scaled back onto the cone.
-template <bool Book = true>
-[[gnu::always_inline]] inline void shear_spring(const ContactPhysics& p, const Vec3& n, double fn, const Vec3& rel_velocity,
-                                                double dt, Vec3& shear, LawDissipation& diss) {
-  const Vec3 dxs = (rel_velocity - rel_velocity.dot(n) * n) * dt;
+template <bool Book = true, class S>
+[[gnu::always_inline]] inline void shear_spring(const ContactPhysicsT<S>& p, const Vec3Of<S>& n, const S& fn, const Vec3Of<S>& rel_velocity,
+                                                double dt, Vec3Of<S>& shear, LawDissipationT<S>& diss) {
+  const Vec3Of<S> dxs = (rel_velocity - rel_velocity.dot(n) * n) * dt;
   shear -= p.ks * dxs;
-  const double fs_max = fn * p.tan_friction;
-  const double fs2 = shear.squaredNorm();
-  if (fs2 > fs_max * fs_max) {
-    const double fs = std::sqrt(fs2);
-    if constexpr (Book) diss.friction += plastic_work(p.ks, dxs, shear, fs, fs_max);
-    shear *= fs_max / fs;
+  const S fs_max = fn * p.tan_friction;
+  const S fs2 = shear.squaredNorm();
+  const MaskOf<S> slides = fs2 > fs_max * fs_max;
+  if constexpr (std::is_same_v<S, double>) {
+    if (!slides) return;  // one contact: skip the square root (a select computes both sides)
   }
+  const S fs = lane_sqrt(fs2);
+  if constexpr (Book) diss.friction += select(slides, plastic_work<S>(p.ks, dxs, shear, fs, fs_max), S(0.0));
+  shear *= select(slides, fs_max / fs, S(1.0));
 }
 
 // The law's options that change the per-contact arithmetic, as compile-time parameters: the engine
@@ -192,11 +225,11 @@ inline Twist twist_of(const Material& m) { return !m.twisting ? Twist::none : m.
 // Velocity of B's contact point relative to A's (eq. 2's ΔX_s = its tangential part · dt), for the
 // pair at geometry g with radii ra, rb, velocities va, vb and spins wa, wb: v_B + ω_B×c_B − v_A −
 // ω_A×c_A, or YADE's (Material::kinematics; a run-time choice as the rolling radius above).
-template <class VA, class VB, class WA, class WB>
-[[gnu::always_inline]] inline Vec3 contact_velocity(const PairMaterial& m, const ContactGeometry& g, double ra, double rb,
-                                                    const VA& va, const VB& vb, const WA& wa, const WB& wb) {
+template <class S, class VA, class VB, class WA, class WB>
+[[gnu::always_inline]] inline Vec3Of<S> contact_velocity(const PairMaterial& m, const ContactGeometryT<S>& g, const S& ra, const S& rb,
+                                                         const VA& va, const VB& vb, const WA& wa, const WB& wb) {
   if (m.yade_kinematics) [[unlikely]] {
-    const double alpha = (ra + rb) / (ra + rb - g.overlap);
+    const S alpha = (ra + rb) / (ra + rb - g.overlap);
     return alpha * (vb - va) - (rb * wb + ra * wa).cross(g.normal);
   }
   return vb - va - (g.branch_b * wb + g.branch_a * wa).cross(g.normal);
@@ -205,40 +238,41 @@ template <class VA, class VB, class WA, class WB>
 // Eqs. 1, 2, 4, 5, 7 for a sphere pair. `rel_velocity` is the velocity of B's contact point
 // relative to A's, `rel_spin` = ω_B − ω_A (both at t − dt/2, so ·dt they are exactly the last
 // step's increments). Updates shear and moment (on B) and returns the normal force magnitude K_n·U.
-template <class Law, bool Book = true>
-[[gnu::always_inline]] inline double apply_contact_law(const ContactPhysics& p, const ContactGeometry& g, const Vec3& rel_velocity,
-                                                       const Vec3& rel_spin, double dt, Vec3& shear, Vec3& moment,
-                                                       LawDissipation& diss) {
-  const Vec3& n = g.normal;
-  const double fn = normal_force(p, g);
+template <class Law, bool Book = true, class S>
+[[gnu::always_inline]] inline S apply_contact_law(const ContactPhysicsT<S>& p, const ContactGeometryT<S>& g, const Vec3Of<S>& rel_velocity,
+                                                  const Vec3Of<S>& rel_spin, double dt, Vec3Of<S>& shear, Vec3Of<S>& moment,
+                                                  LawDissipationT<S>& diss) {
+  const Vec3Of<S>& n = g.normal;
+  const S fn = normal_force(p, g);
   shear_spring<Book>(p, n, fn, rel_velocity, dt, shear, diss);
   // Eq. 5: ΔM = K_r·Δω, resisting B's rotation relative to A.
-  Vec3 dtheta = rel_spin * dt;
-  double twist = 0.0;  // Twist::spring: the twisting moment M·n, kept apart from eq. 7's limit
+  Vec3Of<S> dtheta = rel_spin * dt;
+  S twist(0.0);  // Twist::spring: the twisting moment M·n, kept apart from eq. 7's limit
   if constexpr (Law::twist != Twist::shared) {
-    const double dtw = dtheta.dot(n);
+    const S dtw = dtheta.dot(n);
     dtheta -= dtw * n;
     if constexpr (Law::twist == Twist::spring) {
       twist = moment.dot(n);
       moment -= twist * n;
-      const double twist_before = twist;
+      const S twist_before = twist;
       twist -= p.ktw * dtw;
-      const double tw_max = p.twist_arm * fn;
-      if (std::abs(twist) > tw_max) {
-        if constexpr (Book) diss.rolling += (std::abs(twist) - tw_max) * (tw_max + (twist > 0.0 ? twist_before : -twist_before)) / (2.0 * p.ktw);
-        twist = std::copysign(tw_max, twist);
+      const S tw_max = p.twist_arm * fn;
+      const MaskOf<S> over = lane_abs(twist) > tw_max;
+      if constexpr (Book) {
+        diss.twisting += select(over, (lane_abs(twist) - tw_max) * (tw_max + select(twist > 0.0, twist_before, -twist_before)) / (2.0 * p.ktw),
+                                S(0.0));
       }
+      twist = select(over, lane_copysign(tw_max, twist), twist);
     }
   }
   moment -= p.kr * dtheta;
   // Eq. 7: moment limit.
-  const double m_max = p.moment_arm * fn;
-  const double m2 = moment.squaredNorm();
-  if (m2 > m_max * m_max) {
-    const double mm = std::sqrt(m2);
-    if constexpr (Book) diss.rolling += plastic_work(p.kr, dtheta, moment, mm, m_max);
-    moment *= m_max / mm;
-  }
+  const S m_max = p.moment_arm * fn;
+  const S m2 = moment.squaredNorm();
+  const MaskOf<S> over = m2 > m_max * m_max;
+  const S mm = lane_sqrt(m2);
+  if constexpr (Book) diss.rolling += select(over, plastic_work<S>(p.kr, dtheta, moment, mm, m_max), S(0.0));
+  moment *= select(over, m_max / mm, S(1.0));
   if constexpr (Law::twist == Twist::spring) moment += twist * n;
   return fn;
 }

@@ -157,81 +157,113 @@ void Engine::step_impl(bool finish) {
 #pragma omp parallel num_threads(nthreads)
   {
     // --- sphere–sphere contacts: each pair's loads into the spheres (direct) or pair_load_ ---
+    // Per block, first which pairs touch (and the openings), then the touching ones kLanes at a
+    // time in SIMD lanes (contact_law.hpp runs the same law on Lanes), each lane's results then
+    // stored and added in pair order: the bits of a one-contact-at-a-time loop.
 #pragma omp for schedule(static) nowait
     for (std::size_t blk = 0; blk < pair_blocks; ++blk) {
       BlockSums acc;
-      LawDissipation diss;
+      std::int32_t touch[kSumBlock];
+      int nt = 0;
       for (std::size_t k = blk * kSumBlock, end = std::min(np, k + kSumBlock); k < end; ++k) {
         const std::int32_t a = pairs_.pair[k].a, b = pairs_.pair[k].b;
-        const auto ck = static_cast<Eigen::Index>(k);
         if (k + kPrefetchAhead < np) {
           const std::int32_t bf = pairs_.pair[k + kPrefetchAhead].b;
           __builtin_prefetch(x.col(bf).data());
           __builtin_prefetch(v.col(bf).data());
           __builtin_prefetch(w.col(bf).data());
           __builtin_prefetch(&r[bf]);
-          __builtin_prefetch(F.col(bf).data(), 1);
-          __builtin_prefetch(T.col(bf).data(), 1);
-        }
-        ContactGeometry g;
-        if (!sphere_sphere_geometry(x.col(a), x.col(b), r[a], r[b], g)) {
-          if (pairs_.touching[k]) {
-            // Opening: whatever the springs still hold is released (it is tiny, since the limits
-            // shrink with F_n to zero before the spheres separate).
-            if constexpr (TrackEnergy) {
-              ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
-              if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
-              acc.opening += pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
-                             moment_spring_energy(ph, pairs_.normal.col(ck), pairs_.moment.col(ck));
-            }
-            pairs_.shear_force.col(ck).setZero();
-            pairs_.moment.col(ck).setZero();
-            if (!direct) pair_load_.col(ck).setZero();  // apart: adds nothing (index_pairs zeroes new pairs')
-            pairs_.touching[k] = 0;
+          if (direct) {  // else the loads go beside the contacts (pair_load_)
+            __builtin_prefetch(F.col(bf).data(), 1);
+            __builtin_prefetch(T.col(bf).data(), 1);
           }
+        }
+        if (spheres_overlap((x.col(b) - x.col(a)).squaredNorm(), r[a], r[b])) {
+          touch[nt++] = static_cast<std::int32_t>(k);
           continue;
         }
-        ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
-        if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
-        const Vec3& nrm = g.normal;
-        const Vec3 wa = w.col(a), wb = w.col(b);
-        Vec3 fs, mom;
         if (pairs_.touching[k]) {
-          fs = pairs_.shear_force.col(ck);
-          mom = pairs_.moment.col(ck);
-          rotate_with_contact(pairs_.normal.col(ck), nrm, 0.5 * dt * (wa + wb).dot(nrm), fs, mom);
-        } else {
-          fs.setZero();
-          mom.setZero();
-          pairs_.touching[k] = 1;
-        }
-        // Velocity of B's contact point relative to A's (v_B + ω_B×c_B − v_A − ω_A×c_A by default).
-        const Vec3 rel_v = contact_velocity(mat, g, r[a], r[b], v.col(a), v.col(b), wa, wb);
-        const double fn = apply_contact_law<Law, TrackEnergy>(ph, g, rel_v, wb - wa, dt, fs, mom, diss);
-        pairs_.shear_force.col(ck) = fs;
-        pairs_.moment.col(ck) = mom;
-        pairs_.normal.col(ck) = nrm;
-        const Vec3 n_x_fs = nrm.cross(fs);
-        const Vec3 f_on_b = fn * nrm + fs;
-        if (direct) {
-          F.col(b) += f_on_b;
-          F.col(a) -= f_on_b;
-          T.col(b) += mom - g.branch_b * n_x_fs;  // c_B × F_s + M, c_B = −(R_B − U/2)·n
-          T.col(a) -= mom + g.branch_a * n_x_fs;  // c_A × (−F_s) − M
-        } else {
-          auto load = pair_load_.col(ck);
-          load.segment<3>(0) = mom - g.branch_b * n_x_fs;  // torque on b
-          load.segment<3>(3) = f_on_b;                     // force on b (on a: minus it)
-          load.segment<3>(6) = mom + g.branch_a * n_x_fs;  // torque on a: minus this
-        }
-        if constexpr (TrackEnergy) {
-          acc.elastic_normal += 0.5 * fn * g.overlap;
-          acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
-          acc.elastic_rolling += moment_spring_energy(ph, nrm, mom);
+          // Opening: whatever the springs still hold is released (it is tiny, since the limits
+          // shrink with F_n to zero before the spheres separate).
+          const auto ck = static_cast<Eigen::Index>(k);
+          if constexpr (TrackEnergy) {
+            ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+            if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
+            acc.opening += pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
+                           moment_spring_energy(ph, Vec3(pairs_.normal.col(ck)), Vec3(pairs_.moment.col(ck)));
+          }
+          pairs_.shear_force.col(ck).setZero();
+          pairs_.moment.col(ck).setZero();
+          if (!direct) pair_load_.col(ck).setZero();  // apart: adds nothing (index_pairs zeroes new pairs')
+          pairs_.touching[k] = 0;
         }
       }
-      acc.friction = diss.friction;
-      acc.rolling = diss.rolling;
+      for (int t0 = 0; t0 < nt; t0 += kLanes) {
+        // Lanes past the last touching pair repeat it; their results are not stored.
+        const int count = std::min(kLanes, nt - t0);
+        std::int32_t kk[kLanes], ia[kLanes], ib[kLanes];
+        for (int l = 0; l < kLanes; ++l) {
+          kk[l] = touch[t0 + std::min(l, count - 1)];
+          ia[l] = pairs_.pair[static_cast<std::size_t>(kk[l])].a;
+          ib[l] = pairs_.pair[static_cast<std::size_t>(kk[l])].b;
+        }
+        const Lanes ra = gather_scalar(r, ia), rb = gather_scalar(r, ib);
+        const Vec3L d = gather(x, ib) - gather(x, ia);
+        const ContactGeometryT<Lanes> g = overlapping_geometry<Lanes>(d, d.squaredNorm(), ra, rb);
+        ContactPhysicsT<Lanes> ph = sphere_sphere_physics(mat, ra, rb);
+        if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, ra, rb, ph);
+        const Vec3L& nrm = g.normal;
+        const Vec3L wa = gather(w, ia), wb = gather(w, ib);
+        // A contact touching since the last step carries its springs with the contact frame; a
+        // new one starts from zero (select: its stored normal is not used).
+        const LaneMask held = Lanes([&](auto l) { return pairs_.touching[static_cast<std::size_t>(kk[l])] ? 1.0 : 0.0; }) != 0.0;
+        Vec3L fs = gather(pairs_.shear_force, kk), mom = gather(pairs_.moment, kk);
+        rotate_with_contact<Lanes>(gather(pairs_.normal, kk), nrm, 0.5 * dt * (wa + wb).dot(nrm), fs, mom);
+        fs = select(held, fs, Vec3L::Zero());
+        mom = select(held, mom, Vec3L::Zero());
+        // Velocity of B's contact point relative to A's (v_B + ω_B×c_B − v_A − ω_A×c_A by default).
+        const Vec3L rel_v = contact_velocity(mat, g, ra, rb, gather(v, ia), gather(v, ib), wa, wb);
+        LawDissipationT<Lanes> diss;
+        const Lanes fn = apply_contact_law<Law, TrackEnergy>(ph, g, rel_v, wb - wa, dt, fs, mom, diss);
+        const Vec3L n_x_fs = nrm.cross(fs);
+        const Vec3L f_on_b = fn * nrm + fs;
+        const Vec3L torque_b = mom - g.branch_b * n_x_fs;  // c_B × F_s + M, c_B = −(R_B − U/2)·n
+        const Vec3L torque_a = mom + g.branch_a * n_x_fs;  // minus c_A × (−F_s) − M
+        Lanes e_normal(0.0), e_shear(0.0), e_rolling(0.0);
+        if constexpr (TrackEnergy) {
+          e_normal = 0.5 * fn * g.overlap;
+          e_shear = fs.squaredNorm() / (2.0 * ph.ks);
+          e_rolling = moment_spring_energy(ph, nrm, mom);
+        }
+        for (int l = 0; l < count; ++l) {
+          const auto ck = static_cast<Eigen::Index>(kk[l]);
+          const std::int32_t a = ia[l], b = ib[l];
+          pairs_.shear_force.col(ck) = lane(fs, l);
+          pairs_.moment.col(ck) = lane(mom, l);
+          pairs_.normal.col(ck) = lane(nrm, l);
+          pairs_.touching[static_cast<std::size_t>(kk[l])] = 1;
+          if (direct) {
+            const Vec3 f = lane(f_on_b, l);
+            F.col(b) += f;
+            F.col(a) -= f;
+            T.col(b) += lane(torque_b, l);
+            T.col(a) -= lane(torque_a, l);
+          } else {
+            auto load = pair_load_.col(ck);
+            load.segment<3>(0) = lane(torque_b, l);  // torque on b
+            load.segment<3>(3) = lane(f_on_b, l);    // force on b (on a: minus it)
+            load.segment<3>(6) = lane(torque_a, l);  // torque on a: minus this
+          }
+          if constexpr (TrackEnergy) {
+            acc.elastic_normal += e_normal[l];
+            acc.elastic_shear += e_shear[l];
+            acc.elastic_rolling += e_rolling[l];
+            acc.friction += diss.friction[l];
+            acc.rolling += diss.twisting[l];
+            acc.rolling += diss.rolling[l];
+          }
+        }
+      }
       pair_sums[blk] = acc;
     }
 

@@ -51,8 +51,9 @@ struct WallMaterial {
   WallStiffness stiffness = WallStiffness::sphere_limit;
 };
 
-// Eq. 3 for two spheres: K_n = E_c·2·R_A·R_B/(R_A+R_B).
-inline double normal_stiffness(double young, double ra, double rb) { return young * 2.0 * ra * rb / (ra + rb); }
+// Eq. 3 for two spheres: K_n = E_c·2·R_A·R_B/(R_A+R_B); S is double or Lanes (core/lanes.hpp).
+template <class S>
+inline S normal_stiffness(double young, const S& ra, const S& rb) { return young * 2.0 * ra * rb / (ra + rb); }
 // Eq. 3, R_B → ∞: K_n = 2·E_c·R_A; or YADE's E_c·R_A.
 inline double wall_normal_stiffness(double young, double r, WallStiffness rule = WallStiffness::sphere_limit) {
   return (rule == WallStiffness::yade ? 1.0 : 2.0) * young * r;
