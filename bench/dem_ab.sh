@@ -5,11 +5,12 @@
 # the medians (NEW / BASE throughput) and the median of the per-round ratios.
 #
 #   bench/dem_ab.sh BASE_BINARY NEW_BINARY [ROUNDS=15] [STEPS=3000] [PACKING=tests/data/packing_10k.csv]
+# Environment: THREADS (default 1).
 set -euo pipefail
 [ $# -ge 2 ] || { sed -n '2,7p' "$0"; exit 2; }
 base=$1 new=$2 rounds=${3:-15} steps=${4:-3000}
 packing=${5:-$(dirname "$0")/../tests/data/packing_10k.csv}
-rate() { "$1" --threads 1 bench --packing "$packing" --steps "$steps" | sed -n 's/^particle-steps\/s: //p'; }
+rate() { "$1" --threads "${THREADS:-1}" bench --packing "$packing" --steps "$steps" | sed -n 's/^particle-steps\/s: //p'; }
 out=$(mktemp)
 for ((k = 1; k <= rounds; k++)); do
   if ((k % 2)); then order="base new"; else order="new base"; fi
