@@ -57,6 +57,11 @@ if(GH_BUILD_PYTHON)
   target_compile_options(gh_flags INTERFACE -fno-semantic-interposition)
 endif()
 target_compile_options(gh_flags INTERFACE $<$<CONFIG:Release>:-O3>)
+# Every multiply and add rounded as written: GCC otherwise fuses them into FMA wherever a CPU level
+# with FMA is targeted (GH_NATIVE, GH_ARCH), differently in the contact law's one-contact and SIMD
+# code, so the two would part in the last bit (tests/dem/test_contact_lanes.cpp). With it such a
+# build computes the portable build's numbers. No effect on the portable build (no FMA there).
+target_compile_options(gh_flags INTERFACE -ffp-contract=off)
 if(GH_NATIVE)
   target_compile_options(gh_flags INTERFACE -march=native)
 elseif(GH_ARCH)
