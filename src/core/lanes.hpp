@@ -35,11 +35,9 @@ struct Vec3L {
 };
 inline Vec3L operator+(const Vec3L& a, const Vec3L& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Vec3L operator-(const Vec3L& a, const Vec3L& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3L operator-(const Vec3L& a) { return {-a.x, -a.y, -a.z}; }
 inline Vec3L operator*(const Lanes& s, const Vec3L& a) { return {s * a.x, s * a.y, s * a.z}; }
-inline Vec3L operator*(const Vec3L& a, const Lanes& s) { return {a.x * s, a.y * s, a.z * s}; }
 inline Vec3L operator*(double s, const Vec3L& a) { return Lanes(s) * a; }
-inline Vec3L operator*(const Vec3L& a, double s) { return a * Lanes(s); }
+inline Vec3L operator*(const Vec3L& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
 inline Vec3L operator/(const Vec3L& a, const Lanes& s) { return {a.x / s, a.y / s, a.z / s}; }
 
 // The 3-vector and truth types of a scalar type: Vec3 and bool for double, Vec3L and LaneMask for Lanes.
