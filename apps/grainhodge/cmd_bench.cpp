@@ -27,7 +27,6 @@ struct BenchOptions {
 
 // The same bench split into domains, one per MPI rank.
 void run_bench_mpi(const BenchOptions& o, const gh::dem::Engine& whole) {
-  if (o.track_energy) throw gh::InputError("--track-energy: not available on several ranks yet");
   const gh::dem::MpiSession mpi;
   {
     gh::dem::MpiDomain domain(whole, MPI_COMM_WORLD);

@@ -83,7 +83,6 @@ void print_summary(const std::filesystem::path& out, const gh::scenario::RunSumm
 // command.hpp: on_ranks says how a failure or a stop ends them).
 void run_distributed(const gh::scenario::Scenario& sc, const std::filesystem::path& out, const RunCliOptions& o,
                      gh::scenario::RunOptions ro, const std::string& scenario, const gh::cli::Global& global) {
-  gh::scenario::check_distributable(sc);
   ro.mpi = true;
   std::optional<gh::OutputDir> dir;
   gh::cli::on_ranks([&] { dir.emplace(claim(out, o, ro, scenario)); },

@@ -18,7 +18,9 @@ static_assert(sizeof(void*) != 8 || sizeof(Energy) == 96, "Energy changed: updat
 static_assert(sizeof(void*) != 8 || sizeof(Spheres) == 256, "Spheres changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(PairContacts) == 96, "PairContacts changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(WallContacts) == 64, "WallContacts changed: update dem/checkpoint.cpp");
-static_assert(sizeof(void*) != 8 || sizeof(Engine) == 920, "Engine changed: update dem/checkpoint.cpp");
+// Engine's step_tally_ (one step's scratch) and counted_ (a domain's: checkpoints hold the whole
+// run, which counts every sphere) are not saved.
+static_assert(sizeof(void*) != 8 || sizeof(Engine) == 1312, "Engine changed: update dem/checkpoint.cpp");
 
 namespace {
 

@@ -18,9 +18,16 @@ struct DomainAccess {
 
 namespace domain {
 
-void follow(Engine& e, const std::vector<Wall>& walls, double time, std::int64_t steps) {
+void follow(Engine& e, const std::vector<Wall>& walls, double time, std::int64_t steps, const Energy& energy) {
   e.walls() = walls;
   DomainAccess::set_clock(e, time, steps);
+  e.set_energy(energy);
+}
+
+void book_step_energy(std::vector<Part>& parts) {
+  EnergyTally total;
+  for (const Part& p : parts) total += p.engine.step_tally();
+  for (Part& p : parts) p.engine.book_step_energy(total);
 }
 
 namespace {
@@ -57,8 +64,8 @@ Decomposition decompose(const Spheres& all, int domains, double range, const His
 }
 
 Part make_part(const Spheres& all, const Decomposition& dec, int d, double ghost_range, const Histories& h,
-               const std::vector<Wall>& walls, double time, std::int64_t steps, const Material& m,
-               const EngineParams& p) {
+               const std::vector<Wall>& walls, double time, std::int64_t steps, const Energy& energy,
+               const Material& m, const EngineParams& p) {
   // Its own spheres and its ghosts, in the whole run's order.
   std::vector<std::int32_t> members;
   for (Eigen::Index i = 0; i < all.position.cols(); ++i)
@@ -74,6 +81,8 @@ Part make_part(const Spheres& all, const Decomposition& dec, int d, double ghost
   Engine e(subset(all, members), m, walls, p);
   DomainAccess::set_clock(e, time, steps);
   for (std::size_t w = 0; w < walls.size(); ++w) e.walls()[w].work = walls[w].work;  // the constructor zeroes it
+  e.set_energy(energy);  // the constructor starts its own
+  e.set_counted(own);
   // The histories of its candidates, found by the two spheres' whole-run indices.
   PairContacts& pc = DomainAccess::pairs(e);
   for (std::size_t k = 0; k < pc.size(); ++k) {
@@ -134,9 +143,11 @@ Histories histories_of(const Engine& whole) {
 }
 
 Engine whole_engine(const Spheres& all, const Histories& h, const std::vector<Wall>& walls, double time,
-                    std::int64_t steps, const Material& m, const EngineParams& p) {
+                    std::int64_t steps, const Energy& energy, const Material& m, const EngineParams& p) {
   const double range = interaction_range(all, p.skin);
-  return std::move(make_part(all, decompose(all, 1, range, h), 0, range, h, walls, time, steps, m, p).engine);
+  Engine e = std::move(make_part(all, decompose(all, 1, range, h), 0, range, h, walls, time, steps, energy, m, p).engine);
+  e.set_counted({});  // every sphere is its own
+  return e;
 }
 
 std::vector<WallLoad> own_wall_loads(const Part& part) {
@@ -235,19 +246,18 @@ bool ghosts_may_miss_partners(const Part& part, int d, const Decomposition& dec,
 LocalDomains::LocalDomains(const Engine& whole, int domains, double margin)
     : material_(whole.material()), params_(whole.params()), count_(domains),
       margin_(margin > 0 ? margin : domain::ghost_margin(whole.spheres(), whole.params().skin)) {
-  if (params_.track_energy) throw std::invalid_argument("LocalDomains: energy tracking is not supported");
   if (domains < 1) throw std::invalid_argument("LocalDomains: at least one domain");
-  build(whole.spheres(), domain::histories_of(whole), whole.walls(), whole.time(), whole.step_count());
+  build(whole.spheres(), domain::histories_of(whole), whole.walls(), whole.time(), whole.step_count(), whole.energy());
 }
 
 void LocalDomains::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
-                         std::int64_t steps) {
+                         std::int64_t steps, const Energy& energy) {
   h.sort_unique();
   range_ = domain::interaction_range(all, params_.skin);
   decomposition_ = domain::decompose(all, count_, range_, h);
   parts_.clear();
   for (int d = 0; d < count_; ++d)
-    parts_.push_back(domain::make_part(all, decomposition_, d, range_ + margin_, h, walls, time, steps, material_, params_));
+    parts_.push_back(domain::make_part(all, decomposition_, d, range_ + margin_, h, walls, time, steps, energy, material_, params_));
   owner_.assign(all.size(), 0);
   owner_local_.assign(all.size(), 0);
   for (std::size_t d = 0; d < parts_.size(); ++d)
@@ -265,11 +275,12 @@ Engine LocalDomains::whole() const {
   domain::Histories h;
   for (const domain::Part& p : parts_) h.add(domain::histories_of(p));
   h.sort_unique();
-  return domain::whole_engine(spheres(), h, walls(), time(), step_count(), material_, params_);
+  return domain::whole_engine(spheres(), h, walls(), time(), step_count(), energy(), material_, params_);
 }
 
 void LocalDomains::step() {
   for (domain::Part& p : parts_) p.engine.step_motion();
+  if (params_.track_energy) domain::book_step_energy(parts_);
   std::vector<domain::WallLoad> loads;
   for (const domain::Part& p : parts_) {
     const auto own = domain::own_wall_loads(p);
@@ -304,8 +315,9 @@ void LocalDomains::step() {
   const std::vector<Wall> walls_now = walls();
   const double t = time();
   const std::int64_t n = step_count();
+  const Energy e = energy();
   ++redistributions_;
-  build(spheres(), std::move(h), walls_now, t, n);
+  build(spheres(), std::move(h), walls_now, t, n, e);
 }
 
 Spheres LocalDomains::spheres() const {

@@ -22,7 +22,9 @@
 // and reproducibility"), and each domain's spheres keep the order of the whole run (a domain's
 // arrays are sorted by the sphere's index in it); which candidate pairs a list holds does not
 // matter, since a pair apart adds zeros and a touching pair is in every valid list.
-// Not here: energy tracking (its tallies would need exact sums across domains). A compression
+// With energy tracking each domain counts the terms of its own spheres and of the contacts whose
+// sphere a (the lower index) is its own, and every domain books the step's sum over all domains:
+// the sums are exact (core/exact_sum.hpp), so the split does not change their bits. A compression
 // test on ranks drives MpiDomain from its driver (scenario/compression_test.cpp: RunOptions::mpi).
 #include <cstdint>
 #include <functional>
@@ -73,11 +75,12 @@ double ghost_margin(const Spheres& all, double skin);
 // weighs 1 + its touching contacts in `h` (sorted), so a dense region's brick holds fewer spheres
 // than a loose one's. Every rank computes the same bricks from the same gathered state.
 Decomposition decompose(const Spheres& all, int domains, double range, const Histories& h);
-// Domain d of `dec` over `all` at the run's clock, with the ghosts within `ghost_range` of its
-// brick, its contacts taking their histories from `h` (sorted) and its walls `walls` (their work kept).
+// Domain d of `dec` over `all` at the run's clock and with its energy bookkeeping, with the ghosts
+// within `ghost_range` of its brick, its contacts taking their histories from `h` (sorted) and its
+// walls `walls` (their work kept); its engine counts the energy terms of its own spheres.
 Part make_part(const Spheres& all, const Decomposition& dec, int d, double ghost_range, const Histories& h,
-               const std::vector<Wall>& walls, double time, std::int64_t steps, const Material& m,
-               const EngineParams& p);
+               const std::vector<Wall>& walls, double time, std::int64_t steps, const Energy& energy,
+               const Material& m, const EngineParams& p);
 // The touching contacts of a domain's own spheres (a pair when either sphere is its own).
 Histories histories_of(const Part& part);
 // The touching contacts of one engine over the whole run.
@@ -85,11 +88,13 @@ Histories histories_of(const Engine& whole);
 // One engine over every sphere with the run's histories (sorted), walls and clock: the whole run
 // as one engine, to checkpoint it (dem/checkpoint.hpp) or to go on with another domain count.
 Engine whole_engine(const Spheres& all, const Histories& h, const std::vector<Wall>& walls, double time,
-                    std::int64_t steps, const Material& m, const EngineParams& p);
+                    std::int64_t steps, const Energy& energy, const Material& m, const EngineParams& p);
 
 // Gives `e` (a copy of the whole run that is not stepped itself: the scenario's view of a
-// distributed run) the run's walls and clock.
-void follow(Engine& e, const std::vector<Wall>& walls, double time, std::int64_t steps);
+// distributed run) the run's walls, clock and energy bookkeeping.
+void follow(Engine& e, const std::vector<Wall>& walls, double time, std::int64_t steps, const Energy& energy);
+// The sum of every domain's step tallies (Engine::step_tally), given to each (book_step_energy).
+void book_step_energy(std::vector<Part>& parts);
 
 // A wall contact's load, by wall and whole-run sphere index.
 struct WallLoad {
@@ -123,8 +128,8 @@ bool ghosts_may_miss_partners(const Part& part, int d, const Decomposition& dec,
 
 class LocalDomains {
  public:
-  // Splits the state of `whole` (its spheres, walls, clock and contact histories; energy tracking
-  // off) into `domains` domains, their ghosts `margin` beyond the interaction range (0: ghost_margin()).
+  // Splits the state of `whole` (its spheres, walls, clock, contact histories and energy
+  // bookkeeping) into `domains` domains, their ghosts `margin` beyond the interaction range (0: ghost_margin()).
   LocalDomains(const Engine& whole, int domains, double margin = 0.0);
 
   void step();
@@ -140,13 +145,15 @@ class LocalDomains {
   const std::vector<Wall>& walls() const { return parts_.front().engine.walls(); }
   double time() const { return parts_.front().engine.time(); }
   std::int64_t step_count() const { return parts_.front().engine.step_count(); }
+  const Energy& energy() const { return parts_.front().engine.energy(); }  // the same in every domain
   int domains() const { return static_cast<int>(parts_.size()); }
   long redistributions() const { return redistributions_; }  // domain builds after the first
   const Decomposition& decomposition() const { return decomposition_; }
   std::size_t ghosts() const;  // ghost copies over all domains
 
  private:
-  void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps);
+  void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps,
+             const Energy& energy);
 
   Material material_;
   EngineParams params_;

@@ -123,6 +123,20 @@ Energy Engine::stored_energy() const {
   return e;
 }
 
+void Engine::book_step_energy(const EnergyTally& t) {
+  energy_.kinetic_translational = t.kinetic_t.value();
+  energy_.kinetic_rotational = t.kinetic_r.value();
+  energy_.elastic_normal = t.elastic_normal.value();
+  energy_.elastic_shear = t.elastic_shear.value();
+  energy_.elastic_rolling = t.elastic_rolling.value();
+  energy_.friction_dissipation += t.friction.value();
+  energy_.rolling_dissipation += t.rolling.value();
+  energy_.damping_dissipation += t.damping.value();
+  energy_.opening_loss += t.opening.value();
+  energy_.gravity_work += t.gravity.value();
+  energy_.boundary_work += t.driven.value();
+}
+
 void Engine::reset_energy() {
   energy_ = stored_energy();
   energy_.initial = energy_.kinetic() + energy_.elastic();
@@ -321,25 +335,20 @@ void Engine::update_neighbours() {
 extern template void Engine::step_impl<true, LawOptions<Twist::spring>>(bool);
 extern template void Engine::step_impl<false, LawOptions<Twist::spring>>(bool);
 
-void Engine::step() {
+void Engine::step() { step_with(true); }
+
+void Engine::step_motion() { step_with(false); }
+
+void Engine::step_with(bool finish) {
   // The law's compile-time options and the bookkeeping, chosen once per step (contact_law.hpp).
-  auto run = [this]<bool TrackEnergy>() {
+  auto run = [this, finish]<bool TrackEnergy>() {
     switch (twist_of(mat_)) {
-      case Twist::shared: return step_impl<TrackEnergy, LawOptions<Twist::shared>>();
-      case Twist::none: return step_impl<TrackEnergy, LawOptions<Twist::none>>();
-      case Twist::spring: return step_impl<TrackEnergy, LawOptions<Twist::spring>>();
+      case Twist::shared: return step_impl<TrackEnergy, LawOptions<Twist::shared>>(finish);
+      case Twist::none: return step_impl<TrackEnergy, LawOptions<Twist::none>>(finish);
+      case Twist::spring: return step_impl<TrackEnergy, LawOptions<Twist::spring>>(finish);
     }
   };
   p_.track_energy ? run.template operator()<true>() : run.template operator()<false>();
-}
-
-void Engine::step_motion() {
-  if (p_.track_energy) throw std::logic_error("Engine::step_motion: energy tracking is not supported in domains");
-  switch (twist_of(mat_)) {
-    case Twist::shared: return step_impl<false, LawOptions<Twist::shared>>(false);
-    case Twist::none: return step_impl<false, LawOptions<Twist::none>>(false);
-    case Twist::spring: return step_impl<false, LawOptions<Twist::spring>>(false);
-  }
 }
 
 std::vector<Engine::WallContactLoad> Engine::wall_contact_loads() const {

@@ -16,8 +16,10 @@
 // sums go over fixed blocks: a run is the same to the last bit for any thread count
 // (docs/physics.md, "Threads, ranks and reproducibility").
 #include <cstdint>
+#include <utility>
 #include <vector>
 
+#include "core/exact_sum.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/material.hpp"
 #include "dem/neighbours.hpp"
@@ -58,6 +60,28 @@ struct Energy {
   double dissipated() const { return friction_dissipation + rolling_dissipation + damping_dissipation + opening_loss; }
   // (stored + dissipated) − (initial + work in); 0 for a closed balance.
   double balance_error() const { return kinetic() + elastic() + dissipated() - initial - boundary_work - gravity_work; }
+};
+
+// One step's energy terms, summed exactly (core/exact_sum.hpp) so that a distributed run's domains
+// add up to the one-engine run's bits whatever the split [J]. The stored energies (kinetic at the
+// step's mean velocities, elastic after it) and the step's increments of the others.
+struct EnergyTally {
+  ExactSum friction, rolling, opening, damping, gravity, driven;
+  ExactSum elastic_normal, elastic_shear, elastic_rolling, kinetic_t, kinetic_r;
+  EnergyTally& operator+=(const EnergyTally& o) {
+    friction += o.friction, rolling += o.rolling, opening += o.opening, damping += o.damping;
+    gravity += o.gravity, driven += o.driven;
+    elastic_normal += o.elastic_normal, elastic_shear += o.elastic_shear, elastic_rolling += o.elastic_rolling;
+    kinetic_t += o.kinetic_t, kinetic_r += o.kinetic_r;
+    return *this;
+  }
+  // Every field in a fixed order (for messages between ranks).
+  template <class F>
+  void each(F&& f) {
+    for (ExactSum* e : {&friction, &rolling, &opening, &damping, &gravity, &driven, &elastic_normal, &elastic_shear,
+                        &elastic_rolling, &kinetic_t, &kinetic_r})
+      f(*e);
+  }
 };
 
 // Candidate sphere pairs and their contact history (structure of arrays, sorted by (a, b)).
@@ -115,9 +139,16 @@ class Engine {
   // spheres in index order (wall_contact_loads()), and finish_domain_step() moves the walls and the
   // clock. Once the ghosts hold their owners' new state, keep_neighbours_valid() keeps the
   // candidate lists valid as step() does (from the positions as they are then: a ghost's own
-  // integration, overwritten, does not count). Without energy tracking only (its tallies would
-  // count the ghosts).
+  // integration, overwritten, does not count). With energy tracking, step_tally() then holds the
+  // step's energy terms of the domain's own spheres and the contacts it counts (set_counted); the
+  // caller sums them over all domains and gives every domain the total (book_step_energy) before
+  // finish_domain_step().
   void step_motion();
+  const EnergyTally& step_tally() const { return step_tally_; }
+  void book_step_energy(const EnergyTally& total);
+  // The spheres whose energy terms this engine counts (size: its spheres; empty, the default: all):
+  // a domain's own. A contact counts with its sphere a (the lower index) or its wall contact's sphere.
+  void set_counted(std::vector<std::uint8_t> counted) { counted_ = std::move(counted); }
   void keep_neighbours_valid();
   struct WallContactLoad {
     std::int32_t sphere = 0, wall = 0;
@@ -146,6 +177,7 @@ class Engine {
   // or without the bookkeeping.
   Energy stored_energy() const;
   void reset_energy();  // starts the bookkeeping afresh from the current state
+  void set_energy(const Energy& e) { energy_ = e; }  // a domain takes the run's bookkeeping
 
   const PairContacts& pair_contacts() const { return pairs_; }
   const WallContacts& wall_contacts() const { return wall_pairs_; }
@@ -173,8 +205,9 @@ class Engine {
   // One step (engine_step.hpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
   // compile-time parameters, chosen in step().
   struct BlockSums;  // one block's energy and displacement sums during a step
+  void step_with(bool finish);  // finish = false: step_motion's half
   template <bool TrackEnergy, class Law>
-  void step_impl(bool finish = true);  // false: step_motion's half
+  void step_impl(bool finish);
   template <bool TrackEnergy>
   void finish_step(const std::vector<BlockSums>& sums);
   void update_neighbours();
@@ -198,6 +231,8 @@ class Engine {
   std::int64_t steps_ = 0;
   std::int64_t rebuilds_ = 0, refreshes_ = 0;
   Energy energy_;
+  EnergyTally step_tally_;              // step_motion's terms (energy tracking only)
+  std::vector<std::uint8_t> counted_;   // see set_counted
   PairContacts pairs_;
   WallContacts wall_pairs_;
   // Where each sphere's and each wall's candidates were last searched for. Invariant: a sphere

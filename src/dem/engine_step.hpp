@@ -45,27 +45,23 @@ inline constexpr std::size_t kPrefetchAhead = 32;
 inline std::size_t sum_blocks(std::size_t items) { return (items + kSumBlock - 1) / kSumBlock; }
 
 struct Engine::BlockSums {
-  double friction = 0, rolling = 0, opening = 0;
-  double elastic_normal = 0, elastic_shear = 0, elastic_rolling = 0;
-  double kinetic_t = 0, kinetic_r = 0, damping = 0, gravity = 0, driven = 0;
+  EnergyTally energy;
   double move2 = 0;
-
-  BlockSums& operator+=(const BlockSums& o) {
-    friction += o.friction, rolling += o.rolling, opening += o.opening;
-    elastic_normal += o.elastic_normal, elastic_shear += o.elastic_shear, elastic_rolling += o.elastic_rolling;
-    kinetic_t += o.kinetic_t, kinetic_r += o.kinetic_r, damping += o.damping, gravity += o.gravity, driven += o.driven;
-    move2 = std::max(move2, o.move2);
-    return *this;
-  }
 };
 
 // After the forces and the integration: the blocks' sums in block order, the walls' loads from
 // their contacts in list order, the energy bookkeeping, the walls' motion, the clock and the
 // neighbour lists.
+// After the forces and the integration: the blocks' sums, the walls' loads from their contacts in
+// list order, the energy bookkeeping, the walls' motion, the clock and the neighbour lists.
 template <bool TrackEnergy>
 void Engine::finish_step(const std::vector<BlockSums>& sums) {
-  BlockSums total;
-  for (const auto& a : sums) total += a;
+  EnergyTally total;
+  double move2 = 0.0;
+  for (const auto& a : sums) {
+    if constexpr (TrackEnergy) total += a.energy;
+    move2 = std::max(move2, a.move2);
+  }
   for (Wall& wall : walls_) {
     wall.force.setZero();
     wall.moment.setZero();
@@ -91,24 +87,12 @@ void Engine::finish_step(const std::vector<BlockSums>& sums) {
     wall.stiffness += stiffness;
   }
   for (Wall& wall : walls_) wall.normal_force = -wall.side * wall.force[wall.axis];
-  if constexpr (TrackEnergy) {
-    energy_.kinetic_translational = total.kinetic_t;
-    energy_.kinetic_rotational = total.kinetic_r;
-    energy_.elastic_normal = total.elastic_normal;
-    energy_.elastic_shear = total.elastic_shear;
-    energy_.elastic_rolling = total.elastic_rolling;
-    energy_.friction_dissipation += total.friction;
-    energy_.rolling_dissipation += total.rolling;
-    energy_.damping_dissipation += total.damping;
-    energy_.opening_loss += total.opening;
-    energy_.gravity_work += total.gravity;
-    energy_.boundary_work += total.driven;
-  }
+  if constexpr (TrackEnergy) book_step_energy(total);
   update_walls();
   time_ += p_.dt;
   ++steps_;
 
-  max_move2_ = total.move2;
+  max_move2_ = move2;
   update_neighbours();
 }
 
@@ -127,6 +111,10 @@ void Engine::step_impl(bool finish) {
   const std::size_t nwp = wall_pairs_.size();
   const int nthreads = threads_;
   const bool planar = p_.planar;
+  // Energy terms count for this engine's counted spheres (set_counted: a domain's own), a contact
+  // with its sphere a: each term of a distributed run is then counted once, by one domain.
+  [[maybe_unused]] const std::uint8_t* const counted = counted_.empty() ? nullptr : counted_.data();
+  [[maybe_unused]] const auto counts = [counted](Eigen::Index i) { return !counted || counted[i]; };
 
   const std::size_t pair_blocks = sum_blocks(np), wall_blocks = sum_blocks(nwp);
   const std::size_t sphere_blocks = sum_blocks(static_cast<std::size_t>(n));
@@ -187,10 +175,12 @@ void Engine::step_impl(bool finish) {
           // shrink with F_n to zero before the spheres separate).
           const auto ck = static_cast<Eigen::Index>(k);
           if constexpr (TrackEnergy) {
-            ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
-            if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
-            acc.opening += pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
-                           moment_spring_energy(ph, Vec3(pairs_.normal.col(ck)), Vec3(pairs_.moment.col(ck)));
+            if (counts(a)) {
+              ContactPhysics ph = sphere_sphere_physics(mat, r[a], r[b]);
+              if constexpr (Law::twist == Twist::spring) add_twisting_spring(mat, r[a], r[b], ph);
+              acc.energy.opening.add(pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks) +
+                                     moment_spring_energy(ph, Vec3(pairs_.normal.col(ck)), Vec3(pairs_.moment.col(ck))));
+            }
           }
           pairs_.shear_force.col(ck).setZero();
           pairs_.moment.col(ck).setZero();
@@ -255,12 +245,15 @@ void Engine::step_impl(bool finish) {
             load.segment<3>(6) = lane(torque_a, l);  // torque on a: minus this
           }
           if constexpr (TrackEnergy) {
-            acc.elastic_normal += e_normal[l];
-            acc.elastic_shear += e_shear[l];
-            acc.elastic_rolling += e_rolling[l];
-            acc.friction += diss.friction[l];
-            acc.rolling += diss.twisting[l];
-            acc.rolling += diss.rolling[l];
+            if (counts(a)) {
+              EnergyTally& e = acc.energy;
+              e.elastic_normal.add(e_normal[l]);
+              e.elastic_shear.add(e_shear[l]);
+              e.elastic_rolling.add(e_rolling[l]);
+              e.friction.add(diss.friction[l]);
+              e.rolling.add(diss.twisting[l]);
+              e.rolling.add(diss.rolling[l]);
+            }
           }
         }
       }
@@ -271,7 +264,6 @@ void Engine::step_impl(bool finish) {
 #pragma omp for schedule(static) nowait
     for (std::size_t blk = 0; blk < wall_blocks; ++blk) {
       BlockSums acc;
-      LawDissipation diss;
       for (std::size_t k = blk * kSumBlock, end = std::min(nwp, k + kSumBlock); k < end; ++k) {
         const std::int32_t i = wall_pairs_.pair[k].sphere, wi = wall_pairs_.pair[k].wall;
         const auto ck = static_cast<Eigen::Index>(k);
@@ -281,7 +273,7 @@ void Engine::step_impl(bool finish) {
           if (wall_pairs_.touching[k]) {
             if constexpr (TrackEnergy) {
               const ContactPhysics ph = sphere_wall_physics(wall.material, r[i]);
-              if (ph.ks > 0) acc.opening += wall_pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks);
+              if (ph.ks > 0 && counts(i)) acc.energy.opening.add(wall_pairs_.shear_force.col(ck).squaredNorm() / (2.0 * ph.ks));
             }
             wall_pairs_.shear_force.col(ck).setZero();
             wall_load_.col(ck).setZero();
@@ -306,11 +298,17 @@ void Engine::step_impl(bool finish) {
           Vec3 wall_v = Vec3::Zero();
           wall_v[wall.axis] = wall.velocity;
           const Vec3 rel_v = v.col(i) - g.branch_b * w.col(i).cross(nrm) - wall_v;
+          LawDissipation diss;
           shear_spring<TrackEnergy>(ph, nrm, fn, rel_v, dt, fs, diss);
           wall_pairs_.shear_force.col(ck) = fs;
           f += fs;
           load.segment<3>(3) = -(g.branch_b * nrm.cross(fs));  // torque on the sphere
-          if constexpr (TrackEnergy) acc.elastic_shear += fs.squaredNorm() / (2.0 * ph.ks);
+          if constexpr (TrackEnergy) {
+            if (counts(i)) {
+              acc.energy.elastic_shear.add(fs.squaredNorm() / (2.0 * ph.ks));
+              acc.energy.friction.add(diss.friction);
+            }
+          }
         } else {
           load.segment<3>(3).setZero();
         }
@@ -321,10 +319,10 @@ void Engine::step_impl(bool finish) {
           F.col(i) += f;
           T.col(i) += load.segment<3>(3);
         }
-        if constexpr (TrackEnergy) acc.elastic_normal += 0.5 * fn * g.overlap;
+        if constexpr (TrackEnergy) {
+          if (counts(i)) acc.energy.elastic_normal.add(0.5 * fn * g.overlap);
+        }
       }
-      acc.friction = diss.friction;
-      acc.rolling = diss.rolling;
       wall_sums[blk] = acc;
     }
 #pragma omp barrier
@@ -362,7 +360,9 @@ void Engine::step_impl(bool finish) {
         const Vec3 v_old = s_.velocity.col(i), w_old = s_.angular_velocity.col(i);
         Vec3 v_new = v_old, w_new = w_old;
         if (s_.driven[static_cast<std::size_t>(i)]) {
-          if constexpr (TrackEnergy) acc.driven += -(f.dot(v_old) + tq.dot(w_old)) * dt;  // work of the driver
+          if constexpr (TrackEnergy) {
+            if (counts(i)) acc.energy.driven.add(-(f.dot(v_old) + tq.dot(w_old)) * dt);  // work of the driver
+          }
         } else {
           const Vec3 f_total = f + m * gravity + s_.external_force.col(i);
           const Vec3 t_total = tq + s_.external_torque.col(i);
@@ -377,14 +377,17 @@ void Engine::step_impl(bool finish) {
           v_new += (dt / m) * f_damped;
           w_new += (dt / inertia) * t_damped;
           if constexpr (TrackEnergy) {
-            // Leapfrog's exact kinetic energy change over the step is F·v̄·dt with v̄ the mean of
-            // the two half-step velocities, so every force's work is taken with v̄.
-            const Vec3 vbar = 0.5 * (v_old + v_new), wbar = 0.5 * (w_old + w_new);
-            acc.kinetic_t += 0.5 * m * vbar.squaredNorm();
-            acc.kinetic_r += 0.5 * inertia * wbar.squaredNorm();
-            acc.damping += ((f_total - f_damped).dot(vbar) + (t_total - t_damped).dot(wbar)) * dt;
-            acc.gravity += m * gravity.dot(vbar) * dt;
-            acc.driven += (s_.external_force.col(i).dot(vbar) + s_.external_torque.col(i).dot(wbar)) * dt;
+            if (counts(i)) {
+              // Leapfrog's exact kinetic energy change over the step is F·v̄·dt with v̄ the mean
+              // of the two half-step velocities, so every force's work is taken with v̄.
+              const Vec3 vbar = 0.5 * (v_old + v_new), wbar = 0.5 * (w_old + w_new);
+              EnergyTally& e = acc.energy;
+              e.kinetic_t.add(0.5 * m * vbar.squaredNorm());
+              e.kinetic_r.add(0.5 * inertia * wbar.squaredNorm());
+              e.damping.add(((f_total - f_damped).dot(vbar) + (t_total - t_damped).dot(wbar)) * dt);
+              e.gravity.add(m * gravity.dot(vbar) * dt);
+              e.driven.add((s_.external_force.col(i).dot(vbar) + s_.external_torque.col(i).dot(wbar)) * dt);
+            }
           }
         }
         s_.velocity.col(i) = v_new;
@@ -406,7 +409,12 @@ void Engine::step_impl(bool finish) {
     }
   }
 
-  if (finish) finish_step<TrackEnergy>(sums);
+  if (finish) {
+    finish_step<TrackEnergy>(sums);
+  } else if constexpr (TrackEnergy) {
+    step_tally_ = EnergyTally();
+    for (const auto& a : sums) step_tally_ += a.energy;
+  }
 }
 
 }  // namespace gh::dem

@@ -1,6 +1,7 @@
 #include "dem/mpi_domain.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <numeric>
 #include <stdexcept>
@@ -63,20 +64,19 @@ void allgather(const std::vector<double>& mine, MPI_Comm comm, int size, std::ve
 MpiDomain::MpiDomain(const Engine& whole, MPI_Comm comm, double margin)
     : comm_(comm), material_(whole.material()), params_(whole.params()), layout_(whole.spheres()),
       margin_(margin > 0 ? margin : domain::ghost_margin(whole.spheres(), whole.params().skin)) {
-  if (params_.track_energy) throw std::invalid_argument("MpiDomain: energy tracking is not supported");
   check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
   check(MPI_Comm_size(comm_, &size_), "MPI_Comm_size");
-  build(layout_, domain::histories_of(whole), whole.walls(), whole.time(), whole.step_count());
+  build(layout_, domain::histories_of(whole), whole.walls(), whole.time(), whole.step_count(), whole.energy());
 }
 
 void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
-                      std::int64_t steps) {
+                      std::int64_t steps, const Energy& energy) {
   h.sort_unique();
   const double range = domain::interaction_range(all, params_.skin);
   range_ = range;
   decomposition_ = domain::decompose(all, size_, range, h);  // the same bricks on every rank
   part_ = std::make_unique<domain::Part>(
-      domain::make_part(all, decomposition_, rank_, range + margin_, h, walls, time, steps, material_, params_));
+      domain::make_part(all, decomposition_, rank_, range + margin_, h, walls, time, steps, energy, material_, params_));
   const domain::Part& p = *part_;
   // What each rank needs of ours, and what we need of each: both in whole-run order.
   send_.assign(static_cast<std::size_t>(size_), {});
@@ -106,6 +106,7 @@ void MpiDomain::step() {
     return;
   }
   p.engine.step_motion();
+  if (params_.track_energy) book_step_energy();
   // The walls' loads: every rank's own contacts, (wall, sphere, force, moment, stiffness) each.
   std::vector<double> mine;
   for (const domain::WallLoad& l : domain::own_wall_loads(p)) {
@@ -164,8 +165,44 @@ void MpiDomain::step() {
   const std::vector<Wall> walls_now = walls();
   const double t = time();
   const std::int64_t steps = step_count();
+  const Energy e = energy();
   ++redistributions_;
-  build(layout_, std::move(h), walls_now, t, steps);
+  build(layout_, std::move(h), walls_now, t, steps, e);
+}
+
+void MpiDomain::book_step_energy() {
+  // Every rank's tallies, each ExactSum as its 128-bit value in two words and its flag, gathered
+  // and added in rank order (exact: any order gives the same bits).
+  constexpr int kWords = 3 * 11;
+  std::array<std::int64_t, kWords> mine{};
+  EnergyTally t = part_->engine.step_tally();
+  int k = 0;
+  t.each([&](ExactSum& e) {
+    const ExactSum::Fixed v = e.fixed();
+    mine[static_cast<std::size_t>(k++)] = static_cast<std::int64_t>(v >> 64);
+    mine[static_cast<std::size_t>(k++)] = static_cast<std::int64_t>(static_cast<std::uint64_t>(v));
+    mine[static_cast<std::size_t>(k++)] = e.bad() ? 1 : 0;
+  });
+  std::vector<std::int64_t> all(static_cast<std::size_t>(kWords * size_));
+  check(MPI_Allgather(mine.data(), kWords, MPI_INT64_T, all.data(), kWords, MPI_INT64_T, comm_), "MPI_Allgather");
+  EnergyTally total;
+  for (int r = 0; r < size_; ++r) {
+    EnergyTally one;
+    const std::int64_t* q = all.data() + static_cast<std::ptrdiff_t>(r) * kWords;
+    one.each([&](ExactSum& e) {
+      const ExactSum::Fixed v =
+          static_cast<ExactSum::Fixed>(q[0]) * (static_cast<ExactSum::Fixed>(1) << 64) + static_cast<std::uint64_t>(q[1]);
+      e = ExactSum::from(v, q[2] != 0);
+      q += 3;
+    });
+    total += one;
+  }
+  part_->engine.book_step_energy(total);
+}
+
+void MpiDomain::reset_energy(const Energy& e) {
+  part_->engine.set_energy(e);
+  for (Wall& w : part_->engine.walls()) w.work = 0.0;  // as Engine::reset_energy
 }
 
 domain::Histories MpiDomain::gathered_histories() const {
@@ -208,7 +245,7 @@ domain::Histories MpiDomain::gathered_histories() const {
 Engine MpiDomain::whole() const {
   domain::Histories h = gathered_histories();
   h.sort_unique();
-  return domain::whole_engine(gathered_state(), h, walls(), time(), step_count(), material_, params_);
+  return domain::whole_engine(gathered_state(), h, walls(), time(), step_count(), energy(), material_, params_);
 }
 
 Spheres MpiDomain::gathered_state() const {

@@ -44,8 +44,9 @@ struct MpiSession {
 
 class MpiDomain {
  public:
-  // Every rank passes the same state (energy tracking off); rank r keeps domain r, its ghosts
-  // `margin` beyond the interaction range (0: domain::ghost_margin()).
+  // Every rank passes the same state (with its energy bookkeeping); rank r keeps domain r, its
+  // ghosts `margin` beyond the interaction range (0: domain::ghost_margin()). With energy tracking
+  // every step gathers the ranks' tallies (a few hundred bytes each) and books their exact sum.
   MpiDomain(const Engine& whole, MPI_Comm comm, double margin = 0.0);
 
   void step();
@@ -72,6 +73,9 @@ class MpiDomain {
   void reset_reference();
   double time() const { return part_->engine.time(); }
   std::int64_t step_count() const { return part_->engine.step_count(); }
+  const Energy& energy() const { return part_->engine.energy(); }  // the same on every rank
+  // The bookkeeping from here on starts from `e` (the whole run's Engine::reset_energy()).
+  void reset_energy(const Energy& e);
   int rank() const { return rank_; }
   int ranks() const { return size_; }
   long redistributions() const { return redistributions_; }
@@ -81,7 +85,9 @@ class MpiDomain {
   double ghost_bytes_sent_per_step() const;   // this rank's ghost messages since the last build [B]
 
  private:
-  void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps);
+  void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps,
+             const Energy& energy);
+  void book_step_energy();  // every rank's step tallies, summed
   // Every rank's (whole-run index, motion) of its own spheres, gathered into `all`'s layout.
   Spheres gathered_state() const;
   void gather_into(Spheres& s, const Selection& which = {}) const;  // empty `which`: every sphere

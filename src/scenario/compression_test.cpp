@@ -294,7 +294,6 @@ void Driver::build() {
 void Driver::start() {
   start_time_ = last_progress_ = Clock::now();
   if (opt_.mpi) {
-    check_distributable(sc_);
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     writer_ = rank == 0;
@@ -330,7 +329,7 @@ void Driver::step() {
   }
   domain_->walls_mutable() = engine_->walls();  // the targets and controls the driver and the boundary set
   domain_->step();
-  dem::domain::follow(*engine_, domain_->walls(), domain_->time(), domain_->step_count());
+  dem::domain::follow(*engine_, domain_->walls(), domain_->time(), domain_->step_count(), domain_->energy());
   spheres_current_ = contacts_current_ = false;
 }
 
@@ -569,10 +568,11 @@ void Driver::begin_shear() {
     }
   state_.stage = Stage::shearing;
   // ε1 = 0: displacements, rotations, time and energies count from here.
-  gather(false);
+  gather(sc_.output.energy_balance);  // the bookkeeping's start needs the contacts' springs too
   engine_->spheres_mutable().reset_reference();
   if (domain_) domain_->reset_reference();
   engine_->reset_energy();
+  if (domain_) domain_->reset_energy(engine_->energy());
   state_.t0 = engine_->time();
   state_.step0 = engine_->step_count();
   const double strain_per_step = state_.reference.plate_speed * engine_->params().dt / state_.h0;
@@ -743,12 +743,6 @@ OutputDir claim_run_folder(const std::filesystem::path& out, bool resume, bool f
     }
   }
   return dir;
-}
-
-void check_distributable(const Scenario& sc) {
-  if (sc.output.energy_balance)
-    throw InputError("output.energy_balance = true: the energy balance is not yet kept across MPI ranks "
-                     "(run it in one process, or set it false)");
 }
 
 RunSummary run_compression(const Scenario& scenario, const std::filesystem::path& out, const RunOptions& options) {

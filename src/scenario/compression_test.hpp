@@ -75,9 +75,6 @@ RunSummary run_compression(const Scenario& scenario, const std::filesystem::path
 OutputDir claim_run_folder(const std::filesystem::path& out, bool resume, bool force, const std::filesystem::path& scenario_file,
                            const std::string& what, const std::string& hint);
 
-// InputError naming what a run split across MPI ranks (RunOptions::mpi) cannot do yet.
-void check_distributable(const Scenario& sc);
-
 class Driver;  // compression_test.cpp: the stage machine
 
 // The same test as an object that runs in pieces (the Python module's CompressionTest): run(a)

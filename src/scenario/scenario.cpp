@@ -169,7 +169,7 @@ void scenario_fields(V& v, S& s) {
     v.flag(Key{"paraview", "-", "ParaView series (XDMF + HDF5) beside the CSV snapshots"}, o.paraview);
     v.flag(Key{"contacts", "-", "the contact list of every snapshot (snapshots/contacts_eps_<ε1>.csv) for the micromechanics of analyze"},
            o.contacts);
-    v.flag(Key{"energy_balance", "-", "the work and dissipation columns of timeseries.csv (about 12 % of a run's time)"}, o.energy_balance);
+    v.flag(Key{"energy_balance", "-", "the work and dissipation columns of timeseries.csv (the DEM step takes about 1.5 times as long)"}, o.energy_balance);
     run_control_fields(v, o);
   });
   v.section("watchdog", [&] { watchdog_fields(v, s.watchdog); });

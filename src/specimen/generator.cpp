@@ -308,7 +308,7 @@ class Compaction {
     if (!domain_) return engine_.step();
     domain_->walls_mutable() = engine_.walls();  // the controls and targets steer_walls() set
     domain_->step();
-    dem::domain::follow(engine_, domain_->walls(), domain_->time(), domain_->step_count());
+    dem::domain::follow(engine_, domain_->walls(), domain_->time(), domain_->step_count(), domain_->energy());
   }
   void set_material(const dem::Material& m) {
     engine_.set_material(m);

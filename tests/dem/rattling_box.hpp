@@ -57,9 +57,9 @@ inline Engine make_engine(int threads, const Material& material = Material{}, bo
   return Engine(s, material, walls, p);
 }
 
-// 300 spheres (0.3–0.5 mm) at ~3 m/s and spinning, in a 12 mm box of rough walls; no energy
-// tracking (the distributed step's cases).
-inline Engine fast_gas() {
+// 300 spheres (0.3–0.5 mm) at ~3 m/s and spinning, in a 12 mm box of rough walls (the distributed
+// step's cases).
+inline Engine fast_gas(bool track_energy = false) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const int n = 300;
@@ -83,7 +83,7 @@ inline Engine fast_gas() {
   box.hi = Vec3::Constant(side);
   EngineParams p;
   p.threads = 1;
-  p.track_energy = false;
+  p.track_energy = track_energy;
   return Engine(s, Material{}, box_walls(box, WallMaterial{0.3e9, 0.3, 0.25}), p);
 }
 
@@ -92,9 +92,9 @@ inline Engine fast_gas() {
 // the contact stays stuck through its first oscillations, with a shear and a moment history),
 // the pair moving along x at 10 m/s, 11 mm in 1 500 steps, over two rows of 21 spheres at rest
 // 5 and 7 mm below (out of range) that fix where the bricks are. The pair's normal is inclined, so that no cut
-// falls between two spheres at the same x. No walls, no gravity, no energy tracking.
+// falls between two spheres at the same x. No walls, no gravity.
 inline constexpr int kStuckA = 42, kStuckB = 43;  // the pair's indices
-inline Engine stuck_pair() {
+inline Engine stuck_pair(bool track_energy = false) {
   const int n = 44;
   const double r = 0.5e-3;
   const Material m;
@@ -120,7 +120,7 @@ inline Engine stuck_pair() {
   s.external_torque.col(kStuckB) = half_couple;
   EngineParams p;
   p.threads = 1;
-  p.track_energy = false;
+  p.track_energy = track_energy;
   return Engine(s, m, {}, p);
 }
 
@@ -130,6 +130,13 @@ inline std::vector<double> wall_record(const std::vector<Wall>& walls) {
     r.insert(r.end(), {w.position, w.velocity, w.normal_force, w.stiffness, w.work, w.force[0], w.force[1], w.force[2],
                        w.moment[0], w.moment[1], w.moment[2]});
   return r;
+}
+
+// Every field of the energy bookkeeping.
+inline std::vector<double> energy_record(const Energy& e) {
+  return {e.kinetic_translational, e.kinetic_rotational, e.elastic_normal, e.elastic_shear, e.elastic_rolling,
+          e.friction_dissipation, e.rolling_dissipation, e.damping_dissipation, e.opening_loss, e.boundary_work,
+          e.gravity_work, e.initial};
 }
 
 }  // namespace gh::dem::testing

@@ -45,6 +45,10 @@ long run_side_by_side(Engine& whole, int domains, long steps, LocalDomains** out
       ADD_FAILURE() << "walls differ at step " << k + 1 << " with " << domains << " domains";
       break;
     }
+    if (energy_record(whole.energy()) != energy_record(split.energy())) {
+      ADD_FAILURE() << "energy bookkeeping differs at step " << k + 1 << " with " << domains << " domains";
+      break;
+    }
     if ((k + 1) % 50 == 0 || k + 1 == steps) {
       expect_same_spheres(whole.spheres(), split.spheres());
       if (::testing::Test::HasFailure()) {
@@ -126,10 +130,57 @@ TEST_P(Domains, StuckPairSlidingAcrossBoundariesKeepsItsHistory) {
 INSTANTIATE_TEST_SUITE_P(Count, Domains, ::testing::Values(1, 2, 3, 4, 8),
                          [](const auto& info) { return std::to_string(info.param) + "_domains"; });
 
-// A domain engine refuses the bookkeeping it cannot do.
-TEST(Domains, EnergyTrackingRefused) {
+// The energy bookkeeping of a distributed run: each domain counts its own spheres' terms and its
+// contacts' whose sphere a is its own, and every domain books the exact sum, so the bookkeeping is
+// the one-engine run's to the last bit at every step (run_side_by_side compares it), while the
+// spheres migrate and the domains are built anew.
+class DomainEnergy : public ::testing::TestWithParam<int> {};
+
+TEST_P(DomainEnergy, RattlingBoxEqualsTheOneEngineRun) {
   Engine whole = make_engine(1, Material{}, true);
-  EXPECT_THROW(LocalDomains(whole, 2), std::invalid_argument);
+  run_side_by_side(whole, GetParam(), 600);
+  const Energy& e = whole.energy();
+  EXPECT_GT(e.friction_dissipation, 0.0);
+  EXPECT_GT(e.rolling_dissipation, 0.0);
+  EXPECT_GT(e.boundary_work, 0.0);
+  EXPECT_GT(e.damping_dissipation, 0.0);
+  EXPECT_NE(e.gravity_work, 0.0);  // (the balance's closure: test_energy.cpp)
+}
+
+TEST_P(DomainEnergy, FastGasMigratingEveryFewStepsEqualsTheOneEngineRun) {
+  Engine whole = gh::dem::testing::fast_gas(true);
+  LocalDomains* split = nullptr;
+  const long migrated = run_side_by_side(whole, GetParam(), 1500, &split, whole.params().skin);
+  if (GetParam() > 1) {
+    EXPECT_GT(split->redistributions(), 10);
+    EXPECT_GT(migrated, 10);
+  }
+  EXPECT_GT(whole.energy().friction_dissipation, 0.0);
+  EXPECT_GT(whole.energy().opening_loss, 0.0);
+}
+
+TEST_P(DomainEnergy, StuckPairAcrossBoundariesEqualsTheOneEngineRun) {
+  Engine whole = gh::dem::testing::stuck_pair(true);
+  run_side_by_side(whole, GetParam(), 1500);
+  EXPECT_GT(whole.energy().elastic_shear, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Count, DomainEnergy, ::testing::Values(1, 2, 3, 4, 8),
+                         [](const auto& info) { return std::to_string(info.param) + "_domains"; });
+
+// A checkpoint of four domains with the bookkeeping, resumed on three: the one-engine run's.
+TEST(Domains, CheckpointWithEnergyOfFourDomainsResumedOnThree) {
+  Engine whole = make_engine(1, Material{}, true);
+  LocalDomains four(whole, 4);
+  four.run(300);
+  ArchiveWriter w;
+  save_engine(four.whole(), w);
+  ArchiveReader r(w.bytes(), "memory");
+  LocalDomains three(load_engine(r, 1), 3);
+  three.run(300);
+  whole.run(600);
+  EXPECT_TRUE(energy_record(whole.energy()) == energy_record(three.energy()));
+  expect_same_spheres(whole.spheres(), three.spheres());
 }
 
 // A checkpoint of a run on four domains (the run gathered into one engine, saved as every engine

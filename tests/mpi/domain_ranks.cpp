@@ -14,6 +14,7 @@
 
 using namespace gh;
 using namespace gh::dem;
+using gh::dem::testing::energy_record;
 using gh::dem::testing::wall_record;
 
 namespace {
@@ -35,6 +36,10 @@ long run_side_by_side(Engine& whole, long steps, long* redistributions, bool exp
     split.step();
     if (whole.time() != split.time() || wall_record(whole.walls()) != wall_record(split.walls())) {
       ADD_FAILURE() << "walls differ at step " << k + 1 << " on " << split.ranks() << " ranks";
+      break;
+    }
+    if (energy_record(whole.energy()) != energy_record(split.energy())) {
+      ADD_FAILURE() << "energy bookkeeping differs at step " << k + 1 << " on " << split.ranks() << " ranks";
       break;
     }
     if (((k + 1) % 50 == 0 || k + 1 == steps) && !same_spheres(whole.spheres(), split.spheres())) {
@@ -100,6 +105,27 @@ TEST(MpiDomain, StuckPairSlidingAcrossRanksKeepsItsHistory) {
   }
 }
 
+// The energy bookkeeping: every rank counts its own spheres' terms and its contacts' whose sphere a
+// is its own, and books the exact sum of all ranks' (dem/domains.hpp): the one-engine run's bits at
+// every step (run_side_by_side compares them), also while spheres migrate.
+TEST(MpiDomain, EnergyOfTheRattlingBoxEqualsTheOneEngineRun) {
+  Engine whole = gh::dem::testing::make_engine(1, Material{}, true);
+  long redistributions = 0;
+  run_side_by_side(whole, 600, &redistributions);
+  EXPECT_GT(whole.energy().friction_dissipation, 0.0);
+  EXPECT_GT(whole.energy().boundary_work, 0.0);
+}
+
+TEST(MpiDomain, EnergyOfTheMigratingGasEqualsTheOneEngineRun) {
+  Engine whole = gh::dem::testing::fast_gas(true);
+  long redistributions = 0;
+  run_side_by_side(whole, 800, &redistributions, true, whole.params().skin);
+  if (ranks() > 1) {
+    EXPECT_GT(redistributions, 5);
+  }
+  EXPECT_GT(whole.energy().opening_loss, 0.0);
+}
+
 // Rebuilt every three steps: spheres change rank and their histories go with them all the time.
 TEST(MpiDomain, RebuildingEveryThreeStepsChangesNothing) {
   Engine whole = gh::dem::testing::make_engine(1, Material{}, false);
@@ -114,10 +140,10 @@ TEST(MpiDomain, RebuildingEveryThreeStepsChangesNothing) {
 
 // A checkpoint written on all the ranks (the run gathered into one engine and saved as every
 // engine is) and resumed on one rank fewer (4 → 3 in the 4-rank launch) continues the one-engine
-// run bit for bit.
+// run bit for bit, its energy bookkeeping too.
 TEST(MpiDomain, CheckpointResumedOnOneRankFewer) {
   if (ranks() < 2) GTEST_SKIP() << "needs two ranks or more";
-  Engine whole = gh::dem::testing::make_engine(1, Material{}, false);
+  Engine whole = gh::dem::testing::make_engine(1, Material{}, true);
   MpiDomain all(whole, MPI_COMM_WORLD);
   all.run(300);
   ArchiveWriter w;
@@ -135,6 +161,7 @@ TEST(MpiDomain, CheckpointResumedOnOneRankFewer) {
   EXPECT_EQ(resumed.step_count(), 600);
   EXPECT_TRUE(same_spheres(whole.spheres(), resumed.spheres()));
   EXPECT_TRUE(wall_record(whole.walls()) == wall_record(resumed.walls()));
+  EXPECT_TRUE(energy_record(whole.energy()) == energy_record(resumed.energy()));
   MPI_Comm_free(&fewer);
 }
 

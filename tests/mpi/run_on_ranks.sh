@@ -7,12 +7,15 @@
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY resume N M
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY refusals
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR membrane planar N
+#   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY energy N
 # BOUNDARY: membrane or servo_walls. `reference` runs the test in one process (a ctest fixture the
 # others need); `ranks N` runs it on N ranks and compares; `resume N M` stops a longer run on N
 # ranks with SIGTERM during consolidation, resumes it on M ranks, stops it again during shearing,
 # resumes it on N and compares the finished run with the longer run in one process; `refusals`:
-# what does not run on ranks (the energy balance, commands other than run, specimen, bench) is refused, said once;
-# `planar N`: the 2D plane strain example's first 2 %, in one process and on N ranks.
+# what does not run on ranks (commands other than run, specimen, bench) is refused, said once;
+# `planar N`: the 2D plane strain example's first 2 %, in one process and on N ranks; `energy N`:
+# the test with output.energy_balance = true (the work and dissipation columns) in one process and
+# on N ranks.
 # The specimen: a 2.25 x 4 x 1.2 cm cut of tests/data/packing_10k.csv, sheared to eps1 = 1.5 %
 # with snapshots whose increment windows start before the run's middle, one of them at eps1 = 0.
 set -euo pipefail
@@ -141,15 +144,22 @@ case "$mode" in
     compare "$dir/one" "$dir/ranks"
     ls "$dir"/ranks/snapshots/contacts_*.csv > /dev/null
     ;;
+  energy)
+    # The energy bookkeeping's sums are exact (core/exact_sum.hpp): the same bits on any rank count.
+    n=$6 dir=$work/energy_$boundary
+    rm -rf "$dir"
+    mkdir -p "$dir"
+    sed 's/^\[output\]$/[output]\nenergy_balance = true/' "$scenario" > "$dir/energy.toml"
+    "$gh" --quiet --threads 1 run "$dir/energy.toml" --out "$dir/one"
+    mpirun "$n" run "$dir/energy.toml" --out "$dir/ranks"
+    head -1 "$dir/ranks/timeseries.csv" | grep -q "friction_dissipation.*energy_balance_error"
+    compare "$dir/one" "$dir/ranks"
+    echo "the energy columns on $n ranks: the one-process run's bytes"
+    ;;
   refusals)
     # What does not run on ranks yet is refused before anything is written, by rank 0 alone.
     out=$work/${boundary}_refused
     rm -rf "$out"
-    sed 's/^\[output\]$/[output]\nenergy_balance = true/' "$scenario" > "$work/energy.toml"
-    if mpirun 2 run "$work/energy.toml" --out "$out" 2> "$work/refused.txt"; then exit 1; fi
-    grep -q "output.energy_balance = true: the energy balance is not yet kept across MPI ranks" "$work/refused.txt"
-    [ "$(grep -c "energy_balance" "$work/refused.txt")" = 1 ]  # said once, not once per rank
-    [ ! -e "$out" ]
     if mpirun 2 hhd --input "$src/tests/data/packing_10k.csv" --out "$out" 2> "$work/refused.txt"; then exit 1; fi
     grep -q "'grainhodge hhd' runs in one process, not on 2 MPI ranks" "$work/refused.txt"
     [ "$(grep -c "runs in one process" "$work/refused.txt")" = 1 ]
