@@ -168,35 +168,24 @@ TEST_P(DomainEnergy, StuckPairAcrossBoundariesEqualsTheOneEngineRun) {
 INSTANTIATE_TEST_SUITE_P(Count, DomainEnergy, ::testing::Values(1, 2, 3, 4, 8),
                          [](const auto& info) { return std::to_string(info.param) + "_domains"; });
 
-// A checkpoint of four domains with the bookkeeping, resumed on three: the one-engine run's.
-TEST(Domains, CheckpointWithEnergyOfFourDomainsResumedOnThree) {
-  Engine whole = make_engine(1, Material{}, true);
-  LocalDomains four(whole, 4);
-  four.run(300);
-  ArchiveWriter w;
-  save_engine(four.whole(), w);
-  ArchiveReader r(w.bytes(), "memory");
-  LocalDomains three(load_engine(r, 1), 3);
-  three.run(300);
-  whole.run(600);
-  EXPECT_TRUE(energy_record(whole.energy()) == energy_record(three.energy()));
-  expect_same_spheres(whole.spheres(), three.spheres());
-}
-
 // A checkpoint of a run on four domains (the run gathered into one engine, saved as every engine
-// is: dem/checkpoint.hpp), resumed on three, continues the one-engine run bit for bit.
+// is: dem/checkpoint.hpp), resumed on three, continues the one-engine run bit for bit, with and
+// without the energy bookkeeping.
 TEST(Domains, CheckpointOfFourDomainsResumedOnThree) {
-  Engine whole = make_engine(1, Material{}, false);
-  LocalDomains four(whole, 4);
-  four.run(300);
-  ArchiveWriter w;
-  save_engine(four.whole(), w);
-  ArchiveReader r(w.bytes(), "memory");
-  LocalDomains three(load_engine(r, 1), 3);
-  three.run(300);
-  whole.run(600);
-  EXPECT_EQ(three.step_count(), 600);
-  EXPECT_EQ(whole.time(), three.time());
-  expect_same_spheres(whole.spheres(), three.spheres());
-  EXPECT_TRUE(wall_record(whole.walls()) == wall_record(three.walls()));
+  for (bool track_energy : {false, true}) {
+    Engine whole = make_engine(1, Material{}, track_energy);
+    LocalDomains four(whole, 4);
+    four.run(300);
+    ArchiveWriter w;
+    save_engine(four.whole(), w);
+    ArchiveReader r(w.bytes(), "memory");
+    LocalDomains three(load_engine(r, 1), 3);
+    three.run(300);
+    whole.run(600);
+    EXPECT_EQ(three.step_count(), 600);
+    EXPECT_EQ(whole.time(), three.time());
+    expect_same_spheres(whole.spheres(), three.spheres());
+    EXPECT_TRUE(wall_record(whole.walls()) == wall_record(three.walls()));
+    EXPECT_TRUE(energy_record(whole.energy()) == energy_record(three.energy())) << "energy tracking " << track_energy;
+  }
 }
