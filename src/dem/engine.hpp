@@ -15,6 +15,7 @@
 // writes its loads beside it, each sphere then adds its own in partner-id order, and the energy
 // sums go over fixed blocks: a run is the same to the last bit for any thread count
 // (docs/physics.md, "Threads, ranks and reproducibility").
+#include <array>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -68,19 +69,16 @@ struct Energy {
 struct EnergyTally {
   ExactSum friction, rolling, opening, damping, gravity, driven;
   ExactSum elastic_normal, elastic_shear, elastic_rolling, kinetic_t, kinetic_r;
-  EnergyTally& operator+=(const EnergyTally& o) {
-    friction += o.friction, rolling += o.rolling, opening += o.opening, damping += o.damping;
-    gravity += o.gravity, driven += o.driven;
-    elastic_normal += o.elastic_normal, elastic_shear += o.elastic_shear, elastic_rolling += o.elastic_rolling;
-    kinetic_t += o.kinetic_t, kinetic_r += o.kinetic_r;
-    return *this;
+  // Every field, in a fixed order (the sum below, messages between ranks).
+  static constexpr auto fields() {
+    return std::array{&EnergyTally::friction,       &EnergyTally::rolling,        &EnergyTally::opening,
+                      &EnergyTally::damping,        &EnergyTally::gravity,        &EnergyTally::driven,
+                      &EnergyTally::elastic_normal, &EnergyTally::elastic_shear,  &EnergyTally::elastic_rolling,
+                      &EnergyTally::kinetic_t,      &EnergyTally::kinetic_r};
   }
-  // Every field in a fixed order (for messages between ranks).
-  template <class F>
-  void each(F&& f) {
-    for (ExactSum* e : {&friction, &rolling, &opening, &damping, &gravity, &driven, &elastic_normal, &elastic_shear,
-                        &elastic_rolling, &kinetic_t, &kinetic_r})
-      f(*e);
+  EnergyTally& operator+=(const EnergyTally& o) {
+    for (auto f : fields()) this->*f += o.*f;
+    return *this;
   }
 };
 
@@ -204,12 +202,13 @@ class Engine {
   Engine() = default;  // for load_engine (dem/checkpoint.hpp), which fills in every member
   // One step (engine_step.hpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
   // compile-time parameters, chosen in step().
-  struct BlockSums;  // one block's energy and displacement sums during a step
+  template <bool TrackEnergy>
+  struct BlockSums;  // one block's energy (with the bookkeeping) and displacement sums during a step
   void step_with(bool finish);  // finish = false: step_motion's half
   template <bool TrackEnergy, class Law>
   void step_impl(bool finish);
   template <bool TrackEnergy>
-  void finish_step(const std::vector<BlockSums>& sums);
+  void finish_step(const std::vector<BlockSums<TrackEnergy>>& sums);
   void update_neighbours();
   void rebuild_neighbours();
   void refresh_neighbours(const std::vector<std::int32_t>& moved);
@@ -231,7 +230,7 @@ class Engine {
   std::int64_t steps_ = 0;
   std::int64_t rebuilds_ = 0, refreshes_ = 0;
   Energy energy_;
-  EnergyTally step_tally_;              // step_motion's terms (energy tracking only)
+  EnergyTally step_tally_;              // the last step's terms (energy tracking only)
   std::vector<std::uint8_t> counted_;   // see set_counted
   PairContacts pairs_;
   WallContacts wall_pairs_;

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 #include "dem/engine.hpp"
@@ -44,24 +45,22 @@ inline constexpr std::size_t kSumBlock = 256;
 inline constexpr std::size_t kPrefetchAhead = 32;
 inline std::size_t sum_blocks(std::size_t items) { return (items + kSumBlock - 1) / kSumBlock; }
 
+// Without the bookkeeping a block carries no tallies (an empty member): the per-step vector of
+// blocks stays 8 bytes a block instead of 360.
+template <bool TrackEnergy>
 struct Engine::BlockSums {
-  EnergyTally energy;
+  struct None {};
+  [[no_unique_address]] std::conditional_t<TrackEnergy, EnergyTally, None> energy;
   double move2 = 0;
 };
 
-// After the forces and the integration: the blocks' sums in block order, the walls' loads from
-// their contacts in list order, the energy bookkeeping, the walls' motion, the clock and the
-// neighbour lists.
-// After the forces and the integration: the blocks' sums, the walls' loads from their contacts in
-// list order, the energy bookkeeping, the walls' motion, the clock and the neighbour lists.
+// After the forces and the integration: the largest displacement over the blocks, the walls'
+// loads from their contacts in list order, the energy bookkeeping (step_tally_), the walls'
+// motion, the clock and the neighbour lists.
 template <bool TrackEnergy>
-void Engine::finish_step(const std::vector<BlockSums>& sums) {
-  EnergyTally total;
+void Engine::finish_step(const std::vector<BlockSums<TrackEnergy>>& sums) {
   double move2 = 0.0;
-  for (const auto& a : sums) {
-    if constexpr (TrackEnergy) total += a.energy;
-    move2 = std::max(move2, a.move2);
-  }
+  for (const auto& a : sums) move2 = std::max(move2, a.move2);
   for (Wall& wall : walls_) {
     wall.force.setZero();
     wall.moment.setZero();
@@ -87,7 +86,7 @@ void Engine::finish_step(const std::vector<BlockSums>& sums) {
     wall.stiffness += stiffness;
   }
   for (Wall& wall : walls_) wall.normal_force = -wall.side * wall.force[wall.axis];
-  if constexpr (TrackEnergy) book_step_energy(total);
+  if constexpr (TrackEnergy) book_step_energy(step_tally_);
   update_walls();
   time_ += p_.dt;
   ++steps_;
@@ -118,10 +117,11 @@ void Engine::step_impl(bool finish) {
 
   const std::size_t pair_blocks = sum_blocks(np), wall_blocks = sum_blocks(nwp);
   const std::size_t sphere_blocks = sum_blocks(static_cast<std::size_t>(n));
-  std::vector<BlockSums> sums(pair_blocks + wall_blocks + sphere_blocks);
-  BlockSums* const pair_sums = sums.data();
-  BlockSums* const wall_sums = pair_sums + pair_blocks;
-  BlockSums* const sphere_sums = wall_sums + wall_blocks;
+  using Sums = BlockSums<TrackEnergy>;
+  std::vector<Sums> sums(pair_blocks + wall_blocks + sphere_blocks);
+  Sums* const pair_sums = sums.data();
+  Sums* const wall_sums = pair_sums + pair_blocks;
+  Sums* const sphere_sums = wall_sums + wall_blocks;
 
   const Vec3Array& x = s_.position;
   const Vec3Array& v = s_.velocity;
@@ -150,7 +150,7 @@ void Engine::step_impl(bool finish) {
     // stored and added in pair order: the bits of a one-contact-at-a-time loop.
 #pragma omp for schedule(static) nowait
     for (std::size_t blk = 0; blk < pair_blocks; ++blk) {
-      BlockSums acc;
+      Sums acc;
       std::int32_t touch[kSumBlock];
       int nt = 0;
       for (std::size_t k = blk * kSumBlock, end = std::min(np, k + kSumBlock); k < end; ++k) {
@@ -263,7 +263,7 @@ void Engine::step_impl(bool finish) {
     // --- sphere–wall contacts: the same law in the wall limit (contact_law.hpp: no moment) ---
 #pragma omp for schedule(static) nowait
     for (std::size_t blk = 0; blk < wall_blocks; ++blk) {
-      BlockSums acc;
+      Sums acc;
       for (std::size_t k = blk * kSumBlock, end = std::min(nwp, k + kSumBlock); k < end; ++k) {
         const std::int32_t i = wall_pairs_.pair[k].sphere, wi = wall_pairs_.pair[k].wall;
         const auto ck = static_cast<Eigen::Index>(k);
@@ -330,7 +330,7 @@ void Engine::step_impl(bool finish) {
     // --- each sphere's loads in partner-id order, damping and leapfrog integration ---
 #pragma omp for schedule(static)
     for (std::size_t blk = 0; blk < sphere_blocks; ++blk) {
-      BlockSums acc;
+      Sums acc;
       for (Eigen::Index i = static_cast<Eigen::Index>(blk * kSumBlock),
                         end = std::min(n, i + static_cast<Eigen::Index>(kSumBlock));
            i < end; ++i) {
@@ -409,12 +409,11 @@ void Engine::step_impl(bool finish) {
     }
   }
 
-  if (finish) {
-    finish_step<TrackEnergy>(sums);
-  } else if constexpr (TrackEnergy) {
+  if constexpr (TrackEnergy) {
     step_tally_ = EnergyTally();
     for (const auto& a : sums) step_tally_ += a.energy;
   }
+  if (finish) finish_step<TrackEnergy>(sums);
 }
 
 }  // namespace gh::dem

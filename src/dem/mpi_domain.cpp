@@ -173,30 +173,26 @@ void MpiDomain::step() {
 void MpiDomain::book_step_energy() {
   // Every rank's tallies, each ExactSum as its 128-bit value in two words and its flag, gathered
   // and added in rank order (exact: any order gives the same bits).
-  constexpr int kWords = 3 * 11;
+  constexpr auto fields = EnergyTally::fields();
+  constexpr int kWords = 3 * static_cast<int>(fields.size());
   std::array<std::int64_t, kWords> mine{};
-  EnergyTally t = part_->engine.step_tally();
-  int k = 0;
-  t.each([&](ExactSum& e) {
-    const ExactSum::Fixed v = e.fixed();
-    mine[static_cast<std::size_t>(k++)] = static_cast<std::int64_t>(v >> 64);
-    mine[static_cast<std::size_t>(k++)] = static_cast<std::int64_t>(static_cast<std::uint64_t>(v));
-    mine[static_cast<std::size_t>(k++)] = e.bad() ? 1 : 0;
-  });
+  const EnergyTally& t = part_->engine.step_tally();
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    const ExactSum& e = t.*fields[k];
+    mine[3 * k] = static_cast<std::int64_t>(e.fixed() >> 64);
+    mine[3 * k + 1] = static_cast<std::int64_t>(static_cast<std::uint64_t>(e.fixed()));
+    mine[3 * k + 2] = e.bad() ? 1 : 0;
+  }
   std::vector<std::int64_t> all(static_cast<std::size_t>(kWords * size_));
   check(MPI_Allgather(mine.data(), kWords, MPI_INT64_T, all.data(), kWords, MPI_INT64_T, comm_), "MPI_Allgather");
   EnergyTally total;
-  for (int r = 0; r < size_; ++r) {
-    EnergyTally one;
-    const std::int64_t* q = all.data() + static_cast<std::ptrdiff_t>(r) * kWords;
-    one.each([&](ExactSum& e) {
+  for (std::size_t r = 0; r < static_cast<std::size_t>(size_); ++r)
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      const std::int64_t* q = all.data() + r * kWords + 3 * k;
       const ExactSum::Fixed v =
           static_cast<ExactSum::Fixed>(q[0]) * (static_cast<ExactSum::Fixed>(1) << 64) + static_cast<std::uint64_t>(q[1]);
-      e = ExactSum::from(v, q[2] != 0);
-      q += 3;
-    });
-    total += one;
-  }
+      total.*fields[k] += ExactSum::from(v, q[2] != 0);
+    }
   part_->engine.book_step_energy(total);
 }
 
