@@ -18,9 +18,10 @@ static_assert(sizeof(void*) != 8 || sizeof(Energy) == 96, "Energy changed: updat
 static_assert(sizeof(void*) != 8 || sizeof(Spheres) == 256, "Spheres changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(PairContacts) == 96, "PairContacts changed: update dem/checkpoint.cpp");
 static_assert(sizeof(void*) != 8 || sizeof(WallContacts) == 64, "WallContacts changed: update dem/checkpoint.cpp");
-// Engine's step_tally_ (one step's scratch) and counted_ (a domain's: checkpoints hold the whole
-// run, which counts every sphere) are not saved.
-static_assert(sizeof(void*) != 8 || sizeof(Engine) == 1312, "Engine changed: update dem/checkpoint.cpp");
+// Engine's step_tally_ and cross_load_ (one step's scratch), ranges_ (derived from the lists, as
+// on construction) and counted_ (a domain's: checkpoints hold the whole run, which counts every
+// sphere) are not saved.
+static_assert(sizeof(void*) != 8 || sizeof(Engine) == 1376, "Engine changed: update dem/checkpoint.cpp");
 
 namespace {
 
@@ -263,7 +264,7 @@ struct CheckpointAccess {
     expect_size(r, at, "wall_built_at", static_cast<Eigen::Index>(e.wall_built_at_.size()), static_cast<Eigen::Index>(nw));
     r.expect_tag("dem-engine-end");
 
-    // Derived from the lists, as the constructor makes them: the canonical sums' index.
+    // Derived from the lists, as the constructor makes them: the threads' ranges and cross pairs.
     e.index_pairs();
     e.index_wall_pairs();
     return e;

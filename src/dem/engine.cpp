@@ -259,48 +259,67 @@ void Engine::refresh_neighbours(const std::vector<std::int32_t>& moved) {
   ++refreshes_;
 }
 
-namespace {
-// CSR by sphere of a list's entries (counting sort, stable): entries[start[i] .. start[i+1]) are
-// the indices k, rising, of the entries whose sphere_of(k) is i.
-template <class SphereOf>
-void index_by_sphere(std::size_t spheres, std::size_t count, SphereOf&& sphere_of, std::vector<std::int64_t>& start,
-                     std::vector<std::uint32_t>& entries) {
-  if (count > std::numeric_limits<std::uint32_t>::max())
-    throw std::length_error("Engine: more than 2^32 contacts in one process");
-  start.assign(spheres + 1, 0);
-  for (std::size_t k = 0; k < count; ++k) ++start[static_cast<std::size_t>(sphere_of(k)) + 1];
-  for (std::size_t i = 0; i < spheres; ++i) start[i + 1] += start[i];
-  entries.resize(count);
-  std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t k = 0; k < count; ++k)
-    entries[static_cast<std::size_t>(fill[static_cast<std::size_t>(sphere_of(k))]++)] = static_cast<std::uint32_t>(k);
-}
-}  // namespace
-
 void Engine::index_pairs() {
+  // Ranges of about equal work: a sphere weighs its candidate pairs as a plus two for its
+  // integration and walls (weighing it one, the second of two threads was the busier by up to
+  // 12 % on the 10k bench; two, within ±4 % either way, timed per thread).
   const std::size_t n = s_.size(), np = pairs_.size();
-  if (threads_ == 1) {  // one thread adds the loads directly (engine_step.hpp): no gather to index
-    index_.as_b_start.clear(), index_.as_b.clear(), index_.as_a_start.clear();
-    pair_load_.resize(9, 0);
-    return;
+  const std::size_t ranges = static_cast<std::size_t>(std::max(1, threads_));
+  ThreadRanges& r = ranges_;
+  r.sphere.assign(ranges + 1, static_cast<std::int32_t>(n));
+  r.pair.assign(ranges + 1, np);
+  r.sphere[0] = 0, r.pair[0] = 0;
+  std::size_t k = 0, t = 1;
+  for (std::size_t i = 0; i < n && t < ranges; ++i) {
+    while (t < ranges && 2 * i + k >= (2 * n + np) * t / ranges) r.sphere[t] = static_cast<std::int32_t>(i), r.pair[t] = k, ++t;
+    while (k < np && static_cast<std::size_t>(pairs_.pair[k].a) == i) ++k;
   }
-  index_by_sphere(n, np, [&](std::size_t k) { return pairs_.pair[k].b; }, index_.as_b_start, index_.as_b);
-  // The list is sorted by a: sphere i's pairs as a are the run of them starting where a reaches i.
-  index_.as_a_start.assign(n + 1, 0);
-  for (const SpherePair& p : pairs_.pair) ++index_.as_a_start[static_cast<std::size_t>(p.a) + 1];
-  for (std::size_t i = 0; i < n; ++i) index_.as_a_start[i + 1] += index_.as_a_start[i];
-  pair_load_.setZero(9, static_cast<Eigen::Index>(np));  // a pair apart adds zeros
+  r.cross.clear();
+  r.cross_out.assign(ranges + 1, 0);
+  std::vector<std::uint32_t> range_of_b;
+  for (std::size_t ra = 0; ra < ranges; ++ra) {
+    r.cross_out[ra] = r.cross.size();
+    for (std::size_t q = r.pair[ra]; q < r.pair[ra + 1]; ++q) {
+      if (pairs_.pair[q].b < r.sphere[ra + 1]) continue;  // b > a: in a's range or a higher one
+      if (q > std::numeric_limits<std::uint32_t>::max()) throw std::length_error("Engine: more than 2^32 contacts in one process");
+      r.cross.push_back(static_cast<std::uint32_t>(q));
+      range_of_b.push_back(static_cast<std::uint32_t>(
+          std::upper_bound(r.sphere.begin(), r.sphere.end(), pairs_.pair[q].b) - r.sphere.begin() - 1));
+    }
+  }
+  r.cross_out[ranges] = r.cross.size();
+  // The cross pairs by b's range, stable: each range's incoming ones in list order.
+  r.in_start.assign(ranges + 1, 0);
+  for (const std::uint32_t rb : range_of_b) ++r.in_start[rb + 1];
+  for (std::size_t q = 0; q < ranges; ++q) r.in_start[q + 1] += r.in_start[q];
+  r.in.resize(r.cross.size());
+  std::vector<std::size_t> fill(r.in_start.begin(), r.in_start.end() - 1);
+  for (std::size_t j = 0; j < r.cross.size(); ++j) r.in[fill[range_of_b[j]]++] = static_cast<std::uint32_t>(j);
+  cross_load_.resize(9, static_cast<Eigen::Index>(r.cross.size()));
+  index_wall_ranges();
+}
+
+void Engine::index_wall_ranges() {
+  // Each range's sphere–wall pairs in list order (by wall, then sphere: each sphere's in wall order).
+  ThreadRanges& r = ranges_;
+  const std::size_t ranges = r.sphere.size() - 1, nwp = wall_pairs_.size();
+  std::vector<std::uint32_t> range_of(nwp);
+  r.wall_start.assign(ranges + 1, 0);
+  for (std::size_t k = 0; k < nwp; ++k) {
+    range_of[k] = static_cast<std::uint32_t>(
+        std::upper_bound(r.sphere.begin(), r.sphere.end(), wall_pairs_.pair[k].sphere) - r.sphere.begin() - 1);
+    ++r.wall_start[range_of[k] + 1];
+  }
+  for (std::size_t q = 0; q < ranges; ++q) r.wall_start[q + 1] += r.wall_start[q];
+  r.wall.resize(nwp);
+  std::vector<std::size_t> fill(r.wall_start.begin(), r.wall_start.end() - 1);
+  for (std::size_t k = 0; k < nwp; ++k) r.wall[fill[range_of[k]]++] = static_cast<std::uint32_t>(k);
 }
 
 void Engine::index_wall_pairs() {
-  // The list is sorted by (wall, sphere), so each sphere's entries come in wall order. (The loads
-  // are kept at one thread too: finish_step sums each wall's from them.)
-  if (threads_ == 1) {
-    index_.wall_start.clear(), index_.wall.clear();
-  } else {
-    index_by_sphere(s_.size(), wall_pairs_.size(), [&](std::size_t k) { return wall_pairs_.pair[k].sphere; },
-                    index_.wall_start, index_.wall);
-  }
+  if (wall_pairs_.size() > std::numeric_limits<std::uint32_t>::max())
+    throw std::length_error("Engine: more than 2^32 wall contacts in one process");
+  if (!ranges_.sphere.empty()) index_wall_ranges();  // else index_pairs, which comes next, does it
   wall_load_.setZero(10, static_cast<Eigen::Index>(wall_pairs_.size()));
 }
 
@@ -414,8 +433,9 @@ std::size_t Engine::memory_bytes() const {
                   bytes(s_.external_torque) + bytes(s_.driven) + bytes(built_at_);
   b += bytes(pairs_.pair) + bytes(pairs_.shear_force) + bytes(pairs_.moment) + bytes(pairs_.normal) + bytes(pairs_.touching);
   b += bytes(wall_pairs_.pair) + bytes(wall_pairs_.shear_force) + bytes(wall_pairs_.touching);
-  b += bytes(index_.as_b_start) + bytes(index_.as_b) + bytes(index_.as_a_start) + bytes(index_.wall_start) +
-       bytes(index_.wall) + bytes(pair_load_) + bytes(wall_load_);
+  const ThreadRanges& r = ranges_;
+  b += bytes(r.sphere) + bytes(r.pair) + bytes(r.cross) + bytes(r.cross_out) + bytes(r.in_start) + bytes(r.in) +
+       bytes(r.wall_start) + bytes(r.wall) + bytes(cross_load_) + bytes(wall_load_);
   return b;
 }
 

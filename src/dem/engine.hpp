@@ -203,7 +203,7 @@ class Engine {
   // One step (engine_step.hpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
   // compile-time parameters, chosen in step().
   template <bool TrackEnergy>
-  struct BlockSums;  // one block's energy (with the bookkeeping) and displacement sums during a step
+  struct BlockSums;  // one share's energy (with the bookkeeping) and displacement sums during a step
   void step_with(bool finish);  // finish = false: step_motion's half
   template <bool TrackEnergy, class Law>
   void step_impl(bool finish);
@@ -213,8 +213,8 @@ class Engine {
   void rebuild_neighbours();
   void refresh_neighbours(const std::vector<std::int32_t>& moved);
   void rebuild_wall_pairs();
-  void index_pairs();       // after every change of pairs_: ContactIndex's pair part, pair_load_'s size
-  void index_wall_pairs();  // after every change of wall_pairs_: its wall part, wall_load_'s size
+  void index_pairs();       // after every change of pairs_: ranges_ (the threads' spheres and cross pairs)
+  void index_wall_pairs();  // after every change of wall_pairs_: ranges_'s wall part, wall_load_'s size
   void update_walls();
   // Visits every overlapping sphere pair (index, geometry, physics) and sphere–wall contact
   // (index, geometry, physics: contact_law.hpp) at the current positions; for the on-demand diagnostics.
@@ -243,22 +243,30 @@ class Engine {
   // The canonical sums (docs/physics.md, "Threads, ranks and reproducibility"): each sphere adds
   // its loads in one order, its partners' indices rising (its pairs as b: partners a < i, then as
   // a: partners b > i; both the pair list's order), then its walls in wall order. One thread adds
-  // them as it goes (the pair part of the index and pair_load_ stay empty then); more threads
-  // write them into these and each sphere gathers its own. Any thread count adds the same numbers
-  // in the same order; a domain that holds the pair will too.
-  struct ContactIndex {
-    std::vector<std::int64_t> as_b_start;  // sphere i is b of the pairs as_b[as_b_start[i] .. as_b_start[i+1])
-    std::vector<std::uint32_t> as_b;
-    std::vector<std::int64_t> as_a_start;  // and a of the pairs [as_a_start[i], as_a_start[i+1]) (contiguous)
-    std::vector<std::int64_t> wall_start;  // its sphere–wall pairs wall[wall_start[i] .. wall_start[i+1])
+  // them as it goes. With more, thread t owns the spheres of range t (contiguous in the Morton
+  // order, about equal in pairs) and adds its spheres' loads as one thread would; only the pairs
+  // across two ranges ("cross" pairs) are computed first, their loads kept in cross_load_, and
+  // added by each range where the one-thread order has them: a cross pair's sphere a is in a lower
+  // range than its b, so for b such loads come before all others, for a after all its other pairs.
+  // Any thread count adds the same numbers in the same order; a domain that holds the pair will too.
+  struct ThreadRanges {
+    std::vector<std::int32_t> sphere;   // range t holds the spheres [sphere[t], sphere[t+1])
+    std::vector<std::size_t> pair;      // and the pairs with a among them: [pair[t], pair[t+1])
+    std::vector<std::uint32_t> cross;   // the cross pairs' list indices, rising
+    std::vector<std::size_t> cross_out; // range t's spheres are a of cross[cross_out[t] .. cross_out[t+1])
+    std::vector<std::size_t> in_start;  // and b of cross[in[j]], j in [in_start[t], in_start[t+1]), rising
+    std::vector<std::uint32_t> in;
+    std::vector<std::size_t> wall_start;  // range t's sphere–wall pairs wall[wall_start[t] .. wall_start[t+1])
     std::vector<std::uint32_t> wall;
   };
-  ContactIndex index_;
-  // Per pair: the torque on b, the force on b, minus the torque on a (rows 0–2, 3–5, 6–8: b adds
-  // rows 0–5, a subtracts rows 3–8). Per sphere–wall pair: the force and the torque on the sphere,
-  // the moment of the force about the origin (at the contact point), the normal stiffness (rows
-  // 0–2, 3–5, 6–8, 9). Scratch of one step; zero for a contact not touching, which so adds nothing.
-  Eigen::Matrix<double, 9, Eigen::Dynamic> pair_load_;
+  ThreadRanges ranges_;
+  void index_wall_ranges();  // ranges_'s wall part, after a change of the ranges or the wall list
+  // Per cross pair (ranges_.cross order): the torque on b, the force on b, minus the torque on a
+  // (rows 0–2, 3–5, 6–8: b adds rows 0–5, a subtracts rows 3–8). Per sphere–wall pair: the force
+  // and the torque on the sphere, the moment of the force about the origin (at the contact point),
+  // the normal stiffness (rows 0–2, 3–5, 6–8, 9). Scratch of one step; a contact not touching adds
+  // nothing.
+  Eigen::Matrix<double, 9, Eigen::Dynamic> cross_load_;
   Eigen::Matrix<double, 10, Eigen::Dynamic> wall_load_;
 };
 

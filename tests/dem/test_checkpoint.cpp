@@ -3,6 +3,7 @@
 // And the thread count (issue 21): any number of threads gives the one-thread run bit for bit,
 // also when a checkpoint is resumed on another count.
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -218,6 +219,26 @@ TEST_P(ThreadCount, CheckpointResumedOnAnotherCountContinuesTheRun) {
   Engine resumed = load_engine(saved, GetParam() == 2 ? 3 : 2);
   EXPECT_TRUE(run_recording(whole, 300) == run_recording(resumed, 300)) << "time series differ";
   expect_identical(whole, resumed, false);
+}
+
+// OpenMP may give the step fewer threads than the engine's ranges (here: a nested region, which
+// runs on one thread); each thread then takes several ranges in turn, the same bits.
+TEST_P(ThreadCount, FewerThreadsThanRangesGiveTheSameBits) {
+  Engine one = make_engine(1), many = make_engine(GetParam());
+  std::vector<double> inside;
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    {
+      EXPECT_EQ(omp_get_level(), 1);
+      inside = run_recording(many, 300);
+    }
+  }
+  omp_set_max_active_levels(levels);
+  EXPECT_TRUE(run_recording(one, 300) == inside) << "time series differ";
+  expect_identical(one, many, false);
 }
 
 INSTANTIATE_TEST_SUITE_P(Threads, ThreadCount, ::testing::Values(2, 3, 4, 7),
