@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "core/ordered_sum.hpp"
 #include "dem/micromechanics.hpp"
 
 namespace gh::analysis {
@@ -101,7 +102,8 @@ MicromechanicsMaps micromechanics_maps(const Snapshot& snap, const std::vector<d
         const double p = s.trace() / 3.0;
         const Eigen::Matrix3d dev = s - p * Eigen::Matrix3d::Identity();
         m.mean_stress(i, j) = p;
-        m.deviator_stress(i, j) = std::sqrt(1.5 * dev.cwiseProduct(dev).sum());
+        // dev : dev in a fixed order (Eigen's .sum() of the 9 products follows the SIMD width).
+        m.deviator_stress(i, j) = std::sqrt(1.5 * ordered_sum(9, [&](Eigen::Index q) { return dev(q) * dev(q); }));
       }
       m.stress_direction(i, j) = in_plane_direction(s);
       if (count[k] > 0) {

@@ -8,6 +8,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "core/ordered_sum.hpp"
 #include "io/snapshot_format.hpp"
 
 namespace gh::analysis {
@@ -118,7 +119,7 @@ double mass_median_diameter(const Eigen::VectorXd& radius) {
   std::vector<Eigen::Index> order(radius.size());
   std::iota(order.begin(), order.end(), Eigen::Index{0});
   std::sort(order.begin(), order.end(), [&](auto a, auto b) { return radius(a) < radius(b); });
-  const double total = radius.array().cube().sum();
+  const double total = ordered_sum(radius.size(), [&](Eigen::Index i) { return radius(i) * radius(i) * radius(i); });
   double cumulative = 0.0;
   for (auto i : order) {
     cumulative += std::pow(radius(i), 3);

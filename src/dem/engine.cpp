@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "core/ordered_sum.hpp"
 #include "dem/engine_step.hpp"
 #include "dem/material_config.hpp"
 
@@ -108,8 +109,9 @@ Energy Engine::stored_energy() const {
   // Kinetic from the current (half-step) velocities, elastic from the stored springs and the
   // current overlaps.
   Energy e;
-  e.kinetic_translational = 0.5 * (s_.mass.transpose().array() * s_.velocity.colwise().squaredNorm().array()).sum();
-  e.kinetic_rotational = 0.5 * (s_.inertia.transpose().array() * s_.angular_velocity.colwise().squaredNorm().array()).sum();
+  const auto n = static_cast<Eigen::Index>(s_.size());
+  e.kinetic_translational = 0.5 * ordered_sum(n, [&](Eigen::Index i) { return s_.mass[i] * s_.velocity.col(i).squaredNorm(); });
+  e.kinetic_rotational = 0.5 * ordered_sum(n, [&](Eigen::Index i) { return s_.inertia[i] * s_.angular_velocity.col(i).squaredNorm(); });
   for_each_contact(
       [&](Eigen::Index k, const ContactGeometry& g, const ContactPhysics& ph) {
         e.elastic_normal += 0.5 * ph.kn * g.overlap * g.overlap;
@@ -470,10 +472,8 @@ double Engine::unbalanced_force_ratio() const {
   // pressure balances the contacts of the surface grains).
   Vec3Array net = s_.force + s_.external_force;
   for (Eigen::Index i = 0; i < net.cols(); ++i) net.col(i) += s_.mass[i] * p_.gravity;
-  // Driven spheres are held by their driver: their net force is not out of balance. (Without any,
-  // the sum is the one it always was, so results do not change by a bit.)
+  // Driven spheres are held by their driver: their net force is not out of balance.
   const auto driven = static_cast<std::size_t>(std::count(s_.driven.begin(), s_.driven.end(), std::uint8_t{1}));
-  if (driven == 0) return net.colwise().norm().sum() / static_cast<double>(net.cols()) / (contact_sum / static_cast<double>(contacts));
   if (driven == s_.size()) return 0.0;
   double sum = 0.0;
   for (Eigen::Index i = 0; i < net.cols(); ++i)

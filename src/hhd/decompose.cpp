@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/ordered_sum.hpp"
 #include "hhd/concurrent.hpp"
 
 #ifdef _OPENMP
@@ -165,7 +166,8 @@ SolveReport refine_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry& ge
   };
   Eigen::MatrixXd bm = b;
   space.project(bm);
-  const double bnorm = bm.norm();
+  // The PCG's sums in a fixed order, so that any build iterates alike (Eigen's follow its SIMD width).
+  const double bnorm = ordered_norm(bm);
   space.project(v);
   Eigen::MatrixXd r = bm - apply_c(v);
   SolveReport rep;
@@ -173,26 +175,26 @@ SolveReport refine_curl_curl(const mesh::SimplexMesh& mesh, const P1Geometry& ge
   rep.method = "pcg-curlcurl";
   rep.unknowns = space.unknowns();
   const double target = options.tolerance * bnorm;
-  if (bnorm > 0 && r.norm() > target) {
+  if (bnorm > 0 && ordered_norm(r) > target) {
     Eigen::MatrixXd z = precondition(r);
     Eigen::MatrixXd p = z;
-    double rz = (r.array() * z.array()).sum();
+    double rz = ordered_dot(r, z);
     for (rep.iterations = 1; rep.iterations <= options.max_iterations; ++rep.iterations) {
       const Eigen::MatrixXd q = apply_c(p);
-      const double pq = (p.array() * q.array()).sum();
+      const double pq = ordered_dot(p, q);
       if (!(pq > 0)) break;  // p in the kernel of C (a discrete gradient): nothing left to gain
       const double alpha = rz / pq;
       v += alpha * p;
       r -= alpha * q;
-      if (r.norm() <= target) break;
+      if (ordered_norm(r) <= target) break;
       z = precondition(r);
-      const double rz_new = (r.array() * z.array()).sum();
+      const double rz_new = ordered_dot(r, z);
       p = z + (rz_new / rz) * p;
       rz = rz_new;
     }
     rep.iterations = std::min(rep.iterations, options.max_iterations);
   }
-  rep.relative_residual = bnorm > 0 ? (bm - apply_c(v)).norm() / bnorm : 0.0;
+  rep.relative_residual = bnorm > 0 ? ordered_norm(bm - apply_c(v)) / bnorm : 0.0;
   rep.solve_seconds = since(start);
   if (!(rep.relative_residual <= 100 * options.tolerance))
     throw RuntimeFailure("curl-curl PCG for v did not converge: relative residual " + std::to_string(rep.relative_residual) + " after " +

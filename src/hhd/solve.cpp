@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/ordered_sum.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -360,9 +361,9 @@ Eigen::VectorXd DirichletSolver::solve(const Eigen::VectorXd& b, const std::stri
   if (free_count_ > 0) {
     const Eigen::VectorXd bf = free_part(b);
     const Eigen::VectorXd xf = backend_->solve(bf, iterations);
-    const double bnorm = bf.norm();
+    const double bnorm = ordered_norm(bf);  // (Eigen's norm() follows the build's SIMD width)
     const Eigen::VectorXd ax = backend_->apply(xf);
-    residual = bnorm > 0 ? (bf - ax).norm() / bnorm : ax.norm();
+    residual = bnorm > 0 ? ordered_norm(bf - ax) / bnorm : ordered_norm(ax);
     x = full_length(xf);
     if (method_ != "cholmod" && !(residual <= 100 * options_.tolerance))
       throw RuntimeFailure("AMG-PCG for " + name + " did not converge: relative residual " + std::to_string(residual) +

@@ -16,6 +16,7 @@
 #include "core/csv.hpp"
 #include "core/error.hpp"
 #include "core/guards.hpp"
+#include "core/ordered_sum.hpp"
 #include "core/schema.hpp"
 #include "core/units.hpp"
 #include "dem/checkpoint.hpp"
@@ -231,7 +232,8 @@ PassivePlan plan_passive_wall(const PassiveWallScenario& sc, const specimen::Pac
   PassivePlan plan;
   plan.d50 = mass_median_diameter(p.radii);
   // The weight of the spheres (Packing::solid_volume of a 2D packing is the discs' area × thickness).
-  plan.weight = 4.0 / 3.0 * std::numbers::pi * p.radii.array().cube().sum() * m.density * sc.gravity;
+  plan.weight = 4.0 / 3.0 * std::numbers::pi * ordered_sum(p.radii.size(), [&](Eigen::Index i) { return p.radii[i] * p.radii[i] * p.radii[i]; }) *
+                m.density * sc.gravity;
   // The quasi-static speed from the fill as the packing gives it (H, W of its box).
   const double h = box.size()[1], w = box.size()[0];
   const double p_mean = 0.5 * plan.weight / (w * box.size()[2]);  // γ·H/2

@@ -7,6 +7,7 @@
 #include "core/atomic_file.hpp"
 #include "core/csv.hpp"
 #include "core/error.hpp"
+#include "core/ordered_sum.hpp"
 #include "io/snapshot_format.hpp"
 
 namespace gh::specimen {
@@ -21,8 +22,9 @@ Box bounding_box(const Vec3Array& centres, const Eigen::VectorXd& radii) {
 Box Packing::walls() const { return box ? *box : bounding_box(centres, radii); }
 
 double Packing::solid_volume() const {
-  if (dimension == 2) return M_PI * radii.array().square().sum() * walls().size()[2];
-  return 4.0 / 3.0 * M_PI * radii.array().cube().sum();
+  const Eigen::Index n = radii.size();
+  if (dimension == 2) return M_PI * ordered_sum(n, [&](Eigen::Index i) { return radii[i] * radii[i]; }) * walls().size()[2];
+  return 4.0 / 3.0 * M_PI * ordered_sum(n, [&](Eigen::Index i) { return radii[i] * radii[i] * radii[i]; });
 }
 
 Packing parse_packing(const std::string& text, const std::string& source) {

@@ -66,14 +66,25 @@ void rasterise_simplex(const Eigen::Matrix<double, D, D + 1>& corners, const Eig
   for (Eigen::Index j = j_lo; j <= j_hi; ++j)
     for (Eigen::Index i = i_lo; i <= i_hi; ++i) {
       if (!std::isnan(map.values(i, j))) continue;
-      Eigen::Matrix<double, D, 1> q;
-      q(0) = map.x(i);
-      q(1) = map.y(j);
-      if constexpr (D == 3) q(2) = map.z;
-      const Eigen::Matrix<double, D, 1> lambda = edges_inverse * (q - corners.col(0));
-      const double lambda0 = 1.0 - lambda.sum();
-      if (lambda0 < -kBarycentricTolerance || lambda.minCoeff() < -kBarycentricTolerance) continue;
-      map.values(i, j) = lambda0 * nodal(0) + lambda.dot(nodal.template tail<D>());
+      double q[D];
+      q[0] = map.x(i) - corners(0, 0);
+      q[1] = map.y(j) - corners(1, 0);
+      if constexpr (D == 3) q[2] = map.z - corners(2, 0);
+      // The barycentric coordinates and the interpolation as plain loops in a fixed order: Eigen's
+      // small products and reductions follow the build's SIMD width (its last bits differed
+      // between the portable and the -DGH_NATIVE=ON build).
+      double lambda[D], lambda_sum = 0.0, lambda_min = 0.0, value = 0.0;
+      for (int k = 0; k < D; ++k) {
+        double l = 0.0;
+        for (int m = 0; m < D; ++m) l += edges_inverse(k, m) * q[m];
+        lambda[k] = l;
+        lambda_sum += l;
+        lambda_min = k == 0 ? l : std::min(lambda_min, l);
+      }
+      const double lambda0 = 1.0 - lambda_sum;
+      if (lambda0 < -kBarycentricTolerance || lambda_min < -kBarycentricTolerance) continue;
+      for (int k = 0; k < D; ++k) value += lambda[k] * nodal(k + 1);
+      map.values(i, j) = lambda0 * nodal(0) + value;
     }
 }
 

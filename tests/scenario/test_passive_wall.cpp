@@ -190,9 +190,22 @@ TEST(PassiveWall, AWallOfGrainsMovesAsOneWithoutTurningAndLoadsTheFill) {
                                         "interval = 0.005\nsnapshots = [0.0, 0.02]\n");
   const PassiveWallSummary r = run_passive_wall(s, dir / "out", {.quiet = true, .threads = 1});
   EXPECT_GT(r.kp, 1.5 * r.k0);
-  EXPECT_GT(r.floor_load_at_rest, 0.8);  // the rest hangs on the wall's grains by friction
-  EXPECT_LT(r.floor_load_at_rest, 1.0 + 1e-3);
+  // At rest the fill's weight is carried by the floor and, through friction and interlocking, by
+  // the wall's grains (the far wall is frictionless): floor = weight + the vertical force on the
+  // grains (wall_shear_per_m, positive up), to the settling's unbalanced forces. Either sign is
+  // possible: unloaded from above, the fill rises a little along the grains, which then hold it
+  // down. (Before 2026-12-25 this asserted floor ≤ weight, which the last bits of the fill's
+  // weight, changed by an ordered sum, showed to be chance: 1.0065 against 1.0 + 0.0020.)
+  EXPECT_GT(r.floor_load_at_rest, 0.8);
   const Json j = read_json(dir / "out" / "summary.json");
+  {
+    const CsvTable t = read_csv(dir / "out" / "timeseries.csv");
+    const double weight_per_m = j.value("unit_weight_n_per_m3", 0.0) * j.value("fill_width_m", 0.0) * j.value("fill_height_m", 0.0);
+    ASSERT_GT(weight_per_m, 0.0);
+    ASSERT_EQ(t.column("u_over_h")(0), 0.0);
+    EXPECT_NEAR(t.column("floor_load_over_weight")(0), 1.0 + t.column("wall_shear_per_m")(0) / weight_per_m, 0.01);
+    EXPECT_NEAR(t.column("floor_load_over_weight")(0), r.floor_load_at_rest, 1e-12);
+  }
   const auto grains = static_cast<Eigen::Index>(j.value("wall_grains", 0));
   EXPECT_GE(grains, 8);  // 15 mm of 1.2 mm grains (d50 of 0.8–1.6 mm)
   const CsvTable a = read_csv(dir / "out" / "snapshots" / "u_0.0000.csv"), b = read_csv(dir / "out" / "snapshots" / "u_0.0200.csv");
