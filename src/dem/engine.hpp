@@ -11,9 +11,9 @@
 //   5. the candidate lists are kept valid (see update_neighbours()): each sphere remembers where
 //      its candidates were last searched for; the few spheres that moved more than half the skin
 //      since are searched for again, alone, and when many did the lists are rebuilt from scratch.
-// Threads: the contacts and the spheres are split statically between OpenMP threads. Each contact
-// writes its loads beside it, each sphere then adds its own in partner-id order, and the energy
-// sums go over fixed blocks: a run is the same to the last bit for any thread count
+// Threads: each OpenMP thread owns a contiguous range of spheres and adds their loads in
+// partner-id order (ThreadRanges below: the pairs across two ranges are computed first), and the
+// energy tallies are exact sums: a run is the same to the last bit for any thread count
 // (docs/physics.md, "Threads, ranks and reproducibility").
 #include <array>
 #include <cstdint>
@@ -203,12 +203,12 @@ class Engine {
   // One step (engine_step.hpp); TrackEnergy and the law's options (contact_law.hpp: LawOptions) are
   // compile-time parameters, chosen in step().
   template <bool TrackEnergy>
-  struct BlockSums;  // one share's energy (with the bookkeeping) and displacement sums during a step
+  struct ShareSums;  // one share's energy (with the bookkeeping) and displacement sums during a step
   void step_with(bool finish);  // finish = false: step_motion's half
   template <bool TrackEnergy, class Law>
   void step_impl(bool finish);
   template <bool TrackEnergy>
-  void finish_step(const std::vector<BlockSums<TrackEnergy>>& sums);
+  void finish_step(const std::vector<ShareSums<TrackEnergy>>& sums);
   void update_neighbours();
   void rebuild_neighbours();
   void refresh_neighbours(const std::vector<std::int32_t>& moved);

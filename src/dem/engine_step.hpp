@@ -37,9 +37,9 @@ inline Vec3 cundall_damp(const Vec3& f, const Vec3& v_predicted, double alpha) {
 
 }  // namespace step_detail
 
-// The pair loop works in blocks of kSumBlock candidates: which touch first, then the touching
+// The pair loop works in blocks of kPairBlock candidates: which touch first, then the touching
 // ones in lanes.
-inline constexpr std::size_t kSumBlock = 256;
+inline constexpr std::size_t kPairBlock = 256;
 // The pair loop asks for sphere b's state this many pairs ahead (a's comes in order, the pairs
 // being sorted by a; b's does not, and past L3 its misses stalled the loop: docs/performance.md,
 // "Roofline"). Measured one thread: +8 % at 80 000 spheres, +17–19 % at 640 000, −1.5 to −2.4 % at
@@ -50,17 +50,17 @@ inline constexpr std::size_t kPrefetchAhead = 32;
 // cross pairs): exact sums and a maximum, so how the work is shared does not change them. Without
 // the bookkeeping a share carries no tallies (an empty member).
 template <bool TrackEnergy>
-struct Engine::BlockSums {
+struct Engine::ShareSums {
   struct None {};
   [[no_unique_address]] std::conditional_t<TrackEnergy, EnergyTally, None> energy;
   double move2 = 0;
 };
 
-// After the forces and the integration: the largest displacement over the blocks, the walls'
+// After the forces and the integration: the largest displacement over the shares, the walls'
 // loads from their contacts in list order, the energy bookkeeping (step_tally_), the walls'
 // motion, the clock and the neighbour lists.
 template <bool TrackEnergy>
-void Engine::finish_step(const std::vector<BlockSums<TrackEnergy>>& sums) {
+void Engine::finish_step(const std::vector<ShareSums<TrackEnergy>>& sums) {
   double move2 = 0.0;
   for (const auto& a : sums) move2 = std::max(move2, a.move2);
   for (Wall& wall : walls_) {
@@ -123,7 +123,7 @@ __attribute__((flatten)) void Engine::step_impl(bool finish) {
 
   const ThreadRanges& rg = ranges_;
   const std::size_t ranges = rg.sphere.size() - 1, ncross = rg.cross.size();
-  using Sums = BlockSums<TrackEnergy>;
+  using Sums = ShareSums<TrackEnergy>;
   // Share c of the cross pairs: sums[c]; range t: sums[ranges + t] (exact sums and a maximum:
   // the grouping does not change them).
   std::vector<Sums> sums(2 * ranges);
@@ -175,11 +175,11 @@ __attribute__((flatten)) void Engine::step_impl(bool finish) {
         // one-contact-at-a-time loop. Its own pairs' loads are added as they come. ---
         // (Each share's sums are kept in a local and stored once: sums' elements share cache lines.)
         Sums acc;
-        for (std::size_t i0 = 0; i0 < count; i0 += kSumBlock) {
-          std::int32_t touch[kSumBlock];
-          std::uint32_t item[kSumBlock];
+        for (std::size_t i0 = 0; i0 < count; i0 += kPairBlock) {
+          std::int32_t touch[kPairBlock];
+          std::uint32_t item[kPairBlock];
           int nt = 0;
-          for (std::size_t i = i0, end = std::min(count, i0 + kSumBlock); i < end; ++i) {
+          for (std::size_t i = i0, end = std::min(count, i0 + kPairBlock); i < end; ++i) {
             const std::size_t k = index ? index[i] : first + i;
             const std::int32_t a = pairs_.pair[k].a, b = pairs_.pair[k].b;
             if (i + kPrefetchAhead < count) {

@@ -189,9 +189,9 @@ TEST(Checkpoint, ThreadCountIsStoredAndMayBeOverridden) {
 }
 
 // Every sphere's contact forces and torques are added in the order of its partners' ids, then its
-// walls' in wall order, and the energy tallies over fixed blocks of contacts and spheres
-// (docs/physics.md, "Threads and reproducibility"): so the thread count changes no bit, for the
-// paper's law and for the separate twisting spring (compiled apart, engine_twist_spring.cpp).
+// walls' in wall order, and the energy tallies are exact sums (docs/physics.md, "Threads, ranks
+// and reproducibility"): so the thread count changes no bit, for the paper's law and for the
+// separate twisting spring (compiled apart, engine_twist_spring.cpp).
 class ThreadCount : public ::testing::TestWithParam<int> {};
 
 TEST_P(ThreadCount, GivesTheOneThreadRunBitForBit) {
