@@ -261,11 +261,31 @@ void Engine::refresh_neighbours(const std::vector<std::int32_t>& moved) {
   ++refreshes_;
 }
 
+namespace {
+// Counting sort, stable: entries[start[r] .. start[r+1]) are the indices k < count, rising, with
+// bucket[k] = r (r < buckets).
+void index_by(std::size_t buckets, const std::vector<std::uint32_t>& bucket, std::vector<std::size_t>& start,
+              std::vector<std::uint32_t>& entries) {
+  start.assign(buckets + 1, 0);
+  for (const std::uint32_t r : bucket) ++start[r + 1];
+  for (std::size_t r = 0; r < buckets; ++r) start[r + 1] += start[r];
+  entries.resize(bucket.size());
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < bucket.size(); ++k) entries[fill[bucket[k]]++] = static_cast<std::uint32_t>(k);
+}
+
+// The range that holds sphere i.
+std::uint32_t range_of(const std::vector<std::int32_t>& sphere_start, std::int32_t i) {
+  return static_cast<std::uint32_t>(std::upper_bound(sphere_start.begin(), sphere_start.end(), i) - sphere_start.begin() - 1);
+}
+}  // namespace
+
 void Engine::index_pairs() {
   // Ranges of about equal work: a sphere weighs its candidate pairs as a plus two for its
   // integration and walls (weighing it one, the second of two threads was the busier by up to
   // 12 % on the 10k bench; two, within ±4 % either way, timed per thread).
   const std::size_t n = s_.size(), np = pairs_.size();
+  if (np > std::numeric_limits<std::uint32_t>::max()) throw std::length_error("Engine: more than 2^32 contacts in one process");
   const std::size_t ranges = static_cast<std::size_t>(std::max(1, threads_));
   ThreadRanges& r = ranges_;
   r.sphere.assign(ranges + 1, static_cast<std::int32_t>(n));
@@ -283,20 +303,12 @@ void Engine::index_pairs() {
     r.cross_out[ra] = r.cross.size();
     for (std::size_t q = r.pair[ra]; q < r.pair[ra + 1]; ++q) {
       if (pairs_.pair[q].b < r.sphere[ra + 1]) continue;  // b > a: in a's range or a higher one
-      if (q > std::numeric_limits<std::uint32_t>::max()) throw std::length_error("Engine: more than 2^32 contacts in one process");
       r.cross.push_back(static_cast<std::uint32_t>(q));
-      range_of_b.push_back(static_cast<std::uint32_t>(
-          std::upper_bound(r.sphere.begin(), r.sphere.end(), pairs_.pair[q].b) - r.sphere.begin() - 1));
+      range_of_b.push_back(range_of(r.sphere, pairs_.pair[q].b));
     }
   }
   r.cross_out[ranges] = r.cross.size();
-  // The cross pairs by b's range, stable: each range's incoming ones in list order.
-  r.in_start.assign(ranges + 1, 0);
-  for (const std::uint32_t rb : range_of_b) ++r.in_start[rb + 1];
-  for (std::size_t q = 0; q < ranges; ++q) r.in_start[q + 1] += r.in_start[q];
-  r.in.resize(r.cross.size());
-  std::vector<std::size_t> fill(r.in_start.begin(), r.in_start.end() - 1);
-  for (std::size_t j = 0; j < r.cross.size(); ++j) r.in[fill[range_of_b[j]]++] = static_cast<std::uint32_t>(j);
+  index_by(ranges, range_of_b, r.in_start, r.in);  // each range's incoming cross pairs in list order
   cross_load_.resize(9, static_cast<Eigen::Index>(r.cross.size()));
   index_wall_ranges();
 }
@@ -304,18 +316,9 @@ void Engine::index_pairs() {
 void Engine::index_wall_ranges() {
   // Each range's sphere–wall pairs in list order (by wall, then sphere: each sphere's in wall order).
   ThreadRanges& r = ranges_;
-  const std::size_t ranges = r.sphere.size() - 1, nwp = wall_pairs_.size();
-  std::vector<std::uint32_t> range_of(nwp);
-  r.wall_start.assign(ranges + 1, 0);
-  for (std::size_t k = 0; k < nwp; ++k) {
-    range_of[k] = static_cast<std::uint32_t>(
-        std::upper_bound(r.sphere.begin(), r.sphere.end(), wall_pairs_.pair[k].sphere) - r.sphere.begin() - 1);
-    ++r.wall_start[range_of[k] + 1];
-  }
-  for (std::size_t q = 0; q < ranges; ++q) r.wall_start[q + 1] += r.wall_start[q];
-  r.wall.resize(nwp);
-  std::vector<std::size_t> fill(r.wall_start.begin(), r.wall_start.end() - 1);
-  for (std::size_t k = 0; k < nwp; ++k) r.wall[fill[range_of[k]]++] = static_cast<std::uint32_t>(k);
+  std::vector<std::uint32_t> range_of_sphere(wall_pairs_.size());
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) range_of_sphere[k] = range_of(r.sphere, wall_pairs_.pair[k].sphere);
+  index_by(r.sphere.size() - 1, range_of_sphere, r.wall_start, r.wall);
 }
 
 void Engine::index_wall_pairs() {

@@ -73,17 +73,16 @@ void rasterise_simplex(const Eigen::Matrix<double, D, D + 1>& corners, const Eig
       // The barycentric coordinates and the interpolation as plain loops in a fixed order: Eigen's
       // small products and reductions follow the build's SIMD width (its last bits differed
       // between the portable and the -DGH_NATIVE=ON build).
-      double lambda[D], lambda_sum = 0.0, lambda_min = 0.0, value = 0.0;
+      double lambda_sum = 0.0, lambda_min = 0.0, value = 0.0;
       for (int k = 0; k < D; ++k) {
         double l = 0.0;
         for (int m = 0; m < D; ++m) l += edges_inverse(k, m) * q[m];
-        lambda[k] = l;
         lambda_sum += l;
         lambda_min = k == 0 ? l : std::min(lambda_min, l);
+        value += l * nodal(k + 1);
       }
       const double lambda0 = 1.0 - lambda_sum;
       if (lambda0 < -kBarycentricTolerance || lambda_min < -kBarycentricTolerance) continue;
-      for (int k = 0; k < D; ++k) value += lambda[k] * nodal(k + 1);
       map.values(i, j) = lambda0 * nodal(0) + value;
     }
 }
