@@ -12,7 +12,9 @@
 # run at the same time, one thread each; default 2), PYTHON (default /usr/bin/python3), SPECIMEN
 # and TEST (the specimen and scenario files, default examples/specimen_paper.toml and
 # examples/plane_strain_paper.toml; the 2D ensemble: examples/specimen_2d.toml and
-# examples/plane_strain_2d.toml, about 30 s per seed).
+# examples/plane_strain_2d.toml, about 30 s per seed). E0, INERTIAL and FINAL_STRAIN, when set,
+# replace the specimen file's e0 and the test file's inertial_number and final_strain (the rate
+# study on the paper's specimen: INERTIAL=2.5e-4 FINAL_STRAIN=0.045; a looser specimen: E0=0.59).
 # Time: about 45 min per seed with one thread on an idle core (specimen 12 min, test 32 min).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,6 +23,7 @@ SEEDS=${SEEDS:-1 2 3 4}
 JOBS=${JOBS:-2}
 PYTHON=${PYTHON:-/usr/bin/python3}
 export SPECIMEN=${SPECIMEN:-examples/specimen_paper.toml} TEST=${TEST:-examples/plane_strain_paper.toml}
+export E0=${E0:-} INERTIAL=${INERTIAL:-} FINAL_STRAIN=${FINAL_STRAIN:-}
 export OUT=${1:-runs/ensemble}
 mkdir -p "$OUT"
 
@@ -28,10 +31,10 @@ one_seed() {
   local seed=$1 dir="$OUT/seed_$1"
   mkdir -p "$dir"
   if [ ! -f "$dir/specimen/specimen.csv" ]; then
-    if [ "$seed" = 1 ] && [ "$SPECIMEN" = examples/specimen_paper.toml ] && [ -f runs/specimen_paper/specimen.csv ]; then
+    if [ "$seed" = 1 ] && [ "$SPECIMEN" = examples/specimen_paper.toml ] && [ -z "${E0:-}" ] && [ -f runs/specimen_paper/specimen.csv ]; then
       mkdir -p "$dir/specimen" && cp runs/specimen_paper/specimen.* "$dir/specimen/"
     else
-      sed "s/^seed = .*/seed = $seed/" "$SPECIMEN" > "$dir/specimen.toml"
+      sed -e "s/^seed = .*/seed = $seed/" ${E0:+-e "s/^e0 = .*/e0 = $E0/"} "$SPECIMEN" > "$dir/specimen.toml"
       "$GH" --threads 1 --quiet specimen "$dir/specimen.toml" --out "$dir/specimen" --force
     fi
   fi
@@ -40,7 +43,8 @@ one_seed() {
       "$GH" --threads 1 --quiet run --resume "$dir/run"
     else
       # The example's packing path, relative to the example, replaced by this seed's.
-      sed "s|^packing = .*|packing = \"specimen/specimen.csv\"|" "$TEST" > "$dir/test.toml"
+      sed -e "s|^packing = .*|packing = \"specimen/specimen.csv\"|" ${INERTIAL:+-e "s/^inertial_number = .*/inertial_number = $INERTIAL/"} \
+        ${FINAL_STRAIN:+-e "s/^final_strain = .*/final_strain = $FINAL_STRAIN/"} "$TEST" > "$dir/test.toml"
       "$GH" --threads 1 --quiet run "$dir/test.toml" --out "$dir/run" --force
     fi
   fi

@@ -36,34 +36,48 @@ def label(d):
 
 
 def at(ts, strain, column):
+    """The column at this strain; nan beyond the run's last row (a run stopped after the peak)."""
+    if strain > ts["eps1"][-1] + 1e-9:
+        return np.nan
     return float(np.interp(strain, ts["eps1"], ts[column]))
 
 
-def geometry(run, label, zone_row, sigma1, sigma3):
-    """Post-peak geometry at one snapshot: the top plate's contact width (grains within 5 % of their
-    radius of it), φ with σ1 over that width instead of the membrane's mean width, how far grains
-    stand beyond the box of ε1 = 0, and which boundaries the band's centre line meets."""
-    first = gh.read_snapshot(str(run / "snapshots" / "eps_0.0000.csv"))
-    snap = gh.read_snapshot(str(run / "snapshots" / f"eps_{label}.csv"))
-    lo, hi = snap["#box"]["lo"], snap["#box"]["hi"]
+def crown_widths(snap):
+    """Two crown-to-crown widths of a snapshot: the grains' whole lateral extent, max(x + r) −
+    min(x − r), and the mean over slabs of 4·d50 in height of each slab's extent (what a stack of
+    rigid wall segments touching the outermost grain at each height would measure)."""
     x, y, r = snap["x"], snap["y"], snap["r"]
-    layers = {"top": y + r > hi[1] - 0.05 * r, "bottom": y - r < lo[1] + 0.05 * r}
-    span = {k: ((x - r)[m].min(), (x + r)[m].max()) for k, m in layers.items()}
-    w_top = span["top"][1] - span["top"][0]
-    s1_top = sigma1 * (hi[0] - lo[0]) / w_top  # the plate's force over its contact width
-    phi_top = np.degrees(np.arcsin((s1_top - sigma3) / (s1_top + sigma3)))
-    x0, x1 = (first["x"] - first["r"]).min(), (first["x"] + first["r"]).max()
-    overhang = max(0.0, x0 - (x - r).min()) + max(0.0, (x + r).max() - x1)
-    ends = "–"
-    if zone_row is not None:
-        cx, cy, angle = zone_row["centre_x"], zone_row["centre_y"], np.radians(zone_row["angle_deg"])
-        where = []
-        for plate, yp in (("bottom", lo[1]), ("top", hi[1])):
-            xp = cx + (yp - cy) / np.tan(angle)
-            a, b = span[plate]
-            where.append(f"{plate} plate" if a <= xp <= b else ("left face" if xp < a else "right face"))
-        ends = " – ".join(where)
-    return w_top, hi[0] - lo[0], phi_top, overhang, ends
+    lo, hi = snap["#box"]["lo"][1], snap["#box"]["hi"][1]
+    n = max(1, int(round((hi - lo) / (8 * np.median(r)))))
+    slab = np.minimum(((y - lo) / (hi - lo) * n).astype(int), n - 1)
+    each = [(x + r)[slab == k].max() - (x - r)[slab == k].min() for k in range(n) if (slab == k).any()]
+    return (x + r).max() - (x - r).min(), float(np.mean(each))
+
+
+def crown_peaks(run, ts):
+    """The peak of φ (and ε1 there) with σ1 over each of crown_widths instead of the membrane's mean
+    width, the time series' `width`: the paper does not say over which width σ1 is taken, and the
+    membrane's envelope also reaches into the valleys between the outermost grains. The widths are
+    measured at the snapshots up to ε1 = 10 % and their ratios to the mean width interpolated
+    between them (runs with snapshots every 1 %: ±0.1° or so)."""
+    strains, ratios = [], []
+    for f in sorted((run / "snapshots").glob("eps_*.csv")):
+        e = float(f.stem[4:])
+        if e > min(0.10, ts["eps1"][-1]) + 1e-9:
+            continue
+        strains.append(e)
+        ratios.append(np.array(crown_widths(gh.read_snapshot(str(f)))) / at(ts, e, "width"))
+    if len(strains) < 2:
+        return (np.nan, np.nan), (np.nan, np.nan)
+    rows = ts["eps1"] <= strains[-1] + 1e-12
+    out = []
+    for j in range(2):
+        ratio = np.interp(ts["eps1"][rows], strains, [q[j] for q in ratios])
+        s1, s3 = ts["sigma1"][rows] / ratio, ts["sigma3"][rows]
+        phi = np.degrees(np.arcsin((s1 - s3) / (s1 + s3)))
+        k = int(np.argmax(phi))
+        out.append((phi[k], 100 * ts["eps1"][rows][k]))
+    return out[0], out[1]
 
 
 rows = {}  # quantity -> list over seeds
@@ -81,6 +95,7 @@ for d in seeds:
     last = int(np.argmax(zone["eps1"]))
     band = bool(zone["found"][last]) and bool(zone["supported"][last])
     zrow = {n: zone[n][last] for n in zone if not n.startswith("#")} if band else None
+    extent, slabs = crown_peaks(run, ts)
     w_top, w_membrane, phi_top, overhang, ends = geometry(run, f"{zone['eps1'][last]:.4f}", zrow, ts["sigma1"][-1], ts["sigma3"][-1])
     values = {
         "spheres": summary["spheres"],
@@ -88,6 +103,8 @@ for d in seeds:
         "Z0 of the specimen": specimen["coordination_number"],
         "peak φ [°]": phi[k],
         "ε1 at the peak [%]": 100 * eps[k],
+        "peak φ [°] at ε1 [%] with σ1 over the grains' whole extent": extent,
+        "peak φ [°] at ε1 [%] with σ1 over the slabs' mean extent": slabs,
         "φ at ε1 = 10 % [°]": at(ts, 0.10, "phi_deg"),
         "φ at ε1 = 20 % [°]": at(ts, 0.20, "phi_deg"),
         "residual φ, mean over 25–30 % [°]": phi[late].mean() if late.any() else np.nan,
