@@ -80,6 +80,33 @@ def crown_peaks(run, ts):
     return out[0], out[1]
 
 
+def geometry(run, label, zone_row, sigma1, sigma3):
+    """Post-peak geometry at one snapshot: the top plate's contact width (grains within 5 % of their
+    radius of it), φ with σ1 over that width instead of the membrane's mean width, how far grains
+    stand beyond the box of ε1 = 0, and which boundaries the band's centre line meets."""
+    first = gh.read_snapshot(str(run / "snapshots" / "eps_0.0000.csv"))
+    snap = gh.read_snapshot(str(run / "snapshots" / f"eps_{label}.csv"))
+    lo, hi = snap["#box"]["lo"], snap["#box"]["hi"]
+    x, y, r = snap["x"], snap["y"], snap["r"]
+    layers = {"top": y + r > hi[1] - 0.05 * r, "bottom": y - r < lo[1] + 0.05 * r}
+    span = {k: ((x - r)[m].min(), (x + r)[m].max()) for k, m in layers.items()}
+    w_top = span["top"][1] - span["top"][0]
+    s1_top = sigma1 * (hi[0] - lo[0]) / w_top  # the plate's force over its contact width
+    phi_top = np.degrees(np.arcsin((s1_top - sigma3) / (s1_top + sigma3)))
+    x0, x1 = (first["x"] - first["r"]).min(), (first["x"] + first["r"]).max()
+    overhang = max(0.0, x0 - (x - r).min()) + max(0.0, (x + r).max() - x1)
+    ends = "–"
+    if zone_row is not None:
+        cx, cy, angle = zone_row["centre_x"], zone_row["centre_y"], np.radians(zone_row["angle_deg"])
+        where = []
+        for plate, yp in (("bottom", lo[1]), ("top", hi[1])):
+            xp = cx + (yp - cy) / np.tan(angle)
+            a, b = span[plate]
+            where.append(f"{plate} plate" if a <= xp <= b else ("left face" if xp < a else "right face"))
+        ends = " – ".join(where)
+    return w_top, hi[0] - lo[0], phi_top, overhang, ends
+
+
 rows = {}  # quantity -> list over seeds
 curves = []
 for d in seeds:
