@@ -49,7 +49,7 @@ void check(int code, const char* what) {
 // indices too: they are exact up to 2^53). `all` keeps its memory from call to call: the state's
 // gathers (every few steps behind a membrane) would otherwise fault in fresh pages each time
 // (measured: 14 % of a 10^6-sphere run's time in the kernel zeroing them).
-void allgather(const std::vector<double>& mine, MPI_Comm comm, int size, std::vector<double>& all) {
+void allgather_doubles(const std::vector<double>& mine, MPI_Comm comm, int size, std::vector<double>& all) {
   const int n = static_cast<int>(mine.size());
   std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
   check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm), "MPI_Allgather");
@@ -116,7 +116,7 @@ void MpiDomain::step() {
     mine.push_back(l.stiffness);
   }
   std::vector<double> all;
-  allgather(mine, comm_, size_, all);
+  allgather_doubles(mine, comm_, size_, all);
   std::vector<domain::WallLoad> loads;
   for (const double* q = all.data(); q < all.data() + all.size();) {
     domain::WallLoad l;
@@ -217,8 +217,8 @@ domain::Histories MpiDomain::gathered_histories() const {
   }
   domain::Histories h;
   std::vector<double>& ap = gathered_, aw;
-  allgather(hp, comm_, size_, ap);
-  allgather(hw, comm_, size_, aw);
+  allgather_doubles(hp, comm_, size_, ap);
+  allgather_doubles(hw, comm_, size_, aw);
   for (const double* c = ap.data(); c < ap.data() + ap.size();) {
     domain::Histories::Pair pr;
     pr.a = static_cast<std::int32_t>(*c++);
@@ -250,29 +250,48 @@ Spheres MpiDomain::gathered_state() const {
   return s;
 }
 
-void MpiDomain::gather_into(Spheres& s, const Selection& which) const {
+std::vector<std::int32_t> MpiDomain::gather_into(Spheres& s, const std::vector<std::int32_t>* mine) const {
   const domain::Part& p = *part_;
-  const Spheres& local = p.engine.spheres();
-  std::vector<double>& mine = packed_;
-  mine.clear();
-  for (std::size_t l = 0; l < p.global.size(); ++l)
-    if (p.own[l] && (!which || which(local.position.col(static_cast<Eigen::Index>(l)), local.radius[static_cast<Eigen::Index>(l)]))) {
-      mine.push_back(static_cast<double>(p.global[l]));
-      pack_motion(p.engine.spheres(), static_cast<Eigen::Index>(l), mine);
-    }
+  std::vector<double>& packed = packed_;
+  packed.clear();
+  const auto pack = [&](std::size_t l) {
+    packed.push_back(static_cast<double>(p.global[l]));
+    pack_motion(p.engine.spheres(), static_cast<Eigen::Index>(l), packed);
+  };
+  if (mine) {
+    for (const std::int32_t l : *mine) pack(static_cast<std::size_t>(l));
+  } else {
+    for (std::size_t l = 0; l < p.global.size(); ++l)
+      if (p.own[l]) pack(l);
+  }
   std::vector<double>& all = gathered_;
-  allgather(mine, comm_, size_, all);
+  allgather_doubles(packed, comm_, size_, all);
+  std::vector<std::int32_t> written;
   for (const double* q = all.data(); q < all.data() + all.size();) {
     const auto g = static_cast<Eigen::Index>(*q++);
+    if (mine) written.push_back(static_cast<std::int32_t>(g));
     q = unpack_motion(q, s, g);
   }
+  return written;
 }
 
 Spheres MpiDomain::spheres() const { return gathered_state(); }
 
-void MpiDomain::gather_motion(Spheres& whole, const Selection& which) const {
+void MpiDomain::gather_motion(Spheres& whole) const {
   if (whole.size() != layout_.size()) throw std::invalid_argument("MpiDomain::gather_motion: not the run's spheres");
-  gather_into(whole, which);
+  gather_into(whole);
+}
+
+std::vector<std::int32_t> MpiDomain::gather_motion_of(Spheres& whole, const std::vector<std::int32_t>& mine) const {
+  if (whole.size() != layout_.size()) throw std::invalid_argument("MpiDomain::gather_motion_of: not the run's spheres");
+  const domain::Part& p = *part_;
+  for (std::size_t k = 0; k < mine.size(); ++k)
+    if (mine[k] < 0 || static_cast<std::size_t>(mine[k]) >= p.global.size() || !p.own[static_cast<std::size_t>(mine[k])] ||
+        (k > 0 && mine[k] <= mine[k - 1]))
+      throw std::invalid_argument("MpiDomain::gather_motion_of: not this rank's own spheres in ascending order");
+  std::vector<std::int32_t> written = gather_into(whole, &mine);
+  std::sort(written.begin(), written.end());
+  return written;
 }
 
 void MpiDomain::set_material(const Material& m) {

@@ -17,7 +17,6 @@
 #include <mpi.h>
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <vector>
 
@@ -56,10 +55,17 @@ class MpiDomain {
 
   Spheres spheres() const;  // the whole run's state, gathered on every rank (whole-run order)
   // Every sphere's motion (domain::copy_motion's fields) written into `whole` (whole-run order),
-  // on every rank; its other fields are left as they are. With `which`, only the spheres for which
-  // which(position, radius) holds on their owner (the others' motion left as it is too).
-  using Selection = std::function<bool(const Vec3&, double)>;
-  void gather_motion(Spheres& whole, const Selection& which = {}) const;
+  // on every rank; its other fields are left as they are.
+  void gather_motion(Spheres& whole) const;
+  // This rank's spheres as they are after the last step: its own and its ghosts (own_mask), in
+  // the whole run's order (local_indices: their whole-run indices). Valid until the next step.
+  const Spheres& local_spheres() const { return part_->engine.spheres(); }
+  const std::vector<std::int32_t>& local_indices() const { return part_->global; }
+  const std::vector<std::uint8_t>& own_mask() const { return part_->own; }
+  // Each rank names some of its own spheres (`mine`: indices into local_spheres(), ascending);
+  // their motion is written into `whole` on every rank, and their whole-run indices returned,
+  // ascending (collective).
+  std::vector<std::int32_t> gather_motion_of(Spheres& whole, const std::vector<std::int32_t>& mine) const;
   Engine whole() const;     // the run as one engine, gathered on every rank (for a checkpoint)
   void rebuild_every(long k) { rebuild_every_ = k; }  // as LocalDomains::rebuild_every
   const std::vector<Wall>& walls() const { return part_->engine.walls(); }
@@ -90,7 +96,9 @@ class MpiDomain {
   void book_step_energy();  // every rank's step tallies, summed
   // Every rank's (whole-run index, motion) of its own spheres, gathered into `all`'s layout.
   Spheres gathered_state() const;
-  void gather_into(Spheres& s, const Selection& which = {}) const;  // empty `which`: every sphere
+  // The motion of every rank's own spheres, or of those `mine` names (local, ascending), into
+  // `s` (whole-run order); with `mine`, returns the whole-run indices written, in rank order.
+  std::vector<std::int32_t> gather_into(Spheres& s, const std::vector<std::int32_t>* mine = nullptr) const;
   domain::Histories gathered_histories() const;  // every rank's touching contacts
 
   MPI_Comm comm_;

@@ -318,6 +318,7 @@ void Driver::start() {
 
 void Driver::split_into_domains() {
   domain_ = std::make_unique<dem::MpiDomain>(*engine_, MPI_COMM_WORLD);
+  boundary_->read_through(domain_.get());
   log("split into %d domains, one per MPI rank (%zu spheres and %zu ghosts on rank 0, %d threads each)\n", domain_->ranks(),
       domain_->own_spheres(), domain_->ghosts(), engine_->threads());
 }
@@ -349,11 +350,9 @@ void Driver::gather(bool contacts) {
 }
 
 void Driver::boundary_before_step() {
+  // On ranks the boundary reads the spheres through the domain and gathers into engine_ only
+  // those it needs (the membrane: its hit grains); engine_'s others stay as they were.
   const bool loads = domain_ && boundary_->updates_loads(engine_->step_count());
-  // Only the spheres the update reads (the membrane's: those near its faces, a thin layer);
-  // engine_'s others stay as they were, so it is not current.
-  if (loads && !spheres_current_)
-    domain_->gather_motion(engine_->spheres_mutable(), [&](const Vec3& x, double r) { return boundary_->surveys(x, r); });
   boundary_->before_step(*engine_, current_box());
   if (loads) domain_->set_external_loads(engine_->spheres());
 }

@@ -13,6 +13,10 @@
 #include "dem/engine.hpp"
 #include "scenario/output.hpp"
 
+namespace gh::dem {
+class MpiDomain;
+}
+
 namespace gh::scenario {
 
 class LateralBoundary {
@@ -25,11 +29,13 @@ class LateralBoundary {
   // (targets, pressures) so that σc acts on the current face areas.
   virtual void before_step(dem::Engine& engine, const Box& current) = 0;
   // Whether before_step at this engine step reads the spheres and sets their external loads
-  // (a distributed run gathers the spheres first and hands the loads on after).
+  // (a distributed run hands the loads on to the ranks after).
   virtual bool updates_loads(std::int64_t) const { return false; }
-  // Whether that update reads the sphere at `centre` with `radius` (it leaves the others alone:
-  // a distributed run gathers only these).
-  virtual bool surveys(const Vec3&, double) const { return true; }
+  // A distributed run (mpiexec): from now on the spheres are spread over the ranks and the
+  // engine's spheres are current only where the driver gathered them. A boundary that reads
+  // spheres reads its own through `domain` (this rank's) and gathers into the engine those it
+  // needs, in the same collectives on every rank.
+  virtual void read_through(const dem::MpiDomain*) {}
   // The boundary's current extents along its axes, written into `box` (other axes untouched).
   virtual void extents(const dem::Engine& engine, Box& box) const = 0;
   // Measured normal stress on the faces normal to `axis` (mean of both faces, compressive

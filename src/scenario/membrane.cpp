@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "dem/mpi_domain.hpp"
 
 namespace gh::scenario {
 
@@ -66,20 +67,11 @@ void Membrane::add_walls(const Box& box, std::vector<dem::Wall>&) {
 // On the engine's step count, so that a run resumed from a checkpoint updates on the same steps.
 bool Membrane::updates_loads(std::int64_t step) const { return updates_ == 0 || step % p_.update_interval == 0; }
 
-// Every sphere the first time; then those rasterize() does not skip (with the same arithmetic):
-// the first and second hits, hence every grain the loads and the guidance read, are among them.
-bool Membrane::surveys(const Vec3& centre, double radius) const {
-  if (updates_ == 0) return true;
-  for (const Face& f : faces_)
-    if (!(f.side * centre[f.axis] + radius < f.threshold)) return true;
-  return false;
-}
-
 void Membrane::before_step(dem::Engine& engine, const Box& current) {
   if (updates_loads(engine.step_count())) update(engine, current);
 }
 
-void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {
+void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, bool all) const {
   const bool second = p_.guide_loose_grains;
   const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
   const double lo1 = f.grid.lo[f.t1], lo2 = f.grid.lo[f.t2];
@@ -91,10 +83,14 @@ void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {
   } else {
     f.second_owner.clear(), f.second_height.clear();
   }
-  for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+  const auto count = static_cast<Eigen::Index>(only ? only->size() : static_cast<std::size_t>(s.position.cols()));
+  for (Eigen::Index n = 0; n < count; ++n) {
+    const Eigen::Index i = only ? (*only)[static_cast<std::size_t>(n)] : n;
+    if (own && !own[i]) continue;  // a ghost: its owner rank rasterizes it
     const double r = s.radius[i];
     const double h_centre = f.side * s.position(f.axis, i);
     if (!all && h_centre + r < f.threshold) continue;
+    const int id = static_cast<int>(i);
     const double y = s.position(f.t1, i), z = s.position(f.t2, i);
     // Cell (j, k) has its centre at lo + (j + ½)·c.
     const int j0 = std::max(0, static_cast<int>(std::ceil((y - r - lo1) / c1 - 0.5)));
@@ -115,9 +111,9 @@ void Membrane::rasterize(const dem::Spheres& s, Face& f, bool all) const {
         const double h = h_centre + std::sqrt(q);
         if (h > f.height[cell]) {
           if (second) f.second_height[cell] = f.height[cell], f.second_owner[cell] = f.owner[cell];
-          f.height[cell] = h, f.owner[cell] = static_cast<int>(i);
+          f.height[cell] = h, f.owner[cell] = id;
         } else if (second && h > f.second_height[cell]) {
-          f.second_height[cell] = h, f.second_owner[cell] = static_cast<int>(i);
+          f.second_height[cell] = h, f.second_owner[cell] = id;
         }
       }
     }
@@ -167,26 +163,53 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   is_loaded_.assign(s.size(), 0);
   if (p_.guide_loose_grains && reducible_.size() != s.size()) reducible_.assign(s.size(), 0), fixed_ = share_ = reducible_;
   // The faces' surveys on the engine's threads (each face on one thread: the same result for
-  // any thread count), the loads then in face order.
+  // any thread count), the loads then in face order. Under MPI (read_through) the raster is
+  // combined from the ranks' first (below; the gather runs on one thread, between the two
+  // parallel parts).
   const int nf = static_cast<int>(faces_.size());
-  std::vector<std::exception_ptr> failed(faces_.size());
   const bool first = updates_ == 0;
+  const auto each_face = [&](const auto& what) {
+    std::vector<std::exception_ptr> failed(faces_.size());
 #pragma omp parallel for num_threads(std::max(1, std::min(engine.threads(), nf))) schedule(static, 1)
-  for (int k = 0; k < nf; ++k) {
-    try {
-      survey(s, faces_[static_cast<std::size_t>(k)], current, first);
-    } catch (...) {
-      failed[static_cast<std::size_t>(k)] = std::current_exception();
+    for (int k = 0; k < nf; ++k) {
+      try {
+        what(faces_[static_cast<std::size_t>(k)]);
+      } catch (...) {
+        failed[static_cast<std::size_t>(k)] = std::current_exception();
+      }
     }
+    for (const auto& e : failed)
+      if (e) std::rethrow_exception(e);
+  };
+  std::vector<std::int32_t> hits;  // on ranks: every rank's hits, whole-run indices, ascending
+  if (ranks_) {
+    // Each rank's raster of its own spheres; its first and second hits are the only spheres of
+    // its own that can be first or second hits of all the spheres' raster (a cell's two highest
+    // over all ranks are among each rank's two highest). Their motion is gathered (the loads read
+    // it) and the engine's raster of just those spheres, in index order, is the whole raster.
+    each_face([&](Face& f) { raster_face(ranks_->local_spheres(), ranks_->own_mask().data(), nullptr, f, current, first); });
+    std::vector<std::int32_t> mine;
+    for (const Face& f : faces_) {
+      for (const int o : f.owner)
+        if (o >= 0) mine.push_back(o);
+      for (const int o : f.second_owner)
+        if (o >= 0) mine.push_back(o);
+    }
+    std::sort(mine.begin(), mine.end());
+    mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+    hits = ranks_->gather_motion_of(s, mine);
   }
-  for (const auto& e : failed)
-    if (e) std::rethrow_exception(e);
+  each_face([&](Face& f) {
+    raster_face(s, nullptr, ranks_ ? &hits : nullptr, f, current, first);
+    finish_face(f, current);
+  });
   for (Face& f : faces_) apply_loads(s, f, engine.params().dt);
   equilibrate(s);
   ++updates_;
 }
 
-void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool first) const {
+void Membrane::raster_face(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f,
+                           const Box& current, bool first) const {
   // Along another membrane axis (triaxial: z for the x faces, x for the z faces) the grid reaches
   // one largest diameter beyond the box between the other faces' mean positions. A grain at a
   // vertical edge can lie beyond both mean planes; in this margin it is still the first hit of
@@ -208,8 +231,14 @@ void Membrane::survey(const dem::Spheres& s, Face& f, const Box& current, bool f
   // the motion since and for grains coming up) are rasterized; every sphere the first time. A
   // cell whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray
   // hits at all (a membrane does not dip into a hole deeper than a grain).
+  rasterize(s, own, only, f, first);
+}
+
+void Membrane::finish_face(Face& f, const Box& current) const {
+  const bool wraps = std::find(axes_.begin(), axes_.end(), f.t2) != axes_.end();
+  const Vec3 size = f.grid.size();
+  const std::size_t cells = f.owner.size();
   const bool second = p_.guide_loose_grains;
-  rasterize(s, f, first);
   for (std::size_t c = 0; c < cells; ++c) {
     if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
     // A guided grain's load goes to the grain it would press on, one it nearly touches: a second

@@ -63,7 +63,7 @@ class Membrane : public LateralBoundary {
   void add_walls(const Box& box, std::vector<dem::Wall>& walls) override;
   void before_step(dem::Engine& engine, const Box& current) override;
   bool updates_loads(std::int64_t step) const override;
-  bool surveys(const Vec3& centre, double radius) const override;
+  void read_through(const dem::MpiDomain* domain) override { ranks_ = domain; }
   void extents(const dem::Engine& engine, Box& box) const override;
   double stress(const dem::Engine& engine, int axis, const Box& current) const override;
   const std::vector<int>& axes() const override { return axes_; }
@@ -98,15 +98,21 @@ class Membrane : public LateralBoundary {
   void update(dem::Engine& engine, const Box& current);
 
  private:
-  // The face's surface from the spheres (everything but the loads); faces are independent.
-  void survey(const dem::Spheres& s, Face& f, const Box& current, bool first) const;
+  // The face's surface from the spheres (everything but the loads), in two parts: the grid and
+  // its raster, then the rest from the raster. The raster reads the spheres of `s` for which
+  // `own` holds (null: all), only those listed in `only` (ascending; null: all). Faces are
+  // independent.
+  void raster_face(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, const Box& current,
+                   bool first) const;
+  void finish_face(Face& f, const Box& current) const;
   // σc over the loaded cells onto their owners (guided: shared with the second hits); dt is the
   // engine's time step.
   void apply_loads(dem::Spheres& s, Face& f, double dt);
   void guide(dem::Spheres& s, const Face& f, double dt);
   void add_load(dem::Spheres& s, int sphere, const Vec3& load);
-  // The first hit of every cell (and, guided, the second: another grain).
-  void rasterize(const dem::Spheres& s, Face& f, bool all) const;
+  // The first hit of every cell (and, guided, the second: another grain), owners as indices of
+  // `s`; `own` and `only` as raster_face's.
+  void rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, bool all) const;
   bool fill_gaps(Face& f) const;
   void smooth(Face& f) const;
   void equilibrate(dem::Spheres& s) const;
@@ -123,6 +129,7 @@ class Membrane : public LateralBoundary {
   std::vector<std::size_t> guided_;
   std::int64_t updates_ = 0;
   double r_max_ = 0.0;
+  const dem::MpiDomain* ranks_ = nullptr;  // read_through(): this rank's domain under MPI
 };
 
 }  // namespace gh::scenario

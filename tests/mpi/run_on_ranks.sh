@@ -8,6 +8,7 @@
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY refusals
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR membrane planar N
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY energy N
+#   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR membrane guided|triaxial N
 # BOUNDARY: membrane or servo_walls. `reference` runs the test in one process (a ctest fixture the
 # others need); `ranks N` runs it on N ranks and compares; `resume N M` stops a longer run on N
 # ranks with SIGTERM during consolidation, resumes it on M ranks, stops it again during shearing,
@@ -15,7 +16,8 @@
 # what does not run on ranks (commands other than run, specimen, bench) is refused, said once;
 # `planar N`: the 2D plane strain example's first 2 %, in one process and on N ranks; `energy N`:
 # the test with output.energy_balance = true (the work and dissipation columns) in one process and
-# on N ranks.
+# on N ranks; `guided N`, `triaxial N`: the membrane with guided loose grains, and the triaxial
+# test behind it, in one process and on N ranks.
 # The specimen: a 2.25 x 4 x 1.2 cm cut of tests/data/packing_10k.csv, sheared to eps1 = 1.5 %
 # with snapshots whose increment windows start before the run's middle, one of them at eps1 = 0.
 set -euo pipefail
@@ -155,6 +157,23 @@ case "$mode" in
     head -1 "$dir/ranks/timeseries.csv" | grep -q "friction_dissipation.*energy_balance_error"
     compare "$dir/one" "$dir/ranks"
     echo "the energy columns on $n ranks: the one-process run's bytes"
+    ;;
+  guided|triaxial)
+    # The membrane's other cases on N ranks, each rank rasterizing its own grains: guided loose
+    # grains (the second hits combined over the ranks too), and the triaxial test (four membrane
+    # faces whose grids wrap round the vertical edges).
+    n=$6 dir=$work/$mode
+    rm -rf "$dir"
+    mkdir -p "$dir"
+    case "$mode" in
+      guided) sed 's/^\[consolidation\]$/[membrane]\nloose_grains = "guided"\n[consolidation]/' "$scenario" > "$dir/test.toml" ;;
+      # A square section: the plane strain cut is five grains deep.
+      triaxial) sed 's/^type = "plane_strain"$/type = "triaxial"/; s/^sub_box = .*/sub_box = [0.0, 0.0, 0.0, 0.0225, 0.04, 0.0225]/' "$scenario" > "$dir/test.toml" ;;
+    esac
+    grep -q 'loose_grains = "guided"\|type = "triaxial"' "$dir/test.toml"
+    "$gh" --quiet --threads 1 run "$dir/test.toml" --out "$dir/one"
+    mpirun "$n" run "$dir/test.toml" --out "$dir/ranks"
+    compare "$dir/one" "$dir/ranks"
     ;;
   refusals)
     # What does not run on ranks yet is refused before anything is written, by rank 0 alone.
