@@ -107,6 +107,21 @@ def geometry(run, label, zone_row, sigma1, sigma3):
     return w_top, hi[0] - lo[0], phi_top, overhang, ends
 
 
+def width_above(run, label, zone_row, threshold_deg=25.0):
+    """The band's width by the paper's rotation threshold: across the fitted centre line, in bins
+    of 1.25 mm of signed distance, the fraction of the rotation map's cells with ω above the
+    threshold, summed times the bin width (the FWHM of the table's thickness row measures the
+    core; the paper's Fig. 3 shades ω > 25°)."""
+    if zone_row is None:
+        return np.nan
+    m = gh.read_table(str(run / "analysis" / "maps" / f"eps_{label}_rotation.csv"))
+    a = np.radians(zone_row["angle_deg"])
+    d = (m["x"] - zone_row["centre_x"]) * -np.sin(a) + (m["y"] - zone_row["centre_y"]) * np.cos(a)
+    step = 0.00125
+    bins = np.round(d / step).astype(int)
+    return step * sum(float((np.abs(m["value"][bins == b]) > threshold_deg).mean()) for b in np.unique(bins))
+
+
 rows = {}  # quantity -> list over seeds
 curves = []
 for d in seeds:
@@ -142,6 +157,7 @@ for d in seeds:
         "Z without rattlers at 0 / 30 %": (ts["coordination_no_rattlers"][0], at(ts, 0.30, "coordination_no_rattlers")),
         "band inclination at the last snapshot [°]": zone["inclination_deg"][last] if band else np.nan,
         "band thickness at the last snapshot [mm]": 1e3 * zone["thickness"][last] if band else np.nan,
+        "band width with ω > 25° at the last snapshot [mm]": 1e3 * width_above(run, f"{zone['eps1'][last]:.4f}", zrow),
         "e in / outside the band": (zone["void_ratio_inside"][last], zone["void_ratio_outside"][last]) if band else (np.nan, np.nan),
         "the band's centre line meets (last snapshot)": ends,
         "top plate's contact width / membrane's mean width [mm]": (1e3 * w_top, 1e3 * w_membrane),
@@ -160,6 +176,7 @@ paper = {
     "residual φ, mean over 25–30 % [°]": "≈ 30",
     "Z at 0 / 30 %": "≈ 5 / 3.8",
     "band thickness at the last snapshot [mm]": "≈ 25",
+    "band width with ω > 25° at the last snapshot [mm]": "≈ 25",
     "e in / outside the band": "0.70–0.80 / 0.53–0.60",
 }
 
