@@ -42,6 +42,11 @@ def at(ts, strain, column):
     return float(np.interp(strain, ts["eps1"], ts[column]))
 
 
+def phi_of(sigma1, sigma3):
+    """The mobilised friction angle [°] from the principal stresses (Mohr)."""
+    return np.degrees(np.arcsin((sigma1 - sigma3) / (sigma1 + sigma3)))
+
+
 def crown_widths(snap):
     """Two crown-to-crown widths of a snapshot: the grains' whole lateral extent, max(x + r) −
     min(x − r), and the mean over slabs of 4·d50 in height of each slab's extent (what a stack of
@@ -73,8 +78,7 @@ def crown_peaks(run, ts):
     out = []
     for j in range(2):
         ratio = np.interp(ts["eps1"][rows], strains, [q[j] for q in ratios])
-        s1, s3 = ts["sigma1"][rows] / ratio, ts["sigma3"][rows]
-        phi = np.degrees(np.arcsin((s1 - s3) / (s1 + s3)))
+        phi = phi_of(ts["sigma1"][rows] / ratio, ts["sigma3"][rows])
         k = int(np.argmax(phi))
         out.append((phi[k], 100 * ts["eps1"][rows][k]))
     return out[0], out[1]
@@ -92,7 +96,7 @@ def geometry(run, label, zone_row, sigma1, sigma3):
     span = {k: ((x - r)[m].min(), (x + r)[m].max()) for k, m in layers.items()}
     w_top = span["top"][1] - span["top"][0]
     s1_top = sigma1 * (hi[0] - lo[0]) / w_top  # the plate's force over its contact width
-    phi_top = np.degrees(np.arcsin((s1_top - sigma3) / (s1_top + sigma3)))
+    phi_top = phi_of(s1_top, sigma3)
     x0, x1 = (first["x"] - first["r"]).min(), (first["x"] + first["r"]).max()
     overhang = max(0.0, x0 - (x - r).min()) + max(0.0, (x + r).max() - x1)
     ends = "–"
@@ -138,7 +142,8 @@ for d in seeds:
     band = bool(zone["found"][last]) and bool(zone["supported"][last])
     zrow = {n: zone[n][last] for n in zone if not n.startswith("#")} if band else None
     extent, slabs = crown_peaks(run, ts)
-    w_top, w_membrane, phi_top, overhang, ends = geometry(run, f"{zone['eps1'][last]:.4f}", zrow, ts["sigma1"][-1], ts["sigma3"][-1])
+    last_label = f"{zone['eps1'][last]:.4f}"
+    w_top, w_membrane, phi_top, overhang, ends = geometry(run, last_label, zrow, ts["sigma1"][-1], ts["sigma3"][-1])
     values = {
         "spheres": summary["spheres"],
         "e0 (between the generator's walls)": specimen["e0"],
@@ -157,7 +162,7 @@ for d in seeds:
         "Z without rattlers at 0 / 30 %": (ts["coordination_no_rattlers"][0], at(ts, 0.30, "coordination_no_rattlers")),
         "band inclination at the last snapshot [°]": zone["inclination_deg"][last] if band else np.nan,
         "band thickness at the last snapshot [mm]": 1e3 * zone["thickness"][last] if band else np.nan,
-        "band width with ω > 25° at the last snapshot [mm]": 1e3 * width_above(run, f"{zone['eps1'][last]:.4f}", zrow),
+        "band width with ω > 25° at the last snapshot [mm]": 1e3 * width_above(run, last_label, zrow),
         "e in / outside the band": (zone["void_ratio_inside"][last], zone["void_ratio_outside"][last]) if band else (np.nan, np.nan),
         "the band's centre line meets (last snapshot)": ends,
         "top plate's contact width / membrane's mean width [mm]": (1e3 * w_top, 1e3 * w_membrane),

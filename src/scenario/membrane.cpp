@@ -90,7 +90,6 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
     const double r = s.radius[i];
     const double h_centre = f.side * s.position(f.axis, i);
     if (!all && h_centre + r < f.threshold) continue;
-    const int id = static_cast<int>(i);
     const double y = s.position(f.t1, i), z = s.position(f.t2, i);
     // Cell (j, k) has its centre at lo + (j + ½)·c.
     const int j0 = std::max(0, static_cast<int>(std::ceil((y - r - lo1) / c1 - 0.5)));
@@ -111,9 +110,9 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
         const double h = h_centre + std::sqrt(q);
         if (h > f.height[cell]) {
           if (second) f.second_height[cell] = f.height[cell], f.second_owner[cell] = f.owner[cell];
-          f.height[cell] = h, f.owner[cell] = id;
+          f.height[cell] = h, f.owner[cell] = static_cast<int>(i);
         } else if (second && h > f.second_height[cell]) {
-          f.second_height[cell] = h, f.second_owner[cell] = id;
+          f.second_height[cell] = h, f.second_owner[cell] = static_cast<int>(i);
         }
       }
     }
@@ -163,9 +162,9 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   is_loaded_.assign(s.size(), 0);
   if (p_.guide_loose_grains && reducible_.size() != s.size()) reducible_.assign(s.size(), 0), fixed_ = share_ = reducible_;
   // The faces' surveys on the engine's threads (each face on one thread: the same result for
-  // any thread count), the loads then in face order. Under MPI (read_through) the raster is
-  // combined from the ranks' first (below; the gather runs on one thread, between the two
-  // parallel parts).
+  // any thread count), the loads then in face order. Under MPI (read_through) each rank first
+  // rasterizes its own spheres and the hits of all ranks are gathered (below; the gather runs on
+  // one thread, between the two parallel parts).
   const int nf = static_cast<int>(faces_.size());
   const bool first = updates_ == 0;
   const auto each_face = [&](const auto& what) {
