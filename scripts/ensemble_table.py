@@ -19,6 +19,9 @@ import numpy as np
 
 import grainhodge as gh  # the project's readers of its tables and snapshots
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import band_maps  # noqa: E402  the band read off the analysis maps, in the paper's terms
+
 args = [a for a in sys.argv[1:] if a != "--compare"]
 compare = "--compare" in sys.argv[1:]
 out = Path(args[0]) if args else Path(__file__).resolve().parents[1] / "runs" / "ensemble"
@@ -111,19 +114,20 @@ def geometry(run, label, zone_row, sigma1, sigma3):
     return w_top, hi[0] - lo[0], phi_top, overhang, ends
 
 
-def width_above(run, label, zone_row, threshold_deg=25.0):
-    """The band's width by the paper's rotation threshold: across the fitted centre line, in bins
-    of 1.25 mm of signed distance, the fraction of the rotation map's cells with ω above the
-    threshold, summed times the bin width (the FWHM of the table's thickness row measures the
-    core; the paper's Fig. 3 shades ω > 25°)."""
-    if zone_row is None:
-        return np.nan
-    m = gh.read_table(str(run / "analysis" / "maps" / f"eps_{label}_rotation.csv"))
-    a = np.radians(zone_row["angle_deg"])
-    d = (m["x"] - zone_row["centre_x"]) * -np.sin(a) + (m["y"] - zone_row["centre_y"]) * np.cos(a)
-    step = 0.00125
-    bins = np.round(d / step).astype(int)
-    return step * sum(float((np.abs(m["value"][bins == b]) > threshold_deg).mean()) for b in np.unique(bins))
+def band_history(run, strains=(0.15, 0.20, 0.25, 0.30)):
+    """The mean e of the band's cells at each strain (the band fitted at that snapshot): whether the
+    band's void ratio has reached a steady, critical value."""
+    zones = band_maps.zone_rows(run)
+    out = []
+    for strain in strains:
+        z = zones.get(f"{strain:.4f}")
+        if z is None:
+            out.append(np.nan)
+            continue
+        r = band_maps.void_ratio_readings(band_maps.read_map(run, f"{strain:.4f}", "void_ratio"),
+                                          band_maps.read_map(run, f"{strain:.4f}", "rotation"), z)
+        out.append(r["band_mean"])
+    return tuple(out)
 
 
 rows = {}  # quantity -> list over seeds
@@ -143,6 +147,11 @@ for d in seeds:
     zrow = {n: zone[n][last] for n in zone if not n.startswith("#")} if band else None
     extent, slabs = crown_peaks(run, ts)
     last_label = f"{zone['eps1'][last]:.4f}"
+    if band:
+        rotation = band_maps.read_map(run, last_label, "rotation")
+        readings = band_maps.void_ratio_readings(band_maps.read_map(run, last_label, "void_ratio"), rotation, zrow)
+    else:
+        readings = {k: (np.nan,) * 3 for k in ("band", "max_across", "outside")} | {"above_mean": np.nan, "above_share_e_zone": np.nan}
     w_top, w_membrane, phi_top, overhang, ends = geometry(run, last_label, zrow, ts["sigma1"][-1], ts["sigma3"][-1])
     values = {
         "spheres": summary["spheres"],
@@ -162,8 +171,13 @@ for d in seeds:
         "Z without rattlers at 0 / 30 %": (ts["coordination_no_rattlers"][0], at(ts, 0.30, "coordination_no_rattlers")),
         "band inclination at the last snapshot [°]": zone["inclination_deg"][last] if band else np.nan,
         "band thickness at the last snapshot [mm]": 1e3 * zone["thickness"][last] if band else np.nan,
-        "band width with ω > 25° at the last snapshot [mm]": 1e3 * width_above(run, last_label, zrow),
+        "band width with ω > 25° at the last snapshot [mm]": 1e3 * band_maps.width_above(rotation, zrow) if band else np.nan,
         "e in / outside the band": (zone["void_ratio_inside"][last], zone["void_ratio_outside"][last]) if band else (np.nan, np.nan),
+        "e of the band's cells, 10th / 50th / 90th percentile": readings["band"],
+        "e, maximum across the band, 10th / 50th / 90th percentile along it": readings["max_across"],
+        "e of the cells with ω > 25°: mean / share above 0.65": (readings["above_mean"], readings["above_share_e_zone"]),
+        "e outside the band, 10th / 50th / 90th percentile": readings["outside"],
+        "e of the band's cells (mean) at ε1 = 15 / 20 / 25 / 30 %": band_history(run),
         "the band's centre line meets (last snapshot)": ends,
         "top plate's contact width / membrane's mean width [mm]": (1e3 * w_top, 1e3 * w_membrane),
         "φ at the end with σ1 over the top plate's contact width [°]": phi_top,
@@ -183,6 +197,9 @@ paper = {
     "band thickness at the last snapshot [mm]": "≈ 25",
     "band width with ω > 25° at the last snapshot [mm]": "≈ 25",
     "e in / outside the band": "0.70–0.80 / 0.53–0.60",
+    "e, maximum across the band, 10th / 50th / 90th percentile along it": "0.70–0.80",
+    "e of the cells with ω > 25°: mean / share above 0.65": "> 0.65",
+    "e outside the band, 10th / 50th / 90th percentile": "0.53–0.60",
 }
 
 
