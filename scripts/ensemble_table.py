@@ -7,7 +7,8 @@ Reads OUT/seed_*/ (specimen/specimen.json, run/summary.json, run/timeseries.csv 
 run/analysis/shear_zone.csv) and writes OUT/ensemble.md — one row per quantity: each seed's value,
 the mean ± the sample standard deviation, and the paper's — and OUT/ensemble.png, every seed's
 φ and εv against ε1 (the paper's Fig. 2). Residual φ is the mean over ε1 = 25–30 %; the band is
-the rotation map's at the last snapshot (docs/analysis.md).
+the rotation map's at the last snapshot (docs/analysis.md), its void ratio read as
+scripts/band_maps.py says (the paper's "maximum average void ratio" and zone criterion among them).
 --compare: the folders are variants of one test, not seeds (every OUT/*/ with run/summary.json,
 in name order, each column named by its label.txt when it has one); no mean ± s.d.
 """
@@ -151,7 +152,7 @@ for d in seeds:
         rotation = band_maps.read_map(run, last_label, "rotation")
         readings = band_maps.void_ratio_readings(band_maps.read_map(run, last_label, "void_ratio"), rotation, zrow)
     else:
-        readings = {k: (np.nan,) * 3 for k in ("band", "max_across", "outside")} | {"above_mean": np.nan, "above_share_e_zone": np.nan}
+        readings = {name: (np.nan,) * 3 for name in ("band", "max_across", "outside")} | {"above_mean": np.nan, "above_share_e_zone": np.nan}
     w_top, w_membrane, phi_top, overhang, ends = geometry(run, last_label, zrow, ts["sigma1"][-1], ts["sigma3"][-1])
     values = {
         "spheres": summary["spheres"],
