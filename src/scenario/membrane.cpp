@@ -71,17 +71,17 @@ void Membrane::before_step(dem::Engine& engine, const Box& current) {
   if (updates_loads(engine.step_count())) update(engine, current);
 }
 
-void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, bool all) const {
+void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, bool all,
+                         int j_begin, int j_end) const {
   const bool second = p_.guide_loose_grains;
   const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
   const double lo1 = f.grid.lo[f.t1], lo2 = f.grid.lo[f.t2];
-  std::fill(f.height.begin(), f.height.end(), kNone);
-  std::fill(f.owner.begin(), f.owner.end(), -1);
+  const auto row = [&](int j) { return static_cast<std::ptrdiff_t>(static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2)); };
+  std::fill(f.height.begin() + row(j_begin), f.height.begin() + row(j_end), kNone);
+  std::fill(f.owner.begin() + row(j_begin), f.owner.begin() + row(j_end), -1);
   if (second) {
-    f.second_owner.assign(f.owner.size(), -1);
-    f.second_height.assign(f.owner.size(), kNone);
-  } else {
-    f.second_owner.clear(), f.second_height.clear();
+    std::fill(f.second_owner.begin() + row(j_begin), f.second_owner.begin() + row(j_end), -1);
+    std::fill(f.second_height.begin() + row(j_begin), f.second_height.begin() + row(j_end), kNone);
   }
   const auto count = static_cast<Eigen::Index>(only ? only->size() : static_cast<std::size_t>(s.position.cols()));
   for (Eigen::Index n = 0; n < count; ++n) {
@@ -92,8 +92,9 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
     if (!all && h_centre + r < f.threshold) continue;
     const double y = s.position(f.t1, i), z = s.position(f.t2, i);
     // Cell (j, k) has its centre at lo + (j + ½)·c.
-    const int j0 = std::max(0, static_cast<int>(std::ceil((y - r - lo1) / c1 - 0.5)));
-    const int j1 = std::min(f.n1 - 1, static_cast<int>(std::floor((y + r - lo1) / c1 - 0.5)));
+    const int j0 = std::max(j_begin, static_cast<int>(std::ceil((y - r - lo1) / c1 - 0.5)));
+    const int j1 = std::min(j_end - 1, static_cast<int>(std::floor((y + r - lo1) / c1 - 0.5)));
+    if (j1 < j0) continue;  // not in this band of rows
     const int k0 = std::max(0, static_cast<int>(std::ceil((z - r - lo2) / c2 - 0.5)));
     const int k1 = std::min(f.n2 - 1, static_cast<int>(std::floor((z + r - lo2) / c2 - 0.5)));
     for (int j = j0; j <= j1; ++j) {
@@ -161,12 +162,22 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   loaded_.clear();
   is_loaded_.assign(s.size(), 0);
   if (p_.guide_loose_grains && reducible_.size() != s.size()) reducible_.assign(s.size(), 0), fixed_ = share_ = reducible_;
-  // The faces' surveys on the engine's threads (each face on one thread: the same result for
-  // any thread count), the loads then in face order. Under MPI (read_through) each rank first
-  // rasterizes its own spheres and the hits of all ranks are gathered (below; the gather runs on
-  // one thread, between the two parallel parts).
+  // The faces' surveys on the engine's threads, each face's raster in bands of rows and the rest
+  // face by face (the same result for any thread count: rasterize()), the loads then in face
+  // order. Under MPI (read_through) each rank first rasterizes its own spheres and the hits of all
+  // ranks are gathered (below; the gather runs on one thread, between the parallel parts).
   const int nf = static_cast<int>(faces_.size());
   const bool first = updates_ == 0;
+  const auto raster = [&](const dem::Spheres& spheres, const std::uint8_t* own, const std::vector<std::int32_t>* only) {
+    for (Face& f : faces_) prepare_grid(f, current);
+    const int bands = std::max(1, engine.threads()), tasks = nf * bands;
+#pragma omp parallel for num_threads(std::max(1, std::min(engine.threads(), tasks))) schedule(static, 1)
+    for (int t = 0; t < tasks; ++t) {
+      Face& f = faces_[static_cast<std::size_t>(t / bands)];
+      const int b = t % bands;
+      rasterize(spheres, own, only, f, first, f.n1 * b / bands, f.n1 * (b + 1) / bands);
+    }
+  };
   const auto each_face = [&](const auto& what) {
     std::vector<std::exception_ptr> failed(faces_.size());
 #pragma omp parallel for num_threads(std::max(1, std::min(engine.threads(), nf))) schedule(static, 1)
@@ -186,7 +197,7 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     // its own that can be first or second hits of all the spheres' raster (a cell's two highest
     // over all ranks are among each rank's two highest). Their motion is gathered (the loads read
     // it) and the engine's raster of just those spheres, in index order, is the whole raster.
-    each_face([&](Face& f) { raster_face(ranks_->local_spheres(), ranks_->own_mask().data(), nullptr, f, current, first); });
+    raster(ranks_->local_spheres(), ranks_->own_mask().data(), nullptr);
     std::vector<std::int32_t> mine;
     for (const Face& f : faces_) {
       for (const int o : f.owner)
@@ -198,17 +209,14 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
     hits = ranks_->gather_motion_of(s, mine);
   }
-  each_face([&](Face& f) {
-    raster_face(s, nullptr, ranks_ ? &hits : nullptr, f, current, first);
-    finish_face(f, current);
-  });
+  raster(s, nullptr, ranks_ ? &hits : nullptr);
+  each_face([&](Face& f) { finish_face(f, current); });
   for (Face& f : faces_) apply_loads(s, f, engine.params().dt);
   equilibrate(s);
   ++updates_;
 }
 
-void Membrane::raster_face(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f,
-                           const Box& current, bool first) const {
+void Membrane::prepare_grid(Face& f, const Box& current) const {
   // Along another membrane axis (triaxial: z for the x faces, x for the z faces) the grid reaches
   // one largest diameter beyond the box between the other faces' mean positions. A grain at a
   // vertical edge can lie beyond both mean planes; in this margin it is still the first hit of
@@ -226,11 +234,12 @@ void Membrane::raster_face(const dem::Spheres& s, const std::uint8_t* own, const
   const std::size_t cells = static_cast<std::size_t>(f.n1) * static_cast<std::size_t>(f.n2);
   f.height.resize(cells);
   f.owner.resize(cells);
-  // Only the spheres reaching beyond the last update's lowest hit (less a largest radius, for
-  // the motion since and for grains coming up) are rasterized; every sphere the first time. A
-  // cell whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray
-  // hits at all (a membrane does not dip into a hole deeper than a grain).
-  rasterize(s, own, only, f, first);
+  if (p_.guide_loose_grains) {
+    f.second_owner.resize(cells);
+    f.second_height.resize(cells);
+  } else {
+    f.second_owner.clear(), f.second_height.clear();
+  }
 }
 
 void Membrane::finish_face(Face& f, const Box& current) const {
@@ -238,6 +247,11 @@ void Membrane::finish_face(Face& f, const Box& current) const {
   const Vec3 size = f.grid.size();
   const std::size_t cells = f.owner.size();
   const bool second = p_.guide_loose_grains;
+  // The raster holds only the spheres reaching beyond the last update's lowest hit less a largest
+  // radius (for the motion since and for grains coming up; every sphere the first time). A cell
+  // whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray hits at
+  // all (a membrane does not dip into a hole deeper than a grain; docs/status.md, "Known debts",
+  // says why this threshold sinks).
   for (std::size_t c = 0; c < cells; ++c) {
     if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
     // A guided grain's load goes to the grain it would press on, one it nearly touches: a second

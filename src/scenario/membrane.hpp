@@ -98,21 +98,23 @@ class Membrane : public LateralBoundary {
   void update(dem::Engine& engine, const Box& current);
 
  private:
-  // The face's surface from the spheres (everything but the loads), in two parts: the grid and
-  // its raster, then the rest from the raster. The raster reads the spheres of `s` for which
-  // `own` holds (null: all), only those listed in `only` (ascending; null: all). Faces are
-  // independent.
-  void raster_face(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, const Box& current,
-                   bool first) const;
+  // The face's surface from the spheres (everything but the loads), in three parts: its grid over
+  // the current box, its raster (rasterize), then the rest from the raster. Faces are
+  // independent, and so are a raster's bands of rows.
+  void prepare_grid(Face& f, const Box& current) const;
   void finish_face(Face& f, const Box& current) const;
   // σc over the loaded cells onto their owners (guided: shared with the second hits); dt is the
   // engine's time step.
   void apply_loads(dem::Spheres& s, Face& f, double dt);
   void guide(dem::Spheres& s, const Face& f, double dt);
   void add_load(dem::Spheres& s, int sphere, const Vec3& load);
-  // The first hit of every cell (and, guided, the second: another grain), owners as indices of
-  // `s`; `own` and `only` as raster_face's.
-  void rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, bool all) const;
+  // The first hit of every cell of rows [j_begin, j_end) (and, guided, the second: another grain),
+  // owners as indices of `s`. It reads the spheres of `s` for which `own` holds (null: all), only
+  // those listed in `only` (ascending; null: all), and (unless `all`) only those reaching above the
+  // face's threshold. Each cell sees its spheres in index order whatever the bands, so a face
+  // rasterized in any bands of rows is the same raster, ties included.
+  void rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, bool all, int j_begin,
+                 int j_end) const;
   bool fill_gaps(Face& f) const;
   void smooth(Face& f) const;
   void equilibrate(dem::Spheres& s) const;

@@ -196,22 +196,29 @@ TEST(Membrane, LoadsHaveNoResultantAlongTheLoadingAxisAndTriaxialNoneLaterallyNo
 
 // The faces are surveyed on the engine's threads, one face per thread: the loads must not depend on
 // the thread count (triaxial: four faces).
+// Each face's raster runs in bands of rows, one band per thread, and the faces' rest face by face:
+// the loads must not depend on how the rows are cut, ties between equal hits included.
 TEST(Membrane, LoadsAreTheSameForAnyThreadCount) {
-  std::vector<Vec3Array> loads;
-  for (int threads : {1, 2, 3}) {
-    dem::Engine e = lattice(7, 0.0, threads);
-    auto& s = e.spheres_mutable();
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> jitter(-0.3 * kR, 0.3 * kR);
-    for (Eigen::Index i = 0; i < s.position.cols(); ++i)
-      for (int a = 0; a < 3; ++a) s.position(a, i) += jitter(rng);
-    Membrane m({0, 2}, params());
-    m.update(e, lattice_box(7));
-    loads.push_back(e.spheres().external_force);
+  for (const bool guided : {false, true}) {
+    std::vector<Vec3Array> loads;
+    for (int threads : {1, 2, 3, 8}) {
+      dem::Engine e = lattice(7, 0.0, threads);
+      auto& s = e.spheres_mutable();
+      std::mt19937 rng(5);
+      std::uniform_real_distribution<double> jitter(-0.3 * kR, 0.3 * kR);
+      for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+        for (int a = 0; a < 3; ++a) s.position(a, i) += jitter(rng);
+      MembraneParams p = params();
+      p.guide_loose_grains = guided;
+      p.loose_grain_speed = 0.01;
+      Membrane m({0, 2}, p);
+      m.update(e, lattice_box(7));
+      m.update(e, lattice_box(7));  // the second with the first's threshold
+      loads.push_back(e.spheres().external_force);
+    }
+    ASSERT_GT(loads[0].cwiseAbs().maxCoeff(), 0.0);
+    for (std::size_t k = 1; k < loads.size(); ++k) EXPECT_TRUE(loads[k] == loads[0]) << (guided ? "guided, " : "pushed, ") << "case " << k;
   }
-  ASSERT_GT(loads[0].cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_TRUE(loads[1] == loads[0]);
-  EXPECT_TRUE(loads[2] == loads[0]);
 }
 
 TEST(Membrane, GrainPushedOutOfTheFaceIsReportedAsEscaped) {
