@@ -262,6 +262,7 @@ void Driver::build() {
     mp.smoothing = sc_.membrane.smoothing > 0 ? sc_.membrane.smoothing : sum_.d50;
     mp.update_interval = sc_.membrane.update_interval;
     mp.guide_loose_grains = sc_.membrane.loose_grains == LooseGrains::Guided;
+    mp.span_pores = sc_.membrane.pores == MembranePores::Spanned;
     mp.planar = ref.planar;
     // Default: the plate speed (ε̇·h; h before consolidation, known already).
     mp.loose_grain_speed = sc_.membrane.loose_grain_speed > 0 ? sc_.membrane.loose_grain_speed : sum_.strain_rate * box0.size()[1];

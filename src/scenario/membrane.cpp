@@ -39,6 +39,47 @@ std::vector<double> moving_average(const std::vector<double>& v, int n1, int n2,
   return out;
 }
 
+// out[j] = the largest of v[first + t·stride] over t in [j − back, j + ahead] ∩ [0, n), for the n
+// elements of one line of a grid; van Herk–Gil-Werman (blocks of the window's length, running
+// maxima forwards and backwards in each): three comparisons per element whatever the window.
+void line_max(const double* v, double* out, int n, std::size_t stride, int back, int ahead, std::vector<double>& g,
+              std::vector<double>& h) {
+  const int k = back + ahead + 1, padded = (n + k - 1 + k - 1) / k * k;
+  g.assign(static_cast<std::size_t>(padded), kNone);
+  for (int t = 0; t < n; ++t) g[static_cast<std::size_t>(t + back)] = v[static_cast<std::size_t>(t) * stride];
+  h = g;
+  for (int t = 0; t < padded; ++t)
+    if (t % k) g[static_cast<std::size_t>(t)] = std::max(g[static_cast<std::size_t>(t)], g[static_cast<std::size_t>(t) - 1]);
+  for (int t = padded - 2; t >= 0; --t)
+    if ((t + 1) % k) h[static_cast<std::size_t>(t)] = std::max(h[static_cast<std::size_t>(t)], h[static_cast<std::size_t>(t) + 1]);
+  for (int j = 0; j < n; ++j)
+    out[static_cast<std::size_t>(j) * stride] = std::max(h[static_cast<std::size_t>(j)], g[static_cast<std::size_t>(j + k - 1)]);
+}
+
+// The rim of every cell of `v` (n1 × n2, row-major in the second index): the lowest of the highest
+// values in the four quadrants of the rectangle of half-widths w1, w2 around the cell (each quadrant
+// holding the cell's own row and column, truncated at the grid's edges). A cell whose value lies far
+// below its rim is walled in on every side, a pit; one beside a single high cell is not.
+std::vector<double> quadrant_rim(const std::vector<double>& v, int n1, int n2, int w1, int w2) {
+  const auto N2 = static_cast<std::size_t>(n2);
+  std::vector<double> g, h, side(v.size()), quadrant(v.size()), rim(v.size(), std::numeric_limits<double>::infinity());
+  for (const auto& [back2, ahead2] : {std::pair{w2, 0}, std::pair{0, w2}}) {
+    for (int i = 0; i < n1; ++i) line_max(v.data() + static_cast<std::size_t>(i) * N2, side.data() + static_cast<std::size_t>(i) * N2, n2, 1, back2, ahead2, g, h);
+    for (const auto& [back1, ahead1] : {std::pair{w1, 0}, std::pair{0, w1}}) {
+      for (int j = 0; j < n2; ++j) line_max(side.data() + j, quadrant.data() + j, n1, N2, back1, ahead1, g, h);
+      // A quadrant cut by the grid's edge is open: a cell within the window's reach of an edge is
+      // not walled in on that side (a ray along a plate or a wall, not a pore).
+      for (int i = 0; i < n1; ++i)
+        for (int j = 0; j < n2; ++j) {
+          const std::size_t c = static_cast<std::size_t>(i) * N2 + static_cast<std::size_t>(j);
+          const bool cut = i - back1 < 0 || i + ahead1 > n1 - 1 || j - back2 < 0 || j + ahead2 > n2 - 1;
+          rim[c] = std::min(rim[c], cut ? kNone : quadrant[c]);
+        }
+    }
+  }
+  return rim;
+}
+
 }  // namespace
 
 Membrane::Membrane(std::vector<int> axes, MembraneParams params) : axes_(std::move(axes)), p_(params) {
@@ -247,25 +288,44 @@ void Membrane::finish_face(Face& f, const Box& current) const {
   const Vec3 size = f.grid.size();
   const std::size_t cells = f.owner.size();
   const bool second = p_.guide_loose_grains;
-  // The raster holds only the spheres reaching beyond the last update's lowest hit less a largest
-  // radius (for the motion since and for grains coming up; every sphere the first time). A cell
-  // whose first hit lies deeper than that is a gap the membrane spans, like a cell no ray hits at
-  // all (a membrane does not dip into a hole deeper than a grain; docs/status.md, "Known debts",
-  // says why this threshold sinks).
-  for (std::size_t c = 0; c < cells; ++c) {
-    if (f.owner[c] >= 0 && f.height[c] < f.threshold) f.owner[c] = -1, f.height[c] = kNone;
-    // A guided grain's load goes to the grain it would press on, one it nearly touches: a second
-    // hit more than a largest diameter below the first grain (two below the first hit) is a hole
-    // behind it, and the load stays with the first.
-    if (second && (f.owner[c] < 0 || f.second_height[c] < std::max(f.threshold, f.height[c] - 4 * r_max_)))
-      f.second_owner[c] = -1, f.second_height[c] = kNone;
-  }
-  const double c2 = size[f.t2] / f.n2;
+  const double c1 = size[f.t1] / f.n1, c2 = size[f.t2] / f.n2;
   // Whether column k (along t2) lies in the box part of the grid rather than in a margin.
   f.in_box.assign(static_cast<std::size_t>(f.n2), 0);
   for (int k = 0; k < f.n2; ++k) {
     const double t = f.grid.lo[f.t2] + (k + 0.5) * c2;
     f.in_box[static_cast<std::size_t>(k)] = t >= current.lo[f.t2] && t <= current.hi[f.t2];
+  }
+  // A first hit below the threshold (the raster's: only spheres reaching above it are rasterized)
+  // is a gap the membrane spans, like a cell no ray hits at all. By default the threshold is the
+  // last update's lowest hit less a largest radius (for the motion since and for grains coming up),
+  // meant to span holes deeper than a grain below the face; it sinks with the pores' hits
+  // (docs/status.md, "Known debts").
+  // With span_pores, also a first hit more than a largest diameter below its rim — the highest
+  // first hits in each of the four quadrants within a largest diameter of its cell (quadrant_rim;
+  // a quadrant cut by the grid's edge is open) — is a ray through a pore walled in by surface
+  // grains on every side, and spanned (a membrane does not dip into a narrow hole deeper than a
+  // grain). Beside a grain sticking out, walled on one side only, in a dent wider than a grain and
+  // along the grid's edges, the membrane keeps touching the face.
+  std::vector<double> rim;
+  if (p_.span_pores) {
+    const int w1 = static_cast<int>(std::ceil(2 * r_max_ / c1)), w2 = f.n2 > 1 ? static_cast<int>(std::ceil(2 * r_max_ / c2)) : 0;
+    rim = quadrant_rim(f.height, f.n1, f.n2, w1, w2);
+  }
+  double lowest_rim = std::numeric_limits<double>::infinity(), lowest_open = lowest_rim;  // span_pores: the box part's kept hits
+  for (std::size_t c = 0; c < cells; ++c) {
+    const bool pore = p_.span_pores && f.owner[c] >= 0 && f.height[c] < rim[c] - 2 * r_max_;
+    if (f.owner[c] >= 0 && (pore || f.height[c] < f.threshold)) f.owner[c] = -1, f.height[c] = kNone;
+    if (p_.span_pores && f.owner[c] >= 0 && f.in_box[c % static_cast<std::size_t>(f.n2)]) {
+      if (rim[c] > kNone)
+        lowest_rim = std::min(lowest_rim, rim[c]);
+      else
+        lowest_open = std::min(lowest_open, f.height[c]);
+    }
+    // A guided grain's load goes to the grain it would press on, one it nearly touches: a second
+    // hit more than a largest diameter below the first grain (two below the first hit) is a hole
+    // behind it, and the load stays with the first.
+    if (second && (f.owner[c] < 0 || f.second_height[c] < std::max(f.threshold, f.height[c] - 4 * r_max_)))
+      f.second_owner[c] = -1, f.second_height[c] = kNone;
   }
   const auto n2 = static_cast<std::size_t>(f.n2);
   f.outside.assign(wraps ? cells : 0, 0);
@@ -291,7 +351,14 @@ void Membrane::finish_face(Face& f, const Box& current) const {
   if (!fill_gaps(f))
     throw RuntimeFailure("membrane: no grain under the " + std::string(f.side > 0 ? "high" : "low") + " face normal to axis " +
                          std::to_string(f.axis));
-  f.threshold = lowest_hit - r_max_;
+  // span_pores: the next update rasterizes only the spheres whose top reaches above the lowest rim
+  // less a largest diameter (the pore rule) and a largest radius (the rims' motion until then, far
+  // less in update_interval steps), and above the lowest kept hit where no rim holds less a largest
+  // radius: any other sphere would lie more than a largest diameter below its cell's rim, made of
+  // spheres above it, or below a hit that still covers it, so it can be no kept first hit, and no
+  // kept second hit (those below the threshold are dropped above). This threshold follows the
+  // rims, not the pores.
+  f.threshold = p_.span_pores ? std::min(lowest_rim - 3 * r_max_, lowest_open - r_max_) : lowest_hit - r_max_;
   smooth(f);
 }
 

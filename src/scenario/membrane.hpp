@@ -16,8 +16,10 @@
 // can bulge and let an inclined shear zone slide out. The force acts through the grain's centre
 // (a frictionless membrane exerts no moment).
 //
-// Cells whose ray meets no grain (along the plates' edges, where round grains leave a gap) take
-// the height and owner of the nearest hit cell: the membrane spans the gap.
+// Cells whose ray meets no grain (along the plates' edges, where round grains leave a gap), and
+// cells whose first hit lies more than a largest diameter below the highest first hit within a
+// largest radius (a ray through a pore between the surface grains), take the height and owner of
+// the nearest hit cell: the membrane spans the gap.
 //
 // Any grain that comes out beyond its neighbours becomes the owner of the cells it covers and is
 // pushed back, so no grain can pass through; `containment_problem()` still checks that no grain
@@ -51,6 +53,10 @@ struct MembraneParams {
   int update_interval = 10;          // steps between load updates (≥ 1)
   bool guide_loose_grains = false;   // first hits guided in (above) instead of pushed
   double loose_grain_speed = 0.0;    // the most inward speed the load gives them [m/s] (> 0 when guided)
+  // Cells whose first hit lies more than a largest diameter below its rim (finish_face) are
+  // spanned; otherwise (the default, and the code before this choice) only those below the
+  // threshold taken from the last update's lowest hit.
+  bool span_pores = false;
   // 2D (a layer in plane motion): each face's grid is one column of cells along y, as deep as the
   // layer, its rays in the layer's plane: the first disc hit along each ray carries σc·c₁·t.
   bool planar = false;
@@ -87,7 +93,7 @@ class Membrane : public LateralBoundary {
     double mean_height = 0.0;     // outward coordinate of the face's mean position
     double normal_force = 0.0;    // Σ of the applied forces' inward normal components [N]
     double area = 0.0;            // projected area of the loaded cells [m²]
-    double threshold = -1e300;    // spheres with s·x + r below it cannot own a cell
+    double threshold = -1e300;    // spheres with s·x + r below it cannot own a cell (the next raster skips them)
     std::vector<char> in_box;     // per column along t2: inside the box, not in a margin
     std::vector<char> outside;    // per cell (faces with margins only): outside the specimen
   };

@@ -152,6 +152,10 @@ void scenario_fields(V& v, S& s) {
              s.membrane.loose_grains, {{"pushed", LooseGrains::Pushed}, {"guided", LooseGrains::Guided}});
     v.number(Key{"loose_grain_speed", "m/s", "inward speed a guided loose grain is brought to; 0: the plate speed", Range::non_negative()},
              s.membrane.loose_grain_speed);
+    v.choice(Key{"pores", "-",
+                 "a cell whose ray reaches a grain through a pore, more than a largest diameter below the first hits around it on every "
+                 "side: loaded (that grain carries the cell's share) or spanned like a gap"},
+             s.membrane.pores, {{"loaded", MembranePores::Loaded}, {"spanned", MembranePores::Spanned}});
   });
   v.section("engine", [&] { engine_fields(v, s.engine); });
   v.section("output", [&] {

@@ -62,6 +62,12 @@ struct ServoSpec {
 // speed, the rest of the load on the grain in contact beneath (src/scenario/membrane.hpp).
 enum class LooseGrains { Pushed, Guided };
 
+// A membrane cell whose ray reached a grain through a pore between the surface grains, deeper than
+// a largest diameter below the first hits around it: loaded (that grain carries the cell's share
+// of σc, as the code did before this choice existed), or spanned by the membrane like a gap
+// (src/scenario/membrane.hpp; docs/scenario.md).
+enum class MembranePores { Loaded, Spanned };
+
 struct MembraneSpec {
   // Grid of the membrane's faces (src/scenario/membrane.hpp); 0 picks the default.
   double grid_spacing = 0.0;  // [m]; default: half the smallest radius
@@ -69,6 +75,7 @@ struct MembraneSpec {
   int update_interval = 10;    // steps between load updates
   LooseGrains loose_grains = LooseGrains::Pushed;
   double loose_grain_speed = 0.0;  // [m/s]; default: the plate speed
+  MembranePores pores = MembranePores::Loaded;
 };
 
 // The numerical watchdog, checked at every time series row and before every checkpoint: NaN or

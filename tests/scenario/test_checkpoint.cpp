@@ -111,12 +111,15 @@ int wait_exit(pid_t pid) {
 // Also with the membrane's guided loose grains, whose loads depend on the last step's contact
 // forces and velocities (both in the checkpoint).
 class CheckpointMembrane : public ::testing::TestWithParam<const char*> {};
-INSTANTIATE_TEST_SUITE_P(LooseGrains, CheckpointMembrane, ::testing::Values("pushed", "guided"));
+INSTANTIATE_TEST_SUITE_P(LooseGrains, CheckpointMembrane, ::testing::Values("pushed", "guided", "guided_pores_spanned"));
 
 TEST_P(CheckpointMembrane, RunStoppedAfterNStepsAndResumedEqualsRunOf2NSteps) {
-  const fs::path dir = scratch(std::string("lib_") + GetParam());
+  const std::string variant = GetParam();
+  const fs::path dir = scratch("lib_" + variant);
   const long n = 150;
-  const Scenario s = scenario(dir, n, std::string("[membrane]\nloose_grains = \"") + GetParam() + "\"\n");
+  const bool spanned = variant == "guided_pores_spanned";
+  const Scenario s = scenario(dir, n, std::string("[membrane]\nloose_grains = \"") + (spanned ? "guided" : variant) + "\"\n" +
+                                          (spanned ? "pores = \"spanned\"\n" : ""));
   RunOptions whole{.quiet = true, .threads = 1, .max_steps = 2 * n};
   run_compression(s, dir / "whole", whole);
   RunOptions first{.quiet = true, .threads = 1, .max_steps = n};

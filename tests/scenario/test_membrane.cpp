@@ -114,6 +114,94 @@ TEST(Membrane, InclinedFaceIsPushedAlongItsNormal) {
   EXPECT_LT(std::abs(high[2]), 1e-3 * kSigma * area);
 }
 
+// Holes in the x+ face of an n³ lattice (touching spheres of radius R = r_max, crowns at x = 2nR):
+// a dent one grain deep and three wide (the surface grains of cells (y, z) = (1..3, 1..3) removed),
+// and a well three grains deep and one wide at cell (5, 5). The dent is wider than a grain: from
+// each of its cells the grains around reach above its floor in some quadrants only, and the
+// membrane follows it down onto the nine grains beneath. The well is narrow: from each of its
+// cells the rim's grains, within a largest diameter in every quadrant, stand 6R above its bottom
+// grain (more than a largest diameter: a pore the membrane spans). Returns the lattice, the
+// indices of the nine grains beneath the dent and of the well's bottom grain.
+struct HoledLattice {
+  dem::Engine engine;
+  std::vector<Eigen::Index> beneath_dent;
+  Eigen::Index well_bottom = -1;
+};
+HoledLattice holed_lattice(int n) {
+  std::vector<Vec3> centres;
+  std::vector<Eigen::Index> beneath;
+  Eigen::Index bottom = -1;
+  const auto in_dent = [](int j, int l) { return j >= 1 && j <= 3 && l >= 1 && l <= 3; };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int l = 0; l < n; ++l) {
+        if (in_dent(j, l) && i == n - 1) continue;
+        if (j == 5 && l == 5 && i >= n - 3) continue;
+        if (in_dent(j, l) && i == n - 2) beneath.push_back(static_cast<Eigen::Index>(centres.size()));
+        if (j == 5 && l == 5 && i == n - 4) bottom = static_cast<Eigen::Index>(centres.size());
+        centres.emplace_back((2 * i + 1) * kR, (2 * j + 1) * kR, (2 * l + 1) * kR);
+      }
+  Vec3Array c(3, static_cast<Eigen::Index>(centres.size()));
+  for (std::size_t k = 0; k < centres.size(); ++k) c.col(static_cast<Eigen::Index>(k)) = centres[k];
+  const Eigen::VectorXd r = Eigen::VectorXd::Constant(c.cols(), kR);
+  // make_spheres keeps the order: the indices above are the engine's.
+  return {dem::Engine(dem::make_spheres(c, r, 2650.0), dem::Material{}, {}, {.dt = 1e-7, .threads = 1}), beneath, bottom};
+}
+
+TEST(Membrane, SpansANarrowPoreDeeperThanAGrainAndFollowsAWiderDent) {
+  const int n = 8;
+  {  // By default (pores loaded) the well's bottom grain carries the cells its rays reach.
+    HoledLattice h = holed_lattice(n);
+    Membrane m({0}, params());
+    m.update(h.engine, lattice_box(n));
+    EXPECT_LT(h.engine.spheres().external_force(0, h.well_bottom), 0.0);
+  }
+  HoledLattice h = holed_lattice(n);
+  dem::Engine& e = h.engine;
+  MembraneParams spanned = params();
+  spanned.span_pores = true;
+  Membrane m({0}, spanned);
+  const Box box = lattice_box(n);
+  m.update(e, box);
+  const auto& s = e.spheres();
+  ASSERT_EQ(h.beneath_dent.size(), 9u);
+  ASSERT_DOUBLE_EQ(s.position(0, h.well_bottom), (2 * n - 7) * kR);
+  const double square = kSigma * 4 * kR * kR;
+  // The well's bottom grain carries nothing: the membrane spans the well from the grains around it.
+  EXPECT_EQ(s.external_force.col(h.well_bottom).norm(), 0.0);
+  // Each grain beneath the dent carries its own square, as a surface grain does.
+  for (const Eigen::Index i : h.beneath_dent) {
+    ASSERT_DOUBLE_EQ(s.position(0, i), (2 * n - 3) * kR);
+    EXPECT_NEAR(-s.external_force(0, i) / square, 1.0, 0.05) << "sphere " << i;
+  }
+  // Every load stays on the surface grains and those nine; the face's resultant is σc·A exactly.
+  double fx_high = 0;
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+    const double x = s.position(0, i), fx = s.external_force(0, i);
+    if (x < 2 * kR) continue;  // the x− face
+    if (x < (2 * n - 3) * kR) {
+      EXPECT_EQ(fx, 0.0) << "sphere " << i << " inside the lattice loaded";
+    }
+    fx_high += fx;
+  }
+  EXPECT_NEAR(-fx_high / (kSigma * box.size()[1] * box.size()[2]), 1.0, 1e-12);
+  // The raster's threshold follows the rims: the dent's floor less 3R (its rims are the floor's
+  // crowns), so the well's bottom grain lies below it and is not even rasterized; it does not sink
+  // from one update to the next, and the next updates (which skip the spheres below it) give the
+  // first's loads bit for bit.
+  const Membrane::Face& high = m.faces()[1];
+  ASSERT_EQ(high.side, +1);
+  const double threshold = high.threshold;
+  EXPECT_NEAR(threshold, (2 * n - 2) * kR - 3 * kR, 0.01 * kR);
+  EXPECT_GT(threshold, (2 * n - 6) * kR);
+  const Vec3Array first = s.external_force;
+  for (int k = 0; k < 3; ++k) {
+    m.update(e, box);
+    EXPECT_EQ(high.threshold, threshold) << "update " << k + 2;
+    EXPECT_TRUE(s.external_force.cwiseEqual(first).all()) << "update " << k + 2;
+  }
+}
+
 // Triaxial: a grain at a vertical edge, pushed out diagonally beyond both faces' planes (x+ and z+),
 // lies outside the box between the faces' mean positions. Each face's grid reaches one largest
 // diameter beyond the box along the other lateral axis, so both faces still hit it first and press
@@ -200,24 +288,28 @@ TEST(Membrane, LoadsHaveNoResultantAlongTheLoadingAxisAndTriaxialNoneLaterallyNo
 // the loads must not depend on how the rows are cut, ties between equal hits included.
 TEST(Membrane, LoadsAreTheSameForAnyThreadCount) {
   for (const bool guided : {false, true}) {
-    std::vector<Vec3Array> loads;
-    for (int threads : {1, 2, 3, 8}) {
-      dem::Engine e = lattice(7, 0.0, threads);
-      auto& s = e.spheres_mutable();
-      std::mt19937 rng(5);
-      std::uniform_real_distribution<double> jitter(-0.3 * kR, 0.3 * kR);
-      for (Eigen::Index i = 0; i < s.position.cols(); ++i)
-        for (int a = 0; a < 3; ++a) s.position(a, i) += jitter(rng);
-      MembraneParams p = params();
-      p.guide_loose_grains = guided;
-      p.loose_grain_speed = 0.01;
-      Membrane m({0, 2}, p);
-      m.update(e, lattice_box(7));
-      m.update(e, lattice_box(7));  // the second with the first's threshold
-      loads.push_back(e.spheres().external_force);
+    for (const bool pores : {false, true}) {
+      std::vector<Vec3Array> loads;
+      for (int threads : {1, 2, 3, 8}) {
+        dem::Engine e = lattice(7, 0.0, threads);
+        auto& s = e.spheres_mutable();
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> jitter(-0.3 * kR, 0.3 * kR);
+        for (Eigen::Index i = 0; i < s.position.cols(); ++i)
+          for (int a = 0; a < 3; ++a) s.position(a, i) += jitter(rng);
+        MembraneParams p = params();
+        p.guide_loose_grains = guided;
+        p.loose_grain_speed = 0.01;
+        p.span_pores = pores;
+        Membrane m({0, 2}, p);
+        m.update(e, lattice_box(7));
+        m.update(e, lattice_box(7));  // the second with the first's threshold
+        loads.push_back(e.spheres().external_force);
+      }
+      ASSERT_GT(loads[0].cwiseAbs().maxCoeff(), 0.0);
+      for (std::size_t k = 1; k < loads.size(); ++k)
+        EXPECT_TRUE(loads[k] == loads[0]) << (guided ? "guided, " : "pushed, ") << (pores ? "pores spanned, " : "") << "case " << k;
     }
-    ASSERT_GT(loads[0].cwiseAbs().maxCoeff(), 0.0);
-    for (std::size_t k = 1; k < loads.size(); ++k) EXPECT_TRUE(loads[k] == loads[0]) << (guided ? "guided, " : "pushed, ") << "case " << k;
   }
 }
 
