@@ -58,8 +58,10 @@ void line_max(const double* v, double* out, int n, std::size_t stride, int back,
 
 // The rim of every cell of `v` (n1 × n2, row-major in the second index): the lowest of the highest
 // values in the four quadrants of the rectangle of half-widths w1, w2 around the cell (each quadrant
-// holding the cell's own row and column, truncated at the grid's edges). A cell whose value lies far
-// below its rim is walled in on every side, a pit; one beside a single high cell is not.
+// holding the cell's own row and column). A cell whose value lies far below its rim is walled in on
+// every side, a pit; one beside a single high cell is not. A quadrant cut by the grid's edge is
+// open (a ray along a plate or a wall, not a pore): the cells within w1 rows or w2 columns of an
+// edge have no rim (kNone).
 std::vector<double> quadrant_rim(const std::vector<double>& v, int n1, int n2, int w1, int w2) {
   const auto N2 = static_cast<std::size_t>(n2);
   std::vector<double> g, h, side(v.size()), quadrant(v.size()), rim(v.size(), std::numeric_limits<double>::infinity());
@@ -67,16 +69,12 @@ std::vector<double> quadrant_rim(const std::vector<double>& v, int n1, int n2, i
     for (int i = 0; i < n1; ++i) line_max(v.data() + static_cast<std::size_t>(i) * N2, side.data() + static_cast<std::size_t>(i) * N2, n2, 1, back2, ahead2, g, h);
     for (const auto& [back1, ahead1] : {std::pair{w1, 0}, std::pair{0, w1}}) {
       for (int j = 0; j < n2; ++j) line_max(side.data() + j, quadrant.data() + j, n1, N2, back1, ahead1, g, h);
-      // A quadrant cut by the grid's edge is open: a cell within the window's reach of an edge is
-      // not walled in on that side (a ray along a plate or a wall, not a pore).
-      for (int i = 0; i < n1; ++i)
-        for (int j = 0; j < n2; ++j) {
-          const std::size_t c = static_cast<std::size_t>(i) * N2 + static_cast<std::size_t>(j);
-          const bool cut = i - back1 < 0 || i + ahead1 > n1 - 1 || j - back2 < 0 || j + ahead2 > n2 - 1;
-          rim[c] = std::min(rim[c], cut ? kNone : quadrant[c]);
-        }
+      for (std::size_t c = 0; c < v.size(); ++c) rim[c] = std::min(rim[c], quadrant[c]);
     }
   }
+  for (int i = 0; i < n1; ++i)
+    for (int j = 0; j < n2; ++j)
+      if (i < w1 || i > n1 - 1 - w1 || j < w2 || j > n2 - 1 - w2) rim[static_cast<std::size_t>(i) * N2 + static_cast<std::size_t>(j)] = kNone;
   return rim;
 }
 
@@ -345,9 +343,10 @@ void Membrane::finish_face(Face& f, const Box& current) const {
       f.outside[c] = f.owner[c] < 0;
     }
   }
-  double lowest_hit = std::numeric_limits<double>::infinity();
-  for (std::size_t c = 0; c < cells; ++c)
-    if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, second && f.second_owner[c] >= 0 ? f.second_height[c] : f.height[c]);
+  double lowest_hit = std::numeric_limits<double>::infinity();  // the default's threshold
+  if (!p_.span_pores)
+    for (std::size_t c = 0; c < cells; ++c)
+      if (f.owner[c] >= 0) lowest_hit = std::min(lowest_hit, second && f.second_owner[c] >= 0 ? f.second_height[c] : f.height[c]);
   if (!fill_gaps(f))
     throw RuntimeFailure("membrane: no grain under the " + std::string(f.side > 0 ? "high" : "low") + " face normal to axis " +
                          std::to_string(f.axis));

@@ -17,9 +17,9 @@
 // (a frictionless membrane exerts no moment).
 //
 // Cells whose ray meets no grain (along the plates' edges, where round grains leave a gap), and
-// cells whose first hit lies more than a largest diameter below the highest first hit within a
-// largest radius (a ray through a pore between the surface grains), take the height and owner of
-// the nearest hit cell: the membrane spans the gap.
+// cells whose first hit lies deeper than the face's threshold (and, with `span_pores`, more than a
+// largest diameter below its rim: a ray through a pore between the surface grains), take the
+// height and owner of the nearest hit cell: the membrane spans the gap.
 //
 // Any grain that comes out beyond its neighbours becomes the owner of the cells it covers and is
 // pushed back, so no grain can pass through; `containment_problem()` still checks that no grain
