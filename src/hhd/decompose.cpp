@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <numeric>
 #include <optional>
 #include <string>
 #include <vector>
@@ -371,8 +372,19 @@ Decomposition decompose_field(const mesh::SimplexMesh& mesh, Eigen::MatrixXd xi,
     for (std::size_t k = 0; k < s.rhs.size(); ++k) s.x[k] = ds->solve(s.rhs[k].second, s.rhs[k].first, &s.reports[k]);
     if ((refine && (hull || &s != &systems[0])) || (extra.count > 0 && &s == &systems[potential_system])) s.solver = std::move(ds);
   };
-  // Systems are taken in order by the first free worker (hhd/concurrent.hpp).
-  run_concurrently(workers, systems.size(), [&](std::size_t k) { run_system(systems[k]); });
+  // The first free worker takes the next system (hhd/concurrent.hpp), largest first (free unknowns
+  // times right-hand sides): with u first, the last v system started alone after the others and
+  // its solve ran on one core at the end (3D box, 56 000 nodes, two threads: the solve stage
+  // 0.68-0.82 s against 0.63-0.70 s largest first; docs/performance.md). Each system's result does
+  // not depend on when it runs, so neither do the outputs.
+  std::vector<std::size_t> order(systems.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  const auto work = [&](std::size_t k) {
+    const System& s = systems[k];
+    return (s.fixed.size() - s.fixed.cast<Eigen::Index>().sum()) * static_cast<Eigen::Index>(s.rhs.size());
+  };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return work(a) > work(b); });
+  run_concurrently(workers, systems.size(), [&](std::size_t k) { run_system(systems[order[k]]); });
   r.u = systems[0].x[0];
   if (d == 2) r.v.row(0) = systems[0].x[1].transpose();
   for (int a = 0; d == 3 && a < 3; ++a)
