@@ -118,6 +118,12 @@ foreach(variant guided triaxial)
   add_test(NAME mpi.Run.membrane.${variant}_3_ranks COMMAND ${gh_run_on_ranks} membrane ${variant} 3)
   set_tests_properties(mpi.Run.membrane.${variant}_3_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}")
 endforeach()
+# The 2D passive wall test on ranks: a plane wall on 3, a wall of driven grains on 4; each also
+# stopped while pushing and resumed on 2 ranks.
+add_test(NAME mpi.Run.passive.plane_3_ranks COMMAND ${gh_run_on_ranks} plane passive 3)
+set_tests_properties(mpi.Run.passive.plane_3_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}" PROCESSORS 2)
+add_test(NAME mpi.Run.passive.grains_4_ranks COMMAND ${gh_run_on_ranks} grains passive 4)
+set_tests_properties(mpi.Run.passive.grains_4_ranks PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}" PROCESSORS 2)
 add_test(NAME mpi.Run.refusals COMMAND ${gh_run_on_ranks} servo_walls refusals)
 set_tests_properties(mpi.Run.refusals PROPERTIES LABELS "mpi;fast" TIMEOUT ${timeout} ENVIRONMENT "${gh_mpi_env}")
 add_test(NAME mpi.Run.membrane.stopped_on_4_resumed_on_3 COMMAND ${gh_run_on_ranks} membrane resume 4 3)

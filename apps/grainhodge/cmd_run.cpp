@@ -3,11 +3,12 @@
 // grainhodge run --resume DIR: continues DIR's run from its last checkpoint (the scenario's path is
 // kept in DIR/run.json).
 // Without SCENARIO: the built-in small example, end to end (builtin_example.hpp).
-// Under mpiexec (`mpiexec -n N grainhodge run SCENARIO --out DIR`) a compression test is split
-// into one domain per rank (scenario/compression_test.hpp: RunOptions::mpi); rank 0 claims the
-// folder, writes the files and prints.
+// Under mpiexec (`mpiexec -n N grainhodge run SCENARIO --out DIR`) a compression or passive wall
+// test is split into one domain per rank (RunOptions::mpi; scenario/ranked_engine.hpp); rank 0
+// claims the folder, writes the files and prints.
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <optional>
 
 #include "builtin_example.hpp"
@@ -57,13 +58,7 @@ gh::OutputDir claim(const std::filesystem::path& out, const RunCliOptions& o, co
   return dir;
 }
 
-// The passive wall test (scenario/passive_wall.hpp): the scenario read and checked before the
-// folder is claimed; the packing is read before anything is written into it.
-void run_passive(const std::string& scenario, const std::filesystem::path& out, const RunCliOptions& o, const gh::scenario::RunOptions& ro) {
-  const gh::scenario::PassiveWallScenario sc = gh::scenario::load_passive_wall(scenario);
-  gh::scenario::preflight(sc, ro.limits);
-  const gh::OutputDir dir = claim(out, o, ro, scenario);
-  const auto s = gh::scenario::run_passive_wall(sc, out, ro);
+void print_passive(const std::filesystem::path& out, const gh::scenario::PassiveWallSummary& s) {
   std::printf("%s: passive wall, %zu spheres, H = %.4g m, K0 = %.3f, peak K = %.3f at u/H = %.4f (Rankine's phi %.1f deg), "
               "u/H = %.4f after %lld steps (+%lld preparation), I = %.3g, %.1f s\n",
               out.c_str(), s.spheres, s.height, s.k0, s.kp, s.kp_displacement, s.phi_rankine_deg, s.final_displacement,
@@ -79,17 +74,22 @@ void print_summary(const std::filesystem::path& out, const gh::scenario::RunSumm
   if (!global.quiet) list_outputs(out);
 }
 
-// The compression test on every rank of MPI_COMM_WORLD (the scenario read and checked on each;
-// command.hpp: on_ranks says how a failure or a stop ends them).
-void run_distributed(const gh::scenario::Scenario& sc, const std::filesystem::path& out, const RunCliOptions& o,
-                     gh::scenario::RunOptions ro, const std::string& scenario, const gh::cli::Global& global) {
+// A checked test in its folder: in one process, or under mpiexec on every rank of MPI_COMM_WORLD
+// (RunOptions::mpi: rank 0 claims the folder, writes the files and prints; command.hpp: on_ranks
+// says how a failure or a stop ends them). `test(ro)` runs it and prints its summary when asked.
+void run_test(const std::filesystem::path& out, const RunCliOptions& o, gh::scenario::RunOptions ro, const std::string& scenario,
+              const gh::cli::Global& global, const std::function<void(const gh::scenario::RunOptions&, bool print)>& test) {
+  if (!gh::dem::launched_by_mpiexec()) {
+    const gh::OutputDir dir = claim(out, o, ro, scenario);
+    test(ro, true);
+    return;
+  }
   ro.mpi = true;
   std::optional<gh::OutputDir> dir;
   gh::cli::on_ranks([&] { dir.emplace(claim(out, o, ro, scenario)); },
                     [&](int rank) {
                       ro.quiet = global.quiet || rank != 0;
-                      const auto s = gh::scenario::run_compression(sc, out, ro);
-                      if (rank == 0) print_summary(out, s, global);
+                      test(ro, rank == 0);
                     });
 }
 
@@ -131,20 +131,23 @@ void run_cmd(const RunCliOptions& o, const gh::cli::Global& global) {
     gh::cli::run_builtin_example(o.out, o.force, global);
     return;
   }
+  // Every check that needs no output folder first: a refused input leaves nothing behind (the
+  // passive wall test reads its packing before anything is written into the folder).
   if (gh::scenario::is_passive_wall_file(scenario)) {
-    if (gh::dem::launched_by_mpiexec()) throw gh::InputError("the passive wall test runs in one process: start it without mpiexec");
-    run_passive(scenario, out, o, ro);
+    const gh::scenario::PassiveWallScenario sc = gh::scenario::load_passive_wall(scenario);
+    gh::scenario::preflight(sc, ro.limits);
+    run_test(out, o, ro, scenario, global, [&](const gh::scenario::RunOptions& r, bool print) {
+      const auto s = gh::scenario::run_passive_wall(sc, out, r);
+      if (print) print_passive(out, s);
+    });
     return;
   }
-  // Every check that needs no output folder first: a refused input leaves nothing behind.
   const gh::scenario::Scenario sc = gh::scenario::load_scenario(scenario);
   gh::scenario::preflight(sc, ro.limits);
-  if (gh::dem::launched_by_mpiexec()) {
-    run_distributed(sc, out, o, ro, scenario, global);
-    return;
-  }
-  const gh::OutputDir dir = claim(out, o, ro, scenario);
-  print_summary(out, gh::scenario::run_compression(sc, out, ro), global);
+  run_test(out, o, ro, scenario, global, [&](const gh::scenario::RunOptions& r, bool print) {
+    const auto s = gh::scenario::run_compression(sc, out, r);
+    if (print) print_summary(out, s, global);
+  });
 }
 
 void add_run(CLI::App& app, gh::cli::Global& global) {

@@ -311,6 +311,17 @@ void MpiDomain::set_external_loads(const Spheres& whole) {
   }
 }
 
+void MpiDomain::set_velocities(const std::vector<std::int32_t>& which, const Vec3& velocity, const Vec3& spin) {
+  if (!std::is_sorted(which.begin(), which.end())) throw std::invalid_argument("MpiDomain::set_velocities: indices not ascending");
+  Spheres& s = part_->engine.spheres_mutable();
+  for (std::size_t l = 0; l < part_->global.size(); ++l)
+    if (std::binary_search(which.begin(), which.end(), part_->global[l])) {
+      s.velocity.col(static_cast<Eigen::Index>(l)) = velocity;
+      s.angular_velocity.col(static_cast<Eigen::Index>(l)) = spin;
+    }
+  // A rebuild takes every sphere's motion from its owner, which has it now.
+}
+
 void MpiDomain::reset_reference() {
   part_->engine.spheres_mutable().reset_reference();  // own spheres and ghosts: the same bits as their owners'
   gather_into(layout_);

@@ -76,6 +76,9 @@ class MpiDomain {
   std::vector<Wall>& walls_mutable() { return part_->engine.walls(); }
   void set_material(const Material& m);
   void set_external_loads(const Spheres& whole);
+  // The velocity and spin of the spheres `which` names (whole-run indices, ascending: driven
+  // grains), on this rank's copies of them, own and ghost (every rank calls it alike).
+  void set_velocities(const std::vector<std::int32_t>& which, const Vec3& velocity, const Vec3& spin);
   void reset_reference();
   double time() const { return part_->engine.time(); }
   std::int64_t step_count() const { return part_->engine.step_count(); }

@@ -14,13 +14,13 @@
 
 #include "core/error.hpp"
 #include "core/json.hpp"
-#include "dem/domains.hpp"
 #include "dem/engine.hpp"
 #include "dem/mpi_domain.hpp"
 #include "scenario/lateral_boundary.hpp"
 #include "scenario/membrane.hpp"
 #include "scenario/output.hpp"
 #include "scenario/preflight.hpp"
+#include "scenario/ranked_engine.hpp"
 #include "scenario/run_checkpoint.hpp"
 #include "scenario/snapshot_schedule.hpp"
 #include "scenario/stop_signal.hpp"
@@ -72,7 +72,7 @@ dem::Wall plate(int axis, bool high, const Box& box, const dem::WallMaterial& ma
 class Driver {
  public:
   Driver(const Scenario& sc, const std::filesystem::path& out, const RunOptions& opt)
-      : sc_(sc), out_(out), opt_(opt), outputs_{TimeSeries(sc.output.energy_balance, sc.output.interval_strain), {}, {}} {}
+      : sc_(sc), out_(out), opt_(opt), outputs_{TimeSeries(sc.output.energy_balance, sc.output.interval_strain), {}, {}}, run_(opt.mpi) {}
 
   // Builds the test (and restores its checkpoint with RunOptions::resume); nothing is run.
   void start();
@@ -84,7 +84,7 @@ class Driver {
 
   bool finished() const { return finished_; }
   double strain() const { return eps1(); }
-  const dem::Engine& engine() const { return *engine_; }
+  const dem::Engine& engine() const { return run_.engine(); }
   const std::string& time_series_text() const { return outputs_.series.text(); }
   const std::vector<std::size_t>& id_order() const { return id_order_; }
   void checkpoint() { write_checkpoint(); }
@@ -92,7 +92,7 @@ class Driver {
  private:
   // Progress and events: to stderr (unless quiet) and always to the run's log file (rank 0's).
   void log(const char* fmt, auto... args) {
-    if (!writer_) return;
+    if (!run_.writer()) return;
     if (!opt_.quiet) {
       std::fprintf(stderr, fmt, args...);
       std::fflush(stderr);
@@ -107,12 +107,9 @@ class Driver {
   };
   std::unique_ptr<std::FILE, FileCloser> log_file_;  // out/run.log, appended to on --resume
   void build();  // specimen, walls, lateral boundary and engine from the scenario
-  // The run's dynamics, on one engine or (RunOptions::mpi) on this rank's domain, which engine_
-  // then follows: its walls and clock after every step, its spheres when gather() asks for them.
-  void step();
+  // The run's dynamics are run_'s (ranked_engine.hpp: one engine, or this rank's domain that the
+  // engine follows); the membrane reads the spheres through the domain.
   void boundary_before_step();
-  void gather(bool contacts);  // engine_ holds every sphere's current state (and contacts: the histories)
-  void set_material(const dem::Material& m);
   void split_into_domains();
   // Once per step: the stop signal and whether rank 0's clock asks for a checkpoint, the same on
   // every rank (one reduction); `clock_due`: whether rank 0's clock asks for anything else.
@@ -123,9 +120,7 @@ class Driver {
   Events events();
   bool agreed(bool clock_due);
   // For progress lines on ranks: ", N domain rebuilds" ("" in one process).
-  std::string domain_note() const {
-    return domain_ ? ", " + std::to_string(domain_->redistributions()) + " domain rebuilds" : std::string();
-  }
+  std::string domain_note() const { return run_.note(); }
   void run_stages(double until_strain);
   void consolidate_stage(const char* what);
   void begin_shear();
@@ -139,7 +134,7 @@ class Driver {
   void write_summary() const;
   std::string resume_hint() const { return "continue with 'grainhodge run --resume " + out_.string() + "'"; }
   bool shearing() const { return state_.stage == Stage::shearing; }
-  std::int64_t shear_step() const { return engine_->step_count() - state_.step0; }
+  std::int64_t shear_step() const { return run_.engine().step_count() - state_.step0; }
   Box current_box() const;
   double eps1() const { return shearing() ? (state_.h0 - current_box().size()[1]) / state_.h0 : 0.0; }
   double stress(int axis) const;  // mean normal stress on the faces normal to axis [Pa]
@@ -154,10 +149,7 @@ class Driver {
   RunEstimate estimate_;  // preflight()
   RunState state_;
   ShearOutputs outputs_;
-  std::unique_ptr<dem::Engine> engine_;
-  std::unique_ptr<dem::MpiDomain> domain_;  // RunOptions::mpi: this rank's domain, which steps
-  bool spheres_current_ = true, contacts_current_ = true;  // engine_'s spheres and contacts are the run's now
-  bool writer_ = true;                                      // this process writes the files (rank 0)
+  RankedEngine run_;  // the run's engine, on ranks with RunOptions::mpi
   std::unique_ptr<LateralBoundary> boundary_;
   std::optional<MembraneParams> membrane_params_;
   Vec3 max_speed_ = Vec3::Zero();                    // of every servo wall [m/s]
@@ -171,7 +163,7 @@ class Driver {
 
 Box Driver::current_box() const {
   Box b;
-  const auto& w = engine_->walls();
+  const auto& w = run_.engine().walls();
   b.lo[1] = w[static_cast<std::size_t>(wall_y_[0])].position;
   b.hi[1] = w[static_cast<std::size_t>(wall_y_[1])].position;
   if (wall_z_[0] >= 0) {
@@ -179,33 +171,33 @@ Box Driver::current_box() const {
     b.hi[2] = w[static_cast<std::size_t>(wall_z_[1])].position;
   }
   if (layer_) b.lo[2] = layer_->lo[2], b.hi[2] = layer_->hi[2];
-  boundary_->extents(*engine_, b);
+  boundary_->extents(run_.engine(), b);
   return b;
 }
 
 double Driver::stress(int axis) const {
   const Box b = current_box();
-  const auto& w = engine_->walls();
+  const auto& w = run_.engine().walls();
   if (axis == 1)  // σ1: the top plate, the one that is driven
     return w[static_cast<std::size_t>(wall_y_[1])].normal_force / face_area(b, 1);
   if (axis == 2 && wall_z_[0] >= 0)
     return 0.5 * (w[static_cast<std::size_t>(wall_z_[0])].normal_force + w[static_cast<std::size_t>(wall_z_[1])].normal_force) /
            face_area(b, 2);
   if (axis == 2 && layer_) return 0.0;  // 2D: nothing confines the layer out of its plane (docs/scenario.md, "2D")
-  return boundary_->stress(*engine_, axis, b);
+  return boundary_->stress(run_.engine(), axis, b);
 }
 
 // During consolidation the plates and z walls are servo walls at σc like the lateral boundary.
 void Driver::set_plate_targets() {
   const Box b = current_box();
-  auto& w = engine_->walls();
+  auto& w = run_.engine().walls();
   for (int k : wall_y_) w[static_cast<std::size_t>(k)].target_force = sc_.loading.confining_stress * face_area(b, 1);
   if (wall_z_[0] >= 0)
     for (int k : wall_z_) w[static_cast<std::size_t>(k)].target_force = sc_.loading.confining_stress * face_area(b, 2);
 }
 
 void Driver::sort_ids() {
-  const auto& s = engine_->spheres();
+  const auto& s = run_.engine().spheres();
   id_order_.resize(s.size());
   std::iota(id_order_.begin(), id_order_.end(), std::size_t{0});
   std::sort(id_order_.begin(), id_order_.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
@@ -288,19 +280,14 @@ void Driver::build() {
   params.threads = opt_.threads;
   params.planar = ref.planar;
   sum_.time_step = params.dt;
-  engine_ = std::make_unique<dem::Engine>(std::move(spheres), mat, std::move(walls), params);
+  run_.set(std::make_unique<dem::Engine>(std::move(spheres), mat, std::move(walls), params));
   sort_ids();
 }
 
 void Driver::start() {
   start_time_ = last_progress_ = Clock::now();
-  if (opt_.mpi) {
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    writer_ = rank == 0;
-  }
   build();
-  if (writer_) {
+  if (run_.writer()) {
     std::filesystem::create_directories(out_ / "snapshots");
     log_file_.reset(std::fopen((out_ / "run.log").c_str(), "a"));
     if (!log_file_) throw RuntimeFailure("cannot write " + (out_ / "run.log").string() + ": " + std::strerror(errno));
@@ -318,63 +305,33 @@ void Driver::start() {
 }
 
 void Driver::split_into_domains() {
-  domain_ = std::make_unique<dem::MpiDomain>(*engine_, MPI_COMM_WORLD);
-  boundary_->read_through(domain_.get());
-  log("split into %d domains, one per MPI rank (%zu spheres and %zu ghosts on rank 0, %d threads each)\n", domain_->ranks(),
-      domain_->own_spheres(), domain_->ghosts(), engine_->threads());
-}
-
-void Driver::step() {
-  if (!domain_) {
-    engine_->step();
-    return;
-  }
-  domain_->walls_mutable() = engine_->walls();  // the targets and controls the driver and the boundary set
-  domain_->step();
-  dem::domain::follow(*engine_, domain_->walls(), domain_->time(), domain_->step_count(), domain_->energy());
-  spheres_current_ = contacts_current_ = false;
-}
-
-// Collective under MPI: every rank asks at the same step (the driver's decisions are the same on
-// every rank, taken from the same gathered state).
-void Driver::gather(bool contacts) {
-  if (!domain_ || (contacts ? contacts_current_ : spheres_current_)) return;
-  if (contacts) {
-    std::vector<dem::Wall> walls = engine_->walls();  // with what the driver set since the last step
-    engine_ = std::make_unique<dem::Engine>(domain_->whole());
-    engine_->walls() = std::move(walls);
-    contacts_current_ = true;
-  } else {
-    domain_->gather_motion(engine_->spheres_mutable());
-  }
-  spheres_current_ = true;
+  run_.split();
+  const dem::MpiDomain& d = *run_.domain();
+  boundary_->read_through(&d);
+  log("split into %d domains, one per MPI rank (%zu spheres and %zu ghosts on rank 0, %d threads each)\n", d.ranks(), d.own_spheres(),
+      d.ghosts(), run_.engine().threads());
 }
 
 void Driver::boundary_before_step() {
-  // On ranks the boundary reads the spheres through the domain and gathers into engine_ only
-  // those it needs (the membrane: its hit grains); engine_'s others stay as they were.
-  const bool loads = domain_ && boundary_->updates_loads(engine_->step_count());
-  boundary_->before_step(*engine_, current_box());
-  if (loads) domain_->set_external_loads(engine_->spheres());
-}
-
-void Driver::set_material(const dem::Material& m) {
-  engine_->set_material(m);
-  if (domain_) domain_->set_material(m);
+  // On ranks the boundary reads the spheres through the domain and gathers into the engine only
+  // those it needs (the membrane: its hit grains); the engine's others stay as they were.
+  const bool loads = run_.on_ranks() && boundary_->updates_loads(run_.engine().step_count());
+  boundary_->before_step(run_.engine(), current_box());
+  if (loads) run_.set_external_loads();
 }
 
 Driver::Events Driver::events() {
   const OutputSpec& o = sc_.output;
   int e[2] = {pending_stop_signal(),
-              writer_ && o.checkpoint_seconds > 0 &&
+              run_.writer() && o.checkpoint_seconds > 0 &&
                   std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() > o.checkpoint_seconds};
-  if (domain_) MPI_Allreduce(MPI_IN_PLACE, e, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  run_.agree(e);
   return {e[0], e[1] != 0};
 }
 
 bool Driver::agreed(bool clock_due) {
-  int e = writer_ && clock_due;
-  if (domain_) MPI_Allreduce(MPI_IN_PLACE, &e, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  int e = run_.writer() && clock_due;
+  run_.agree({&e, 1});
   return e != 0;
 }
 
@@ -409,10 +366,10 @@ void Driver::run_stages(double until_strain) {
             dem::Material smooth = sc_.material;
             smooth.friction_angle = 0.0;
             smooth.rolling_limit = 0.0;
-            set_material(smooth);
+            run_.set_material(smooth);
           }
           consolidate_stage("frictionless");
-          set_material(sc_.material);
+          run_.set_material(sc_.material);
         }
         state_.stage = Stage::consolidation;
         state_.stage_steps = 0;
@@ -430,7 +387,7 @@ void Driver::run_stages(double until_strain) {
 }
 
 void Driver::write_summary() const {
-  if (!writer_) return;
+  if (!run_.writer()) return;
   Json j;
   j["scenario"] = sc_.source;
   j["test"] = to_string(sc_.type);
@@ -461,12 +418,12 @@ void Driver::write_summary() const {
   j["max_lateral_stress_error"] = sum_.max_lateral_error;
   j["snapshots"] = sum_.snapshots;
   j["wall_seconds"] = sum_.wall_seconds;
-  if (domain_) {
-    j["mpi_ranks"] = domain_->ranks();
-    j["domain_rebuilds"] = domain_->redistributions();
+  if (const dem::MpiDomain* d = run_.domain()) {
+    j["mpi_ranks"] = d->ranks();
+    j["domain_rebuilds"] = d->redistributions();
   } else {
-    j["neighbour_rebuilds"] = engine_->neighbour_rebuilds();
-    j["neighbour_refreshes"] = engine_->neighbour_refreshes();
+    j["neighbour_rebuilds"] = run_.engine().neighbour_rebuilds();
+    j["neighbour_refreshes"] = run_.engine().neighbour_refreshes();
   }
   j["parameters"] = parameters_json(sc_);  // every scenario key as read
   write_json(out_ / "summary.json", j);
@@ -477,7 +434,7 @@ void Driver::write_summary() const {
 // `clock_due`: output.checkpoint_seconds have passed (events(): rank 0's clock).
 void Driver::checkpoint_if_due(bool stopping, bool clock_due) {
   const OutputSpec& o = sc_.output;
-  const std::int64_t steps = shearing() ? shear_step() : engine_->step_count();
+  const std::int64_t steps = shearing() ? shear_step() : run_.engine().step_count();
   const bool due = stopping || clock_due || (o.checkpoint_steps > 0 && steps % o.checkpoint_steps == 0);
   if (!due) return;
   write_checkpoint();
@@ -500,7 +457,7 @@ void Driver::consolidate_stage(const char* what) {
   while (state_.stage_steps < c.max_steps) {
     set_plate_targets();
     boundary_before_step();
-    step();
+    run_.step();
     const std::int64_t k = ++state_.stage_steps;
     ++state_.consolidation_steps;
     const Events ev = events();
@@ -512,7 +469,7 @@ void Driver::consolidate_stage(const char* what) {
                            " during consolidation (" + what + ", step " + std::to_string(k) + "); checkpoint written: " + resume_hint());
     if (k % 50 != 0) continue;
     const Box b = current_box();
-    const auto& w = engine_->walls();
+    const auto& w = run_.engine().walls();
     double worst = 0;
     const char* worst_face = "";
     auto consider = [&](double stress_pa, const char* face) {
@@ -525,8 +482,8 @@ void Driver::consolidate_stage(const char* what) {
     const auto now = Clock::now();
     if (agreed(std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds)) {
       last_progress_ = now;
-      gather(true);
-      const double unbalanced = engine_->unbalanced_force_ratio();
+      run_.gather(true);
+      const double unbalanced = run_.engine().unbalanced_force_ratio();
       const double distance = std::max(worst / c.stress_tolerance, unbalanced / c.unbalanced);
       const double rate = static_cast<double>(k - stage_step0) / std::chrono::duration<double>(now - stage_start).count();
       char eta[64] = "ETA unknown (not yet converging)";
@@ -539,7 +496,7 @@ void Driver::consolidate_stage(const char* what) {
       log("consolidation (%s): step %lld of at most %ld, %.0f steps/s, worst wall stress error %.2f %% (%s), unbalanced %.3g, %s%s\n",
           what, static_cast<long long>(k), c.max_steps, rate, 100 * worst, worst_face, unbalanced, eta, domain_note().c_str());
     }
-    if (worst < c.stress_tolerance && (gather(true), engine_->unbalanced_force_ratio() < c.unbalanced)) {
+    if (worst < c.stress_tolerance && (run_.gather(true), run_.engine().unbalanced_force_ratio() < c.unbalanced)) {
       const double e = (b.volume() - state_.reference.solid_volume) / state_.reference.solid_volume;
       log("consolidation (%s): done after %lld steps (worst wall stress error %.2f %%, void ratio %.4f)\n", what,
           static_cast<long long>(k), 100 * worst, e);
@@ -553,7 +510,7 @@ void Driver::consolidate_stage(const char* what) {
 
 void Driver::begin_shear() {
   // Loading: bottom fixed, top down at constant speed; z walls fixed in plane strain.
-  auto& w = engine_->walls();
+  auto& w = run_.engine().walls();
   const Box b0 = current_box();
   state_.h0 = b0.size()[1];
   state_.reference.volume = b0.volume();
@@ -568,18 +525,16 @@ void Driver::begin_shear() {
     }
   state_.stage = Stage::shearing;
   // ε1 = 0: displacements, rotations, time and energies count from here.
-  gather(sc_.output.energy_balance);  // the bookkeeping's start needs the contacts' springs too
-  engine_->spheres_mutable().reset_reference();
-  if (domain_) domain_->reset_reference();
-  engine_->reset_energy();
-  if (domain_) domain_->reset_energy(engine_->energy());
-  state_.t0 = engine_->time();
-  state_.step0 = engine_->step_count();
-  const double strain_per_step = state_.reference.plate_speed * engine_->params().dt / state_.h0;
+  run_.gather(sc_.output.energy_balance);  // the bookkeeping's start needs the contacts' springs too
+  run_.reset_reference();
+  run_.reset_energy();
+  state_.t0 = run_.engine().time();
+  state_.step0 = run_.engine().step_count();
+  const double strain_per_step = state_.reference.plate_speed * run_.engine().params().dt / state_.h0;
   outputs_.schedule = SnapshotSchedule(sc_.output, sc_.loading.final_strain, strain_per_step);
-  // Positions asked anew each time: writing a snapshot may replace engine_ with a fresh gather.
+  // Positions asked anew each time: writing a snapshot may replace the engine with a fresh gather.
   outputs_.schedule.advance(
-      0.0, 0, [&]() -> const Vec3Array& { return engine_->spheres().position; }, [&](const SnapshotTarget& t) { write_snapshot(t); });
+      0.0, 0, [&]() -> const Vec3Array& { return run_.engine().spheres().position; }, [&](const SnapshotTarget& t) { write_snapshot(t); });
   output_row();
 }
 
@@ -588,16 +543,16 @@ void Driver::shear_loop(double until_strain) {
   const double final_strain = sc_.loading.final_strain;
   const double stop_strain = std::min(until_strain, final_strain);
   const auto loop_start = Clock::now();
-  const std::int64_t loop_step0 = engine_->step_count();
+  const std::int64_t loop_step0 = run_.engine().step_count();
   const auto write = [&](const SnapshotTarget& t) { write_snapshot(t); };
   const auto positions = [&]() -> const Vec3Array& {  // asked anew each time (see begin_shear)
-    gather(false);
-    return engine_->spheres().position;
+    run_.gather(false);
+    return run_.engine().spheres().position;
   };
   while (eps1() < stop_strain) {
     if (opt_.max_steps > 0 && shear_step() >= opt_.max_steps) break;
     boundary_before_step();
-    step();
+    run_.step();
     outputs_.series.add_step(stresses());
     const double e = eps1();
     outputs_.schedule.advance(e, shear_step(), positions, write);
@@ -613,8 +568,8 @@ void Driver::shear_loop(double until_strain) {
     if (std::chrono::duration<double>(now - last_progress_).count() > o.progress_seconds) {
       last_progress_ = now;
       const double secs = std::chrono::duration<double>(now - loop_start).count();
-      const double rate = static_cast<double>(engine_->step_count() - loop_step0) / secs;
-      const double remaining = (final_strain - e) / (sum_.strain_rate * engine_->params().dt) / rate;
+      const double rate = static_cast<double>(run_.engine().step_count() - loop_step0) / secs;
+      const double remaining = (final_strain - e) / (sum_.strain_rate * run_.engine().params().dt) / rate;
       log("step %lld  eps1 %.4f of %.4f  sigma1 %.1f kPa  sigma3 %.1f kPa  %.0f steps/s  ETA %.0f s%s\n",
           static_cast<long long>(shear_step()), e, final_strain, stress(1) / 1e3, stress(0) / 1e3, rate, remaining,
           domain_note().c_str());
@@ -630,18 +585,18 @@ void Driver::shear_loop(double until_strain) {
 }
 
 void Driver::write_snapshot(const SnapshotTarget& t) {
-  gather(true);
+  run_.gather(true);
   ++state_.snapshots;
-  if (!writer_) return;
-  const std::vector<int> contacts = engine_->contacts_per_sphere();
+  if (!run_.writer()) return;
+  const std::vector<int> contacts = run_.engine().contacts_per_sphere();
   SnapshotView v;
   v.dimension = layer_ ? 2 : 3;
   if (layer_) v.wall_faces[4] = v.wall_faces[5] = false;  // no z walls: the plane holds the layer
   v.eps1 = eps1();
   v.step = shear_step();
-  v.time = engine_->time() - state_.t0;
+  v.time = run_.engine().time() - state_.t0;
   v.box = current_box();
-  v.spheres = &engine_->spheres();
+  v.spheres = &run_.engine().spheres();
   v.contacts = &contacts;
   v.id_order = &id_order_;
   set_windows(v, t);
@@ -651,21 +606,21 @@ void Driver::write_snapshot(const SnapshotTarget& t) {
     for (int a : boundary_->axes()) v.wall_faces[static_cast<std::size_t>(2 * a)] = v.wall_faces[static_cast<std::size_t>(2 * a + 1)] = false;
   }
   const std::string stem = "eps_" + t.label;
-  write_snapshot_files(out_ / "snapshots", stem, v, *engine_, sc_.output.contacts, sc_.output.paraview ? &outputs_.paraview : nullptr);
+  write_snapshot_files(out_ / "snapshots", stem, v, run_.engine(), sc_.output.contacts, sc_.output.paraview ? &outputs_.paraview : nullptr);
 }
 
 void Driver::output_row() {
-  gather(true);
+  run_.gather(true);
   const Box b = current_box();
   // No sphere may leave the specimen (a servo wall running away, an unstable step): through the
   // driver's walls (y, and z in plane strain) or through the lateral boundary.
-  std::string escaped = boundary_->containment_problem(*engine_);
+  std::string escaped = boundary_->containment_problem(run_.engine());
   if (escaped.empty()) {
     std::vector<int> driver_axes;
     const auto& lateral = boundary_->axes();
     for (int a = 0; a < 3; ++a)
       if (std::find(lateral.begin(), lateral.end(), a) == lateral.end()) driver_axes.push_back(a);
-    escaped = sphere_outside(engine_->spheres(), b, driver_axes);
+    escaped = sphere_outside(run_.engine().spheres(), b, driver_axes);
   }
   if (!escaped.empty())
     throw RuntimeFailure(escaped + " at eps1 = " + std::to_string(eps1()) +
@@ -673,33 +628,33 @@ void Driver::output_row() {
   health();
   RowState now;
   now.step = shear_step();
-  now.time = engine_->time() - state_.t0;
+  now.time = run_.engine().time() - state_.t0;
   now.eps1 = eps1();
   now.box = b;
   now.stress = stresses();
-  outputs_.series.add_row(*engine_, state_.reference, now);
-  if (writer_) outputs_.series.write(out_ / "timeseries.csv");
+  outputs_.series.add_row(run_.engine(), state_.reference, now);
+  if (run_.writer()) outputs_.series.write(out_ / "timeseries.csv");
   if (on_row_) on_row_();
 }
 
 void Driver::health() const {
   const std::string at = shearing() ? " at shear step " + std::to_string(shear_step()) + " (eps1 = " + std::to_string(eps1()) + ")"
                                     : " at consolidation step " + std::to_string(state_.consolidation_steps);
-  check_health(*engine_, sc_.watchdog, shearing(), at);
+  check_health(run_.engine(), sc_.watchdog, shearing(), at);
 }
 
 void Driver::write_checkpoint() {
-  gather(true);
+  run_.gather(true);
   health();  // the last checkpoint on disk is always of a healthy state
-  if (!writer_) return;
+  if (!run_.writer()) return;
   RunState s = state_;
   s.earlier_seconds = state_.earlier_seconds + std::chrono::duration<double>(Clock::now() - start_time_).count();
-  write_run_checkpoint(out_ / "checkpoint.bin", s, *engine_, *boundary_, outputs_);
+  write_run_checkpoint(out_ / "checkpoint.bin", s, run_.engine(), *boundary_, outputs_);
 }
 
 void Driver::restore_checkpoint() {
   const std::filesystem::path path = out_ / "checkpoint.bin";
-  engine_ = std::make_unique<dem::Engine>(read_run_checkpoint(path, state_, *boundary_, outputs_, out_ / "snapshots", opt_.threads));
+  run_.set(std::make_unique<dem::Engine>(read_run_checkpoint(path, state_, *boundary_, outputs_, out_ / "snapshots", opt_.threads)));
   sort_ids();
   if (shearing())
     log("resumed from %s at shear step %lld (eps1 = %.4f)\n", path.c_str(), static_cast<long long>(shear_step()), eps1());

@@ -33,8 +33,8 @@ struct RunOptions {
   bool resume = false;
   // Plausibility and memory limits of the checks before the run (scenario/preflight.hpp).
   GuardLimits limits = {};
-  // Under mpiexec: the run split into one domain per rank of MPI_COMM_WORLD (dem/mpi_domain.hpp;
-  // MPI initialised by the caller, every rank calling with the same scenario). Every rank runs the
+  // Under mpiexec: the run split into one domain per rank of MPI_COMM_WORLD (scenario/ranked_engine.hpp;
+  // MPI initialised by the caller, every rank calling with the same scenario; the passive wall test too). Every rank runs the
   // driver and takes the same decisions; rank 0 writes the files. Results are those of one
   // process to the last bit (docs/physics.md, "Threads, ranks and reproducibility").
   bool mpi = false;

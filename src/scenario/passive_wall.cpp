@@ -24,6 +24,7 @@
 #include "dem/material_config.hpp"
 #include "scenario/output.hpp"
 #include "scenario/preflight.hpp"
+#include "scenario/ranked_engine.hpp"
 #include "scenario/run_checkpoint.hpp"
 #include "scenario/schema_sections.hpp"
 #include "scenario/snapshot_schedule.hpp"
@@ -254,7 +255,7 @@ PassivePlan plan_passive_wall(const PassiveWallScenario& sc, const specimen::Pac
 class PassiveDriver {
  public:
   PassiveDriver(const PassiveWallScenario& sc, const std::filesystem::path& out, const RunOptions& opt)
-      : sc_(sc), out_(out), opt_(opt), series_(columns()) {}
+      : sc_(sc), out_(out), opt_(opt), run_(opt.mpi), series_(columns()) {}
 
   PassiveWallSummary run();
 
@@ -264,7 +265,8 @@ class PassiveDriver {
             "far_wall_force_per_m", "floor_load_over_weight", "kinetic_energy", "kinetic_over_elastic", "coordination",
             "floor_shear_per_m"};
   }
-  void log(const char* fmt, auto... args) {
+  void log(const char* fmt, auto... args) {  // rank 0's alone on ranks
+    if (!run_.writer()) return;
     if (!opt_.quiet) std::fprintf(stderr, fmt, args...), std::fflush(stderr);
     if (log_file_) std::fprintf(log_file_, fmt, args...), std::fflush(log_file_);
   }
@@ -276,25 +278,35 @@ class PassiveDriver {
   void row();
   void write_snapshot(const SnapshotTarget& t);
   void write_summary();
-  void checkpoint_if_due(bool stopping);
+  void checkpoint_if_due(bool stopping, bool clock_due);
   void write_checkpoint();
   void restore_checkpoint();
   // After every step: on SIGINT/SIGTERM a checkpoint and Stopped, `where()` naming the step (built
-  // only then, not every step); otherwise a checkpoint if one is due.
+  // only then, not every step); otherwise a checkpoint if one is due. On ranks the signal and rank
+  // 0's clock are agreed on (one reduction a step).
   template <class Where>
   void stop_if_signalled(const Where& where) {
-    const int signal = pending_stop_signal();
-    checkpoint_if_due(signal != 0);
+    const OutputSpec& o = sc_.output;
+    int e[2] = {pending_stop_signal(), run_.writer() && o.checkpoint_seconds > 0 &&
+                                           std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() > o.checkpoint_seconds};
+    run_.agree(e);
+    const int signal = e[0];
+    checkpoint_if_due(signal != 0, e[1] != 0);
     if (signal)
       throw Stopped(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " " + where() + "; checkpoint written: " + resume_hint());
   }
-  dem::Wall& wall(int k) { return engine_->walls()[static_cast<std::size_t>(k)]; }
-  double u() const { return engine_->walls()[kLeft].position - x0_; }
+  dem::Wall& wall(int k) { return run_.engine().walls()[static_cast<std::size_t>(k)]; }
+  // One step; with a wall of grains their loads are on this rank after it (add_loads reads them).
+  void step() {
+    run_.step();
+    if (grains_wall()) run_.gather_spheres(wall_grains_);
+  }
+  double u() const { return run_.engine().walls()[kLeft].position - x0_; }
   void add_loads();            // this step's loads of the moving wall, far wall and floor into loads_
   void find_wall_grains();     // engine indices of the wall's grains (ids from fill_spheres_ on)
   void move_wall(double v);    // the moving wall (and its grains) at speed v
   Box current_box() const;
-  std::int64_t push_step() const { return engine_->step_count() - step0_; }
+  std::int64_t push_step() const { return run_.engine().step_count() - step0_; }
   std::string resume_hint() const { return "continue with 'grainhodge run --resume " + out_.string() + "'"; }
 
   static constexpr std::size_t kFloor = 0, kLeft = 1, kRight = 2, kTop = 3;
@@ -304,7 +316,7 @@ class PassiveDriver {
   const PassiveWallScenario& sc_;
   std::filesystem::path out_;
   RunOptions opt_;
-  std::unique_ptr<dem::Engine> engine_;
+  RankedEngine run_;  // the run's engine, on ranks with RunOptions::mpi
   Box box0_;
   double thickness_ = 0, weight_ = 0, d50_ = 0, speed_ = 0, inertial_ = 0;
   // A wall of grains: the plane kLeft sits behind a column of driven grains whose front face is
@@ -385,9 +397,9 @@ void PassiveDriver::build() {
   params.track_energy = false;
   dem::Spheres spheres = dem::make_spheres(centres, radii, m.density);  // ids: the row numbers, the column's after the fill's
   for (auto i = fill_spheres_; i < spheres.size(); ++i) spheres.driven[i] = 1;
-  engine_ = std::make_unique<dem::Engine>(dem::sort_spatially(spheres), m, std::move(walls), params);
+  run_.set(std::make_unique<dem::Engine>(dem::sort_spatially(spheres), m, std::move(walls), params));
   find_wall_grains();
-  const auto& s = engine_->spheres();
+  const auto& s = run_.engine().spheres();
   id_order_.resize(s.size());
   std::iota(id_order_.begin(), id_order_.end(), std::size_t{0});
   std::sort(id_order_.begin(), id_order_.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
@@ -395,7 +407,7 @@ void PassiveDriver::build() {
 }
 
 void PassiveDriver::find_wall_grains() {
-  const auto& s = engine_->spheres();
+  const auto& s = run_.engine().spheres();
   wall_grains_.clear();
   for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(s.size()); ++i)
     if (static_cast<std::size_t>(s.id[static_cast<std::size_t>(i)]) >= fill_spheres_) wall_grains_.push_back(i);
@@ -403,8 +415,7 @@ void PassiveDriver::find_wall_grains() {
 
 void PassiveDriver::move_wall(double v) {
   wall(kLeft).velocity = v;
-  auto& s = engine_->spheres_mutable();
-  for (const Eigen::Index i : wall_grains_) s.velocity.col(i) = Vec3(v, 0, 0), s.angular_velocity.col(i).setZero();
+  run_.set_velocities(wall_grains_, Vec3(v, 0, 0), Vec3::Zero());
 }
 
 // The moving wall's load: the plane's recorded force, or the sum of the contact forces on its grains
@@ -412,7 +423,7 @@ void PassiveDriver::move_wall(double v) {
 void PassiveDriver::add_loads() {
   WallLoads& l = loads_;
   if (grains_wall()) {
-    const auto& s = engine_->spheres();
+    const auto& s = run_.engine().spheres();
     for (const Eigen::Index i : wall_grains_) {
       const double fx = -s.force(0, i);  // the fill pushes the wall towards −x
       l.normal += fx, l.shear += s.force(1, i), l.lever += s.position(1, i) * fx;
@@ -428,7 +439,7 @@ void PassiveDriver::add_loads() {
 
 Box PassiveDriver::current_box() const {
   Box b = box0_;
-  const auto& w = engine_->walls();
+  const auto& w = run_.engine().walls();
   b.lo[0] = w[kLeft].position, b.hi[0] = w[kRight].position, b.lo[1] = w[kFloor].position;
   if (stage_ == PassiveStage::unload) b.hi[1] = w[kTop].position;
   return b;
@@ -439,7 +450,7 @@ void PassiveDriver::unload() {
   const long n = sc_.preparation.unload_steps;
   const double sigma_end = 0.5 * weight_ / (box0_.size()[0] * thickness_);
   if (stage_steps_ == 0) {  // the stress the packing brings: its walls' after one step at rest
-    engine_->step();
+    step();
     const Box b = current_box();
     // The mean of the side walls that unload (both, or the far one beside a wall of grains) and the top wall.
     const double sides = grains_wall() ? 0.5 * wall(kRight).normal_force : 0.25 * (wall(kLeft).normal_force + wall(kRight).normal_force);
@@ -459,7 +470,7 @@ void PassiveDriver::unload() {
     const Box b = current_box();
     wall(kLeft).target_force = wall(kRight).target_force = sigma * b.size()[1] * thickness_;
     wall(kTop).target_force = sigma * b.size()[0] * thickness_;
-    engine_->step();
+    step();
     ++stage_steps_, ++preparation_steps_;
     stop_if_signalled([&] { return "while unloading (step " + std::to_string(stage_steps_) + ")"; });
   }
@@ -477,11 +488,12 @@ void PassiveDriver::settle() {
     log("settle: top wall off, side walls fixed, until the unbalanced force ratio < %.3g (at most %ld steps)\n", pr.unbalanced, pr.max_steps);
   }
   while (stage_steps_ < pr.max_steps) {
-    engine_->step();
+    step();
     ++stage_steps_, ++preparation_steps_;
     stop_if_signalled([&] { return "while settling (step " + std::to_string(stage_steps_) + ")"; });
     if (stage_steps_ % 50 != 0) continue;
-    const double unbalanced = engine_->unbalanced_force_ratio();
+    run_.gather(true);
+    const double unbalanced = run_.engine().unbalanced_force_ratio();
     if (std::chrono::duration<double>(Clock::now() - last_progress_).count() > sc_.output.progress_seconds) {
       last_progress_ = Clock::now();
       log("settle: step %lld, unbalanced %.3g, floor load / weight %.4f\n", static_cast<long long>(stage_steps_), unbalanced,
@@ -498,7 +510,8 @@ void PassiveDriver::settle() {
 }
 
 void PassiveDriver::begin_push() {
-  const auto& s = engine_->spheres();
+  run_.gather(false);
+  const auto& s = run_.engine().spheres();
   x0_ = wall(kLeft).position;
   const double face = x0_ + front_offset_;
   width_ = wall(kRight).position - face;
@@ -509,13 +522,13 @@ void PassiveDriver::begin_push() {
   k0_ = 2 * loads_.normal * width_ / (weight_ * height_);
   move_wall(speed_);
   stage_ = PassiveStage::push;
-  engine_->spheres_mutable().reset_reference();
-  t0_ = engine_->time();
-  step0_ = engine_->step_count();
+  run_.reset_reference();
+  t0_ = run_.engine().time();
+  step0_ = run_.engine().step_count();
   log("push: H = %.4g m, W = %.4g m, unit weight %.4g N/m3, K0 = %.3f, floor load / weight %.4f; wall at %.4g m/s (I = %.3g) to u/H = %.3f\n",
       height_, width_, weight_ / (width_ * height_ * thickness_), k0_, floor_at_rest_, speed_, inertial_, sc_.final_displacement);
-  schedule_ = SnapshotSchedule(sc_.output, sc_.final_displacement, speed_ * engine_->params().dt / height_);
-  schedule_.advance(0.0, 0, s.position, [&](const SnapshotTarget& t) { write_snapshot(t); });
+  schedule_ = SnapshotSchedule(sc_.output, sc_.final_displacement, speed_ * run_.engine().params().dt / height_);
+  schedule_.advance(0.0, 0, run_.engine().spheres().position, [&](const SnapshotTarget& t) { write_snapshot(t); });
   row();
   write_checkpoint();  // at u = 0: a stopped run never prepares again
 }
@@ -523,21 +536,25 @@ void PassiveDriver::begin_push() {
 void PassiveDriver::push() {
   const double final_u = sc_.final_displacement;
   const auto loop_start = Clock::now();
-  const std::int64_t loop_step0 = engine_->step_count();
+  const std::int64_t loop_step0 = run_.engine().step_count();
   const auto write = [&](const SnapshotTarget& t) { write_snapshot(t); };
+  const auto positions = [&]() -> const Vec3Array& {  // asked anew each time: a snapshot may replace the engine
+    run_.gather(false);
+    return run_.engine().spheres().position;
+  };
   while (u() / height_ < final_u) {
     if (opt_.max_steps > 0 && push_step() >= opt_.max_steps) return;
-    engine_->step();
+    step();
     add_loads();
     const double un = u() / height_;
-    schedule_.advance(un, push_step(), engine_->spheres().position, write);
+    schedule_.advance(un, push_step(), positions, write);
     if (un >= next_row_ || un >= final_u) row();
     stop_if_signalled([&] { return "at push step " + std::to_string(push_step()) + ", u/H = " + std::to_string(un); });
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - last_progress_).count() > sc_.output.progress_seconds) {
       last_progress_ = now;
-      const double rate = static_cast<double>(engine_->step_count() - loop_step0) / std::chrono::duration<double>(now - loop_start).count();
-      const double left = (final_u - un) * height_ / (speed_ * engine_->params().dt) / rate;
+      const double rate = static_cast<double>(run_.engine().step_count() - loop_step0) / std::chrono::duration<double>(now - loop_start).count();
+      const double left = (final_u - un) * height_ / (speed_ * run_.engine().params().dt) / rate;
       log("step %lld  u/H %.4f of %.4f  K %.3f (peak %.3f)  %.0f steps/s  ETA %.0f s\n", static_cast<long long>(push_step()), un, final_u,
           2 * (loads_.normal / std::max(1L, loads_.steps)) * width_ / (weight_ * height_), kp_, rate, left);
     }
@@ -549,8 +566,9 @@ void PassiveDriver::push() {
 // One row: the wall's loads averaged since the row before, per unit depth of the layer.
 void PassiveDriver::row() {
   const std::string at = " at push step " + std::to_string(push_step()) + " (u/H = " + std::to_string(u() / height_) + ")";
-  check_health(*engine_, sc_.watchdog, true, at);
-  if (const std::string out = sphere_outside(engine_->spheres(), current_box(), {0}); !out.empty())
+  run_.gather(true);
+  check_health(run_.engine(), sc_.watchdog, true, at);
+  if (const std::string out = sphere_outside(run_.engine().spheres(), current_box(), {0}); !out.empty())
     throw RuntimeFailure(out + at + " (unstable run: lower engine.time_step_factor or the wall speed)");
   const double n = static_cast<double>(std::max(1L, loads_.steps));
   const double fx = loads_.normal / n, fy = loads_.shear / n;
@@ -568,39 +586,40 @@ void PassiveDriver::row() {
   const bool first_full = full(last) && (last == 0 || !full(last - 1));
   if (!full(last) || first_full || sum / count > kp_)
     kp_ = sum / count, kp_u_ = row_u_.back() - 0.5 * std::min(sc_.peak_window, row_u_.back()), kp_height_ = sum_h / count;
-  const dem::Energy en = engine_->stored_energy();
-  const Coordination z = coordination(*engine_, engine_->contacts_per_sphere());
-  series_.row({static_cast<double>(push_step()), engine_->time() - t0_, u(), u() / height_, fx / thickness_, fy / thickness_, k, y_res,
+  const dem::Energy en = run_.engine().stored_energy();
+  const Coordination z = coordination(run_.engine(), run_.engine().contacts_per_sphere());
+  series_.row({static_cast<double>(push_step()), run_.engine().time() - t0_, u(), u() / height_, fx / thickness_, fy / thickness_, k, y_res,
                loads_.far / n / thickness_, loads_.floor / n / weight_, en.kinetic(), en.elastic() > 0 ? en.kinetic() / en.elastic() : 0.0, z.all,
                loads_.floor_shear / n / thickness_});
-  series_.write(out_ / "timeseries.csv");
+  if (run_.writer()) series_.write(out_ / "timeseries.csv");
   loads_ = {};
   while (next_row_ <= u() / height_ + 1e-12) next_row_ += sc_.output.interval_strain;
 }
 
 void PassiveDriver::write_snapshot(const SnapshotTarget& t) {
-  const std::vector<int> contacts = engine_->contacts_per_sphere();
+  run_.gather(true);
+  ++snapshots_;
+  if (!run_.writer()) return;
+  const std::vector<int> contacts = run_.engine().contacts_per_sphere();
   SnapshotView v;
   v.dimension = 2;
   v.wall_faces = {true, true, true, false, false, false};  // the free surface and the layer's plane are not walls
   v.eps1 = u() / height_;
   v.step = push_step();
-  v.time = engine_->time() - t0_;
+  v.time = run_.engine().time() - t0_;
   v.box = current_box();
-  v.spheres = &engine_->spheres();
+  v.spheres = &run_.engine().spheres();
   v.contacts = &contacts;
   v.id_order = &id_order_;
   set_windows(v, t);
   const std::string stem = "u_" + t.label;
-  write_snapshot_files(out_ / "snapshots", stem, v, *engine_, sc_.output.contacts, sc_.output.paraview ? &paraview_ : nullptr);
-  ++snapshots_;
+  write_snapshot_files(out_ / "snapshots", stem, v, run_.engine(), sc_.output.contacts, sc_.output.paraview ? &paraview_ : nullptr);
 }
 
-void PassiveDriver::checkpoint_if_due(bool stopping) {
+void PassiveDriver::checkpoint_if_due(bool stopping, bool clock_due) {
   const OutputSpec& o = sc_.output;
   const std::int64_t steps = stage_ == PassiveStage::push ? push_step() : preparation_steps_;
-  const bool due = stopping || (o.checkpoint_steps > 0 && steps % o.checkpoint_steps == 0) ||
-                   (o.checkpoint_seconds > 0 && std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() > o.checkpoint_seconds);
+  const bool due = stopping || (o.checkpoint_steps > 0 && steps % o.checkpoint_steps == 0) || clock_due;
   if (!due) return;
   write_checkpoint();
   last_checkpoint_ = Clock::now();
@@ -610,13 +629,15 @@ constexpr const char* kPassiveCheckpointKind = "grainhodge-passive-wall-checkpoi
 constexpr std::uint64_t kPassiveCheckpointVersion = 5;  // 2: the wall's lever sum; 3: rows' line of action; 4: no stored row maximum; 5: floor shear
 
 void PassiveDriver::write_checkpoint() {
-  check_health(*engine_, sc_.watchdog, false, " before a checkpoint");  // the last one on disk is of a healthy state
+  run_.gather(true);
+  check_health(run_.engine(), sc_.watchdog, false, " before a checkpoint");  // the last one on disk is of a healthy state
+  if (!run_.writer()) return;
   ArchiveWriter w;
   w.put_tag("passive-wall");
-  w.put(static_cast<std::uint64_t>(engine_->spheres().size()));
+  w.put(static_cast<std::uint64_t>(run_.engine().spheres().size()));
   put_settings(w, settings_);
   w.put(static_cast<std::int64_t>(stage_));
-  dem::save_engine(*engine_, w);
+  dem::save_engine(run_.engine(), w);
   w.put_tag("progress");
   w.put(stage_steps_), w.put(preparation_steps_), w.put(sigma0_);
   w.put(earlier_seconds_ + std::chrono::duration<double>(Clock::now() - start_).count());
@@ -640,12 +661,12 @@ void PassiveDriver::restore_checkpoint() {
   if (!std::filesystem::is_regular_file(path)) throw InputError("--resume: no checkpoint '" + path.string() + "'");
   ArchiveReader r = read_archive_file(path, kPassiveCheckpointKind, kPassiveCheckpointVersion);
   r.expect_tag("passive-wall");
-  if (r.get_uint64() != engine_->spheres().size()) throw InputError(path.string() + ": written by a run of another packing");
+  if (r.get_uint64() != run_.engine().spheres().size()) throw InputError(path.string() + ": written by a run of another packing");
   check_settings(path, r, settings_);
   const std::int64_t stage = r.get_int64();
   if (stage < 0 || stage > 2) r.fail(r.offset(), "passive-wall: bad stage");
   stage_ = static_cast<PassiveStage>(stage);
-  engine_ = std::make_unique<dem::Engine>(dem::load_engine(r, opt_.threads));
+  run_.set(std::make_unique<dem::Engine>(dem::load_engine(r, opt_.threads)));
   find_wall_grains();
   r.expect_tag("progress");
   stage_steps_ = r.get_int64(), preparation_steps_ = r.get_int64(), sigma0_ = r.get_double(), earlier_seconds_ = r.get_double();
@@ -674,6 +695,7 @@ void PassiveDriver::restore_checkpoint() {
 }
 
 void PassiveDriver::write_summary() {
+  if (!run_.writer()) return;
   Json j;
   j["scenario"] = sc_.source;
   j["test"] = "passive_wall";
@@ -681,7 +703,7 @@ void PassiveDriver::write_summary() {
   j["wall"] = grains_wall() ? "grains" : "plane";
   j["wall_grains"] = wall_grains_.size();
   j["d50_m"] = d50_;
-  j["time_step_s"] = engine_->params().dt;
+  j["time_step_s"] = run_.engine().params().dt;
   j["wall_speed_m_per_s"] = speed_;
   j["inertial_number"] = inertial_;
   j["fill_height_m"] = height_;
@@ -702,6 +724,10 @@ void PassiveDriver::write_summary() {
   j["push_steps"] = push_step();
   j["snapshots"] = snapshots_;
   j["wall_seconds"] = earlier_seconds_ + std::chrono::duration<double>(Clock::now() - start_).count();
+  if (const dem::MpiDomain* d = run_.domain()) {
+    j["mpi_ranks"] = d->ranks();
+    j["domain_rebuilds"] = d->redistributions();
+  }
   Json params = Json::object();
   schema::JsonWriter writer(params);
   passive_fields(writer, sc_);
@@ -712,20 +738,27 @@ void PassiveDriver::write_summary() {
 PassiveWallSummary PassiveDriver::run() {
   start_ = last_progress_ = last_checkpoint_ = Clock::now();
   build();
-  std::filesystem::create_directories(out_ / "snapshots");
-  log_file_ = std::fopen((out_ / "run.log").c_str(), "a");
-  if (!log_file_) throw RuntimeFailure("cannot write " + (out_ / "run.log").string() + ": " + std::strerror(errno));
+  if (run_.writer()) {
+    std::filesystem::create_directories(out_ / "snapshots");
+    log_file_ = std::fopen((out_ / "run.log").c_str(), "a");
+    if (!log_file_) throw RuntimeFailure("cannot write " + (out_ / "run.log").string() + ": " + std::strerror(errno));
+  }
   log("grainhodge run%s: passive wall, %zu spheres (%zu of them the wall's grains), d50 = %.3g mm, dt = %.3g s, wall friction %.1f deg, floor friction %.1f deg, "
       "gravity %.4g m/s2, wall speed %.4g m/s (I = %.3g), to u/H = %.3f\n",
-      opt_.resume ? " (resumed)" : "", engine_->spheres().size(), wall_grains_.size(), d50_ * 1e3, engine_->params().dt, sc_.wall_friction_angle * kDegreesPerRadian,
+      opt_.resume ? " (resumed)" : "", run_.engine().spheres().size(), wall_grains_.size(), d50_ * 1e3, run_.engine().params().dt, sc_.wall_friction_angle * kDegreesPerRadian,
       sc_.floor_friction_angle * kDegreesPerRadian, sc_.gravity, speed_, inertial_, sc_.final_displacement);
   if (opt_.resume) restore_checkpoint();
+  if (opt_.mpi) {
+    run_.split();
+    log("split into %d domains, one per MPI rank (%zu spheres and %zu ghosts on rank 0, %d threads each)\n", run_.domain()->ranks(),
+        run_.domain()->own_spheres(), run_.domain()->ghosts(), run_.engine().threads());
+  }
   if (stage_ == PassiveStage::unload) unload();
   if (stage_ == PassiveStage::settle) settle();
   push();
   PassiveWallSummary s;
   s.spheres = fill_spheres_;
-  s.d50 = d50_, s.time_step = engine_->params().dt, s.wall_speed = speed_, s.inertial_number = inertial_;
+  s.d50 = d50_, s.time_step = run_.engine().params().dt, s.wall_speed = speed_, s.inertial_number = inertial_;
   s.height = height_, s.width = width_, s.unit_weight = weight_ / (width_ * height_ * thickness_);
   s.floor_load_at_rest = floor_at_rest_, s.k0 = k0_, s.kp = kp_, s.kp_displacement = kp_u_, s.k_max_row = k_max_row(), s.resultant_height_at_peak = kp_height_;
   s.phi_rankine_deg = std::asin((kp_ - 1) / (kp_ + 1)) * kDegreesPerRadian;

@@ -17,6 +17,8 @@
 // Outputs: timeseries.csv (one row every output.interval of u/H), snapshots/u_<u/H>.csv (the
 // snapshot format of the compression test, whose `eps1` field holds u/H here) with the ParaView
 // series, run.log, summary.json.
+// Under mpiexec (RunOptions::mpi) it runs on every rank through scenario/ranked_engine.hpp, its
+// files those of one process byte for byte.
 #include <cstdint>
 #include <filesystem>
 #include <optional>

@@ -9,6 +9,7 @@
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR membrane planar N
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR BOUNDARY energy N
 #   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR membrane guided|triaxial N
+#   run_on_ranks.sh GRAINHODGE MPIEXEC WORKDIR plane|grains passive N
 # BOUNDARY: membrane or servo_walls. `reference` runs the test in one process (a ctest fixture the
 # others need); `ranks N` runs it on N ranks and compares; `resume N M` stops a longer run on N
 # ranks with SIGTERM during consolidation, resumes it on M ranks, stops it again during shearing,
@@ -17,7 +18,8 @@
 # `planar N`: the 2D plane strain example's first 2 %, in one process and on N ranks; `energy N`:
 # the test with output.energy_balance = true (the work and dissipation columns) in one process and
 # on N ranks; `guided N`, `triaxial N`: the membrane with guided loose grains, and the triaxial
-# test behind it, in one process and on N ranks.
+# test behind it, in one process and on N ranks; `passive N` (BOUNDARY plane or grains): the 2D
+# passive wall test in one process, on N ranks, and stopped on N ranks and resumed on 2.
 # The specimen: a 2.25 x 4 x 1.2 cm cut of tests/data/packing_10k.csv, sheared to eps1 = 1.5 %
 # with snapshots whose increment windows start before the run's middle, one of them at eps1 = 0.
 set -euo pipefail
@@ -174,6 +176,68 @@ case "$mode" in
     "$gh" --quiet --threads 1 run "$dir/test.toml" --out "$dir/one"
     mpirun "$n" run "$dir/test.toml" --out "$dir/ranks"
     compare "$dir/one" "$dir/ranks"
+    ;;
+  passive)
+    # The 2D passive wall test (a frictionless plane, or a column of driven grains: BOUNDARY is
+    # plane or grains) on a small layer (about 300 discs, 0.8-1.6 mm, 4 x 1.5 cm), unloaded,
+    # settled and pushed to u/H = 1 %: in one process and on N ranks; then stopped by SIGTERM on N
+    # ranks while pushing and resumed on 2, equal to the one-process run.
+    wall=$4 n=$6 dir=$work/passive_$4_$6
+    rm -rf "$dir"
+    mkdir -p "$dir"
+    cat > "$dir/layer.toml" <<EOT
+dimension = 2
+e0 = 0.22
+confining_stress = 200e3
+seed = 3
+[box]
+width_x = 0.04
+height_y = 0.015
+depth_z = 0.001
+[grading]
+d_min = 0.8e-3
+d_max = 1.6e-3
+EOT
+    "$gh" --quiet --threads 1 specimen "$dir/layer.toml" --out "$dir/layer"
+    cat > "$dir/test.toml" <<EOT
+[specimen]
+packing = "$dir/layer/specimen.csv"
+[test]
+type = "passive_wall"
+wall = "$wall"
+gravity = 981.0
+final_displacement = 0.01
+[preparation]
+unload_steps = 1000
+[output]
+interval = 0.002
+snapshots = [0.0, 0.005, 0.01]
+increment_window = 0.004
+increment_steps = [1, 10]
+checkpoint_steps = 200
+contacts = true
+EOT
+    "$gh" --quiet --threads 1 run "$dir/test.toml" --out "$dir/one"
+    mpirun "$n" run "$dir/test.toml" --out "$dir/ranks"
+    compare "$dir/one" "$dir/ranks"
+    ls "$dir"/ranks/snapshots/contacts_u_*.csv > /dev/null
+    # Stopped while pushing (a checkpoint after u = 0's) on N ranks, resumed on 2.
+    mpirun "$n" run "$dir/test.toml" --out "$dir/resumed" &
+    launcher=$! first=""
+    for _ in $(seq 1 6000); do
+      if grep -q "^push:" "$dir/resumed/run.log" 2>/dev/null; then
+        inode=$(stat -c %i "$dir/resumed/checkpoint.bin" 2>/dev/null || true)
+        if [ -n "$inode" ]; then
+          if [ -z "$first" ]; then first=$inode; elif [ "$inode" != "$first" ]; then break; fi
+        fi
+      fi
+      sleep 0.02
+    done
+    signal_ranks "$dir/resumed"
+    if wait "$launcher"; then echo "the $n-rank passive run was not stopped" >&2; exit 1; fi
+    [ -f "$dir/resumed/checkpoint.bin" ] && [ ! -f "$dir/resumed/summary.json" ]
+    mpirun 2 run --resume "$dir/resumed"
+    compare "$dir/one" "$dir/resumed"
     ;;
   refusals)
     # What does not run on ranks yet is refused before anything is written, by rank 0 alone.

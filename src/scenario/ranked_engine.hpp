@@ -1,0 +1,66 @@
+#pragma once
+// A test driver's dynamics, in one process or on MPI ranks (issue 21): the driver reads and steers
+// one whole-run Engine; under mpiexec (RunOptions::mpi) this rank's MpiDomain steps, and the engine
+// follows it: its walls, clock and energy after every step, its spheres (and contacts) when
+// gather() asks for them. The compression test and the passive wall test run through it.
+//
+// Collective on ranks: every call marked so is made on every rank at the same step. The drivers'
+// decisions are the same on every rank because they are taken from the same (reduced or
+// gathered) numbers; what only rank 0 knows (its clock) is agreed on first (agree()).
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dem/engine.hpp"
+#include "dem/mpi_domain.hpp"
+
+namespace gh::scenario {
+
+class RankedEngine {
+ public:
+  // `mpi`: the run is split over the ranks of MPI_COMM_WORLD (split() makes the domains); rank 0
+  // writes the files.
+  explicit RankedEngine(bool mpi);
+
+  dem::Engine& engine() { return *engine_; }
+  const dem::Engine& engine() const { return *engine_; }
+  // A new whole-run engine: built, or restored from a checkpoint (before split()).
+  void set(std::unique_ptr<dem::Engine> e) { engine_ = std::move(e); }
+  bool writer() const { return writer_; }  // this process writes the files: the one process, or rank 0
+  bool on_ranks() const { return domain_ != nullptr; }
+  const dem::MpiDomain* domain() const { return domain_.get(); }
+  // One domain per rank from the engine's state (collective); the engine keeps following it.
+  void split();
+  // ", N domain rebuilds" on ranks, "" in one process: for progress lines.
+  std::string note() const;
+
+  // One step of the run (collective): the walls' targets and controls the driver set on the
+  // engine go to the domain first.
+  void step();
+  // The engine holds every sphere's current motion (contacts: also every contact's history;
+  // collective; no messages if it does already).
+  void gather(bool contacts);
+  // The engine's state of the spheres in `which` (whole-run indices, ascending), current on every
+  // rank; the others are left as they are (collective).
+  void gather_spheres(const std::vector<Eigen::Index>& which);
+  // Changes the driver makes between steps, on the engine and on every rank's copies:
+  void set_material(const dem::Material& m);
+  void set_external_loads();  // the engine's external loads (the membrane's), every sphere's
+  // Velocity and spin of the spheres in `which` (driven grains), on every copy of each.
+  void set_velocities(const std::vector<Eigen::Index>& which, const Vec3& velocity, const Vec3& spin);
+  void reset_reference();  // displacements and rotations count from here (collective)
+  void reset_energy();     // the engine's Engine::reset_energy(), on the domain too
+  // Each value replaced by its maximum over the ranks (collective; one reduction): a stop signal,
+  // or whether rank 0's clock asks for something.
+  void agree(std::span<int> values) const;
+
+ private:
+  std::unique_ptr<dem::Engine> engine_;
+  std::unique_ptr<dem::MpiDomain> domain_;  // on ranks: this rank's domain, which steps
+  bool mpi_ = false, writer_ = true;
+  bool spheres_current_ = true, contacts_current_ = true;  // the engine's spheres and contacts are the run's now
+};
+
+}  // namespace gh::scenario
