@@ -83,16 +83,21 @@ signal_ranks() {
 
 # Starts (with a scenario) or has started (without: a resume running in the background) a run on
 # $1 ranks into $3, and sends SIGTERM to its ranks (not to mpiexec) after a checkpoint written
-# during consolidation (the second one this loop sees) or during shearing (one after eps1 = 0's),
-# then checks that it stopped with its checkpoint and without a summary.
+# during consolidation (the second one this loop sees), during shearing (one after eps1 = 0's) or
+# while pushing (passive: one after u = 0's), then checks that it stopped with its checkpoint and
+# without a summary.
 stop_after_a_checkpoint() {
-  local ranks=$1 scen=$2 out=$3 stage=$4 first="" inode launcher
+  local ranks=$1 scen=$2 out=$3 stage=$4 first="" inode launcher after=""
+  case "$stage" in
+    shearing) after="consolidation (with friction): done" ;;
+    pushing) after="^push:" ;;
+  esac
   if [ -n "$scen" ]; then
     mpirun "$ranks" run "$scen" --out "$out" &
   fi
   launcher=$!
   for _ in $(seq 1 6000); do
-    if [ "$stage" = consolidation ] || grep -q "consolidation (with friction): done" "$out/run.log" 2>/dev/null; then
+    if [ -z "$after" ] || grep -q "$after" "$out/run.log" 2>/dev/null; then
       inode=$(stat -c %i "$out/checkpoint.bin" 2>/dev/null || true)
       if [ -n "$inode" ]; then
         if [ -z "$first" ]; then first=$inode; elif [ "$inode" != "$first" ]; then break; fi
@@ -222,20 +227,7 @@ EOT
     compare "$dir/one" "$dir/ranks"
     ls "$dir"/ranks/snapshots/contacts_u_*.csv > /dev/null
     # Stopped while pushing (a checkpoint after u = 0's) on N ranks, resumed on 2.
-    mpirun "$n" run "$dir/test.toml" --out "$dir/resumed" &
-    launcher=$! first=""
-    for _ in $(seq 1 6000); do
-      if grep -q "^push:" "$dir/resumed/run.log" 2>/dev/null; then
-        inode=$(stat -c %i "$dir/resumed/checkpoint.bin" 2>/dev/null || true)
-        if [ -n "$inode" ]; then
-          if [ -z "$first" ]; then first=$inode; elif [ "$inode" != "$first" ]; then break; fi
-        fi
-      fi
-      sleep 0.02
-    done
-    signal_ranks "$dir/resumed"
-    if wait "$launcher"; then echo "the $n-rank passive run was not stopped" >&2; exit 1; fi
-    [ -f "$dir/resumed/checkpoint.bin" ] && [ ! -f "$dir/resumed/summary.json" ]
+    stop_after_a_checkpoint "$n" "$dir/test.toml" "$dir/resumed" pushing
     mpirun 2 run --resume "$dir/resumed"
     compare "$dir/one" "$dir/resumed"
     ;;
