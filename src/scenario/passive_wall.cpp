@@ -296,10 +296,11 @@ class PassiveDriver {
       throw Stopped(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " " + where() + "; checkpoint written: " + resume_hint());
   }
   dem::Wall& wall(int k) { return run_.engine().walls()[static_cast<std::size_t>(k)]; }
-  // One step; with a wall of grains their loads are on this rank after it (add_loads reads them).
+  // One step; while pushing a wall of grains, the grains' state after it on every rank (add_loads
+  // reads their forces).
   void step() {
     run_.step();
-    if (grains_wall()) run_.gather_spheres(wall_grains_);
+    if (grains_wall() && stage_ == PassiveStage::push) run_.gather_spheres(wall_grains_);
   }
   double u() const { return run_.engine().walls()[kLeft].position - x0_; }
   void add_loads();            // this step's loads of the moving wall, far wall and floor into loads_
@@ -528,7 +529,12 @@ void PassiveDriver::begin_push() {
   log("push: H = %.4g m, W = %.4g m, unit weight %.4g N/m3, K0 = %.3f, floor load / weight %.4f; wall at %.4g m/s (I = %.3g) to u/H = %.3f\n",
       height_, width_, weight_ / (width_ * height_ * thickness_), k0_, floor_at_rest_, speed_, inertial_, sc_.final_displacement);
   schedule_ = SnapshotSchedule(sc_.output, sc_.final_displacement, speed_ * run_.engine().params().dt / height_);
-  schedule_.advance(0.0, 0, run_.engine().spheres().position, [&](const SnapshotTarget& t) { write_snapshot(t); });
+  // Positions asked anew each time: a snapshot may replace the engine with a fresh gather.
+  const auto positions = [&]() -> const Vec3Array& {
+    run_.gather(false);
+    return run_.engine().spheres().position;
+  };
+  schedule_.advance(0.0, 0, positions, [&](const SnapshotTarget& t) { write_snapshot(t); });
   row();
   write_checkpoint();  // at u = 0: a stopped run never prepares again
 }
@@ -555,8 +561,8 @@ void PassiveDriver::push() {
       last_progress_ = now;
       const double rate = static_cast<double>(run_.engine().step_count() - loop_step0) / std::chrono::duration<double>(now - loop_start).count();
       const double left = (final_u - un) * height_ / (speed_ * run_.engine().params().dt) / rate;
-      log("step %lld  u/H %.4f of %.4f  K %.3f (peak %.3f)  %.0f steps/s  ETA %.0f s\n", static_cast<long long>(push_step()), un, final_u,
-          2 * (loads_.normal / std::max(1L, loads_.steps)) * width_ / (weight_ * height_), kp_, rate, left);
+      log("step %lld  u/H %.4f of %.4f  K %.3f (peak %.3f)  %.0f steps/s  ETA %.0f s%s\n", static_cast<long long>(push_step()), un, final_u,
+          2 * (loads_.normal / std::max(1L, loads_.steps)) * width_ / (weight_ * height_), kp_, rate, left, run_.note().c_str());
     }
   }
   schedule_.finish(write);

@@ -8,8 +8,8 @@
 
 namespace gh::scenario {
 
-RankedEngine::RankedEngine(bool mpi) : mpi_(mpi) {
-  if (!mpi_) return;
+RankedEngine::RankedEngine(bool mpi) {
+  if (!mpi) return;
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   writer_ = rank == 0;
@@ -49,13 +49,18 @@ void RankedEngine::gather(bool contacts) {
 
 void RankedEngine::gather_spheres(const std::vector<Eigen::Index>& which) {
   if (!domain_ || spheres_current_) return;
-  // This rank's own copies of them, in the whole run's order (the domain's local order is that too).
-  const auto& global = domain_->local_indices();
-  const auto& own = domain_->own_mask();
-  std::vector<std::int32_t> mine;
-  for (std::size_t l = 0; l < global.size(); ++l)
-    if (own[l] && std::binary_search(which.begin(), which.end(), static_cast<Eigen::Index>(global[l]))) mine.push_back(static_cast<std::int32_t>(l));
-  domain_->gather_motion_of(engine_->spheres_mutable(), mine);
+  if (which != asked_ || domain_->redistributions() != asked_at_build_) {
+    // This rank's own copies of them, in the whole run's order (the domain's local order is that too).
+    const auto& global = domain_->local_indices();
+    const auto& own = domain_->own_mask();
+    own_asked_.clear();
+    for (std::size_t l = 0; l < global.size(); ++l)
+      if (own[l] && std::binary_search(which.begin(), which.end(), static_cast<Eigen::Index>(global[l])))
+        own_asked_.push_back(static_cast<std::int32_t>(l));
+    asked_ = which;
+    asked_at_build_ = domain_->redistributions();
+  }
+  domain_->gather_motion_of(engine_->spheres_mutable(), own_asked_);
 }
 
 void RankedEngine::set_material(const dem::Material& m) {
@@ -74,6 +79,7 @@ void RankedEngine::set_velocities(const std::vector<Eigen::Index>& which, const 
 }
 
 void RankedEngine::reset_reference() {
+  gather(false);  // the reference is the state now
   engine_->spheres_mutable().reset_reference();
   if (domain_) domain_->reset_reference();
 }

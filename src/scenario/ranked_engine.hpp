@@ -45,12 +45,13 @@ class RankedEngine {
   // The engine's state of the spheres in `which` (whole-run indices, ascending), current on every
   // rank; the others are left as they are (collective).
   void gather_spheres(const std::vector<Eigen::Index>& which);
-  // Changes the driver makes between steps, on the engine and on every rank's copies:
+  // Changes the driver makes between steps, on the engine and on this rank's copies (not
+  // collective, but made alike on every rank, as every decision of the driver):
   void set_material(const dem::Material& m);
   void set_external_loads();  // the engine's external loads (the membrane's), every sphere's
   // Velocity and spin of the spheres in `which` (driven grains), on every copy of each.
   void set_velocities(const std::vector<Eigen::Index>& which, const Vec3& velocity, const Vec3& spin);
-  void reset_reference();  // displacements and rotations count from here (collective)
+  void reset_reference();  // displacements and rotations count from here (collective; gathers the spheres first)
   void reset_energy();     // the engine's Engine::reset_energy(), on the domain too
   // Each value replaced by its maximum over the ranks (collective; one reduction): a stop signal,
   // or whether rank 0's clock asks for something.
@@ -59,8 +60,13 @@ class RankedEngine {
  private:
   std::unique_ptr<dem::Engine> engine_;
   std::unique_ptr<dem::MpiDomain> domain_;  // on ranks: this rank's domain, which steps
-  bool mpi_ = false, writer_ = true;
+  bool writer_ = true;
   bool spheres_current_ = true, contacts_current_ = true;  // the engine's spheres and contacts are the run's now
+  // gather_spheres(): this rank's own copies of the spheres last asked for, kept until the domain
+  // is built anew.
+  std::vector<Eigen::Index> asked_;
+  std::vector<std::int32_t> own_asked_;
+  long asked_at_build_ = -1;
 };
 
 }  // namespace gh::scenario
