@@ -110,8 +110,8 @@ void Membrane::before_step(dem::Engine& engine, const Box& current) {
   if (updates_loads(engine.step_count())) update(engine, current);
 }
 
-void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, bool all,
-                         int j_begin, int j_end) const {
+void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, const Earlier* earlier,
+                         Face& f, bool all, int j_begin, int j_end) const {
   const bool second = p_.guide_loose_grains;
   const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
   const double lo1 = f.grid.lo[f.t1], lo2 = f.grid.lo[f.t2];
@@ -122,40 +122,90 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
     std::fill(f.second_owner.begin() + row(j_begin), f.second_owner.begin() + row(j_end), -1);
     std::fill(f.second_height.begin() + row(j_begin), f.second_height.begin() + row(j_end), kNone);
   }
-  const auto count = static_cast<Eigen::Index>(only ? only->size() : static_cast<std::size_t>(s.position.cols()));
-  for (Eigen::Index n = 0; n < count; ++n) {
-    const Eigen::Index i = only ? (*only)[static_cast<std::size_t>(n)] : n;
-    if (own && !own[i]) continue;  // a ghost: its owner rank rasterizes it
+  // The last hit a cell keeps: its first (or, guided, its second) hit's height.
+  const std::vector<double>& kept = second ? f.second_height : f.height;
+  // The cells of sphere i in this band (j0 > j1: none), and the outward coordinate of its centre.
+  struct Footprint {
+    int j0, j1, k0, k1;
+    double centre;
+  };
+  const auto footprint = [&](Eigen::Index i) {
     const double r = s.radius[i];
-    const double h_centre = f.side * s.position(f.axis, i);
-    if (!all && h_centre + r < f.threshold) continue;
     const double y = s.position(f.t1, i), z = s.position(f.t2, i);
     // Cell (j, k) has its centre at lo + (j + ½)·c.
-    const int j0 = std::max(j_begin, static_cast<int>(std::ceil((y - r - lo1) / c1 - 0.5)));
-    const int j1 = std::min(j_end - 1, static_cast<int>(std::floor((y + r - lo1) / c1 - 0.5)));
-    if (j1 < j0) continue;  // not in this band of rows
-    const int k0 = std::max(0, static_cast<int>(std::ceil((z - r - lo2) / c2 - 0.5)));
-    const int k1 = std::min(f.n2 - 1, static_cast<int>(std::floor((z + r - lo2) / c2 - 0.5)));
-    for (int j = j0; j <= j1; ++j) {
+    return Footprint{std::max(j_begin, static_cast<int>(std::ceil((y - r - lo1) / c1 - 0.5))),
+                     std::min(j_end - 1, static_cast<int>(std::floor((y + r - lo1) / c1 - 0.5))),
+                     std::max(0, static_cast<int>(std::ceil((z - r - lo2) / c2 - 0.5))),
+                     std::min(f.n2 - 1, static_cast<int>(std::floor((z + r - lo2) / c2 - 0.5))), f.side * s.position(f.axis, i)};
+  };
+  // A hit replaces a cell's first (second) hit if it lies higher, or as high with a lower index:
+  // a total order, so the raster does not depend on the order the spheres come in.
+  const auto higher = [](double h, int i, double h_cell, int owner) { return h > h_cell || (h == h_cell && i < owner); };
+  const auto cast = [&](Eigen::Index i, const Footprint& fp) {
+    const double r = s.radius[i];
+    const double h_centre = fp.centre;
+    const double y = s.position(f.t1, i), z = s.position(f.t2, i);
+    const int id = static_cast<int>(i);
+    for (int j = fp.j0; j <= fp.j1; ++j) {
       const double dy = lo1 + (j + 0.5) * c1 - y;
-      for (int k = k0; k <= k1; ++k) {
+      for (int k = fp.k0; k <= fp.k1; ++k) {
         const double dz = lo2 + (k + 0.5) * c2 - z;
         const double q = r * r - dy * dy - dz * dz;
         if (q < 0) continue;
         const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
         // Most cells are already hit higher: skip the square root where q shows it, with a
         // margin (1e-15 m) far above the rounding of the heights, so the result is unchanged.
-        const double below = (second ? f.second_height[cell] : f.height[cell]) - h_centre - 1e-15;
+        const double below = kept[cell] - h_centre - 1e-15;
         if (below > 0 && q < below * below) continue;
         const double h = h_centre + std::sqrt(q);
-        if (h > f.height[cell]) {
+        if (higher(h, id, f.height[cell], f.owner[cell])) {
           if (second) f.second_height[cell] = f.height[cell], f.second_owner[cell] = f.owner[cell];
-          f.height[cell] = h, f.owner[cell] = static_cast<int>(i);
-        } else if (second && h > f.second_height[cell]) {
-          f.second_height[cell] = h, f.second_owner[cell] = static_cast<int>(i);
+          f.height[cell] = h, f.owner[cell] = id;
+        } else if (second && higher(h, id, f.second_height[cell], f.second_owner[cell])) {
+          f.second_height[cell] = h, f.second_owner[cell] = id;
         }
       }
     }
+  };
+  const auto wanted = [&](Eigen::Index i) { return (!own || own[i]) && (all || f.side * s.position(f.axis, i) + s.radius[i] >= f.threshold); };
+  if (!earlier || earlier->list.empty()) {
+    const auto count = static_cast<Eigen::Index>(only ? only->size() : static_cast<std::size_t>(s.position.cols()));
+    for (Eigen::Index n = 0; n < count; ++n) {
+      const Eigen::Index i = only ? (*only)[static_cast<std::size_t>(n)] : n;
+      if (!wanted(i)) continue;  // a ghost (its owner rank rasterizes it), or below the threshold
+      const Footprint fp = footprint(i);
+      if (fp.j0 <= fp.j1) cast(i, fp);  // else not in this band of rows
+    }
+    return;
+  }
+  // With the last update's hits first, the cells are nearly all hit at their final height; the
+  // other spheres, most of them deep inside, are then skipped where their top lies below what
+  // every cell of theirs keeps, read from the lowest kept height of tiles of cells taken after
+  // the first pass (the kept heights only rise, so the tiles' minima stay bounds from below).
+  for (const std::int32_t i : earlier->list) {
+    if (!wanted(i)) continue;
+    const Footprint fp = footprint(i);
+    if (fp.j0 <= fp.j1) cast(i, fp);
+  }
+  constexpr int kTile = 8;
+  const int tiles1 = (j_end - j_begin + kTile - 1) / kTile, tiles2 = (f.n2 + kTile - 1) / kTile;
+  std::vector<double> lowest(static_cast<std::size_t>(tiles1) * static_cast<std::size_t>(tiles2), std::numeric_limits<double>::infinity());
+  for (int j = j_begin; j < j_end; ++j)
+    for (int k = 0; k < f.n2; ++k) {
+      double& m = lowest[static_cast<std::size_t>((j - j_begin) / kTile) * static_cast<std::size_t>(tiles2) + static_cast<std::size_t>(k / kTile)];
+      m = std::min(m, kept[static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k)]);
+    }
+  for (Eigen::Index i = 0; i < s.position.cols(); ++i) {
+    if (earlier->is[static_cast<std::size_t>(i)] || !wanted(i)) continue;
+    const Footprint fp = footprint(i);
+    if (fp.j0 > fp.j1) continue;
+    double bound = std::numeric_limits<double>::infinity();
+    for (int t1 = (fp.j0 - j_begin) / kTile; t1 <= (fp.j1 - j_begin) / kTile; ++t1)
+      for (int t2 = fp.k0 / kTile; t2 <= fp.k1 / kTile; ++t2)
+        bound = std::min(bound, lowest[static_cast<std::size_t>(t1) * static_cast<std::size_t>(tiles2) + static_cast<std::size_t>(t2)]);
+    // Its top below every cell's kept hit, by the margin cast() uses: it cannot be a hit.
+    if (fp.centre + s.radius[i] + 1e-15 < bound) continue;
+    cast(i, fp);
   }
 }
 
@@ -207,14 +257,16 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   // ranks are gathered (below; the gather runs on one thread, between the parallel parts).
   const int nf = static_cast<int>(faces_.size());
   const bool first = updates_ == 0;
-  const auto raster = [&](const dem::Spheres& spheres, const std::uint8_t* own, const std::vector<std::int32_t>* only) {
+  const auto raster = [&](const dem::Spheres& spheres, const std::uint8_t* own, const std::vector<std::int32_t>* only,
+                          const std::vector<Earlier>* earlier) {
     for (Face& f : faces_) prepare_grid(f, current);
     const int bands = std::max(1, engine.threads()), tasks = nf * bands;
 #pragma omp parallel for num_threads(std::max(1, std::min(engine.threads(), tasks))) schedule(static, 1)
     for (int t = 0; t < tasks; ++t) {
       Face& f = faces_[static_cast<std::size_t>(t / bands)];
       const int b = t % bands;
-      rasterize(spheres, own, only, f, first, f.n1 * b / bands, f.n1 * (b + 1) / bands);
+      rasterize(spheres, own, only, earlier ? &(*earlier)[static_cast<std::size_t>(t / bands)] : nullptr, f, first, f.n1 * b / bands,
+                f.n1 * (b + 1) / bands);
     }
   };
   const auto each_face = [&](const auto& what) {
@@ -236,7 +288,7 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     // its own that can be first or second hits of all the spheres' raster (a cell's two highest
     // over all ranks are among each rank's two highest). Their motion is gathered (the loads read
     // it) and the engine's raster of just those spheres, in index order, is the whole raster.
-    raster(ranks_->local_spheres(), ranks_->own_mask().data(), nullptr);
+    raster(ranks_->local_spheres(), ranks_->own_mask().data(), nullptr, nullptr);
     std::vector<std::int32_t> mine;
     for (const Face& f : faces_) {
       for (const int o : f.owner)
@@ -248,7 +300,22 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
     hits = ranks_->gather_motion_of(s, mine);
   }
-  raster(s, nullptr, ranks_ ? &hits : nullptr);
+  if (ranks_) {
+    raster(s, nullptr, &hits, nullptr);
+  } else {
+    // Each face's hits of the last update (rasterize: cast first, they let it skip the others).
+    std::vector<Earlier> earlier(faces_.size());
+    if (!first && p_.skip_hidden)
+      for (std::size_t k = 0; k < faces_.size(); ++k) {
+        Earlier& e = earlier[k];
+        e.is.assign(s.size(), 0);
+        for (const std::vector<int>* owners : {&faces_[k].owner, &faces_[k].second_owner})
+          for (const int o : *owners)
+            if (o >= 0 && static_cast<std::size_t>(o) < s.size() && !e.is[static_cast<std::size_t>(o)]) e.is[static_cast<std::size_t>(o)] = 1, e.list.push_back(o);
+        std::sort(e.list.begin(), e.list.end());
+      }
+    raster(s, nullptr, nullptr, &earlier);
+  }
   each_face([&](Face& f) { finish_face(f, current); });
   for (Face& f : faces_) apply_loads(s, f, engine.params().dt);
   equilibrate(s);

@@ -57,6 +57,10 @@ struct MembraneParams {
   // spanned; otherwise (the default, and the code before this choice) only those below the
   // threshold taken from the last update's lowest hit.
   bool span_pores = false;
+  // After the first update each face casts the last update's hits first and skips the spheres
+  // that then cannot be hits (Membrane::rasterize); false casts every sphere, the same raster (for
+  // the test that says so).
+  bool skip_hidden = true;
   // 2D (a layer in plane motion): each face's grid is one column of cells along y, as deep as the
   // layer, its rays in the layer's plane: the first disc hit along each ray carries σc·c₁·t.
   bool planar = false;
@@ -117,10 +121,16 @@ class Membrane : public LateralBoundary {
   // The first hit of every cell of rows [j_begin, j_end) (and, guided, the second: another grain),
   // owners as indices of `s`. It reads the spheres of `s` for which `own` holds (null: all), only
   // those listed in `only` (ascending; null: all), and (unless `all`) only those reaching above the
-  // face's threshold. Each cell sees its spheres in index order whatever the bands, so a face
-  // rasterized in any bands of rows is the same raster, ties included.
-  void rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, Face& f, bool all, int j_begin,
-                 int j_end) const;
+  // face's threshold. A cell's hits are its highest spheres, ties to the lowest index, whatever
+  // order the spheres come in, so a face rasterized in any bands of rows is the same raster.
+  // `earlier` (null or empty: none): spheres cast first (the last update's hits), after which
+  // the others are skipped where they cannot be hits; the raster is the same either way.
+  struct Earlier {
+    std::vector<std::int32_t> list;  // ascending
+    std::vector<char> is;            // per sphere of `s`: in the list
+  };
+  void rasterize(const dem::Spheres& s, const std::uint8_t* own, const std::vector<std::int32_t>* only, const Earlier* earlier, Face& f,
+                 bool all, int j_begin, int j_end) const;
   bool fill_gaps(Face& f) const;
   void smooth(Face& f) const;
   void equilibrate(dem::Spheres& s) const;

@@ -5,13 +5,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <memory>
 #include <random>
 
 #include "dem/engine.hpp"
 #include "scenario/membrane.hpp"
+#include "specimen/packing.hpp"
 
 using namespace gh;
 using namespace gh::scenario;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -311,6 +315,97 @@ TEST(Membrane, LoadsAreTheSameForAnyThreadCount) {
         EXPECT_TRUE(loads[k] == loads[0]) << (guided ? "guided, " : "pushed, ") << (pores ? "pores spanned, " : "") << "case " << k;
     }
   }
+}
+
+// After the first update each face casts the last update's hits first and skips the grains that
+// then cannot be hits (a tile's lowest kept hit above their top): the same raster as casting
+// every grain, over updates between which the grains of a dense packing (tests/data/packing_10k.csv,
+// its x and z faces) move by up to a third of a mean radius (new hits appear, old ones sink), for
+// one and three bands of rows, pushed and guided (second hits). Shown to fail when the skipping
+// is 0.1 mm too eager.
+TEST(Membrane, SkippingHiddenGrainsGivesTheRasterOfEveryGrain) {
+  const specimen::Packing packing = specimen::read_packing(fs::path(GH_SOURCE_DIR) / "tests" / "data" / "packing_10k.csv");
+  ASSERT_TRUE(packing.box.has_value());
+  const double r_mean = packing.radii.mean();
+  for (const bool guided : {false, true})
+    for (const int threads : {1, 3}) {
+      std::vector<std::unique_ptr<dem::Engine>> engines;
+      std::vector<std::unique_ptr<Membrane>> membranes;
+      for (const bool skip : {true, false}) {
+        engines.push_back(std::make_unique<dem::Engine>(dem::make_spheres(packing.centres, packing.radii, 2650.0), dem::Material{},
+                                                        std::vector<dem::Wall>{}, dem::EngineParams{.dt = 1e-7, .threads = threads}));
+        MembraneParams p = params();
+        p.grid_spacing = 0.25 * packing.radii.minCoeff();
+        p.smoothing = 2 * r_mean;
+        p.guide_loose_grains = guided;
+        p.loose_grain_speed = 0.01;
+        p.skip_hidden = skip;
+        membranes.push_back(std::make_unique<Membrane>(std::vector<int>{0, 2}, p));
+      }
+      std::mt19937 rng(11);
+      std::uniform_real_distribution<double> jitter(-r_mean / 3, r_mean / 3);
+      std::size_t changed = 0;  // cells whose first hit is another grain than at the update before
+      std::vector<std::vector<int>> before(4);  // per face: x−, x+, z−, z+
+      for (int update = 0; update < 4; ++update) {
+        if (update > 0) {
+          Vec3Array moved = engines[0]->spheres().position;
+          for (Eigen::Index i = 0; i < moved.cols(); ++i)
+            for (int a = 0; a < 3; ++a) moved(a, i) += jitter(rng);
+          for (auto& e : engines) e->spheres_mutable().position = moved;
+        }
+        for (std::size_t k = 0; k < 2; ++k) membranes[k]->update(*engines[k], *packing.box);
+        ASSERT_EQ(membranes[0]->faces().size(), before.size());
+        for (std::size_t f = 0; f < before.size(); ++f) {
+          const Membrane::Face &a = membranes[0]->faces()[f], &b = membranes[1]->faces()[f];
+          EXPECT_TRUE(a.owner == b.owner && a.height == b.height) << "update " << update << ", face " << f;
+          EXPECT_TRUE(a.second_owner == b.second_owner && a.second_height == b.second_height) << "update " << update << ", face " << f;
+          if (update > 0)
+            for (std::size_t c = 0; c < a.owner.size() && c < before[f].size(); ++c) changed += a.owner[c] != before[f][c];
+          before[f] = a.owner;
+        }
+        EXPECT_TRUE(engines[0]->spheres().external_force == engines[1]->spheres().external_force) << "update " << update;
+      }
+      EXPECT_GT(changed, 10000u);  // the new hits the skipping must not miss
+    }
+}
+
+// A cell whose ray meets two grains at exactly the same height goes to the lower index, also when
+// the other was a hit of the last update (cast first) and the lower one was hidden behind it.
+TEST(Membrane, ATieGoesToTheLowerIndexWhateverWasHitBefore) {
+  // Grain 0 hidden behind grain 1 on the x+ face (and behind grain 2 on the x− face); then 0 and
+  // 1 side by side, mirror images about a cell centre, which sees both at one height.
+  Vec3Array c(3, 3);
+  c.col(0) = Vec3(3 * kR, 4 * kR, 4 * kR);
+  c.col(1) = Vec3(6 * kR, 4 * kR, 4 * kR);
+  c.col(2) = Vec3(1 * kR, 4 * kR, 4 * kR);
+  const Box box{Vec3::Zero(), Vec3::Constant(8 * kR)};
+  std::vector<std::unique_ptr<dem::Engine>> engines;
+  std::vector<std::unique_ptr<Membrane>> membranes;
+  for (const bool skip : {true, false}) {
+    engines.push_back(std::make_unique<dem::Engine>(dem::make_spheres(c, Eigen::VectorXd::Constant(3, kR), 2650.0), dem::Material{},
+                                                    std::vector<dem::Wall>{}, dem::EngineParams{.dt = 1e-7}));
+    MembraneParams p = params();
+    p.skip_hidden = skip;
+    membranes.push_back(std::make_unique<Membrane>(std::vector<int>{0}, p));
+    membranes.back()->update(*engines.back(), box);
+  }
+  const Membrane::Face& f = membranes[0]->faces()[1];  // x+
+  ASSERT_EQ(f.side, 1);
+  const double c1 = f.grid.size()[f.t1] / f.n1, c2 = f.grid.size()[f.t2] / f.n2;
+  const int j = f.n1 / 2, k = f.n2 / 2;
+  const double y = f.grid.lo[f.t1] + (j + 0.5) * c1, z = f.grid.lo[f.t2] + (k + 0.5) * c2, d = 0x1p-12;  // 0.24 mm
+  ASSERT_EQ(y - (y - d), (y + d) - y);  // the two offsets exactly equal: the same height
+  for (auto& e : engines) {
+    auto& s = e->spheres_mutable();
+    s.position.col(0) = Vec3(6 * kR, y - d, z);
+    s.position.col(1) = Vec3(6 * kR, y + d, z);
+  }
+  for (std::size_t n = 0; n < 2; ++n) membranes[n]->update(*engines[n], box);
+  const Membrane::Face &a = membranes[0]->faces()[1], &b = membranes[1]->faces()[1];
+  const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
+  EXPECT_EQ(b.owner[cell], 0);
+  EXPECT_EQ(a.owner[cell], 0);
+  EXPECT_TRUE(a.owner == b.owner && a.height == b.height);
 }
 
 TEST(Membrane, GrainPushedOutOfTheFaceIsReportedAsEscaped) {
