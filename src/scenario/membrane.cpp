@@ -167,6 +167,7 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
       }
     }
   };
+  if (only && earlier && !earlier->list.empty()) throw std::logic_error("Membrane::rasterize: `only` and `earlier` together");
   const auto wanted = [&](Eigen::Index i) { return (!own || own[i]) && (all || f.side * s.position(f.axis, i) + s.radius[i] >= f.threshold); };
   if (!earlier || earlier->list.empty()) {
     const auto count = static_cast<Eigen::Index>(only ? only->size() : static_cast<std::size_t>(s.position.cols()));
@@ -282,13 +283,38 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     for (const auto& e : failed)
       if (e) std::rethrow_exception(e);
   };
-  std::vector<std::int32_t> hits;  // on ranks: every rank's hits, whole-run indices, ascending
+  // Each face's hits of the last update (whole-run indices), as spheres of a raster of `count`
+  // spheres whose whole-run indices are `global` (null: the same): rasterize casts them first and
+  // then skips the spheres that cannot be hits.
+  const auto earlier_hits = [&](std::size_t count, const std::vector<std::int32_t>* global) {
+    std::vector<Earlier> earlier(faces_.size());
+    if (first || !p_.skip_hidden) return earlier;
+    for (std::size_t k = 0; k < faces_.size(); ++k) {
+      Earlier& e = earlier[k];
+      e.is.assign(count, 0);
+      for (const std::vector<int>* owners : {&faces_[k].owner, &faces_[k].second_owner})
+        for (const int o : *owners) {
+          if (o < 0) continue;
+          std::size_t i = static_cast<std::size_t>(o);
+          if (global) {
+            const auto at = std::lower_bound(global->begin(), global->end(), o);
+            if (at == global->end() || *at != o) continue;  // not held by this rank
+            i = static_cast<std::size_t>(at - global->begin());
+          }
+          if (i < count && !e.is[i]) e.is[i] = 1, e.list.push_back(static_cast<std::int32_t>(i));
+        }
+      std::sort(e.list.begin(), e.list.end());
+    }
+    return earlier;
+  };
   if (ranks_) {
     // Each rank's raster of its own spheres; its first and second hits are the only spheres of
     // its own that can be first or second hits of all the spheres' raster (a cell's two highest
     // over all ranks are among each rank's two highest). Their motion is gathered (the loads read
     // it) and the engine's raster of just those spheres, in index order, is the whole raster.
-    raster(ranks_->local_spheres(), ranks_->own_mask().data(), nullptr, nullptr);
+    const dem::Spheres& local = ranks_->local_spheres();
+    const std::vector<Earlier> earlier = earlier_hits(local.size(), &ranks_->local_indices());
+    raster(local, ranks_->own_mask().data(), nullptr, &earlier);
     std::vector<std::int32_t> mine;
     for (const Face& f : faces_) {
       for (const int o : f.owner)
@@ -298,22 +324,10 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
     }
     std::sort(mine.begin(), mine.end());
     mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
-    hits = ranks_->gather_motion_of(s, mine);
-  }
-  if (ranks_) {
+    const std::vector<std::int32_t> hits = ranks_->gather_motion_of(s, mine);  // whole-run indices, ascending
     raster(s, nullptr, &hits, nullptr);
   } else {
-    // Each face's hits of the last update (rasterize: cast first, they let it skip the others).
-    std::vector<Earlier> earlier(faces_.size());
-    if (!first && p_.skip_hidden)
-      for (std::size_t k = 0; k < faces_.size(); ++k) {
-        Earlier& e = earlier[k];
-        e.is.assign(s.size(), 0);
-        for (const std::vector<int>* owners : {&faces_[k].owner, &faces_[k].second_owner})
-          for (const int o : *owners)
-            if (o >= 0 && static_cast<std::size_t>(o) < s.size() && !e.is[static_cast<std::size_t>(o)]) e.is[static_cast<std::size_t>(o)] = 1, e.list.push_back(o);
-        std::sort(e.list.begin(), e.list.end());
-      }
+    const std::vector<Earlier> earlier = earlier_hits(s.size(), nullptr);
     raster(s, nullptr, nullptr, &earlier);
   }
   each_face([&](Face& f) { finish_face(f, current); });
