@@ -69,6 +69,12 @@ MpiDomain::MpiDomain(const Engine& whole, MPI_Comm comm, double margin)
   build(layout_, domain::histories_of(whole), whole.walls(), whole.time(), whole.step_count(), whole.energy());
 }
 
+MpiDomain::~MpiDomain() {
+  int finalised = 0;
+  MPI_Finalized(&finalised);
+  if (!finalised && neighbours_ != MPI_COMM_NULL) MPI_Comm_free(&neighbours_);
+}
+
 void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
                       std::int64_t steps, const Energy& energy) {
   h.sort_unique();
@@ -93,6 +99,19 @@ void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector
       if (decomposition_.owner_of(all.position.col(g)) == rank_) send_[static_cast<std::size_t>(q)].push_back(local_of(g));
     ghost_doubles_sent_ += send_[static_cast<std::size_t>(q)].size() * kMotion;
   }
+  // Both sides derive the lists from the same state and bricks, so q is among our destinations
+  // exactly when we are among q's sources.
+  send_to_.clear();
+  recv_from_.clear();
+  for (int q = 0; q < size_; ++q) {
+    if (!send_[static_cast<std::size_t>(q)].empty()) send_to_.push_back(q);
+    if (!recv_[static_cast<std::size_t>(q)].empty()) recv_from_.push_back(q);
+  }
+  if (neighbours_ != MPI_COMM_NULL) MPI_Comm_free(&neighbours_);
+  check(MPI_Dist_graph_create_adjacent(comm_, static_cast<int>(recv_from_.size()), recv_from_.data(), MPI_UNWEIGHTED,
+                                       static_cast<int>(send_to_.size()), send_to_.data(), MPI_UNWEIGHTED, MPI_INFO_NULL, 0,
+                                       &neighbours_),
+        "MPI_Dist_graph_create_adjacent");
   built_at_ = all.position;
   steps_since_build_ = 0;
 }
@@ -130,25 +149,30 @@ void MpiDomain::step() {
   domain::apply_wall_loads(std::move(loads), p.engine);
   p.engine.finish_domain_step();
 
-  // The ghosts: our own spheres' new state to the ranks that hold them.
-  const auto n = static_cast<std::size_t>(size_);
-  std::vector<int> send_counts(n), send_offsets(n), recv_counts(n), recv_offsets(n);
+  // The ghosts: our own spheres' new state to the ranks that hold them, from the ranks whose
+  // spheres we hold (neighbours only).
+  const std::size_t to = send_to_.size(), from = recv_from_.size();
+  std::vector<int> send_counts(to), send_offsets(to), recv_counts(from), recv_offsets(from);
   std::vector<double> out;
-  for (std::size_t q = 0; q < n; ++q) {
-    send_offsets[q] = static_cast<int>(out.size());
-    for (const std::int32_t l : send_[q]) pack_motion(p.engine.spheres(), l, out);
-    send_counts[q] = static_cast<int>(out.size()) - send_offsets[q];
-    recv_counts[q] = static_cast<int>(recv_[q].size()) * kMotion;
+  for (std::size_t k = 0; k < to; ++k) {
+    send_offsets[k] = static_cast<int>(out.size());
+    for (const std::int32_t l : send_[static_cast<std::size_t>(send_to_[k])]) pack_motion(p.engine.spheres(), l, out);
+    send_counts[k] = static_cast<int>(out.size()) - send_offsets[k];
   }
-  std::exclusive_scan(recv_counts.begin(), recv_counts.end(), recv_offsets.begin(), 0);
-  std::vector<double> in(static_cast<std::size_t>(recv_offsets.back() + recv_counts.back()));
-  check(MPI_Alltoallv(out.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
-                      recv_offsets.data(), MPI_DOUBLE, comm_),
-        "MPI_Alltoallv");
+  int received = 0;
+  for (std::size_t k = 0; k < from; ++k) {
+    recv_offsets[k] = received;
+    recv_counts[k] = static_cast<int>(recv_[static_cast<std::size_t>(recv_from_[k])].size()) * kMotion;
+    received += recv_counts[k];
+  }
+  std::vector<double> in(static_cast<std::size_t>(received));
+  check(MPI_Neighbor_alltoallv(out.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
+                               recv_offsets.data(), MPI_DOUBLE, neighbours_),
+        "MPI_Neighbor_alltoallv");
   Spheres& s = p.engine.spheres_mutable();
   const double* q = in.data();
-  for (std::size_t r = 0; r < n; ++r)
-    for (const std::int32_t l : recv_[r]) q = unpack_motion(q, s, l);
+  for (const int r : recv_from_)
+    for (const std::int32_t l : recv_[static_cast<std::size_t>(r)]) q = unpack_motion(q, s, l);
 
   p.engine.keep_neighbours_valid();
   // Ghosts that may miss a partner anywhere: rebuild everywhere.

@@ -5,7 +5,8 @@
 //   - the walls' loads: every rank's own wall contacts, allgathered (a few thousand in a specimen),
 //     summed on every rank in sphere order, so every rank moves the walls identically;
 //   - the ghosts: each rank sends its own spheres' new state to the ranks that hold them as ghosts
-//     (one all-to-all with per-rank counts, empty for ranks that are not neighbours);
+//     (one neighbourhood all-to-all over a graph of the ranks that share ghosts, made anew at each
+//     build: its cost grows with the neighbours, not with the rank count);
 //   - whether a sphere that has moved half the ghosts' margin has come near a cut
 //     (domain::ghosts_may_miss_partners): one reduction (a maximum, exact);
 //   - the rebuild, when one has: every rank's spheres and
@@ -47,6 +48,9 @@ class MpiDomain {
   // ghosts `margin` beyond the interaction range (0: domain::ghost_margin()). With energy tracking
   // every step gathers the ranks' tallies (a few hundred bytes each) and books their exact sum.
   MpiDomain(const Engine& whole, MPI_Comm comm, double margin = 0.0);
+  ~MpiDomain();
+  MpiDomain(const MpiDomain&) = delete;
+  MpiDomain& operator=(const MpiDomain&) = delete;
 
   void step();
   void run(long steps) {
@@ -116,6 +120,10 @@ class MpiDomain {
   // Per rank q: local indices of the own spheres q holds as ghosts, and of the ghosts q owns; both
   // in whole-run order, so the two sides agree on the order without saying it.
   std::vector<std::vector<std::int32_t>> send_, recv_;
+  // The ranks we send ghosts to and receive them from (those of send_ and recv_ not empty, in rank
+  // order), and the graph communicator over them.
+  std::vector<int> send_to_, recv_from_;
+  MPI_Comm neighbours_ = MPI_COMM_NULL;
   long redistributions_ = 0;
   long rebuild_every_ = 0, steps_since_build_ = 0;
   std::size_t ghost_doubles_sent_ = 0;
