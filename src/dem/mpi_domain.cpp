@@ -72,7 +72,9 @@ MpiDomain::MpiDomain(const Engine& whole, MPI_Comm comm, double margin)
 MpiDomain::~MpiDomain() {
   int finalised = 0;
   MPI_Finalized(&finalised);
-  if (!finalised && neighbours_ != MPI_COMM_NULL) MPI_Comm_free(&neighbours_);
+  if (finalised) return;
+  if (neighbours_ != MPI_COMM_NULL) MPI_Comm_free(&neighbours_);
+  if (exact_sum_op_ != MPI_OP_NULL) MPI_Op_free(&exact_sum_op_), MPI_Type_free(&exact_sum_type_);
 }
 
 void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
@@ -194,29 +196,51 @@ void MpiDomain::step() {
   build(layout_, std::move(h), walls_now, t, steps, e);
 }
 
+namespace {
+
+// An ExactSum as three 64-bit words (its 128-bit value's high and low halves, its flag) and their
+// sum as an MPI reduction: integer addition, so any order and grouping of the ranks gives the
+// same bits.
+void add_exact_sums(void* in, void* inout, int* count, MPI_Datatype*) {
+  const auto* a = static_cast<const std::int64_t*>(in);
+  auto* b = static_cast<std::int64_t*>(inout);
+  for (int k = 0; k < *count; ++k, a += 3, b += 3) {
+    const auto value = [](const std::int64_t* w) {
+      return static_cast<ExactSum::Fixed>(w[0]) * (static_cast<ExactSum::Fixed>(1) << 64) + static_cast<std::uint64_t>(w[1]);
+    };
+    const ExactSum::Fixed sum = value(a) + value(b);
+    b[0] = static_cast<std::int64_t>(sum >> 64);
+    b[1] = static_cast<std::int64_t>(static_cast<std::uint64_t>(sum));
+    b[2] = (a[2] || b[2]) ? 1 : 0;
+  }
+}
+
+}  // namespace
+
 void MpiDomain::book_step_energy() {
-  // Every rank's tallies, each ExactSum as its 128-bit value in two words and its flag, gathered
-  // and added in rank order (exact: any order gives the same bits).
+  // Every rank's tallies summed by one reduction (exact: any order gives the same bits).
   constexpr auto fields = EnergyTally::fields();
-  constexpr int kWords = 3 * static_cast<int>(fields.size());
-  std::array<std::int64_t, kWords> mine{};
+  if (exact_sum_op_ == MPI_OP_NULL) {
+    check(MPI_Type_contiguous(3, MPI_INT64_T, &exact_sum_type_), "MPI_Type_contiguous");
+    check(MPI_Type_commit(&exact_sum_type_), "MPI_Type_commit");
+    check(MPI_Op_create(&add_exact_sums, 1, &exact_sum_op_), "MPI_Op_create");
+  }
+  std::array<std::int64_t, 3 * fields.size()> words{};
   const EnergyTally& t = part_->engine.step_tally();
   for (std::size_t k = 0; k < fields.size(); ++k) {
     const ExactSum& e = t.*fields[k];
-    mine[3 * k] = static_cast<std::int64_t>(e.fixed() >> 64);
-    mine[3 * k + 1] = static_cast<std::int64_t>(static_cast<std::uint64_t>(e.fixed()));
-    mine[3 * k + 2] = e.bad() ? 1 : 0;
+    words[3 * k] = static_cast<std::int64_t>(e.fixed() >> 64);
+    words[3 * k + 1] = static_cast<std::int64_t>(static_cast<std::uint64_t>(e.fixed()));
+    words[3 * k + 2] = e.bad() ? 1 : 0;
   }
-  std::vector<std::int64_t> all(static_cast<std::size_t>(kWords * size_));
-  check(MPI_Allgather(mine.data(), kWords, MPI_INT64_T, all.data(), kWords, MPI_INT64_T, comm_), "MPI_Allgather");
+  check(MPI_Allreduce(MPI_IN_PLACE, words.data(), static_cast<int>(fields.size()), exact_sum_type_, exact_sum_op_, comm_),
+        "MPI_Allreduce");
   EnergyTally total;
-  for (std::size_t r = 0; r < static_cast<std::size_t>(size_); ++r)
-    for (std::size_t k = 0; k < fields.size(); ++k) {
-      const std::int64_t* q = all.data() + r * kWords + 3 * k;
-      const ExactSum::Fixed v =
-          static_cast<ExactSum::Fixed>(q[0]) * (static_cast<ExactSum::Fixed>(1) << 64) + static_cast<std::uint64_t>(q[1]);
-      total.*fields[k] += ExactSum::from(v, q[2] != 0);
-    }
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    const std::int64_t* q = words.data() + 3 * k;
+    total.*fields[k] = ExactSum::from(static_cast<ExactSum::Fixed>(q[0]) * (static_cast<ExactSum::Fixed>(1) << 64) + static_cast<std::uint64_t>(q[1]),
+                                      q[2] != 0);
+  }
   part_->engine.book_step_energy(total);
 }
 

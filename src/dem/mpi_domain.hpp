@@ -46,7 +46,7 @@ class MpiDomain {
  public:
   // Every rank passes the same state (with its energy bookkeeping); rank r keeps domain r, its
   // ghosts `margin` beyond the interaction range (0: domain::ghost_margin()). With energy tracking
-  // every step gathers the ranks' tallies (a few hundred bytes each) and books their exact sum.
+  // every step sums the ranks' tallies exactly (one reduction of a few hundred bytes) and books it.
   MpiDomain(const Engine& whole, MPI_Comm comm, double margin = 0.0);
   ~MpiDomain();
   MpiDomain(const MpiDomain&) = delete;
@@ -124,6 +124,9 @@ class MpiDomain {
   // order), and the graph communicator over them.
   std::vector<int> send_to_, recv_from_;
   MPI_Comm neighbours_ = MPI_COMM_NULL;
+  // With the energy bookkeeping: an ExactSum as an MPI type, and their sum as an MPI reduction.
+  MPI_Datatype exact_sum_type_ = MPI_DATATYPE_NULL;
+  MPI_Op exact_sum_op_ = MPI_OP_NULL;
   long redistributions_ = 0;
   long rebuild_every_ = 0, steps_since_build_ = 0;
   std::size_t ghost_doubles_sent_ = 0;
