@@ -49,14 +49,31 @@ void check(int code, const char* what) {
 // indices too: they are exact up to 2^53). `all` keeps its memory from call to call: the state's
 // gathers (every few steps behind a membrane) would otherwise fault in fresh pages each time
 // (measured: 14 % of a 10^6-sphere run's time in the kernel zeroing them).
-void allgather_doubles(const std::vector<double>& mine, MPI_Comm comm, int size, std::vector<double>& all) {
+// Every rank's `mine` into `all`, in rank order: on every rank, or (`root_only`) on rank 0 alone
+// (`all` empty on the others).
+void collect_doubles(const std::vector<double>& mine, MPI_Comm comm, int size, std::vector<double>& all, bool root_only) {
   const int n = static_cast<int>(mine.size());
   std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size));
-  check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm), "MPI_Allgather");
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  if (root_only)
+    check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm), "MPI_Gather");
+  else
+    check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm), "MPI_Allgather");
   std::exclusive_scan(counts.begin(), counts.end(), offsets.begin(), 0);
-  all.resize(static_cast<std::size_t>(offsets.back() + counts.back()));
-  check(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm),
-        "MPI_Allgatherv");
+  all.resize(root_only && rank != 0 ? 0 : static_cast<std::size_t>(offsets.back() + counts.back()));
+  if (root_only)
+    check(MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, comm), "MPI_Gatherv");
+  else
+    check(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm),
+          "MPI_Allgatherv");
+}
+
+void allgather_doubles(const std::vector<double>& mine, MPI_Comm comm, int size, std::vector<double>& all) {
+  collect_doubles(mine, comm, size, all, false);
+}
+void gather_doubles(const std::vector<double>& mine, MPI_Comm comm, int size, std::vector<double>& all) {
+  collect_doubles(mine, comm, size, all, true);
 }
 
 }  // namespace
@@ -136,19 +153,42 @@ void MpiDomain::step() {
     put(mine, l.moment);
     mine.push_back(l.stiffness);
   }
-  std::vector<double> all;
-  allgather_doubles(mine, comm_, size_, all);
-  std::vector<domain::WallLoad> loads;
-  for (const double* q = all.data(); q < all.data() + all.size();) {
-    domain::WallLoad l;
-    l.wall = static_cast<std::int32_t>(*q++);
-    l.sphere = static_cast<std::int32_t>(*q++);
-    l.force = take(q);
-    l.moment = take(q);
-    l.stiffness = *q++;
-    loads.push_back(l);
+  // Rank 0 sums them in the one engine's order and sends every rank the walls' sums: O(contacts)
+  // to one rank and O(walls) to each, instead of every contact to every rank.
+  std::vector<Wall>& sum_walls = p.engine.walls();
+  std::vector<double> sums;
+  std::vector<double>& all = gathered_;
+  gather_doubles(mine, comm_, size_, all);
+  if (rank_ == 0) {
+    std::vector<domain::WallLoad> loads;
+    for (const double* q = all.data(); q < all.data() + all.size();) {
+      domain::WallLoad l;
+      l.wall = static_cast<std::int32_t>(*q++);
+      l.sphere = static_cast<std::int32_t>(*q++);
+      l.force = take(q);
+      l.moment = take(q);
+      l.stiffness = *q++;
+      loads.push_back(l);
+    }
+    domain::apply_wall_loads(std::move(loads), p.engine);
+    for (const Wall& w : sum_walls) {
+      put(sums, w.force);
+      put(sums, w.moment);
+      sums.push_back(w.stiffness);
+    }
+  } else {
+    sums.resize(7 * sum_walls.size());
   }
-  domain::apply_wall_loads(std::move(loads), p.engine);
+  check(MPI_Bcast(sums.data(), static_cast<int>(sums.size()), MPI_DOUBLE, 0, comm_), "MPI_Bcast");
+  if (rank_ != 0) {
+    const double* q = sums.data();
+    for (Wall& w : sum_walls) {
+      w.force = take(q);
+      w.moment = take(q);
+      w.stiffness = *q++;
+      w.normal_force = -w.side * w.force[w.axis];  // as apply_wall_loads
+    }
+  }
   p.engine.finish_domain_step();
 
   // The ghosts: our own spheres' new state to the ranks that hold them, from the ranks whose

@@ -2,8 +2,9 @@
 // The distributed DEM step on MPI (issue 21): one domain per rank, the same algorithm as
 // LocalDomains (dem/domains.hpp, which says why the run is the one-engine run to the last bit),
 // with messages where LocalDomains copies:
-//   - the walls' loads: every rank's own wall contacts, allgathered (a few thousand in a specimen),
-//     summed on every rank in sphere order, so every rank moves the walls identically;
+//   - the walls' loads: every rank's own wall contacts, gathered to rank 0 (a few thousand in a
+//     specimen), summed there in sphere order, the walls' sums broadcast (7 numbers a wall), so
+//     every rank moves the walls identically;
 //   - the ghosts: each rank sends its own spheres' new state to the ranks that hold them as ghosts
 //     (one neighbourhood all-to-all over a graph of the ranks that share ghosts, made anew at each
 //     build: its cost grows with the neighbours, not with the rank count);
