@@ -167,7 +167,6 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
       }
     }
   };
-  if (only && earlier && !earlier->list.empty()) throw std::logic_error("Membrane::rasterize: `only` and `earlier` together");
   const auto wanted = [&](Eigen::Index i) { return (!own || own[i]) && (all || f.side * s.position(f.axis, i) + s.radius[i] >= f.threshold); };
   if (!earlier || earlier->list.empty()) {
     const auto count = static_cast<Eigen::Index>(only ? only->size() : static_cast<std::size_t>(s.position.cols()));
@@ -260,6 +259,7 @@ void Membrane::update(dem::Engine& engine, const Box& current) {
   const bool first = updates_ == 0;
   const auto raster = [&](const dem::Spheres& spheres, const std::uint8_t* own, const std::vector<std::int32_t>* only,
                           const std::vector<Earlier>* earlier) {
+    if (only && earlier) throw std::logic_error("Membrane::update: a raster of only some spheres casts no earlier hits first");
     for (Face& f : faces_) prepare_grid(f, current);
     const int bands = std::max(1, engine.threads()), tasks = nf * bands;
 #pragma omp parallel for num_threads(std::max(1, std::min(engine.threads(), tasks))) schedule(static, 1)

@@ -123,8 +123,8 @@ class Membrane : public LateralBoundary {
   // those listed in `only` (ascending; null: all), and (unless `all`) only those reaching above the
   // face's threshold. A cell's hits are its highest spheres, ties to the lowest index, whatever
   // order the spheres come in, so a face rasterized in any bands of rows is the same raster.
-  // `earlier` (null or empty: none): spheres cast first (the last update's hits), after which
-  // the others are skipped where they cannot be hits; the raster is the same either way.
+  // `earlier` (null or empty: none; not with `only`): spheres cast first (the last update's hits),
+  // after which the others are skipped where they cannot be hits; the raster is the same either way.
   struct Earlier {
     std::vector<std::int32_t> list;  // ascending
     std::vector<char> is;            // per sphere of `s`: in the list
