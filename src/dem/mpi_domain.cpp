@@ -91,7 +91,8 @@ MpiDomain::~MpiDomain() {
   MPI_Finalized(&finalised);
   if (finalised) return;
   if (neighbours_ != MPI_COMM_NULL) MPI_Comm_free(&neighbours_);
-  if (exact_sum_op_ != MPI_OP_NULL) MPI_Op_free(&exact_sum_op_), MPI_Type_free(&exact_sum_type_);
+  if (exact_sum_op_ != MPI_OP_NULL) MPI_Op_free(&exact_sum_op_);
+  if (exact_sum_type_ != MPI_DATATYPE_NULL) MPI_Type_free(&exact_sum_type_);
 }
 
 void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,

@@ -144,6 +144,7 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
   const auto cast = [&](Eigen::Index i, const Footprint& fp) {
     const double r = s.radius[i];
     const double h_centre = fp.centre;
+    const double margin = 1e-15 + 4 * std::numeric_limits<double>::epsilon() * std::abs(h_centre);
     const double y = s.position(f.t1, i), z = s.position(f.t2, i);
     const int id = static_cast<int>(i);
     for (int j = fp.j0; j <= fp.j1; ++j) {
@@ -154,8 +155,9 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
         if (q < 0) continue;
         const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
         // Most cells are already hit higher: skip the square root where q shows it, with a
-        // margin (1e-15 m) far above the rounding of the heights, so the result is unchanged.
-        const double below = kept[cell] - h_centre - 1e-15;
+        // margin far above the rounding of the heights (1e-15 m, and 4 ulps of the coordinate for
+        // a specimen metres from the origin), so the result is unchanged.
+        const double below = kept[cell] - h_centre - margin;
         if (below > 0 && q < below * below) continue;
         const double h = h_centre + std::sqrt(q);
         if (higher(h, id, f.height[cell], f.owner[cell])) {
