@@ -53,14 +53,22 @@ double interaction_range(const Spheres& all, double skin) { return 2.0 * all.rad
 
 double ghost_margin(const Spheres& all, double skin) { return std::max(skin, all.radius.minCoeff()); }
 
-Decomposition decompose(const Spheres& all, int domains, double range, const Histories& h) {
+Eigen::VectorXd contact_weights(std::size_t spheres, const Histories& h) {
+  Eigen::VectorXd weight = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(spheres));
+  for (const Histories::Pair& c : h.pairs) weight[c.a] += 1.0, weight[c.b] += 1.0;
+  for (const Histories::WallPair& c : h.walls) weight[c.sphere] += 1.0;
+  return weight;
+}
+
+Decomposition decompose(const Spheres& all, int domains, double range, const Eigen::VectorXd& weight) {
   Box box;
   box.lo = all.position.rowwise().minCoeff().array() - range;
   box.hi = all.position.rowwise().maxCoeff().array() + range;
-  Eigen::VectorXd weight = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(all.size()));
-  for (const Histories::Pair& c : h.pairs) weight[c.a] += 1.0, weight[c.b] += 1.0;
-  for (const Histories::WallPair& c : h.walls) weight[c.sphere] += 1.0;
   return bisect(all.position, weight, box, domains, range);
+}
+
+Decomposition decompose(const Spheres& all, int domains, double range, const Histories& h) {
+  return decompose(all, domains, range, contact_weights(all.size(), h));
 }
 
 Part make_part(const Spheres& all, const Decomposition& dec, int d, double ghost_range, const Histories& h,

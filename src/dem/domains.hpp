@@ -75,6 +75,10 @@ double ghost_margin(const Spheres& all, double skin);
 // weighs 1 + its touching contacts in `h` (sorted), so a dense region's brick holds fewer spheres
 // than a loose one's. Every rank computes the same bricks from the same gathered state.
 Decomposition decompose(const Spheres& all, int domains, double range, const Histories& h);
+// The same with the weights given (1 + each sphere's touching contacts, whole-run order).
+Decomposition decompose(const Spheres& all, int domains, double range, const Eigen::VectorXd& weight);
+// Each sphere's weight for decompose: 1 + its touching contacts in `h`.
+Eigen::VectorXd contact_weights(std::size_t spheres, const Histories& h);
 // Domain d of `dec` over `all` at the run's clock and with its energy bookkeeping, with the ghosts
 // within `ghost_range` of its brick, its contacts taking their histories from `h` (sorted) and its
 // walls `walls` (their work kept); its engine counts the energy terms of its own spheres.

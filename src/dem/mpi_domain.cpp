@@ -96,11 +96,12 @@ MpiDomain::~MpiDomain() {
 }
 
 void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
-                      std::int64_t steps, const Energy& energy) {
+                      std::int64_t steps, const Energy& energy, const Eigen::VectorXd* weight) {
   h.sort_unique();
   const double range = domain::interaction_range(all, params_.skin);
   range_ = range;
-  decomposition_ = domain::decompose(all, size_, range, h);  // the same bricks on every rank
+  // The same bricks on every rank.
+  decomposition_ = weight ? domain::decompose(all, size_, range, *weight) : domain::decompose(all, size_, range, h);
   part_ = std::make_unique<domain::Part>(
       domain::make_part(all, decomposition_, rank_, range + margin_, h, walls, time, steps, energy, material_, params_));
   const domain::Part& p = *part_;
@@ -227,14 +228,16 @@ void MpiDomain::step() {
   check(MPI_Allreduce(MPI_IN_PLACE, &stale, 1, MPI_INT, MPI_MAX, comm_), "MPI_Allreduce");
   if (rebuild_every_ > 0 && ++steps_since_build_ >= rebuild_every_) stale = 1;
   if (!stale) return;
-  domain::Histories h = gathered_histories();
   layout_ = gathered_state();
+  const Eigen::VectorXd weight = gathered_weights();
+  const Decomposition next = domain::decompose(layout_, size_, range_, weight);
+  domain::Histories h = histories_for(next);
   const std::vector<Wall> walls_now = walls();
   const double t = time();
   const std::int64_t steps = step_count();
   const Energy e = energy();
   ++redistributions_;
-  build(layout_, std::move(h), walls_now, t, steps, e);
+  build(layout_, std::move(h), walls_now, t, steps, e, &weight);
 }
 
 namespace {
@@ -323,6 +326,88 @@ domain::Histories MpiDomain::gathered_histories() const {
     wp.wall = static_cast<std::int32_t>(*c++);
     wp.shear = take(c);
     h.walls.push_back(wp);
+  }
+  return h;
+}
+
+Eigen::VectorXd MpiDomain::gathered_weights() const {
+  const domain::Part& p = *part_;
+  const auto own_local = [&](std::int32_t g) -> std::ptrdiff_t {  // the local index of an own sphere, or -1
+    const auto at = std::lower_bound(p.global.begin(), p.global.end(), g);
+    if (at == p.global.end() || *at != g || !p.own[static_cast<std::size_t>(at - p.global.begin())]) return -1;
+    return at - p.global.begin();
+  };
+  std::vector<double> count(p.global.size(), 1.0);
+  const domain::Histories local = domain::histories_of(p);
+  for (const auto& c : local.pairs)
+    for (const std::int32_t g : {c.a, c.b})
+      if (const std::ptrdiff_t l = own_local(g); l >= 0) count[static_cast<std::size_t>(l)] += 1.0;
+  for (const auto& c : local.walls)
+    if (const std::ptrdiff_t l = own_local(c.sphere); l >= 0) count[static_cast<std::size_t>(l)] += 1.0;
+  std::vector<double> mine;
+  for (std::size_t l = 0; l < p.global.size(); ++l)
+    if (p.own[l]) mine.insert(mine.end(), {static_cast<double>(p.global[l]), count[l]});
+  std::vector<double> all;
+  allgather_doubles(mine, comm_, size_, all);
+  Eigen::VectorXd weight = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(layout_.size()));
+  for (std::size_t k = 0; k + 1 < all.size(); k += 2) weight[static_cast<Eigen::Index>(all[k])] = all[k + 1];
+  return weight;
+}
+
+domain::Histories MpiDomain::histories_for(const Decomposition& next) const {
+  // A contact goes to the new owner of each of its spheres (once if both have one owner): a
+  // domain needs the histories of the contacts of its own spheres only.
+  const domain::Histories local = domain::histories_of(*part_);
+  const auto n = static_cast<std::size_t>(size_);
+  std::vector<std::vector<double>> out(n);
+  const auto owner = [&](std::int32_t g) { return static_cast<std::size_t>(next.owner_of(layout_.position.col(g))); };
+  for (const auto& c : local.pairs) {
+    const auto send = [&](std::size_t q) {
+      std::vector<double>& o = out[q];
+      o.insert(o.end(), {0.0, static_cast<double>(c.a), static_cast<double>(c.b)});
+      put(o, c.shear);
+      put(o, c.moment);
+      put(o, c.normal);
+    };
+    const std::size_t qa = owner(c.a), qb = owner(c.b);
+    send(qa);
+    if (qb != qa) send(qb);
+  }
+  for (const auto& c : local.walls) {
+    std::vector<double>& o = out[owner(c.sphere)];
+    o.insert(o.end(), {1.0, static_cast<double>(c.sphere), static_cast<double>(c.wall)});
+    put(o, c.shear);
+  }
+  std::vector<int> send_counts(n), send_offsets(n), recv_counts(n), recv_offsets(n);
+  std::vector<double> packed;
+  for (std::size_t q = 0; q < n; ++q) {
+    send_offsets[q] = static_cast<int>(packed.size());
+    packed.insert(packed.end(), out[q].begin(), out[q].end());
+    send_counts[q] = static_cast<int>(out[q].size());
+  }
+  check(MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
+  std::exclusive_scan(recv_counts.begin(), recv_counts.end(), recv_offsets.begin(), 0);
+  std::vector<double> in(static_cast<std::size_t>(recv_offsets.back() + recv_counts.back()));
+  check(MPI_Alltoallv(packed.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
+                      recv_offsets.data(), MPI_DOUBLE, comm_),
+        "MPI_Alltoallv");
+  domain::Histories h;
+  for (const double* c = in.data(); c < in.data() + in.size();) {
+    if (*c++ == 0.0) {
+      domain::Histories::Pair pr;
+      pr.a = static_cast<std::int32_t>(*c++);
+      pr.b = static_cast<std::int32_t>(*c++);
+      pr.shear = take(c);
+      pr.moment = take(c);
+      pr.normal = take(c);
+      h.pairs.push_back(pr);
+    } else {
+      domain::Histories::WallPair wp;
+      wp.sphere = static_cast<std::int32_t>(*c++);
+      wp.wall = static_cast<std::int32_t>(*c++);
+      wp.shear = take(c);
+      h.walls.push_back(wp);
+    }
   }
   return h;
 }

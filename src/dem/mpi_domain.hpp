@@ -10,10 +10,11 @@
 //     build: its cost grows with the neighbours, not with the rank count);
 //   - whether a sphere that has moved half the ghosts' margin has come near a cut
 //     (domain::ghosts_may_miss_partners): one reduction (a maximum, exact);
-//   - the rebuild, when one has: every rank's spheres and
-//     touching contacts' histories allgathered, and every rank builds the same bricks and keeps
-//     its own. This gather is O(N) per rank: correct and simple, not yet the scalable migration
-//     to neighbours only (docs/status.md, issue 21, says what comes next).
+//   - the rebuild, when one has: every rank's spheres' state and weights (1 + their touching
+//     contacts) allgathered, every rank builds the same bricks, and each touching contact's
+//     history goes to the new owners of its spheres only (one all-to-all). The state's gather is
+//     O(N) per rank: correct and simple, not yet the scalable migration to neighbours only
+//     (docs/status.md, issue 21, says what comes next).
 // Every rank also keeps the whole run's constant per-sphere data (radius, mass, loads), O(N).
 // Collective: every call below on every rank of the communicator, in the same order.
 #include <mpi.h>
@@ -99,8 +100,10 @@ class MpiDomain {
   double ghost_bytes_sent_per_step() const;   // this rank's ghost messages since the last build [B]
 
  private:
+  // The bricks from `weight` (1 + each sphere's touching contacts), or from `h` when it is null
+  // (h then holds every touching contact: the first build).
   void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps,
-             const Energy& energy);
+             const Energy& energy, const Eigen::VectorXd* weight = nullptr);
   void book_step_energy();  // every rank's step tallies, summed
   // Every rank's (whole-run index, motion) of its own spheres, gathered into `all`'s layout.
   Spheres gathered_state() const;
@@ -108,6 +111,11 @@ class MpiDomain {
   // `s` (whole-run order); with `mine`, returns the whole-run indices written, in rank order.
   std::vector<std::int32_t> gather_into(Spheres& s, const std::vector<std::int32_t>* mine = nullptr) const;
   domain::Histories gathered_histories() const;  // every rank's touching contacts
+  // Every sphere's weight for the bricks (whole-run order), from its owner's contacts (collective).
+  Eigen::VectorXd gathered_weights() const;
+  // This rank's touching contacts sent to the owners of their spheres in `next`; returns the
+  // contacts of the spheres this rank owns there (collective).
+  domain::Histories histories_for(const Decomposition& next) const;
 
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
