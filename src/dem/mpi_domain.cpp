@@ -228,10 +228,10 @@ void MpiDomain::step() {
   check(MPI_Allreduce(MPI_IN_PLACE, &stale, 1, MPI_INT, MPI_MAX, comm_), "MPI_Allreduce");
   if (rebuild_every_ > 0 && ++steps_since_build_ >= rebuild_every_) stale = 1;
   if (!stale) return;
-  layout_ = gathered_state();
-  const Eigen::VectorXd weight = gathered_weights();
+  const Eigen::VectorXd weight = gather_positions_and_weights();
   const Decomposition next = domain::decompose(layout_, size_, range_, weight);
   domain::Histories h = histories_for(next);
+  send_states_for(next);
   const std::vector<Wall> walls_now = walls();
   const double t = time();
   const std::int64_t steps = step_count();
@@ -330,7 +330,7 @@ domain::Histories MpiDomain::gathered_histories() const {
   return h;
 }
 
-Eigen::VectorXd MpiDomain::gathered_weights() const {
+Eigen::VectorXd MpiDomain::gather_positions_and_weights() {
   const domain::Part& p = *part_;
   const auto own_local = [&](std::int32_t g) -> std::ptrdiff_t {  // the local index of an own sphere, or -1
     const auto at = std::lower_bound(p.global.begin(), p.global.end(), g);
@@ -345,13 +345,58 @@ Eigen::VectorXd MpiDomain::gathered_weights() const {
   for (const auto& c : local.walls)
     if (const std::ptrdiff_t l = own_local(c.sphere); l >= 0) count[static_cast<std::size_t>(l)] += 1.0;
   std::vector<double> mine;
+  const Spheres& s = p.engine.spheres();
   for (std::size_t l = 0; l < p.global.size(); ++l)
-    if (p.own[l]) mine.insert(mine.end(), {static_cast<double>(p.global[l]), count[l]});
+    if (p.own[l]) {
+      const auto i = static_cast<Eigen::Index>(l);
+      mine.insert(mine.end(), {static_cast<double>(p.global[l]), s.position(0, i), s.position(1, i), s.position(2, i), count[l]});
+    }
   std::vector<double> all;
   allgather_doubles(mine, comm_, size_, all);
   Eigen::VectorXd weight = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(layout_.size()));
-  for (std::size_t k = 0; k + 1 < all.size(); k += 2) weight[static_cast<Eigen::Index>(all[k])] = all[k + 1];
+  for (std::size_t k = 0; k + 4 < all.size(); k += 5) {
+    const auto g = static_cast<Eigen::Index>(all[k]);
+    layout_.position.col(g) = Vec3(all[k + 1], all[k + 2], all[k + 3]);
+    weight[g] = all[k + 4];
+  }
   return weight;
+}
+
+void MpiDomain::send_states_for(const Decomposition& next) {
+  // Each own sphere's state to the ranks whose domain holds it in `next`: its new owner, and the
+  // ranks within the ghosts' range of it (ghosts_of, as build() finds them).
+  const domain::Part& p = *part_;
+  std::vector<std::int32_t> local(layout_.size(), -1);  // the local index of each own sphere
+  for (std::size_t l = 0; l < p.global.size(); ++l)
+    if (p.own[l]) local[static_cast<std::size_t>(p.global[l])] = static_cast<std::int32_t>(l);
+  const auto n = static_cast<std::size_t>(size_);
+  std::vector<std::vector<double>> out(n);
+  const auto pack = [&](std::size_t q, std::int32_t g) {
+    out[q].push_back(static_cast<double>(g));
+    pack_motion(p.engine.spheres(), local[static_cast<std::size_t>(g)], out[q]);
+  };
+  for (std::size_t g = 0; g < local.size(); ++g)
+    if (local[g] >= 0) pack(static_cast<std::size_t>(next.owner_of(layout_.position.col(static_cast<Eigen::Index>(g)))), static_cast<std::int32_t>(g));
+  for (int q = 0; q < size_; ++q)
+    for (const std::int32_t g : ghosts_of(next, q, layout_.position, range_ + margin_))
+      if (local[static_cast<std::size_t>(g)] >= 0) pack(static_cast<std::size_t>(q), g);
+  std::vector<int> send_counts(n), send_offsets(n), recv_counts(n), recv_offsets(n);
+  std::vector<double> packed;
+  for (std::size_t q = 0; q < n; ++q) {
+    send_offsets[q] = static_cast<int>(packed.size());
+    packed.insert(packed.end(), out[q].begin(), out[q].end());
+    send_counts[q] = static_cast<int>(out[q].size());
+  }
+  check(MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
+  std::exclusive_scan(recv_counts.begin(), recv_counts.end(), recv_offsets.begin(), 0);
+  std::vector<double> in(static_cast<std::size_t>(recv_offsets.back() + recv_counts.back()));
+  check(MPI_Alltoallv(packed.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
+                      recv_offsets.data(), MPI_DOUBLE, comm_),
+        "MPI_Alltoallv");
+  for (const double* q = in.data(); q < in.data() + in.size();) {
+    const auto g = static_cast<Eigen::Index>(*q++);
+    q = unpack_motion(q, layout_, g);
+  }
 }
 
 domain::Histories MpiDomain::histories_for(const Decomposition& next) const {

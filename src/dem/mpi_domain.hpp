@@ -10,11 +10,11 @@
 //     build: its cost grows with the neighbours, not with the rank count);
 //   - whether a sphere that has moved half the ghosts' margin has come near a cut
 //     (domain::ghosts_may_miss_partners): one reduction (a maximum, exact);
-//   - the rebuild, when one has: every rank's spheres' state and weights (1 + their touching
-//     contacts) allgathered, every rank builds the same bricks, and each touching contact's
-//     history goes to the new owners of its spheres only (one all-to-all). The state's gather is
-//     O(N) per rank: correct and simple, not yet the scalable migration to neighbours only
-//     (docs/status.md, issue 21, says what comes next).
+//   - the rebuild, when one has: every sphere's position and weight (1 + its touching contacts)
+//     allgathered (four numbers and the index a sphere), every rank builds the same bricks, and
+//     each sphere's state goes to the ranks that hold it in them, each touching contact's history
+//     to the new owners of its spheres (all-to-alls). The positions' gather is O(N) per rank: not
+//     yet the scalable migration to neighbours only (docs/status.md, issue 21).
 // Every rank also keeps the whole run's constant per-sphere data (radius, mass, loads), O(N).
 // Collective: every call below on every rank of the communicator, in the same order.
 #include <mpi.h>
@@ -111,8 +111,12 @@ class MpiDomain {
   // `s` (whole-run order); with `mine`, returns the whole-run indices written, in rank order.
   std::vector<std::int32_t> gather_into(Spheres& s, const std::vector<std::int32_t>* mine = nullptr) const;
   domain::Histories gathered_histories() const;  // every rank's touching contacts
-  // Every sphere's weight for the bricks (whole-run order), from its owner's contacts (collective).
-  Eigen::VectorXd gathered_weights() const;
+  // Every sphere's current position into the layout and its weight for the bricks (whole-run
+  // order; 1 + its touching contacts, counted by its owner), on every rank (collective).
+  Eigen::VectorXd gather_positions_and_weights();
+  // Each own sphere's state to the ranks whose domain holds it in `next` (into their layouts:
+  // every other sphere's there keeps its last gathered motion but for the position; collective).
+  void send_states_for(const Decomposition& next);
   // This rank's touching contacts sent to the owners of their spheres in `next`; returns the
   // contacts of the spheres this rank owns there (collective).
   domain::Histories histories_for(const Decomposition& next) const;
