@@ -76,6 +76,58 @@ void gather_doubles(const std::vector<double>& mine, MPI_Comm comm, int size, st
   collect_doubles(mine, comm, size, all, true);
 }
 
+// A touching contact's history as numbers: a tag (0: two spheres, 1: a sphere and a wall), the two
+// indices, then its springs; take_contacts appends what put_contact wrote to `h`.
+void put_contact(std::vector<double>& o, const domain::Histories::Pair& c) {
+  o.insert(o.end(), {0.0, static_cast<double>(c.a), static_cast<double>(c.b)});
+  put(o, c.shear);
+  put(o, c.moment);
+  put(o, c.normal);
+}
+void put_contact(std::vector<double>& o, const domain::Histories::WallPair& c) {
+  o.insert(o.end(), {1.0, static_cast<double>(c.sphere), static_cast<double>(c.wall)});
+  put(o, c.shear);
+}
+void take_contacts(const std::vector<double>& in, domain::Histories& h) {
+  for (const double* c = in.data(); c < in.data() + in.size();) {
+    if (*c++ == 0.0) {
+      domain::Histories::Pair pr;
+      pr.a = static_cast<std::int32_t>(*c++);
+      pr.b = static_cast<std::int32_t>(*c++);
+      pr.shear = take(c);
+      pr.moment = take(c);
+      pr.normal = take(c);
+      h.pairs.push_back(pr);
+    } else {
+      domain::Histories::WallPair wp;
+      wp.sphere = static_cast<std::int32_t>(*c++);
+      wp.wall = static_cast<std::int32_t>(*c++);
+      wp.shear = take(c);
+      h.walls.push_back(wp);
+    }
+  }
+}
+
+// out[q] to rank q, for every q; returns what every rank sent to this one, in rank order (two
+// all-to-alls: the counts, then the numbers).
+std::vector<double> exchange_doubles(const std::vector<std::vector<double>>& out, MPI_Comm comm) {
+  const std::size_t n = out.size();
+  std::vector<int> send_counts(n), send_offsets(n), recv_counts(n), recv_offsets(n);
+  std::vector<double> packed;
+  for (std::size_t q = 0; q < n; ++q) {
+    send_offsets[q] = static_cast<int>(packed.size());
+    packed.insert(packed.end(), out[q].begin(), out[q].end());
+    send_counts[q] = static_cast<int>(out[q].size());
+  }
+  check(MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm), "MPI_Alltoall");
+  std::exclusive_scan(recv_counts.begin(), recv_counts.end(), recv_offsets.begin(), 0);
+  std::vector<double> in(static_cast<std::size_t>(recv_offsets.back() + recv_counts.back()));
+  check(MPI_Alltoallv(packed.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
+                      recv_offsets.data(), MPI_DOUBLE, comm),
+        "MPI_Alltoallv");
+  return in;
+}
+
 }  // namespace
 
 MpiDomain::MpiDomain(const Engine& whole, MPI_Comm comm, double margin)
@@ -296,37 +348,13 @@ void MpiDomain::reset_energy(const Energy& e) {
 domain::Histories MpiDomain::gathered_histories() const {
   // A pair across two ranks comes twice, the same bits: kept once by sort_unique (in build).
   const domain::Histories local = domain::histories_of(*part_);
-  std::vector<double> hp, hw;
-  for (const auto& c : local.pairs) {
-    hp.insert(hp.end(), {static_cast<double>(c.a), static_cast<double>(c.b)});
-    put(hp, c.shear);
-    put(hp, c.moment);
-    put(hp, c.normal);
-  }
-  for (const auto& c : local.walls) {
-    hw.insert(hw.end(), {static_cast<double>(c.sphere), static_cast<double>(c.wall)});
-    put(hw, c.shear);
-  }
+  std::vector<double> mine;
+  for (const auto& c : local.pairs) put_contact(mine, c);
+  for (const auto& c : local.walls) put_contact(mine, c);
+  std::vector<double>& all = gathered_;
+  allgather_doubles(mine, comm_, size_, all);
   domain::Histories h;
-  std::vector<double>& ap = gathered_, aw;
-  allgather_doubles(hp, comm_, size_, ap);
-  allgather_doubles(hw, comm_, size_, aw);
-  for (const double* c = ap.data(); c < ap.data() + ap.size();) {
-    domain::Histories::Pair pr;
-    pr.a = static_cast<std::int32_t>(*c++);
-    pr.b = static_cast<std::int32_t>(*c++);
-    pr.shear = take(c);
-    pr.moment = take(c);
-    pr.normal = take(c);
-    h.pairs.push_back(pr);
-  }
-  for (const double* c = aw.data(); c < aw.data() + aw.size();) {
-    domain::Histories::WallPair wp;
-    wp.sphere = static_cast<std::int32_t>(*c++);
-    wp.wall = static_cast<std::int32_t>(*c++);
-    wp.shear = take(c);
-    h.walls.push_back(wp);
-  }
+  take_contacts(all, h);
   return h;
 }
 
@@ -380,19 +408,7 @@ void MpiDomain::send_states_for(const Decomposition& next) {
   for (int q = 0; q < size_; ++q)
     for (const std::int32_t g : ghosts_of(next, q, layout_.position, range_ + margin_))
       if (local[static_cast<std::size_t>(g)] >= 0) pack(static_cast<std::size_t>(q), g);
-  std::vector<int> send_counts(n), send_offsets(n), recv_counts(n), recv_offsets(n);
-  std::vector<double> packed;
-  for (std::size_t q = 0; q < n; ++q) {
-    send_offsets[q] = static_cast<int>(packed.size());
-    packed.insert(packed.end(), out[q].begin(), out[q].end());
-    send_counts[q] = static_cast<int>(out[q].size());
-  }
-  check(MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
-  std::exclusive_scan(recv_counts.begin(), recv_counts.end(), recv_offsets.begin(), 0);
-  std::vector<double> in(static_cast<std::size_t>(recv_offsets.back() + recv_counts.back()));
-  check(MPI_Alltoallv(packed.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
-                      recv_offsets.data(), MPI_DOUBLE, comm_),
-        "MPI_Alltoallv");
+  const std::vector<double> in = exchange_doubles(out, comm_);
   for (const double* q = in.data(); q < in.data() + in.size();) {
     const auto g = static_cast<Eigen::Index>(*q++);
     q = unpack_motion(q, layout_, g);
@@ -407,53 +423,13 @@ domain::Histories MpiDomain::histories_for(const Decomposition& next) const {
   std::vector<std::vector<double>> out(n);
   const auto owner = [&](std::int32_t g) { return static_cast<std::size_t>(next.owner_of(layout_.position.col(g))); };
   for (const auto& c : local.pairs) {
-    const auto send = [&](std::size_t q) {
-      std::vector<double>& o = out[q];
-      o.insert(o.end(), {0.0, static_cast<double>(c.a), static_cast<double>(c.b)});
-      put(o, c.shear);
-      put(o, c.moment);
-      put(o, c.normal);
-    };
     const std::size_t qa = owner(c.a), qb = owner(c.b);
-    send(qa);
-    if (qb != qa) send(qb);
+    put_contact(out[qa], c);
+    if (qb != qa) put_contact(out[qb], c);
   }
-  for (const auto& c : local.walls) {
-    std::vector<double>& o = out[owner(c.sphere)];
-    o.insert(o.end(), {1.0, static_cast<double>(c.sphere), static_cast<double>(c.wall)});
-    put(o, c.shear);
-  }
-  std::vector<int> send_counts(n), send_offsets(n), recv_counts(n), recv_offsets(n);
-  std::vector<double> packed;
-  for (std::size_t q = 0; q < n; ++q) {
-    send_offsets[q] = static_cast<int>(packed.size());
-    packed.insert(packed.end(), out[q].begin(), out[q].end());
-    send_counts[q] = static_cast<int>(out[q].size());
-  }
-  check(MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_), "MPI_Alltoall");
-  std::exclusive_scan(recv_counts.begin(), recv_counts.end(), recv_offsets.begin(), 0);
-  std::vector<double> in(static_cast<std::size_t>(recv_offsets.back() + recv_counts.back()));
-  check(MPI_Alltoallv(packed.data(), send_counts.data(), send_offsets.data(), MPI_DOUBLE, in.data(), recv_counts.data(),
-                      recv_offsets.data(), MPI_DOUBLE, comm_),
-        "MPI_Alltoallv");
+  for (const auto& c : local.walls) put_contact(out[owner(c.sphere)], c);
   domain::Histories h;
-  for (const double* c = in.data(); c < in.data() + in.size();) {
-    if (*c++ == 0.0) {
-      domain::Histories::Pair pr;
-      pr.a = static_cast<std::int32_t>(*c++);
-      pr.b = static_cast<std::int32_t>(*c++);
-      pr.shear = take(c);
-      pr.moment = take(c);
-      pr.normal = take(c);
-      h.pairs.push_back(pr);
-    } else {
-      domain::Histories::WallPair wp;
-      wp.sphere = static_cast<std::int32_t>(*c++);
-      wp.wall = static_cast<std::int32_t>(*c++);
-      wp.shear = take(c);
-      h.walls.push_back(wp);
-    }
-  }
+  take_contacts(exchange_doubles(out, comm_), h);
   return h;
 }
 
