@@ -148,12 +148,11 @@ MpiDomain::~MpiDomain() {
 }
 
 void MpiDomain::build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time,
-                      std::int64_t steps, const Energy& energy, const Eigen::VectorXd* weight) {
+                      std::int64_t steps, const Energy& energy, const Decomposition* bricks) {
   h.sort_unique();
   const double range = domain::interaction_range(all, params_.skin);
   range_ = range;
-  // The same bricks on every rank.
-  decomposition_ = weight ? domain::decompose(all, size_, range, *weight) : domain::decompose(all, size_, range, h);
+  decomposition_ = bricks ? *bricks : domain::decompose(all, size_, range, h);  // the same bricks on every rank
   part_ = std::make_unique<domain::Part>(
       domain::make_part(all, decomposition_, rank_, range + margin_, h, walls, time, steps, energy, material_, params_));
   const domain::Part& p = *part_;
@@ -289,25 +288,31 @@ void MpiDomain::step() {
   const std::int64_t steps = step_count();
   const Energy e = energy();
   ++redistributions_;
-  build(layout_, std::move(h), walls_now, t, steps, e, &weight);
+  build(layout_, std::move(h), walls_now, t, steps, e, &next);
 }
 
 namespace {
 
-// An ExactSum as three 64-bit words (its 128-bit value's high and low halves, its flag) and their
-// sum as an MPI reduction: integer addition, so any order and grouping of the ranks gives the
-// same bits.
+// An ExactSum as three 64-bit words: its 128-bit value's high and low halves, its flag.
+void to_words(const ExactSum& e, std::int64_t* w) {
+  w[0] = static_cast<std::int64_t>(e.fixed() >> 64);
+  w[1] = static_cast<std::int64_t>(static_cast<std::uint64_t>(e.fixed()));
+  w[2] = e.bad() ? 1 : 0;
+}
+ExactSum from_words(const std::int64_t* w) {
+  return ExactSum::from(static_cast<ExactSum::Fixed>(w[0]) * (static_cast<ExactSum::Fixed>(1) << 64) + static_cast<std::uint64_t>(w[1]),
+                        w[2] != 0);
+}
+
+// Their sum as an MPI reduction: integer addition, so any order and grouping of the ranks gives
+// the same bits.
 void add_exact_sums(void* in, void* inout, int* count, MPI_Datatype*) {
   const auto* a = static_cast<const std::int64_t*>(in);
   auto* b = static_cast<std::int64_t*>(inout);
   for (int k = 0; k < *count; ++k, a += 3, b += 3) {
-    const auto value = [](const std::int64_t* w) {
-      return static_cast<ExactSum::Fixed>(w[0]) * (static_cast<ExactSum::Fixed>(1) << 64) + static_cast<std::uint64_t>(w[1]);
-    };
-    const ExactSum::Fixed sum = value(a) + value(b);
-    b[0] = static_cast<std::int64_t>(sum >> 64);
-    b[1] = static_cast<std::int64_t>(static_cast<std::uint64_t>(sum));
-    b[2] = (a[2] || b[2]) ? 1 : 0;
+    ExactSum sum = from_words(b);
+    sum += from_words(a);
+    to_words(sum, b);
   }
 }
 
@@ -323,20 +328,11 @@ void MpiDomain::book_step_energy() {
   }
   std::array<std::int64_t, 3 * fields.size()> words{};
   const EnergyTally& t = part_->engine.step_tally();
-  for (std::size_t k = 0; k < fields.size(); ++k) {
-    const ExactSum& e = t.*fields[k];
-    words[3 * k] = static_cast<std::int64_t>(e.fixed() >> 64);
-    words[3 * k + 1] = static_cast<std::int64_t>(static_cast<std::uint64_t>(e.fixed()));
-    words[3 * k + 2] = e.bad() ? 1 : 0;
-  }
+  for (std::size_t k = 0; k < fields.size(); ++k) to_words(t.*fields[k], words.data() + 3 * k);
   check(MPI_Allreduce(MPI_IN_PLACE, words.data(), static_cast<int>(fields.size()), exact_sum_type_, exact_sum_op_, comm_),
         "MPI_Allreduce");
   EnergyTally total;
-  for (std::size_t k = 0; k < fields.size(); ++k) {
-    const std::int64_t* q = words.data() + 3 * k;
-    total.*fields[k] = ExactSum::from(static_cast<ExactSum::Fixed>(q[0]) * (static_cast<ExactSum::Fixed>(1) << 64) + static_cast<std::uint64_t>(q[1]),
-                                      q[2] != 0);
-  }
+  for (std::size_t k = 0; k < fields.size(); ++k) total.*fields[k] = from_words(words.data() + 3 * k);
   part_->engine.book_step_energy(total);
 }
 

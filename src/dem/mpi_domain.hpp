@@ -100,10 +100,10 @@ class MpiDomain {
   double ghost_bytes_sent_per_step() const;   // this rank's ghost messages since the last build [B]
 
  private:
-  // The bricks from `weight` (1 + each sphere's touching contacts), or from `h` when it is null
-  // (h then holds every touching contact: the first build).
+  // On `bricks`, or (null: the first build, `h` holding every touching contact) on bricks weighted
+  // by `h`.
   void build(const Spheres& all, domain::Histories h, const std::vector<Wall>& walls, double time, std::int64_t steps,
-             const Energy& energy, const Eigen::VectorXd* weight = nullptr);
+             const Energy& energy, const Decomposition* bricks = nullptr);
   void book_step_energy();  // every rank's step tallies, summed
   // Every rank's (whole-run index, motion) of its own spheres, gathered into `all`'s layout.
   Spheres gathered_state() const;

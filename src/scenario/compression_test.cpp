@@ -112,12 +112,8 @@ class Driver {
   void boundary_before_step();
   void split_into_domains();
   // Once per step: the stop signal and whether rank 0's clock asks for a checkpoint, the same on
-  // every rank (one reduction); `clock_due`: whether rank 0's clock asks for anything else.
-  struct Events {
-    int signal = 0;
-    bool checkpoint_clock = false;
-  };
-  Events events();
+  // every rank (RankedEngine::events); `clock_due`: whether rank 0's clock asks for anything else.
+  RankedEngine::Events events() const { return run_.events(sc_.output.checkpoint_seconds, last_checkpoint_); }
   bool agreed(bool clock_due);
   // For progress lines on ranks: ", N domain rebuilds" ("" in one process).
   std::string domain_note() const { return run_.note(); }
@@ -320,15 +316,6 @@ void Driver::boundary_before_step() {
   if (loads) run_.set_external_loads();
 }
 
-Driver::Events Driver::events() {
-  const OutputSpec& o = sc_.output;
-  int e[2] = {pending_stop_signal(),
-              run_.writer() && o.checkpoint_seconds > 0 &&
-                  std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() > o.checkpoint_seconds};
-  run_.agree(e);
-  return {e[0], e[1] != 0};
-}
-
 bool Driver::agreed(bool clock_due) {
   int e = run_.writer() && clock_due;
   run_.agree({&e, 1});
@@ -460,7 +447,7 @@ void Driver::consolidate_stage(const char* what) {
     run_.step();
     const std::int64_t k = ++state_.stage_steps;
     ++state_.consolidation_steps;
-    const Events ev = events();
+    const RankedEngine::Events ev = events();
     const int signal = ev.signal;
     const bool stop_for_test = opt_.max_consolidation_steps > 0 && state_.consolidation_steps >= opt_.max_consolidation_steps;
     checkpoint_if_due(signal || stop_for_test, ev.checkpoint_clock);
@@ -545,10 +532,7 @@ void Driver::shear_loop(double until_strain) {
   const auto loop_start = Clock::now();
   const std::int64_t loop_step0 = run_.engine().step_count();
   const auto write = [&](const SnapshotTarget& t) { write_snapshot(t); };
-  const auto positions = [&]() -> const Vec3Array& {  // asked anew each time (see begin_shear)
-    run_.gather(false);
-    return run_.engine().spheres().position;
-  };
+  const auto positions = [&]() -> const Vec3Array& { return run_.positions(); };
   while (eps1() < stop_strain) {
     if (opt_.max_steps > 0 && shear_step() >= opt_.max_steps) break;
     boundary_before_step();
@@ -558,7 +542,7 @@ void Driver::shear_loop(double until_strain) {
     outputs_.schedule.advance(e, shear_step(), positions, write);
     if (outputs_.series.due(e, final_strain)) output_row();
     const auto now = Clock::now();
-    const Events ev = events();
+    const RankedEngine::Events ev = events();
     const int signal = ev.signal;
     checkpoint_if_due(signal != 0, ev.checkpoint_clock);
     if (signal)

@@ -141,10 +141,14 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
   // A hit replaces a cell's first (second) hit if it lies higher, or as high with a lower index:
   // a total order, so the raster does not depend on the order the spheres come in.
   const auto higher = [](double h, int i, double h_cell, int owner) { return h > h_cell || (h == h_cell && i < owner); };
+  // How far below a cell's kept hit a height must lie to be certainly lower despite rounding: far
+  // above the heights' rounding (1e-15 m, and 4 ulps of the coordinate for a specimen metres from
+  // the origin).
+  const auto margin = [](double h_centre) { return 1e-15 + 4 * std::numeric_limits<double>::epsilon() * std::abs(h_centre); };
   const auto cast = [&](Eigen::Index i, const Footprint& fp) {
     const double r = s.radius[i];
     const double h_centre = fp.centre;
-    const double margin = 1e-15 + 4 * std::numeric_limits<double>::epsilon() * std::abs(h_centre);
+    const double below_by = margin(h_centre);
     const double y = s.position(f.t1, i), z = s.position(f.t2, i);
     const int id = static_cast<int>(i);
     for (int j = fp.j0; j <= fp.j1; ++j) {
@@ -154,10 +158,9 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
         const double q = r * r - dy * dy - dz * dz;
         if (q < 0) continue;
         const std::size_t cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(f.n2) + static_cast<std::size_t>(k);
-        // Most cells are already hit higher: skip the square root where q shows it, with a
-        // margin far above the rounding of the heights (1e-15 m, and 4 ulps of the coordinate for
-        // a specimen metres from the origin), so the result is unchanged.
-        const double below = kept[cell] - h_centre - margin;
+        // Most cells are already hit higher: skip the square root where q shows it (by the
+        // margin, so the result is unchanged).
+        const double below = kept[cell] - h_centre - below_by;
         if (below > 0 && q < below * below) continue;
         const double h = h_centre + std::sqrt(q);
         if (higher(h, id, f.height[cell], f.owner[cell])) {
@@ -206,7 +209,7 @@ void Membrane::rasterize(const dem::Spheres& s, const std::uint8_t* own, const s
       for (int t2 = fp.k0 / kTile; t2 <= fp.k1 / kTile; ++t2)
         bound = std::min(bound, lowest[static_cast<std::size_t>(t1) * static_cast<std::size_t>(tiles2) + static_cast<std::size_t>(t2)]);
     // Its top below every cell's kept hit, by the margin cast() uses: it cannot be a hit.
-    if (fp.centre + s.radius[i] + 1e-15 < bound) continue;
+    if (fp.centre + s.radius[i] + margin(fp.centre) < bound) continue;
     cast(i, fp);
   }
 }

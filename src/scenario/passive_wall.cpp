@@ -286,12 +286,9 @@ class PassiveDriver {
   // 0's clock are agreed on (one reduction a step).
   template <class Where>
   void stop_if_signalled(const Where& where) {
-    const OutputSpec& o = sc_.output;
-    int e[2] = {pending_stop_signal(), run_.writer() && o.checkpoint_seconds > 0 &&
-                                           std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() > o.checkpoint_seconds};
-    run_.agree(e);
-    const int signal = e[0];
-    checkpoint_if_due(signal != 0, e[1] != 0);
+    const RankedEngine::Events e = run_.events(sc_.output.checkpoint_seconds, last_checkpoint_);
+    const int signal = e.signal;
+    checkpoint_if_due(signal != 0, e.checkpoint_clock);
     if (signal)
       throw Stopped(std::string("stopped by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") + " " + where() + "; checkpoint written: " + resume_hint());
   }
@@ -530,11 +527,7 @@ void PassiveDriver::begin_push() {
       height_, width_, weight_ / (width_ * height_ * thickness_), k0_, floor_at_rest_, speed_, inertial_, sc_.final_displacement);
   schedule_ = SnapshotSchedule(sc_.output, sc_.final_displacement, speed_ * run_.engine().params().dt / height_);
   // Positions asked anew each time: a snapshot may replace the engine with a fresh gather.
-  const auto positions = [&]() -> const Vec3Array& {
-    run_.gather(false);
-    return run_.engine().spheres().position;
-  };
-  schedule_.advance(0.0, 0, positions, [&](const SnapshotTarget& t) { write_snapshot(t); });
+  schedule_.advance(0.0, 0, [&]() -> const Vec3Array& { return run_.positions(); }, [&](const SnapshotTarget& t) { write_snapshot(t); });
   row();
   write_checkpoint();  // at u = 0: a stopped run never prepares again
 }
@@ -544,10 +537,7 @@ void PassiveDriver::push() {
   const auto loop_start = Clock::now();
   const std::int64_t loop_step0 = run_.engine().step_count();
   const auto write = [&](const SnapshotTarget& t) { write_snapshot(t); };
-  const auto positions = [&]() -> const Vec3Array& {  // asked anew each time: a snapshot may replace the engine
-    run_.gather(false);
-    return run_.engine().spheres().position;
-  };
+  const auto positions = [&]() -> const Vec3Array& { return run_.positions(); };  // anew each time: a snapshot may replace the engine
   while (u() / height_ < final_u) {
     if (opt_.max_steps > 0 && push_step() >= opt_.max_steps) return;
     step();

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "dem/domains.hpp"
+#include "scenario/stop_signal.hpp"
 
 namespace gh::scenario {
 
@@ -87,6 +88,13 @@ void RankedEngine::reset_reference() {
 void RankedEngine::reset_energy() {
   engine_->reset_energy();
   if (domain_) domain_->reset_energy(engine_->energy());
+}
+
+RankedEngine::Events RankedEngine::events(double checkpoint_seconds, std::chrono::steady_clock::time_point last) const {
+  int e[2] = {pending_stop_signal(), writer_ && checkpoint_seconds > 0 &&
+                                         std::chrono::duration<double>(std::chrono::steady_clock::now() - last).count() > checkpoint_seconds};
+  agree(e);
+  return {e[0], e[1] != 0};
 }
 
 void RankedEngine::agree(std::span<int> values) const {

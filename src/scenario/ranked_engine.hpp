@@ -7,6 +7,7 @@
 // Collective on ranks: every call marked so is made on every rank at the same step. The drivers'
 // decisions are the same on every rank because they are taken from the same (reduced or
 // gathered) numbers; what only rank 0 knows (its clock) is agreed on first (agree()).
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -56,6 +57,19 @@ class RankedEngine {
   // Each value replaced by its maximum over the ranks (collective; one reduction): a stop signal,
   // or whether rank 0's clock asks for something.
   void agree(std::span<int> values) const;
+  // Once per step: the stop signal, and whether rank 0's clock says `checkpoint_seconds` (> 0) have
+  // passed since `last`, the same on every rank (collective; one reduction).
+  struct Events {
+    int signal = 0;
+    bool checkpoint_clock = false;
+  };
+  Events events(double checkpoint_seconds, std::chrono::steady_clock::time_point last) const;
+  // Every sphere's current position (gathered first; collective). Ask anew each time: a gather
+  // with the contacts replaces the engine.
+  const Vec3Array& positions() {
+    gather(false);
+    return engine_->spheres().position;
+  }
 
  private:
   std::unique_ptr<dem::Engine> engine_;
